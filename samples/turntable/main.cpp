@@ -170,7 +170,7 @@ int main(int argc, char** argv) {
     if (!created) return fail(created.status().message());
     demo::Scene& scene = **created;
     const double setup_seconds = seconds_since(setup_start);
-    Result<AabbF> framing =
+    Result<lattice::AabbF> framing =
         demo::animation_bounds(scene, static_cast<std::uint32_t>(options.frames));
     if (!framing) return fail(framing.status().message());
 

@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
     Result<std::unique_ptr<demo::Scene>> created = demo::create_scene(*renderer, options.scene);
     if (!created) return fail(created.status().message());
     demo::Scene& scene = **created;
-    Result<AabbF> framing = demo::animation_bounds(scene, 24);
+    Result<lattice::AabbF> framing = demo::animation_bounds(scene, 24);
     if (!framing) return fail(framing.status().message());
     std::printf("scene: %s\nGL: %s; FFD path: %s\n", scene.description().c_str(),
                 renderer->gl_description().c_str(), gl::to_string(renderer->ffd_path()));

@@ -47,7 +47,7 @@ struct RandomSkin {
     SkinningJob job(std::uint32_t influences, std::vector<glm::vec3>& out_positions,
                     std::vector<glm::vec3>* out_normals) {
         SkinningJob job;
-        job.matrices = matrices;
+        job.skinning_matrices = matrices;
         job.influences_per_vertex = influences;
         job.joints = joints;
         job.weights = weights;
@@ -80,7 +80,7 @@ TEST_CASE("linear blend skinning of one vertex between two joints, in closed for
     const glm::vec3 positions[] = {{1, 2, 3}};
     glm::vec3 out[1];
     SkinningJob job;
-    job.matrices = matrices;
+    job.skinning_matrices = matrices;
     job.influences_per_vertex = 2;
     job.joints = joints;
     job.weights = weights;

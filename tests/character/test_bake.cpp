@@ -20,14 +20,15 @@ std::shared_ptr<const anim::Model> walker_model() {
     return std::make_shared<const anim::Model>(std::move(model).value());
 }
 
-CharacterOptions small_options() {
-    CharacterOptions options;
-    options.lattice.resolution = LatticeDims{6, 9, 5};  // coarse: some vertices go direct
+character::CharacterOptions small_options() {
+    character::CharacterOptions options;
+    options.lattice.resolution = lattice::LatticeDims{6, 9, 5};  // coarse: some vertices go direct
     return options;
 }
 
-std::vector<glm::vec3> deformed(const std::shared_ptr<const CharacterAsset>& asset, float time) {
-    CharacterInstance instance(asset);
+std::vector<glm::vec3> deformed(const std::shared_ptr<const character::CharacterAsset>& asset,
+                                float time) {
+    character::CharacterInstance instance(asset);
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::loop, 1.0f, time).ok());
     REQUIRE(instance.evaluate().ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
@@ -45,7 +46,7 @@ std::vector<std::uint8_t> resealed(const std::vector<std::uint8_t>& bytes, std::
     payload.at(at) = value;
     FileMagic magic;
     std::copy(bytes.begin(), bytes.begin() + 8, magic.begin());
-    return frame_file(magic, bake_file_version, payload);
+    return frame_file(magic, character::bake_file_version, payload);
 }
 
 struct Warnings {
@@ -62,60 +63,65 @@ struct Warnings {
 
 TEST_CASE("bake: a saved and loaded bake gives the same character, bit for bit") {
     const auto model = walker_model();
-    Result<CharacterAsset> built = CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built =
+        character::CharacterAsset::build(model, small_options());
     REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = save_bake(*built);
-    Result<CharacterAsset> loaded = load_bake(bytes, "walker.bake", model);
+    const std::vector<std::uint8_t> bytes = character::save_bake(*built);
+    Result<character::CharacterAsset> loaded = character::load_bake(bytes, "walker.bake", model);
     REQUIRE_MESSAGE(loaded.ok(), loaded.status().message());
-    CHECK(save_bake(*loaded) == bytes);
-    const auto a = std::make_shared<const CharacterAsset>(std::move(built).value());
-    const auto b = std::make_shared<const CharacterAsset>(std::move(loaded).value());
+    CHECK(character::save_bake(*loaded) == bytes);
+    const auto a = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    const auto b = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
     CHECK(a->lattice_vertex_fraction() == b->lattice_vertex_fraction());
     CHECK(a->lattice_vertex_fraction() < 1.0);
     for (const float t : {0.0f, 0.4f, 0.9f})
         CHECK(deformed(a, t) == deformed(b, t));
 
-    Result<BakeSummary> summary = describe_bake(bytes, "walker.bake");
+    Result<character::BakeSummary> summary = character::describe_bake(bytes, "walker.bake");
     REQUIRE(summary.ok());
-    CHECK(summary->model_fingerprint == model_fingerprint(*model));
+    CHECK(summary->model_fingerprint == character::model_fingerprint(*model));
     REQUIRE(summary->skin_lattices.size() == 1);
-    CHECK(summary->skin_lattices[0].dims == LatticeDims{6, 9, 5});
+    CHECK(summary->skin_lattices[0].dims == lattice::LatticeDims{6, 9, 5});
     REQUIRE(summary->primitives.size() == 1);
-    const BakeSummary::PrimitiveSummary& p = summary->primitives[0];
+    const character::BakeSummary::PrimitiveSummary& p = summary->primitives[0];
     CHECK(p.on_lattice + p.blended + p.direct == p.vertices);
     CHECK(p.on_lattice == a->primitives()[0].lattice_vertex_count);
 }
 
 TEST_CASE("bake: corrupt, truncated, foreign and stale bakes each get their own message") {
     const auto model = walker_model();
-    Result<CharacterAsset> built = CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built =
+        character::CharacterAsset::build(model, small_options());
     REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = save_bake(*built);
+    const std::vector<std::uint8_t> bytes = character::save_bake(*built);
 
     std::vector<std::uint8_t> flipped = bytes;
     flipped[bytes.size() / 2] ^= 0x10;
-    CHECK(load_bake(flipped, "b", model).status().message().starts_with("b: checksum mismatch"));
+    CHECK(character::load_bake(flipped, "b", model)
+              .status()
+              .message()
+              .starts_with("b: checksum mismatch"));
 
     const std::vector<std::uint8_t> truncated(bytes.begin(), bytes.begin() + 100);
-    CHECK(load_bake(truncated, "b", model).status().message() ==
+    CHECK(character::load_bake(truncated, "b", model).status().message() ==
           format("b: truncated: the header declares %zu payload bytes, 68 present",
                  bytes.size() - 32));
 
     std::vector<std::uint8_t> version = bytes;
     version[8] = 7;
-    CHECK(load_bake(version, "b", model).status().message() ==
+    CHECK(character::load_bake(version, "b", model).status().message() ==
           "b: unsupported bake file version 7 (this build reads version 2)");
 
     const std::vector<std::uint8_t> lattice_file = {'L', 'S', 'K', 'L', 'A', 'T', 'T', 0, 1, 0, 0,
                                                     0,   0,   0,   0,   0,   0,   0,   0, 0, 0, 0,
                                                     0,   0,   0,   0,   0,   0,   0,   0, 0, 0};
-    CHECK(load_bake(lattice_file, "b", model).status().message() ==
+    CHECK(character::load_bake(lattice_file, "b", model).status().message() ==
           "b: not a latticeskin bake file (bad magic)");
 
     Result<anim::Model> other = procedural::build_creature(procedural::bending_tube());
     REQUIRE(other.ok());
-    const Result<CharacterAsset> stale =
-        load_bake(bytes, "b", std::make_shared<const anim::Model>(std::move(other).value()));
+    const Result<character::CharacterAsset> stale = character::load_bake(
+        bytes, "b", std::make_shared<const anim::Model>(std::move(other).value()));
     CHECK(stale.status().message().starts_with("b: stale: made from another model"));
 }
 
@@ -125,26 +131,29 @@ TEST_CASE("bake: load_or_build uses a matching bake and rebuilds, with a warning
         std::filesystem::temp_directory_path() / "latticeskin-test-bake";
     std::filesystem::create_directories(folder);
     const std::filesystem::path path = folder / "walker.bake";
-    Result<CharacterAsset> built = CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built =
+        character::CharacterAsset::build(model, small_options());
     REQUIRE(built.ok());
-    REQUIRE(save_bake_file(*built, path).ok());
+    REQUIRE(character::save_bake_file(*built, path).ok());
 
     Warnings quiet;
-    Result<CharacterAsset> loaded = load_or_build(model, small_options(), path, quiet.sink());
+    Result<character::CharacterAsset> loaded =
+        character::load_or_build(model, small_options(), path, quiet.sink());
     REQUIRE(loaded.ok());
     CHECK(quiet.messages.empty());
 
     Warnings other_options;
-    Result<CharacterAsset> rebuilt = load_or_build(model, {}, path, other_options.sink());
+    Result<character::CharacterAsset> rebuilt =
+        character::load_or_build(model, {}, path, other_options.sink());
     REQUIRE(rebuilt.ok());
     REQUIRE(other_options.messages.size() == 1);
     CHECK(other_options.messages[0] == path.string() + ": made with other options; rebuilding");
 
-    std::vector<std::uint8_t> corrupt = save_bake(*built);
+    std::vector<std::uint8_t> corrupt = character::save_bake(*built);
     corrupt.back() ^= 1;
     REQUIRE(write_file(path, corrupt).ok());
     Warnings damaged;
-    REQUIRE(load_or_build(model, small_options(), path, damaged.sink()).ok());
+    REQUIRE(character::load_or_build(model, small_options(), path, damaged.sink()).ok());
     REQUIRE(damaged.messages.size() == 1);
     CHECK(damaged.messages[0].find("checksum mismatch") != std::string::npos);
     CHECK(damaged.messages[0].ends_with("; rebuilding"));
@@ -153,27 +162,28 @@ TEST_CASE("bake: load_or_build uses a matching bake and rebuilds, with a warning
 
 TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved one did") {
     const auto model = walker_model();
-    CharacterOptions options = small_options();
+    character::CharacterOptions options = small_options();
     options.skeletal.rigid_prior = 3e-2;
     options.refinement = false;
     options.refine.threshold = 2e-3;
-    options.refine.boundary = BoundaryPolicy::resubdivide;
+    options.refine.boundary = refine::BoundaryPolicy::resubdivide;
     options.refine.use_bounds = false;
     options.refine_budget_factor = 2.5;
-    Result<CharacterAsset> built = CharacterAsset::build(model, options);
+    Result<character::CharacterAsset> built = character::CharacterAsset::build(model, options);
     REQUIRE(built.ok());
-    Result<CharacterAsset> loaded = load_bake(save_bake(*built), "b", model);
+    Result<character::CharacterAsset> loaded =
+        character::load_bake(character::save_bake(*built), "b", model);
     REQUIRE(loaded.ok());
-    const CharacterOptions& kept = loaded->options();
+    const character::CharacterOptions& kept = loaded->options();
     CHECK(kept.skeletal.rigid_prior == 3e-2);
     CHECK_FALSE(kept.refinement);
     CHECK(kept.refine.threshold == 2e-3);
-    CHECK(kept.refine.boundary == BoundaryPolicy::resubdivide);
+    CHECK(kept.refine.boundary == refine::BoundaryPolicy::resubdivide);
     CHECK_FALSE(kept.refine.use_bounds);
     CHECK(kept.refine_budget_factor == 2.5);
-    CHECK(kept.lattice.resolution == LatticeDims{6, 9, 5});
-    const CharacterInstance instance(
-        std::make_shared<const CharacterAsset>(std::move(loaded).value()));
+    CHECK(kept.lattice.resolution == lattice::LatticeDims{6, 9, 5});
+    const character::CharacterInstance instance(
+        std::make_shared<const character::CharacterAsset>(std::move(loaded).value()));
     CHECK(instance.refinement(0) == nullptr);
 
     // load_or_build compares the refinement options too.
@@ -181,33 +191,37 @@ TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved on
         std::filesystem::temp_directory_path() / "latticeskin-test-bake-options";
     std::filesystem::create_directories(folder);
     const std::filesystem::path path = folder / "walker.bake";
-    REQUIRE(save_bake_file(*built, path).ok());
+    REQUIRE(character::save_bake_file(*built, path).ok());
     Warnings same, other;
-    REQUIRE(load_or_build(model, options, path, same.sink()).ok());
+    REQUIRE(character::load_or_build(model, options, path, same.sink()).ok());
     CHECK(same.messages.empty());
     options.refine.threshold = 4e-3;
-    REQUIRE(load_or_build(model, options, path, other.sink()).ok());
+    REQUIRE(character::load_or_build(model, options, path, other.sink()).ok());
     CHECK(other.messages.size() == 1);
     std::filesystem::remove_all(folder);
 }
 
 TEST_CASE("bake: out-of-range option bytes are refused, so a loaded bake saves to its own bytes") {
     const auto model = walker_model();
-    Result<CharacterAsset> built = CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built =
+        character::CharacterAsset::build(model, small_options());
     REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = save_bake(*built);
+    const std::vector<std::uint8_t> bytes = character::save_bake(*built);
     // Payload: fingerprint (8 bytes), then the resolution flag (found by a fuzzer: 38 was
     // read as true and saved back as 1).
     const std::size_t resolution_flag = 8;
-    REQUIRE(load_bake(resealed(bytes, resolution_flag, 1), "b", model).ok());
-    CHECK(load_bake(resealed(bytes, resolution_flag, 38), "b", model).status().message() ==
-          "b: options: a flag or the boundary policy is out of range");
+    REQUIRE(character::load_bake(resealed(bytes, resolution_flag, 1), "b", model).ok());
+    CHECK(
+        character::load_bake(resealed(bytes, resolution_flag, 38), "b", model).status().message() ==
+        "b: options: a flag or the boundary policy is out of range");
     // Without a resolution the dims that follow must be zero.
-    CHECK(load_bake(resealed(bytes, resolution_flag, 0), "b", model).status().message() ==
-          "b: options: a flag or the boundary policy is out of range");
+    CHECK(
+        character::load_bake(resealed(bytes, resolution_flag, 0), "b", model).status().message() ==
+        "b: options: a flag or the boundary policy is out of range");
     // direct_threshold: after the flag, dims (12), cell size (8), max points (4), margin (8),
     // bones per point (4), smoothness (8) and rigid prior (8); 0xFF in its top byte makes NaN.
     const std::size_t direct_threshold_top = 8 + 1 + 12 + 8 + 4 + 8 + 4 + 8 + 8 + 7;
-    CHECK(load_bake(resealed(bytes, direct_threshold_top, 0xFF), "b", model).status().message() ==
-          "b: options: character: direct_threshold must be positive and finite");
+    CHECK(character::load_bake(resealed(bytes, direct_threshold_top, 0xFF), "b", model)
+              .status()
+              .message() == "b: options: character: direct_threshold must be positive and finite");
 }

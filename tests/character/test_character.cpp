@@ -31,15 +31,17 @@ std::shared_ptr<const anim::Model> imported_tube() {
     return std::make_shared<const anim::Model>(std::move(imported).value());
 }
 
-std::shared_ptr<const CharacterAsset> build_asset(std::shared_ptr<const anim::Model> model,
-                                                  const CharacterOptions& options = {}) {
-    Result<CharacterAsset> asset = CharacterAsset::build(std::move(model), options);
+std::shared_ptr<const character::CharacterAsset> build_asset(
+    std::shared_ptr<const anim::Model> model, const character::CharacterOptions& options = {}) {
+    Result<character::CharacterAsset> asset =
+        character::CharacterAsset::build(std::move(model), options);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
-    return std::make_shared<const CharacterAsset>(std::move(asset).value());
+    return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }
 
 // The project's default asset, the walker (13 bones), as a character.
-std::shared_ptr<const CharacterAsset> walker_asset(const CharacterOptions& options = {}) {
+std::shared_ptr<const character::CharacterAsset> walker_asset(
+    const character::CharacterOptions& options = {}) {
     Result<anim::Model> walker = procedural::build_creature(procedural::walker());
     REQUIRE(walker.ok());
     return build_asset(std::make_shared<const anim::Model>(std::move(walker).value()), options);
@@ -73,13 +75,14 @@ TEST_CASE(
     "skinning within the fidelity bounds") {
     // The default lattice has more control points than the tube has vertices; the coarse one
     // (300 control points for 370 vertices) has to approximate.
-    CharacterOptions coarse;
-    coarse.lattice.resolution = LatticeDims{5, 12, 5};
+    character::CharacterOptions coarse;
+    coarse.lattice.resolution = lattice::LatticeDims{5, 12, 5};
     for (const bool use_coarse : {false, true}) {
-        const auto asset = build_asset(imported_tube(), use_coarse ? coarse : CharacterOptions{});
+        const auto asset =
+            build_asset(imported_tube(), use_coarse ? coarse : character::CharacterOptions{});
         REQUIRE(asset->skin_lattices().size() == 1);
         REQUIRE(asset->primitives().size() == 1);
-        CharacterInstance instance(asset);
+        character::CharacterInstance instance(asset);
         const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
         const double diagonal = diagonal_of(primitive);
         REQUIRE(instance.animation().animator().play(0, anim::WrapMode::clamp).ok());
@@ -117,12 +120,12 @@ TEST_CASE(
     // The walker has 13 bones, more than the 8 each control point keeps: the coefficients are
     // pruned, and the rigidity must survive that. A coarse lattice puts some vertices on the
     // blend and direct paths too.
-    CharacterOptions options;
-    options.lattice.resolution = LatticeDims{6, 9, 5};
+    character::CharacterOptions options;
+    options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
     const auto asset = walker_asset(options);
     REQUIRE(asset->skin_lattices()[0].weights.joint_count > options.skeletal.bones_per_point);
     REQUIRE(asset->lattice_vertex_fraction() < 1.0);
-    CharacterInstance instance(asset);
+    character::CharacterInstance instance(asset);
     const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
     const double diagonal = diagonal_of(primitive);
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::clamp, 1.0f, 0.7f).ok());
@@ -144,7 +147,7 @@ TEST_CASE(
         pose.locals[j] = *moved;
     }
     instance.animation().update_matrices();
-    REQUIRE(instance.skin_control_points().ok());
+    REQUIRE(instance.update_from_matrices().ok());
     REQUIRE(instance.deform(0, 0, after).ok());
 
     double point_error = 0.0, vertex_error = 0.0;
@@ -181,11 +184,11 @@ TEST_CASE(
     REQUIRE(model.validate().ok());
     const auto shared = std::make_shared<const anim::Model>(std::move(model));
     const auto asset = build_asset(shared);
-    const LatticePrimitive& lp = asset->primitives()[0];
+    const character::LatticePrimitive& lp = asset->primitives()[0];
     for (std::size_t v = 0; v < 40; ++v)
         CHECK(lp.direct_weight[v] == 1.0f);
 
-    CharacterInstance instance(asset);
+    character::CharacterInstance instance(asset);
     anim::ModelInstance reference(shared);
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::clamp, 1.0f, 0.8f).ok());
     REQUIRE(reference.animator().play(0, anim::WrapMode::clamp, 1.0f, 0.8f).ok());
@@ -200,17 +203,17 @@ TEST_CASE(
 
 TEST_CASE("character: the instance bounds hold every deformed vertex") {
     // A coarse lattice leaves some vertices on direct skinning, whose bounds come from joints.
-    CharacterOptions coarse;
-    coarse.lattice.resolution = LatticeDims{5, 6, 5};
+    character::CharacterOptions coarse;
+    coarse.lattice.resolution = lattice::LatticeDims{5, 6, 5};
     const auto asset = walker_asset(coarse);
     CHECK(asset->lattice_vertex_fraction() < 1.0);
-    CharacterInstance instance(asset);
+    character::CharacterInstance instance(asset);
     REQUIRE(instance.animation().animator().play(0).ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
     for (int frame = 0; frame < 12; ++frame) {
         REQUIRE(instance.update(0.1f).ok());
         REQUIRE(instance.deform(0, 0, positions).ok());
-        AabbF bounds = instance.bounds();
+        lattice::AabbF bounds = instance.bounds();
         const glm::vec3 slack(1e-5f * glm::length(bounds.extent()));
         bounds.min -= slack;
         bounds.max += slack;
@@ -224,13 +227,13 @@ TEST_CASE("character: the instance bounds stay tight enough to cull with") {
     // of swinging far out: over a walk cycle, the bounds' diagonal stays within 2.5 times the
     // deformed mesh's (the control points of the default lattice reach a cell beyond it).
     const auto asset = walker_asset();
-    CharacterInstance instance(asset);
+    character::CharacterInstance instance(asset);
     REQUIRE(instance.animation().animator().play(0).ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
     for (int frame = 0; frame < 24; ++frame) {
         REQUIRE(instance.update(0.05f).ok());
         REQUIRE(instance.deform(0, 0, positions).ok());
-        AabbF mesh;
+        lattice::AabbF mesh;
         for (const glm::vec3& p : positions)
             mesh.extend(p);
         CHECK(glm::length(instance.bounds().extent()) <= 2.5f * glm::length(mesh.extent()));
@@ -239,7 +242,7 @@ TEST_CASE("character: the instance bounds stay tight enough to cull with") {
 
 TEST_CASE("character: a frame allocates nothing") {
     const auto asset = walker_asset();
-    CharacterInstance instance(asset);
+    character::CharacterInstance instance(asset);
     REQUIRE(instance.animation().animator().play(0).ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
     std::vector<glm::vec3> normals(positions.size());
@@ -254,7 +257,7 @@ TEST_CASE("character: a frame allocates nothing") {
     CHECK(test::allocation_count() == before);
 
     // With refinement: the refined output's CPU path, into buffers sized for its budget.
-    const RefineInstance* refinement = instance.refinement(0);
+    const refine::RefineInstance* refinement = instance.refinement(0);
     REQUIRE(refinement != nullptr);
     std::vector<glm::vec3> refined(refinement->capacity().vertices);
     std::vector<glm::vec3> refined_normals(refined.size());
@@ -271,46 +274,47 @@ TEST_CASE("character: a frame allocates nothing") {
 }
 
 TEST_CASE("character: the fitted lattice covers the vertices and respects the size cap") {
-    Aabb bounds;
+    lattice::Aabb bounds;
     bounds.extend({-1.0, 0.0, -0.2});
     bounds.extend({1.0, 3.0, 0.2});
-    LatticeFitOptions options;
-    const Result<Lattice> lattice = fit_box_lattice(bounds, options);
+    character::LatticeFitOptions options;
+    const Result<lattice::Lattice> lattice = character::fit_box_lattice(bounds, options);
     REQUIRE(lattice.ok());
     CHECK(lattice->dims().point_count() <= 4096);
-    const Aabb& region = lattice->region_bounds();
+    const lattice::Aabb& region = lattice->region_bounds();
     const double margin = options.margin * glm::length(bounds.extent());
     for (int axis = 0; axis < 3; ++axis) {
         CHECK(region.min[axis] <= bounds.min[axis] - margin + 1e-9);
         CHECK(region.max[axis] >= bounds.max[axis] + margin - 1e-9);
     }
     options.max_control_points = 200;
-    const Result<Lattice> capped = fit_box_lattice(bounds, options);
+    const Result<lattice::Lattice> capped = character::fit_box_lattice(bounds, options);
     REQUIRE(capped.ok());
     CHECK(capped->dims().point_count() <= 200);
 
     // A flat set of vertices still gets a region of positive depth.
-    Aabb flat;
+    lattice::Aabb flat;
     flat.extend({0.0, 0.0, 0.0});
     flat.extend({1.0, 1.0, 0.0});
-    const Result<Lattice> thin = fit_box_lattice(flat, {});
+    const Result<lattice::Lattice> thin = character::fit_box_lattice(flat, {});
     REQUIRE(thin.ok());
     CHECK(thin->region_bounds().extent().z > 0.0);
 
-    options.resolution = LatticeDims{5, 6, 7};
-    const Result<Lattice> given = fit_box_lattice(bounds, options);
+    options.resolution = lattice::LatticeDims{5, 6, 7};
+    const Result<lattice::Lattice> given = character::fit_box_lattice(bounds, options);
     REQUIRE(given.ok());
-    CHECK(given->dims() == LatticeDims{5, 6, 7});
+    CHECK(given->dims() == lattice::LatticeDims{5, 6, 7});
 }
 
 TEST_CASE("character: the refinement budget stays within what a refiner accepts") {
-    CharacterOptions options;
-    CHECK(refine_triangle_budget(options, 1000) == 4000);  // refine_budget_factor 4
-    options.refine.triangle_budget = 10;                   // below the mesh: the mesh
-    CHECK(refine_triangle_budget(options, 1000) == 1000);
+    character::CharacterOptions options;
+    CHECK(character::refine_triangle_budget(options, 1000) == 4000);  // refine_budget_factor 4
+    options.refine.triangle_budget = 10;                              // below the mesh: the mesh
+    CHECK(character::refine_triangle_budget(options, 1000) == 1000);
     options.refine.triangle_budget = 0;
     options.refine_budget_factor = 64.0;
-    CHECK(refine_triangle_budget(options, max_refine_budget / 2) == max_refine_budget);
+    CHECK(character::refine_triangle_budget(options, refine::max_refine_budget / 2) ==
+          refine::max_refine_budget);
 
     options.refine_budget_factor = 0.5;
     CHECK(validate(options).message() == "character: refine_budget_factor must lie in [1, 64]");
@@ -320,8 +324,8 @@ TEST_CASE("character: the refinement budget stays within what a refiner accepts"
           "character: smoothness and rigid_prior must be positive and finite");
     Result<anim::Model> walker = procedural::build_creature(procedural::walker());
     REQUIRE(walker.ok());
-    CHECK(CharacterAsset::build(std::make_shared<const anim::Model>(std::move(walker).value()),
-                                options)
+    CHECK(character::CharacterAsset::build(
+              std::make_shared<const anim::Model>(std::move(walker).value()), options)
               .status()
               .message() == "character: smoothness and rigid_prior must be positive and finite");
 }
@@ -329,14 +333,14 @@ TEST_CASE("character: the refinement budget stays within what a refiner accepts"
 TEST_CASE(
     "character: refinement follows the bend, never splits triangles on direct skinning, and "
     "its CPU path agrees with the unrefined one on the primitive's own vertices") {
-    CharacterOptions options;
-    options.lattice.resolution = LatticeDims{6, 9, 5};  // some vertices on direct skinning
+    character::CharacterOptions options;
+    options.lattice.resolution = lattice::LatticeDims{6, 9, 5};  // some vertices on direct skinning
     options.refine.threshold = 2e-4;
     const auto asset = walker_asset(options);
-    const LatticePrimitive& lp = asset->primitives()[0];
-    CharacterInstance instance(asset);
+    const character::LatticePrimitive& lp = asset->primitives()[0];
+    character::CharacterInstance instance(asset);
     REQUIRE(instance.animation().animator().play(0).ok());
-    const RefineInstance* refinement = instance.refinement(0);
+    const refine::RefineInstance* refinement = instance.refinement(0);
     REQUIRE(refinement != nullptr);
     const std::uint32_t input_triangles = lp.refine_mesh.triangle_count();
     CHECK(refinement->triangle_count() == input_triangles);  // the rest pose needs nothing
@@ -355,11 +359,11 @@ TEST_CASE(
     }
     CHECK(most > input_triangles);
     // A root touching a directly skinned vertex stays unrefined.
-    for (const RootTriangle& root : lp.refine_mesh.roots()) {
+    for (const refine::RootTriangle& root : lp.refine_mesh.roots()) {
         bool touches_direct = false;
         for (const std::uint32_t c : root.corners)
             touches_direct |= lp.direct_weight[c] > 0.0f;
-        if (touches_direct) CHECK(root.state == RootState::disabled);
+        if (touches_direct) CHECK(root.state == refine::RootState::disabled);
     }
 }
 
@@ -367,16 +371,16 @@ TEST_CASE(
     "character: a mass-spring layered on the skeleton jiggles while it moves and settles on "
     "the skeleton's control points when it stops") {
     const auto asset = walker_asset();
-    const Lattice& lattice = asset->skin_lattices()[0].lattice;
-    Result<SpringNetwork> network =
-        SpringNetwork::create(lattice, mass_spring_preset(MassSpringPreset::medium));
+    const lattice::Lattice& lattice = asset->skin_lattices()[0].lattice;
+    Result<control::SpringNetwork> network = control::SpringNetwork::create(
+        lattice, control::mass_spring_preset(control::MassSpringPreset::medium));
     REQUIRE(network.ok());
-    CharacterInstance jiggly(asset), plain(asset);
+    character::CharacterInstance jiggly(asset), plain(asset);
     REQUIRE(jiggly.controllers(0)
-                .push(std::make_unique<MassSpringController>(
-                    std::make_shared<const SpringNetwork>(std::move(network).value())))
+                .push(std::make_unique<control::MassSpringController>(
+                    std::make_shared<const control::SpringNetwork>(std::move(network).value())))
                 .ok());
-    for (CharacterInstance* instance : {&jiggly, &plain}) {
+    for (character::CharacterInstance* instance : {&jiggly, &plain}) {
         REQUIRE(instance->animation().animator().play(0, anim::WrapMode::clamp).ok());
     }
     const double diagonal = asset->skin_lattices()[0].diagonal;

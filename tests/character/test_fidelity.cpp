@@ -32,15 +32,16 @@ TEST_CASE(
         REQUIRE_MESSAGE(imported.ok(), imported.status().message());
         if (imported->skins.empty()) continue;  // node-animated and morph-only models
         const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
-        Result<CharacterAsset> built = CharacterAsset::build(model);
+        Result<character::CharacterAsset> built = character::CharacterAsset::build(model);
         REQUIRE_MESSAGE(built.ok(), built.status().message());
-        const auto asset = std::make_shared<const CharacterAsset>(std::move(built).value());
-        CharacterInstance instance(asset);
+        const auto asset =
+            std::make_shared<const character::CharacterAsset>(std::move(built).value());
+        character::CharacterInstance instance(asset);
         Result<reference::Deviation> deviation =
             reference::lattice_fidelity(instance, entry.path());
         REQUIRE_MESSAGE(deviation.ok(), deviation.status().message());
         std::size_t points = 0;
-        for (const SkinLattice& sl : asset->skin_lattices())
+        for (const character::SkinLattice& sl : asset->skin_lattices())
             points += sl.lattice.dims().point_count();
         const std::string name = entry.path().filename().string();
         std::printf("%-14s %8zu %10.5f %10.5f %10.3f\n", name.c_str(), points, deviation->rms(),

@@ -59,17 +59,17 @@ int fail(const char* what) {
 int main() {
     anim::Model model = strip();
     if (!model.validate().ok()) return fail("the model does not validate");
-    Result<CharacterAsset> built =
-        CharacterAsset::build(std::make_shared<const anim::Model>(std::move(model)));
+    Result<character::CharacterAsset> built =
+        character::CharacterAsset::build(std::make_shared<const anim::Model>(std::move(model)));
     if (!built) return fail(built.status().message().c_str());
-    const auto asset = std::make_shared<const CharacterAsset>(std::move(built).value());
-    CharacterInstance instance(asset);
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    character::CharacterInstance instance(asset);
 
     // Bend the elbow a quarter turn about z: the top vertex (0.2, 2, 0) goes to (-1, 1.2, 0).
     instance.animation().pose().locals[1].rotation =
         glm::angleAxis(1.5707963f, glm::vec3(0.0f, 0.0f, 1.0f));
     instance.animation().update_matrices();
-    if (!instance.skin_control_points().ok()) return fail("the controller stack failed");
+    if (!instance.update_from_matrices().ok()) return fail("the controller stack failed");
     std::vector<glm::vec3> positions(18);
     if (!instance.deform(0, 0, positions).ok()) return fail("deform failed");
     const float miss = glm::length(positions[17] - glm::vec3(-1.0f, 1.2f, 0.0f));

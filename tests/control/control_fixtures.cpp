@@ -12,14 +12,14 @@
 
 namespace latticeskin::test {
 
-Lattice box_lattice(const Aabb& region, const LatticeDims& dims) {
-    Result<Lattice> made = make_box_lattice(region, dims);
+lattice::Lattice box_lattice(const lattice::Aabb& region, const lattice::LatticeDims& dims) {
+    Result<lattice::Lattice> made = lattice::make_box_lattice(region, dims);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
 
-Lattice twisted_lattice(const LatticeDims& dims) {
-    Result<Lattice> made = make_twisted_lattice(dims);
+lattice::Lattice twisted_lattice(const lattice::LatticeDims& dims) {
+    Result<lattice::Lattice> made = lattice::make_twisted_lattice(dims);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
@@ -42,18 +42,19 @@ glm::dmat3 random_linear_map(std::mt19937_64& rng) {
     return rotation() * stretching * rotation();
 }
 
-double lattice_size(const Lattice& lattice) {
+double lattice_size(const lattice::Lattice& lattice) {
     const glm::dvec3 e = lattice.control_bounds().extent();
     return std::max({e.x, e.y, e.z});
 }
 
-std::vector<double> weight_matrix(const LatticeDims& dims, std::span<const EmbeddingD> points) {
+std::vector<double> weight_matrix(const lattice::LatticeDims& dims,
+                                  std::span<const lattice::EmbeddingD> points) {
     const std::size_t n = dims.point_count();
     std::vector<double> a(points.size() * n, 0.0);
     for (std::size_t r = 0; r < points.size(); ++r) {
         double b[3][4];
         for (int axis = 0; axis < 3; ++axis)
-            bspline_basis(points[r].stu[axis], b[axis]);
+            lattice::bspline_basis(points[r].stu[axis], b[axis]);
         const glm::uvec3 c = dims.cell_coords(points[r].cell);
         for (std::uint32_t k = 0; k < 4; ++k) {
             for (std::uint32_t j = 0; j < 4; ++j) {
@@ -70,26 +71,28 @@ std::vector<double> weight_matrix(const LatticeDims& dims, std::span<const Embed
 
 namespace latticeskin::test {
 
-RigidJointController::RigidJointController(const Lattice& lattice)
+RigidJointController::RigidJointController(const lattice::Lattice& lattice)
     : dims_(lattice.dims()), rest_(lattice.rest_points_float()) {}
 
-Status RigidJointController::update(const ControlFrame& frame,
+Status RigidJointController::update(const control::ControlFrame& frame,
                                     std::span<glm::vec3> control_points) {
-    LATTICESKIN_RETURN_IF_ERROR(check_frame("rigid joint", dims_, frame, control_points));
-    if (frame.joint_matrices.empty()) return invalid_argument("rigid joint: no joint matrices");
-    const glm::mat4& m = frame.joint_matrices[0];
+    LATTICESKIN_RETURN_IF_ERROR(control::check_frame("rigid joint", dims_, frame, control_points));
+    if (frame.skinning_matrices.empty()) return invalid_argument("rigid joint: no joint matrices");
+    const glm::mat4& m = frame.skinning_matrices[0];
     for (std::size_t i = 0; i < rest_.size(); ++i)
         control_points[i] = glm::vec3(m * glm::vec4(rest_[i], 1.0f));
     return {};
 }
 
-MassSpringController* push_driven_jiggle(ControllerStack& stack, const Lattice& lattice) {
+control::MassSpringController* push_driven_jiggle(control::ControllerStack& stack,
+                                                  const lattice::Lattice& lattice) {
     REQUIRE(stack.push(std::make_unique<RigidJointController>(lattice)).ok());
-    Result<SpringNetwork> network = SpringNetwork::create(lattice, MassSpringParams());
+    Result<control::SpringNetwork> network =
+        control::SpringNetwork::create(lattice, control::MassSpringParams());
     REQUIRE(network.ok());
-    auto jiggle = std::make_unique<MassSpringController>(
-        std::make_shared<const SpringNetwork>(std::move(network).value()));
-    MassSpringController* jiggle_ptr = jiggle.get();
+    auto jiggle = std::make_unique<control::MassSpringController>(
+        std::make_shared<const control::SpringNetwork>(std::move(network).value()));
+    control::MassSpringController* jiggle_ptr = jiggle.get();
     REQUIRE(stack.push(std::move(jiggle)).ok());
     return jiggle_ptr;
 }

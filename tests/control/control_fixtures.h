@@ -15,19 +15,20 @@
 namespace latticeskin::test {
 
 // REQUIREs that the lattice was made.
-Lattice box_lattice(const Aabb& region, const LatticeDims& dims);
-Lattice twisted_lattice(const LatticeDims& dims);
+lattice::Lattice box_lattice(const lattice::Aabb& region, const lattice::LatticeDims& dims);
+lattice::Lattice twisted_lattice(const lattice::LatticeDims& dims);
 
 glm::dvec3 random_vector(std::mt19937_64& rng, double scale);
 // A random, well-conditioned linear map (singular values in [0.5, 1.5]) with positive determinant.
 glm::dmat3 random_linear_map(std::mt19937_64& rng);
 
 // Largest extent of the lattice's control bounds (the scale of absolute tolerances).
-double lattice_size(const Lattice& lattice);
+double lattice_size(const lattice::Lattice& lattice);
 
 // Eq. 1 as the dense m x point_count() matrix of B-spline weights, row-major, built from the
 // basis directly (independently of the solvers under test).
-std::vector<double> weight_matrix(const LatticeDims& dims, std::span<const EmbeddingD> points);
+std::vector<double> weight_matrix(const lattice::LatticeDims& dims,
+                                  std::span<const lattice::EmbeddingD> points);
 
 }  // namespace latticeskin::test
 
@@ -38,19 +39,20 @@ namespace latticeskin::test {
 
 // A stand-in for the skeletal controller (the bottom of a stack): places the rest points by the
 // frame's first joint matrix, as a single rigid bone would.
-class RigidJointController final : public Controller {
+class RigidJointController final : public control::Controller {
 public:
-    explicit RigidJointController(const Lattice& lattice);
-    const LatticeDims& dims() const override { return dims_; }
-    Status update(const ControlFrame& frame, std::span<glm::vec3> control_points) override;
+    explicit RigidJointController(const lattice::Lattice& lattice);
+    const lattice::LatticeDims& dims() const override { return dims_; }
+    Status update(const control::ControlFrame& frame, std::span<glm::vec3> control_points) override;
 
 private:
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     std::vector<glm::vec3> rest_;
 };
 
 // Pushes a RigidJointController and, on top of it, a MassSpringController with the default
 // parameters onto `stack` (REQUIREs both); returns the mass-spring controller.
-MassSpringController* push_driven_jiggle(ControllerStack& stack, const Lattice& lattice);
+control::MassSpringController* push_driven_jiggle(control::ControllerStack& stack,
+                                                  const lattice::Lattice& lattice);
 
 }  // namespace latticeskin::test

@@ -20,24 +20,27 @@ using namespace latticeskin;
 
 namespace {
 
-std::vector<EmbeddingD> random_points(std::mt19937_64& rng, const LatticeDims& dims,
-                                      std::size_t count, std::uint32_t cells = 0) {
+std::vector<lattice::EmbeddingD> random_points(std::mt19937_64& rng,
+                                               const lattice::LatticeDims& dims, std::size_t count,
+                                               std::uint32_t cells = 0) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const std::uint32_t cell_count = cells ? cells : dims.cell_count();
-    std::vector<EmbeddingD> points(count);
-    for (EmbeddingD& e : points)
+    std::vector<lattice::EmbeddingD> points(count);
+    for (lattice::EmbeddingD& e : points)
         e = {static_cast<std::uint32_t>(rng() % cell_count), {unit(rng), unit(rng), unit(rng)}};
     return points;
 }
 
-DmffdSolver make_solver(const LatticeDims& dims, std::span<const EmbeddingD> points,
-                        const DmffdOptions& options = {}) {
-    Result<DmffdSolver> made = DmffdSolver::create(dims, points, options);
+control::DmffdSolver make_solver(const lattice::LatticeDims& dims,
+                                 std::span<const lattice::EmbeddingD> points,
+                                 const control::DmffdOptions& options = {}) {
+    Result<control::DmffdSolver> made = control::DmffdSolver::create(dims, points, options);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
 
-Eigen::MatrixXd dense_weights(const LatticeDims& dims, std::span<const EmbeddingD> points) {
+Eigen::MatrixXd dense_weights(const lattice::LatticeDims& dims,
+                              std::span<const lattice::EmbeddingD> points) {
     const std::vector<double> a = test::weight_matrix(dims, points);
     Eigen::MatrixXd m(Eigen::Index(points.size()), Eigen::Index(dims.point_count()));
     for (Eigen::Index r = 0; r < m.rows(); ++r) {
@@ -56,15 +59,16 @@ Eigen::MatrixXd as_matrix(std::span<const glm::dvec3> v) {
     return m;
 }
 
-std::vector<glm::dvec3> images(const Lattice& lattice, std::span<const glm::dvec3> control_points,
-                               std::span<const EmbeddingD> points) {
+std::vector<glm::dvec3> images(const lattice::Lattice& lattice,
+                               std::span<const glm::dvec3> control_points,
+                               std::span<const lattice::EmbeddingD> points) {
     std::vector<glm::dvec3> out;
-    for (const EmbeddingD& e : points)
-        out.push_back(evaluate_ffd(lattice.dims(), control_points, e));
+    for (const lattice::EmbeddingD& e : points)
+        out.push_back(lattice::evaluate_ffd(lattice.dims(), control_points, e));
     return out;
 }
 
-std::vector<glm::dvec3> rest_copy(const Lattice& lattice) {
+std::vector<glm::dvec3> rest_copy(const lattice::Lattice& lattice) {
     return {lattice.rest_points().begin(), lattice.rest_points().end()};
 }
 
@@ -76,9 +80,10 @@ std::vector<glm::dvec3> random_displacements(std::mt19937_64& rng, std::size_t c
 }
 
 // The lattice's control points after the solver applies `displacements` to its rest points.
-std::vector<glm::dvec3> displaced(const DmffdSolver& solver, const Lattice& lattice,
+std::vector<glm::dvec3> displaced(const control::DmffdSolver& solver,
+                                  const lattice::Lattice& lattice,
                                   std::span<const glm::dvec3> displacements) {
-    DmffdWorkspace ws(solver);
+    control::DmffdWorkspace ws(solver);
     std::vector<glm::dvec3> control = rest_copy(lattice);
     REQUIRE(solver.apply_displacements(displacements, std::span<glm::dvec3>(control), ws).ok());
     return control;
@@ -88,13 +93,14 @@ std::vector<glm::dvec3> displaced(const DmffdSolver& solver, const Lattice& latt
 
 TEST_CASE("reachable targets are met within 1e-6 of the cell size") {
     std::mt19937_64 rng(41);
-    const Lattice box = test::box_lattice({{0.0, 0.0, 0.0}, {7.0, 3.5, 5.0}}, {10, 10, 10});
-    const Lattice twisted = test::twisted_lattice({10, 10, 10});
-    for (const Lattice* lattice : {&box, &twisted}) {
-        const std::vector<EmbeddingD> points = random_points(rng, lattice->dims(), 100);
-        const DmffdSolver solver = make_solver(lattice->dims(), points);
+    const lattice::Lattice box =
+        test::box_lattice({{0.0, 0.0, 0.0}, {7.0, 3.5, 5.0}}, {10, 10, 10});
+    const lattice::Lattice twisted = test::twisted_lattice({10, 10, 10});
+    for (const lattice::Lattice* lattice : {&box, &twisted}) {
+        const std::vector<lattice::EmbeddingD> points = random_points(rng, lattice->dims(), 100);
+        const control::DmffdSolver solver = make_solver(lattice->dims(), points);
         CHECK(!solver.overdetermined());
-        DmffdWorkspace ws(solver);
+        control::DmffdWorkspace ws(solver);
         std::vector<glm::dvec3> control = rest_copy(*lattice);
         std::vector<double> cell_sizes;
         for (int frame = 0; frame < 3; ++frame) {  // the cached factorisation, frame after frame
@@ -118,10 +124,11 @@ TEST_CASE("reachable targets are met within 1e-6 of the cell size") {
 
 TEST_CASE("an under-determined request changes the control points by the minimum norm") {
     std::mt19937_64 rng(42);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
-    const LatticeDims& d = lattice.dims();
-    const std::vector<EmbeddingD> points = random_points(rng, d, 6);
-    const DmffdSolver solver = make_solver(d, points);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
+    const lattice::LatticeDims& d = lattice.dims();
+    const std::vector<lattice::EmbeddingD> points = random_points(rng, d, 6);
+    const control::DmffdSolver solver = make_solver(d, points);
     const std::vector<glm::dvec3> displacements = random_displacements(rng, points.size());
     const std::vector<glm::dvec3> control = displaced(solver, lattice, displacements);
 
@@ -151,13 +158,14 @@ TEST_CASE("an under-determined request changes the control points by the minimum
 // weakest directions by ~3e-5 of the cell size.
 TEST_CASE("an over-determined request gives the least-squares residual of a direct solve") {
     std::mt19937_64 rng(43);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 1.0, 1.5}}, {5, 5, 5});
-    const LatticeDims& d = lattice.dims();
-    const std::vector<EmbeddingD> points = random_points(rng, d, 400);
-    const DmffdSolver solver = make_solver(d, points);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 1.0, 1.5}}, {5, 5, 5});
+    const lattice::LatticeDims& d = lattice.dims();
+    const std::vector<lattice::EmbeddingD> points = random_points(rng, d, 400);
+    const control::DmffdSolver solver = make_solver(d, points);
     CHECK(solver.overdetermined());
     CHECK(solver.active_control_point_count() == 125);
-    DmffdWorkspace ws(solver);
+    control::DmffdWorkspace ws(solver);
     std::vector<glm::dvec3> targets = images(lattice, lattice.rest_points(), points);
     for (glm::dvec3& t : targets)
         t += test::random_vector(rng, 0.2);
@@ -189,16 +197,17 @@ TEST_CASE("an over-determined request gives the least-squares residual of a dire
 
 TEST_CASE("a larger regularization trades residual for a smaller change") {
     std::mt19937_64 rng(47);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 1.0, 1.5}}, {5, 5, 5});
-    const LatticeDims& d = lattice.dims();
-    const std::vector<EmbeddingD> points = random_points(rng, d, 400);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 1.0, 1.5}}, {5, 5, 5});
+    const lattice::LatticeDims& d = lattice.dims();
+    const std::vector<lattice::EmbeddingD> points = random_points(rng, d, 400);
     std::vector<glm::dvec3> targets = images(lattice, lattice.rest_points(), points);
     for (glm::dvec3& t : targets)
         t += test::random_vector(rng, 0.2);
     double previous_norm = 1e300, previous_residual = 0.0;
     for (double regularization : {1e-12, 1e-9, 1e-6, 1e-3}) {
-        const DmffdSolver solver = make_solver(d, points, {regularization});
-        DmffdWorkspace ws(solver);
+        const control::DmffdSolver solver = make_solver(d, points, {regularization});
+        control::DmffdWorkspace ws(solver);
         std::vector<glm::dvec3> control = rest_copy(lattice);
         REQUIRE(solver
                     .apply_targets(std::span<const glm::dvec3>(targets),
@@ -225,16 +234,17 @@ TEST_CASE("a larger regularization trades residual for a smaller change") {
 // and the norm to 1e-6 (the weakest directions are damped by a few 1e-8).
 TEST_CASE("a rank-deficient request gives the pseudo-inverse solution") {
     std::mt19937_64 rng(44);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
-    const LatticeDims& d = lattice.dims();
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
+    const lattice::LatticeDims& d = lattice.dims();
     // 300 points on the plane u = 0.5 of the bottom cells: over-determined, yet only the
     // weighted sums along u are determined.
-    std::vector<EmbeddingD> points = random_points(rng, d, 300, 4);
-    for (EmbeddingD& e : points)
+    std::vector<lattice::EmbeddingD> points = random_points(rng, d, 300, 4);
+    for (lattice::EmbeddingD& e : points)
         e.stu.z = 0.5;
     // And one point given twice with different displacements: they cannot both be met.
     points.push_back(points[0]);
-    const DmffdSolver solver = make_solver(d, points);
+    const control::DmffdSolver solver = make_solver(d, points);
     const std::vector<glm::dvec3> displacements = random_displacements(rng, points.size());
     const std::vector<glm::dvec3> control = displaced(solver, lattice, displacements);
     const Eigen::MatrixXd a = dense_weights(d, points);
@@ -253,8 +263,8 @@ TEST_CASE("a rank-deficient request gives the pseudo-inverse solution") {
     CHECK(residual >= best * (1.0 - 1e-12));
     CHECK(residual == doctest::Approx(best).epsilon(1e-9));
     // The repeated point goes to the mean of its two requests.
-    const glm::dvec3 moved =
-        evaluate_ffd(d, control, points[0]) - evaluate_ffd(d, lattice.rest_points(), points[0]);
+    const glm::dvec3 moved = lattice::evaluate_ffd(d, control, points[0]) -
+                             lattice::evaluate_ffd(d, lattice.rest_points(), points[0]);
     const glm::dvec3 mean = 0.5 * (displacements[0] + displacements.back());
     const Eigen::MatrixXd fit = a * pinv;
     const glm::dvec3 expected(fit(0, 0), fit(0, 1), fit(0, 2));
@@ -263,10 +273,11 @@ TEST_CASE("a rank-deficient request gives the pseudo-inverse solution") {
 
 TEST_CASE("thousands of copies of a few points: each goes to the mean of its requests") {
     std::mt19937_64 rng(48);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {6, 6, 6});
-    const LatticeDims& d = lattice.dims();
-    const std::vector<EmbeddingD> distinct = random_points(rng, d, 3);
-    std::vector<EmbeddingD> points;
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {6, 6, 6});
+    const lattice::LatticeDims& d = lattice.dims();
+    const std::vector<lattice::EmbeddingD> distinct = random_points(rng, d, 3);
+    std::vector<lattice::EmbeddingD> points;
     std::vector<glm::dvec3> displacements;
     std::vector<glm::dvec3> mean(distinct.size(), glm::dvec3(0.0));
     const int copies = 3000;
@@ -277,46 +288,47 @@ TEST_CASE("thousands of copies of a few points: each goes to the mean of its req
             mean[i] += displacements.back() / double(copies);
         }
     }
-    const DmffdSolver solver = make_solver(d, points);
+    const control::DmffdSolver solver = make_solver(d, points);
     CHECK(solver.overdetermined());
     const std::vector<glm::dvec3> control = displaced(solver, lattice, displacements);
     for (std::size_t i = 0; i < distinct.size(); ++i) {
-        const glm::dvec3 moved = evaluate_ffd(d, control, distinct[i]) -
-                                 evaluate_ffd(d, lattice.rest_points(), distinct[i]);
+        const glm::dvec3 moved = lattice::evaluate_ffd(d, control, distinct[i]) -
+                                 lattice::evaluate_ffd(d, lattice.rest_points(), distinct[i]);
         CHECK(glm::length(moved - mean[i]) <= 1e-6 * glm::length(mean[i]));
     }
     // A^T A has rank 3 and its rounding (3000 equal rows) exceeds the default regularization:
     // the solver raised it until the factorisation existed, and says so.
-    CHECK(solver.regularization() > DmffdOptions().regularization);
+    CHECK(solver.regularization() > control::DmffdOptions().regularization);
     CHECK(solver.regularization() <= 1e-6);
 }
 
 TEST_CASE("retargeting fits the lattice to a mesh-space result") {
     std::mt19937_64 rng(45);
-    const Lattice lattice = test::twisted_lattice({6, 6, 7});
-    const LatticeDims& d = lattice.dims();
+    const lattice::Lattice lattice = test::twisted_lattice({6, 6, 7});
+    const lattice::LatticeDims& d = lattice.dims();
     // The "simulator": vertices embedded in the lattice, moved by some other control points.
     std::vector<glm::dvec3> truth = rest_copy(lattice);
     for (std::size_t k = 0; k < truth.size(); ++k)
         truth[k] += glm::dvec3(0.1 * std::sin(truth[k].z), 0.05 * truth[k].x * truth[k].y, 0.0);
-    const std::vector<EmbeddingD> embedded = random_points(rng, d, 3000);
-    std::vector<Embedding> vertices;
-    for (const EmbeddingD& e : embedded)
-        vertices.push_back(to_float(e));
-    std::vector<EmbeddingD> as_double;
-    for (const Embedding& e : vertices)
+    const std::vector<lattice::EmbeddingD> embedded = random_points(rng, d, 3000);
+    std::vector<lattice::Embedding> vertices;
+    for (const lattice::EmbeddingD& e : embedded)
+        vertices.push_back(lattice::to_float(e));
+    std::vector<lattice::EmbeddingD> as_double;
+    for (const lattice::Embedding& e : vertices)
         as_double.push_back({e.cell, glm::dvec3(e.stu)});
-    Result<DmffdSolver> made = DmffdSolver::create(d, std::span<const Embedding>(vertices));
+    Result<control::DmffdSolver> made =
+        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(vertices));
     REQUIRE(made.ok());
-    const DmffdSolver& solver = *made;
+    const control::DmffdSolver& solver = *made;
     CHECK(solver.overdetermined());
-    DmffdWorkspace ws(solver);
+    control::DmffdWorkspace ws(solver);
     std::vector<glm::vec3> targets;
     for (const glm::dvec3& q : images(lattice, truth, as_double))
         targets.push_back(glm::vec3(q));
     const std::vector<glm::vec3> reference = lattice.rest_points_float();
     std::vector<glm::vec3> out(reference.size());
-    REQUIRE(retarget(solver, reference, targets, out, ws).ok());
+    REQUIRE(control::retarget(solver, reference, targets, out, ws).ok());
     // The system is consistent: the retargeted lattice puts every vertex on its target (to
     // float precision), whether or not each control point is the one it came from.
     std::vector<glm::dvec3> result(out.begin(), out.end());
@@ -328,23 +340,25 @@ TEST_CASE("retargeting fits the lattice to a mesh-space result") {
     CHECK(worst <= 1e-5 * size);
     // In place gives the same.
     std::vector<glm::vec3> in_place = reference;
-    REQUIRE(retarget(solver, in_place, targets, in_place, ws).ok());
+    REQUIRE(control::retarget(solver, in_place, targets, in_place, ws).ok());
     CHECK(in_place == out);
 }
 
 TEST_CASE("the DMFFD controller rides on its input and passes it through when disabled") {
     std::mt19937_64 rng(46);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {3.0, 3.0, 3.0}}, {6, 6, 6});
-    const LatticeDims& d = lattice.dims();
-    std::vector<EmbeddingD> handles = random_points(rng, d, 5);
-    std::vector<Embedding> handles_f;
-    for (const EmbeddingD& e : handles)
-        handles_f.push_back(to_float(e));
-    Result<DmffdSolver> made = DmffdSolver::create(d, std::span<const Embedding>(handles_f));
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {3.0, 3.0, 3.0}}, {6, 6, 6});
+    const lattice::LatticeDims& d = lattice.dims();
+    std::vector<lattice::EmbeddingD> handles = random_points(rng, d, 5);
+    std::vector<lattice::Embedding> handles_f;
+    for (const lattice::EmbeddingD& e : handles)
+        handles_f.push_back(lattice::to_float(e));
+    Result<control::DmffdSolver> made =
+        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(handles_f));
     REQUIRE(made.ok());
-    auto solver = std::make_shared<const DmffdSolver>(std::move(made).value());
+    auto solver = std::make_shared<const control::DmffdSolver>(std::move(made).value());
 
-    DmffdController drag(solver, TargetMode::displacements);
+    control::DmffdController drag(solver, control::TargetMode::displacements);
     const glm::vec3 shift(0.25f, 0.5f, 0.0f);  // what the layers below did
     std::vector<glm::vec3> displacements(handles.size(), glm::vec3(0.0f, 0.0f, 0.2f));
     REQUIRE(drag.set_targets(displacements).ok());
@@ -352,13 +366,13 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
     for (glm::vec3& p : control)
         p += shift;
     REQUIRE(drag.update({1.0 / 60}, control).ok());
-    for (const Embedding& e : handles_f) {
-        const glm::vec3 q = evaluate_ffd(d, control, e);
-        const glm::vec3 rest = evaluate_ffd(d, lattice.rest_points_float(), e);
+    for (const lattice::Embedding& e : handles_f) {
+        const glm::vec3 q = lattice::evaluate_ffd(d, control, e);
+        const glm::vec3 rest = lattice::evaluate_ffd(d, lattice.rest_points_float(), e);
         CHECK(glm::length(q - (rest + shift + glm::vec3(0.0f, 0.0f, 0.2f))) <= 1e-5f);
     }
 
-    DmffdController pin(solver, TargetMode::positions);
+    control::DmffdController pin(solver, control::TargetMode::positions);
     CHECK(!pin.enabled());  // no targets yet
     std::vector<glm::vec3> untouched = lattice.rest_points_float();
     REQUIRE(pin.update({1.0 / 60}, untouched).ok());
@@ -366,8 +380,8 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
     std::vector<glm::vec3> targets(handles.size(), glm::vec3(1.5f));
     REQUIRE(pin.set_targets(targets).ok());
     REQUIRE(pin.update({1.0 / 60}, control).ok());
-    for (const Embedding& e : handles_f)
-        CHECK(glm::length(evaluate_ffd(d, control, e) - glm::vec3(1.5f)) <= 1e-5f);
+    for (const lattice::Embedding& e : handles_f)
+        CHECK(glm::length(lattice::evaluate_ffd(d, control, e) - glm::vec3(1.5f)) <= 1e-5f);
     pin.set_enabled(false);
     untouched = lattice.rest_points_float();
     REQUIRE(pin.update({1.0 / 60}, untouched).ok());
@@ -375,25 +389,28 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
 }
 
 TEST_CASE("bad DMFFD input is an error, not garbage") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
-    const LatticeDims& d = lattice.dims();
-    CHECK(DmffdSolver::create(d, std::span<const EmbeddingD>()).status().message() ==
-          "DMFFD: no points to steer");
-    const EmbeddingD outside[] = {{0, {0.5, 0.5, 0.5}}, {}};
-    CHECK(DmffdSolver::create(d, outside).status().message() ==
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
+    const lattice::LatticeDims& d = lattice.dims();
+    CHECK(control::DmffdSolver::create(d, std::span<const lattice::EmbeddingD>())
+              .status()
+              .message() == "DMFFD: no points to steer");
+    const lattice::EmbeddingD outside[] = {{0, {0.5, 0.5, 0.5}}, {}};
+    CHECK(control::DmffdSolver::create(d, outside).status().message() ==
           "DMFFD: points[1] is outside the lattice, no control point moves it");
-    const EmbeddingD bad_cell[] = {{1, {0.5, 0.5, 0.5}}};
-    CHECK(!DmffdSolver::create(d, bad_cell).ok());
-    const EmbeddingD bad_stu[] = {{0, {0.5, std::nan(""), 0.5}}};
-    CHECK(!DmffdSolver::create(d, bad_stu).ok());
-    const std::vector<EmbeddingD> too_many((std::size_t(1) << 18) + 1, {0, {0.5, 0.5, 0.5}});
-    CHECK(DmffdSolver::create(d, too_many).status().message() ==
+    const lattice::EmbeddingD bad_cell[] = {{1, {0.5, 0.5, 0.5}}};
+    CHECK(!control::DmffdSolver::create(d, bad_cell).ok());
+    const lattice::EmbeddingD bad_stu[] = {{0, {0.5, std::nan(""), 0.5}}};
+    CHECK(!control::DmffdSolver::create(d, bad_stu).ok());
+    const std::vector<lattice::EmbeddingD> too_many((std::size_t(1) << 18) + 1,
+                                                    {0, {0.5, 0.5, 0.5}});
+    CHECK(control::DmffdSolver::create(d, too_many).status().message() ==
           "DMFFD: 262145 points, at most 262144 per solver");
-    const EmbeddingD good[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.0, 1.0, 0.25}}};
-    CHECK(!DmffdSolver::create(d, good, {-1.0}).ok());
+    const lattice::EmbeddingD good[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.0, 1.0, 0.25}}};
+    CHECK(!control::DmffdSolver::create(d, good, {-1.0}).ok());
 
-    const DmffdSolver solver = make_solver(d, good);
-    DmffdWorkspace ws(solver);
+    const control::DmffdSolver solver = make_solver(d, good);
+    control::DmffdWorkspace ws(solver);
     std::vector<glm::dvec3> control = rest_copy(lattice);
     const std::vector<glm::dvec3> nan_target = {glm::dvec3(0.0), glm::dvec3(std::nan(""))};
     CHECK(solver
@@ -405,8 +422,9 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
                .apply_displacements(std::span<const glm::dvec3>(one),
                                     std::span<glm::dvec3>(control), ws)
                .ok());
-    const DmffdSolver other = make_solver(d, std::span<const EmbeddingD>(good, 1));
-    DmffdWorkspace other_ws(other);
+    const control::DmffdSolver other =
+        make_solver(d, std::span<const lattice::EmbeddingD>(good, 1));
+    control::DmffdWorkspace other_ws(other);
     const std::vector<glm::dvec3> two(2);
     CHECK(solver
               .apply_displacements(std::span<const glm::dvec3>(two), std::span<glm::dvec3>(control),
@@ -414,7 +432,7 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
               .message() == "DMFFD: the workspace was made for another solver");
     // Without regularization a well-posed request is solved exactly; the same point twice
     // (a singular A A^T) needs the default.
-    CHECK(DmffdSolver::create(d, good, {0.0}).ok());
-    const EmbeddingD twice[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.5, 0.5, 0.5}}};
-    CHECK(DmffdSolver::create(d, twice).ok());
+    CHECK(control::DmffdSolver::create(d, good, {0.0}).ok());
+    const lattice::EmbeddingD twice[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.5, 0.5, 0.5}}};
+    CHECK(control::DmffdSolver::create(d, twice).ok());
 }

@@ -21,12 +21,12 @@ namespace {
 
 constexpr double two_pi = 6.28318530717958647692;
 
-std::shared_ptr<const SpringNetwork> make_network(const Lattice& lattice,
-                                                  const MassSpringParams& params,
-                                                  std::span<const std::uint32_t> pinned = {}) {
-    Result<SpringNetwork> made = SpringNetwork::create(lattice, params, pinned);
+std::shared_ptr<const control::SpringNetwork> make_network(
+    const lattice::Lattice& lattice, const control::MassSpringParams& params,
+    std::span<const std::uint32_t> pinned = {}) {
+    Result<control::SpringNetwork> made = control::SpringNetwork::create(lattice, params, pinned);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
-    return std::make_shared<const SpringNetwork>(std::move(made).value());
+    return std::make_shared<const control::SpringNetwork>(std::move(made).value());
 }
 
 // Neighbour pairs (a < b) of the lattice grid, found by brute force: grid offsets in {-1,0,1}^3
@@ -35,8 +35,8 @@ struct Pair {
     std::size_t a, b;
     double rest;
 };
-std::vector<Pair> neighbour_pairs(const Lattice& lattice, int max_nonzero) {
-    const LatticeDims& d = lattice.dims();
+std::vector<Pair> neighbour_pairs(const lattice::Lattice& lattice, int max_nonzero) {
+    const lattice::LatticeDims& d = lattice.dims();
     std::vector<Pair> pairs;
     for (std::uint32_t k = 0; k < d.nz; ++k)
         for (std::uint32_t j = 0; j < d.ny; ++j)
@@ -61,14 +61,16 @@ std::vector<Pair> neighbour_pairs(const Lattice& lattice, int max_nonzero) {
     return pairs;
 }
 
-int nonzero_of(SpringSet set) {
-    return set == SpringSet::edges ? 1 : set == SpringSet::edges_and_face_diagonals ? 2 : 3;
+int nonzero_of(control::SpringSet set) {
+    return set == control::SpringSet::edges                      ? 1
+           : set == control::SpringSet::edges_and_face_diagonals ? 2
+                                                                 : 3;
 }
 
 // Total energy with the anchors at `anchors`: kinetic (world frame) + springs + anchors +
 // gravity, from the parameters alone (conserved up to damping while the anchors stand still).
-double energy(std::span<const Pair> springs, const MassSpringParams& p,
-              const MassSpringController& c, std::span<const glm::dvec3> anchors) {
+double energy(std::span<const Pair> springs, const control::MassSpringParams& p,
+              const control::MassSpringController& c, std::span<const glm::dvec3> anchors) {
     const double m = p.mass, w = two_pi * p.spring_frequency, wa = two_pi * p.anchor_frequency;
     const double k = m * w * w, ka = m * wa * wa;
     double e = 0.0;
@@ -88,25 +90,28 @@ double energy(std::span<const Pair> springs, const MassSpringParams& p,
 }  // namespace
 
 TEST_CASE("the network has one spring per neighbour pair and a stable step") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.5}}, {5, 6, 7});
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.5}}, {5, 6, 7});
     const std::size_t nx = 5, ny = 6, nz = 7;
     const std::size_t edges = (nx - 1) * ny * nz + nx * (ny - 1) * nz + nx * ny * (nz - 1);
     const std::size_t faces =
         2 * ((nx - 1) * (ny - 1) * nz + (nx - 1) * ny * (nz - 1) + nx * (ny - 1) * (nz - 1));
     const std::size_t bodies = 4 * (nx - 1) * (ny - 1) * (nz - 1);
-    for (SpringSet set : {SpringSet::edges, SpringSet::edges_and_face_diagonals, SpringSet::all}) {
-        MassSpringParams p;
+    for (control::SpringSet set :
+         {control::SpringSet::edges, control::SpringSet::edges_and_face_diagonals,
+          control::SpringSet::all}) {
+        control::MassSpringParams p;
         p.springs = set;
         const auto network = make_network(lattice, p);
-        const std::size_t expected = set == SpringSet::edges ? edges
-                                     : set == SpringSet::edges_and_face_diagonals
+        const std::size_t expected = set == control::SpringSet::edges ? edges
+                                     : set == control::SpringSet::edges_and_face_diagonals
                                          ? edges + faces
                                          : edges + faces + bodies;
         CHECK(network->springs().size() == expected);
         const std::vector<Pair> pairs = neighbour_pairs(lattice, nonzero_of(set));
         REQUIRE(pairs.size() == expected);
         std::vector<std::pair<std::size_t, std::size_t>> mine, theirs;
-        for (const Spring& s : network->springs()) {
+        for (const control::Spring& s : network->springs()) {
             CHECK(s.a < s.b);
             mine.emplace_back(s.a, s.b);
         }
@@ -118,7 +123,9 @@ TEST_CASE("the network has one spring per neighbour pair and a stable step") {
 
         // h divides the base step, and h^2 w^2 + 2 h g <= 4 with the Gershgorin bounds of an
         // interior mass (degree 6, 18 or 26).
-        const double degree = set == SpringSet::edges ? 6 : set == SpringSet::all ? 26 : 18;
+        const double degree = set == control::SpringSet::edges ? 6
+                              : set == control::SpringSet::all ? 26
+                                                               : 18;
         const double w = two_pi * p.spring_frequency, wa = two_pi * p.anchor_frequency;
         const double w2 = 2 * degree * w * w + wa * wa;
         const double g =
@@ -132,18 +139,19 @@ TEST_CASE("the network has one spring per neighbour pair and a stable step") {
 }
 
 TEST_CASE("a hanging lattice converges to static equilibrium: spring forces balance gravity") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
-    const LatticeDims& d = lattice.dims();
-    MassSpringParams p;
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
+    const lattice::LatticeDims& d = lattice.dims();
+    control::MassSpringParams p;
     p.gravity = {0.0, -9.81, 0.0};
     p.anchor_frequency = 0.0;  // hangs from its pinned top layer only
     p.spring_damping_ratio = 1.0;
-    p.springs = SpringSet::all;
+    p.springs = control::SpringSet::all;
     std::vector<std::uint32_t> top;
     for (std::uint32_t k = 0; k < d.nz; ++k)
         for (std::uint32_t i = 0; i < d.nx; ++i)
             top.push_back(static_cast<std::uint32_t>(d.point_index(i, d.ny - 1, k)));
-    MassSpringController hanging(make_network(lattice, p, top));
+    control::MassSpringController hanging(make_network(lattice, p, top));
     const std::vector<glm::vec3> rest = lattice.rest_points_float();
     std::vector<glm::vec3> out(rest.size());
     for (int frame = 0; frame < 60 * 20; ++frame) {
@@ -174,15 +182,17 @@ TEST_CASE("a hanging lattice converges to static equilibrium: spring forces bala
 }
 
 TEST_CASE("with damping the energy decreases over every window of 10 steps") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
     std::mt19937_64 rng(51);
-    for (MassSpringPreset preset :
-         {MassSpringPreset::soft, MassSpringPreset::medium, MassSpringPreset::stiff}) {
+    for (control::MassSpringPreset preset :
+         {control::MassSpringPreset::soft, control::MassSpringPreset::medium,
+          control::MassSpringPreset::stiff}) {
         for (bool with_gravity : {false, true}) {
-            MassSpringParams p = mass_spring_preset(preset);
+            control::MassSpringParams p = control::mass_spring_preset(preset);
             if (with_gravity) p.gravity = {0.0, -9.81, 0.0};
             INFO("preset " << int(preset) << ", gravity " << with_gravity);
-            MassSpringController c(make_network(lattice, p));
+            control::MassSpringController c(make_network(lattice, p));
             const std::vector<Pair> springs = neighbour_pairs(lattice, nonzero_of(p.springs));
             const double h = c.network().time_step();
             const std::vector<glm::vec3> rest = lattice.rest_points_float();
@@ -218,9 +228,11 @@ TEST_CASE("with damping the energy decreases over every window of 10 steps") {
 }
 
 TEST_CASE("the stiffest preset stays stable for 10,000 steps at 60 Hz while driven") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
-    const MassSpringParams p = mass_spring_preset(MassSpringPreset::stiff);
-    MassSpringController c(make_network(lattice, p));
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
+    const control::MassSpringParams p =
+        control::mass_spring_preset(control::MassSpringPreset::stiff);
+    control::MassSpringController c(make_network(lattice, p));
     const auto rest = lattice.rest_points();
     std::vector<glm::vec3> driven(rest.size()), out(rest.size());
     auto drive = [&](double t) {
@@ -270,10 +282,10 @@ TEST_CASE("the stiffest preset stays stable for 10,000 steps at 60 Hz while driv
 }
 
 TEST_CASE("two runs are bit-identical, and reset starts over") {
-    const Lattice lattice = test::twisted_lattice({5, 5, 6});
-    const MassSpringParams p;
+    const lattice::Lattice lattice = test::twisted_lattice({5, 5, 6});
+    const control::MassSpringParams p;
     const auto network = make_network(lattice, p);
-    auto run = [&](MassSpringController& c) {
+    auto run = [&](control::MassSpringController& c) {
         std::mt19937_64 rng(52);
         const std::vector<glm::vec3> rest = lattice.rest_points_float();
         std::vector<glm::vec3> out(rest.size());
@@ -287,7 +299,7 @@ TEST_CASE("two runs are bit-identical, and reset starts over") {
         }
         return out;
     };
-    MassSpringController first(network), second(network);
+    control::MassSpringController first(network), second(network);
     const std::vector<glm::vec3> a = run(first), b = run(second);
     REQUIRE(a.size() == b.size());
     CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec3)) == 0);
@@ -301,13 +313,14 @@ TEST_CASE("two runs are bit-identical, and reset starts over") {
 }
 
 TEST_CASE("while the driven positions stand still the motion does not depend on the frame rate") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
-    MassSpringParams p;
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
+    control::MassSpringParams p;
     p.gravity = {0.0, -9.81, 0.0};
     const auto network = make_network(lattice, p);
     const std::vector<glm::vec3> rest = lattice.rest_points_float();
     auto run = [&](int fps) {
-        MassSpringController c(network);
+        control::MassSpringController c(network);
         c.external_forces()[7] = {3.0, 0.0, 1.0};
         std::vector<glm::vec3> out(rest.size());
         for (int frame = 0; frame < fps; ++frame) {
@@ -323,10 +336,11 @@ TEST_CASE("while the driven positions stand still the motion does not depend on 
 }
 
 TEST_CASE("a jiggle: the lattice lags, overshoots and settles on its driven position") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
     const auto rest = lattice.rest_points();
     const std::uint32_t pinned[] = {0};
-    MassSpringController c(make_network(lattice, MassSpringParams(), pinned));
+    control::MassSpringController c(make_network(lattice, control::MassSpringParams(), pinned));
     std::vector<glm::vec3> driven(rest.size()), out(rest.size());
     double lag = 0.0, overshoot = 0.0, residual = 0.0;
     const std::size_t centre = lattice.dims().point_index(2, 2, 2);
@@ -352,28 +366,29 @@ TEST_CASE("a jiggle: the lattice lags, overshoots and settles on its driven posi
 }
 
 TEST_CASE("bad mass-spring input is an error and leaves the state alone") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
-    MassSpringParams bad;
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
+    control::MassSpringParams bad;
     bad.mass = 0.0;
-    CHECK(!SpringNetwork::create(lattice, bad).ok());
+    CHECK(!control::SpringNetwork::create(lattice, bad).ok());
     bad = {};
     bad.spring_frequency = std::nan("");
-    CHECK(!SpringNetwork::create(lattice, bad).ok());
+    CHECK(!control::SpringNetwork::create(lattice, bad).ok());
     bad = {};
     bad.gravity.y = INFINITY;
-    CHECK(SpringNetwork::create(lattice, bad).status().message() ==
+    CHECK(control::SpringNetwork::create(lattice, bad).status().message() ==
           "mass-spring: gravity is not finite");
     bad = {};
     bad.anchor_damping_ratio = -1.0;
-    CHECK(!SpringNetwork::create(lattice, bad).ok());
+    CHECK(!control::SpringNetwork::create(lattice, bad).ok());
     bad = {};
     bad.max_steps_per_update = 0;
-    CHECK(!SpringNetwork::create(lattice, bad).ok());
+    CHECK(!control::SpringNetwork::create(lattice, bad).ok());
     const std::uint32_t pinned[] = {3, 64};
-    CHECK(SpringNetwork::create(lattice, {}, pinned).status().message() ==
+    CHECK(control::SpringNetwork::create(lattice, {}, pinned).status().message() ==
           "mass-spring: pinned[1] = 64 is not a control point of the 4x4x4 lattice");
 
-    MassSpringController c(make_network(lattice, {}));
+    control::MassSpringController c(make_network(lattice, {}));
     std::vector<glm::vec3> out = lattice.rest_points_float();
     REQUIRE(c.update({1.0 / 60}, out).ok());
     const std::vector<glm::dvec3> before(c.positions().begin(), c.positions().end());

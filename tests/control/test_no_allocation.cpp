@@ -25,26 +25,30 @@ TEST_CASE("the counter sees allocations") {
 }
 
 TEST_CASE("steady-state frames of a driven lattice + jiggle + RBF + DMFFD stack allocate nothing") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {6, 8, 6});
-    const LatticeDims& d = lattice.dims();
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {6, 8, 6});
+    const lattice::LatticeDims& d = lattice.dims();
     const long before_setup = test::allocation_count();
-    ControllerStack stack(lattice);
-    MassSpringController* jiggle_ptr = test::push_driven_jiggle(stack, lattice);
+    control::ControllerStack stack(lattice);
+    control::MassSpringController* jiggle_ptr = test::push_driven_jiggle(stack, lattice);
 
-    Result<RbfInterpolation> rbf = RbfInterpolation::create(lattice);
+    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(lattice);
     REQUIRE(rbf.ok());
-    auto bend = std::make_unique<RbfController>(
-        std::make_shared<const RbfInterpolation>(std::move(rbf).value()), TargetMode::positions);
-    RbfController* bend_ptr = bend.get();
+    auto bend = std::make_unique<control::RbfController>(
+        std::make_shared<const control::RbfInterpolation>(std::move(rbf).value()),
+        control::TargetMode::positions);
+    control::RbfController* bend_ptr = bend.get();
     REQUIRE(stack.push(std::move(bend)).ok());
 
-    std::vector<Embedding> handles;
+    std::vector<lattice::Embedding> handles;
     for (std::uint32_t i = 0; i < 20; ++i)
         handles.push_back({i * 7 % d.cell_count(), {0.25f, 0.5f, 0.75f}});
-    Result<DmffdSolver> solver = DmffdSolver::create(d, std::span<const Embedding>(handles));
+    Result<control::DmffdSolver> solver =
+        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(handles));
     REQUIRE(solver.ok());
-    auto drag = std::make_unique<DmffdController>(
-        std::make_shared<const DmffdSolver>(std::move(solver).value()), TargetMode::displacements);
+    auto drag = std::make_unique<control::DmffdController>(
+        std::make_shared<const control::DmffdSolver>(std::move(solver).value()),
+        control::TargetMode::displacements);
     const std::vector<glm::vec3> pull(handles.size(), glm::vec3(0.0f, 0.05f, 0.0f));
     REQUIRE(drag->set_targets(pull).ok());
     REQUIRE(stack.push(std::move(drag)).ok());
@@ -52,15 +56,15 @@ TEST_CASE("steady-state frames of a driven lattice + jiggle + RBF + DMFFD stack 
     std::vector<glm::vec3> out(d.point_count());
     CHECK(test::allocation_count() - before_setup >
           20);  // the library's own allocations are counted
-    const Aabb box = lattice.control_bounds();
+    const lattice::Aabb box = lattice.control_bounds();
     long during = 0;
     for (int frame = 0; frame < 200; ++frame) {
         const long before = test::allocation_count();
         const float t = float(frame) / 60.0f;
         const glm::mat4 joint =
             glm::rotate(glm::mat4(1.0f), 0.5f * std::sin(3.0f * t), glm::vec3(0.0f, 1.0f, 0.0f));
-        REQUIRE(bend_targets(bend_ptr->interpolation(), box, 0.8 * std::sin(2.0 * t),
-                             bend_ptr->targets())
+        REQUIRE(control::bend_targets(bend_ptr->interpolation(), box, 0.8 * std::sin(2.0 * t),
+                                      bend_ptr->targets())
                     .ok());
         for (glm::dvec3& f : jiggle_ptr->external_forces())
             f = glm::dvec3(0.0, 0.0, frame < 30 ? 1.0 : 0.0);

@@ -16,15 +16,17 @@ using namespace latticeskin;
 
 namespace {
 
-RbfInterpolation make_rbf(const Lattice& lattice, std::span<const std::uint32_t> points,
-                          bool affine) {
-    Result<RbfInterpolation> made = RbfInterpolation::create(lattice, points, {affine});
+control::RbfInterpolation make_rbf(const lattice::Lattice& lattice,
+                                   std::span<const std::uint32_t> points, bool affine) {
+    Result<control::RbfInterpolation> made =
+        control::RbfInterpolation::create(lattice, points, {affine});
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
 
 // The control points after moving the interpolation points to `targets` (double throughout).
-std::vector<glm::dvec3> interpolate(const Lattice& lattice, const RbfInterpolation& rbf,
+std::vector<glm::dvec3> interpolate(const lattice::Lattice& lattice,
+                                    const control::RbfInterpolation& rbf,
                                     std::span<const glm::dvec3> targets) {
     const auto rest = rbf.interpolation_rest_points();
     std::vector<glm::dvec3> motion(targets.size());
@@ -36,7 +38,7 @@ std::vector<glm::dvec3> interpolate(const Lattice& lattice, const RbfInterpolati
     return points;
 }
 
-std::vector<std::uint32_t> random_points(std::mt19937_64& rng, const LatticeDims& dims,
+std::vector<std::uint32_t> random_points(std::mt19937_64& rng, const lattice::LatticeDims& dims,
                                          std::size_t count) {
     std::vector<std::uint32_t> all(dims.point_count());
     for (std::uint32_t i = 0; i < all.size(); ++i)
@@ -50,15 +52,15 @@ std::vector<std::uint32_t> random_points(std::mt19937_64& rng, const LatticeDims
 
 TEST_CASE("the interpolation points land on their targets") {
     std::mt19937_64 rng(31);
-    const Lattice box = test::box_lattice({{-1.0, 0.0, 2.0}, {2.0, 1.5, 3.0}}, {6, 7, 5});
-    const Lattice twisted = test::twisted_lattice({6, 6, 8});
-    for (const Lattice* lattice : {&box, &twisted}) {
+    const lattice::Lattice box = test::box_lattice({{-1.0, 0.0, 2.0}, {2.0, 1.5, 3.0}}, {6, 7, 5});
+    const lattice::Lattice twisted = test::twisted_lattice({6, 6, 8});
+    for (const lattice::Lattice* lattice : {&box, &twisted}) {
         const double size = test::lattice_size(*lattice);
-        const std::vector<std::uint32_t> corners = lattice_corners(lattice->dims());
+        const std::vector<std::uint32_t> corners = control::lattice_corners(lattice->dims());
         const std::vector<std::uint32_t> scattered = random_points(rng, lattice->dims(), 40);
         for (const auto* points : {&corners, &scattered}) {
             for (bool affine : {true, false}) {
-                const RbfInterpolation rbf = make_rbf(*lattice, *points, affine);
+                const control::RbfInterpolation rbf = make_rbf(*lattice, *points, affine);
                 std::vector<glm::dvec3> targets;
                 for (const glm::dvec3& x : rbf.interpolation_rest_points())
                     targets.push_back(x + test::random_vector(rng, 0.2 * size));
@@ -75,13 +77,13 @@ TEST_CASE("the interpolation points land on their targets") {
 
 TEST_CASE("with the affine term an affine motion of the corners moves every control point alike") {
     std::mt19937_64 rng(32);
-    const Lattice box = test::box_lattice({{-1.0, 0.0, 2.0}, {2.0, 1.5, 3.0}}, {6, 7, 5});
-    const Lattice twisted = test::twisted_lattice({6, 6, 8});
-    for (const Lattice* lattice : {&box, &twisted}) {
+    const lattice::Lattice box = test::box_lattice({{-1.0, 0.0, 2.0}, {2.0, 1.5, 3.0}}, {6, 7, 5});
+    const lattice::Lattice twisted = test::twisted_lattice({6, 6, 8});
+    for (const lattice::Lattice* lattice : {&box, &twisted}) {
         const double size = test::lattice_size(*lattice);
         const std::vector<std::uint32_t> scattered = random_points(rng, lattice->dims(), 25);
-        for (const auto& points : {lattice_corners(lattice->dims()), scattered}) {
-            const RbfInterpolation rbf = make_rbf(*lattice, points, true);
+        for (const auto& points : {control::lattice_corners(lattice->dims()), scattered}) {
+            const control::RbfInterpolation rbf = make_rbf(*lattice, points, true);
             for (int trial = 0; trial < 5; ++trial) {
                 const glm::dmat3 a = test::random_linear_map(rng);
                 const glm::dvec3 b = test::random_vector(rng, size);
@@ -123,7 +125,7 @@ struct BoxCornerRbf {
     double lambda0 = 0.0;
     glm::dvec3 lambda{0.0};
 
-    explicit BoxCornerRbf(const Aabb& box)
+    explicit BoxCornerRbf(const lattice::Aabb& box)
         : centre(0.5 * (box.min + box.max)), half(0.5 * box.extent()) {
         for (int i = 0; i < 8; ++i) {
             sigma[i] = {(i & 1) ? 1.0 : -1.0, (i & 2) ? 1.0 : -1.0, (i & 4) ? 1.0 : -1.0};
@@ -159,9 +161,9 @@ struct BoxCornerRbf {
 
 TEST_CASE("without the affine term the interpolant matches the closed form for box corners") {
     std::mt19937_64 rng(33);
-    const Aabb region{{-1.0, 0.0, 2.0}, {2.0, 1.5, 3.0}};
-    const Lattice lattice = test::box_lattice(region, {7, 6, 5});
-    const RbfInterpolation rbf = make_rbf(lattice, {}, false);
+    const lattice::Aabb region{{-1.0, 0.0, 2.0}, {2.0, 1.5, 3.0}};
+    const lattice::Lattice lattice = test::box_lattice(region, {7, 6, 5});
+    const control::RbfInterpolation rbf = make_rbf(lattice, {}, false);
     const BoxCornerRbf closed(lattice.control_bounds());
     const double size = test::lattice_size(lattice);
     double worst_ratio = 0.0;
@@ -194,8 +196,9 @@ TEST_CASE("without the affine term the interpolant matches the closed form for b
 TEST_CASE(
     "without the affine term a translation errs by at most (1 - kappa)|t|, most at the centre") {
     // A cube lattice with an odd number of points per axis, so a control point sits at the centre.
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 2.0, 2.0}}, {7, 7, 7});
-    const RbfInterpolation rbf = make_rbf(lattice, {}, false);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 2.0, 2.0}}, {7, 7, 7});
+    const control::RbfInterpolation rbf = make_rbf(lattice, {}, false);
     const BoxCornerRbf closed(lattice.control_bounds());
     const double sqrt2 = std::sqrt(2.0), sqrt3 = std::sqrt(3.0);
     CHECK(closed.kappa() ==
@@ -233,14 +236,14 @@ TEST_CASE(
 }
 
 TEST_CASE("bend_along_y bends the box's axis into an arc of the same length") {
-    const Aabb box{{-1.0, 2.0, -0.5}, {1.0, 5.0, 0.5}};
+    const lattice::Aabb box{{-1.0, 2.0, -0.5}, {1.0, 5.0, 0.5}};
     const double height = 3.0;
     for (double angle : {0.8, -1.2, 1e-12}) {
         INFO("angle " << angle);
         const double radius = height / angle;
         const glm::dvec3 pivot(radius, box.min.y, 0.0);  // centre of curvature (centre.x = 0)
         for (double y : {2.0, 3.0, 4.5, 5.0}) {
-            const glm::dvec3 axis = bend_along_y({0.0, y, 0.25}, box, angle);
+            const glm::dvec3 axis = control::bend_along_y({0.0, y, 0.25}, box, angle);
             const double theta = angle * (y - box.min.y) / height;
             CHECK(axis.z == 0.25);
             if (std::abs(angle) > 1e-6) {
@@ -253,23 +256,24 @@ TEST_CASE("bend_along_y bends the box's axis into an arc of the same length") {
                 CHECK(glm::length(axis - glm::dvec3(0.0, y, 0.25)) <= 1e-9);
             }
             // An offset from the axis stays perpendicular to the arc, at the same distance.
-            const glm::dvec3 off = bend_along_y({0.6, y, 0.25}, box, angle);
+            const glm::dvec3 off = control::bend_along_y({0.6, y, 0.25}, box, angle);
             CHECK(glm::length(off - axis) == doctest::Approx(0.6).epsilon(1e-12));
             CHECK(std::abs(glm::dot(off - axis,
                                     glm::dvec3(std::sin(theta), std::cos(theta), 0.0))) <= 1e-12);
         }
         // The bottom stays put.
-        CHECK(glm::length(bend_along_y({0.7, 2.0, 0.1}, box, angle) - glm::dvec3(0.7, 2.0, 0.1)) <=
-              1e-15);
+        CHECK(glm::length(control::bend_along_y({0.7, 2.0, 0.1}, box, angle) -
+                          glm::dvec3(0.7, 2.0, 0.1)) <= 1e-15);
     }
-    CHECK(bend_along_y({0.3, 4.0, 0.2}, box, 0.0) == glm::dvec3(0.3, 4.0, 0.2));
+    CHECK(control::bend_along_y({0.3, 4.0, 0.2}, box, 0.0) == glm::dvec3(0.3, 4.0, 0.2));
 }
 
 TEST_CASE("an RBF bend of a box lattice moves its corners onto the bend and stays a lattice") {
-    const Lattice lattice = test::box_lattice({{-0.5, 0.0, -0.5}, {0.5, 2.0, 0.5}}, {5, 8, 5});
-    auto rbf = std::make_shared<const RbfInterpolation>(make_rbf(lattice, {}, true));
-    RbfController controller(rbf, TargetMode::positions);
-    const Aabb box = lattice.control_bounds();
+    const lattice::Lattice lattice =
+        test::box_lattice({{-0.5, 0.0, -0.5}, {0.5, 2.0, 0.5}}, {5, 8, 5});
+    auto rbf = std::make_shared<const control::RbfInterpolation>(make_rbf(lattice, {}, true));
+    control::RbfController controller(rbf, control::TargetMode::positions);
+    const lattice::Aabb box = lattice.control_bounds();
     std::vector<glm::vec3> points = lattice.rest_points_float();
 
     // At rest (targets = rest corners) the controller passes its input through.
@@ -278,16 +282,17 @@ TEST_CASE("an RBF bend of a box lattice moves its corners onto the bend and stay
         CHECK(glm::length(glm::dvec3(points[k]) - lattice.rest_points()[k]) <= 1e-6);
 
     const double angle = 1.2;
-    REQUIRE(bend_targets(*rbf, box, angle, controller.targets()).ok());
+    REQUIRE(control::bend_targets(*rbf, box, angle, controller.targets()).ok());
     points = lattice.rest_points_float();
     REQUIRE(controller.update({1.0 / 60}, points).ok());
     const auto corners = rbf->interpolation_points();
     for (std::size_t i = 0; i < corners.size(); ++i) {
-        const glm::dvec3 expected = bend_along_y(lattice.rest_points()[corners[i]], box, angle);
+        const glm::dvec3 expected =
+            control::bend_along_y(lattice.rest_points()[corners[i]], box, angle);
         CHECK(glm::length(glm::dvec3(points[corners[i]]) - expected) <= 1e-5);
     }
     // The middle column moves toward +x more the higher it is, and the lattice does not fold.
-    const LatticeDims& d = lattice.dims();
+    const lattice::LatticeDims& d = lattice.dims();
     double previous = -1.0;
     for (std::uint32_t j = 1; j < d.ny; ++j) {
         const std::size_t k = d.point_index(2, j, 2);
@@ -296,14 +301,15 @@ TEST_CASE("an RBF bend of a box lattice moves its corners onto the bend and stay
         previous = dx;
     }
     std::vector<glm::dvec3> bent(points.begin(), points.end());
-    const Result<Lattice> bent_lattice = Lattice::create(d, bent);
+    const Result<lattice::Lattice> bent_lattice = lattice::Lattice::create(d, bent);
     CHECK_MESSAGE(bent_lattice.ok(), bent_lattice.status().message());
 }
 
 TEST_CASE("the RBF controller in displacement mode moves the points on top of its input") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
-    auto rbf = std::make_shared<const RbfInterpolation>(make_rbf(lattice, {}, true));
-    RbfController controller(rbf, TargetMode::displacements);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
+    auto rbf = std::make_shared<const control::RbfInterpolation>(make_rbf(lattice, {}, true));
+    control::RbfController controller(rbf, control::TargetMode::displacements);
     const glm::vec3 below_shift(0.5f, 0.0f, -0.25f);
     const glm::dvec3 lift(0.0, 0.1, 0.0);
     for (glm::dvec3& t : controller.targets())
@@ -319,36 +325,39 @@ TEST_CASE("the RBF controller in displacement mode moves the points on top of it
 }
 
 TEST_CASE("degenerate RBF choices are errors") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
-    const LatticeDims& d = lattice.dims();
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
+    const lattice::LatticeDims& d = lattice.dims();
     const std::uint32_t repeated[] = {0, 5, 0, 63};
-    CHECK(RbfInterpolation::create(lattice, repeated).status().message() ==
+    CHECK(control::RbfInterpolation::create(lattice, repeated).status().message() ==
           "RBF: interpolation point 0 given twice");
     const std::uint32_t outside[] = {0, 64};
-    CHECK(RbfInterpolation::create(lattice, outside).status().code() ==
+    CHECK(control::RbfInterpolation::create(lattice, outside).status().code() ==
           StatusCode::invalid_argument);
     const std::uint32_t three[] = {0, 3, 12};
-    CHECK(!RbfInterpolation::create(lattice, three).ok());
-    CHECK(RbfInterpolation::create(lattice, three, {false}).ok());
+    CHECK(!control::RbfInterpolation::create(lattice, three).ok());
+    CHECK(control::RbfInterpolation::create(lattice, three, {false}).ok());
     // The 4 corners of the bottom face are coplanar: the affine term is undetermined.
     const std::uint32_t coplanar[] = {0, 3, static_cast<std::uint32_t>(d.point_index(0, 0, 3)),
                                       static_cast<std::uint32_t>(d.point_index(3, 0, 3))};
-    const Result<RbfInterpolation> flat = RbfInterpolation::create(lattice, coplanar);
+    const Result<control::RbfInterpolation> flat =
+        control::RbfInterpolation::create(lattice, coplanar);
     CHECK(flat.status().code() == StatusCode::invalid_data);
     CHECK(flat.status().message().find("coplanar") != std::string::npos);
-    CHECK(RbfInterpolation::create(lattice, coplanar, {false}).ok());
+    CHECK(control::RbfInterpolation::create(lattice, coplanar, {false}).ok());
 
     std::vector<std::uint32_t> too_many(2049);
     for (std::uint32_t i = 0; i < too_many.size(); ++i)
         too_many[i] = i;
-    const Lattice big = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {16, 16, 16});
-    CHECK(RbfInterpolation::create(big, too_many).status().message() ==
+    const lattice::Lattice big =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {16, 16, 16});
+    CHECK(control::RbfInterpolation::create(big, too_many).status().message() ==
           "RBF: 2049 interpolation points for 4096 control points; at most 2048, and at most "
           "67108864 weights");
 
-    const RbfInterpolation rbf = make_rbf(lattice, {}, true);
+    const control::RbfInterpolation rbf = make_rbf(lattice, {}, true);
     std::vector<glm::dvec3> motion(7), points(64);
     CHECK(!rbf.displace(motion, points).ok());
     std::vector<glm::dvec3> targets(7);
-    CHECK(!bend_targets(rbf, lattice.control_bounds(), 1.0, targets).ok());
+    CHECK(!control::bend_targets(rbf, lattice.control_bounds(), 1.0, targets).ok());
 }

@@ -22,7 +22,7 @@ struct Tube {
     std::vector<std::uint16_t> joints;  // two influences per vertex
     std::vector<float> weights;
 
-    InfluenceView influences() const { return {2, joints, weights}; }
+    control::InfluenceView influences() const { return {2, joints, weights}; }
 };
 
 Tube make_tube(double blend) {
@@ -40,21 +40,22 @@ Tube make_tube(double blend) {
     return tube;
 }
 
-Lattice fitted_box(const std::vector<glm::dvec3>& points, LatticeDims dims) {
-    Aabb bounds;
+lattice::Lattice fitted_box(const std::vector<glm::dvec3>& points, lattice::LatticeDims dims) {
+    lattice::Aabb bounds;
     for (const glm::dvec3& p : points)
         bounds.extend(p);
     const glm::dvec3 margin(0.05 * glm::length(bounds.extent()));
     bounds.min -= margin;
     bounds.max += margin;
-    Result<Lattice> lattice = make_box_lattice(bounds, dims);
+    Result<lattice::Lattice> lattice = lattice::make_box_lattice(bounds, dims);
     REQUIRE(lattice.ok());
     return std::move(lattice).value();
 }
 
-std::vector<Embedding> embed_all(const Lattice& lattice, const std::vector<glm::dvec3>& points) {
-    std::vector<Embedding> embeddings(points.size());
-    const Result<EmbedStats> stats = embed_points(lattice, points, embeddings);
+std::vector<lattice::Embedding> embed_all(const lattice::Lattice& lattice,
+                                          const std::vector<glm::dvec3>& points) {
+    std::vector<lattice::Embedding> embeddings(points.size());
+    const Result<lattice::EmbedStats> stats = lattice::embed_points(lattice, points, embeddings);
     REQUIRE(stats.ok());
     REQUIRE(stats->inside == points.size());
     return embeddings;
@@ -83,19 +84,19 @@ TEST_CASE(
     "skeletal fit: the bind pose gives the rest lattice, a rigid or affine motion of the "
     "whole skeleton moves every control point by it") {
     const Tube tube = make_tube(0.5);
-    const Lattice lattice = fitted_box(tube.positions, {6, 6, 9});
-    const std::vector<Embedding> embeddings = embed_all(lattice, tube.positions);
+    const lattice::Lattice lattice = fitted_box(tube.positions, {6, 6, 9});
+    const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
     for (const std::uint32_t bones : {1u, 2u}) {
-        SkeletalFitOptions options;
+        control::SkeletalFitOptions options;
         options.bones_per_point = bones;
-        const Result<SkeletalLatticeWeights> weights = fit_skeletal_lattice(
+        const Result<control::SkeletalLatticeWeights> weights = control::fit_skeletal_lattice(
             lattice, tube.positions, embeddings, tube.influences(), 2, options);
         REQUIRE(weights.ok());
         const double size = glm::length(lattice.control_bounds().extent());
 
         std::vector<glm::vec3> points(lattice.dims().point_count());
         const std::vector<glm::mat4> bind{glm::mat4(1.0f), glm::mat4(1.0f)};
-        skin_control_points(*weights, bind, points);
+        control::skin_control_points(*weights, bind, points);
         double bind_error = 0.0;
         for (std::size_t c = 0; c < points.size(); ++c) {
             bind_error =
@@ -107,7 +108,7 @@ TEST_CASE(
                            glm::rotate(glm::mat4(1.0f), 0.7f, glm::normalize(glm::vec3(1, 2, 3)));
         motion[0][1] += 0.2f;  // and a shear: the property holds for any affine map
         const std::vector<glm::mat4> moved{motion, motion};
-        skin_control_points(*weights, moved, points);
+        control::skin_control_points(*weights, moved, points);
         double motion_error = 0.0;
         for (std::size_t c = 0; c < points.size(); ++c) {
             const glm::dvec3 expected =
@@ -120,27 +121,27 @@ TEST_CASE(
 
 TEST_CASE("skeletal fit: a bent two-bone tube follows its linear blend skinning") {
     const Tube tube = make_tube(0.5);
-    const Lattice lattice = fitted_box(tube.positions, {7, 7, 12});
-    const std::vector<Embedding> embeddings = embed_all(lattice, tube.positions);
-    const Result<SkeletalLatticeWeights> weights =
-        fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
+    const lattice::Lattice lattice = fitted_box(tube.positions, {7, 7, 12});
+    const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
+    const Result<control::SkeletalLatticeWeights> weights =
+        control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
     REQUIRE(weights.ok());
     CHECK(weights->bones_per_point == 2);
 
-    Aabb bounds;
+    lattice::Aabb bounds;
     for (const glm::dvec3& p : tube.positions)
         bounds.extend(p);
     const double diagonal = glm::length(bounds.extent());
     std::vector<glm::vec3> points(lattice.dims().point_count());
     for (const float angle : {0.4f, 0.9f, 1.4f}) {
         const std::vector<glm::mat4> pose = bent_pose(angle);
-        skin_control_points(*weights, pose, points);
+        control::skin_control_points(*weights, pose, points);
         double sum_sq = 0.0, max_error = 0.0;
         for (std::size_t v = 0; v < tube.positions.size(); ++v) {
-            const double error =
-                glm::length(glm::dvec3(evaluate_ffd(lattice.dims(), points, embeddings[v])) -
-                            lbs(tube, v, pose)) /
-                diagonal;
+            const double error = glm::length(glm::dvec3(lattice::evaluate_ffd(
+                                                 lattice.dims(), points, embeddings[v])) -
+                                             lbs(tube, v, pose)) /
+                                 diagonal;
             sum_sq += error * error;
             max_error = std::max(max_error, error);
         }
@@ -157,43 +158,45 @@ TEST_CASE("skeletal fit: one bone is reproduced exactly, whatever its motion") {
         w = 0.5f;  // both influences on joint 1, unnormalised
     for (std::uint16_t& j : tube.joints)
         j = 1;
-    const Lattice lattice = fitted_box(tube.positions, {5, 5, 7});
-    const std::vector<Embedding> embeddings = embed_all(lattice, tube.positions);
-    const Result<SkeletalLatticeWeights> weights =
-        fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 3);
+    const lattice::Lattice lattice = fitted_box(tube.positions, {5, 5, 7});
+    const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
+    const Result<control::SkeletalLatticeWeights> weights =
+        control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 3);
     REQUIRE(weights.ok());
     const glm::mat4 motion = glm::translate(glm::mat4(1.0f), glm::vec3(1, 2, 3)) *
                              glm::rotate(glm::mat4(1.0f), 2.0f, glm::vec3(0, 1, 0));
     const std::vector<glm::mat4> pose{glm::mat4(1.0f), motion, glm::mat4(1.0f)};
     std::vector<glm::vec3> points(lattice.dims().point_count());
-    skin_control_points(*weights, pose, points);
+    control::skin_control_points(*weights, pose, points);
     for (std::size_t v = 0; v < tube.positions.size(); ++v) {
         const glm::dvec3 expected =
             glm::dvec3(glm::dmat4(motion) * glm::dvec4(tube.positions[v], 1.0));
-        REQUIRE(glm::length(glm::dvec3(evaluate_ffd(lattice.dims(), points, embeddings[v])) -
-                            expected) <= 1e-5);
+        REQUIRE(
+            glm::length(glm::dvec3(lattice::evaluate_ffd(lattice.dims(), points, embeddings[v])) -
+                        expected) <= 1e-5);
     }
 }
 
 TEST_CASE("skeletal fit: bad input is refused with a message") {
     const Tube tube = make_tube(0.5);
-    const Lattice lattice = fitted_box(tube.positions, {5, 5, 6});
-    const std::vector<Embedding> embeddings = embed_all(lattice, tube.positions);
-    const Result<SkeletalLatticeWeights> too_few_joints =
-        fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 1);
+    const lattice::Lattice lattice = fitted_box(tube.positions, {5, 5, 6});
+    const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
+    const Result<control::SkeletalLatticeWeights> too_few_joints =
+        control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 1);
     REQUIRE_FALSE(too_few_joints.ok());
     // Ring 11 (z = 0.55) is the first whose joint-1 weight is not zero padding: vertex 11 * 16.
     CHECK(too_few_joints.status().message() ==
           "skeletal fit: vertex 176: joint 1 beyond the skin's 1 joints");
 
-    const std::span<const Embedding> short_embeddings(embeddings.data(), embeddings.size() - 1);
-    const Result<SkeletalLatticeWeights> mismatch =
-        fit_skeletal_lattice(lattice, tube.positions, short_embeddings, tube.influences(), 2);
+    const std::span<const lattice::Embedding> short_embeddings(embeddings.data(),
+                                                               embeddings.size() - 1);
+    const Result<control::SkeletalLatticeWeights> mismatch = control::fit_skeletal_lattice(
+        lattice, tube.positions, short_embeddings, tube.influences(), 2);
     REQUIRE_FALSE(mismatch.ok());
     CHECK(mismatch.status().code() == StatusCode::invalid_argument);
 
-    SkeletalLatticeWeights corrupt =
-        *fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
+    control::SkeletalLatticeWeights corrupt =
+        *control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
     corrupt.joints[5] = 7;
     CHECK(corrupt.validate().message() ==
           "skeletal weights: control point 2: joint 7 beyond the skin's 2 joints");

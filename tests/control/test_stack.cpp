@@ -20,12 +20,13 @@ using namespace latticeskin;
 namespace {
 
 // Adds a constant offset: a controller whose effect is easy to see in the stack's output.
-class Offset final : public Controller {
+class Offset final : public control::Controller {
 public:
-    Offset(const LatticeDims& dims, glm::vec3 offset) : dims_(dims), offset_(offset) {}
-    const LatticeDims& dims() const override { return dims_; }
-    Status update(const ControlFrame& frame, std::span<glm::vec3> control_points) override {
-        LATTICESKIN_RETURN_IF_ERROR(check_frame("offset", dims_, frame, control_points));
+    Offset(const lattice::LatticeDims& dims, glm::vec3 offset) : dims_(dims), offset_(offset) {}
+    const lattice::LatticeDims& dims() const override { return dims_; }
+    Status update(const control::ControlFrame& frame,
+                  std::span<glm::vec3> control_points) override {
+        LATTICESKIN_RETURN_IF_ERROR(control::check_frame("offset", dims_, frame, control_points));
         for (glm::vec3& p : control_points)
             p = p * scale_ + offset_;
         return {};
@@ -33,15 +34,16 @@ public:
     float scale_ = 1.0f;
 
 private:
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     glm::vec3 offset_;
 };
 
 }  // namespace
 
 TEST_CASE("the stack starts from the rest points and runs its controllers bottom to top") {
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
-    ControllerStack stack(lattice);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
+    control::ControllerStack stack(lattice);
     std::vector<glm::vec3> out(lattice.dims().point_count(), glm::vec3(7.0f));
     REQUIRE(stack.update({1.0 / 60}, out).ok());
     CHECK(out == lattice.rest_points_float());
@@ -57,7 +59,8 @@ TEST_CASE("the stack starts from the rest points and runs its controllers bottom
         CHECK(out[i] == rest[i] * 2.0f + glm::vec3(1.0f, 0.0f, 0.0f));  // scaled, then moved
 
     CHECK(stack.push(nullptr).message() == "controller stack: null controller");
-    CHECK(stack.push(std::make_unique<Offset>(LatticeDims{4, 4, 5}, glm::vec3(0.0f))).message() ==
+    CHECK(stack.push(std::make_unique<Offset>(lattice::LatticeDims{4, 4, 5}, glm::vec3(0.0f)))
+              .message() ==
           "controller stack: controller 2 is for a 4x4x5 lattice, the stack's is 4x4x4");
     std::vector<glm::vec3> short_buffer(10);
     CHECK(stack.update({1.0 / 60}, short_buffer).message() ==
@@ -73,24 +76,27 @@ TEST_CASE("the stack starts from the rest points and runs its controllers bottom
 
 TEST_CASE("a driven lattice with jiggle and direct manipulation on top") {
     std::mt19937_64 rng(61);
-    const Lattice lattice = test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {6, 8, 6});
-    const LatticeDims& d = lattice.dims();
-    ControllerStack stack(lattice);
-    MassSpringController* jiggle_ptr = test::push_driven_jiggle(stack, lattice);
+    const lattice::Lattice lattice =
+        test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {6, 8, 6});
+    const lattice::LatticeDims& d = lattice.dims();
+    control::ControllerStack stack(lattice);
+    control::MassSpringController* jiggle_ptr = test::push_driven_jiggle(stack, lattice);
 
     // Three handles on the surface, held where the user dropped them.
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    std::vector<Embedding> handles;
+    std::vector<lattice::Embedding> handles;
     for (int i = 0; i < 3; ++i)
         handles.push_back(
             {static_cast<std::uint32_t>(rng() % d.cell_count()), {unit(rng), unit(rng), 1.0f}});
-    Result<DmffdSolver> solver = DmffdSolver::create(d, std::span<const Embedding>(handles));
+    Result<control::DmffdSolver> solver =
+        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(handles));
     REQUIRE(solver.ok());
-    auto drag = std::make_unique<DmffdController>(
-        std::make_shared<const DmffdSolver>(std::move(solver).value()), TargetMode::positions);
+    auto drag = std::make_unique<control::DmffdController>(
+        std::make_shared<const control::DmffdSolver>(std::move(solver).value()),
+        control::TargetMode::positions);
     std::vector<glm::vec3> targets;
-    for (const Embedding& e : handles)
-        targets.push_back(evaluate_ffd(d, lattice.rest_points_float(), e) +
+    for (const lattice::Embedding& e : handles)
+        targets.push_back(lattice::evaluate_ffd(d, lattice.rest_points_float(), e) +
                           glm::vec3(0.0f, 0.0f, 0.1f));
     REQUIRE(drag->set_targets(targets).ok());
     REQUIRE(stack.push(std::move(drag)).ok());
@@ -104,7 +110,7 @@ TEST_CASE("a driven lattice with jiggle and direct manipulation on top") {
         REQUIRE(stack.update({1.0 / 60, std::span<const glm::mat4>(&joint, 1)}, out).ok());
         // The handles sit on their targets whatever the layers below do.
         for (std::size_t i = 0; i < handles.size(); ++i)
-            CHECK(glm::length(evaluate_ffd(d, out, handles[i]) - targets[i]) <= 1e-5f);
+            CHECK(glm::length(lattice::evaluate_ffd(d, out, handles[i]) - targets[i]) <= 1e-5f);
         // The jiggle layer lags behind the bone.
         const std::size_t centre = d.point_index(3, 4, 3);
         lag = std::max(lag, std::abs(jiggle_ptr->positions()[centre].x -

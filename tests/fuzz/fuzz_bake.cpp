@@ -15,16 +15,17 @@ namespace {
 using namespace latticeskin;
 
 void load_and_exercise(std::span<const std::uint8_t> bytes) {
-    Result<CharacterAsset> loaded = load_bake(bytes, "fuzz.bake", fuzz::bake_model());
+    Result<character::CharacterAsset> loaded =
+        character::load_bake(bytes, "fuzz.bake", fuzz::bake_model());
     if (!loaded) {
         fuzz::check_refusal(loaded.status(), "fuzz.bake");
         return;
     }
-    if (save_bake(*loaded) != std::vector<std::uint8_t>(bytes.begin(), bytes.end())) {
+    if (character::save_bake(*loaded) != std::vector<std::uint8_t>(bytes.begin(), bytes.end())) {
         fuzz::finding("a loaded bake does not save back to its own bytes");
     }
-    const auto asset = std::make_shared<const CharacterAsset>(std::move(loaded).value());
-    CharacterInstance instance(asset);
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
+    character::CharacterInstance instance(asset);
     if (!asset->model().clips.empty() && !instance.animation().animator().play(0).ok()) {
         fuzz::finding("the bake model's clip does not play");
     }

@@ -13,7 +13,7 @@ namespace {
 using namespace latticeskin;
 
 void load_and_exercise(std::span<const std::uint8_t> bytes) {
-    const Result<Lattice> loaded = load_lattice(bytes, "fuzz.lattice");
+    const Result<lattice::Lattice> loaded = lattice::load_lattice(bytes, "fuzz.lattice");
     if (!loaded) {
         fuzz::check_refusal(loaded.status(), "fuzz.lattice");
         return;

@@ -132,14 +132,14 @@ void import_and_exercise(std::span<const std::uint8_t> bytes, std::string_view n
     play_everything(std::make_shared<const anim::Model>(std::move(imported).value()));
 }
 
-void exercise_lattice(const Lattice& lattice, std::span<const std::uint8_t> bytes) {
-    const std::vector<std::uint8_t> saved = save_lattice(lattice);
+void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint8_t> bytes) {
+    const std::vector<std::uint8_t> saved = lattice::save_lattice(lattice);
     if (!std::equal(saved.begin(), saved.end(), bytes.begin(), bytes.end()))
         finding("a loaded lattice does not save to the bytes it came from");
 
     // Points of the region: its corners and centre, and cell centres and corners.
-    const LatticeDims& dims = lattice.dims();
-    const Aabb& region = lattice.region_bounds();
+    const lattice::LatticeDims& dims = lattice.dims();
+    const lattice::Aabb& region = lattice.region_bounds();
     std::vector<glm::dvec3> points;
     for (int corner = 0; corner < 8; ++corner) {
         points.push_back(glm::mix(region.min, region.max,
@@ -150,33 +150,33 @@ void exercise_lattice(const Lattice& lattice, std::span<const std::uint8_t> byte
     const std::uint32_t step = std::max(1u, cells / 8);
     for (std::uint32_t cell = 0; cell < cells; cell += step) {
         for (const double at : {0.0, 0.5, 1.0}) {
-            points.push_back(
-                evaluate_ffd(dims, lattice.rest_points(), EmbeddingD{cell, glm::dvec3(at)}));
+            points.push_back(lattice::evaluate_ffd(dims, lattice.rest_points(),
+                                                   lattice::EmbeddingD{cell, glm::dvec3(at)}));
         }
     }
     const glm::dvec3 extent = lattice.control_bounds().extent();
     const glm::dvec3 far =
         glm::max(glm::abs(lattice.control_bounds().min), glm::abs(lattice.control_bounds().max));
     const double rounding = 1e-9 * std::max({far.x, far.y, far.z, extent.x, extent.y, extent.z});
-    std::vector<Embedding> embeddings;
+    std::vector<lattice::Embedding> embeddings;
     std::vector<glm::vec3> rest;
     for (const glm::dvec3& x : points) {
-        const EmbedResult result = embed_point(lattice, x);
-        if (result.outcome != EmbedOutcome::inside) continue;
-        const EmbeddingD& e = result.embedding;
-        if (e.cell >= cells || !inside_unit_cube(e.stu, 0.0))
+        const lattice::EmbedResult result = lattice::embed_point(lattice, x);
+        if (result.outcome != lattice::EmbedOutcome::inside) continue;
+        const lattice::EmbeddingD& e = result.embedding;
+        if (e.cell >= cells || !lattice::inside_unit_cube(e.stu, 0.0))
             finding("an embedding outside its lattice");
-        const double error = glm::length(evaluate_ffd(dims, lattice.rest_points(), e) - x);
+        const double error = glm::length(lattice::evaluate_ffd(dims, lattice.rest_points(), e) - x);
         if (!(error <= 1e-6 * lattice.cell_size(e.cell) + rounding))
             finding("a point embedded in a cell that does not hold it");
-        embeddings.push_back(to_float(e));
+        embeddings.push_back(lattice::to_float(e));
         rest.push_back(glm::vec3(x));
     }
-    const Result<CellGroupedEmbeddings> groups =
-        CellGroupedEmbeddings::create(dims, embeddings, rest);
+    const Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(dims, embeddings, rest);
     check(groups.status(), "grouping embeddings");
     std::vector<glm::vec3> out(rest.size());
-    check(deform_points(*groups, lattice.rest_points_float(), out), "deform_points");
+    check(lattice::deform_points(*groups, lattice.rest_points_float(), out), "deform_points");
 }
 
 void load_as_is_and_sealed(std::span<const std::uint8_t> bytes,

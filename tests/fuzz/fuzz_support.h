@@ -38,7 +38,7 @@ void import_and_exercise(std::span<const std::uint8_t> bytes, std::string_view n
 // A lattice that loaded: saving it gives back exactly the loaded bytes; points in its region
 // embed, and an embedding found inside maps back to its point (never a wrong cell); the
 // embedded points deform with the rest control points.
-void exercise_lattice(const Lattice& lattice, std::span<const std::uint8_t> bytes);
+void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint8_t> bytes);
 
 // Runs load(bytes), then, for a framed binary file (lattice, bake) whose checksum does not match
 // its payload, load() again on a copy with the checksum made right: a mutated payload almost

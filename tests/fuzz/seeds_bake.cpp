@@ -11,17 +11,18 @@ using namespace latticeskin;
 
 std::vector<fuzz::Seed> bake_seeds(const std::optional<std::filesystem::path>&) {
     std::vector<fuzz::Seed> seeds;
-    const auto add = [&](const char* name, CharacterOptions options) {
-        Result<CharacterAsset> asset = CharacterAsset::build(fuzz::bake_model(), options);
-        if (asset) seeds.push_back({name, save_bake(*asset)});
+    const auto add = [&](const char* name, character::CharacterOptions options) {
+        Result<character::CharacterAsset> asset =
+            character::CharacterAsset::build(fuzz::bake_model(), options);
+        if (asset) seeds.push_back({name, character::save_bake(*asset)});
     };
-    CharacterOptions coarse;
-    coarse.lattice.resolution = LatticeDims{4, 6, 4};
+    character::CharacterOptions coarse;
+    coarse.lattice.resolution = lattice::LatticeDims{4, 6, 4};
     add("coarse.bake", coarse);
-    CharacterOptions fine;
-    fine.lattice.resolution = LatticeDims{6, 9, 6};
+    character::CharacterOptions fine;
+    fine.lattice.resolution = lattice::LatticeDims{6, 9, 6};
     add("fine.bake", fine);
-    CharacterOptions one_bone = coarse;
+    character::CharacterOptions one_bone = coarse;
     one_bone.skeletal.bones_per_point = 1;
     add("one-bone.bake", one_bone);
     return seeds;

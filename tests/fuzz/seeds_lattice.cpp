@@ -11,20 +11,22 @@ namespace {
 using namespace latticeskin;
 
 std::vector<fuzz::Seed> lattice_seeds(const std::optional<std::filesystem::path>&) {
-    LttOptions coarse;
+    lattice::LttOptions coarse;
     coarse.cubes_per_cell = 0.25;
-    const std::pair<const char*, Result<Lattice>> lattices[] = {
-        {"box-4x4x4", make_box_lattice(Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4})},
-        {"box-6x5x4", make_box_lattice(Aabb{{-1, 0.5, 2}, {1.5, 2, 3}}, {6, 5, 4})},
-        {"bent-6x6x4", make_bent_lattice({6, 6, 4})},
-        {"bulged-5x5x5", make_bulged_lattice({5, 5, 5})},
-        {"twisted-4x4x7", make_twisted_lattice({4, 4, 7})},
-        {"twisted-coarse-5x5x6", make_twisted_lattice({5, 5, 6}, {}, coarse)},
-        {"star-9x9x4", make_star_lattice({9, 9, 4})},
+    const std::pair<const char*, Result<lattice::Lattice>> lattices[] = {
+        {"box-4x4x4", lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4})},
+        {"box-6x5x4",
+         lattice::make_box_lattice(lattice::Aabb{{-1, 0.5, 2}, {1.5, 2, 3}}, {6, 5, 4})},
+        {"bent-6x6x4", lattice::make_bent_lattice({6, 6, 4})},
+        {"bulged-5x5x5", lattice::make_bulged_lattice({5, 5, 5})},
+        {"twisted-4x4x7", lattice::make_twisted_lattice({4, 4, 7})},
+        {"twisted-coarse-5x5x6", lattice::make_twisted_lattice({5, 5, 6}, {}, coarse)},
+        {"star-9x9x4", lattice::make_star_lattice({9, 9, 4})},
     };
     std::vector<fuzz::Seed> seeds;
     for (const auto& [name, lattice] : lattices) {
-        if (lattice) seeds.push_back({std::string(name) + ".lattice", save_lattice(*lattice)});
+        if (lattice)
+            seeds.push_back({std::string(name) + ".lattice", lattice::save_lattice(*lattice)});
     }
     return seeds;
 }

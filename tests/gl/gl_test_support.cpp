@@ -28,8 +28,8 @@ GLenum gl_error(const gl::GlFunctions& gl) {
     return first;
 }
 
-Lattice make_lattice(gl::LatticeShape shape) {
-    Lattice lattice;
+TestLattice make_lattice(gl::LatticeShape shape) {
+    TestLattice lattice;
     lattice.shape = shape;
     for (int k = 0; k < shape.nz; ++k) {
         for (int j = 0; j < shape.ny; ++j) {
@@ -55,15 +55,15 @@ Lattice make_lattice(gl::LatticeShape shape) {
 
 glm::dvec3 evaluate(const gl::LatticeShape& shape, const std::vector<glm::dvec3>& points,
                     std::uint32_t cell, const glm::dvec3& stu, glm::dmat3* jacobian) {
-    const LatticeDims dims{static_cast<std::uint32_t>(shape.nx),
-                           static_cast<std::uint32_t>(shape.ny),
-                           static_cast<std::uint32_t>(shape.nz)};
-    const EmbeddingD embedding{cell, stu};
-    if (jacobian == nullptr) return evaluate_ffd(dims, points, embedding);
-    return evaluate_ffd_jacobian(dims, points, embedding, *jacobian);
+    const lattice::LatticeDims dims{static_cast<std::uint32_t>(shape.nx),
+                                    static_cast<std::uint32_t>(shape.ny),
+                                    static_cast<std::uint32_t>(shape.nz)};
+    const lattice::EmbeddingD embedding{cell, stu};
+    if (jacobian == nullptr) return lattice::evaluate_ffd(dims, points, embedding);
+    return lattice::evaluate_ffd_jacobian(dims, points, embedding, *jacobian);
 }
 
-EmbeddedVertices embed_random_vertices(const Lattice& lattice, std::uint32_t count,
+EmbeddedVertices embed_random_vertices(const TestLattice& lattice, std::uint32_t count,
                                        std::uint32_t seed, std::uint32_t outside_every) {
     std::mt19937 random(seed);
     std::uniform_real_distribution<double> unit(0.0, 1.0);

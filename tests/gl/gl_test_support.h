@@ -27,7 +27,7 @@ GlFixture make_fixture(gl::FfdPath path, int width = 32, int height = 32);
 // GL errors raised since the last call (GL_NO_ERROR when none).
 GLenum gl_error(const gl::GlFunctions& gl);
 
-struct Lattice {
+struct TestLattice {
     gl::LatticeShape shape;
     std::vector<glm::dvec3> rest;
     std::vector<glm::dvec3> deformed;
@@ -35,7 +35,7 @@ struct Lattice {
 
 // A sheared, unevenly spaced, slightly curved rest lattice (its Jacobian is far from a multiple
 // of the identity, so normals need J0) and a bent, twisted deformation of it.
-Lattice make_lattice(gl::LatticeShape shape);
+TestLattice make_lattice(gl::LatticeShape shape);
 
 // Eq. 1 at (cell, s, t, u) and its Jacobian d q / d(s, t, u) (columns), by the lattice layer.
 glm::dvec3 evaluate(const gl::LatticeShape& shape, const std::vector<glm::dvec3>& points,
@@ -52,7 +52,7 @@ struct EmbeddedVertices {
     std::vector<glm::dvec3> expected_positions;  // deformed, by the reference
     std::vector<glm::dvec3> expected_normals;
 };
-EmbeddedVertices embed_random_vertices(const Lattice& lattice, std::uint32_t count,
+EmbeddedVertices embed_random_vertices(const TestLattice& lattice, std::uint32_t count,
                                        std::uint32_t seed, std::uint32_t outside_every = 0);
 
 // Reference linear blend skinning (the normal through the blended matrix's upper 3x3).

@@ -21,25 +21,25 @@ using namespace latticeskin::test;
 
 namespace {
 
-std::shared_ptr<const CharacterAsset> build(Result<anim::Model> model,
-                                            const CharacterOptions& options) {
+std::shared_ptr<const character::CharacterAsset> build(Result<anim::Model> model,
+                                                       const character::CharacterOptions& options) {
     REQUIRE_MESSAGE(model.ok(), model.status().message());
-    Result<CharacterAsset> asset = CharacterAsset::build(
+    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
-    return std::make_shared<const CharacterAsset>(std::move(asset).value());
+    return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }
 
 // The walker with a coarse lattice: the fit leaves many vertices blended or on direct skinning.
-CharacterOptions coarse_walker_options() {
-    CharacterOptions options;
-    options.lattice.resolution = LatticeDims{6, 9, 5};
+character::CharacterOptions coarse_walker_options() {
+    character::CharacterOptions options;
+    options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
     options.refine.threshold = 5e-4;  // refines visibly within a few frames
     return options;
 }
 
-std::unique_ptr<demo::CharacterScene> make_scene(GlFixture& f,
-                                                 std::shared_ptr<const CharacterAsset> asset) {
+std::unique_ptr<demo::CharacterScene> make_scene(
+    GlFixture& f, std::shared_ptr<const character::CharacterAsset> asset) {
     Result<std::unique_ptr<demo::CharacterScene>> scene =
         demo::CharacterScene::create(f.renderer, std::move(asset), "test");
     REQUIRE_MESSAGE(scene.ok(), scene.status().message());
@@ -60,13 +60,13 @@ struct ParityReport {
 ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene,
                                        std::initializer_list<double> times) {
     ParityReport report;
-    CharacterInstance& instance = scene.instance();
-    const CharacterAsset& asset = instance.asset();
+    character::CharacterInstance& instance = scene.instance();
+    const character::CharacterAsset& asset = instance.asset();
     for (const double time : times) {
         REQUIRE(scene.update(time * scene.duration(), 0.0).ok());
         for (const demo::CharacterScene::LatticeDraw& draw : scene.lattice_draws()) {
-            const LatticePrimitive& lp = asset.primitives()[draw.lattice_primitive];
-            const RefineInstance* refinement = instance.refinement(draw.lattice_primitive);
+            const character::LatticePrimitive& lp = asset.primitives()[draw.lattice_primitive];
+            const refine::RefineInstance* refinement = instance.refinement(draw.lattice_primitive);
             const anim::Primitive& primitive =
                 asset.model().meshes[lp.mesh].primitives[lp.primitive];
             const auto n = refinement != nullptr
@@ -82,7 +82,7 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
             } else {
                 REQUIRE(instance.deform(draw.mesh_instance, draw.primitive, cpu, cpu_normals).ok());
             }
-            AabbF box;
+            lattice::AabbF box;
             for (const glm::vec3& p : cpu)
                 box.extend(p);
             const double diagonal = glm::length(glm::dvec3(box.extent()));
@@ -150,7 +150,7 @@ void check_report(const ParityReport& report, const std::string& what) {
 TEST_CASE("the walker's refined vertices on the GPU match the character layer's CPU path") {
     const auto asset =
         build(procedural::build_creature(procedural::walker()), coarse_walker_options());
-    const LatticePrimitive& lp = asset->primitives()[0];
+    const character::LatticePrimitive& lp = asset->primitives()[0];
     const std::size_t direct = static_cast<std::size_t>(
         std::count(lp.direct_weight.begin(), lp.direct_weight.end(), 1.0f));
     REQUIRE(direct > 0);                          // some vertices on direct skinning
@@ -184,7 +184,7 @@ TEST_CASE("CesiumMan's refined vertices on the GPU match the character layer's C
 }
 
 TEST_CASE("without refinement the primitive's own vertices are drawn, just as exactly") {
-    CharacterOptions options = coarse_walker_options();
+    character::CharacterOptions options = coarse_walker_options();
     options.refinement = false;
     const auto asset = build(procedural::build_creature(procedural::walker()), options);
     GlFixture f = make_fixture(gl::FfdPath::uniform);
@@ -216,7 +216,7 @@ TEST_CASE("directly skinned vertices that a morph target displaces get their mor
     walker->rest_morph_weights = {0.7f};
     REQUIRE(walker->validate().ok());
     const auto asset = build(std::move(walker), coarse_walker_options());
-    const LatticePrimitive& lp = asset->primitives()[0];
+    const character::LatticePrimitive& lp = asset->primitives()[0];
     REQUIRE(lp.direct_vertices.size() >= lifted);  // the displaced vertices skin directly
     REQUIRE_FALSE(lp.direct_part.morph_targets.empty());
     GlFixture f = make_fixture(gl::FfdPath::uniform);
@@ -270,13 +270,13 @@ TEST_CASE("the walker drawn by the GPU programs matches its CPU-deformed surface
         REQUIRE(stats.direct_triangles > 0);
 
         // The CPU path's refined surface, as a pass-through mesh.
-        CharacterInstance& instance = scene->instance();
-        const RefineInstance* refinement = instance.refinement(0);
+        character::CharacterInstance& instance = scene->instance();
+        const refine::RefineInstance* refinement = instance.refinement(0);
         REQUIRE(refinement != nullptr);
         const std::size_t n = refinement->vertices().size();
         std::vector<glm::vec3> positions(n), normals(n);
         std::vector<glm::vec2> uvs;
-        for (const RefineVertex& v : refinement->vertices())
+        for (const refine::RefineVertex& v : refinement->vertices())
             uvs.push_back(v.uv);
         REQUIRE(instance.deform_refined(0, 0, positions, normals).ok());
         gl::MeshLayout layout;

@@ -20,7 +20,7 @@ struct LatticeMesh {
     gl::DeformerBuffers deformer;
 };
 
-LatticeMesh upload(gl::Renderer& renderer, const Lattice& lattice, const EmbeddedVertices& v) {
+LatticeMesh upload(gl::Renderer& renderer, const TestLattice& lattice, const EmbeddedVertices& v) {
     gl::MeshLayout layout;
     layout.lattice = lattice.shape;
     Result<gl::MeshBuffers> mesh = renderer.create_mesh(layout);
@@ -66,7 +66,7 @@ Errors compare(const EmbeddedVertices& v, const std::vector<glm::vec3>& position
 }  // namespace
 
 TEST_CASE("every FFD path matches Eq. 1 on the CPU within 1e-5 of the diagonal, normals included") {
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     const EmbeddedVertices v = embed_random_vertices(lattice, 3000, 7, 0);
     for (int p = 0; p < gl::kFfdPathCount; ++p) {
         const auto path = static_cast<gl::FfdPath>(p);
@@ -104,7 +104,7 @@ TEST_CASE("every FFD path matches Eq. 1 on the CPU within 1e-5 of the diagonal, 
 }
 
 TEST_CASE("vertices outside the lattice keep their rest position and normal") {
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     const EmbeddedVertices v = embed_random_vertices(lattice, 400, 11, 5);
     for (const gl::FfdPath path : {gl::FfdPath::uniform, gl::FfdPath::texture}) {
         GlFixture f = make_fixture(path);
@@ -128,7 +128,7 @@ TEST_CASE("a lattice larger than the uniform block is drawn by another path, jus
     GlFixture f = make_fixture(gl::FfdPath::uniform);
     const gl::LatticeShape shape{17, 17, 16};  // 4624 control points
     REQUIRE(shape.control_point_count() > f.renderer.uniform_capacity());
-    const Lattice lattice = make_lattice(shape);
+    const TestLattice lattice = make_lattice(shape);
     const EmbeddedVertices v = embed_random_vertices(lattice, 500, 3);
     LatticeMesh m = upload(f.renderer, lattice, v);
     CHECK(f.renderer.ffd_path() == gl::FfdPath::uniform);
@@ -145,7 +145,7 @@ TEST_CASE("a lattice larger than the uniform block is drawn by another path, jus
 }
 
 TEST_CASE("linear blend skinning and the blend program match the CPU reference") {
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     const EmbeddedVertices v = embed_random_vertices(lattice, 1000, 5);
     const std::uint32_t joint_count = 60;
     std::mt19937 random(9);
@@ -204,7 +204,7 @@ TEST_CASE("linear blend skinning and the blend program match the CPU reference")
     Result<gl::DeformerBuffers> deformer = f.renderer.create_deformer(kShape, joint_count);
     REQUIRE(deformer.ok());
     REQUIRE(deformer->set_control_points(to_float(lattice.deformed)).ok());
-    REQUIRE(deformer->set_joint_matrices(joints).ok());
+    REQUIRE(deformer->set_skinning_matrices(joints).ok());
 
     std::vector<glm::vec3> skinned(v.positions.size()), skinned_normals(v.positions.size());
     REQUIRE(f.renderer
@@ -257,7 +257,7 @@ TEST_CASE("linear blend skinning and the blend program match the CPU reference")
 }
 
 TEST_CASE("uploads send only the dirty ranges, and growing the buffers sends everything") {
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     EmbeddedVertices v = embed_random_vertices(lattice, 300, 13);
     GlFixture f = make_fixture(gl::FfdPath::uniform);
     LatticeMesh m = upload(f.renderer, lattice, v);

@@ -22,7 +22,7 @@ struct Surface {
     std::vector<std::uint32_t> indices;
 };
 
-Surface make_surface(const Lattice& lattice, int rings, int segments) {
+Surface make_surface(const TestLattice& lattice, int rings, int segments) {
     Surface surface;
     EmbeddedVertices& v = surface.vertices;
     const glm::dvec3 cells(lattice.shape.nx - 3, lattice.shape.ny - 3, lattice.shape.nz - 3);
@@ -134,7 +134,7 @@ int count_pixels(const demo::Image& image, glm::u8vec3 color) {
 }  // namespace
 
 TEST_CASE("the FFD shader's image matches CPU-deformed geometry through the pass-through shader") {
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     const Surface surface = make_surface(lattice, 24, 32);
     const int size = 96;
     for (int p = 0; p < gl::kFfdPathCount; ++p) {
@@ -172,7 +172,7 @@ TEST_CASE("the FFD shader's image matches CPU-deformed geometry through the pass
 }
 
 TEST_CASE("the cage and the wireframe overlay are drawn") {
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     const Surface surface = make_surface(lattice, 8, 12);
     GlFixture f = make_fixture(gl::FfdPath::texture, 96, 96);
     const gl::MeshBuffers mesh = upload_mesh(f.renderer, surface, true);
@@ -273,7 +273,7 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
         return now == before;
     };
 
-    const Lattice lattice = make_lattice(kShape);
+    const TestLattice lattice = make_lattice(kShape);
     const Surface surface = make_surface(lattice, 6, 8);
     gl.PixelStorei(GL_UNPACK_ROW_LENGTH, 7);
     const gl::MeshBuffers mesh = upload_mesh(f.renderer, surface, true);

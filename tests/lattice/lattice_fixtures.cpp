@@ -8,7 +8,7 @@ namespace latticeskin::test {
 
 namespace {
 
-void add(std::vector<NamedLattice>& out, const char* name, Result<Lattice> made) {
+void add(std::vector<NamedLattice>& out, const char* name, Result<lattice::Lattice> made) {
     INFO(name);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     out.push_back({name, std::move(made).value()});
@@ -18,24 +18,26 @@ void add(std::vector<NamedLattice>& out, const char* name, Result<Lattice> made)
 
 std::vector<NamedLattice> generator_lattices() {
     std::vector<NamedLattice> out;
-    add(out, "box", make_box_lattice(Aabb{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}}, {7, 6, 5}));
-    add(out, "bent", make_bent_lattice({7, 8, 5}));
-    add(out, "bulged", make_bulged_lattice({7, 7, 7}));
-    add(out, "twisted", make_twisted_lattice({6, 6, 9}));
-    add(out, "star", make_star_lattice({12, 12, 5}));
+    add(out, "box",
+        lattice::make_box_lattice(lattice::Aabb{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}}, {7, 6, 5}));
+    add(out, "bent", lattice::make_bent_lattice({7, 8, 5}));
+    add(out, "bulged", lattice::make_bulged_lattice({7, 7, 7}));
+    add(out, "twisted", lattice::make_twisted_lattice({6, 6, 9}));
+    add(out, "star", lattice::make_star_lattice({12, 12, 5}));
     return out;
 }
 
-EmbeddingD random_embedding(std::mt19937_64& rng, const Lattice& lattice, double margin) {
+lattice::EmbeddingD random_embedding(std::mt19937_64& rng, const lattice::Lattice& lattice,
+                                     double margin) {
     std::uniform_real_distribution<double> unit(margin, 1.0 - margin);
     const auto cell = static_cast<std::uint32_t>(rng() % lattice.cell_count());
     return {cell, {unit(rng), unit(rng), unit(rng)}};
 }
 
-double stencil_size(const Lattice& lattice, std::uint32_t cell) {
-    const LatticeDims& dims = lattice.dims();
+double stencil_size(const lattice::Lattice& lattice, std::uint32_t cell) {
+    const lattice::LatticeDims& dims = lattice.dims();
     const glm::uvec3 c = dims.cell_coords(cell);
-    Aabb box;
+    lattice::Aabb box;
     for (std::uint32_t n = 0; n < 4; ++n) {
         for (std::uint32_t m = 0; m < 4; ++m) {
             for (std::uint32_t l = 0; l < 4; ++l) {
@@ -47,7 +49,7 @@ double stencil_size(const Lattice& lattice, std::uint32_t cell) {
     return std::max({e.x, e.y, e.z}) / 3.0;
 }
 
-std::vector<glm::dvec3> transformed(const Lattice& lattice, const glm::dmat3& a,
+std::vector<glm::dvec3> transformed(const lattice::Lattice& lattice, const glm::dmat3& a,
                                     const glm::dvec3& b) {
     std::vector<glm::dvec3> points;
     for (const glm::dvec3& p : lattice.rest_points())

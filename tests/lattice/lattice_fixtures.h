@@ -15,21 +15,22 @@ namespace latticeskin::test {
 
 struct NamedLattice {
     std::string name;
-    Lattice lattice;
+    lattice::Lattice lattice;
 };
 
 // One lattice of each generator (box, bent, bulged, twisted, star), at test-sized resolutions.
 std::vector<NamedLattice> generator_lattices();
 
 // A cell and (s,t,u) drawn uniformly, (s,t,u) in [margin, 1-margin]^3.
-EmbeddingD random_embedding(std::mt19937_64& rng, const Lattice& lattice, double margin = 0.0);
+lattice::EmbeddingD random_embedding(std::mt19937_64& rng, const lattice::Lattice& lattice,
+                                     double margin = 0.0);
 
 // The cell's size measured independently of Lattice::cell_size: the largest edge of the
 // bounding box of its 64 control points, divided by 3 (they span three spacings).
-double stencil_size(const Lattice& lattice, std::uint32_t cell);
+double stencil_size(const lattice::Lattice& lattice, std::uint32_t cell);
 
 // The same control points mapped by x -> a * x + b.
-std::vector<glm::dvec3> transformed(const Lattice& lattice, const glm::dmat3& a,
+std::vector<glm::dvec3> transformed(const lattice::Lattice& lattice, const glm::dmat3& a,
                                     const glm::dvec3& b);
 
 }  // namespace latticeskin::test

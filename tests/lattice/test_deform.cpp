@@ -15,7 +15,7 @@ TEST_CASE("deform_points matches Eq. 1 per point, in the caller's order, outside
     std::uniform_real_distribution<double> jitter(-0.2, 0.2);
     for (const test::NamedLattice& entry : test::generator_lattices()) {
         const std::string& name = entry.name;
-        const Lattice& lattice = entry.lattice;
+        const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
         // Deformed control points: the rest lattice jittered by a fraction of its size.
         const double size = glm::length(lattice.control_bounds().extent());
@@ -27,21 +27,21 @@ TEST_CASE("deform_points matches Eq. 1 per point, in the caller's order, outside
         // Random cells in random order (runs of every length, incl. partial groups of 8), with
         // every seventh point outside.
         const std::size_t count = 1237;
-        std::vector<Embedding> embeddings(count);
+        std::vector<lattice::Embedding> embeddings(count);
         std::vector<glm::vec3> rest(count);
         for (std::size_t i = 0; i < count; ++i) {
             rest[i] = glm::vec3(float(i), -1.0f, 2.0f);
             if (i % 7 == 3) continue;
-            embeddings[i] = to_float(test::random_embedding(rng, lattice));
+            embeddings[i] = lattice::to_float(test::random_embedding(rng, lattice));
         }
-        const Result<CellGroupedEmbeddings> groups =
-            CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest);
+        const Result<lattice::CellGroupedEmbeddings> groups =
+            lattice::CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest);
         REQUIRE(groups.ok());
         CHECK(groups->point_count() == count);
         CHECK(groups->outside_count() == (count + 3) / 7);
 
         std::vector<glm::vec3> out(count, glm::vec3(NAN));
-        REQUIRE(deform_points(*groups, moved_float, out).ok());
+        REQUIRE(lattice::deform_points(*groups, moved_float, out).ok());
         double worst = 0.0;
         int outside_moved = 0;
         for (std::size_t i = 0; i < count; ++i) {
@@ -49,8 +49,8 @@ TEST_CASE("deform_points matches Eq. 1 per point, in the caller's order, outside
                 if (out[i] != rest[i]) ++outside_moved;
                 continue;
             }
-            const EmbeddingD e{embeddings[i].cell, glm::dvec3(embeddings[i].stu)};
-            const glm::dvec3 expected = evaluate_ffd(lattice.dims(), moved, e);
+            const lattice::EmbeddingD e{embeddings[i].cell, glm::dvec3(embeddings[i].stu)};
+            const glm::dvec3 expected = lattice::evaluate_ffd(lattice.dims(), moved, e);
             worst = std::max(worst, glm::length(glm::dvec3(out[i]) - expected) / size);
         }
         CHECK(outside_moved == 0);
@@ -59,32 +59,36 @@ TEST_CASE("deform_points matches Eq. 1 per point, in the caller's order, outside
 }
 
 TEST_CASE("cell_order sorts by cell, stably, outside points last") {
-    const std::vector<Embedding> embeddings = {
-        {4, {}}, {outside_cell, {}}, {1, {}}, {4, {}}, {0, {}}, {1, {}}, {outside_cell, {}}};
-    const std::vector<std::uint32_t> order = cell_order(embeddings);
+    const std::vector<lattice::Embedding> embeddings = {
+        {4, {}}, {lattice::outside_cell, {}}, {1, {}}, {4, {}}, {0, {}},
+        {1, {}}, {lattice::outside_cell, {}}};
+    const std::vector<std::uint32_t> order = lattice::cell_order(embeddings);
     CHECK(order == std::vector<std::uint32_t>{4, 2, 5, 0, 3, 1, 6});
 }
 
 TEST_CASE("grouping and deforming reject inconsistent input") {
-    const LatticeDims dims{5, 5, 5};
+    const lattice::LatticeDims dims{5, 5, 5};
     const std::vector<glm::vec3> rest(2);
-    const std::vector<Embedding> bad_cell = {{8, {0.5f, 0.5f, 0.5f}}, {}};
-    const Result<CellGroupedEmbeddings> cell = CellGroupedEmbeddings::create(dims, bad_cell, rest);
+    const std::vector<lattice::Embedding> bad_cell = {{8, {0.5f, 0.5f, 0.5f}}, {}};
+    const Result<lattice::CellGroupedEmbeddings> cell =
+        lattice::CellGroupedEmbeddings::create(dims, bad_cell, rest);
     REQUIRE_FALSE(cell.ok());
     CHECK(cell.status().message() == "cell groups: embeddings[0]: cell 8 out of range (8 cells)");
 
-    const std::vector<Embedding> bad_stu = {{1, {0.5f, 1.5f, 0.5f}}, {}};
-    CHECK_FALSE(CellGroupedEmbeddings::create(dims, bad_stu, rest).ok());
-    const std::vector<Embedding> nan_stu = {{1, {0.5f, NAN, 0.5f}}, {}};
-    CHECK_FALSE(CellGroupedEmbeddings::create(dims, nan_stu, rest).ok());
-    CHECK_FALSE(CellGroupedEmbeddings::create(dims, bad_cell, std::vector<glm::vec3>(3)).ok());
+    const std::vector<lattice::Embedding> bad_stu = {{1, {0.5f, 1.5f, 0.5f}}, {}};
+    CHECK_FALSE(lattice::CellGroupedEmbeddings::create(dims, bad_stu, rest).ok());
+    const std::vector<lattice::Embedding> nan_stu = {{1, {0.5f, NAN, 0.5f}}, {}};
+    CHECK_FALSE(lattice::CellGroupedEmbeddings::create(dims, nan_stu, rest).ok());
+    CHECK_FALSE(
+        lattice::CellGroupedEmbeddings::create(dims, bad_cell, std::vector<glm::vec3>(3)).ok());
 
-    const std::vector<Embedding> good = {{7, {0.5f, 0.5f, 0.5f}}, {}};
-    const Result<CellGroupedEmbeddings> groups = CellGroupedEmbeddings::create(dims, good, rest);
+    const std::vector<lattice::Embedding> good = {{7, {0.5f, 0.5f, 0.5f}}, {}};
+    const Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(dims, good, rest);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(2);
-    CHECK(deform_points(*groups, std::vector<glm::vec3>(124), out).message() ==
+    CHECK(lattice::deform_points(*groups, std::vector<glm::vec3>(124), out).message() ==
           "deform_points: 124 control points for a 5x5x5 lattice");
     std::vector<glm::vec3> short_out(1);
-    CHECK_FALSE(deform_points(*groups, std::vector<glm::vec3>(125), short_out).ok());
+    CHECK_FALSE(lattice::deform_points(*groups, std::vector<glm::vec3>(125), short_out).ok());
 }

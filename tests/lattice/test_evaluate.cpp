@@ -28,11 +28,11 @@ double frobenius(const glm::dmat3& m) {
 TEST_CASE("the basis sums to one, its derivative to zero, and matches finite differences") {
     for (double s = 0.0; s <= 1.0; s += 0.125) {
         double b[4], d[4], lo[4], hi[4];
-        bspline_basis(s, b);
-        bspline_basis_derivative(s, d);
+        lattice::bspline_basis(s, b);
+        lattice::bspline_basis_derivative(s, d);
         const double h = 1e-6;
-        bspline_basis(s - h, lo);
-        bspline_basis(s + h, hi);
+        lattice::bspline_basis(s - h, lo);
+        lattice::bspline_basis(s + h, hi);
         CHECK(b[0] + b[1] + b[2] + b[3] == doctest::Approx(1.0).epsilon(1e-15));
         CHECK(d[0] + d[1] + d[2] + d[3] == doctest::Approx(0.0).epsilon(1e-15));
         // Linear precision: sum l B_l(s) = 1 + s, which makes a regular grid an affine map.
@@ -43,7 +43,7 @@ TEST_CASE("the basis sums to one, its derivative to zero, and matches finite dif
     }
     // The closed forms of the brief at one point: B(1/2) = (1/48, 23/48, 23/48, 1/48).
     double b[4];
-    bspline_basis(0.5, b);
+    lattice::bspline_basis(0.5, b);
     CHECK(b[0] == doctest::Approx(1.0 / 48));
     CHECK(b[1] == doctest::Approx(23.0 / 48));
     CHECK(b[2] == doctest::Approx(23.0 / 48));
@@ -54,25 +54,26 @@ TEST_CASE("the Jacobian matches central finite differences in double") {
     std::mt19937_64 rng(11);
     for (const test::NamedLattice& entry : test::generator_lattices()) {
         const std::string& name = entry.name;
-        const Lattice& lattice = entry.lattice;
+        const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
         const auto points = lattice.rest_points();
         double worst = 0.0;
         for (int i = 0; i < 500; ++i) {
-            const EmbeddingD e = test::random_embedding(rng, lattice);
+            const lattice::EmbeddingD e = test::random_embedding(rng, lattice);
             glm::dmat3 jacobian;
-            const glm::dvec3 q = evaluate_ffd_jacobian(lattice.dims(), points, e, jacobian);
-            const glm::dvec3 plain = evaluate_ffd(lattice.dims(), points, e);
+            const glm::dvec3 q =
+                lattice::evaluate_ffd_jacobian(lattice.dims(), points, e, jacobian);
+            const glm::dvec3 plain = lattice::evaluate_ffd(lattice.dims(), points, e);
             CHECK(glm::length(q - plain) <= 1e-14 * glm::length(lattice.control_bounds().extent()));
             // Eq. 1 is a polynomial in (s,t,u), so stepping past [0,1] is fine.
             const double h = 1e-5;
             glm::dmat3 numeric;
             for (int a = 0; a < 3; ++a) {
-                EmbeddingD lo = e, hi = e;
+                lattice::EmbeddingD lo = e, hi = e;
                 lo.stu[a] -= h;
                 hi.stu[a] += h;
-                numeric[a] = (evaluate_ffd(lattice.dims(), points, hi) -
-                              evaluate_ffd(lattice.dims(), points, lo)) /
+                numeric[a] = (lattice::evaluate_ffd(lattice.dims(), points, hi) -
+                              lattice::evaluate_ffd(lattice.dims(), points, lo)) /
                              (2 * h);
             }
             worst = std::max(worst, frobenius(numeric - jacobian) / frobenius(jacobian));
@@ -85,19 +86,19 @@ TEST_CASE("float evaluation agrees with double") {
     std::mt19937_64 rng(12);
     for (const test::NamedLattice& entry : test::generator_lattices()) {
         const std::string& name = entry.name;
-        const Lattice& lattice = entry.lattice;
+        const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
         const std::vector<glm::vec3> points = lattice.rest_points_float();
         const double size = glm::length(lattice.control_bounds().extent());
         double worst_position = 0.0, worst_jacobian = 0.0;
         for (int i = 0; i < 500; ++i) {
-            const EmbeddingD e = test::random_embedding(rng, lattice);
-            const Embedding ef = to_float(e);
+            const lattice::EmbeddingD e = test::random_embedding(rng, lattice);
+            const lattice::Embedding ef = lattice::to_float(e);
             glm::dmat3 jd;
             glm::mat3 jf;
-            const glm::dvec3 qd = evaluate_ffd_jacobian(lattice.dims(), lattice.rest_points(),
-                                                        {e.cell, glm::dvec3(ef.stu)}, jd);
-            const glm::vec3 qf = evaluate_ffd_jacobian(lattice.dims(), points, ef, jf);
+            const glm::dvec3 qd = lattice::evaluate_ffd_jacobian(
+                lattice.dims(), lattice.rest_points(), {e.cell, glm::dvec3(ef.stu)}, jd);
+            const glm::vec3 qf = lattice::evaluate_ffd_jacobian(lattice.dims(), points, ef, jf);
             worst_position = std::max(worst_position, glm::length(glm::dvec3(qf) - qd) / size);
             worst_jacobian =
                 std::max(worst_jacobian, frobenius(glm::dmat3(jf) - jd) / frobenius(jd));
@@ -118,7 +119,7 @@ TEST_CASE("an affine map of the control points moves every deformed point by the
     std::mt19937_64 rng(13);
     for (const test::NamedLattice& entry : test::generator_lattices()) {
         const std::string& name = entry.name;
-        const Lattice& lattice = entry.lattice;
+        const lattice::Lattice& lattice = entry.lattice;
         for (const glm::dmat3& a : {rotation, shear, mirror}) {
             INFO(name);
             const std::vector<glm::dvec3> moved = test::transformed(lattice, a, offset);
@@ -128,10 +129,12 @@ TEST_CASE("an affine map of the control points moves every deformed point by the
                 glm::length(a * lattice.control_bounds().extent()) + glm::length(offset);
             double worst = 0.0;
             for (int i = 0; i < 300; ++i) {
-                const Embedding e = to_float(test::random_embedding(rng, lattice));
+                const lattice::Embedding e =
+                    lattice::to_float(test::random_embedding(rng, lattice));
                 const glm::vec3 expected =
-                    glm::mat3(a) * evaluate_ffd(lattice.dims(), rest_float, e) + glm::vec3(offset);
-                const glm::vec3 got = evaluate_ffd(lattice.dims(), moved_float, e);
+                    glm::mat3(a) * lattice::evaluate_ffd(lattice.dims(), rest_float, e) +
+                    glm::vec3(offset);
+                const glm::vec3 got = lattice::evaluate_ffd(lattice.dims(), moved_float, e);
                 worst = std::max(worst, double(glm::length(got - expected)) / size);
             }
             CHECK(worst < 1e-5);

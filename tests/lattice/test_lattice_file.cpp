@@ -20,8 +20,8 @@ namespace {
 
 constexpr std::size_t header_size = 32;
 
-Lattice sample_lattice() {
-    return std::move(make_twisted_lattice({6, 7, 8})).value();
+lattice::Lattice sample_lattice() {
+    return std::move(lattice::make_twisted_lattice({6, 7, 8})).value();
 }
 
 }  // namespace
@@ -29,14 +29,14 @@ Lattice sample_lattice() {
 TEST_CASE("saving, loading and saving again is bit-exact, for every generator") {
     for (const test::NamedLattice& entry : test::generator_lattices()) {
         const std::string& name = entry.name;
-        const Lattice& lattice = entry.lattice;
+        const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
-        const std::vector<std::uint8_t> bytes = save_lattice(lattice);
+        const std::vector<std::uint8_t> bytes = lattice::save_lattice(lattice);
         CHECK(bytes.size() == header_size + 56 + lattice.dims().point_count() * 24 +
                                   std::size_t(lattice.ltt().cube_count()) * 4);
-        const Result<Lattice> loaded = load_lattice(bytes, name);
+        const Result<lattice::Lattice> loaded = lattice::load_lattice(bytes, name);
         REQUIRE_MESSAGE(loaded.ok(), loaded.status().message());
-        CHECK(save_lattice(*loaded) == bytes);
+        CHECK(lattice::save_lattice(*loaded) == bytes);
         CHECK(loaded->dims() == lattice.dims());
         CHECK(std::memcmp(loaded->rest_points().data(), lattice.rest_points().data(),
                           lattice.rest_points().size_bytes()) == 0);
@@ -47,21 +47,21 @@ TEST_CASE("saving, loading and saving again is bit-exact, for every generator") 
 }
 
 TEST_CASE("lattice files on disk") {
-    const Lattice lattice = sample_lattice();
+    const lattice::Lattice lattice = sample_lattice();
     const std::filesystem::path dir =
         std::filesystem::temp_directory_path() / ("latticeskin-test-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     const std::filesystem::path path = dir / "twist.lattice";
-    REQUIRE(save_lattice_file(lattice, path).ok());
-    const Result<Lattice> loaded = load_lattice_file(path);
+    REQUIRE(lattice::save_lattice_file(lattice, path).ok());
+    const Result<lattice::Lattice> loaded = lattice::load_lattice_file(path);
     REQUIRE(loaded.ok());
-    CHECK(save_lattice(*loaded) == save_lattice(lattice));
+    CHECK(lattice::save_lattice(*loaded) == lattice::save_lattice(lattice));
 
-    const Result<Lattice> missing = load_lattice_file(dir / "missing.lattice");
+    const Result<lattice::Lattice> missing = lattice::load_lattice_file(dir / "missing.lattice");
     REQUIRE_FALSE(missing.ok());
     CHECK(missing.status().code() == StatusCode::io_error);
     CHECK(missing.status().message().find((dir / "missing.lattice").string() + ": ") == 0);
-    CHECK(save_lattice_file(lattice, dir / "no-such-dir" / "x.lattice").code() ==
+    CHECK(lattice::save_lattice_file(lattice, dir / "no-such-dir" / "x.lattice").code() ==
           StatusCode::io_error);
     std::filesystem::remove_all(dir);
 }

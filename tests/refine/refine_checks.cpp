@@ -24,7 +24,7 @@ Key key_of(const glm::vec3& p) {
 
 }  // namespace
 
-Topology check_topology(std::span<const RefineVertex> vertices,
+Topology check_topology(std::span<const refine::RefineVertex> vertices,
                         std::span<const std::uint32_t> indices) {
     Topology topology;
     topology.triangles = indices.size() / 3;
@@ -132,17 +132,18 @@ double rest_area(const scenarios::TriangleMesh& mesh) {
     return area;
 }
 
-std::vector<glm::vec3> rest_points(const Lattice& lattice) {
+std::vector<glm::vec3> rest_points(const lattice::Lattice& lattice) {
     std::vector<glm::vec3> points;
     for (const glm::dvec3& p : lattice.rest_points())
         points.emplace_back(p);
     return points;
 }
 
-std::vector<glm::vec3> random_smooth_deformation(std::mt19937_64& rng, const Lattice& lattice,
+std::vector<glm::vec3> random_smooth_deformation(std::mt19937_64& rng,
+                                                 const lattice::Lattice& lattice,
                                                  double amplitude) {
     std::uniform_real_distribution<double> unit(-1.0, 1.0), phase(0.0, 6.283185307179586);
-    const Aabb& box = lattice.control_bounds();
+    const lattice::Aabb& box = lattice.control_bounds();
     const double diagonal = glm::length(box.extent());
     struct Wave {
         glm::dvec3 direction, amplitude;
@@ -165,15 +166,15 @@ std::vector<glm::vec3> random_smooth_deformation(std::mt19937_64& rng, const Lat
     return points;
 }
 
-std::unique_ptr<Rig> make_rig(const scenarios::TriangleMesh& mesh, const LatticeDims& dims,
+std::unique_ptr<Rig> make_rig(const scenarios::TriangleMesh& mesh, const lattice::LatticeDims& dims,
                               double padding) {
-    Result<Lattice> lattice = scenarios::fit_box_lattice(mesh.bounds(), dims, padding);
+    Result<lattice::Lattice> lattice = scenarios::fit_box_lattice(mesh.bounds(), dims, padding);
     if (!lattice) {
         std::fprintf(stderr, "make_rig: %s\n", lattice.status().message().c_str());
         std::abort();
     }
     auto rig = std::unique_ptr<Rig>(new Rig{std::move(*lattice), std::nullopt});
-    Result<RefineMesh> refine = RefineMesh::create(rig->lattice, mesh.input());
+    Result<refine::RefineMesh> refine = refine::RefineMesh::create(rig->lattice, mesh.input());
     if (!refine) {
         std::fprintf(stderr, "make_rig: %s\n", refine.status().message().c_str());
         std::abort();

@@ -27,7 +27,7 @@ struct Topology {
     std::size_t degenerate = 0;         // triangles with two welded corners equal
     double area = 0.0;                  // total rest area
 };
-Topology check_topology(std::span<const RefineVertex> vertices,
+Topology check_topology(std::span<const refine::RefineVertex> vertices,
                         std::span<const std::uint32_t> indices);
 
 // In the z = 0 plane, a fan of four triangles a b c, b d c, d e c, e a c about c = (0.5,0.5),
@@ -40,20 +40,20 @@ scenarios::TriangleMesh mixed_mesh();
 // Rest area of a triangle mesh.
 double rest_area(const scenarios::TriangleMesh& mesh);
 
-std::vector<glm::vec3> rest_points(const Lattice& lattice);
+std::vector<glm::vec3> rest_points(const lattice::Lattice& lattice);
 
 // rest + a sum of three random sinusoids of the rest position: a smooth field with amplitude
 // `amplitude` times the control points' diagonal and about one wave over the lattice.
-std::vector<glm::vec3> random_smooth_deformation(std::mt19937_64& rng, const Lattice& lattice,
-                                                 double amplitude);
+std::vector<glm::vec3> random_smooth_deformation(std::mt19937_64& rng,
+                                                 const lattice::Lattice& lattice, double amplitude);
 
 // A box lattice fitted to the mesh and the refine mesh on it. On the heap and never moved: the
 // refine mesh points to the lattice.
 struct Rig {
-    Lattice lattice;
-    std::optional<RefineMesh> mesh;
+    lattice::Lattice lattice;
+    std::optional<refine::RefineMesh> mesh;
 };
-std::unique_ptr<Rig> make_rig(const scenarios::TriangleMesh& mesh, const LatticeDims& dims,
+std::unique_ptr<Rig> make_rig(const scenarios::TriangleMesh& mesh, const lattice::LatticeDims& dims,
                               double padding = 0.05);
 
 }  // namespace latticeskin::test

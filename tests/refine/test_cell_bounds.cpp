@@ -12,12 +12,12 @@
 #include "cell_bounds.h"
 
 using namespace latticeskin;
-using latticeskin::detail::CellBounds;
-using latticeskin::detail::neighbourhood_max;
+using latticeskin::refine::detail::CellBounds;
+using latticeskin::refine::detail::neighbourhood_max;
 
 namespace {
 
-std::vector<glm::vec3> random_points(const LatticeDims& dims, std::mt19937& rng) {
+std::vector<glm::vec3> random_points(const lattice::LatticeDims& dims, std::mt19937& rng) {
     std::uniform_real_distribution<float> jitter(-0.3f, 0.3f);
     std::vector<glm::vec3> points(dims.point_count());
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
@@ -33,7 +33,8 @@ std::vector<glm::vec3> random_points(const LatticeDims& dims, std::mt19937& rng)
 
 // K of one cell by the definition: the largest norm of each second and mixed difference inside
 // the cell's block, then the largest row sum.
-float brute_force_k(const LatticeDims& dims, std::span<const glm::vec3> p, std::uint32_t cell) {
+float brute_force_k(const lattice::LatticeDims& dims, std::span<const glm::vec3> p,
+                    std::uint32_t cell) {
     const glm::uvec3 base = dims.cell_coords(cell);
     const auto at = [&](glm::uvec3 q) { return p[dims.point_index(q.x, q.y, q.z)]; };
     float m[3][3] = {};
@@ -113,8 +114,9 @@ TEST_CASE("cell bounds: neighbourhood maxima match a brute-force scan") {
 
 TEST_CASE("cell bounds: K per neighbourhood matches its definition, and is zero when affine") {
     std::mt19937 rng(11);
-    for (const LatticeDims dims :
-         {LatticeDims{4, 4, 4}, LatticeDims{7, 5, 6}, LatticeDims{4, 9, 5}}) {
+    for (const lattice::LatticeDims dims :
+         {lattice::LatticeDims{4, 4, 4}, lattice::LatticeDims{7, 5, 6},
+          lattice::LatticeDims{4, 9, 5}}) {
         const std::vector<glm::vec3> points = random_points(dims, rng);
         CellBounds bounds(dims);
         bounds.update(points);

@@ -16,15 +16,17 @@ using namespace latticeskin;
 
 TEST_CASE("at rest vertices keep their rest positions and normals, in any rest lattice") {
     const scenarios::TriangleMesh sphere = scenarios::make_uv_sphere(0.4, 12, 6);
-    Result<Lattice> lattice = make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
+    Result<lattice::Lattice> lattice =
+        lattice::make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
     REQUIRE(lattice.ok());
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, sphere.input(), "sphere");
+    Result<refine::RefineMesh> mesh =
+        refine::RefineMesh::create(*lattice, sphere.input(), "sphere");
     REQUIRE(mesh.ok());
     const auto corners = mesh->corners();
     std::vector<glm::vec3> positions(corners.size()), normals(corners.size());
-    REQUIRE(
-        deform_vertices(lattice->dims(), test::rest_points(*lattice), corners, positions, normals)
-            .ok());
+    REQUIRE(refine::deform_vertices(lattice->dims(), test::rest_points(*lattice), corners,
+                                    positions, normals)
+                .ok());
     for (std::size_t i = 0; i < corners.size(); ++i) {
         CHECK(glm::length(positions[i] - sphere.positions[i]) < 1e-5f);
         CHECK(glm::length(normals[i] - glm::normalize(sphere.normals[i])) < 1e-5f);
@@ -42,7 +44,7 @@ TEST_CASE("under an affine map of the control points normals follow A^-T") {
         points.emplace_back(a * p + b);
     const auto corners = rig->mesh->corners();
     std::vector<glm::vec3> positions(corners.size()), normals(corners.size());
-    REQUIRE(deform_vertices(rig->lattice.dims(), points, corners, positions, normals).ok());
+    REQUIRE(refine::deform_vertices(rig->lattice.dims(), points, corners, positions, normals).ok());
     const glm::dmat3 normal_map = glm::transpose(glm::inverse(a));
     for (std::size_t i = 0; i < corners.size(); ++i) {
         const glm::dvec3 expected = a * glm::dvec3(torus.positions[i]) + b;
@@ -52,10 +54,11 @@ TEST_CASE("under an affine map of the control points normals follow A^-T") {
     }
     // Sizes and cells are checked.
     std::vector<glm::vec3> short_positions(corners.size() - 1);
-    CHECK_FALSE(deform_vertices(rig->lattice.dims(), points, corners, short_positions, {}).ok());
-    std::vector<RefineVertex> bad(corners.begin(), corners.end());
+    CHECK_FALSE(
+        refine::deform_vertices(rig->lattice.dims(), points, corners, short_positions, {}).ok());
+    std::vector<refine::RefineVertex> bad(corners.begin(), corners.end());
     bad[3].embedding.cell = rig->lattice.cell_count();
-    CHECK_FALSE(deform_vertices(rig->lattice.dims(), points, bad, positions, normals).ok());
+    CHECK_FALSE(refine::deform_vertices(rig->lattice.dims(), points, bad, positions, normals).ok());
     // Without normals, positions only.
-    REQUIRE(deform_vertices(rig->lattice.dims(), points, corners, positions, {}).ok());
+    REQUIRE(refine::deform_vertices(rig->lattice.dims(), points, corners, positions, {}).ok());
 }

@@ -20,14 +20,16 @@ TEST_CASE("update and deform_vertices allocate nothing once the instance exists"
     };
     for (const scenarios::TriangleMesh& m : meshes) {
         const auto rig = test::make_rig(m, {6, 6, 6});
-        for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
-            RefineOptions options;
+        for (const refine::BoundaryPolicy policy :
+             {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+            refine::RefineOptions options;
             options.threshold = 5e-4;
             options.boundary = policy;
-            Result<RefineInstance> instance = RefineInstance::create(*rig->mesh, options);
+            Result<refine::RefineInstance> instance =
+                refine::RefineInstance::create(*rig->mesh, options);
             REQUIRE(instance.ok());
             // Everything a frame needs, allocated before the frames.
-            const Aabb& region = rig->lattice.region_bounds();
+            const lattice::Aabb& region = rig->lattice.region_bounds();
             scenarios::Bend bend;
             bend.begin = region.min.y;
             bend.end = region.max.y;
@@ -43,8 +45,9 @@ TEST_CASE("update and deform_vertices allocate nothing once the instance exists"
                 scenarios::bend_points(bend, rig->lattice.rest_points(), points);
                 if (!instance->update(points).ok()) break;
                 const std::size_t n = instance->vertices().size();
-                if (!deform_vertices(rig->lattice.dims(), points, instance->vertices(),
-                                     std::span(positions).first(n), std::span(normals).first(n))
+                if (!refine::deform_vertices(rig->lattice.dims(), points, instance->vertices(),
+                                             std::span(positions).first(n),
+                                             std::span(normals).first(n))
                          .ok())
                     break;
                 splits += instance->stats().splits;

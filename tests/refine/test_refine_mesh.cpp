@@ -22,8 +22,9 @@ bool contains(const std::string& text, const char* part) {
     return text.find(part) != std::string::npos;
 }
 
-Lattice unit_lattice() {
-    Result<Lattice> lattice = make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {5, 5, 5});
+lattice::Lattice unit_lattice() {
+    Result<lattice::Lattice> lattice =
+        lattice::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {5, 5, 5});
     REQUIRE(lattice.ok());
     return std::move(*lattice);
 }
@@ -33,10 +34,10 @@ Lattice unit_lattice() {
 TEST_CASE("a cube with per-face corners welds to 8 vertices and 18 edges, 12 of them seams") {
     const TriangleMesh cube = scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0));
     REQUIRE(cube.positions.size() == 24);
-    const Lattice lattice = unit_lattice();
-    Result<RefineMesh> mesh = RefineMesh::create(lattice, cube.input(), "cube");
+    const lattice::Lattice lattice = unit_lattice();
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, cube.input(), "cube");
     REQUIRE(mesh.ok());
-    const RefineMeshStats& stats = mesh->stats();
+    const refine::RefineMeshStats& stats = mesh->stats();
     CHECK(stats.triangles == 12);
     CHECK(stats.corners == 24);
     CHECK(stats.welded_vertices == 8);
@@ -52,7 +53,7 @@ TEST_CASE("a cube with per-face corners welds to 8 vertices and 18 edges, 12 of 
     for (std::uint32_t t = 0; t < roots.size(); ++t) {
         for (int e = 0; e < 3; ++e) {
             const std::uint32_t n = roots[t].neighbours[e];
-            REQUIRE(n != no_neighbour);
+            REQUIRE(n != refine::no_neighbour);
             const int ne = roots[t].neighbour_edges[e];
             CHECK(roots[n].neighbours[ne] == t);
             CHECK(roots[n].neighbour_edges[ne] == e);
@@ -76,21 +77,22 @@ TEST_CASE("a cube with per-face corners welds to 8 vertices and 18 edges, 12 of 
 
 TEST_CASE("root centroids are embedded: Eq. 1 at the rest control points gives the centroid") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(0.3, 12, 6);
-    Result<Lattice> lattice = make_twisted_lattice({6, 6, 6}, {glm::dvec3(1.2, 1.2, 1.2), 0.8});
+    Result<lattice::Lattice> lattice =
+        lattice::make_twisted_lattice({6, 6, 6}, {glm::dvec3(1.2, 1.2, 1.2), 0.8});
     REQUIRE(lattice.ok());
     TriangleMesh moved = sphere;
     for (glm::vec3& p : moved.positions)
         p += glm::vec3(0.0f, 0.0f, 0.6f);  // into the twisted box (z from 0 to 1.2)
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, moved.input(), "sphere");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, moved.input(), "sphere");
     REQUIRE(mesh.ok());
     CHECK_FALSE(mesh->rest_affine());
-    for (const RootTriangle& root : mesh->roots()) {
-        REQUIRE(root.state == RootState::refinable);
+    for (const refine::RootTriangle& root : mesh->roots()) {
+        REQUIRE(root.state == refine::RootState::refinable);
         glm::dvec3 centroid(0.0);
         for (const std::uint32_t c : root.corners)
             centroid += glm::dvec3(moved.positions[c]) / 3.0;
-        const EmbeddingD e{root.centroid.cell, glm::dvec3(root.centroid.stu)};
-        const glm::dvec3 mapped = evaluate_ffd(lattice->dims(), lattice->rest_points(), e);
+        const lattice::EmbeddingD e{root.centroid.cell, glm::dvec3(root.centroid.stu)};
+        const glm::dvec3 mapped = lattice::evaluate_ffd(lattice->dims(), lattice->rest_points(), e);
         CHECK(glm::length(mapped - centroid) < 1e-5);
         CHECK(root.spread > 0.0f);
     }
@@ -98,11 +100,11 @@ TEST_CASE("root centroids are embedded: Eq. 1 at the rest control points gives t
 
 TEST_CASE("an open tube has its rims as boundary edges") {
     const TriangleMesh tube = scenarios::make_tube(0.5, 1.0, 12, 4);
-    const Lattice lattice = unit_lattice();
+    const lattice::Lattice lattice = unit_lattice();
     TriangleMesh moved = tube;
     for (glm::vec3& p : moved.positions)
         p += glm::vec3(0.5f);
-    Result<RefineMesh> mesh = RefineMesh::create(lattice, moved.input(), "tube");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, moved.input(), "tube");
     REQUIRE(mesh.ok());
     CHECK(mesh->stats().boundary_edges == 24);
     CHECK(mesh->stats().seam_edges == 4);  // the UV seam along the tube
@@ -113,29 +115,29 @@ TEST_CASE("degenerate, non-manifold, outside and disabled triangles are never re
     const TriangleMesh m = test::mixed_mesh();
     std::vector<std::uint8_t> refinable(m.triangle_count(), 1);
     refinable[2] = 0;  // triangle 2: disabled by the caller
-    const Lattice lattice = unit_lattice();
-    RefineMeshInput in = m.input();
+    const lattice::Lattice lattice = unit_lattice();
+    refine::RefineMeshInput in = m.input();
     in.refinable = refinable;
-    Result<RefineMesh> mesh = RefineMesh::create(lattice, in, "mixed");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, in, "mixed");
     REQUIRE(mesh.ok());
     const auto roots = mesh->roots();
     REQUIRE(roots.size() == 9);
     // Edge ab carries triangles 0, 6 and 8 (the repeated-corner triangle 4 takes no part).
-    CHECK(roots[0].state == RootState::non_manifold);
-    CHECK(roots[6].state == RootState::non_manifold);
-    CHECK(roots[8].state == RootState::non_manifold);
-    CHECK(roots[0].neighbours[0] == no_neighbour);
-    CHECK(roots[1].state == RootState::refinable);
-    CHECK(roots[2].state == RootState::disabled);
-    CHECK(roots[3].state == RootState::refinable);
-    CHECK(roots[4].state == RootState::degenerate);
-    CHECK(roots[4].neighbours[0] == no_neighbour);
-    CHECK(roots[4].neighbours[1] == no_neighbour);
-    CHECK(roots[5].state == RootState::degenerate);
-    CHECK(roots[7].state == RootState::outside);
+    CHECK(roots[0].state == refine::RootState::non_manifold);
+    CHECK(roots[6].state == refine::RootState::non_manifold);
+    CHECK(roots[8].state == refine::RootState::non_manifold);
+    CHECK(roots[0].neighbours[0] == refine::no_neighbour);
+    CHECK(roots[1].state == refine::RootState::refinable);
+    CHECK(roots[2].state == refine::RootState::disabled);
+    CHECK(roots[3].state == refine::RootState::refinable);
+    CHECK(roots[4].state == refine::RootState::degenerate);
+    CHECK(roots[4].neighbours[0] == refine::no_neighbour);
+    CHECK(roots[4].neighbours[1] == refine::no_neighbour);
+    CHECK(roots[5].state == refine::RootState::degenerate);
+    CHECK(roots[7].state == refine::RootState::outside);
     CHECK(mesh->stats().outside_corners == 1);
     CHECK(mesh->stats().non_manifold_edges == 1);
-    CHECK(mesh->stats().roots_by_state[static_cast<int>(RootState::degenerate)] == 2);
+    CHECK(mesh->stats().roots_by_state[static_cast<int>(refine::RootState::degenerate)] == 2);
     // The collinear triangle lies along edge de of triangle 2 and links to it, though it runs
     // that edge in the same direction.
     CHECK(roots[5].neighbours[2] == 2);
@@ -146,50 +148,52 @@ TEST_CASE("degenerate, non-manifold, outside and disabled triangles are never re
 
 TEST_CASE("invalid input is reported with the mesh name and the element") {
     const TriangleMesh cube = scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0));
-    const Lattice lattice = unit_lattice();
+    const lattice::Lattice lattice = unit_lattice();
     {
         TriangleMesh bad = cube;
         bad.positions[3].y = std::nanf("");
-        Result<RefineMesh> mesh = RefineMesh::create(lattice, bad.input(), "cube.gltf");
+        Result<refine::RefineMesh> mesh =
+            refine::RefineMesh::create(lattice, bad.input(), "cube.gltf");
         REQUIRE_FALSE(mesh.ok());
         CHECK(contains(mesh.status().message(), "cube.gltf: positions[3] is not finite"));
     }
     {
         TriangleMesh bad = cube;
         bad.indices[5] = 24;
-        Result<RefineMesh> mesh = RefineMesh::create(lattice, bad.input(), "cube.gltf");
+        Result<refine::RefineMesh> mesh =
+            refine::RefineMesh::create(lattice, bad.input(), "cube.gltf");
         REQUIRE_FALSE(mesh.ok());
         CHECK(contains(mesh.status().message(), "indices[5] = 24 out of range (24 corners)"));
     }
     {
         TriangleMesh bad = cube;
         bad.indices.pop_back();
-        CHECK(contains(RefineMesh::create(lattice, bad.input(), "m").status().message(),
+        CHECK(contains(refine::RefineMesh::create(lattice, bad.input(), "m").status().message(),
                        "not a multiple of 3"));
         bad = cube;
         bad.normals.pop_back();
-        CHECK(contains(RefineMesh::create(lattice, bad.input(), "m").status().message(),
+        CHECK(contains(refine::RefineMesh::create(lattice, bad.input(), "m").status().message(),
                        "23 normals, expected 24"));
     }
     {
         // Embeddings that do not map to the positions.
-        std::vector<Embedding> embeddings(cube.positions.size());
-        REQUIRE(embed_points(lattice, cube.positions, embeddings).ok());
+        std::vector<lattice::Embedding> embeddings(cube.positions.size());
+        REQUIRE(lattice::embed_points(lattice, cube.positions, embeddings).ok());
         embeddings[7].stu.x = std::min(1.0f, embeddings[7].stu.x + 0.25f);
-        RefineMeshInput in = cube.input();
+        refine::RefineMeshInput in = cube.input();
         in.embeddings = embeddings;
-        Result<RefineMesh> mesh = RefineMesh::create(lattice, in, "m");
+        Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, in, "m");
         REQUIRE_FALSE(mesh.ok());
         CHECK(contains(mesh.status().message(), "m: embeddings[7] maps to a point"));
         embeddings[7].cell = 1000;
-        CHECK(contains(RefineMesh::create(lattice, in, "m").status().message(),
+        CHECK(contains(refine::RefineMesh::create(lattice, in, "m").status().message(),
                        "embeddings[7]: cell 1000"));
     }
     {
-        RefineMeshInput in = cube.input();
+        refine::RefineMeshInput in = cube.input();
         const std::uint8_t flags[3] = {1, 1, 1};
         in.refinable = flags;
-        CHECK(contains(RefineMesh::create(lattice, in, "m").status().message(),
+        CHECK(contains(refine::RefineMesh::create(lattice, in, "m").status().message(),
                        "3 refinable flags, expected 12"));
     }
 }

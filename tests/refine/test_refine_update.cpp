@@ -27,16 +27,17 @@ namespace {
 
 constexpr double quarter_turn = 1.5707963267948966;
 
-RefineInstance make_instance(const RefineMesh& mesh, RefineOptions options = {}) {
-    Result<RefineInstance> instance = RefineInstance::create(mesh, options);
+refine::RefineInstance make_instance(const refine::RefineMesh& mesh,
+                                     refine::RefineOptions options = {}) {
+    Result<refine::RefineInstance> instance = refine::RefineInstance::create(mesh, options);
     REQUIRE(instance.ok());
     return std::move(*instance);
 }
 
 // The control points bent about their region's middle third along y (toward x).
-std::vector<glm::vec3> bent(const Lattice& lattice, double angle, double begin = 0.0,
+std::vector<glm::vec3> bent(const lattice::Lattice& lattice, double angle, double begin = 0.0,
                             double end = 1.0) {
-    const Aabb& region = lattice.region_bounds();
+    const lattice::Aabb& region = lattice.region_bounds();
     scenarios::Bend bend;
     bend.angle = angle;
     bend.begin = region.min.y + begin * region.extent().y;
@@ -57,7 +58,7 @@ std::multiset<std::array<std::uint32_t, 3>> triangle_set(std::span<const std::ui
     return set;
 }
 
-glm::dvec3 rest_centroid(const RefineInstance& instance, std::size_t t) {
+glm::dvec3 rest_centroid(const refine::RefineInstance& instance, std::size_t t) {
     glm::dvec3 c(0.0);
     for (int k = 0; k < 3; ++k)
         c += glm::dvec3(instance.vertices()[instance.indices()[3 * t + k]].rest_position) / 3.0;
@@ -74,9 +75,9 @@ TEST_CASE("an undeformed lattice refines nothing, nor does an affine motion of i
     };
     for (const TriangleMesh& m : meshes) {
         const auto rig = test::make_rig(m, {5, 7, 5});
-        RefineOptions options;
+        refine::RefineOptions options;
         options.threshold = 1e-5;  // tiny: any non-affinity would show
-        RefineInstance instance = make_instance(*rig->mesh, options);
+        refine::RefineInstance instance = make_instance(*rig->mesh, options);
         REQUIRE(instance.update(test::rest_points(rig->lattice)).ok());
         CHECK(instance.stats().splits == 0);
         CHECK(instance.triangle_count() == m.triangle_count());
@@ -104,14 +105,15 @@ TEST_CASE("reversible: bend, then back to rest, returns exactly to the input") {
     };
     for (const TriangleMesh& m : meshes) {
         const auto rig = test::make_rig(m, {5, 10, 5});
-        for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
+        for (const refine::BoundaryPolicy policy :
+             {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
             const std::string policy_name = to_string(policy);
             CAPTURE(policy_name);
-            RefineOptions options;
+            refine::RefineOptions options;
             options.threshold = 5e-5;
             options.boundary = policy;
             options.triangle_budget = 64 * m.triangle_count();
-            RefineInstance instance = make_instance(*rig->mesh, options);
+            refine::RefineInstance instance = make_instance(*rig->mesh, options);
             const auto rest = test::rest_points(rig->lattice);
             REQUIRE(instance.update(rest).ok());
             // Straight to the bend and back in one update each...
@@ -139,12 +141,12 @@ TEST_CASE("concentration: a long box bent about its middle refines there, not at
     const TriangleMesh box =
         scenarios::make_box(glm::dvec3(-0.5, -5.0, -0.5), glm::dvec3(0.5, 5.0, 0.5), {2, 40, 2});
     const auto rig = test::make_rig(box, {5, 23, 5}, 0.0);
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 2e-4;
     options.max_depth = 3;
-    RefineInstance instance = make_instance(*rig->mesh, options);
+    refine::RefineInstance instance = make_instance(*rig->mesh, options);
     // The bend curves y in [-1, 1]; the B-spline spreads it by two spacings (about 1) each way.
-    const Aabb& region = rig->lattice.region_bounds();
+    const lattice::Aabb& region = rig->lattice.region_bounds();
     const double length = region.extent().y;
     const double begin = (-1.0 - region.min.y) / length, end = (1.0 - region.min.y) / length;
     REQUIRE(instance.update(bent(rig->lattice, quarter_turn, begin, end)).ok());
@@ -173,10 +175,10 @@ TEST_CASE("concentration: a long box bent about its middle refines there, not at
 TEST_CASE("a still pose does no work, and hysteresis keeps levels near the threshold") {
     const TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 24, 16);
     const auto rig = test::make_rig(tube, {5, 10, 5});
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 2e-4;
     options.hysteresis = 0.5;
-    RefineInstance instance = make_instance(*rig->mesh, options);
+    refine::RefineInstance instance = make_instance(*rig->mesh, options);
     const auto pose = bent(rig->lattice, 0.6);
     REQUIRE(instance.update(pose).ok());
     const std::uint32_t count = instance.triangle_count();
@@ -195,9 +197,9 @@ TEST_CASE("a still pose does no work, and hysteresis keeps levels near the thres
     REQUIRE(instance.update(bent(rig->lattice, 0.6 * 0.97)).ok());
     CHECK(instance.stats().merges == 0);
     CHECK(instance.triangle_count() <= count);
-    RefineOptions no_hysteresis = options;
+    refine::RefineOptions no_hysteresis = options;
     no_hysteresis.hysteresis = 1.0;
-    RefineInstance plain = make_instance(*rig->mesh, no_hysteresis);
+    refine::RefineInstance plain = make_instance(*rig->mesh, no_hysteresis);
     REQUIRE(plain.update(pose).ok());
     REQUIRE(plain.update(bent(rig->lattice, 0.6 * 0.97)).ok());
     CHECK(plain.stats().merges > 0);
@@ -206,12 +208,13 @@ TEST_CASE("a still pose does no work, and hysteresis keeps levels near the thres
 TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(1.0, 16, 8);
     const auto rig = test::make_rig(sphere, {6, 6, 6});
-    for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
-        RefineOptions options;
+    for (const refine::BoundaryPolicy policy :
+         {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+        refine::RefineOptions options;
         options.threshold = 1e-3;
         options.boundary = policy;
-        RefineInstance instance = make_instance(*rig->mesh, options);
-        std::vector<RefineVertex> vertex_copy(instance.capacity().vertices);
+        refine::RefineInstance instance = make_instance(*rig->mesh, options);
+        std::vector<refine::RefineVertex> vertex_copy(instance.capacity().vertices);
         std::vector<std::uint32_t> index_copy(3 * std::size_t(instance.capacity().triangles));
         std::mt19937_64 rng(5);
         std::size_t uploaded = 0, total = 0;
@@ -221,7 +224,7 @@ TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
                                     : test::random_smooth_deformation(rng, rig->lattice, 0.05);
             REQUIRE(instance.update(points).ok());
             std::uint32_t last = 0;
-            for (const IndexRange& r : instance.dirty_vertex_ranges()) {
+            for (const refine::IndexRange& r : instance.dirty_vertex_ranges()) {
                 REQUIRE(r.begin >= last);
                 REQUIRE(r.end > r.begin);
                 REQUIRE(r.end <= instance.vertices().size());
@@ -230,7 +233,7 @@ TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
                 last = r.end;
             }
             last = 0;
-            for (const IndexRange& r : instance.dirty_index_ranges()) {
+            for (const refine::IndexRange& r : instance.dirty_index_ranges()) {
                 REQUIRE(r.begin >= last);
                 REQUIRE(r.end <= instance.indices().size());
                 std::copy(instance.indices().begin() + r.begin, instance.indices().begin() + r.end,
@@ -242,8 +245,8 @@ TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
             // Every referenced vertex and every index of the copy matches.
             for (std::size_t i = 0; i < instance.indices().size(); ++i) {
                 REQUIRE(index_copy[i] == instance.indices()[i]);
-                const RefineVertex &a = vertex_copy[index_copy[i]],
-                                   &b = instance.vertices()[index_copy[i]];
+                const refine::RefineVertex &a = vertex_copy[index_copy[i]],
+                                           &b = instance.vertices()[index_copy[i]];
                 REQUIRE(a.rest_position == b.rest_position);
                 REQUIRE(a.embedding.stu == b.embedding.stu);
                 REQUIRE(a.uv == b.uv);
@@ -259,12 +262,13 @@ TEST_CASE("the budget, the depth and depth 0 are respected; options are validate
     const TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 12, 8);
     const auto rig = test::make_rig(tube, {5, 10, 5});
     const auto pose = bent(rig->lattice, quarter_turn);
-    for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
-        RefineOptions options;
+    for (const refine::BoundaryPolicy policy :
+         {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+        refine::RefineOptions options;
         options.threshold = 1e-5;
         options.boundary = policy;
         options.triangle_budget = tube.triangle_count() + 100;
-        RefineInstance instance = make_instance(*rig->mesh, options);
+        refine::RefineInstance instance = make_instance(*rig->mesh, options);
         REQUIRE(instance.update(pose).ok());
         CHECK(instance.triangle_count() <= options.triangle_budget);
         CHECK(instance.triangle_count() + 6 > options.triangle_budget);  // it filled the budget
@@ -279,21 +283,23 @@ TEST_CASE("the budget, the depth and depth 0 are respected; options are validate
         CHECK(t.repeated_directed == 0);
         CHECK(t.area == doctest::Approx(test::rest_area(tube)).epsilon(1e-5));
     }
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 1e-6;
     options.max_depth = 2;
-    RefineInstance deep = make_instance(*rig->mesh, options);
+    refine::RefineInstance deep = make_instance(*rig->mesh, options);
     REQUIRE(deep.update(pose).ok());
     CHECK(deep.stats().max_level == 2);
     CHECK(deep.triangle_count() <= 16 * tube.triangle_count());
     options.max_depth = 0;
-    RefineInstance flat = make_instance(*rig->mesh, options);
+    refine::RefineInstance flat = make_instance(*rig->mesh, options);
     REQUIRE(flat.update(pose).ok());
     CHECK(flat.triangle_count() == tube.triangle_count());
 
-    const RefineMesh& mesh = *rig->mesh;
-    auto fails = [&](RefineOptions o) { return !RefineInstance::create(mesh, o).ok(); };
-    RefineOptions o;
+    const refine::RefineMesh& mesh = *rig->mesh;
+    auto fails = [&](refine::RefineOptions o) {
+        return !refine::RefineInstance::create(mesh, o).ok();
+    };
+    refine::RefineOptions o;
     o.threshold = 0.0;
     CHECK(fails(o));
     o = {};
@@ -308,7 +314,7 @@ TEST_CASE("the budget, the depth and depth 0 are respected; options are validate
     o.triangle_budget = tube.triangle_count() - 1;
     CHECK(fails(o));
 
-    RefineInstance instance = make_instance(mesh);
+    refine::RefineInstance instance = make_instance(mesh);
     std::vector<glm::vec3> points = test::rest_points(rig->lattice);
     points.pop_back();
     CHECK_FALSE(instance.update(points).ok());
@@ -321,7 +327,7 @@ TEST_CASE("the budget, the depth and depth 0 are respected; options are validate
 
 TEST_CASE("triangles marked not refinable stay whole but for their neighbours' midpoints") {
     const TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 24, 16);
-    Result<Lattice> lattice = scenarios::fit_box_lattice(tube.bounds(), {5, 10, 5}, 0.05);
+    Result<lattice::Lattice> lattice = scenarios::fit_box_lattice(tube.bounds(), {5, 10, 5}, 0.05);
     REQUIRE(lattice.ok());
     // The skeletal layer's hook: every triangle touching a "directly skinned" vertex (here the
     // vertices of the tube's middle ring) is marked.
@@ -336,13 +342,13 @@ TEST_CASE("triangles marked not refinable stay whole but for their neighbours' m
         marked += refinable[t] == 0;
     }
     REQUIRE(marked == 4 * 24);
-    RefineMeshInput in = tube.input();
+    refine::RefineMeshInput in = tube.input();
     in.refinable = refinable;
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, in, "tube");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, in, "tube");
     REQUIRE(mesh.ok());
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 1e-4;
-    RefineInstance instance = make_instance(*mesh, options);
+    refine::RefineInstance instance = make_instance(*mesh, options);
     REQUIRE(instance.update(bent(*lattice, quarter_turn)).ok());
     REQUIRE(instance.stats().max_level >= 2);
     // Marked triangles gain no vertex of their own: no output vertex lies strictly inside the
@@ -366,21 +372,21 @@ TEST_CASE("triangles marked not refinable stay whole but for their neighbours' m
 TEST_CASE("corners outside the lattice stay at rest and their triangles never refine") {
     const TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 16, 16);
     // A lattice over the middle half of the tube only.
-    Result<Lattice> lattice =
-        make_box_lattice({glm::dvec3(-0.7, -1.05, -0.7), glm::dvec3(0.7, 1.05, 0.7)}, {5, 8, 5});
+    Result<lattice::Lattice> lattice = lattice::make_box_lattice(
+        {glm::dvec3(-0.7, -1.05, -0.7), glm::dvec3(0.7, 1.05, 0.7)}, {5, 8, 5});
     REQUIRE(lattice.ok());
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, tube.input(), "tube");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, tube.input(), "tube");
     REQUIRE(mesh.ok());
     const std::uint32_t outside = mesh->stats().outside_corners;
     CHECK(outside == 8 * 17);  // the 8 rings at |y| >= 1.25, 17 corners each
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 1e-4;
-    RefineInstance instance = make_instance(*mesh, options);
+    refine::RefineInstance instance = make_instance(*mesh, options);
     REQUIRE(instance.update(bent(*lattice, quarter_turn)).ok());
     CHECK(instance.triangle_count() > tube.triangle_count());
     std::size_t outside_vertices = 0;
     for (std::size_t i = 0; i < instance.indices().size(); ++i) {
-        const RefineVertex& v = instance.vertices()[instance.indices()[i]];
+        const refine::RefineVertex& v = instance.vertices()[instance.indices()[i]];
         if (!v.embedding.inside()) {
             CHECK(instance.indices()[i] < tube.positions.size());  // an input corner
             ++outside_vertices;
@@ -388,8 +394,8 @@ TEST_CASE("corners outside the lattice stay at rest and their triangles never re
     }
     CHECK(outside_vertices > 0);
     std::vector<glm::vec3> positions(instance.vertices().size()), normals(positions.size());
-    REQUIRE(deform_vertices(lattice->dims(), bent(*lattice, quarter_turn), instance.vertices(),
-                            positions, normals)
+    REQUIRE(refine::deform_vertices(lattice->dims(), bent(*lattice, quarter_turn),
+                                    instance.vertices(), positions, normals)
                 .ok());
     for (std::size_t v = 0; v < positions.size(); ++v) {
         if (!instance.vertices()[v].embedding.inside())
@@ -399,15 +405,17 @@ TEST_CASE("corners outside the lattice stay at rest and their triangles never re
 
 TEST_CASE("degenerate triangles give defined results") {
     const TriangleMesh m = test::mixed_mesh();
-    Result<Lattice> lattice = make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {6, 6, 6});
+    Result<lattice::Lattice> lattice =
+        lattice::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {6, 6, 6});
     REQUIRE(lattice.ok());
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, m.input(), "mixed");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, m.input(), "mixed");
     REQUIRE(mesh.ok());
-    for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
-        RefineOptions options;
+    for (const refine::BoundaryPolicy policy :
+         {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+        refine::RefineOptions options;
         options.threshold = 1e-4;
         options.boundary = policy;
-        RefineInstance instance = make_instance(*mesh, options);
+        refine::RefineInstance instance = make_instance(*mesh, options);
         const auto points = bent(*lattice, quarter_turn);
         REQUIRE(instance.update(points).ok());
         CHECK(instance.triangle_count() > m.triangle_count());
@@ -430,8 +438,9 @@ TEST_CASE("degenerate triangles give defined results") {
         }
         CHECK(zero_area >= 2);
         std::vector<glm::vec3> positions(instance.vertices().size()), normals(positions.size());
-        REQUIRE(
-            deform_vertices(lattice->dims(), points, instance.vertices(), positions, normals).ok());
+        REQUIRE(refine::deform_vertices(lattice->dims(), points, instance.vertices(), positions,
+                                        normals)
+                    .ok());
         for (std::size_t v = 0; v < positions.size(); ++v) {
             CHECK(std::isfinite(positions[v].x + positions[v].y + positions[v].z));
             CHECK(std::isfinite(normals[v].x + normals[v].y + normals[v].z));
@@ -444,11 +453,12 @@ TEST_CASE("degenerate triangles give defined results") {
 TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face keeping its UVs") {
     const TriangleMesh cube = scenarios::make_box(glm::dvec3(-1.0), glm::dvec3(1.0));
     const auto rig = test::make_rig(cube, {6, 6, 6});
-    for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
-        RefineOptions options;
+    for (const refine::BoundaryPolicy policy :
+         {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+        refine::RefineOptions options;
         options.threshold = 1e-3;
         options.boundary = policy;
-        RefineInstance instance = make_instance(*rig->mesh, options);
+        refine::RefineInstance instance = make_instance(*rig->mesh, options);
         const auto points = bent(rig->lattice, quarter_turn);
         REQUIRE(instance.update(points).ok());
         CHECK(instance.triangle_count() > 10 * cube.triangle_count());
@@ -458,9 +468,9 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
         CHECK(t.repeated_directed == 0);
 
         std::vector<glm::vec3> positions(instance.vertices().size()), normals(positions.size());
-        REQUIRE(
-            deform_vertices(rig->lattice.dims(), points, instance.vertices(), positions, normals)
-                .ok());
+        REQUIRE(refine::deform_vertices(rig->lattice.dims(), points, instance.vertices(), positions,
+                                        normals)
+                    .ok());
         // Output vertices at one rest position deform to one position, bit for bit.
         std::map<std::tuple<float, float, float>, glm::vec3> deformed;
         std::size_t shared = 0;
@@ -477,7 +487,7 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
         // UVs are interpolated per face: on face (axis, side) uv is the affine map of the two
         // other coordinates that make_box uses, exactly representable by midpoints.
         for (std::size_t i = 0; i < instance.indices().size(); ++i) {
-            const RefineVertex& v = instance.vertices()[instance.indices()[i]];
+            const refine::RefineVertex& v = instance.vertices()[instance.indices()[i]];
             int axis = 0;
             for (int a = 0; a < 3; ++a) {
                 if (std::abs(v.rest_normal[a]) > 0.5f) axis = a;
@@ -492,18 +502,18 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
 TEST_CASE("new vertices are rest midpoints, embedded where Eq. 1 maps them back") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(1.0, 16, 8);
     const auto rig = test::make_rig(sphere, {6, 6, 6});
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 5e-4;
-    RefineInstance instance = make_instance(*rig->mesh, options);
+    refine::RefineInstance instance = make_instance(*rig->mesh, options);
     REQUIRE(instance.update(bent(rig->lattice, quarter_turn)).ok());
     REQUIRE(instance.stats().embedded_points > 0);
-    const LatticeDims& dims = rig->lattice.dims();
+    const lattice::LatticeDims& dims = rig->lattice.dims();
     std::set<std::uint32_t> used(instance.indices().begin(), instance.indices().end());
     for (const std::uint32_t v : used) {
-        const RefineVertex& vertex = instance.vertices()[v];
+        const refine::RefineVertex& vertex = instance.vertices()[v];
         REQUIRE(vertex.embedding.inside());
-        const EmbeddingD e{vertex.embedding.cell, glm::dvec3(vertex.embedding.stu)};
-        const glm::dvec3 mapped = evaluate_ffd(dims, rig->lattice.rest_points(), e);
+        const lattice::EmbeddingD e{vertex.embedding.cell, glm::dvec3(vertex.embedding.stu)};
+        const glm::dvec3 mapped = lattice::evaluate_ffd(dims, rig->lattice.rest_points(), e);
         CHECK(glm::length(mapped - glm::dvec3(vertex.rest_position)) < 1e-5);
         CHECK(glm::length(vertex.rest_normal) == doctest::Approx(1.0).epsilon(1e-5));
     }
@@ -512,15 +522,15 @@ TEST_CASE("new vertices are rest midpoints, embedded where Eq. 1 maps them back"
 TEST_CASE("only lists near moved cells are looked at") {
     const TriangleMesh tube = scenarios::make_tube(0.5, 8.0, 16, 64);
     const auto rig = test::make_rig(tube, {5, 19, 5});
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = 1e-4;
-    RefineInstance instance = make_instance(*rig->mesh, options);
+    refine::RefineInstance instance = make_instance(*rig->mesh, options);
     REQUIRE(instance.update(test::rest_points(rig->lattice)).ok());
     const std::uint32_t cells = rig->lattice.cell_count();
     CHECK(instance.stats().moved_cells == cells);
     // Move the control points of the lowest two layers across the tube.
     std::vector<glm::vec3> points = test::rest_points(rig->lattice);
-    const LatticeDims& d = rig->lattice.dims();
+    const lattice::LatticeDims& d = rig->lattice.dims();
     for (std::uint32_t k = 0; k < d.nz; ++k) {
         for (std::uint32_t j = 0; j < 2; ++j) {
             for (std::uint32_t i = 0; i < d.nx; ++i)
@@ -528,7 +538,7 @@ TEST_CASE("only lists near moved cells are looked at") {
         }
     }
     REQUIRE(instance.update(points).ok());
-    const RefineStats& stats = instance.stats();
+    const refine::RefineStats& stats = instance.stats();
     // Cells whose 4x4x4 block includes layer 0 or 1: cj = 0 or 1.
     CHECK(stats.moved_cells == 2 * (d.nx - 3) * (d.nz - 3));
     // Lists within one cell of those (cj <= 2), and the large list.
@@ -561,13 +571,14 @@ TEST_CASE("the bounds change no decision: same output as evaluating Eq. 1 everyw
     for (const Case& c : cases) {
         const TriangleMesh& m = c.mesh;
         const auto rig = test::make_rig(m, {6, 9, 6});
-        for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
-            RefineOptions options;
+        for (const refine::BoundaryPolicy policy :
+             {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+            refine::RefineOptions options;
             options.threshold = 2e-4;
             options.boundary = policy;
-            RefineInstance bounded = make_instance(*rig->mesh, options);
+            refine::RefineInstance bounded = make_instance(*rig->mesh, options);
             options.use_bounds = false;
-            RefineInstance exact = make_instance(*rig->mesh, options);
+            refine::RefineInstance exact = make_instance(*rig->mesh, options);
             std::mt19937_64 rng(3);
             std::uint64_t bounded_evaluations = 0, exact_evaluations = 0, splits = 0;
             for (int frame = 0; frame < 60; ++frame) {

@@ -37,22 +37,22 @@ struct Totals {
 };
 
 // 50 deformations in sequence (so refinement and coarsening both happen), each checked.
-Totals run_deformations(const Lattice& lattice, const RefineMesh& mesh, double expected_area,
-                        BoundaryPolicy policy, std::uint64_t seed) {
-    RefineOptions options;
+Totals run_deformations(const lattice::Lattice& lattice, const refine::RefineMesh& mesh,
+                        double expected_area, refine::BoundaryPolicy policy, std::uint64_t seed) {
+    refine::RefineOptions options;
     options.threshold = 1e-3;
     options.max_depth = 3;
     options.boundary = policy;
     options.triangle_budget = 40 * mesh.triangle_count();
-    Result<RefineInstance> made = RefineInstance::create(mesh, options);
+    Result<refine::RefineInstance> made = refine::RefineInstance::create(mesh, options);
     REQUIRE(made.ok());
-    RefineInstance& instance = *made;
+    refine::RefineInstance& instance = *made;
     std::mt19937_64 rng(seed);
     Totals totals;
     for (int pose = 0; pose < 50; ++pose) {
         const std::vector<glm::vec3> points = test::random_smooth_deformation(rng, lattice, 0.06);
         REQUIRE(instance.update(points).ok());
-        const RefineStats& stats = instance.stats();
+        const refine::RefineStats& stats = instance.stats();
         totals.splits += stats.splits;
         totals.merges += stats.merges;
         totals.closure_splits += stats.closure_splits;
@@ -85,7 +85,8 @@ TEST_CASE("closed meshes stay watertight under 50 random smooth deformations, bo
         const test::Topology input =
             test::check_topology(rig->mesh->corners(), closed.mesh.indices);
         REQUIRE(input.edges_not_two == 0);
-        for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
+        for (const refine::BoundaryPolicy policy :
+             {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
             CAPTURE(closed.name);
             const std::string policy_name = to_string(policy);
             CAPTURE(policy_name);
@@ -104,21 +105,24 @@ TEST_CASE("closed meshes stay watertight under 50 random smooth deformations, bo
             CHECK(totals.max_level >= 2);
             CHECK(totals.merges > 0);
             CHECK(totals.forced_splits > 0);
-            if (policy == BoundaryPolicy::resubdivide) CHECK(totals.closure_splits > 0);
-            if (policy == BoundaryPolicy::split) CHECK(totals.closure_splits == 0);
+            if (policy == refine::BoundaryPolicy::resubdivide) CHECK(totals.closure_splits > 0);
+            if (policy == refine::BoundaryPolicy::split) CHECK(totals.closure_splits == 0);
         }
     }
 }
 
 TEST_CASE("watertight in a lattice that is not a box (criterion evaluated exactly everywhere)") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(0.5, 16, 8);
-    Result<Lattice> lattice = make_bulged_lattice({7, 7, 7}, {glm::dvec3(1.0), 0.6});
+    Result<lattice::Lattice> lattice =
+        lattice::make_bulged_lattice({7, 7, 7}, {glm::dvec3(1.0), 0.6});
     REQUIRE(lattice.ok());
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, sphere.input(), "sphere");
+    Result<refine::RefineMesh> mesh =
+        refine::RefineMesh::create(*lattice, sphere.input(), "sphere");
     REQUIRE(mesh.ok());
     REQUIRE_FALSE(mesh->rest_affine());
     CHECK(mesh->stats().outside_corners == 0);
-    for (const BoundaryPolicy policy : {BoundaryPolicy::split, BoundaryPolicy::resubdivide}) {
+    for (const refine::BoundaryPolicy policy :
+         {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
         const std::string policy_name = to_string(policy);
         CAPTURE(policy_name);
         const Totals totals =

@@ -25,7 +25,7 @@ struct Verdict {
 
 Verdict load(const BadInput& entry) {
     if (entry.loader == Loader::lattice) {
-        const Result<Lattice> lattice = load_lattice(entry.bytes, entry.file);
+        const Result<lattice::Lattice> lattice = lattice::load_lattice(entry.bytes, entry.file);
         return {lattice.ok(), lattice.status()};
     }
     gltf::ImportOptions options = entry.options;

@@ -677,12 +677,13 @@ double f64_at(const std::vector<std::uint8_t>& bytes, std::size_t at) {
 
 std::vector<BadInput> lattice_inputs() {
     // A 4x4x4 box over [0,1]^3 (one cell), and a twisted 6x7x8 lattice.
-    const Result<Lattice> box = make_box_lattice(Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
-    const Result<Lattice> twisted = make_twisted_lattice({6, 7, 8});
+    const Result<lattice::Lattice> box =
+        lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
+    const Result<lattice::Lattice> twisted = lattice::make_twisted_lattice({6, 7, 8});
     REQUIRE(box.ok());
     REQUIRE(twisted.ok());
-    const std::vector<std::uint8_t> cube = save_lattice(*box);
-    const std::vector<std::uint8_t> good = save_lattice(*twisted);
+    const std::vector<std::uint8_t> cube = lattice::save_lattice(*box);
+    const std::vector<std::uint8_t> good = lattice::save_lattice(*twisted);
     const std::size_t payload = good.size() - header_size;
     const auto lattice = [](std::string defect, std::vector<std::uint8_t> bytes, StatusCode code,
                             std::string message) {
@@ -872,10 +873,11 @@ TEST_CASE("the files the catalogue breaks load when intact") {
             CHECK(imported.warnings.empty());
         }
     }
-    const Result<Lattice> box = make_box_lattice(Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
-    const Result<Lattice> twisted = make_twisted_lattice({6, 7, 8});
+    const Result<lattice::Lattice> box =
+        lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
+    const Result<lattice::Lattice> twisted = lattice::make_twisted_lattice({6, 7, 8});
     REQUIRE(box.ok());
     REQUIRE(twisted.ok());
-    CHECK(load_lattice(save_lattice(*box), "good").ok());
-    CHECK(load_lattice(save_lattice(*twisted), "good").ok());
+    CHECK(lattice::load_lattice(lattice::save_lattice(*box), "good").ok());
+    CHECK(lattice::load_lattice(lattice::save_lattice(*twisted), "good").ok());
 }

@@ -114,22 +114,25 @@ TEST_CASE("a lattice around an imported model at 1e-4 and 1e4 units follows its 
 
         const anim::Primitive& primitive = model->meshes[0].primitives[0];
         const glm::dvec3 pad(0.5 * scale);
-        const Result<Lattice> lattice = make_box_lattice(
-            Aabb{glm::dvec3(primitive.bounds_min) - pad, glm::dvec3(primitive.bounds_max) + pad},
-            {5, 5, 5});
+        const Result<lattice::Lattice> lattice =
+            lattice::make_box_lattice(lattice::Aabb{glm::dvec3(primitive.bounds_min) - pad,
+                                                    glm::dvec3(primitive.bounds_max) + pad},
+                                      {5, 5, 5});
         REQUIRE(lattice.ok());
-        std::vector<Embedding> embeddings(primitive.vertex_count());
-        const Result<EmbedStats> stats = embed_points(*lattice, primitive.positions, embeddings);
+        std::vector<lattice::Embedding> embeddings(primitive.vertex_count());
+        const Result<lattice::EmbedStats> stats =
+            lattice::embed_points(*lattice, primitive.positions, embeddings);
         REQUIRE(stats.ok());
         CHECK(stats->inside == primitive.vertex_count());
-        const Result<CellGroupedEmbeddings> groups =
-            CellGroupedEmbeddings::create(lattice->dims(), embeddings, primitive.positions);
+        const Result<lattice::CellGroupedEmbeddings> groups =
+            lattice::CellGroupedEmbeddings::create(lattice->dims(), embeddings,
+                                                   primitive.positions);
         REQUIRE(groups.ok());
         std::vector<glm::vec3> control_points = lattice->rest_points_float();
         for (glm::vec3& p : control_points)
             p = glm::vec3(elbow * glm::vec4(p, 1.0f));
         std::vector<glm::vec3> out(primitive.vertex_count());
-        REQUIRE(deform_points(*groups, control_points, out).ok());
+        REQUIRE(lattice::deform_points(*groups, control_points, out).ok());
         for (std::size_t v = 0; v < out.size(); ++v) {
             const glm::vec3 expected = glm::vec3(elbow * glm::vec4(primitive.positions[v], 1.0f));
             CHECK(glm::length(out[v] - expected) / scale < 1e-5f);
@@ -138,9 +141,9 @@ TEST_CASE("a lattice around an imported model at 1e-4 and 1e4 units follows its 
 }
 
 TEST_CASE("points exactly on a face, edge or corner shared by cells deform to one position") {
-    const Result<Lattice> lattice = make_twisted_lattice({6, 6, 7});
+    const Result<lattice::Lattice> lattice = lattice::make_twisted_lattice({6, 6, 7});
     REQUIRE(lattice.ok());
-    const LatticeDims& dims = lattice->dims();
+    const lattice::LatticeDims& dims = lattice->dims();
     // Deformed control points: the rest ones pushed around smoothly but unevenly.
     std::vector<glm::vec3> control_points = lattice->rest_points_float();
     for (std::size_t i = 0; i < control_points.size(); ++i) {
@@ -148,7 +151,7 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
         control_points[i] += 0.1f * glm::vec3(std::sin(f), std::cos(1.7f * f), std::sin(0.3f * f));
     }
     const float size = float(glm::length(lattice->control_bounds().extent()));
-    std::vector<Embedding> embeddings;
+    std::vector<lattice::Embedding> embeddings;
     std::vector<glm::vec3> rest;
     double worst = 0.0;
     const glm::uvec3 cells = dims.cells();
@@ -166,10 +169,10 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
                                    : glm::vec3(here.x, here.y, 1.0f);
                 glm::vec3 there = here;
                 there[axis] = 0.0f;
-                const Embedding a{cell, here};
-                const Embedding b{dims.cell_index(next), there};
-                const glm::vec3 pa = evaluate_ffd(dims, control_points, a);
-                const glm::vec3 pb = evaluate_ffd(dims, control_points, b);
+                const lattice::Embedding a{cell, here};
+                const lattice::Embedding b{dims.cell_index(next), there};
+                const glm::vec3 pa = lattice::evaluate_ffd(dims, control_points, a);
+                const glm::vec3 pb = lattice::evaluate_ffd(dims, control_points, b);
                 worst = std::max<double>(worst, glm::length(pa - pb) / size);
                 embeddings.insert(embeddings.end(), {a, b});
                 rest.insert(rest.end(), {pa, pb});
@@ -178,11 +181,11 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
     }
     CHECK(worst < 1e-6);
     // The grouped per-frame kernel agrees on both sides too.
-    const Result<CellGroupedEmbeddings> groups =
-        CellGroupedEmbeddings::create(dims, embeddings, rest);
+    const Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(dims, embeddings, rest);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(rest.size());
-    REQUIRE(deform_points(*groups, control_points, out).ok());
+    REQUIRE(lattice::deform_points(*groups, control_points, out).ok());
     double kernel = 0.0;
     for (std::size_t i = 0; i < out.size(); i += 2) {
         kernel = std::max<double>(kernel, glm::length(out[i] - out[i + 1]) / size);
@@ -192,9 +195,9 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
 }
 
 TEST_CASE("the region's corners in float, NaN, infinite and far points: defined results") {
-    const Result<Lattice> lattice = make_bulged_lattice({6, 6, 6});
+    const Result<lattice::Lattice> lattice = lattice::make_bulged_lattice({6, 6, 6});
     REQUIRE(lattice.ok());
-    const Aabb& region = lattice->region_bounds();
+    const lattice::Aabb& region = lattice->region_bounds();
     std::vector<glm::vec3> points;
     for (int corner = 0; corner < 8; ++corner) {
         points.push_back(glm::vec3(glm::mix(
@@ -208,22 +211,24 @@ TEST_CASE("the region's corners in float, NaN, infinite and far points: defined 
                    glm::vec3(3e38f, 0, 0), glm::vec3(1e-40f, 0, 0)});
     for (std::size_t i = first_bad; i + 1 < points.size(); ++i) {
         INFO("point " << i);
-        CHECK(embed_point(*lattice, glm::dvec3(points[i])).outcome == EmbedOutcome::outside);
+        CHECK(lattice::embed_point(*lattice, glm::dvec3(points[i])).outcome ==
+              lattice::EmbedOutcome::outside);
     }
     // The bulged lattice's region is centred on the origin: a denormal there is inside.
-    CHECK(embed_point(*lattice, glm::dvec3(points.back())).outcome == EmbedOutcome::inside);
+    CHECK(lattice::embed_point(*lattice, glm::dvec3(points.back())).outcome ==
+          lattice::EmbedOutcome::inside);
 
     // Embedding them all is not an error; whatever is outside keeps its position, and the
     // corners (inside, or just outside after rounding to float) come back where they were.
-    std::vector<Embedding> embeddings(points.size());
-    const Result<EmbedStats> stats = embed_points(*lattice, points, embeddings);
+    std::vector<lattice::Embedding> embeddings(points.size());
+    const Result<lattice::EmbedStats> stats = lattice::embed_points(*lattice, points, embeddings);
     REQUIRE(stats.ok());
     CHECK(stats->outside >= 4);
-    const Result<CellGroupedEmbeddings> groups =
-        CellGroupedEmbeddings::create(lattice->dims(), embeddings, points);
+    const Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(lattice->dims(), embeddings, points);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(points.size());
-    REQUIRE(deform_points(*groups, lattice->rest_points_float(), out).ok());
+    REQUIRE(lattice::deform_points(*groups, lattice->rest_points_float(), out).ok());
     const float size = float(glm::length(region.extent()));
     for (std::size_t i = 0; i < first_bad; ++i)
         CHECK(glm::length(out[i] - points[i]) / size < 1e-5f);

@@ -124,30 +124,30 @@ TEST_CASE("instances of a shared sample character update in parallel exactly as 
 }
 
 TEST_CASE("one lattice shared by threads that embed and deform on their own") {
-    const Result<Lattice> made = make_twisted_lattice({7, 7, 8});
+    const Result<lattice::Lattice> made = lattice::make_twisted_lattice({7, 7, 8});
     REQUIRE(made.ok());
-    const Lattice& lattice = *made;
+    const lattice::Lattice& lattice = *made;
     std::mt19937_64 rng(9);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::vector<glm::dvec3> points;
     std::vector<glm::vec3> rest;
     for (int i = 0; i < 2000; ++i) {
-        const EmbeddingD e{std::uint32_t(rng() % lattice.cell_count()),
-                           glm::dvec3(unit(rng), unit(rng), unit(rng))};
-        points.push_back(evaluate_ffd(lattice.dims(), lattice.rest_points(), e));
+        const lattice::EmbeddingD e{std::uint32_t(rng() % lattice.cell_count()),
+                                    glm::dvec3(unit(rng), unit(rng), unit(rng))};
+        points.push_back(lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), e));
         rest.push_back(glm::vec3(points.back()));
     }
-    std::vector<Embedding> embeddings(points.size());
-    REQUIRE(embed_points(lattice, points, embeddings).ok());
-    const Result<CellGroupedEmbeddings> groups =
-        CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest);
+    std::vector<lattice::Embedding> embeddings(points.size());
+    REQUIRE(lattice::embed_points(lattice, points, embeddings).ok());
+    const Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest);
     REQUIRE(groups.ok());
 
     // Embedding: each thread a different share of the points, from the shared LTT.
     check_parallel_equals_sequential([&](std::uint32_t index) {
         std::vector<glm::dvec3> found;
         for (std::size_t i = index; i < points.size(); i += 7 * thread_count) {
-            const EmbedResult result = embed_point(lattice, points[i]);
+            const lattice::EmbedResult result = lattice::embed_point(lattice, points[i]);
             found.push_back(glm::dvec3(result.embedding.cell, 0, 0) + result.embedding.stu);
         }
         return found;
@@ -166,7 +166,8 @@ TEST_CASE("one lattice shared by threads that embed and deform on their own") {
                 control_points[i] =
                     glm::vec3(turn * glm::vec4(rest_points[i], 1.0f)) + glm::vec3(0, 0, lift);
             }
-            if (!deform_points(*groups, control_points, out).ok()) return std::vector<glm::vec3>{};
+            if (!lattice::deform_points(*groups, control_points, out).ok())
+                return std::vector<glm::vec3>{};
             all.insert(all.end(), out.begin(), out.end());
         }
         return all;
@@ -178,22 +179,25 @@ TEST_CASE("characters of one shared asset update in parallel exactly as in seque
     // mass-spring jiggle on top; everything a frame touches is per instance.
     Result<anim::Model> walker = procedural::build_creature(procedural::walker());
     REQUIRE(walker.ok());
-    CharacterOptions options;
-    options.lattice.resolution = LatticeDims{6, 9, 5};
-    Result<CharacterAsset> built = CharacterAsset::build(
+    character::CharacterOptions options;
+    options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
+    Result<character::CharacterAsset> built = character::CharacterAsset::build(
         std::make_shared<const anim::Model>(std::move(walker).value()), options);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
-    const auto asset = std::make_shared<const CharacterAsset>(std::move(built).value());
-    Result<SpringNetwork> springs = SpringNetwork::create(asset->skin_lattices()[0].lattice);
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    Result<control::SpringNetwork> springs =
+        control::SpringNetwork::create(asset->skin_lattices()[0].lattice);
     REQUIRE(springs.ok());
-    const auto network = std::make_shared<const SpringNetwork>(std::move(springs).value());
+    const auto network = std::make_shared<const control::SpringNetwork>(std::move(springs).value());
     check_parallel_equals_sequential([&](std::uint32_t index) {
-        CharacterInstance character(asset);
+        character::CharacterInstance character(asset);
         if (!character.animation()
                  .animator()
                  .play(0, anim::WrapMode::loop, 1.0f, 0.2f * float(index))
                  .ok() ||
-            !character.controllers(0).push(std::make_unique<MassSpringController>(network)).ok())
+            !character.controllers(0)
+                 .push(std::make_unique<control::MassSpringController>(network))
+                 .ok())
             return std::vector<glm::vec3>{};
         std::vector<glm::vec3> out, refined;
         for (int frame = 0; frame < 30; ++frame) {

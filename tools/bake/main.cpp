@@ -38,11 +38,11 @@ void print_warning(void*, LogLevel, std::string_view message) {
 int info(const std::string& path) {
     Result<std::vector<std::uint8_t>> bytes = read_file(path, std::uint64_t(1) << 31, "bake");
     if (!bytes) return fail(bytes.status().message());
-    Result<BakeSummary> summary = describe_bake(*bytes, path);
+    Result<character::BakeSummary> summary = character::describe_bake(*bytes, path);
     if (!summary) return fail(summary.status().message());
-    const CharacterOptions& o = summary->options;
-    std::printf("%s: latticeskin bake version %u, %zu bytes\n", path.c_str(), bake_file_version,
-                bytes->size());
+    const character::CharacterOptions& o = summary->options;
+    std::printf("%s: latticeskin bake version %u, %zu bytes\n", path.c_str(),
+                character::bake_file_version, bytes->size());
     std::printf("model fingerprint %016llx\n",
                 static_cast<unsigned long long>(summary->model_fingerprint));
     if (summary->lattice_given) {
@@ -59,14 +59,14 @@ int info(const std::string& path) {
         "bones per control point %u, smoothness %g, direct threshold %g, %u samples per "
         "clip\n",
         o.skeletal.bones_per_point, o.skeletal.smoothness, o.direct_threshold, o.samples_per_clip);
-    for (const BakeSummary::SkinLatticeSummary& sl : summary->skin_lattices) {
+    for (const character::BakeSummary::SkinLatticeSummary& sl : summary->skin_lattices) {
         std::printf(
             "skins[%u]: %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
             "diagonal %g\n",
             sl.skin, sl.dims.nx, sl.dims.ny, sl.dims.nz, sl.dims.point_count(), sl.bones_per_point,
             sl.diagonal);
     }
-    for (const BakeSummary::PrimitiveSummary& p : summary->primitives) {
+    for (const character::BakeSummary::PrimitiveSummary& p : summary->primitives) {
         std::printf(
             "meshes[%u].primitives[%u]: %u vertices: %u on the lattice (%.1f%%), %u "
             "blended, %u skinned directly\n",
@@ -112,14 +112,14 @@ int main(int argc, char** argv) {
     Result<anim::Model> imported = gltf::import_file(model_path, options);
     if (!imported) return fail(imported.status().message());
     const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
-    Result<CharacterAsset> asset = tools::build_character(model, lattice, options.log);
+    Result<character::CharacterAsset> asset = tools::build_character(model, lattice, options.log);
     if (!asset) return fail(asset.status().message());
     if (asset->skin_lattices().empty()) {
         return fail(model_path +
                     ": no skinned mesh to bake (node-animated and morph-only models "
                     "play through the reference path)");
     }
-    if (Status status = save_bake_file(*asset, output); !status.ok()) {
+    if (Status status = character::save_bake_file(*asset, output); !status.ok()) {
         return fail(status.message());
     }
     std::printf("%s: %zu skin lattice(s), %.1f%% of vertices on the lattice\n", output.c_str(),

@@ -148,7 +148,7 @@ void measure_skinning(Json& out) {
     std::vector<glm::vec3> out_positions(vertices);
     std::vector<glm::vec3> out_normals(vertices);
     anim::SkinningJob job;
-    job.matrices = matrices;
+    job.skinning_matrices = matrices;
     job.influences_per_vertex = influences;
     job.joints = joint_indices;
     job.weights = weights;

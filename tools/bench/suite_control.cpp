@@ -36,28 +36,32 @@ double median_us(int repeats, int batch, F&& fn) {
 }  // namespace
 
 void run_control_suite(Json& out) {
-    Result<Lattice> made = make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {10, 10, 10});
-    Result<Lattice> large = make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {16, 16, 16});
+    Result<lattice::Lattice> made =
+        lattice::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {10, 10, 10});
+    Result<lattice::Lattice> large =
+        lattice::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {16, 16, 16});
     if (!made || !large) {
         out["skipped"] = (made ? large.status() : made.status()).message();
         return;
     }
-    const Lattice& lattice = *made;
-    const LatticeDims& dims = lattice.dims();
+    const lattice::Lattice& lattice = *made;
+    const lattice::LatticeDims& dims = lattice.dims();
     const std::vector<glm::vec3> rest = lattice.rest_points_float();
     std::vector<glm::vec3> points = rest;
     bool ok = true;
 
     // RBF: bend the corners, let the other 992 control points follow.
-    Result<RbfInterpolation> rbf = RbfInterpolation::create(lattice);
+    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(lattice);
     if (!rbf) {
         out["skipped"] = rbf.status().message();
         return;
     }
-    RbfController bend(std::make_shared<const RbfInterpolation>(std::move(rbf).value()),
-                       TargetMode::positions);
+    control::RbfController bend(
+        std::make_shared<const control::RbfInterpolation>(std::move(rbf).value()),
+        control::TargetMode::positions);
     ok = ok &&
-         bend_targets(bend.interpolation(), lattice.control_bounds(), 1.0, bend.targets()).ok();
+         control::bend_targets(bend.interpolation(), lattice.control_bounds(), 1.0, bend.targets())
+             .ok();
     out["rbf_update_us"] = median_us(21, 200, [&] {
         ok = ok && bend.update({1.0 / 60}, points).ok();
         do_not_optimize(points[500]);
@@ -66,19 +70,20 @@ void run_control_suite(Json& out) {
     // DMFFD: 100 handles spread over the cells, each dragged by a little.
     std::mt19937_64 rng(20010601);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    std::vector<Embedding> handles(dmffd_targets);
-    for (Embedding& e : handles)
+    std::vector<lattice::Embedding> handles(dmffd_targets);
+    for (lattice::Embedding& e : handles)
         e = {static_cast<std::uint32_t>(rng() % dims.cell_count()),
              {unit(rng), unit(rng), unit(rng)}};
     std::vector<glm::vec3> targets;
-    for (const Embedding& e : handles)
-        targets.push_back(evaluate_ffd(dims, rest, e) +
+    for (const lattice::Embedding& e : handles)
+        targets.push_back(lattice::evaluate_ffd(dims, rest, e) +
                           0.05f * glm::vec3(unit(rng), unit(rng), unit(rng)));
     const double solve_us = median_us(7, 3, [&] {
-        Result<DmffdSolver> solver = DmffdSolver::create(dims, std::span<const Embedding>(handles));
+        Result<control::DmffdSolver> solver =
+            control::DmffdSolver::create(dims, std::span<const lattice::Embedding>(handles));
         ok = ok && solver.ok();
         if (!solver) return;
-        DmffdWorkspace ws(*solver);
+        control::DmffdWorkspace ws(*solver);
         points = rest;
         ok = ok && solver
                        ->apply_targets(std::span<const glm::vec3>(targets),
@@ -86,12 +91,13 @@ void run_control_suite(Json& out) {
                        .ok();
         do_not_optimize(points[500]);
     });
-    Result<DmffdSolver> cached = DmffdSolver::create(dims, std::span<const Embedding>(handles));
+    Result<control::DmffdSolver> cached =
+        control::DmffdSolver::create(dims, std::span<const lattice::Embedding>(handles));
     if (!cached) {
         out["skipped"] = cached.status().message();
         return;
     }
-    DmffdWorkspace ws(*cached);
+    control::DmffdWorkspace ws(*cached);
     const double update_us = median_us(21, 200, [&] {
         points = rest;
         ok = ok && cached
@@ -105,12 +111,14 @@ void run_control_suite(Json& out) {
     out["dmffd_cached_speedup"] = solve_us / update_us;
 
     // Mass-spring: a 16x16x16 lattice swinging on its driven positions.
-    Result<SpringNetwork> network = SpringNetwork::create(*large, MassSpringParams());
+    Result<control::SpringNetwork> network =
+        control::SpringNetwork::create(*large, control::MassSpringParams());
     if (!network) {
         out["skipped"] = network.status().message();
         return;
     }
-    MassSpringController jiggle(std::make_shared<const SpringNetwork>(std::move(network).value()));
+    control::MassSpringController jiggle(
+        std::make_shared<const control::SpringNetwork>(std::move(network).value()));
     const std::vector<glm::vec3> large_rest = large->rest_points_float();
     std::vector<glm::vec3> driven(large_rest.size());
     int frame = 0;

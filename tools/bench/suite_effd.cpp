@@ -21,12 +21,14 @@ constexpr std::size_t bruteforce_count = 2'000;
 constexpr double flops_per_evaluation = 384.0;
 
 // The brute-force baseline: Newton from the cell centre in every cell until one holds x.
-bool embed_bruteforce(const Lattice& lattice, const glm::dvec3& x, EmbeddingD& found) {
-    const EmbedOptions options;
+bool embed_bruteforce(const lattice::Lattice& lattice, const glm::dvec3& x,
+                      lattice::EmbeddingD& found) {
+    const lattice::EmbedOptions options;
     for (std::uint32_t cell = 0; cell < lattice.cell_count(); ++cell) {
-        const CellSolve solve = solve_in_cell(lattice, cell, x, glm::dvec3(0.5), options);
-        if (solve.status == CellSolveStatus::converged &&
-            inside_unit_cube(solve.stu, options.face_tolerance)) {
+        const lattice::CellSolve solve =
+            lattice::solve_in_cell(lattice, cell, x, glm::dvec3(0.5), options);
+        if (solve.status == lattice::CellSolveStatus::converged &&
+            lattice::inside_unit_cube(solve.stu, options.face_tolerance)) {
             found = {cell, solve.stu};
             return true;
         }
@@ -37,35 +39,35 @@ bool embed_bruteforce(const Lattice& lattice, const glm::dvec3& x, EmbeddingD& f
 }  // namespace
 
 void run_effd_suite(Json& out) {
-    Result<Lattice> made = make_twisted_lattice({12, 12, 12});
+    Result<lattice::Lattice> made = lattice::make_twisted_lattice({12, 12, 12});
     if (!made) {
         out["skipped"] = made.status().message();
         return;
     }
-    const Lattice& lattice = *made;
-    const LatticeDims& dims = lattice.dims();
+    const lattice::Lattice& lattice = *made;
+    const lattice::LatticeDims& dims = lattice.dims();
 
     // Points spread uniformly over cells and parameters, so every one is inside.
     std::mt19937_64 rng(20010601);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::vector<glm::dvec3> points(embed_count);
     for (glm::dvec3& x : points) {
-        const EmbeddingD e{static_cast<std::uint32_t>(rng() % lattice.cell_count()),
-                           {unit(rng), unit(rng), unit(rng)}};
-        x = evaluate_ffd(dims, lattice.rest_points(), e);
+        const lattice::EmbeddingD e{static_cast<std::uint32_t>(rng() % lattice.cell_count()),
+                                    {unit(rng), unit(rng), unit(rng)}};
+        x = lattice::evaluate_ffd(dims, lattice.rest_points(), e);
     }
 
-    std::vector<Embedding> embeddings(embed_count);
+    std::vector<lattice::Embedding> embeddings(embed_count);
     std::size_t inside = 0;
     const double embed_seconds = median_seconds(3, [&] {
-        Result<EmbedStats> result = embed_points(lattice, points, embeddings);
+        Result<lattice::EmbedStats> result = lattice::embed_points(lattice, points, embeddings);
         inside = result ? result->inside : 0;
     });
     std::size_t bruteforce_inside = 0;
     const double bruteforce_seconds = median_seconds(1, [&] {
         bruteforce_inside = 0;
         for (std::size_t i = 0; i < bruteforce_count; ++i) {
-            EmbeddingD found;
+            lattice::EmbeddingD found;
             bruteforce_inside += embed_bruteforce(lattice, points[i], found) ? 1 : 0;
         }
     });
@@ -83,14 +85,15 @@ void run_effd_suite(Json& out) {
 
     // The vertex order a mesh would be stored in after sorting it by cell offline (cell_order),
     // so that the output is written sequentially.
-    const std::vector<std::uint32_t> order = cell_order(embeddings);
-    std::vector<Embedding> sorted(embed_count);
+    const std::vector<std::uint32_t> order = lattice::cell_order(embeddings);
+    std::vector<lattice::Embedding> sorted(embed_count);
     std::vector<glm::vec3> rest(embed_count);
     for (std::size_t i = 0; i < embed_count; ++i) {
         sorted[i] = embeddings[order[i]];
         rest[i] = glm::vec3(points[order[i]]);
     }
-    Result<CellGroupedEmbeddings> groups = CellGroupedEmbeddings::create(dims, sorted, rest);
+    Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(dims, sorted, rest);
     if (!groups) {
         out["skipped"] = groups.status().message();
         return;
@@ -100,7 +103,7 @@ void run_effd_suite(Json& out) {
     const int passes = 20;
     const double eval_seconds = median_seconds(7, [&] {
         for (int pass = 0; pass < passes; ++pass) {
-            const Status status = deform_points(*groups, control_points, deformed);
+            const Status status = lattice::deform_points(*groups, control_points, deformed);
             do_not_optimize(status.ok());
             do_not_optimize(deformed[pass]);
         }

@@ -78,7 +78,7 @@ void run_gpu_suite(Json& out) {
     if (status) status = mesh->upload_indices(scene.indices, std::span(&triangles, 1));
     if (status) status = mesh->set_draw_ranges(gl::Deformation::lattice, std::span(&triangles, 1));
     if (status) status = deformer->set_control_points(demo::bent_control_points(kLattice, 0.8f));
-    if (status) status = deformer->set_joint_matrices(scene.joint_matrices);
+    if (status) status = deformer->set_skinning_matrices(scene.skinning_matrices);
     if (!status) {
         out["skipped"] = "set-up failed: " + status.message();
         return;
@@ -146,8 +146,8 @@ void run_gpu_suite(Json& out) {
     Result<std::unique_ptr<demo::Scene>> walker =
         stage ? demo::create_scene(renderer, {})
               : Result<std::unique_ptr<demo::Scene>>(stage.status());
-    Result<AabbF> framing =
-        walker ? demo::animation_bounds(**walker, 36) : Result<AabbF>(walker.status());
+    Result<lattice::AabbF> framing =
+        walker ? demo::animation_bounds(**walker, 36) : Result<lattice::AabbF>(walker.status());
     if (!framing) {
         out["skipped"] = "walker: " + framing.status().message();
         return;

@@ -37,7 +37,7 @@ constexpr double threshold = 3e-6;
 constexpr int samples_per_edge = 4;  // barycentric grid for the deviation
 
 struct IndexedMesh {
-    std::vector<RefineVertex> vertices;
+    std::vector<refine::RefineVertex> vertices;
     std::vector<std::uint32_t> indices;
 };
 
@@ -45,16 +45,16 @@ struct IndexedMesh {
 // the triangles that use the same two corners; new vertices are parameterised as the refine
 // layer does in an affine rest lattice (the mean of the ends' global parameters), so where both
 // meshes reach the same depth they have the same vertices.
-IndexedMesh uniform_subdivision(const RefineMesh& mesh, std::uint32_t levels) {
-    const Lattice& lattice = mesh.lattice();
-    const LatticeDims& dims = lattice.dims();
+IndexedMesh uniform_subdivision(const refine::RefineMesh& mesh, std::uint32_t levels) {
+    const lattice::Lattice& lattice = mesh.lattice();
+    const lattice::LatticeDims& dims = lattice.dims();
     const glm::dvec3 cells(dims.cells());
-    auto parameter = [&](const Embedding& e) {
+    auto parameter = [&](const lattice::Embedding& e) {
         return glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
     };
     IndexedMesh out;
     out.vertices.assign(mesh.corners().begin(), mesh.corners().end());
-    for (const RootTriangle& root : mesh.roots())
+    for (const refine::RootTriangle& root : mesh.roots())
         out.indices.insert(out.indices.end(), root.corners.begin(), root.corners.end());
     for (std::uint32_t level = 0; level < levels; ++level) {
         std::unordered_map<std::uint64_t, std::uint32_t> midpoints;
@@ -62,16 +62,16 @@ IndexedMesh uniform_subdivision(const RefineMesh& mesh, std::uint32_t levels) {
             const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
             const auto found = midpoints.find(key);
             if (found != midpoints.end()) return found->second;
-            const RefineVertex &va = out.vertices[a], &vb = out.vertices[b];
+            const refine::RefineVertex &va = out.vertices[a], &vb = out.vertices[b];
             const glm::vec3 rest(0.5 *
                                  (glm::dvec3(va.rest_position) + glm::dvec3(vb.rest_position)));
             const glm::dvec3 p = 0.5 * (parameter(va.embedding) + parameter(vb.embedding));
             const glm::dvec3 cell = glm::clamp(glm::floor(p), glm::dvec3(0.0), cells - 1.0);
-            const Embedding e{dims.cell_index(glm::uvec3(cell)),
-                              glm::vec3(glm::clamp(p - cell, 0.0, 1.0))};
+            const lattice::Embedding e{dims.cell_index(glm::uvec3(cell)),
+                                       glm::vec3(glm::clamp(p - cell, 0.0, 1.0))};
             const glm::vec3 normal = glm::normalize(va.rest_normal + vb.rest_normal);
             out.vertices.push_back(
-                make_refine_vertex(lattice, e, rest, normal, 0.5f * (va.uv + vb.uv)));
+                refine::make_refine_vertex(lattice, e, rest, normal, 0.5f * (va.uv + vb.uv)));
             const std::uint32_t id = static_cast<std::uint32_t>(out.vertices.size() - 1);
             midpoints.emplace(key, id);
             return id;
@@ -93,16 +93,16 @@ IndexedMesh uniform_subdivision(const RefineMesh& mesh, std::uint32_t levels) {
 // deformed vertices and Eq. 1 at the same point of the rest surface. The lattice is a box, so a
 // rest point's global parameters (cell + (s,t,u)) are an affine function of it: the point at
 // barycentric b of a triangle has parameters sum b_i p_i of its vertices' parameters.
-double max_deviation(const Lattice& lattice, std::span<const glm::dvec3> control_points,
-                     std::span<const RefineVertex> vertices, std::span<const glm::vec3> deformed,
-                     std::span<const std::uint32_t> indices) {
-    const LatticeDims& dims = lattice.dims();
+double max_deviation(const lattice::Lattice& lattice, std::span<const glm::dvec3> control_points,
+                     std::span<const refine::RefineVertex> vertices,
+                     std::span<const glm::vec3> deformed, std::span<const std::uint32_t> indices) {
+    const lattice::LatticeDims& dims = lattice.dims();
     const glm::dvec3 cells(dims.cells());
     double worst = 0.0;
     for (std::size_t t = 0; t < indices.size() / 3; ++t) {
         glm::dvec3 p[3], y[3];
         for (int k = 0; k < 3; ++k) {
-            const Embedding& e = vertices[indices[3 * t + k]].embedding;
+            const lattice::Embedding& e = vertices[indices[3 * t + k]].embedding;
             p[k] = glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
             y[k] = glm::dvec3(deformed[indices[3 * t + k]]);
         }
@@ -112,8 +112,8 @@ double max_deviation(const Lattice& lattice, std::span<const glm::dvec3> control
                 const double b0 = 1.0 - b1 - b2;
                 const glm::dvec3 q = b0 * p[0] + b1 * p[1] + b2 * p[2];
                 const glm::dvec3 cell = glm::clamp(glm::floor(q), glm::dvec3(0.0), cells - 1.0);
-                const EmbeddingD e{dims.cell_index(glm::uvec3(cell)), q - cell};
-                const glm::dvec3 exact = evaluate_ffd(dims, control_points, e);
+                const lattice::EmbeddingD e{dims.cell_index(glm::uvec3(cell)), q - cell};
+                const glm::dvec3 exact = lattice::evaluate_ffd(dims, control_points, e);
                 const glm::dvec3 approx = b0 * y[0] + b1 * y[1] + b2 * y[2];
                 worst = std::max(worst, glm::length(approx - exact));
             }
@@ -133,25 +133,25 @@ void run_refine_suite(Json& out) {
     }
 
     const scenarios::TriangleMesh tube = scenarios::make_tube(1.0, 8.0, 100, 100);
-    Result<Lattice> lattice = scenarios::fit_box_lattice(tube.bounds(), {7, 19, 7}, 0.02);
+    Result<lattice::Lattice> lattice = scenarios::fit_box_lattice(tube.bounds(), {7, 19, 7}, 0.02);
     if (!lattice) {
         out["skipped"] = lattice.status().message();
         return;
     }
-    Result<RefineMesh> mesh = RefineMesh::create(*lattice, tube.input(), "tube");
+    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, tube.input(), "tube");
     if (!mesh) {
         out["skipped"] = mesh.status().message();
         return;
     }
-    RefineOptions options;
+    refine::RefineOptions options;
     options.threshold = threshold;
     options.max_depth = depth;
     options.triangle_budget = 16 * mesh->triangle_count();
-    Result<RefineInstance> instance = RefineInstance::create(*mesh, options);
+    Result<refine::RefineInstance> instance = refine::RefineInstance::create(*mesh, options);
     // The same refinement deciding everything with Eq. 1: what the bounds save.
-    RefineOptions exact_options = options;
+    refine::RefineOptions exact_options = options;
     exact_options.use_bounds = false;
-    Result<RefineInstance> exact = RefineInstance::create(*mesh, exact_options);
+    Result<refine::RefineInstance> exact = refine::RefineInstance::create(*mesh, exact_options);
     if (!instance || !exact) {
         out["skipped"] = (instance ? exact.status() : instance.status()).message();
         return;
@@ -171,7 +171,7 @@ void run_refine_suite(Json& out) {
         scenarios::bend_points(bend, rest, poses[f]);
     }
 
-    const LatticeDims& dims = lattice->dims();
+    const lattice::LatticeDims& dims = lattice->dims();
     std::vector<glm::vec3> positions(instance->capacity().vertices);
     std::vector<glm::vec3> normals(instance->capacity().vertices);
     std::vector<glm::vec3> uniform_positions(uniform.vertices.size());
@@ -189,12 +189,13 @@ void run_refine_suite(Json& out) {
             ok = instance->update(poses[f]).ok();
             const double t1 = now_seconds();
             const std::size_t n = instance->vertices().size();
-            ok = ok && deform_vertices(dims, poses[f], instance->vertices(),
-                                       std::span(positions).first(n), std::span(normals).first(n))
-                           .ok();
+            ok = ok &&
+                 refine::deform_vertices(dims, poses[f], instance->vertices(),
+                                         std::span(positions).first(n), std::span(normals).first(n))
+                     .ok();
             const double t2 = now_seconds();
-            ok = ok && deform_vertices(dims, poses[f], uniform.vertices, uniform_positions,
-                                       uniform_normals)
+            ok = ok && refine::deform_vertices(dims, poses[f], uniform.vertices, uniform_positions,
+                                               uniform_normals)
                            .ok();
             const double t3 = now_seconds();
             ok = ok && exact->update(poses[f]).ok();
@@ -207,11 +208,11 @@ void run_refine_suite(Json& out) {
             uniform_times.push_back(t3 - t2);
             exact_times.push_back(t4 - t3);
             exact_evaluated.push_back(exact->stats().evaluated_nodes);
-            const RefineStats& stats = instance->stats();
+            const refine::RefineStats& stats = instance->stats();
             evaluated.push_back(stats.evaluated_nodes);
             visited.push_back(stats.visited_lists);
             std::size_t uploaded = 0;
-            for (const IndexRange& r : instance->dirty_index_ranges())
+            for (const refine::IndexRange& r : instance->dirty_index_ranges())
                 uploaded += r.end - r.begin;
             uploaded_index_fraction.push_back(double(uploaded) / instance->indices().size());
             if (f == peak_frame) {

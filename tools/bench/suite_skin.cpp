@@ -32,9 +32,9 @@ struct FrameCosts {
 };
 
 // Interleaved rounds of `frames` frames each, medians of the per-round means.
-FrameCosts measure_frames(const std::shared_ptr<const CharacterAsset>& asset, int frames,
+FrameCosts measure_frames(const std::shared_ptr<const character::CharacterAsset>& asset, int frames,
                           int rounds) {
-    CharacterInstance character(asset);
+    character::CharacterInstance character(asset);
     anim::ModelInstance plain(asset->shared_model());
     const bool animated = !asset->model().clips.empty();
     if (animated) {
@@ -77,16 +77,17 @@ FrameCosts measure_frames(const std::shared_ptr<const CharacterAsset>& asset, in
 
 // What the refinement does per frame (means over `frames` frames of every lattice primitive's
 // RefineStats), to tell where frame_cpu_us goes.
-Json refinement_per_frame(const std::shared_ptr<const CharacterAsset>& asset, int frames) {
-    CharacterInstance character(asset);
+Json refinement_per_frame(const std::shared_ptr<const character::CharacterAsset>& asset,
+                          int frames) {
+    character::CharacterInstance character(asset);
     if (!asset->model().clips.empty()) (void)character.animation().animator().play(0);
-    RefineStats sum;
+    refine::RefineStats sum;
     for (int f = 0; f < frames; ++f) {
         (void)character.update(frame_dt);
         for (std::uint32_t p = 0; p < asset->primitives().size(); ++p) {
-            const RefineInstance* refinement = character.refinement(p);
+            const refine::RefineInstance* refinement = character.refinement(p);
             if (refinement == nullptr) continue;
-            const RefineStats& s = refinement->stats();
+            const refine::RefineStats& s = refinement->stats();
             sum.moved_cells += s.moved_cells;
             sum.visited_lists += s.visited_lists;
             sum.bounded_nodes += s.bounded_nodes;
@@ -109,37 +110,39 @@ Json refinement_per_frame(const std::shared_ptr<const CharacterAsset>& asset, in
 // frame_cpu_us, lbs_cpu_us and their ratio, the frame without refinement and what the
 // refinement did per frame.
 void measure_frame_costs(const std::shared_ptr<const anim::Model>& model,
-                         const std::shared_ptr<const CharacterAsset>& asset, int frames, int rounds,
-                         Json& out) {
+                         const std::shared_ptr<const character::CharacterAsset>& asset, int frames,
+                         int rounds, Json& out) {
     const FrameCosts costs = measure_frames(asset, frames, rounds);
     out["frame_cpu_us"] = costs.frame_us;
     out["lbs_cpu_us"] = costs.lbs_us;
     out["frame_cpu_ratio"] = costs.frame_us / costs.lbs_us;
     out["refinement_per_frame"] = refinement_per_frame(asset, frames);
-    CharacterOptions options = asset->options();
+    character::CharacterOptions options = asset->options();
     options.refinement = false;
-    Result<CharacterAsset> plain = CharacterAsset::build(model, options);
+    Result<character::CharacterAsset> plain = character::CharacterAsset::build(model, options);
     if (!plain) return;
-    const FrameCosts without = measure_frames(
-        std::make_shared<const CharacterAsset>(std::move(plain).value()), frames, rounds);
+    const FrameCosts without =
+        measure_frames(std::make_shared<const character::CharacterAsset>(std::move(plain).value()),
+                       frames, rounds);
     out["frame_cpu_without_refinement_us"] = without.frame_us;
     out["lbs_cpu_us_same_run"] = without.lbs_us;
 }
 
-std::size_t control_point_count(const CharacterAsset& asset) {
+std::size_t control_point_count(const character::CharacterAsset& asset) {
     std::size_t points = 0;
-    for (const SkinLattice& sl : asset.skin_lattices())
+    for (const character::SkinLattice& sl : asset.skin_lattices())
         points += sl.lattice.dims().point_count();
     return points;
 }
 
 // Instance updates per second that two threads sustain, each with its own instances of one
 // shared asset.
-double instances_per_second(const std::shared_ptr<const CharacterAsset>& asset, double seconds) {
+double instances_per_second(const std::shared_ptr<const character::CharacterAsset>& asset,
+                            double seconds) {
     std::atomic<bool> stop{false};
     std::atomic<long> updates{0};
     const auto work = [&] {
-        CharacterInstance character(asset);
+        character::CharacterInstance character(asset);
         (void)character.animation().animator().play(0);
         long count = 0;
         while (!stop.load(std::memory_order_relaxed)) {
@@ -172,13 +175,13 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
         return;
     }
     const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
-    Result<CharacterAsset> built = CharacterAsset::build(model);
+    Result<character::CharacterAsset> built = character::CharacterAsset::build(model);
     if (!built) {
         out["skipped"] = built.status().message();
         return;
     }
-    const auto asset = std::make_shared<const CharacterAsset>(std::move(built).value());
-    CharacterInstance instance(asset);
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    character::CharacterInstance instance(asset);
     Result<reference::Deviation> fidelity = reference::lattice_fidelity(instance, folder);
     if (!fidelity) {
         out["skipped"] = fidelity.status().message();
@@ -198,14 +201,15 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
     for (const double cell_size : {0.16, 0.11, 0.08, 0.06, 0.045, 0.035}) {
         Json step = Json::object();
         for (const bool lattice_only : {false, true}) {
-            CharacterOptions options;
+            character::CharacterOptions options;
             options.lattice.cell_size = cell_size;
             if (lattice_only) options.direct_threshold = 1e30;
-            Result<CharacterAsset> built_step = CharacterAsset::build(model, options);
+            Result<character::CharacterAsset> built_step =
+                character::CharacterAsset::build(model, options);
             if (!built_step) break;
             const std::size_t points = control_point_count(*built_step);
-            CharacterInstance step_instance(
-                std::make_shared<const CharacterAsset>(std::move(built_step).value()));
+            character::CharacterInstance step_instance(
+                std::make_shared<const character::CharacterAsset>(std::move(built_step).value()));
             Result<reference::Deviation> d = reference::lattice_fidelity(step_instance, folder);
             if (!d) break;
             if (lattice_only) {
@@ -238,12 +242,12 @@ void run_skin_suite(Json& out) {
         return;
     }
     const auto model = std::make_shared<const anim::Model>(std::move(generated).value());
-    Result<CharacterAsset> built = CharacterAsset::build(model);
+    Result<character::CharacterAsset> built = character::CharacterAsset::build(model);
     if (!built) {
         out["skipped"] = built.status().message();
         return;
     }
-    const auto asset = std::make_shared<const CharacterAsset>(std::move(built).value());
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
     out["character"] = "generated centipede";
     out["vertices"] = model->meshes[0].primitives[0].vertex_count();
     out["joints"] = model->skins[0].joint_count();

@@ -28,7 +28,7 @@ bool parse_lattice_option(std::string_view arg, const std::function<const char*(
         if (text == nullptr || std::sscanf(text, "%u,%u,%u%c", &nx, &ny, &nz, &extra) != 3) {
             error = "--lattice-resolution needs NX,NY,NZ control points per axis";
         } else {
-            out.options.lattice.resolution = LatticeDims{nx, ny, nz};
+            out.options.lattice.resolution = lattice::LatticeDims{nx, ny, nz};
         }
     } else if (arg == "--cell-size") {
         if (!parse_positive(next(), out.options.lattice.cell_size)) {
@@ -57,14 +57,16 @@ bool parse_lattice_option(std::string_view arg, const std::function<const char*(
     return true;
 }
 
-Result<CharacterAsset> build_character(std::shared_ptr<const anim::Model> model,
-                                       const LatticeArguments& arguments, const LogSink& log) {
+Result<character::CharacterAsset> build_character(std::shared_ptr<const anim::Model> model,
+                                                  const LatticeArguments& arguments,
+                                                  const LogSink& log) {
     if (arguments.lattice_file.empty()) {
-        return CharacterAsset::build(std::move(model), arguments.options, log);
+        return character::CharacterAsset::build(std::move(model), arguments.options, log);
     }
-    Result<Lattice> lattice = load_lattice_file(arguments.lattice_file);
+    Result<lattice::Lattice> lattice = lattice::load_lattice_file(arguments.lattice_file);
     if (!lattice) return lattice.status();
-    return CharacterAsset::build_with_lattice(std::move(model), *lattice, arguments.options, log);
+    return character::CharacterAsset::build_with_lattice(std::move(model), *lattice,
+                                                         arguments.options, log);
 }
 
 }  // namespace latticeskin::tools

@@ -16,7 +16,7 @@
 namespace latticeskin::tools {
 
 struct LatticeArguments {
-    CharacterOptions options;
+    character::CharacterOptions options;
     std::string lattice_file;  // empty: fit a box
 };
 
@@ -30,7 +30,8 @@ bool parse_lattice_option(std::string_view arg, const std::function<const char*(
                           LatticeArguments& out, std::string& error);
 
 // The character asset these arguments ask for.
-Result<CharacterAsset> build_character(std::shared_ptr<const anim::Model> model,
-                                       const LatticeArguments& arguments, const LogSink& log = {});
+Result<character::CharacterAsset> build_character(std::shared_ptr<const anim::Model> model,
+                                                  const LatticeArguments& arguments,
+                                                  const LogSink& log = {});
 
 }  // namespace latticeskin::tools

@@ -19,19 +19,19 @@ public:
 // like the dump's instance.
 class SkeletalLattice final : public Deformer {
 public:
-    explicit SkeletalLattice(std::shared_ptr<const CharacterAsset> asset)
+    explicit SkeletalLattice(std::shared_ptr<const character::CharacterAsset> asset)
         : character_(std::move(asset)) {}
 
     Status deform(anim::ModelInstance& instance, std::uint32_t mesh_instance,
                   std::uint32_t primitive, std::span<glm::vec3> positions) override {
         character_.animation().pose() = instance.pose();
         character_.animation().update_matrices();
-        LATTICESKIN_RETURN_IF_ERROR(character_.skin_control_points());
+        LATTICESKIN_RETURN_IF_ERROR(character_.update_from_matrices());
         return character_.deform(mesh_instance, primitive, positions);
     }
 
 private:
-    CharacterInstance character_;
+    character::CharacterInstance character_;
 };
 
 }  // namespace
@@ -45,10 +45,10 @@ Result<std::unique_ptr<Deformer>> make_deformer(std::string_view mode,
                                                 const tools::LatticeArguments& lattice) {
     if (mode == "lbs") return std::unique_ptr<Deformer>(std::make_unique<LinearBlendSkinning>());
     if (mode == "lattice") {
-        Result<CharacterAsset> asset = tools::build_character(model, lattice);
+        Result<character::CharacterAsset> asset = tools::build_character(model, lattice);
         if (!asset) return asset.status();
         return std::unique_ptr<Deformer>(std::make_unique<SkeletalLattice>(
-            std::make_shared<const CharacterAsset>(std::move(asset).value())));
+            std::make_shared<const character::CharacterAsset>(std::move(asset).value())));
     }
     return invalid_argument(format("--mode %s is not supported (supported: %s)",
                                    std::string(mode).c_str(), deformer_modes()));

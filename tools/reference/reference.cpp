@@ -135,7 +135,7 @@ Result<Deviation> compare_positions(const File& file, const anim::Model& model,
     return deviation;
 }
 
-Result<Deviation> lattice_fidelity(CharacterInstance& character,
+Result<Deviation> lattice_fidelity(character::CharacterInstance& character,
                                    const std::filesystem::path& folder) {
     const std::vector<std::filesystem::path> files = files_in(folder);
     if (files.empty()) return invalid_argument(format("%s: no reference files", folder.c_str()));

@@ -79,7 +79,7 @@ Result<Deviation> compare_positions(const File& file, const anim::Model& model,
 
 // The lattice path of `character` (no refinement) against every reference file in `folder`,
 // skinned primitives only: the fidelity figures of the skeletal lattice.
-Result<Deviation> lattice_fidelity(CharacterInstance& character,
+Result<Deviation> lattice_fidelity(character::CharacterInstance& character,
                                    const std::filesystem::path& folder);
 
 }  // namespace latticeskin::reference

@@ -80,9 +80,9 @@ Status SkinningJob::validate() const {
                    normals.size(), out_positions.size(), out_normals.size()));
     }
     for (std::size_t i = 0; i < joints.size(); ++i) {
-        if (joints[i] >= matrices.size()) {
+        if (joints[i] >= skinning_matrices.size()) {
             return invalid_argument(format("skinning job: vertex %zu uses joint %u of %zu", i / k,
-                                           joints[i], matrices.size()));
+                                           joints[i], skinning_matrices.size()));
         }
     }
     return {};
@@ -97,7 +97,7 @@ void SkinningJob::run_portable() const {
         const float* w = weights.data() + v * k_count;
         glm::vec4 c0(0.0f), c1(0.0f), c2(0.0f), c3(0.0f);  // columns of the blended matrix
         for (std::uint32_t k = 0; k < k_count; ++k) {
-            const glm::mat4& m = matrices[j[k]];
+            const glm::mat4& m = skinning_matrices[j[k]];
             c0 += w[k] * m[0];
             c1 += w[k] * m[1];
             c2 += w[k] * m[2];
@@ -173,7 +173,7 @@ template <std::uint32_t kInfluences, bool kNormals>
 __attribute__((target("avx2,fma"))) void skin_avx2(const SkinningJob& job) {
     const std::size_t n = job.positions.size();
     const std::uint32_t k = job.influences_per_vertex;
-    const float* matrices = &job.matrices[0][0][0];
+    const float* matrices = &job.skinning_matrices[0][0][0];
     const std::uint16_t* joints = job.joints.data();
     const float* weights = job.weights.data();
     const float* in = &job.positions[0].x;
@@ -258,10 +258,10 @@ MorphedVertices morph_primitive(const Primitive& primitive, std::span<const floa
 }
 
 void skin_primitive(const Primitive& primitive, const MorphedVertices& source,
-                    std::span<const glm::mat4> matrices, std::span<glm::vec3> out_positions,
-                    std::span<glm::vec3> out_normals) {
+                    std::span<const glm::mat4> skinning_matrices,
+                    std::span<glm::vec3> out_positions, std::span<glm::vec3> out_normals) {
     SkinningJob skinning;
-    skinning.matrices = matrices;
+    skinning.skinning_matrices = skinning_matrices;
     skinning.influences_per_vertex = primitive.influences.per_vertex;
     skinning.joints = primitive.influences.joints;
     skinning.weights = primitive.influences.weights;

@@ -7,7 +7,7 @@
 #include "latticeskin/common/binary_file.h"
 #include "latticeskin/lattice/lattice_file.h"
 
-namespace latticeskin {
+namespace latticeskin::character {
 
 namespace {
 
@@ -50,7 +50,7 @@ Status bake_error(std::string_view name, const std::string& message) {
 void write_options(ByteWriter& out, const CharacterOptions& options, bool lattice_given) {
     const LatticeFitOptions& fit = options.lattice;
     out.u8(fit.resolution ? 1 : 0);
-    const LatticeDims dims = fit.resolution.value_or(LatticeDims{});
+    const lattice::LatticeDims dims = fit.resolution.value_or(lattice::LatticeDims{});
     out.u32(dims.nx);
     out.u32(dims.ny);
     out.u32(dims.nz);
@@ -84,7 +84,7 @@ Result<CharacterOptions> read_options(ByteReader& in, std::string_view name, boo
     CharacterOptions options;
     bool flags_ok = true;
     const bool has_resolution = read_flag(in, flags_ok);
-    LatticeDims dims;
+    lattice::LatticeDims dims;
     dims.nx = in.u32();
     dims.ny = in.u32();
     dims.nz = in.u32();
@@ -103,12 +103,12 @@ Result<CharacterOptions> read_options(ByteReader& in, std::string_view name, boo
     options.refine.max_depth = in.u32();
     options.refine.triangle_budget = in.u32();
     const std::uint8_t boundary = in.u8();
-    options.refine.boundary = static_cast<BoundaryPolicy>(boundary);
+    options.refine.boundary = static_cast<refine::BoundaryPolicy>(boundary);
     options.refine.use_bounds = read_flag(in, flags_ok);
     options.refine_budget_factor = in.f64();
     lattice_given = read_flag(in, flags_ok);
     if (in.overrun()) return bake_error(name, "truncated options");
-    if (!flags_ok || boundary > std::uint8_t(BoundaryPolicy::resubdivide) ||
+    if (!flags_ok || boundary > std::uint8_t(refine::BoundaryPolicy::resubdivide) ||
         (!has_resolution && dims.point_count() != 0)) {
         return bake_error(name, "options: a flag or the boundary policy is out of range");
     }
@@ -119,7 +119,7 @@ Result<CharacterOptions> read_options(ByteReader& in, std::string_view name, boo
 }
 
 bool same_options(const CharacterOptions& a, const CharacterOptions& b) {
-    const RefineOptions &ra = a.refine, &rb = b.refine;
+    const refine::RefineOptions &ra = a.refine, &rb = b.refine;
     return a.lattice.resolution == b.lattice.resolution &&
            a.lattice.cell_size == b.lattice.cell_size &&
            a.lattice.max_control_points == b.lattice.max_control_points &&
@@ -171,9 +171,10 @@ Result<BakeContents> parse_bake(std::span<const std::uint8_t> bytes, std::string
         std::vector<std::uint8_t> blob(lattice_bytes);
         for (std::uint8_t& b : blob)
             b = in.u8();
-        Result<Lattice> lattice = load_lattice(blob, std::string(name) + ": " + where + "lattice");
+        Result<lattice::Lattice> lattice =
+            lattice::load_lattice(blob, std::string(name) + ": " + where + "lattice");
         if (!lattice) return lattice.status();
-        SkeletalLatticeWeights weights;
+        control::SkeletalLatticeWeights weights;
         weights.dims = lattice->dims();
         weights.bones_per_point = in.u32();
         weights.joint_count = in.u32();
@@ -223,11 +224,11 @@ Result<BakeContents> parse_bake(std::span<const std::uint8_t> bytes, std::string
             return bake_error(name, where + format("skin lattice %u of %zu", sp.skin_lattice,
                                                    contents.skin_lattices.size()));
         }
-        const LatticeDims& dims = contents.skin_lattices[sp.skin_lattice].lattice.dims();
+        const lattice::LatticeDims& dims = contents.skin_lattices[sp.skin_lattice].lattice.dims();
         sp.embeddings.resize(vertices);
         sp.direct_weight.resize(vertices);
         for (std::uint32_t v = 0; v < vertices; ++v) {
-            Embedding& e = sp.embeddings[v];
+            lattice::Embedding& e = sp.embeddings[v];
             e.cell = in.u32();
             for (int a = 0; a < 3; ++a)
                 e.stu[a] = in.f32();
@@ -306,7 +307,7 @@ std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
     for (const SkinLattice& sl : asset.skin_lattices()) {
         out.u32(sl.skin);
         out.f64(sl.diagonal);
-        const std::vector<std::uint8_t> lattice = save_lattice(sl.lattice);
+        const std::vector<std::uint8_t> lattice = lattice::save_lattice(sl.lattice);
         out.u64(lattice.size());
         out.bytes(lattice);
         out.u32(sl.weights.bones_per_point);
@@ -430,4 +431,4 @@ Result<CharacterAsset> load_or_build(std::shared_ptr<const anim::Model> model,
     return CharacterAsset::build(std::move(model), options, log);
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::character

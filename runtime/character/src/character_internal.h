@@ -3,7 +3,7 @@
 
 #include "latticeskin/character/character.h"
 
-namespace latticeskin {
+namespace latticeskin::character {
 
 // What the set-up computes per lattice-bound primitive, and a bake file stores; the rest of a
 // LatticePrimitive is derived from it and the model (CharacterAssetAccess::finish).
@@ -11,7 +11,7 @@ struct StoredPrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
     std::uint32_t skin_lattice = 0;
-    std::vector<Embedding> embeddings;
+    std::vector<lattice::Embedding> embeddings;
     std::vector<float> direct_weight;
 };
 
@@ -33,8 +33,8 @@ struct CharacterAssetAccess {
     // The set-up behind CharacterAsset::build and build_with_lattice (shared_lattice may be
     // null: fit a box per skin).
     static Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
-                                        const Lattice* shared_lattice,
+                                        const lattice::Lattice* shared_lattice,
                                         const CharacterOptions& options, const LogSink& log);
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::character

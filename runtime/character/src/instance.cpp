@@ -6,7 +6,7 @@
 #include "latticeskin/lattice/evaluate.h"
 #include "latticeskin/refine/refine_vertex.h"
 
-namespace latticeskin {
+namespace latticeskin::character {
 
 namespace {
 
@@ -23,9 +23,9 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
         first_control_point_.push_back(total);
         total += static_cast<std::uint32_t>(skin_lattice.lattice.dims().point_count());
-        ControllerStack& stack = stacks_.emplace_back(skin_lattice.lattice);
+        control::ControllerStack& stack = stacks_.emplace_back(skin_lattice.lattice);
         const Status pushed =
-            stack.push(std::make_unique<SkeletalController>(skin_lattice.weights));
+            stack.push(std::make_unique<control::SkeletalController>(skin_lattice.weights));
         assert(pushed.ok());
         (void)pushed;
     }
@@ -42,33 +42,34 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     const CharacterOptions& options = asset_->options();
     if (options.refinement) {
         for (const LatticePrimitive& lp : asset_->primitives()) {
-            RefineOptions refine = options.refine;
+            refine::RefineOptions refine = options.refine;
             refine.triangle_budget =
                 refine_triangle_budget(options, lp.refine_mesh.triangle_count());
             // The options were validated when the asset was built or loaded.
-            Result<RefineInstance> refiner = RefineInstance::create(lp.refine_mesh, refine);
+            Result<refine::RefineInstance> refiner =
+                refine::RefineInstance::create(lp.refine_mesh, refine);
             assert(refiner.ok());
             refiners_.push_back(std::move(refiner).value());
         }
     }
-    (void)skin_control_points();
+    (void)update_from_matrices();
 }
 
 Status CharacterInstance::update(float dt) {
     animation_.animator().advance(dt);
     animation_.evaluate();
-    return skin_control_points(dt);
+    return update_from_matrices(dt);
 }
 
 Status CharacterInstance::evaluate() {
     animation_.evaluate();
-    return skin_control_points(0.0f);
+    return update_from_matrices(0.0f);
 }
 
-Status CharacterInstance::skin_control_points(float dt) {
+Status CharacterInstance::update_from_matrices(float dt) {
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        const ControlFrame frame{dt,
-                                 animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};
+        const control::ControlFrame frame{
+            dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};
         LATTICESKIN_RETURN_IF_ERROR(stacks_[sl].update(frame, control_points(sl)));
     }
     for (std::size_t n = 0; n < refiners_.size(); ++n) {
@@ -78,7 +79,7 @@ Status CharacterInstance::skin_control_points(float dt) {
     return {};
 }
 
-const RefineInstance* CharacterInstance::refinement(std::uint32_t lattice_primitive) const {
+const refine::RefineInstance* CharacterInstance::refinement(std::uint32_t lattice_primitive) const {
     return lattice_primitive < refiners_.size() ? &refiners_[lattice_primitive] : nullptr;
 }
 
@@ -106,18 +107,18 @@ Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t prim
                                        positions.size(), normals.size(), n));
     }
     const std::span<const glm::vec3> points = control_points(lp.skin_lattice);
-    const LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
+    const lattice::LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
     // Lattice vertices (and the lattice half of blended ones); direct ones are overwritten.
     if (with_normals) {
-        const std::span<const RefineVertex> corners = lp.refine_mesh.corners();
+        const std::span<const refine::RefineVertex> corners = lp.refine_mesh.corners();
         for (std::size_t v = 0; v < n; ++v) {
             if (lp.direct_weight[v] == 1.0f) continue;
             glm::mat3 jacobian;
-            positions[v] = evaluate_ffd_jacobian(dims, points, lp.embeddings[v], jacobian);
-            normals[v] = deformed_normal(jacobian, corners[v].lattice_normal);
+            positions[v] = lattice::evaluate_ffd_jacobian(dims, points, lp.embeddings[v], jacobian);
+            normals[v] = refine::deformed_normal(jacobian, corners[v].lattice_normal);
         }
     } else {
-        LATTICESKIN_RETURN_IF_ERROR(deform_points(lp.grouped, points, positions));
+        LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(lp.grouped, points, positions));
     }
     blend_direct_part(lp, mesh_instance, positions, normals);
     return {};
@@ -127,15 +128,15 @@ Status CharacterInstance::deform_refined(std::uint32_t mesh_instance,
                                          std::uint32_t lattice_primitive,
                                          std::span<glm::vec3> positions,
                                          std::span<glm::vec3> normals) {
-    const RefineInstance* refiner = refinement(lattice_primitive);
+    const refine::RefineInstance* refiner = refinement(lattice_primitive);
     if (refiner == nullptr) {
         return invalid_argument(
             format("deform_refined: lattice primitive %u has no refinement", lattice_primitive));
     }
     const LatticePrimitive& lp = asset_->primitives()[lattice_primitive];
-    LATTICESKIN_RETURN_IF_ERROR(
-        deform_vertices(asset_->skin_lattices()[lp.skin_lattice].lattice.dims(),
-                        control_points(lp.skin_lattice), refiner->vertices(), positions, normals));
+    LATTICESKIN_RETURN_IF_ERROR(refine::deform_vertices(
+        asset_->skin_lattices()[lp.skin_lattice].lattice.dims(), control_points(lp.skin_lattice),
+        refiner->vertices(), positions, normals));
     blend_direct_part(lp, mesh_instance, positions, normals);
     return {};
 }
@@ -174,7 +175,7 @@ void CharacterInstance::blend_direct_part(const LatticePrimitive& lp, std::uint3
 namespace {
 
 // Extends `bounds` by the eight corners of `box` moved by `matrix`.
-void extend_transformed(AabbF& bounds, const glm::mat4& matrix, const Aabb& box) {
+void extend_transformed(lattice::AabbF& bounds, const glm::mat4& matrix, const lattice::Aabb& box) {
     if (box.empty()) return;
     for (int corner = 0; corner < 8; ++corner) {
         const glm::vec3 p((corner & 1) ? box.max.x : box.min.x,
@@ -186,10 +187,10 @@ void extend_transformed(AabbF& bounds, const glm::mat4& matrix, const Aabb& box)
 
 }  // namespace
 
-AabbF CharacterInstance::bounds() const {
-    AabbF bounds;
+lattice::AabbF CharacterInstance::bounds() const {
+    lattice::AabbF bounds;
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        const AabbF b = control_point_bounds(control_points(sl));
+        const lattice::AabbF b = lattice::control_point_bounds(control_points(sl));
         bounds.extend(b.min);
         bounds.extend(b.max);
         const SkinLattice& skin_lattice = asset_->skin_lattices()[sl];
@@ -204,4 +205,4 @@ AabbF CharacterInstance::bounds() const {
     return bounds;
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::character

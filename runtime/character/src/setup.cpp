@@ -9,7 +9,7 @@
 #include "latticeskin/lattice/embed.h"
 #include "latticeskin/lattice/generators.h"
 
-namespace latticeskin {
+namespace latticeskin::character {
 
 namespace {
 
@@ -53,11 +53,12 @@ std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint3
     const double budget = options.refine.triangle_budget != 0
                               ? double(options.refine.triangle_budget)
                               : options.refine_budget_factor * double(triangles);
-    return static_cast<std::uint32_t>(
-        std::clamp(budget, double(triangles), double(std::max(triangles, max_refine_budget))));
+    return static_cast<std::uint32_t>(std::clamp(
+        budget, double(triangles), double(std::max(triangles, refine::max_refine_budget))));
 }
 
-Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeFitOptions& options) {
+Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
+                                         const LatticeFitOptions& options) {
     if (bounds.empty()) return invalid_argument("lattice fit: no vertices to fit around");
     const double diagonal = glm::length(bounds.extent());
     if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
@@ -66,7 +67,7 @@ Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeFitOptions& opt
     LATTICESKIN_RETURN_IF_ERROR(validate_fit(options));
     // A flat mesh (e.g. a plane) still needs a region of positive depth: every axis spans at
     // least one target cell.
-    Aabb region = bounds;
+    lattice::Aabb region = bounds;
     const double margin = options.margin * diagonal;
     for (int axis = 0; axis < 3; ++axis) {
         const double grow =
@@ -74,13 +75,13 @@ Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeFitOptions& opt
         region.min[axis] -= grow;
         region.max[axis] += grow;
     }
-    if (options.resolution) return make_box_lattice(region, *options.resolution);
+    if (options.resolution) return lattice::make_box_lattice(region, *options.resolution);
 
     if (options.max_control_points < 64) {
         return invalid_argument("lattice fit: max_control_points must be at least 64 (4x4x4)");
     }
     double cell = options.cell_size * diagonal;
-    LatticeDims dims;
+    lattice::LatticeDims dims;
     for (;;) {
         const glm::dvec3 extent = region.extent();
         const auto points_on = [&](int axis) {
@@ -90,7 +91,7 @@ Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeFitOptions& opt
         if (dims.point_count() <= options.max_control_points) break;
         cell *= 1.05;
     }
-    return make_box_lattice(region, dims);
+    return lattice::make_box_lattice(region, dims);
 }
 
 namespace {
@@ -178,7 +179,7 @@ std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
 }
 
 // Bounds of a vertex's position under morph weights in [-1, 1].
-void extend_with_morphs(Aabb& box, const anim::Primitive& primitive, std::uint32_t v) {
+void extend_with_morphs(lattice::Aabb& box, const anim::Primitive& primitive, std::uint32_t v) {
     glm::dvec3 reach(0.0);
     for (const anim::MorphTarget& target : primitive.morph_targets) {
         if (!target.positions.empty()) reach += glm::abs(glm::dvec3(target.positions[v]));
@@ -209,7 +210,7 @@ std::vector<glm::vec3> face_normals(const anim::Primitive& primitive) {
 }  // namespace
 
 Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::Model> model,
-                                                   const Lattice* shared_lattice,
+                                                   const lattice::Lattice* shared_lattice,
                                                    const CharacterOptions& options,
                                                    const LogSink& log) {
     if (!model) return invalid_argument("character: no model");
@@ -222,7 +223,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
     // One lattice per skin, around the bind-space positions of every drawn primitive it skins.
     std::vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
     for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
-        Aabb bounds;
+        lattice::Aabb bounds;
         for (const BoundMesh& b : bound) {
             if (b.skin != s) continue;
             for (const anim::Primitive& primitive : model->meshes[b.mesh].primitives) {
@@ -232,8 +233,9 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
             }
         }
         if (bounds.empty()) continue;
-        Result<Lattice> lattice = shared_lattice ? Result<Lattice>(*shared_lattice)
-                                                 : fit_box_lattice(bounds, options.lattice);
+        Result<lattice::Lattice> lattice = shared_lattice
+                                               ? Result<lattice::Lattice>(*shared_lattice)
+                                               : fit_box_lattice(bounds, options.lattice);
         if (!lattice) {
             Status status = lattice.status();
             return status.with_context(format("skins[%u]: ", s));
@@ -246,7 +248,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
     // Embed every vertex; gather each skin's vertices and influences for the fit.
     struct FitInput {
         std::vector<glm::dvec3> positions;
-        std::vector<Embedding> embeddings;
+        std::vector<lattice::Embedding> embeddings;
         std::vector<std::uint16_t> joints;
         std::vector<float> weights;
         std::uint32_t per_vertex = 0;
@@ -255,7 +257,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
     // A LatticePrimitive before its classification (which needs the fitted coefficients).
     struct Pending {
         std::uint32_t mesh, primitive, skin_lattice;
-        std::vector<Embedding> embeddings;
+        std::vector<lattice::Embedding> embeddings;
     };
     std::vector<Pending> pending;
     // A skin's primitives may differ in influences per vertex: the fit takes the widest.
@@ -269,7 +271,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
     for (const BoundMesh& b : bound) {
         if (lattice_of_skin[b.skin] < 0) continue;
         const auto sl = static_cast<std::uint32_t>(lattice_of_skin[b.skin]);
-        const Lattice& lattice = asset.skin_lattices_[sl].lattice;
+        const lattice::Lattice& lattice = asset.skin_lattices_[sl].lattice;
         const anim::Mesh& mesh = model->meshes[b.mesh];
         for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
             const anim::Primitive& primitive = mesh.primitives[p];
@@ -282,7 +284,8 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
             }
             Pending& lp = pending.emplace_back(Pending{b.mesh, p, sl, {}});
             lp.embeddings.resize(primitive.vertex_count());
-            Result<EmbedStats> stats = embed_points(lattice, primitive.positions, lp.embeddings);
+            Result<lattice::EmbedStats> stats =
+                lattice::embed_points(lattice, primitive.positions, lp.embeddings);
             if (!stats) {
                 Status status = stats.status();
                 return status.with_context(format("meshes[%u].primitives[%u]: ", b.mesh, p));
@@ -314,7 +317,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         SkinLattice& skin_lattice = asset.skin_lattices_[sl];
         const FitInput& input = fit_inputs[sl];
         const std::uint32_t joint_count = model->skins[skin_lattice.skin].joint_count();
-        Result<SkeletalLatticeWeights> weights = fit_skeletal_lattice(
+        Result<control::SkeletalLatticeWeights> weights = control::fit_skeletal_lattice(
             skin_lattice.lattice, input.positions, input.embeddings,
             {input.per_vertex, input.joints, input.weights}, joint_count, options.skeletal);
         if (!weights) {
@@ -331,7 +334,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
         const SkinLattice& skin_lattice = asset.skin_lattices_[lp.skin_lattice];
         const std::uint32_t n = primitive.vertex_count();
-        Result<CellGroupedEmbeddings> all = CellGroupedEmbeddings::create(
+        Result<lattice::CellGroupedEmbeddings> all = lattice::CellGroupedEmbeddings::create(
             skin_lattice.lattice.dims(), lp.embeddings, primitive.positions);
         if (!all) return all.status();
         std::vector<double> error(n, 0.0);
@@ -339,10 +342,10 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         std::vector<glm::vec3> by_lattice(n), by_bones(n);
         for (const auto& pose : poses) {
             const std::vector<glm::mat4>& matrices = pose[skin_lattice.skin];
-            skin_control_points(skin_lattice.weights, matrices, control_points);
-            LATTICESKIN_RETURN_IF_ERROR(deform_points(*all, control_points, by_lattice));
+            control::skin_control_points(skin_lattice.weights, matrices, control_points);
+            LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(*all, control_points, by_lattice));
             anim::SkinningJob skinning;
-            skinning.matrices = matrices;
+            skinning.skinning_matrices = matrices;
             skinning.influences_per_vertex = primitive.influences.per_vertex;
             skinning.joints = primitive.influences.joints;
             skinning.weights = primitive.influences.weights;
@@ -381,14 +384,14 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         const std::uint32_t n = primitive.vertex_count();
         std::vector<std::uint32_t> direct_vertices;
         std::uint32_t lattice_vertex_count = 0;
-        std::vector<Embedding> lattice_embeddings = sp.embeddings;
+        std::vector<lattice::Embedding> lattice_embeddings = sp.embeddings;
         for (std::uint32_t v = 0; v < n; ++v) {
             const float weight = sp.direct_weight[v];
             if (weight > 0.0f) direct_vertices.push_back(v);
             if (weight == 0.0f) ++lattice_vertex_count;
-            if (weight == 1.0f) lattice_embeddings[v].cell = outside_cell;
+            if (weight == 1.0f) lattice_embeddings[v].cell = lattice::outside_cell;
         }
-        Result<CellGroupedEmbeddings> grouped = CellGroupedEmbeddings::create(
+        Result<lattice::CellGroupedEmbeddings> grouped = lattice::CellGroupedEmbeddings::create(
             skin_lattice.lattice.dims(), lattice_embeddings, primitive.positions);
         if (!grouped) return grouped.status();
         const std::uint32_t per_vertex = primitive.influences.per_vertex;
@@ -411,16 +414,16 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
                 if (sp.direct_weight[primitive.indices[3 * t + c]] > 0.0f) refinable[t] = 0;
             }
         }
-        RefineMeshInput input;
+        refine::RefineMeshInput input;
         input.positions = primitive.positions;
         input.normals = normals;
         input.uvs = primitive.uv0;
         input.embeddings = sp.embeddings;
         input.indices = primitive.indices;
         input.refinable = refinable;
-        Result<RefineMesh> refine_mesh =
-            RefineMesh::create(skin_lattice.lattice, input,
-                               format("meshes[%u].primitives[%u]", sp.mesh, sp.primitive));
+        Result<refine::RefineMesh> refine_mesh =
+            refine::RefineMesh::create(skin_lattice.lattice, input,
+                                       format("meshes[%u].primitives[%u]", sp.mesh, sp.primitive));
         if (!refine_mesh) return refine_mesh.status();
         asset.primitives_.push_back(LatticePrimitive{
             sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
@@ -464,7 +467,7 @@ Result<CharacterAsset> CharacterAsset::build(std::shared_ptr<const anim::Model> 
 }
 
 Result<CharacterAsset> CharacterAsset::build_with_lattice(std::shared_ptr<const anim::Model> model,
-                                                          const Lattice& lattice,
+                                                          const lattice::Lattice& lattice,
                                                           const CharacterOptions& options,
                                                           const LogSink& log) {
     return CharacterAssetAccess::build(std::move(model), &lattice, options, log);
@@ -495,4 +498,4 @@ double CharacterAsset::lattice_vertex_fraction() const {
     return total == 0 ? 0.0 : double(on_lattice) / double(total);
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::character

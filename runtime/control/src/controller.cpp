@@ -4,9 +4,9 @@
 #include <cmath>
 #include <utility>
 
-namespace latticeskin {
+namespace latticeskin::control {
 
-Status check_frame(const char* who, const LatticeDims& dims, const ControlFrame& frame,
+Status check_frame(const char* who, const lattice::LatticeDims& dims, const ControlFrame& frame,
                    std::span<const glm::vec3> control_points) {
     if (!(std::isfinite(frame.dt) && frame.dt >= 0.0))
         return invalid_argument(format("%s: time step %g must be finite and >= 0", who, frame.dt));
@@ -18,12 +18,12 @@ Status check_frame(const char* who, const LatticeDims& dims, const ControlFrame&
     return {};
 }
 
-ControllerStack::ControllerStack(const Lattice& lattice)
+ControllerStack::ControllerStack(const lattice::Lattice& lattice)
     : dims_(lattice.dims()), rest_points_(lattice.rest_points_float()) {}
 
 Status ControllerStack::push(std::unique_ptr<Controller> controller) {
     if (controller == nullptr) return invalid_argument("controller stack: null controller");
-    const LatticeDims& d = controller->dims();
+    const lattice::LatticeDims& d = controller->dims();
     if (!(d == dims_)) {
         return invalid_argument(format(
             "controller stack: controller %zu is for a %ux%ux%u lattice, the stack's is %ux%ux%u",
@@ -48,4 +48,4 @@ void ControllerStack::reset() {
         controller->reset();
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

@@ -11,7 +11,7 @@
 
 #include "latticeskin/lattice/bspline.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 namespace {
 
@@ -22,7 +22,7 @@ constexpr std::size_t max_points = std::size_t(1) << 18;
 constexpr double max_regularization = 1e-6;
 
 template <class Embed>
-Status check_embedding(const LatticeDims& dims, const Embed& e, std::size_t index) {
+Status check_embedding(const lattice::LatticeDims& dims, const Embed& e, std::size_t index) {
     if (!e.inside()) {
         return invalid_argument(
             format("DMFFD: points[%zu] is outside the lattice, no control point moves it", index));
@@ -90,9 +90,10 @@ DmffdWorkspace::DmffdWorkspace(const DmffdSolver& solver)
       change_(solver.active_control_point_count()) {}
 
 template <class Embed>
-Result<DmffdSolver> DmffdSolver::create_impl(const LatticeDims& dims, std::span<const Embed> points,
+Result<DmffdSolver> DmffdSolver::create_impl(const lattice::LatticeDims& dims,
+                                             std::span<const Embed> points,
                                              const DmffdOptions& options) {
-    LATTICESKIN_RETURN_IF_ERROR(validate_dims(dims));
+    LATTICESKIN_RETURN_IF_ERROR(lattice::validate_dims(dims));
     if (points.empty()) return invalid_argument("DMFFD: no points to steer");
     if (points.size() > max_points) {
         return invalid_argument(
@@ -117,7 +118,7 @@ Result<DmffdSolver> DmffdSolver::create_impl(const LatticeDims& dims, std::span<
     for (std::size_t i = 0; i < m; ++i) {
         double b[3][4];
         for (int a = 0; a < 3; ++a)
-            bspline_basis(double(points[i].stu[a]), b[a]);
+            lattice::bspline_basis(double(points[i].stu[a]), b[a]);
         const glm::uvec3 c = dims.cell_coords(points[i].cell);
         std::size_t entry = i * weights_per_point;
         for (std::uint32_t n = 0; n < 4; ++n) {
@@ -197,12 +198,14 @@ Result<DmffdSolver> DmffdSolver::create_impl(const LatticeDims& dims, std::span<
     return solver;
 }
 
-Result<DmffdSolver> DmffdSolver::create(const LatticeDims& dims, std::span<const Embedding> points,
+Result<DmffdSolver> DmffdSolver::create(const lattice::LatticeDims& dims,
+                                        std::span<const lattice::Embedding> points,
                                         const DmffdOptions& options) {
     return create_impl(dims, points, options);
 }
 
-Result<DmffdSolver> DmffdSolver::create(const LatticeDims& dims, std::span<const EmbeddingD> points,
+Result<DmffdSolver> DmffdSolver::create(const lattice::LatticeDims& dims,
+                                        std::span<const lattice::EmbeddingD> points,
                                         const DmffdOptions& options) {
     return create_impl(dims, points, options);
 }
@@ -318,4 +321,4 @@ Status DmffdController::update(const ControlFrame& frame, std::span<glm::vec3> c
                                               workspace_);
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <utility>
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 namespace {
 
@@ -81,10 +81,11 @@ MassSpringParams mass_spring_preset(MassSpringPreset preset) {
     return p;
 }
 
-Result<SpringNetwork> SpringNetwork::create(const Lattice& lattice, const MassSpringParams& params,
+Result<SpringNetwork> SpringNetwork::create(const lattice::Lattice& lattice,
+                                            const MassSpringParams& params,
                                             std::span<const std::uint32_t> pinned) {
     LATTICESKIN_RETURN_IF_ERROR(check_params(params));
-    const LatticeDims& dims = lattice.dims();
+    const lattice::LatticeDims& dims = lattice.dims();
     SpringNetwork network;
     network.dims_ = dims;
     network.params_ = params;
@@ -247,4 +248,4 @@ Status MassSpringController::update(const ControlFrame& frame,
     return {};
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

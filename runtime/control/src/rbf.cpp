@@ -7,7 +7,7 @@
 
 #include <Eigen/Dense>
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 namespace {
 
@@ -20,7 +20,7 @@ constexpr std::size_t max_interpolation_points = 2048;
 constexpr std::size_t max_weights = std::size_t(1) << 26;
 
 template <class Vec>
-Status displace_impl(const LatticeDims& dims, std::span<const double> weights,
+Status displace_impl(const lattice::LatticeDims& dims, std::span<const double> weights,
                      std::size_t point_count, std::span<const glm::dvec3> displacements,
                      std::span<Vec> control_points) {
     if (displacements.size() != point_count || control_points.size() != dims.point_count()) {
@@ -41,7 +41,7 @@ Status displace_impl(const LatticeDims& dims, std::span<const double> weights,
 
 }  // namespace
 
-std::vector<std::uint32_t> lattice_corners(const LatticeDims& dims) {
+std::vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims) {
     std::vector<std::uint32_t> corners;
     for (std::uint32_t k : {0u, dims.nz - 1}) {
         for (std::uint32_t j : {0u, dims.ny - 1}) {
@@ -53,9 +53,9 @@ std::vector<std::uint32_t> lattice_corners(const LatticeDims& dims) {
 }
 
 Result<RbfInterpolation> RbfInterpolation::create(
-    const Lattice& lattice, std::span<const std::uint32_t> interpolation_points,
+    const lattice::Lattice& lattice, std::span<const std::uint32_t> interpolation_points,
     const RbfOptions& options) {
-    const LatticeDims& dims = lattice.dims();
+    const lattice::LatticeDims& dims = lattice.dims();
     RbfInterpolation rbf;
     rbf.dims_ = dims;
     rbf.affine_ = options.affine;
@@ -182,7 +182,7 @@ Status RbfController::update(const ControlFrame& frame, std::span<glm::vec3> con
     return rbf_->displace(motion_, control_points);
 }
 
-glm::dvec3 bend_along_y(const glm::dvec3& p, const Aabb& box, double angle) {
+glm::dvec3 bend_along_y(const glm::dvec3& p, const lattice::Aabb& box, double angle) {
     const double height = box.max.y - box.min.y;
     if (angle == 0.0 || !(height > 0.0)) return p;
     // The axis x = centre.x bends onto a circle of radius R = height / angle around
@@ -196,7 +196,7 @@ glm::dvec3 bend_along_y(const glm::dvec3& p, const Aabb& box, double angle) {
             box.min.y + height * std::sin(theta) / angle - dx * std::sin(theta), p.z};
 }
 
-Status bend_targets(const RbfInterpolation& rbf, const Aabb& box, double angle,
+Status bend_targets(const RbfInterpolation& rbf, const lattice::Aabb& box, double angle,
                     std::span<glm::dvec3> targets) {
     const auto rest = rbf.interpolation_rest_points();
     if (targets.size() != rest.size()) {
@@ -210,4 +210,4 @@ Status bend_targets(const RbfInterpolation& rbf, const Aabb& box, double angle,
     return {};
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

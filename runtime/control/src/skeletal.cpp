@@ -14,7 +14,7 @@
 
 #include "latticeskin/lattice/bspline.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 namespace {
 
@@ -22,19 +22,20 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 using Triplet = Eigen::Triplet<double>;
 
 // Rows of B: each inside vertex's 64 Eq. 1 weights.
-SparseMatrix vertex_weights(const LatticeDims& dims, std::span<const Embedding> embeddings,
+SparseMatrix vertex_weights(const lattice::LatticeDims& dims,
+                            std::span<const lattice::Embedding> embeddings,
                             std::vector<std::uint32_t>& rows_to_vertices) {
     std::vector<Triplet> triplets;
     triplets.reserve(embeddings.size() * 64);
     for (std::uint32_t v = 0; v < embeddings.size(); ++v) {
-        const Embedding& e = embeddings[v];
+        const lattice::Embedding& e = embeddings[v];
         if (!e.inside()) continue;
         const auto row = static_cast<int>(rows_to_vertices.size());
         rows_to_vertices.push_back(v);
         double bs[4], bt[4], bu[4];
-        bspline_basis<double>(e.stu.x, bs);
-        bspline_basis<double>(e.stu.y, bt);
-        bspline_basis<double>(e.stu.z, bu);
+        lattice::bspline_basis<double>(e.stu.x, bs);
+        lattice::bspline_basis<double>(e.stu.y, bt);
+        lattice::bspline_basis<double>(e.stu.z, bu);
         const std::size_t base = dims.cell_base_point(e.cell);
         for (std::uint32_t n = 0; n < 4; ++n) {
             for (std::uint32_t m = 0; m < 4; ++m) {
@@ -52,7 +53,7 @@ SparseMatrix vertex_weights(const LatticeDims& dims, std::span<const Embedding> 
 
 // Second differences of a field over the control grid along each axis: zero exactly for
 // fields affine in (i,j,k).
-SparseMatrix second_differences(const LatticeDims& dims) {
+SparseMatrix second_differences(const lattice::LatticeDims& dims) {
     std::vector<Triplet> triplets;
     int row = 0;
     const glm::uvec3 size{dims.nx, dims.ny, dims.nz};
@@ -86,7 +87,7 @@ double trace(const SparseMatrix& m) {
 // Bone weights of every control point for the rigid prior: the weights of the vertices in its
 // support (B^T W, column 4j+3 of the data's right-hand side), spread over the grid, one ring of
 // neighbours at a time, to control points with no vertex, then normalised.
-Eigen::MatrixXd prior_bone_weights(const LatticeDims& dims, const Eigen::MatrixXd& rhs,
+Eigen::MatrixXd prior_bone_weights(const lattice::LatticeDims& dims, const Eigen::MatrixXd& rhs,
                                    std::uint32_t joint_count) {
     const auto points = static_cast<int>(dims.point_count());
     const auto joints = static_cast<int>(joint_count);
@@ -173,13 +174,13 @@ Status SkeletalLatticeWeights::validate() const {
     return {};
 }
 
-Result<SkeletalLatticeWeights> fit_skeletal_lattice(const Lattice& lattice,
+Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& lattice,
                                                     std::span<const glm::dvec3> rest_positions,
-                                                    std::span<const Embedding> embeddings,
+                                                    std::span<const lattice::Embedding> embeddings,
                                                     const InfluenceView& influences,
                                                     std::uint32_t joint_count,
                                                     const SkeletalFitOptions& options) {
-    const LatticeDims& dims = lattice.dims();
+    const lattice::LatticeDims& dims = lattice.dims();
     const std::size_t vertex_count = rest_positions.size();
     if (embeddings.size() != vertex_count || influences.vertex_count() != vertex_count) {
         return invalid_argument(
@@ -351,8 +352,8 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const Lattice& lattice,
 }
 
 void skin_control_points(const SkeletalLatticeWeights& weights,
-                         std::span<const glm::mat4> skin_matrices, std::span<glm::vec3> out) {
-    assert(skin_matrices.size() == weights.joint_count);
+                         std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out) {
+    assert(skinning_matrices.size() == weights.joint_count);
     assert(out.size() == weights.point_count());
     const std::uint32_t bones = weights.bones_per_point;
     const std::uint32_t* joint = weights.joints.data();
@@ -364,7 +365,7 @@ void skin_control_points(const SkeletalLatticeWeights& weights,
     const __m256i xy = _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1);
     const __m256i zw = _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3);
     const auto accumulate = [&](__m256& s01, __m256& s23, std::uint32_t j, const glm::vec4& c4) {
-        const float* m = &skin_matrices[j][0][0];
+        const float* m = &skinning_matrices[j][0][0];
         const __m256 c = _mm256_castps128_ps256(_mm_loadu_ps(&c4.x));
         s01 = _mm256_fmadd_ps(_mm256_loadu_ps(m), _mm256_permutevar8x32_ps(c, xy), s01);
         s23 = _mm256_fmadd_ps(_mm256_loadu_ps(m + 8), _mm256_permutevar8x32_ps(c, zw), s23);
@@ -388,7 +389,7 @@ void skin_control_points(const SkeletalLatticeWeights& weights,
     for (glm::vec3& point : out) {
         glm::vec4 sum(0.0f);
         for (std::uint32_t k = 0; k < bones; ++k, ++joint, ++a) {
-            const glm::mat4& m = skin_matrices[*joint];
+            const glm::mat4& m = skinning_matrices[*joint];
             sum += m[0] * a->x + m[1] * a->y + m[2] * a->z + m[3] * a->w;
         }
         point = glm::vec3(sum);
@@ -398,12 +399,12 @@ void skin_control_points(const SkeletalLatticeWeights& weights,
 
 Status SkeletalController::update(const ControlFrame& frame, std::span<glm::vec3> control_points) {
     LATTICESKIN_RETURN_IF_ERROR(check_frame("skeletal", dims(), frame, control_points));
-    if (frame.joint_matrices.size() != weights_->joint_count) {
+    if (frame.skinning_matrices.size() != weights_->joint_count) {
         return invalid_argument(format("skeletal: %zu joint matrices for a skin of %u joints",
-                                       frame.joint_matrices.size(), weights_->joint_count));
+                                       frame.skinning_matrices.size(), weights_->joint_count));
     }
-    skin_control_points(*weights_, frame.joint_matrices, control_points);
+    skin_control_points(*weights_, frame.skinning_matrices, control_points);
     return {};
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

@@ -38,24 +38,24 @@ Status DeformerBuffers::set_control_points(std::span<const glm::vec3> control_po
     return {};
 }
 
-Status DeformerBuffers::set_joint_matrices(std::span<const glm::mat4> joint_matrices) {
+Status DeformerBuffers::set_skinning_matrices(std::span<const glm::mat4> skinning_matrices) {
     Impl& d = *impl_;
-    if (joint_matrices.size() > d.joint_capacity) {
-        return invalid_argument(format("GL: set_joint_matrices: %zu joint matrices, capacity %u",
-                                       joint_matrices.size(), d.joint_capacity));
+    if (skinning_matrices.size() > d.joint_capacity) {
+        return invalid_argument(format("GL: set_skinning_matrices: %zu joint matrices, capacity %u",
+                                       skinning_matrices.size(), d.joint_capacity));
     }
-    for (std::size_t j = 0; j < joint_matrices.size(); ++j) {
+    for (std::size_t j = 0; j < skinning_matrices.size(); ++j) {
         for (int c = 0; c < 4; ++c) {
             for (int r = 0; r < 4; ++r) {
-                if (!std::isfinite(joint_matrices[j][c][r])) {
+                if (!std::isfinite(skinning_matrices[j][c][r])) {
                     return invalid_argument(
-                        format("GL: set_joint_matrices: joint matrix %zu is not finite", j));
+                        format("GL: set_skinning_matrices: joint matrix %zu is not finite", j));
                 }
             }
         }
     }
-    std::copy(joint_matrices.begin(), joint_matrices.end(), d.joint_matrices.begin());
-    d.joint_count = static_cast<std::uint32_t>(joint_matrices.size());
+    std::copy(skinning_matrices.begin(), skinning_matrices.end(), d.skinning_matrices.begin());
+    d.joint_count = static_cast<std::uint32_t>(skinning_matrices.size());
     ++d.joint_version;
     return {};
 }
@@ -122,13 +122,13 @@ void bind_control_points(DeformerBuffers::Impl& d, FfdPath path, GLuint uniform_
     }
 }
 
-void bind_joint_matrices(DeformerBuffers::Impl& d, GLuint uniform_binding) {
+void bind_skinning_matrices(DeformerBuffers::Impl& d, GLuint uniform_binding) {
     const GlFunctions& gl = *d.gl;
     if (!d.joint_block) d.joint_block = GlBuffer(gl);
     if (d.joints_uploaded != d.joint_version) {
         d.joints_uploaded = d.joint_version;
         write_buffer(gl, d.joint_block.id(), d.joint_capacity * sizeof(glm::mat4),
-                     d.joint_matrices.data(), d.joint_count * sizeof(glm::mat4));
+                     d.skinning_matrices.data(), d.joint_count * sizeof(glm::mat4));
     }
     gl.BindBufferBase(GL_UNIFORM_BUFFER, uniform_binding, d.joint_block.id());
 }

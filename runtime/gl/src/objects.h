@@ -117,7 +117,7 @@ struct DeformerBuffers::Impl {
     bool has_control_points = false;
     std::uint32_t joint_count = 0;          // joint matrices set
     std::vector<glm::vec4> control_points;  // std140 / RGBA32F layout, xyz used
-    std::vector<glm::mat4> joint_matrices;
+    std::vector<glm::mat4> skinning_matrices;
     // Each storage is uploaded lazily: it holds the data of `uploaded[...]` and is current
     // when that equals `version`.
     std::uint64_t control_point_version = 1;
@@ -139,7 +139,7 @@ struct DeformerBuffers::Impl {
 // uniform_binding + 1. Call under a StateGuard.
 void bind_control_points(DeformerBuffers::Impl& deformer, FfdPath path, GLuint uniform_binding,
                          GLuint texture_unit);
-void bind_joint_matrices(DeformerBuffers::Impl& deformer, GLuint uniform_binding);
+void bind_skinning_matrices(DeformerBuffers::Impl& deformer, GLuint uniform_binding);
 // The cage's vertex array (created on first use): lattice edges as GL_LINES indices.
 void bind_cage(DeformerBuffers::Impl& deformer);
 

@@ -180,7 +180,7 @@ void Renderer::Impl::bind_inputs(DeformerBuffers* deformer, Deformation deformat
                      1.0f / static_cast<float>(d.lattice.nz));
     }
     if (deformation == Deformation::direct || deformation == Deformation::blend) {
-        bind_joint_matrices(d, options.first_uniform_binding + 1);
+        bind_skinning_matrices(d, options.first_uniform_binding + 1);
     }
 }
 
@@ -367,7 +367,7 @@ Result<DeformerBuffers> Renderer::create_deformer(const LatticeShape& lattice,
     impl->joint_capacity = joint_capacity;
     impl->uniform_capacity = impl_->capacities.control_points;
     impl->control_points.assign(lattice.control_point_count(), glm::vec4(0.0f));
-    impl->joint_matrices.assign(joint_capacity, glm::mat4(1.0f));
+    impl->skinning_matrices.assign(joint_capacity, glm::mat4(1.0f));
     return Access::make<DeformerBuffers>(std::move(impl));
 }
 

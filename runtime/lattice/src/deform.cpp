@@ -8,7 +8,7 @@
 #include <immintrin.h>
 #endif
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace {
 
@@ -226,4 +226,4 @@ Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::v
     return {};
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

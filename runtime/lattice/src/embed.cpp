@@ -10,7 +10,7 @@
 
 #include "lattice_internal.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace {
 
@@ -467,4 +467,4 @@ Result<EmbedStats> embed_points(const Lattice& lattice, std::span<const glm::vec
     return embed_all(lattice, points, out, options);
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

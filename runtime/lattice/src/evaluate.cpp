@@ -4,7 +4,7 @@
 
 #include "lattice_internal.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace {
 
@@ -39,4 +39,4 @@ glm::dvec3 evaluate_ffd_jacobian(const LatticeDims& dims,
     return evaluate<double>(dims, control_points, e, &jacobian);
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

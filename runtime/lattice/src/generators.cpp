@@ -4,7 +4,7 @@
 #include <cmath>
 #include <utility>
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace {
 
@@ -138,4 +138,4 @@ Result<Lattice> make_star_lattice(const LatticeDims& dims, const StarShape& shap
     });
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

@@ -8,7 +8,7 @@
 
 #include "lattice_internal.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace {
 
@@ -242,4 +242,4 @@ Status LatticeAccess::init_geometry(Lattice& lattice, const LatticeDims& dims,
 
 }  // namespace detail
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

@@ -8,7 +8,7 @@
 #include "lattice_internal.h"
 #include "latticeskin/common/binary_file.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace {
 
@@ -160,4 +160,4 @@ Result<Lattice> load_lattice_file(const std::filesystem::path& path) {
     return load_lattice(*bytes, path.string());
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

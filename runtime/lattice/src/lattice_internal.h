@@ -14,7 +14,7 @@
 #include "latticeskin/lattice/embed.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin::detail {
+namespace latticeskin::lattice::detail {
 
 inline constexpr std::size_t max_ltt_candidates = std::size_t(1) << 26;
 
@@ -134,4 +134,4 @@ struct VisitedCells {
 bool walk(const Lattice& lattice, const glm::dvec3& xl, std::uint32_t cell, const glm::dvec3& start,
           const EmbedOptions& options, VisitedCells& visited, EmbedResult& result);
 
-}  // namespace latticeskin::detail
+}  // namespace latticeskin::lattice::detail

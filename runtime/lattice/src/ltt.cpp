@@ -6,7 +6,7 @@
 
 #include "lattice_internal.h"
 
-namespace latticeskin::detail {
+namespace latticeskin::lattice::detail {
 
 namespace {
 
@@ -217,4 +217,4 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
     }
 }
 
-}  // namespace latticeskin::detail
+}  // namespace latticeskin::lattice::detail

@@ -5,7 +5,7 @@
 
 #include <glm/geometric.hpp>
 
-namespace latticeskin::detail {
+namespace latticeskin::refine::detail {
 
 namespace {
 
@@ -55,7 +55,7 @@ template void neighbourhood_max<float>(const glm::uvec3&, std::span<const float>
 template void neighbourhood_max<std::uint8_t>(const glm::uvec3&, std::span<const std::uint8_t>,
                                               std::span<std::uint8_t>, std::span<std::uint8_t>);
 
-CellBounds::CellBounds(const LatticeDims& dims)
+CellBounds::CellBounds(const lattice::LatticeDims& dims)
     : dims_(dims),
       stencils_(dims.point_count() * stencil_count, 0.0f),
       coordinates_(3 * dims.point_count(), 0.0f),
@@ -158,4 +158,4 @@ void CellBounds::update(std::span<const glm::vec3> points) {
     k_global_ = cells == 0 ? 0.0f : *std::max_element(k_.begin(), k_.end());
 }
 
-}  // namespace latticeskin::detail
+}  // namespace latticeskin::refine::detail

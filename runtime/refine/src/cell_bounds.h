@@ -18,11 +18,11 @@
 
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin::detail {
+namespace latticeskin::refine::detail {
 
 class CellBounds {
 public:
-    explicit CellBounds(const LatticeDims& dims);
+    explicit CellBounds(const lattice::LatticeDims& dims);
 
     // Recomputes K for every cell, then the largest K over each cell's 3x3x3 neighbourhood and
     // over all cells. K is a seminorm of the points (zero for any affine image of the grid,
@@ -38,7 +38,7 @@ public:
     std::size_t bytes() const;
 
 private:
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     // Per stencil (xx, yy, zz, xy, xz, yz), one value per control point: the squared norm of
     // that difference starting at the point (zero where it leaves the grid); then, in place,
     // its maximum over the window a cell based at the point reads.
@@ -54,4 +54,4 @@ template <class T>
 void neighbourhood_max(const glm::uvec3& cells, std::span<const T> in, std::span<T> out,
                        std::span<T> scratch);
 
-}  // namespace latticeskin::detail
+}  // namespace latticeskin::refine::detail

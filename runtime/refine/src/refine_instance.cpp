@@ -13,7 +13,7 @@
 #include "latticeskin/lattice/embed.h"
 #include "latticeskin/lattice/evaluate.h"
 
-namespace latticeskin {
+namespace latticeskin::refine {
 
 const char* to_string(BoundaryPolicy policy) {
     switch (policy) {
@@ -53,7 +53,7 @@ struct Node {
     // its neighbour across e is split).
     std::array<std::uint32_t, 3> mid;
     std::array<std::uint32_t, 4> tri;  // emitted triangle slots
-    Embedding centroid;
+    lattice::Embedding centroid;
     std::uint32_t parent;
     std::uint32_t children;  // first of four consecutive nodes, none for a leaf
     std::uint32_t list;      // cell list (a cell, or the large list), none when not listed
@@ -86,7 +86,7 @@ struct Stack {
     std::size_t bytes() const { return items.capacity() * sizeof(std::uint32_t); }
 };
 
-glm::dvec3 global_parameter(const LatticeDims& dims, const Embedding& e) {
+glm::dvec3 global_parameter(const lattice::LatticeDims& dims, const lattice::Embedding& e) {
     return glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
 }
 
@@ -99,8 +99,8 @@ std::size_t bytes_of(const std::vector<T>& v) {
 
 struct RefineState {
     const RefineMesh* mesh = nullptr;
-    const Lattice* lattice = nullptr;
-    LatticeDims dims;
+    const lattice::Lattice* lattice = nullptr;
+    lattice::LatticeDims dims;
     RefineOptions options;
     float threshold = 0.0f;        // split above
     float merge_threshold = 0.0f;  // merge below
@@ -120,7 +120,7 @@ struct RefineState {
     std::uint32_t live_vertices = 0;
 
     std::vector<glm::vec3> geo_rest;
-    std::vector<Embedding> geo_embedding;
+    std::vector<lattice::Embedding> geo_embedding;
     std::vector<glm::vec3> geo_deformed;
     std::vector<std::uint32_t> geo_stamp;  // frame of geo_deformed (0: never)
     Stack free_geo;
@@ -164,7 +164,7 @@ struct RefineState {
     std::span<const glm::vec3> control_points;
     bool budget_hit = false;
 
-    explicit RefineState(const LatticeDims& d) : dims(d), bounds(d), motion_bounds(d) {}
+    explicit RefineState(const lattice::LatticeDims& d) : dims(d), bounds(d), motion_bounds(d) {}
 
     // ---- pools ----
 
@@ -177,7 +177,7 @@ struct RefineState {
                                                        << ((t / dirty_block_size) % 64);
     }
 
-    std::uint32_t alloc_geo(const glm::vec3& rest, const Embedding& e) {
+    std::uint32_t alloc_geo(const glm::vec3& rest, const lattice::Embedding& e) {
         const std::uint32_t g = free_geo.pop();
         geo_rest[g] = rest;
         geo_embedding[g] = e;
@@ -212,18 +212,21 @@ struct RefineState {
     }
 
     const glm::vec3& rest_of(std::uint32_t v) const { return geo_rest[vertex_geo[v]]; }
-    const Embedding& embedding_of(std::uint32_t v) const { return geo_embedding[vertex_geo[v]]; }
+    const lattice::Embedding& embedding_of(std::uint32_t v) const {
+        return geo_embedding[vertex_geo[v]];
+    }
 
     // Parameterises a new point x, the mean of `points` (an edge's ends, or a triangle's
     // corners), once, when it is created. In an affine rest lattice the rest position is an
     // affine function of the global parameters (cell + (s,t,u)), so x's parameters are the mean
     // of theirs. Otherwise Newton, warm-started from them (§5): their mean when they share a
     // cell, else the first point's cell and parameters. False when x falls outside.
-    bool parameterise(const glm::dvec3& x, std::span<const Embedding> points, Embedding& out) {
+    bool parameterise(const glm::dvec3& x, std::span<const lattice::Embedding> points,
+                      lattice::Embedding& out) {
         ++stats.embedded_points;
         if (affine_rest) {
             glm::dvec3 p(0.0);
-            for (const Embedding& e : points)
+            for (const lattice::Embedding& e : points)
                 p += global_parameter(dims, e) / double(points.size());
             const glm::dvec3 cells(dims.cells());
             const glm::dvec3 cell = glm::clamp(glm::floor(p), glm::dvec3(0.0), cells - 1.0);
@@ -231,17 +234,17 @@ struct RefineState {
             out.stu = glm::vec3(glm::clamp(p - cell, 0.0, 1.0));
             return true;
         }
-        EmbeddingD guess{points[0].cell, glm::dvec3(points[0].stu)};
+        lattice::EmbeddingD guess{points[0].cell, glm::dvec3(points[0].stu)};
         glm::dvec3 sum(0.0);
         bool shared = true;
-        for (const Embedding& e : points) {
+        for (const lattice::Embedding& e : points) {
             shared = shared && e.cell == guess.cell;
             sum += glm::dvec3(e.stu);
         }
         if (shared) guess.stu = sum / double(points.size());
-        const EmbedResult result = embed_point_from(*lattice, x, guess);
-        if (result.outcome != EmbedOutcome::inside) return false;
-        out = to_float(result.embedding);
+        const lattice::EmbedResult result = lattice::embed_point_from(*lattice, x, guess);
+        if (result.outcome != lattice::EmbedOutcome::inside) return false;
+        out = lattice::to_float(result.embedding);
         return true;
     }
 
@@ -393,10 +396,10 @@ struct RefineState {
     // ---- criterion ----
 
     const glm::vec3& deformed(std::uint32_t g) {
-        const Embedding& e = geo_embedding[g];
+        const lattice::Embedding& e = geo_embedding[g];
         assert(e.inside());
         if (geo_stamp[g] == 0 || geo_stamp[g] < last_moved[e.cell]) {
-            geo_deformed[g] = evaluate_ffd(dims, control_points, e);
+            geo_deformed[g] = lattice::evaluate_ffd(dims, control_points, e);
             geo_stamp[g] = frame;
             ++stats.deformed_vertices;
         }
@@ -430,7 +433,7 @@ struct RefineState {
             return n.err_low > limit;
         }
         ++stats.evaluated_nodes;
-        const glm::vec3 c = evaluate_ffd(dims, control_points, n.centroid);
+        const glm::vec3 c = lattice::evaluate_ffd(dims, control_points, n.centroid);
         const glm::vec3 mean = (deformed(vertex_geo[n.v[0]]) + deformed(vertex_geo[n.v[1]]) +
                                 deformed(vertex_geo[n.v[2]])) *
                                (1.0f / 3.0f);
@@ -470,7 +473,7 @@ struct RefineState {
     }
 
     void init_node(std::uint32_t id, std::uint32_t parent, std::uint8_t level,
-                   const std::array<std::uint32_t, 3>& v, const Embedding& centroid) {
+                   const std::array<std::uint32_t, 3>& v, const lattice::Embedding& centroid) {
         Node& n = nodes[id];
         n.v = v;
         n.nbr = {none, none, none};
@@ -553,7 +556,7 @@ struct RefineState {
 
         // Every new point is embedded before anything changes, so a refusal leaves no trace.
         glm::vec3 x[6];
-        Embedding ex[6];
+        lattice::Embedding ex[6];
         bool fresh[3];
         for (int k = 0; k < 3; ++k) {
             x[k] = rest_of(n.v[k]);
@@ -569,7 +572,7 @@ struct RefineState {
             const int a = e, b = (e + 1) % 3;
             const glm::dvec3 midpoint = 0.5 * (glm::dvec3(x[a]) + glm::dvec3(x[b]));
             x[3 + e] = glm::vec3(midpoint);
-            const Embedding ends[2] = {ex[a], ex[b]};
+            const lattice::Embedding ends[2] = {ex[a], ex[b]};
             if (!parameterise(glm::dvec3(x[3 + e]), ends, ex[3 + e])) {
                 n.flags |= no_split;
                 ++stats.refused_embedding;
@@ -579,10 +582,10 @@ struct RefineState {
         // Children (Fig. 5): the corner children 0, 1, 2 at v[0], v[1], v[2], the centre child 3.
         // Point indices: 0..2 the node's vertices, 3 + e the midpoint of edge e.
         static constexpr int child_points[4][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}, {3, 4, 5}};
-        Embedding centroids[4];
+        lattice::Embedding centroids[4];
         for (int c = 0; c < 4; ++c) {
             glm::dvec3 centroid(0.0);
-            Embedding around[3];
+            lattice::Embedding around[3];
             for (int k = 0; k < 3; ++k) {
                 centroid += glm::dvec3(x[child_points[c][k]]) / 3.0;
                 around[k] = ex[child_points[c][k]];
@@ -1056,7 +1059,7 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
                    static_cast<unsigned long long>(budget), roots, max_refine_budget));
     }
 
-    const Lattice& lattice = mesh.lattice();
+    const lattice::Lattice& lattice = mesh.lattice();
     auto state = std::make_unique<RefineState>(lattice.dims());
     RefineState& s = *state;
     s.mesh = &mesh;
@@ -1127,7 +1130,7 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.list_motion.assign(cells + 1, 0.0);
     s.curvature_bound.assign(cells + 1, 0.0f);
 
-    const LatticeDims& dims = lattice.dims();
+    const lattice::LatticeDims& dims = lattice.dims();
     s.previous.assign(dims.point_count(), glm::vec3(std::numeric_limits<float>::quiet_NaN()));
     s.displacement.assign(dims.point_count(), glm::vec3(0.0f));
     s.point_moved.assign(dims.point_count(), 0);
@@ -1232,4 +1235,4 @@ const RefineMesh& RefineInstance::mesh() const {
     return *state_->mesh;
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::refine

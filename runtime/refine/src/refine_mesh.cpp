@@ -10,7 +10,7 @@
 #include "latticeskin/lattice/embed.h"
 #include "latticeskin/lattice/evaluate.h"
 
-namespace latticeskin {
+namespace latticeskin::refine {
 
 namespace {
 
@@ -32,12 +32,12 @@ constexpr double degenerate_area = 1e-9;
 // this fraction of the control points' extent.
 constexpr double affine_tolerance = 1e-9;
 
-glm::dvec3 global_parameter(const LatticeDims& dims, const Embedding& e) {
+glm::dvec3 global_parameter(const lattice::LatticeDims& dims, const lattice::Embedding& e) {
     return glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
 }
 
-bool rest_lattice_affine(const Lattice& lattice) {
-    const LatticeDims& d = lattice.dims();
+bool rest_lattice_affine(const lattice::Lattice& lattice) {
+    const lattice::LatticeDims& d = lattice.dims();
     const std::span<const glm::dvec3> p = lattice.rest_points();
     const glm::dvec3 extent = lattice.control_bounds().extent();
     const double tolerance = affine_tolerance * std::max({extent.x, extent.y, extent.z});
@@ -83,7 +83,7 @@ const char* to_string(RootState state) {
     return "unknown";
 }
 
-Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshInput& in,
+Result<RefineMesh> RefineMesh::create(const lattice::Lattice& lattice, const RefineMeshInput& in,
                                       std::string_view name_view) {
     const std::string name(name_view);
     const std::size_t corner_count = in.positions.size();
@@ -131,16 +131,17 @@ Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshIn
     }
 
     // Embeddings: given (and checked against the positions) or computed here.
-    std::vector<Embedding> embeddings(corner_count);
+    std::vector<lattice::Embedding> embeddings(corner_count);
     if (in.embeddings.empty()) {
-        Result<EmbedStats> embedded = embed_points(lattice, in.positions, embeddings);
+        Result<lattice::EmbedStats> embedded =
+            lattice::embed_points(lattice, in.positions, embeddings);
         if (!embedded) {
             Status status = embedded.status();
             return status.with_context(name + ": positions");
         }
     } else {
         for (std::size_t i = 0; i < corner_count; ++i) {
-            const Embedding& e = in.embeddings[i];
+            const lattice::Embedding& e = in.embeddings[i];
             embeddings[i] = e;
             if (!e.inside()) continue;
             if (e.cell >= cell_count || !finite(e.stu) ||
@@ -151,9 +152,9 @@ Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshIn
                            "(%u cells, parameters in [0,1])",
                            name.c_str(), i, e.cell, e.stu.x, e.stu.y, e.stu.z, cell_count));
             }
-            const EmbeddingD ed{e.cell, glm::dvec3(e.stu)};
+            const lattice::EmbeddingD ed{e.cell, glm::dvec3(e.stu)};
             const double miss =
-                glm::length(evaluate_ffd(lattice.dims(), lattice.rest_points(), ed) -
+                glm::length(lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), ed) -
                             glm::dvec3(in.positions[i]));
             if (!(miss <= embedding_tolerance * lattice.cell_size(e.cell))) {
                 return invalid_argument(
@@ -195,9 +196,9 @@ Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshIn
     stats.welded_vertices = static_cast<std::uint32_t>(mesh.welded_rest_.size());
 
     mesh.corners_.resize(corner_count);
-    Aabb bounds;
+    lattice::Aabb bounds;
     for (std::size_t i = 0; i < corner_count; ++i) {
-        const Embedding& e = mesh.welded_embeddings_[mesh.welded_ids_[i]];
+        const lattice::Embedding& e = mesh.welded_embeddings_[mesh.welded_ids_[i]];
         const float length = glm::length(in.normals[i]);
         const glm::vec3 normal = length > 0.0f ? in.normals[i] / length : glm::vec3(0.0f);
         const glm::vec2 uv = in.uvs.empty() ? glm::vec2(0.0f) : in.uvs[i];
@@ -279,7 +280,7 @@ Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshIn
     }
 
     // Rest centroids, embedded once (§5.3), and spreads, for the triangles that may refine.
-    const LatticeDims& dims = lattice.dims();
+    const lattice::LatticeDims& dims = lattice.dims();
     for (RootTriangle& root : mesh.roots_) {
         if (root.state != RootState::refinable) continue;
         glm::dvec3 centroid(0.0), p[3], mean(0.0);
@@ -288,12 +289,12 @@ Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshIn
             p[k] = global_parameter(dims, mesh.corners_[root.corners[k]].embedding);
             mean += p[k] / 3.0;
         }
-        const EmbedResult embedded = embed_point(lattice, centroid);
-        if (embedded.outcome != EmbedOutcome::inside) {
+        const lattice::EmbedResult embedded = lattice::embed_point(lattice, centroid);
+        if (embedded.outcome != lattice::EmbedOutcome::inside) {
             root.state = RootState::outside;
             continue;
         }
-        root.centroid = to_float(embedded.embedding);
+        root.centroid = lattice::to_float(embedded.embedding);
         double spread = 0.0;
         for (const glm::dvec3& q : p)
             spread += glm::dot(q - mean, q - mean);
@@ -304,4 +305,4 @@ Result<RefineMesh> RefineMesh::create(const Lattice& lattice, const RefineMeshIn
     return mesh;
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::refine

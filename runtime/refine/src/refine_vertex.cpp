@@ -8,11 +8,11 @@
 
 #include "latticeskin/lattice/evaluate.h"
 
-namespace latticeskin {
+namespace latticeskin::refine {
 
-RefineVertex make_refine_vertex(const Lattice& lattice, const Embedding& embedding,
-                                const glm::vec3& rest_position, const glm::vec3& rest_normal,
-                                const glm::vec2& uv) {
+RefineVertex make_refine_vertex(const lattice::Lattice& lattice,
+                                const lattice::Embedding& embedding, const glm::vec3& rest_position,
+                                const glm::vec3& rest_normal, const glm::vec2& uv) {
     RefineVertex v;
     v.embedding = embedding;
     v.rest_position = rest_position;
@@ -20,8 +20,8 @@ RefineVertex make_refine_vertex(const Lattice& lattice, const Embedding& embeddi
     v.uv = uv;
     if (embedding.inside()) {
         glm::dmat3 j0;
-        const EmbeddingD e{embedding.cell, glm::dvec3(embedding.stu)};
-        evaluate_ffd_jacobian(lattice.dims(), lattice.rest_points(), e, j0);
+        const lattice::EmbeddingD e{embedding.cell, glm::dvec3(embedding.stu)};
+        lattice::evaluate_ffd_jacobian(lattice.dims(), lattice.rest_points(), e, j0);
         v.lattice_normal = glm::vec3(double(lattice.orientation()) *
                                      (glm::transpose(j0) * glm::dvec3(rest_normal)));
     }
@@ -36,7 +36,7 @@ glm::vec3 deformed_normal(const glm::mat3& j, const glm::vec3& n) {
     return length > 0.0f ? m / length : glm::vec3(0.0f);
 }
 
-Status deform_vertices(const LatticeDims& dims, std::span<const glm::vec3> control_points,
+Status deform_vertices(const lattice::LatticeDims& dims, std::span<const glm::vec3> control_points,
                        std::span<const RefineVertex> vertices, std::span<glm::vec3> positions,
                        std::span<glm::vec3> normals) {
     if (control_points.size() != dims.point_count()) {
@@ -63,14 +63,14 @@ Status deform_vertices(const LatticeDims& dims, std::span<const glm::vec3> contr
                        v.embedding.cell, cells));
         }
         if (normals.empty()) {
-            positions[i] = evaluate_ffd(dims, control_points, v.embedding);
+            positions[i] = lattice::evaluate_ffd(dims, control_points, v.embedding);
             continue;
         }
         glm::mat3 j;
-        positions[i] = evaluate_ffd_jacobian(dims, control_points, v.embedding, j);
+        positions[i] = lattice::evaluate_ffd_jacobian(dims, control_points, v.embedding, j);
         normals[i] = deformed_normal(j, v.lattice_normal);
     }
     return {};
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::refine

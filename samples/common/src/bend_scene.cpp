@@ -26,7 +26,7 @@ namespace {
 
 constexpr double kLoopSeconds = 3.0;
 constexpr double kQuarterTurn = 1.5707963267948966;
-constexpr LatticeDims kDims{5, 8, 5};
+constexpr lattice::LatticeDims kDims{5, 8, 5};
 
 // A two-tone checker, so the texture follows the deformation visibly.
 std::vector<std::uint8_t> checker(int size, int squares) {
@@ -46,11 +46,11 @@ std::vector<std::uint8_t> checker(int size, int squares) {
 
 struct BendObject {
     const char* name = "";
-    std::unique_ptr<Lattice> lattice;  // the refine mesh points to it
-    std::unique_ptr<RefineMesh> mesh;  // the refinement points to it
-    std::unique_ptr<RefineInstance> refinement;
-    std::unique_ptr<ControllerStack> stack;
-    RbfController* rbf = nullptr;  // owned by the stack
+    std::unique_ptr<lattice::Lattice> lattice;  // the refine mesh points to it
+    std::unique_ptr<refine::RefineMesh> mesh;   // the refinement points to it
+    std::unique_ptr<refine::RefineInstance> refinement;
+    std::unique_ptr<control::ControllerStack> stack;
+    control::RbfController* rbf = nullptr;  // owned by the stack
     std::vector<glm::vec3> control_points;
     std::vector<glm::vec3> deformed;  // scratch for bounds()
     gl::DeformerBuffers deformer;
@@ -64,22 +64,25 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
                                                 const scenarios::TriangleMesh& source,
                                                 const glm::vec3& translation,
                                                 const glm::vec4& color) {
-    Result<Lattice> lattice = scenarios::fit_box_lattice(source.bounds(), kDims, 0.02);
+    Result<lattice::Lattice> lattice = scenarios::fit_box_lattice(source.bounds(), kDims, 0.02);
     if (!lattice) return lattice.status();
-    auto owned_lattice = std::make_unique<Lattice>(std::move(lattice).value());
-    Result<RefineMesh> mesh = RefineMesh::create(*owned_lattice, source.input(), name);
+    auto owned_lattice = std::make_unique<lattice::Lattice>(std::move(lattice).value());
+    Result<refine::RefineMesh> mesh =
+        refine::RefineMesh::create(*owned_lattice, source.input(), name);
     if (!mesh) return mesh.status();
-    auto owned_mesh = std::make_unique<RefineMesh>(std::move(mesh).value());
-    RefineOptions options = scenarios::table1_options();
+    auto owned_mesh = std::make_unique<refine::RefineMesh>(std::move(mesh).value());
+    refine::RefineOptions options = scenarios::table1_options();
     options.triangle_budget = 64 * owned_mesh->triangle_count();
-    Result<RefineInstance> refinement = RefineInstance::create(*owned_mesh, options);
+    Result<refine::RefineInstance> refinement =
+        refine::RefineInstance::create(*owned_mesh, options);
     if (!refinement) return refinement.status();
-    Result<RbfInterpolation> rbf = RbfInterpolation::create(*owned_lattice);
+    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(*owned_lattice);
     if (!rbf) return rbf.status();
-    auto stack = std::make_unique<ControllerStack>(*owned_lattice);
-    auto controller = std::make_unique<RbfController>(
-        std::make_shared<const RbfInterpolation>(std::move(rbf).value()), TargetMode::positions);
-    RbfController* rbf_controller = controller.get();
+    auto stack = std::make_unique<control::ControllerStack>(*owned_lattice);
+    auto controller = std::make_unique<control::RbfController>(
+        std::make_shared<const control::RbfInterpolation>(std::move(rbf).value()),
+        control::TargetMode::positions);
+    control::RbfController* rbf_controller = controller.get();
     LATTICESKIN_RETURN_IF_ERROR(stack->push(std::move(controller)));
     const gl::LatticeShape shape{static_cast<int>(kDims.nx), static_cast<int>(kDims.ny),
                                  static_cast<int>(kDims.nz)};
@@ -92,7 +95,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
         new BendObject{name,
                        std::move(owned_lattice),
                        std::move(owned_mesh),
-                       std::make_unique<RefineInstance>(std::move(refinement).value()),
+                       std::make_unique<refine::RefineInstance>(std::move(refinement).value()),
                        std::move(stack),
                        rbf_controller,
                        {},
@@ -159,7 +162,7 @@ public:
         const double phase = 2.0 * 3.141592653589793 * time / kLoopSeconds;
         const double angle = kQuarterTurn * 0.5 * (1.0 - std::cos(phase));
         for (const std::unique_ptr<BendObject>& o : objects_) {
-            LATTICESKIN_RETURN_IF_ERROR(bend_targets(
+            LATTICESKIN_RETURN_IF_ERROR(control::bend_targets(
                 o->rbf->interpolation(), o->lattice->control_bounds(), angle, o->rbf->targets()));
             LATTICESKIN_RETURN_IF_ERROR(o->stack->update({dt, {}}, o->control_points));
             LATTICESKIN_RETURN_IF_ERROR(o->refinement->update(o->control_points));
@@ -176,12 +179,13 @@ public:
             o->stack->reset();
     }
 
-    AabbF bounds() override {
-        AabbF bounds;
+    lattice::AabbF bounds() override {
+        lattice::AabbF bounds;
         for (const std::unique_ptr<BendObject>& o : objects_) {
-            const std::span<const RefineVertex> vertices = o->refinement->vertices();
+            const std::span<const refine::RefineVertex> vertices = o->refinement->vertices();
             const std::span<glm::vec3> positions = std::span(o->deformed).first(vertices.size());
-            if (!deform_vertices(o->lattice->dims(), o->control_points, vertices, positions, {})
+            if (!refine::deform_vertices(o->lattice->dims(), o->control_points, vertices, positions,
+                                         {})
                      .ok()) {
                 continue;
             }

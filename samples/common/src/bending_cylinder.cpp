@@ -85,7 +85,7 @@ BendingCylinder make_bending_cylinder(int rings, int segments, const gl::Lattice
                                   glm::normalize(glm::vec3(0.3f, 1.0f, 0.2f)));
         m[3] =
             glm::vec4(0.01f * static_cast<float>(j), 0.0f, -0.005f * static_cast<float>(j), 1.0f);
-        c.joint_matrices.push_back(m);
+        c.skinning_matrices.push_back(m);
     }
     return c;
 }

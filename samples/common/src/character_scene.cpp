@@ -10,9 +10,9 @@ namespace latticeskin::demo {
 
 namespace {
 
-constexpr MassSpringPreset kJigglePreset = MassSpringPreset::soft;
+constexpr control::MassSpringPreset kJigglePreset = control::MassSpringPreset::soft;
 
-gl::LatticeShape shape_of(const LatticeDims& dims) {
+gl::LatticeShape shape_of(const lattice::LatticeDims& dims) {
     return {static_cast<int>(dims.nx), static_cast<int>(dims.ny), static_cast<int>(dims.nz)};
 }
 
@@ -35,16 +35,17 @@ void face_normals(std::span<const glm::vec3> positions, std::span<const std::uin
 
 }  // namespace
 
-CharacterScene::CharacterScene(std::shared_ptr<const CharacterAsset> asset, std::string name)
+CharacterScene::CharacterScene(std::shared_ptr<const character::CharacterAsset> asset,
+                               std::string name)
     : asset_(std::move(asset)), name_(std::move(name)), instance_(asset_) {}
 
 CharacterScene::~CharacterScene() = default;
 
 Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
-    gl::Renderer& renderer, std::shared_ptr<const CharacterAsset> asset, std::string name,
-    const LogSink& log) {
+    gl::Renderer& renderer, std::shared_ptr<const character::CharacterAsset> asset,
+    std::string name, const LogSink& log) {
     std::unique_ptr<CharacterScene> scene(new CharacterScene(std::move(asset), std::move(name)));
-    const CharacterAsset& a = *scene->asset_;
+    const character::CharacterAsset& a = *scene->asset_;
     const anim::Model& model = a.model();
 
     // Base colour textures, decoded once per image that a drawn material uses.
@@ -83,7 +84,7 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
         return material;
     };
 
-    for (const SkinLattice& skin_lattice : a.skin_lattices()) {
+    for (const character::SkinLattice& skin_lattice : a.skin_lattices()) {
         Result<gl::DeformerBuffers> deformer = renderer.create_deformer(
             shape_of(skin_lattice.lattice.dims()), model.skins[skin_lattice.skin].joint_count());
         if (!deformer) return deformer.status();
@@ -100,8 +101,8 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
             const std::int32_t index = a.lattice_primitive(mi, p);
             if (index >= 0) {
                 const auto lattice_primitive = static_cast<std::uint32_t>(index);
-                const LatticePrimitive& lp = a.primitives()[lattice_primitive];
-                const SkinLattice& skin_lattice = a.skin_lattices()[lp.skin_lattice];
+                const character::LatticePrimitive& lp = a.primitives()[lattice_primitive];
+                const character::SkinLattice& skin_lattice = a.skin_lattices()[lp.skin_lattice];
                 std::shared_ptr<DirectSkin> skin;
                 if (!lp.direct_vertices.empty()) {
                     skin = std::make_shared<DirectSkin>();
@@ -110,7 +111,8 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
                     four_heaviest(primitive.influences, primitive.vertex_count(), skin->joints,
                                   skin->weights);
                 }
-                const RefineInstance* refinement = scene->instance_.refinement(lattice_primitive);
+                const refine::RefineInstance* refinement =
+                    scene->instance_.refinement(lattice_primitive);
                 const std::uint32_t vertex_capacity = refinement != nullptr
                                                           ? refinement->capacity().vertices
                                                           : primitive.vertex_count();
@@ -123,8 +125,8 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
                                         vertex_capacity, triangle_capacity, std::move(skin));
                 if (!gpu) return gpu.status();
                 if (refinement == nullptr) {  // static: the primitive's own vertices, once
-                    const IndexRange all{0, primitive.vertex_count()};
-                    const IndexRange triangles{
+                    const refine::IndexRange all{0, primitive.vertex_count()};
+                    const refine::IndexRange triangles{
                         0, static_cast<std::uint32_t>(primitive.indices.size())};
                     LATTICESKIN_RETURN_IF_ERROR(gpu->update(lp.refine_mesh.corners(),
                                                             std::span(&all, 1), primitive.indices,
@@ -174,15 +176,15 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
 
 Status CharacterScene::add_jiggle() {
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        const Lattice& lattice = asset_->skin_lattices()[sl].lattice;
-        const LatticeDims& dims = lattice.dims();
+        const lattice::Lattice& lattice = asset_->skin_lattices()[sl].lattice;
+        const lattice::LatticeDims& dims = lattice.dims();
         // Control points no drawn vertex depends on are pinned to the skeleton's: they carry no
         // surface, and far from the mesh the skeletal fit may swing them widely, which would
         // only drag their neighbours through the springs.
         std::vector<std::uint8_t> used(dims.point_count(), 0);
-        for (const LatticePrimitive& lp : asset_->primitives()) {
+        for (const character::LatticePrimitive& lp : asset_->primitives()) {
             if (lp.skin_lattice != sl) continue;
-            for (const Embedding& e : lp.embeddings) {
+            for (const lattice::Embedding& e : lp.embeddings) {
                 if (!e.inside()) continue;
                 const glm::uvec3 c = dims.cell_coords(e.cell);
                 for (std::uint32_t k = 0; k < 4; ++k)
@@ -194,12 +196,12 @@ Status CharacterScene::add_jiggle() {
         std::vector<std::uint32_t> pinned;
         for (std::uint32_t p = 0; p < used.size(); ++p)
             if (used[p] == 0) pinned.push_back(p);
-        Result<SpringNetwork> network =
-            SpringNetwork::create(lattice, mass_spring_preset(kJigglePreset), pinned);
+        Result<control::SpringNetwork> network = control::SpringNetwork::create(
+            lattice, control::mass_spring_preset(kJigglePreset), pinned);
         if (!network) return network.status();
         LATTICESKIN_RETURN_IF_ERROR(
-            instance_.controllers(sl).push(std::make_unique<MassSpringController>(
-                std::make_shared<const SpringNetwork>(std::move(network).value()))));
+            instance_.controllers(sl).push(std::make_unique<control::MassSpringController>(
+                std::make_shared<const control::SpringNetwork>(std::move(network).value()))));
     }
     jiggle_ = true;
     return {};
@@ -214,8 +216,8 @@ std::string CharacterScene::description() const {
                                 .vertex_count();
     }
     std::string lattices;
-    for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
-        const LatticeDims& d = skin_lattice.lattice.dims();
+    for (const character::SkinLattice& skin_lattice : asset_->skin_lattices()) {
+        const lattice::LatticeDims& d = skin_lattice.lattice.dims();
         lattices += format("%s%ux%ux%u", lattices.empty() ? "" : ", ", d.nx, d.ny, d.nz);
     }
     const std::string lattice_part =
@@ -258,7 +260,7 @@ double CharacterScene::duration() const {
 Status CharacterScene::update(double time, double dt) {
     instance_.animation().animator().set_time(static_cast<float>(time));
     instance_.animation().evaluate();
-    LATTICESKIN_RETURN_IF_ERROR(instance_.skin_control_points(static_cast<float>(dt)));
+    LATTICESKIN_RETURN_IF_ERROR(instance_.update_from_matrices(static_cast<float>(dt)));
     return upload();
 }
 
@@ -271,12 +273,13 @@ Status CharacterScene::upload() {
     for (std::uint32_t sl = 0; sl < deformers_.size(); ++sl) {
         LATTICESKIN_RETURN_IF_ERROR(
             deformers_[sl].set_control_points(instance_.control_points(sl)));
-        LATTICESKIN_RETURN_IF_ERROR(deformers_[sl].set_joint_matrices(
+        LATTICESKIN_RETURN_IF_ERROR(deformers_[sl].set_skinning_matrices(
             instance_.animation().skinning_matrices(asset_->skin_lattices()[sl].skin)));
     }
     for (LatticeDraw& draw : lattice_draws_) {
-        const LatticePrimitive& lp = asset_->primitives()[draw.lattice_primitive];
-        if (const RefineInstance* refinement = instance_.refinement(draw.lattice_primitive)) {
+        const character::LatticePrimitive& lp = asset_->primitives()[draw.lattice_primitive];
+        if (const refine::RefineInstance* refinement =
+                instance_.refinement(draw.lattice_primitive)) {
             LATTICESKIN_RETURN_IF_ERROR(
                 draw.mesh.update(refinement->vertices(), refinement->dirty_vertex_ranges(),
                                  refinement->indices(), refinement->dirty_index_ranges()));
@@ -328,8 +331,8 @@ Status CharacterScene::upload_reference(ReferenceDraw& draw) {
     return draw.mesh.upload_vertices(streams, std::span(&all, 1));
 }
 
-AabbF CharacterScene::bounds() {
-    AabbF bounds;
+lattice::AabbF CharacterScene::bounds() {
+    lattice::AabbF bounds;
     for (const LatticeDraw& draw : lattice_draws_) {
         const std::span<glm::vec3> positions = std::span(deformed_).first(
             asset_->primitives()[draw.lattice_primitive].embeddings.size());

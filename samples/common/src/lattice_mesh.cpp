@@ -141,10 +141,10 @@ Status LatticeMesh::partition() {
     return {};
 }
 
-Status LatticeMesh::update(std::span<const RefineVertex> vertices,
-                           std::span<const latticeskin::IndexRange> dirty_vertices,
+Status LatticeMesh::update(std::span<const refine::RefineVertex> vertices,
+                           std::span<const latticeskin::refine::IndexRange> dirty_vertices,
                            std::span<const std::uint32_t> indices,
-                           std::span<const latticeskin::IndexRange> dirty_indices) {
+                           std::span<const latticeskin::refine::IndexRange> dirty_indices) {
     const auto vertex_count = static_cast<std::uint32_t>(vertices.size());
     const auto index_count = static_cast<std::uint32_t>(indices.size());
     if (vertex_count == 0 || vertex_count > positions_.size() || index_count % 3 != 0 ||
@@ -153,21 +153,21 @@ Status LatticeMesh::update(std::span<const RefineVertex> vertices,
             format("lattice mesh: %u vertices and %u indices for room for %zu and %zu triangles",
                    vertex_count, index_count, positions_.size(), kinds_.size()));
     }
-    const latticeskin::IndexRange all_vertices{0, vertex_count};
-    const latticeskin::IndexRange all_indices{0, index_count};
+    const latticeskin::refine::IndexRange all_vertices{0, vertex_count};
+    const latticeskin::refine::IndexRange all_indices{0, index_count};
     if (!uploaded_) {  // the first upload sends everything, whatever the source says is dirty
         dirty_vertices = std::span(&all_vertices, 1);
         dirty_indices = std::span(&all_indices, 1);
     }
     vertex_ranges_.clear();
-    for (const latticeskin::IndexRange& range : dirty_vertices) {
+    for (const latticeskin::refine::IndexRange& range : dirty_vertices) {
         if (range.begin >= range.end) continue;
         if (range.end > vertex_count) {
             return invalid_argument(format("lattice mesh: dirty vertices [%u, %u) of %u",
                                            range.begin, range.end, vertex_count));
         }
         for (std::uint32_t v = range.begin; v < range.end; ++v) {
-            const RefineVertex& vertex = vertices[v];
+            const refine::RefineVertex& vertex = vertices[v];
             positions_[v] = vertex.rest_position;
             normals_[v] = vertex.rest_normal;
             uvs_[v] = vertex.uv;
@@ -184,7 +184,7 @@ Status LatticeMesh::update(std::span<const RefineVertex> vertices,
     }
 
     index_ranges_.clear();
-    for (const latticeskin::IndexRange& range : dirty_indices) {
+    for (const latticeskin::refine::IndexRange& range : dirty_indices) {
         if (range.begin >= range.end) continue;
         if (range.end > index_count || range.begin % 3 != 0 || range.end % 3 != 0) {
             return invalid_argument(format("lattice mesh: dirty indices [%u, %u) of %u",

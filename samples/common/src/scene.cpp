@@ -71,14 +71,14 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
         if (!found) return found.status();
         clip = *found;
     }
-    Result<CharacterAsset> asset = CharacterAsset::build(
+    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
         std::make_shared<const anim::Model>(std::move(model).value()), {}, options.log);
     if (!asset) {
         Status status = asset.status();
         return status.with_context(name + ": character set-up: ");
     }
     Result<std::unique_ptr<CharacterScene>> scene = CharacterScene::create(
-        renderer, std::make_shared<const CharacterAsset>(std::move(asset).value()), name,
+        renderer, std::make_shared<const character::CharacterAsset>(std::move(asset).value()), name,
         options.log);
     if (!scene) return scene.status();
     if (options.controller == SceneController::jiggle)
@@ -88,13 +88,13 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
     return std::unique_ptr<Scene>(std::move(scene).value());
 }
 
-Result<AabbF> animation_bounds(Scene& scene, std::uint32_t samples) {
+Result<lattice::AabbF> animation_bounds(Scene& scene, std::uint32_t samples) {
     samples = std::max(samples, 1u);
     const double step = scene.duration() / samples;
-    AabbF bounds;
+    lattice::AabbF bounds;
     for (std::uint32_t s = 0; s < samples; ++s) {
         LATTICESKIN_RETURN_IF_ERROR(scene.update(s * step, s == 0 ? 0.0 : step));
-        const AabbF b = scene.bounds();
+        const lattice::AabbF b = scene.bounds();
         if (b.empty()) continue;
         bounds.extend(b.min);
         bounds.extend(b.max);

@@ -22,7 +22,7 @@ glm::vec3 eye_direction(const Orbit& orbit) {
 
 }  // namespace
 
-gl::Camera orbit_camera(const AabbF& bounds, const Orbit& orbit, float aspect) {
+gl::Camera orbit_camera(const lattice::AabbF& bounds, const Orbit& orbit, float aspect) {
     const glm::vec3 center = 0.5f * (bounds.min + bounds.max);
     const glm::vec3 extent = bounds.max - bounds.min;
     // The bounds as an upright cylinder (radius from x and z, so any yaw fits). The nearest
@@ -98,8 +98,8 @@ Result<Stage> Stage::create(gl::Renderer& renderer) {
     return Stage(std::move(floor).value());
 }
 
-Status Stage::draw(gl::Renderer& renderer, Scene& scene, const AabbF& framing, const Orbit& orbit,
-                   float aspect, const SceneDraw& options) {
+Status Stage::draw(gl::Renderer& renderer, Scene& scene, const lattice::AabbF& framing,
+                   const Orbit& orbit, float aspect, const SceneDraw& options) {
     const gl::GlFunctions& gl = renderer.gl();
     gl.ClearColor(0.13f, 0.14f, 0.17f, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

@@ -28,12 +28,13 @@ void bend_points(const Bend& bend, std::span<const glm::dvec3> rest, std::span<g
         out[i] = glm::vec3(bend_point(bend, rest[i]));
 }
 
-Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeDims& dims, double padding) {
+Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
+                                         const lattice::LatticeDims& dims, double padding) {
     const double margin = padding * glm::length(bounds.extent());
-    Aabb region = bounds;
+    lattice::Aabb region = bounds;
     region.min -= glm::dvec3(margin);
     region.max += glm::dvec3(margin);
-    return make_box_lattice(region, dims);
+    return lattice::make_box_lattice(region, dims);
 }
 
 }  // namespace latticeskin::scenarios

@@ -18,15 +18,15 @@ void quad(std::vector<std::uint32_t>& indices, std::uint32_t a, std::uint32_t b,
 
 }  // namespace
 
-Aabb TriangleMesh::bounds() const {
-    Aabb box;
+lattice::Aabb TriangleMesh::bounds() const {
+    lattice::Aabb box;
     for (const glm::vec3& p : positions)
         box.extend(glm::dvec3(p));
     return box;
 }
 
-RefineMeshInput TriangleMesh::input() const {
-    RefineMeshInput in;
+refine::RefineMeshInput TriangleMesh::input() const {
+    refine::RefineMeshInput in;
     in.positions = positions;
     in.normals = normals;
     in.uvs = uvs;

@@ -7,14 +7,14 @@
 
 namespace latticeskin::scenarios {
 
-RefineOptions table1_options() {
-    RefineOptions options;
+refine::RefineOptions table1_options() {
+    refine::RefineOptions options;
     options.threshold = 3e-4;
     options.max_depth = 2;
     return options;
 }
 
-Result<std::vector<Table1Row>> run_table1(const RefineOptions& options) {
+Result<std::vector<Table1Row>> run_table1(const refine::RefineOptions& options) {
     struct Model {
         const char* name;
         TriangleMesh mesh;
@@ -26,14 +26,16 @@ Result<std::vector<Table1Row>> run_table1(const RefineOptions& options) {
     };
     std::vector<Table1Row> rows;
     for (const Model& model : models) {
-        Result<Lattice> lattice = fit_box_lattice(model.mesh.bounds(), {5, 8, 5}, 0.02);
+        Result<lattice::Lattice> lattice = fit_box_lattice(model.mesh.bounds(), {5, 8, 5}, 0.02);
         if (!lattice) return lattice.status();
-        Result<RefineMesh> mesh = RefineMesh::create(*lattice, model.mesh.input(), model.name);
+        Result<refine::RefineMesh> mesh =
+            refine::RefineMesh::create(*lattice, model.mesh.input(), model.name);
         if (!mesh) return mesh.status();
-        RefineOptions model_options = options;
+        refine::RefineOptions model_options = options;
         if (model_options.triangle_budget == 0)
             model_options.triangle_budget = 64 * mesh->triangle_count();
-        Result<RefineInstance> instance = RefineInstance::create(*mesh, model_options);
+        Result<refine::RefineInstance> instance =
+            refine::RefineInstance::create(*mesh, model_options);
         if (!instance) return instance.status();
 
         const std::span<const glm::dvec3> rest = lattice->rest_points();
@@ -43,7 +45,7 @@ Result<std::vector<Table1Row>> run_table1(const RefineOptions& options) {
         LATTICESKIN_RETURN_IF_ERROR(instance->update(points));
         Table1Row row{model.name, instance->triangle_count(), 0};
 
-        const Aabb& region = lattice->region_bounds();
+        const lattice::Aabb& region = lattice->region_bounds();
         Bend bend;
         bend.along = 1;
         bend.toward = 0;

@@ -38,7 +38,7 @@ struct MorphJob {
 // blended matrix's linear part times n (exact for rotations and uniform scales, the usual
 // approximation otherwise). Matrices must be affine; their bottom row is not read.
 struct SkinningJob {
-    std::span<const glm::mat4> matrices;  // the skin's skinning matrices
+    std::span<const glm::mat4> skinning_matrices;
     std::uint32_t influences_per_vertex = 0;
     std::span<const std::uint16_t> joints;  // vertex count * influences_per_vertex
     std::span<const float> weights;         // vertex count * influences_per_vertex
@@ -47,8 +47,8 @@ struct SkinningJob {
     std::span<glm::vec3> out_positions;  // may be positions itself (in place)
     std::span<glm::vec3> out_normals;    // normals.size() entries; may be normals itself
 
-    // Sizes agree and every joint index is below matrices.size() (reads every index: call it
-    // when binding buffers, not every frame).
+    // Sizes agree and every joint index is below skinning_matrices.size() (reads every index: call
+    // it when binding buffers, not every frame).
     Status validate() const;
     // AVX2+FMA when this CPU has it, otherwise run_portable().
     void run() const;
@@ -72,7 +72,7 @@ MorphedVertices morph_primitive(const Primitive& primitive, std::span<const floa
 // Linear blend skinning of those vertices with the primitive's own influences; out_normals is
 // empty exactly when source.normals is.
 void skin_primitive(const Primitive& primitive, const MorphedVertices& source,
-                    std::span<const glm::mat4> matrices, std::span<glm::vec3> out_positions,
-                    std::span<glm::vec3> out_normals);
+                    std::span<const glm::mat4> skinning_matrices,
+                    std::span<glm::vec3> out_positions, std::span<glm::vec3> out_normals);
 
 }  // namespace latticeskin::anim

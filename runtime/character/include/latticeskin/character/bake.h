@@ -17,7 +17,7 @@
 
 #include "latticeskin/character/character.h"
 
-namespace latticeskin {
+namespace latticeskin::character {
 
 inline constexpr std::uint32_t bake_file_version = 2;
 
@@ -34,7 +34,7 @@ struct BakeSummary {
     bool lattice_given = false;  // built with a lattice file rather than a fitted box
     struct SkinLatticeSummary {
         std::uint32_t skin = 0;
-        LatticeDims dims;
+        lattice::LatticeDims dims;
         std::uint32_t bones_per_point = 0;
         double diagonal = 0.0;
     };
@@ -65,4 +65,4 @@ Result<CharacterAsset> load_or_build(std::shared_ptr<const anim::Model> model,
                                      const CharacterOptions& options,
                                      const std::filesystem::path& bake, const LogSink& log = {});
 
-}  // namespace latticeskin
+}  // namespace latticeskin::character

@@ -31,12 +31,12 @@
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_mesh.h"
 
-namespace latticeskin {
+namespace latticeskin::character {
 
 // How the lattice around a skin's bind-pose vertices is chosen.
 struct LatticeFitOptions {
     // Control points per axis; when absent they follow from cell_size.
-    std::optional<LatticeDims> resolution;
+    std::optional<lattice::LatticeDims> resolution;
     // Target cell edge as a fraction of the bind-pose bounding-box diagonal.
     double cell_size = 0.045;
     // The cell size grows until the lattice has at most this many control points (4096 fill
@@ -46,15 +46,15 @@ struct LatticeFitOptions {
     double margin = 0.02;
 };
 
-inline RefineOptions character_refine_defaults() {
-    RefineOptions options;
+inline refine::RefineOptions character_refine_defaults() {
+    refine::RefineOptions options;
     options.threshold = 3e-3;
     return options;
 }
 
 struct CharacterOptions {
     LatticeFitOptions lattice;
-    SkeletalFitOptions skeletal;
+    control::SkeletalFitOptions skeletal;
     // Fitted error (fraction of the bind-pose diagonal) above which a vertex follows its bones
     // directly; half of it starts the blend.
     double direct_threshold = 0.02;
@@ -70,7 +70,7 @@ struct CharacterOptions {
     // tessellated for their bends, and every frame moves every cell, so finer thresholds cost
     // per-frame work on most of the mesh (see the skin suite of latticeskin-bench).
     bool refinement = true;
-    RefineOptions refine = character_refine_defaults();
+    refine::RefineOptions refine = character_refine_defaults();
     // The triangle budget of a primitive's refinement, as a multiple of its triangles (unless
     // refine.triangle_budget is set). A budgeted triangle costs about 300 bytes per instance.
     double refine_budget_factor = 4.0;
@@ -85,26 +85,27 @@ Status validate(const CharacterOptions& options);
 std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint32_t triangles);
 
 // The box lattice fitted around `bounds` (bind-space vertex bounds) by `options`.
-Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeFitOptions& options);
+Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
+                                         const LatticeFitOptions& options);
 
 // One skin's lattice and the coefficients its joints drive the control points with.
 struct SkinLattice {
     std::uint32_t skin = 0;  // into Model::skins
-    Lattice lattice;
-    SkeletalLatticeWeights weights;
+    lattice::Lattice lattice;
+    control::SkeletalLatticeWeights weights;
     double diagonal = 0.0;  // of the bound vertices' bind-pose bounds
     // Per joint of the skin: bind-space bounds of the directly skinned (or blended) vertices
     // it influences, morph displacements included (for weights in [-1, 1]); empty when none.
     // A linearly blended vertex lies in the hull of its joints' images, so the union of these
     // boxes, each moved by its joint, bounds every directly skinned vertex.
-    std::vector<Aabb> direct_joint_bounds;
+    std::vector<lattice::Aabb> direct_joint_bounds;
 };
 
 // A drawn primitive on the reference path (not skinned): its joint and its local bounds,
 // morph displacements included (for weights in [-1, 1]).
 struct ReferenceBounds {
     std::uint32_t joint = 0;
-    Aabb local;
+    lattice::Aabb local;
 };
 
 // A drawn primitive of a skinned mesh bound to its skin's lattice. Shared by every mesh
@@ -112,20 +113,20 @@ struct ReferenceBounds {
 struct LatticePrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
-    std::uint32_t skin_lattice = 0;     // into CharacterAsset::skin_lattices()
-    std::vector<Embedding> embeddings;  // per vertex; outside for vertices off the lattice
-    std::vector<float> direct_weight;   // per vertex: 0 lattice .. 1 direct skinning
+    std::uint32_t skin_lattice = 0;              // into CharacterAsset::skin_lattices()
+    std::vector<lattice::Embedding> embeddings;  // per vertex; outside for vertices off the lattice
+    std::vector<float> direct_weight;            // per vertex: 0 lattice .. 1 direct skinning
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
     std::vector<glm::vec3> normals;
     // The vertices with direct_weight > 0 and their rest data, influences and morph targets,
     // compacted, so the CPU path skins only those.
     std::vector<std::uint32_t> direct_vertices;
     anim::Primitive direct_part;
-    CellGroupedEmbeddings grouped;           // the lattice vertices, for the CPU path
+    lattice::CellGroupedEmbeddings grouped;  // the lattice vertices, for the CPU path
     std::uint32_t lattice_vertex_count = 0;  // direct_weight == 0
     // The refinement forest's shared data; its corners() are the primitive's vertices, in
     // order, with their normals carried into the lattice (RefineVertex::lattice_normal).
-    RefineMesh refine_mesh;
+    refine::RefineMesh refine_mesh;
 };
 
 class CharacterAsset {
@@ -144,7 +145,7 @@ public:
     // As build, but every skin uses `lattice` (e.g. loaded from a lattice file prepared
     // offline); its frame is the skins' bind space.
     static Result<CharacterAsset> build_with_lattice(std::shared_ptr<const anim::Model> model,
-                                                     const Lattice& lattice,
+                                                     const lattice::Lattice& lattice,
                                                      const CharacterOptions& options = {},
                                                      const LogSink& log = {});
 
@@ -196,11 +197,13 @@ public:
     Status evaluate();
     // Runs the controller stacks on the current joint matrices (after editing the pose and
     // calling animation().update_matrices()), then the refinement.
-    Status skin_control_points(float dt = 0.0f);
+    Status update_from_matrices(float dt = 0.0f);
 
     // A skin lattice's controller stack: a SkeletalController at the bottom; push controllers
     // on top (mass-spring jiggle, DMFFD, ...) to layer them over the skeleton.
-    ControllerStack& controllers(std::uint32_t skin_lattice) { return stacks_[skin_lattice]; }
+    control::ControllerStack& controllers(std::uint32_t skin_lattice) {
+        return stacks_[skin_lattice];
+    }
 
     // A skin lattice's current control points, in model space.
     std::span<const glm::vec3> control_points(std::uint32_t skin_lattice) const;
@@ -208,7 +211,7 @@ public:
     // Model-space bounds of everything this instance draws this frame: the control points'
     // bounds (the deformed lattice lies in their convex hull), joined with the skinning bounds
     // of directly skinned vertices and of reference-path primitives.
-    AabbF bounds() const;
+    lattice::AabbF bounds() const;
 
     // The CPU deformation of one primitive of one mesh instance (its own vertices, no
     // refinement), in model space: lattice vertices by Eq. 1 (normals from the FFD Jacobian),
@@ -220,7 +223,7 @@ public:
     // The refinement of a lattice primitive this frame (null when refinement is off): output
     // vertices and triangles with dirty ranges, for a renderer to upload; its first vertices
     // are the primitive's own, in order.
-    const RefineInstance* refinement(std::uint32_t lattice_primitive) const;
+    const refine::RefineInstance* refinement(std::uint32_t lattice_primitive) const;
     // The CPU deformation of that refined output: vertices() of refinement(), deformed as
     // deform() deforms the primitive's own. `mesh_instance` supplies the morph weights.
     Status deform_refined(std::uint32_t mesh_instance, std::uint32_t lattice_primitive,
@@ -239,8 +242,8 @@ private:
     std::vector<glm::vec3> direct_normals_;
     std::vector<glm::vec3> morphed_positions_;
     std::vector<glm::vec3> morphed_normals_;
-    std::vector<ControllerStack> stacks_;   // per skin lattice
-    std::vector<RefineInstance> refiners_;  // per lattice primitive, when refinement is on
+    std::vector<control::ControllerStack> stacks_;  // per skin lattice
+    std::vector<refine::RefineInstance> refiners_;  // per lattice primitive, when refinement is on
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::character

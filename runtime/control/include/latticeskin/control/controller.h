@@ -24,14 +24,14 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 // What one frame of one instance hands to every controller of its stack.
 struct ControlFrame {
     double dt = 0.0;  // seconds since this instance's previous update, finite and >= 0
     // This frame's skinning matrices (joint world matrix times inverse bind matrix), in the
     // skin's joint order; empty for an instance without a skeleton.
-    std::span<const glm::mat4> joint_matrices = {};
+    std::span<const glm::mat4> skinning_matrices = {};
 };
 
 // How a controller reads the targets it is given: absolute positions in lattice coordinates,
@@ -44,7 +44,7 @@ public:
     virtual ~Controller() = default;
 
     // The lattice this controller was made for; update() needs dims().point_count() points.
-    virtual const LatticeDims& dims() const = 0;
+    virtual const lattice::LatticeDims& dims() const = 0;
 
     // control_points holds the output of the layers below (the rest points at the bottom); the
     // controller overwrites it with its own output. No allocation.
@@ -60,7 +60,7 @@ public:
 class ControllerStack {
 public:
     // The stack of a lattice starts every frame from its rest points (as float).
-    explicit ControllerStack(const Lattice& lattice);
+    explicit ControllerStack(const lattice::Lattice& lattice);
 
     // Appends a controller on top; it must be made for this stack's lattice dimensions.
     Status push(std::unique_ptr<Controller> controller);
@@ -74,18 +74,18 @@ public:
     // reset() of every controller.
     void reset();
 
-    const LatticeDims& dims() const { return dims_; }
+    const lattice::LatticeDims& dims() const { return dims_; }
     std::span<const glm::vec3> rest_points() const { return rest_points_; }
 
 private:
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     std::vector<glm::vec3> rest_points_;
     std::vector<std::unique_ptr<Controller>> controllers_;
 };
 
 // The checks every update() starts with: dt finite and >= 0, control_points.size() equal to the
 // lattice's point count. `who` names the controller in the message.
-Status check_frame(const char* who, const LatticeDims& dims, const ControlFrame& frame,
+Status check_frame(const char* who, const lattice::LatticeDims& dims, const ControlFrame& frame,
                    std::span<const glm::vec3> control_points);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

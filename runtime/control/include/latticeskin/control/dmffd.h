@@ -35,7 +35,7 @@
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 struct DmffdOptions {
     // lambda relative to the mean diagonal of G. Tiny by default, so that solves are the
@@ -65,12 +65,14 @@ class DmffdSolver {
 public:
     // points: the embeddings of the points to steer (at least one, every one inside the lattice
     // with (s,t,u) in [0,1]^3).
-    static Result<DmffdSolver> create(const LatticeDims& dims, std::span<const Embedding> points,
+    static Result<DmffdSolver> create(const lattice::LatticeDims& dims,
+                                      std::span<const lattice::Embedding> points,
                                       const DmffdOptions& options = {});
-    static Result<DmffdSolver> create(const LatticeDims& dims, std::span<const EmbeddingD> points,
+    static Result<DmffdSolver> create(const lattice::LatticeDims& dims,
+                                      std::span<const lattice::EmbeddingD> points,
                                       const DmffdOptions& options = {});
 
-    const LatticeDims& dims() const { return dims_; }
+    const lattice::LatticeDims& dims() const { return dims_; }
     std::size_t point_count() const { return rows_; }
     // Control points with a non-zero weight at some point: the only ones a solve changes.
     std::size_t active_control_point_count() const { return active_to_point_.size(); }
@@ -98,13 +100,14 @@ private:
     Status solve(std::span<const Vec> request, bool request_is_target,
                  std::span<Vec> control_points, DmffdWorkspace& ws) const;
     template <class Embed>
-    static Result<DmffdSolver> create_impl(const LatticeDims& dims, std::span<const Embed> points,
+    static Result<DmffdSolver> create_impl(const lattice::LatticeDims& dims,
+                                           std::span<const Embed> points,
                                            const DmffdOptions& options);
     DmffdSolver() = default;
 
     static constexpr std::size_t weights_per_point = 64;
 
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     std::size_t rows_ = 0;
     bool primal_ = false;  // Gram matrix A^T A (over-determined) rather than A A^T
     double regularization_ = 0.0;
@@ -134,7 +137,7 @@ class DmffdController final : public Controller {
 public:
     DmffdController(std::shared_ptr<const DmffdSolver> solver, TargetMode mode);
 
-    const LatticeDims& dims() const override { return solver_->dims(); }
+    const lattice::LatticeDims& dims() const override { return solver_->dims(); }
     TargetMode mode() const { return mode_; }
 
     // One target per point; checks the count and finiteness, and enables the controller.
@@ -153,4 +156,4 @@ private:
     DmffdWorkspace workspace_;
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

@@ -32,7 +32,7 @@
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 enum class SpringSet : std::uint8_t {
     edges,                     // the 6 axis neighbours
@@ -75,10 +75,11 @@ class SpringNetwork {
 public:
     // Springs between lattice neighbours as params.springs says, with rest lengths from the
     // lattice's rest points. pinned: control point indices that follow their driven positions.
-    static Result<SpringNetwork> create(const Lattice& lattice, const MassSpringParams& params = {},
+    static Result<SpringNetwork> create(const lattice::Lattice& lattice,
+                                        const MassSpringParams& params = {},
                                         std::span<const std::uint32_t> pinned = {});
 
-    const LatticeDims& dims() const { return dims_; }
+    const lattice::LatticeDims& dims() const { return dims_; }
     const MassSpringParams& params() const { return params_; }
     std::span<const Spring> springs() const { return springs_; }
     bool pinned(std::size_t point) const { return pinned_[point] != 0; }
@@ -92,7 +93,7 @@ public:
 private:
     SpringNetwork() = default;
 
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     MassSpringParams params_;
     std::vector<Spring> springs_;
     std::vector<std::uint8_t> pinned_;
@@ -105,7 +106,7 @@ class MassSpringController final : public Controller {
 public:
     explicit MassSpringController(std::shared_ptr<const SpringNetwork> network);
 
-    const LatticeDims& dims() const override { return network_->dims(); }
+    const lattice::LatticeDims& dims() const override { return network_->dims(); }
     const SpringNetwork& network() const { return *network_; }
 
     // Takes the whole steps the accumulated time holds, pulling toward (and pinning to)
@@ -136,4 +137,4 @@ private:
     bool started_ = false;
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

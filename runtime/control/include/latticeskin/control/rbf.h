@@ -28,7 +28,7 @@
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 struct RbfOptions {
     bool affine = true;  // add d_0 + d . x (needs interpolation points that are not coplanar)
@@ -36,7 +36,7 @@ struct RbfOptions {
 
 // The 8 corner control points of a lattice, in the order (i,j,k) = (0|nx-1, 0|ny-1, 0|nz-1)
 // with i fastest.
-std::vector<std::uint32_t> lattice_corners(const LatticeDims& dims);
+std::vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims);
 
 // Immutable, shared by instances.
 class RbfInterpolation {
@@ -44,11 +44,11 @@ public:
     // interpolation_points: distinct control point indices (empty: the lattice's corners).
     // Fails on an out-of-range or repeated index, on fewer than 4 points with the affine term,
     // or on a singular system (e.g. coplanar points with the affine term).
-    static Result<RbfInterpolation> create(const Lattice& lattice,
+    static Result<RbfInterpolation> create(const lattice::Lattice& lattice,
                                            std::span<const std::uint32_t> interpolation_points = {},
                                            const RbfOptions& options = {});
 
-    const LatticeDims& dims() const { return dims_; }
+    const lattice::LatticeDims& dims() const { return dims_; }
     std::span<const std::uint32_t> interpolation_points() const { return points_; }
     // Rest positions of the interpolation points.
     std::span<const glm::dvec3> interpolation_rest_points() const { return rest_; }
@@ -65,7 +65,7 @@ public:
 private:
     RbfInterpolation() = default;
 
-    LatticeDims dims_;
+    lattice::LatticeDims dims_;
     std::vector<std::uint32_t> points_;
     std::vector<glm::dvec3> rest_;
     std::vector<double> weights_;  // W, point_count() rows of interpolation_points().size()
@@ -79,7 +79,7 @@ public:
     // (displacements mode): either way the controller passes its input through until moved.
     RbfController(std::shared_ptr<const RbfInterpolation> rbf, TargetMode mode);
 
-    const LatticeDims& dims() const override { return rbf_->dims(); }
+    const lattice::LatticeDims& dims() const override { return rbf_->dims(); }
     const RbfInterpolation& interpolation() const { return *rbf_; }
     TargetMode mode() const { return mode_; }
 
@@ -103,12 +103,12 @@ private:
 // `angle` radians between the box's bottom (y = min.y, which stays where it is) and its top,
 // toward +x for a positive angle; planes y = const stay planes and z is unchanged. p is mapped
 // as a point of that bent space (angle 0 is the identity).
-glm::dvec3 bend_along_y(const glm::dvec3& p, const Aabb& box, double angle);
+glm::dvec3 bend_along_y(const glm::dvec3& p, const lattice::Aabb& box, double angle);
 
 // targets[i] = bend_along_y(interpolation point i at rest, box, angle): the positions-mode
 // targets that bend a lattice (with the default corners and box = lattice.control_bounds(), a
 // box lattice bends as the paper's cube and bookcase). Checks the size.
-Status bend_targets(const RbfInterpolation& rbf, const Aabb& box, double angle,
+Status bend_targets(const RbfInterpolation& rbf, const lattice::Aabb& box, double angle,
                     std::span<glm::dvec3> targets);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

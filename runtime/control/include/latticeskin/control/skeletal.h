@@ -43,7 +43,7 @@
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::control {
 
 // Vertex -> bone influences, `per_vertex` (joint, weight) pairs per vertex (the layout of
 // anim::SkinInfluences): zero weights are padding; a vertex's weights need not sum to one.
@@ -64,7 +64,7 @@ struct SkeletalFitOptions {
 // Shared, immutable: K (joint, coefficient) slots per control point. Unused slots carry joint 0
 // and a zero coefficient, so the runtime loop has no branches.
 struct SkeletalLatticeWeights {
-    LatticeDims dims;
+    lattice::LatticeDims dims;
     std::uint32_t joint_count = 0;
     std::uint32_t bones_per_point = 0;
     std::vector<std::uint32_t> joints;    // point_count * bones_per_point
@@ -77,18 +77,18 @@ struct SkeletalLatticeWeights {
 
 // Offline: fits the coefficients. rest_positions and embeddings are the skinned vertices in
 // bind space (the space the inverse bind matrices map from) and their embeddings in `lattice`.
-Result<SkeletalLatticeWeights> fit_skeletal_lattice(const Lattice& lattice,
+Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& lattice,
                                                     std::span<const glm::dvec3> rest_positions,
-                                                    std::span<const Embedding> embeddings,
+                                                    std::span<const lattice::Embedding> embeddings,
                                                     const InfluenceView& influences,
                                                     std::uint32_t joint_count,
                                                     const SkeletalFitOptions& options = {});
 
 // Per frame: control points from the skinning matrices (joint world x inverse bind), one per
-// joint of the skin. Sizes are the caller's contract (asserted): skin_matrices.size() ==
+// joint of the skin. Sizes are the caller's contract (asserted): skinning_matrices.size() ==
 // joint_count, out.size() == point_count(). No allocation.
 void skin_control_points(const SkeletalLatticeWeights& weights,
-                         std::span<const glm::mat4> skin_matrices, std::span<glm::vec3> out);
+                         std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out);
 
 // The skeleton as the bottom of a controller stack: overwrites the control points with
 // skin_control_points() of the frame's joint matrices. Refers to weights it does not own (they
@@ -97,11 +97,11 @@ class SkeletalController final : public Controller {
 public:
     explicit SkeletalController(const SkeletalLatticeWeights& weights) : weights_(&weights) {}
 
-    const LatticeDims& dims() const override { return weights_->dims; }
+    const lattice::LatticeDims& dims() const override { return weights_->dims; }
     Status update(const ControlFrame& frame, std::span<glm::vec3> control_points) override;
 
 private:
     const SkeletalLatticeWeights* weights_;
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::control

@@ -50,7 +50,7 @@ public:
 
     // Copies the joint matrices (model space, inverse bind applied; at most joint_capacity(),
     // finite); skin joint indices refer to this array.
-    Status set_joint_matrices(std::span<const glm::mat4> joint_matrices);
+    Status set_skinning_matrices(std::span<const glm::mat4> skinning_matrices);
 
     const LatticeShape& lattice() const;
     std::uint32_t joint_capacity() const;

@@ -1,7 +1,7 @@
 // The uniform cubic B-spline basis of Eq. 1 and its derivative, for float and double.
 #pragma once
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 // B0(s)=(1-s)^3/6, B1=(3s^3-6s^2+4)/6, B2=(-3s^3+3s^2+3s+1)/6, B3=s^3/6.
 template <class T>
@@ -23,4 +23,4 @@ inline void bspline_basis_derivative(T s, T d[4]) {
     d[3] = T(0.5) * s2;
 }
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

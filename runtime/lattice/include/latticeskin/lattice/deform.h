@@ -15,7 +15,7 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 // A stable order of the points by cell, outside points last. A caller that reorders its vertex
 // arrays by it makes deform_points write its output sequentially.
@@ -62,4 +62,4 @@ private:
 Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::vec3> control_points,
                      std::span<glm::vec3> out);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

@@ -25,7 +25,7 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 struct EmbedOptions {
     std::uint32_t max_newton_iterations = 50;
@@ -100,4 +100,4 @@ CellSolve solve_in_cell(const Lattice& lattice, std::uint32_t cell, const glm::d
 // Whether stu lies in [-tolerance, 1+tolerance]^3.
 bool inside_unit_cube(const glm::dvec3& stu, double tolerance);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

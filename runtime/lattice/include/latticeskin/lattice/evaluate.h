@@ -14,7 +14,7 @@
 
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 glm::vec3 evaluate_ffd(const LatticeDims& dims, std::span<const glm::vec3> control_points,
                        const Embedding& e);
@@ -28,4 +28,4 @@ glm::dvec3 evaluate_ffd_jacobian(const LatticeDims& dims,
                                  std::span<const glm::dvec3> control_points, const EmbeddingD& e,
                                  glm::dmat3& jacobian);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

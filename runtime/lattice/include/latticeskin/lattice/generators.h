@@ -11,7 +11,7 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 // A box whose deformable region is exactly `region`, divided into (nx-3)(ny-3)(nz-3) equal
 // cells; the control points extend one spacing beyond every face. Its embedding is the affine
@@ -59,4 +59,4 @@ struct StarShape {
 Result<Lattice> make_star_lattice(const LatticeDims& dims, const StarShape& shape = {},
                                   const LttOptions& ltt_options = {});
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

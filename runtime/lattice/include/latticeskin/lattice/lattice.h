@@ -20,7 +20,7 @@
 
 #include "latticeskin/common/status.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 namespace detail {
 struct LatticeAccess;
@@ -196,4 +196,4 @@ private:
     Ltt ltt_;
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

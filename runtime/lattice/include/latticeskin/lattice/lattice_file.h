@@ -23,7 +23,7 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::lattice {
 
 inline constexpr std::uint32_t lattice_file_version = 1;
 
@@ -34,4 +34,4 @@ Status save_lattice_file(const Lattice& lattice, const std::filesystem::path& pa
 Result<Lattice> load_lattice(std::span<const std::uint8_t> bytes, std::string_view name);
 Result<Lattice> load_lattice_file(const std::filesystem::path& path);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::lattice

@@ -72,7 +72,7 @@
 #include "latticeskin/refine/refine_mesh.h"
 #include "latticeskin/refine/refine_vertex.h"
 
-namespace latticeskin {
+namespace latticeskin::refine {
 
 enum class BoundaryPolicy : std::uint8_t { split, resubdivide };
 const char* to_string(BoundaryPolicy policy);
@@ -179,4 +179,4 @@ private:
     std::unique_ptr<detail::RefineState> state_;
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::refine

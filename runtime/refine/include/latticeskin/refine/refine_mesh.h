@@ -25,17 +25,18 @@
 #include "latticeskin/lattice/lattice.h"
 #include "latticeskin/refine/refine_vertex.h"
 
-namespace latticeskin {
+namespace latticeskin::refine {
 
 // Largest mesh we accept (corners, and triangles), so that every index fits the forest's
 // 32-bit links with room for its sentinels.
 inline constexpr std::size_t max_refine_elements = std::size_t(1) << 28;
 
 struct RefineMeshInput {
-    std::span<const glm::vec3> positions;    // per corner, rest, lattice coordinates
-    std::span<const glm::vec3> normals;      // per corner
-    std::span<const glm::vec2> uvs;          // per corner, or empty (zero UVs)
-    std::span<const Embedding> embeddings;   // per corner, or empty: embedded with embed_points
+    std::span<const glm::vec3> positions;  // per corner, rest, lattice coordinates
+    std::span<const glm::vec3> normals;    // per corner
+    std::span<const glm::vec2> uvs;        // per corner, or empty (zero UVs)
+    std::span<const lattice::Embedding>
+        embeddings;                          // per corner, or empty: embedded with embed_points
     std::span<const std::uint32_t> indices;  // three per triangle
     // Per triangle, or empty (all may be refined). 0 marks a triangle that is never refined
     // (the hook for vertices the skeletal layer skins directly: mark every triangle touching
@@ -65,7 +66,7 @@ struct RootTriangle {
     // edge, or a degenerate triangle's edge.
     std::array<std::uint32_t, 3> neighbours{no_neighbour, no_neighbour, no_neighbour};
     std::array<std::uint8_t, 3> neighbour_edges{};  // that triangle's edge index
-    Embedding centroid;                             // the rest centroid's embedding
+    lattice::Embedding centroid;                    // the rest centroid's embedding
     // sum |p_i - p_mean|^2 over the corners' parameters p_i (cell coordinates + (s,t,u)): the
     // triangle's size in parameter space, in cells^2.
     float spread = 0.0f;
@@ -89,10 +90,10 @@ public:
     // Validates the input (sizes, finite values, indices in range, embeddings that map to their
     // positions), embeds the corners if no embeddings are given, welds, builds the adjacency and
     // embeds every triangle's rest centroid. `name` starts every error message.
-    static Result<RefineMesh> create(const Lattice& lattice, const RefineMeshInput& input,
+    static Result<RefineMesh> create(const lattice::Lattice& lattice, const RefineMeshInput& input,
                                      std::string_view name = "mesh");
 
-    const Lattice& lattice() const { return *lattice_; }
+    const lattice::Lattice& lattice() const { return *lattice_; }
     std::uint32_t triangle_count() const { return static_cast<std::uint32_t>(roots_.size()); }
     std::uint32_t corner_count() const { return static_cast<std::uint32_t>(corners_.size()); }
     std::uint32_t welded_count() const { return static_cast<std::uint32_t>(welded_rest_.size()); }
@@ -103,7 +104,7 @@ public:
     // Per corner: its welded vertex. Per welded vertex: rest position and embedding.
     std::span<const std::uint32_t> welded_ids() const { return welded_ids_; }
     std::span<const glm::vec3> welded_rest() const { return welded_rest_; }
-    std::span<const Embedding> welded_embeddings() const { return welded_embeddings_; }
+    std::span<const lattice::Embedding> welded_embeddings() const { return welded_embeddings_; }
 
     // The length of the rest bounding box's diagonal: thresholds are fractions of it.
     double diagonal() const { return diagonal_; }
@@ -116,15 +117,15 @@ public:
 private:
     RefineMesh() = default;
 
-    const Lattice* lattice_ = nullptr;
+    const lattice::Lattice* lattice_ = nullptr;
     std::vector<RefineVertex> corners_;
     std::vector<RootTriangle> roots_;
     std::vector<std::uint32_t> welded_ids_;
     std::vector<glm::vec3> welded_rest_;
-    std::vector<Embedding> welded_embeddings_;
+    std::vector<lattice::Embedding> welded_embeddings_;
     double diagonal_ = 0.0;
     bool rest_affine_ = false;
     RefineMeshStats stats_;
 };
 
-}  // namespace latticeskin
+}  // namespace latticeskin::refine

@@ -16,10 +16,10 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
-namespace latticeskin {
+namespace latticeskin::refine {
 
 struct RefineVertex {
-    Embedding embedding;  // outside: the vertex stays at rest_position with rest_normal
+    lattice::Embedding embedding;  // outside: the vertex stays at rest_position with rest_normal
     glm::vec3 rest_position{0.0f};
     glm::vec3 rest_normal{0.0f};  // unit, or zero where the input normal was zero
     // s * J0^T * rest_normal, J0 the rest lattice's Jacobian d x / d(s,t,u) at the embedding and
@@ -32,9 +32,9 @@ struct RefineVertex {
 
 // A vertex from its rest data: embeds nothing (embedding is given), computes lattice_normal
 // from the lattice's rest control points.
-RefineVertex make_refine_vertex(const Lattice& lattice, const Embedding& embedding,
-                                const glm::vec3& rest_position, const glm::vec3& rest_normal,
-                                const glm::vec2& uv);
+RefineVertex make_refine_vertex(const lattice::Lattice& lattice,
+                                const lattice::Embedding& embedding, const glm::vec3& rest_position,
+                                const glm::vec3& rest_normal, const glm::vec2& uv);
 
 // Unit deformed normal: cof(jacobian) * lattice_normal, normalised (zero stays zero).
 glm::vec3 deformed_normal(const glm::mat3& jacobian, const glm::vec3& lattice_normal);
@@ -43,8 +43,8 @@ glm::vec3 deformed_normal(const glm::mat3& jacobian, const glm::vec3& lattice_no
 // outside); normals[i] = deformed_normal(...) (rest_normal when outside). normals may be empty.
 // Checks sizes (positions.size() == vertices.size(), normals empty or the same), the control
 // point count and every inside cell index; allocates nothing.
-Status deform_vertices(const LatticeDims& dims, std::span<const glm::vec3> control_points,
+Status deform_vertices(const lattice::LatticeDims& dims, std::span<const glm::vec3> control_points,
                        std::span<const RefineVertex> vertices, std::span<glm::vec3> positions,
                        std::span<glm::vec3> normals);
 
-}  // namespace latticeskin
+}  // namespace latticeskin::refine

@@ -21,7 +21,7 @@ struct BendingCylinder {
     // With joints: 4 random influences per vertex and joint matrices that turn slowly.
     std::vector<glm::u16vec4> joints;
     std::vector<glm::vec4> weights;
-    std::vector<glm::mat4> joint_matrices;
+    std::vector<glm::mat4> skinning_matrices;
 
     gl::VertexStreams streams() const;  // uvs, embedding and (with joints) skin
 };

@@ -43,12 +43,12 @@ public:
 
     // `name` names the model in description(); warnings (textures that do not decode) go to log.
     static Result<std::unique_ptr<CharacterScene>> create(
-        gl::Renderer& renderer, std::shared_ptr<const CharacterAsset> asset, std::string name,
-        const LogSink& log = {});
+        gl::Renderer& renderer, std::shared_ptr<const character::CharacterAsset> asset,
+        std::string name, const LogSink& log = {});
 
     ~CharacterScene() override;
 
-    CharacterInstance& instance() { return instance_; }
+    character::CharacterInstance& instance() { return instance_; }
     std::span<const LatticeDraw> lattice_draws() const { return lattice_draws_; }
     gl::DeformerBuffers& deformer(std::uint32_t skin_lattice) { return deformers_[skin_lattice]; }
 
@@ -63,7 +63,7 @@ public:
     double duration() const override;
     Status update(double time, double dt) override;
     void reset() override;
-    AabbF bounds() override;
+    lattice::AabbF bounds() override;
     SceneStats stats() const override;
     Status draw(gl::Renderer& renderer, const gl::Camera& camera,
                 const SceneDraw& options) override;
@@ -79,13 +79,13 @@ private:
         std::vector<glm::vec2> uvs;  // TEXCOORD_0, or zeros
     };
 
-    CharacterScene(std::shared_ptr<const CharacterAsset> asset, std::string name);
+    CharacterScene(std::shared_ptr<const character::CharacterAsset> asset, std::string name);
     Status upload();
     Status upload_reference(ReferenceDraw& draw);  // CPU deformation, then all vertices
 
-    std::shared_ptr<const CharacterAsset> asset_;
+    std::shared_ptr<const character::CharacterAsset> asset_;
     std::string name_;
-    CharacterInstance instance_;
+    character::CharacterInstance instance_;
     std::uint32_t clip_ = 0;
     bool jiggle_ = false;
     std::vector<gl::DeformerBuffers> deformers_;  // per skin lattice

@@ -63,10 +63,10 @@ public:
 
     // One frame of the source's output: uploads the dirty vertex and index ranges (everything the
     // first time) and re-partitions the triangles when any index changed.
-    Status update(std::span<const RefineVertex> vertices,
-                  std::span<const latticeskin::IndexRange> dirty_vertices,
+    Status update(std::span<const refine::RefineVertex> vertices,
+                  std::span<const latticeskin::refine::IndexRange> dirty_vertices,
                   std::span<const std::uint32_t> indices,
-                  std::span<const latticeskin::IndexRange> dirty_indices);
+                  std::span<const latticeskin::refine::IndexRange> dirty_indices);
 
     // Overrides the rest position and normal of some of the skinned first vertices (morph
     // targets applied to directly skinned vertices) and uploads them; they hold until a later

@@ -62,7 +62,7 @@ public:
     virtual void reset() = 0;
 
     // Bounds of what the last update() deformed (world space), from the CPU path: for framing.
-    virtual AabbF bounds() = 0;
+    virtual lattice::AabbF bounds() = 0;
     virtual SceneStats stats() const = 0;
 
     // Draws into the bound framebuffer (depth test on; the caller clears).
@@ -94,6 +94,6 @@ Result<std::unique_ptr<Scene>> create_bend_scene(gl::Renderer& renderer);
 
 // The union of bounds() over `samples` updates evenly spread over one loop of the playing
 // animation (dt = loop / samples), then reset(): a camera framed by it fits every frame.
-Result<AabbF> animation_bounds(Scene& scene, std::uint32_t samples);
+Result<lattice::AabbF> animation_bounds(Scene& scene, std::uint32_t samples);
 
 }  // namespace latticeskin::demo

@@ -17,7 +17,7 @@ struct Orbit {
 
 // A perspective camera looking at the bounds' centre from the orbit, far enough that the
 // bounds fit the view at any yaw (so a turntable does not pump), for a width / height aspect.
-gl::Camera orbit_camera(const AabbF& bounds, const Orbit& orbit, float aspect);
+gl::Camera orbit_camera(const lattice::AabbF& bounds, const Orbit& orbit, float aspect);
 
 // Towards the key light (world space): above the camera and to its left, so the lit side faces
 // the viewer whatever the yaw.
@@ -30,8 +30,8 @@ public:
 
     // Clears the bound framebuffer (the caller sets the viewport), then draws the floor under
     // `framing` and the scene, seen from the orbit.
-    Status draw(gl::Renderer& renderer, Scene& scene, const AabbF& framing, const Orbit& orbit,
-                float aspect, const SceneDraw& options);
+    Status draw(gl::Renderer& renderer, Scene& scene, const lattice::AabbF& framing,
+                const Orbit& orbit, float aspect, const SceneDraw& options);
 
 private:
     explicit Stage(gl::MeshBuffers floor) : floor_(std::move(floor)) {}

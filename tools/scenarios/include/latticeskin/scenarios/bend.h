@@ -30,6 +30,7 @@ glm::dvec3 bend_point(const Bend& bend, const glm::dvec3& p);
 void bend_points(const Bend& bend, std::span<const glm::dvec3> rest, std::span<glm::vec3> out);
 
 // A box lattice of `dims` around `bounds` grown by `padding` times its diagonal on every side.
-Result<Lattice> fit_box_lattice(const Aabb& bounds, const LatticeDims& dims, double padding);
+Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
+                                         const lattice::LatticeDims& dims, double padding);
 
 }  // namespace latticeskin::scenarios

@@ -22,9 +22,9 @@ struct TriangleMesh {
     std::vector<std::uint32_t> indices;
 
     std::uint32_t triangle_count() const { return static_cast<std::uint32_t>(indices.size() / 3); }
-    Aabb bounds() const;
+    lattice::Aabb bounds() const;
     // The mesh as RefineMesh input (the corners are embedded by RefineMesh::create).
-    RefineMeshInput input() const;
+    refine::RefineMeshInput input() const;
     void append(const TriangleMesh& other);
 };
 

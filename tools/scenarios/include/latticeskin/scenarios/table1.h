@@ -22,7 +22,7 @@ struct Table1Row {
 // Each model gets a box lattice of 5 x 8 x 5 control points fitted to its bounds and the same
 // bend (a quarter turn about z over the lattice's height), refined with `options` (a budget of
 // 0 there means 64 x the model's triangles).
-RefineOptions table1_options();
-Result<std::vector<Table1Row>> run_table1(const RefineOptions& options = table1_options());
+refine::RefineOptions table1_options();
+Result<std::vector<Table1Row>> run_table1(const refine::RefineOptions& options = table1_options());
 
 }  // namespace latticeskin::scenarios
