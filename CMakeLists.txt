@@ -55,6 +55,7 @@ endif()
 
 add_subdirectory(runtime)
 add_subdirectory(importers)
+add_subdirectory(support)
 add_subdirectory(tools)
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(samples)

@@ -1,5 +1,4 @@
 # The programs that render: the offscreen turntable and the windowed viewer, on the scenes of
-# samples/common.
-add_subdirectory(common)
+# support/scenes.
 add_subdirectory(turntable)
 add_subdirectory(viewer)

@@ -1,7 +1,4 @@
-# Offline and measuring tools (bench, inspect, bake), and what they and the tests share: the
-# reference-file reader and the refinement scenarios.
-add_subdirectory(reference)
-add_subdirectory(scenarios)
+# Offline and measuring tools: bench, inspect, bake.
 add_subdirectory(bench)
 add_subdirectory(inspect)
 add_subdirectory(bake)

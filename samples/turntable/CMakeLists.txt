@@ -1,1 +1,1 @@
-latticeskin_program(latticeskin-turntable INSTALL SOURCES main.cpp LIBS latticeskin_offscreen)
+latticeskin_program(latticeskin-turntable INSTALL SOURCES main.cpp LIBS latticeskin_offscreen latticeskin_demo)

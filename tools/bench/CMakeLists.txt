@@ -8,6 +8,6 @@ target_compile_definitions(latticeskin-bench PRIVATE
     LATTICESKIN_ISA_NAME="${LATTICESKIN_ISA}")
 if(LATTICESKIN_BUILD_GL)
     target_sources(latticeskin-bench PRIVATE suite_gpu.cpp)
-    target_link_libraries(latticeskin-bench PRIVATE latticeskin_offscreen)
+    target_link_libraries(latticeskin-bench PRIVATE latticeskin_offscreen latticeskin_demo)
     target_compile_definitions(latticeskin-bench PRIVATE LATTICESKIN_BENCH_GPU)
 endif()
