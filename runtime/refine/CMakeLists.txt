@@ -2,6 +2,10 @@
 latticeskin_library(refine GL_FREE
     SOURCES
         src/cell_bounds.cpp
+        src/criterion.cpp
+        src/emitter.cpp
+        src/forest.cpp
+        src/frame_bounds.cpp
         src/refine_instance.cpp
         src/refine_mesh.cpp
         src/refine_vertex.cpp

@@ -259,12 +259,12 @@ TEST_CASE("character: a frame allocates nothing") {
     // With refinement: the refined output's CPU path, into buffers sized for its budget.
     const refine::RefineInstance* refinement = instance.refinement(0);
     REQUIRE(refinement != nullptr);
-    std::vector<glm::vec3> refined(refinement->capacity().vertices);
+    std::vector<glm::vec3> refined(refinement->vertex_capacity());
     std::vector<glm::vec3> refined_normals(refined.size());
     const long before_refined = test::allocation_count();
     for (int frame = 0; frame < 10; ++frame) {
         REQUIRE(instance.update(0.05f).ok());
-        const std::size_t n = refinement->vertices().size();
+        const std::size_t n = refinement->vertex_count();
         REQUIRE(instance
                     .deform_refined(0, 0, std::span<glm::vec3>(refined.data(), n),
                                     std::span<glm::vec3>(refined_normals.data(), n))
@@ -350,7 +350,7 @@ TEST_CASE(
     for (int frame = 0; frame < 20; ++frame) {
         REQUIRE(instance.update(0.05f).ok());
         most = std::max(most, refinement->triangle_count());
-        refined.resize(refinement->vertices().size());
+        refined.resize(refinement->vertex_count());
         REQUIRE(instance.deform_refined(0, 0, refined).ok());
         REQUIRE(instance.deform(0, 0, base).ok());
         for (std::size_t v = 0; v < base.size(); ++v) {

@@ -70,7 +70,7 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
             const anim::Primitive& primitive =
                 asset.model().meshes[lp.mesh].primitives[lp.primitive];
             const auto n = refinement != nullptr
-                               ? static_cast<std::uint32_t>(refinement->vertices().size())
+                               ? refinement->vertex_count()
                                : primitive.vertex_count();
             REQUIRE(draw.mesh.vertex_count() == n);
             std::vector<glm::vec3> cpu(n), cpu_normals(n);
@@ -273,11 +273,11 @@ TEST_CASE("the walker drawn by the GPU programs matches its CPU-deformed surface
         character::CharacterInstance& instance = scene->instance();
         const refine::RefineInstance* refinement = instance.refinement(0);
         REQUIRE(refinement != nullptr);
-        const std::size_t n = refinement->vertices().size();
+        const std::size_t n = refinement->vertex_count();
         std::vector<glm::vec3> positions(n), normals(n);
         std::vector<glm::vec2> uvs;
-        for (const refine::RefineVertex& v : refinement->vertices())
-            uvs.push_back(v.uv);
+        for (std::uint32_t v = 0; v < n; ++v)
+            uvs.push_back(refinement->vertex(v).uv);
         REQUIRE(instance.deform_refined(0, 0, positions, normals).ok());
         gl::MeshLayout layout;
         layout.uvs = true;

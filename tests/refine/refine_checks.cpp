@@ -24,6 +24,14 @@ Key key_of(const glm::vec3& p) {
 
 }  // namespace
 
+std::vector<refine::RefineVertex> output_vertices(const refine::RefineInstance& instance) {
+    std::vector<refine::RefineVertex> vertices(instance.mesh().corners().begin(),
+                                               instance.mesh().corners().end());
+    vertices.insert(vertices.end(), instance.added_vertices().begin(),
+                    instance.added_vertices().end());
+    return vertices;
+}
+
 Topology check_topology(std::span<const refine::RefineVertex> vertices,
                         std::span<const std::uint32_t> indices) {
     Topology topology;

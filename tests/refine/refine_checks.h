@@ -30,6 +30,9 @@ struct Topology {
 Topology check_topology(std::span<const refine::RefineVertex> vertices,
                         std::span<const std::uint32_t> indices);
 
+// Every output vertex of an instance, the mesh's corners and the added ones, in index order.
+std::vector<refine::RefineVertex> output_vertices(const refine::RefineInstance& instance);
+
 // In the z = 0 plane, a fan of four triangles a b c, b d c, d e c, e a c about c = (0.5,0.5),
 // a = (0,0), b = (1,0), d = (1,1), e = (0,1), and: 4, a triangle a a' b with a' at a's position;
 // 5, e h d with h = (0.5,1) (three distinct collinear corners); 6 and 8, fins a b f and b a g

@@ -13,7 +13,7 @@
 
 using namespace latticeskin;
 
-TEST_CASE("update and deform_vertices allocate nothing once the instance exists") {
+TEST_CASE("update and deform_output allocate nothing once the instance exists") {
     const scenarios::TriangleMesh meshes[] = {
         scenarios::make_box(glm::dvec3(-1.0), glm::dvec3(1.0), {2, 2, 2}),
         scenarios::make_uv_sphere(1.0, 16, 8),
@@ -35,8 +35,8 @@ TEST_CASE("update and deform_vertices allocate nothing once the instance exists"
             bend.end = region.max.y;
             bend.pivot = 0.5 * (region.min.x + region.max.x);
             std::vector<glm::vec3> points(rig->lattice.rest_points().size());
-            std::vector<glm::vec3> positions(instance->capacity().vertices);
-            std::vector<glm::vec3> normals(instance->capacity().vertices);
+            const std::size_t most = instance->vertex_capacity();
+            std::vector<glm::vec3> positions(most), normals(most);
             std::uint64_t splits = 0, merges = 0;
 
             const long before = test::allocation_count();
@@ -44,10 +44,9 @@ TEST_CASE("update and deform_vertices allocate nothing once the instance exists"
                 bend.angle = 1.6 * std::sin(3.14159265358979 * frame / 30.0);
                 scenarios::bend_points(bend, rig->lattice.rest_points(), points);
                 if (!instance->update(points).ok()) break;
-                const std::size_t n = instance->vertices().size();
-                if (!refine::deform_vertices(rig->lattice.dims(), points, instance->vertices(),
-                                             std::span(positions).first(n),
-                                             std::span(normals).first(n))
+                const std::size_t n = instance->vertex_count();
+                if (!refine::deform_output(*instance, points, std::span(positions).first(n),
+                                           std::span(normals).first(n))
                          .ok())
                     break;
                 splits += instance->stats().splits;

@@ -61,7 +61,7 @@ std::multiset<std::array<std::uint32_t, 3>> triangle_set(std::span<const std::ui
 glm::dvec3 rest_centroid(const refine::RefineInstance& instance, std::size_t t) {
     glm::dvec3 c(0.0);
     for (int k = 0; k < 3; ++k)
-        c += glm::dvec3(instance.vertices()[instance.indices()[3 * t + k]].rest_position) / 3.0;
+        c += glm::dvec3(instance.vertex(instance.indices()[3 * t + k]).rest_position) / 3.0;
     return c;
 }
 
@@ -214,7 +214,9 @@ TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
         options.threshold = 1e-3;
         options.boundary = policy;
         refine::RefineInstance instance = make_instance(*rig->mesh, options);
-        std::vector<refine::RefineVertex> vertex_copy(instance.capacity().vertices);
+        // The renderer uploads the shared corners once, then what each update marks.
+        std::vector<refine::RefineVertex> vertex_copy(instance.vertex_capacity());
+        std::copy(rig->mesh->corners().begin(), rig->mesh->corners().end(), vertex_copy.begin());
         std::vector<std::uint32_t> index_copy(3 * std::size_t(instance.capacity().triangles));
         std::mt19937_64 rng(5);
         std::size_t uploaded = 0, total = 0;
@@ -223,13 +225,13 @@ TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
                                     ? test::rest_points(rig->lattice)
                                     : test::random_smooth_deformation(rng, rig->lattice, 0.05);
             REQUIRE(instance.update(points).ok());
-            std::uint32_t last = 0;
+            std::uint32_t last = instance.base_vertex_count();
             for (const refine::IndexRange& r : instance.dirty_vertex_ranges()) {
                 REQUIRE(r.begin >= last);
                 REQUIRE(r.end > r.begin);
-                REQUIRE(r.end <= instance.vertices().size());
-                std::copy(instance.vertices().begin() + r.begin,
-                          instance.vertices().begin() + r.end, vertex_copy.begin() + r.begin);
+                REQUIRE(r.end <= instance.vertex_count());
+                for (std::uint32_t v = r.begin; v < r.end; ++v)
+                    vertex_copy[v] = instance.vertex(static_cast<std::uint32_t>(v));
                 last = r.end;
             }
             last = 0;
@@ -246,7 +248,7 @@ TEST_CASE("dirty ranges let a renderer keep an exact copy of the output") {
             for (std::size_t i = 0; i < instance.indices().size(); ++i) {
                 REQUIRE(index_copy[i] == instance.indices()[i]);
                 const refine::RefineVertex &a = vertex_copy[index_copy[i]],
-                                           &b = instance.vertices()[index_copy[i]];
+                                           &b = instance.vertex(index_copy[i]);
                 REQUIRE(a.rest_position == b.rest_position);
                 REQUIRE(a.embedding.stu == b.embedding.stu);
                 REQUIRE(a.uv == b.uv);
@@ -278,7 +280,7 @@ TEST_CASE("the budget, the depth and depth 0 are respected; options are validate
         CHECK(instance.stats().visited_lists == 0);
         CHECK(instance.stats().refused_budget == 0);
         // Still conforming: boundary edges only at the tube's two rims.
-        const test::Topology t = test::check_topology(instance.vertices(), instance.indices());
+        const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
         CHECK(t.t_junctions == 0);
         CHECK(t.repeated_directed == 0);
         CHECK(t.area == doctest::Approx(test::rest_area(tube)).epsilon(1e-5));
@@ -358,13 +360,13 @@ TEST_CASE("triangles marked not refinable stay whole but for their neighbours' m
     std::size_t inside_band = 0, on_rims = 0;
     for (const std::uint32_t v : instance.indices()) {
         if (v < tube.positions.size()) continue;
-        const double y = std::abs(instance.vertices()[v].rest_position.y);
+        const double y = std::abs(instance.vertex(static_cast<std::uint32_t>(v)).rest_position.y);
         if (y < ring - 1e-5) ++inside_band;
         if (std::abs(y - ring) < 1e-6) ++on_rims;
     }
     CHECK(inside_band == 0);
     CHECK(on_rims > 0);
-    const test::Topology t = test::check_topology(instance.vertices(), instance.indices());
+    const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
     CHECK(t.t_junctions == 0);
     CHECK(t.repeated_directed == 0);
 }
@@ -386,20 +388,18 @@ TEST_CASE("corners outside the lattice stay at rest and their triangles never re
     CHECK(instance.triangle_count() > tube.triangle_count());
     std::size_t outside_vertices = 0;
     for (std::size_t i = 0; i < instance.indices().size(); ++i) {
-        const refine::RefineVertex& v = instance.vertices()[instance.indices()[i]];
+        const refine::RefineVertex& v = instance.vertex(instance.indices()[i]);
         if (!v.embedding.inside()) {
             CHECK(instance.indices()[i] < tube.positions.size());  // an input corner
             ++outside_vertices;
         }
     }
     CHECK(outside_vertices > 0);
-    std::vector<glm::vec3> positions(instance.vertices().size()), normals(positions.size());
-    REQUIRE(refine::deform_vertices(lattice->dims(), bent(*lattice, quarter_turn),
-                                    instance.vertices(), positions, normals)
-                .ok());
+    std::vector<glm::vec3> positions(instance.vertex_count()), normals(positions.size());
+    REQUIRE(refine::deform_output(instance, bent(*lattice, quarter_turn), positions, normals).ok());
     for (std::size_t v = 0; v < positions.size(); ++v) {
-        if (!instance.vertices()[v].embedding.inside())
-            CHECK(positions[v] == instance.vertices()[v].rest_position);
+        if (!instance.vertex(static_cast<std::uint32_t>(v)).embedding.inside())
+            CHECK(positions[v] == instance.vertex(static_cast<std::uint32_t>(v)).rest_position);
     }
 }
 
@@ -427,7 +427,7 @@ TEST_CASE("degenerate triangles give defined results") {
         for (std::size_t t = 0; t < instance.triangle_count(); ++t) {
             glm::dvec3 x[3];
             for (int k = 0; k < 3; ++k)
-                x[k] = glm::dvec3(instance.vertices()[instance.indices()[3 * t + k]].rest_position);
+                x[k] = glm::dvec3(instance.vertex(instance.indices()[3 * t + k]).rest_position);
             const double area = glm::length(glm::cross(x[1] - x[0], x[2] - x[0]));
             if (area < 1e-12) {
                 ++zero_area;
@@ -437,10 +437,8 @@ TEST_CASE("degenerate triangles give defined results") {
             }
         }
         CHECK(zero_area >= 2);
-        std::vector<glm::vec3> positions(instance.vertices().size()), normals(positions.size());
-        REQUIRE(refine::deform_vertices(lattice->dims(), points, instance.vertices(), positions,
-                                        normals)
-                    .ok());
+        std::vector<glm::vec3> positions(instance.vertex_count()), normals(positions.size());
+        REQUIRE(refine::deform_output(instance, points, positions, normals).ok());
         for (std::size_t v = 0; v < positions.size(); ++v) {
             CHECK(std::isfinite(positions[v].x + positions[v].y + positions[v].z));
             CHECK(std::isfinite(normals[v].x + normals[v].y + normals[v].z));
@@ -462,21 +460,19 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
         const auto points = bent(rig->lattice, quarter_turn);
         REQUIRE(instance.update(points).ok());
         CHECK(instance.triangle_count() > 10 * cube.triangle_count());
-        const test::Topology t = test::check_topology(instance.vertices(), instance.indices());
+        const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
         CHECK(t.edges_not_two == 0);
         CHECK(t.t_junctions == 0);
         CHECK(t.repeated_directed == 0);
 
-        std::vector<glm::vec3> positions(instance.vertices().size()), normals(positions.size());
-        REQUIRE(refine::deform_vertices(rig->lattice.dims(), points, instance.vertices(), positions,
-                                        normals)
-                    .ok());
+        std::vector<glm::vec3> positions(instance.vertex_count()), normals(positions.size());
+        REQUIRE(refine::deform_output(instance, points, positions, normals).ok());
         // Output vertices at one rest position deform to one position, bit for bit.
         std::map<std::tuple<float, float, float>, glm::vec3> deformed;
         std::size_t shared = 0;
         for (std::size_t i = 0; i < instance.indices().size(); ++i) {
             const std::uint32_t v = instance.indices()[i];
-            const glm::vec3 r = instance.vertices()[v].rest_position;
+            const glm::vec3 r = instance.vertex(static_cast<std::uint32_t>(v)).rest_position;
             const auto [it, added] = deformed.emplace(std::make_tuple(r.x, r.y, r.z), positions[v]);
             if (!added) {
                 CHECK(it->second == positions[v]);
@@ -487,7 +483,7 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
         // UVs are interpolated per face: on face (axis, side) uv is the affine map of the two
         // other coordinates that make_box uses, exactly representable by midpoints.
         for (std::size_t i = 0; i < instance.indices().size(); ++i) {
-            const refine::RefineVertex& v = instance.vertices()[instance.indices()[i]];
+            const refine::RefineVertex& v = instance.vertex(instance.indices()[i]);
             int axis = 0;
             for (int a = 0; a < 3; ++a) {
                 if (std::abs(v.rest_normal[a]) > 0.5f) axis = a;
@@ -510,7 +506,7 @@ TEST_CASE("new vertices are rest midpoints, embedded where Eq. 1 maps them back"
     const lattice::LatticeDims& dims = rig->lattice.dims();
     std::set<std::uint32_t> used(instance.indices().begin(), instance.indices().end());
     for (const std::uint32_t v : used) {
-        const refine::RefineVertex& vertex = instance.vertices()[v];
+        const refine::RefineVertex& vertex = instance.vertex(static_cast<std::uint32_t>(v));
         REQUIRE(vertex.embedding.inside());
         const lattice::EmbeddingD e{vertex.embedding.cell, glm::dvec3(vertex.embedding.stu)};
         const glm::dvec3 mapped = lattice::evaluate_ffd(dims, rig->lattice.rest_points(), e);

@@ -60,7 +60,7 @@ Totals run_deformations(const lattice::Lattice& lattice, const refine::RefineMes
         totals.max_level = std::max(totals.max_level, stats.max_level);
         if (instance.triangle_count() > mesh.triangle_count()) ++totals.refined_poses;
 
-        const test::Topology t = test::check_topology(instance.vertices(), instance.indices());
+        const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
         CAPTURE(pose);
         REQUIRE(t.triangles == instance.triangle_count());
         CHECK(t.edges_not_two == 0);

@@ -202,7 +202,7 @@ TEST_CASE("characters of one shared asset update in parallel exactly as in seque
         std::vector<glm::vec3> out, refined;
         for (int frame = 0; frame < 30; ++frame) {
             if (!character.update(1.0f / 30.0f).ok()) return std::vector<glm::vec3>{};
-            refined.resize(character.refinement(0)->vertices().size());
+            refined.resize(character.refinement(0)->vertex_count());
             if (!character.deform_refined(0, 0, refined).ok()) return std::vector<glm::vec3>{};
             out.insert(out.end(), refined.begin(), refined.end());
         }

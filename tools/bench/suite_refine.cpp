@@ -172,8 +172,8 @@ void run_refine_suite(Json& out) {
     }
 
     const lattice::LatticeDims& dims = lattice->dims();
-    std::vector<glm::vec3> positions(instance->capacity().vertices);
-    std::vector<glm::vec3> normals(instance->capacity().vertices);
+    std::vector<glm::vec3> positions(instance->vertex_capacity());
+    std::vector<glm::vec3> normals(instance->vertex_capacity());
     std::vector<glm::vec3> uniform_positions(uniform.vertices.size());
     std::vector<glm::vec3> uniform_normals(uniform.vertices.size());
     std::vector<double> adaptive_times, update_times, uniform_times, exact_times;
@@ -188,11 +188,10 @@ void run_refine_suite(Json& out) {
             const double t0 = now_seconds();
             ok = instance->update(poses[f]).ok();
             const double t1 = now_seconds();
-            const std::size_t n = instance->vertices().size();
-            ok = ok &&
-                 refine::deform_vertices(dims, poses[f], instance->vertices(),
-                                         std::span(positions).first(n), std::span(normals).first(n))
-                     .ok();
+            const std::size_t n = instance->vertex_count();
+            ok = ok && refine::deform_output(*instance, poses[f], std::span(positions).first(n),
+                                             std::span(normals).first(n))
+                           .ok();
             const double t2 = now_seconds();
             ok = ok && refine::deform_vertices(dims, poses[f], uniform.vertices, uniform_positions,
                                                uniform_normals)
@@ -220,8 +219,12 @@ void run_refine_suite(Json& out) {
                 adaptive_vertices = stats.vertices;
                 // Eq. 1 with the control points the frame used, in double.
                 const std::vector<glm::dvec3> exact_points(poses[f].begin(), poses[f].end());
-                deviation_adaptive = max_deviation(*lattice, exact_points, instance->vertices(),
-                                                   positions, instance->indices());
+                std::vector<refine::RefineVertex> output(instance->mesh().corners().begin(),
+                                                         instance->mesh().corners().end());
+                output.insert(output.end(), instance->added_vertices().begin(),
+                              instance->added_vertices().end());
+                deviation_adaptive =
+                    max_deviation(*lattice, exact_points, output, positions, instance->indices());
                 deviation_uniform = max_deviation(*lattice, exact_points, uniform.vertices,
                                                   uniform_positions, uniform.indices);
             }

@@ -134,9 +134,8 @@ Status CharacterInstance::deform_refined(std::uint32_t mesh_instance,
             format("deform_refined: lattice primitive %u has no refinement", lattice_primitive));
     }
     const LatticePrimitive& lp = asset_->primitives()[lattice_primitive];
-    LATTICESKIN_RETURN_IF_ERROR(refine::deform_vertices(
-        asset_->skin_lattices()[lp.skin_lattice].lattice.dims(), control_points(lp.skin_lattice),
-        refiner->vertices(), positions, normals));
+    LATTICESKIN_RETURN_IF_ERROR(
+        refine::deform_output(*refiner, control_points(lp.skin_lattice), positions, normals));
     blend_direct_part(lp, mesh_instance, positions, normals);
     return {};
 }

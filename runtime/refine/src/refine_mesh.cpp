@@ -302,6 +302,32 @@ Result<RefineMesh> RefineMesh::create(const lattice::Lattice& lattice, const Ref
     }
     for (const RootTriangle& root : mesh.roots_)
         ++stats.roots_by_state[static_cast<std::size_t>(root.state)];
+
+    // Cell lists: a root whose corners all lie within one cell of its centroid's cell (in
+    // parameter space, on every axis) is bounded by that cell's neighbourhood; the rest go to
+    // the large list, bounded by the whole lattice.
+    const std::uint32_t large = cell_count;
+    mesh.list_first_.assign(std::size_t(cell_count) + 2, 0);
+    mesh.list_spread_.assign(std::size_t(cell_count) + 1, 0.0f);
+    for (RootTriangle& root : mesh.roots_) {
+        if (root.state != RootState::refinable) continue;
+        const glm::dvec3 pc = global_parameter(dims, root.centroid);
+        root.list = root.centroid.cell;
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec3 d =
+                glm::abs(global_parameter(dims, mesh.corners_[root.corners[k]].embedding) - pc);
+            if (std::max({d.x, d.y, d.z}) > 1.0) root.list = large;
+        }
+        ++mesh.list_first_[root.list + 1];
+        mesh.list_spread_[root.list] = std::max(mesh.list_spread_[root.list], root.spread);
+    }
+    std::partial_sum(mesh.list_first_.begin(), mesh.list_first_.end(), mesh.list_first_.begin());
+    mesh.list_roots_.resize(mesh.list_first_.back());
+    std::vector<std::uint32_t> fill(mesh.list_first_.begin(), mesh.list_first_.end() - 1);
+    for (std::uint32_t t = 0; t < triangle_count; ++t) {
+        const RootTriangle& root = mesh.roots_[t];
+        if (root.state == RootState::refinable) mesh.list_roots_[fill[root.list]++] = t;
+    }
     return mesh;
 }
 

@@ -88,7 +88,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
                                  static_cast<int>(kDims.nz)};
     Result<gl::DeformerBuffers> deformer = renderer.create_deformer(shape, 0);
     if (!deformer) return deformer.status();
-    Result<LatticeMesh> gpu = LatticeMesh::create(renderer, shape, refinement->capacity().vertices,
+    Result<LatticeMesh> gpu = LatticeMesh::create(renderer, shape, refinement->vertex_capacity(),
                                                   refinement->capacity().triangles);
     if (!gpu) return gpu.status();
     auto object = std::unique_ptr<BendObject>(
@@ -106,7 +106,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
                        color,
                        0});
     object->control_points = object->lattice->rest_points_float();
-    object->deformed.resize(object->refinement->capacity().vertices);
+    object->deformed.resize(object->refinement->vertex_capacity());
     object->rest_triangles = object->mesh->triangle_count();
     return object;
 }
@@ -167,7 +167,8 @@ public:
             LATTICESKIN_RETURN_IF_ERROR(o->stack->update({dt, {}}, o->control_points));
             LATTICESKIN_RETURN_IF_ERROR(o->refinement->update(o->control_points));
             LATTICESKIN_RETURN_IF_ERROR(
-                o->gpu.update(o->refinement->vertices(), o->refinement->dirty_vertex_ranges(),
+                o->gpu.update(o->refinement->mesh().corners(), o->refinement->added_vertices(),
+                              o->refinement->dirty_vertex_ranges(),
                               o->refinement->indices(), o->refinement->dirty_index_ranges()));
             LATTICESKIN_RETURN_IF_ERROR(o->deformer.set_control_points(o->control_points));
         }
@@ -182,11 +183,9 @@ public:
     lattice::AabbF bounds() override {
         lattice::AabbF bounds;
         for (const std::unique_ptr<BendObject>& o : objects_) {
-            const std::span<const refine::RefineVertex> vertices = o->refinement->vertices();
-            const std::span<glm::vec3> positions = std::span(o->deformed).first(vertices.size());
-            if (!refine::deform_vertices(o->lattice->dims(), o->control_points, vertices, positions,
-                                         {})
-                     .ok()) {
+            const std::span<glm::vec3> positions =
+                std::span(o->deformed).first(o->refinement->vertex_count());
+            if (!refine::deform_output(*o->refinement, o->control_points, positions).ok()) {
                 continue;
             }
             for (const glm::vec3& p : positions)

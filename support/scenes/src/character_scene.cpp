@@ -113,9 +113,10 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
                 }
                 const refine::RefineInstance* refinement =
                     scene->instance_.refinement(lattice_primitive);
-                const std::uint32_t vertex_capacity = refinement != nullptr
-                                                          ? refinement->capacity().vertices
-                                                          : primitive.vertex_count();
+                const std::uint32_t vertex_capacity =
+                    refinement != nullptr
+                        ? refinement->vertex_capacity()
+                        : primitive.vertex_count();
                 const std::uint32_t triangle_capacity =
                     refinement != nullptr
                         ? refinement->capacity().triangles
@@ -128,7 +129,7 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
                     const refine::IndexRange all{0, primitive.vertex_count()};
                     const refine::IndexRange triangles{
                         0, static_cast<std::uint32_t>(primitive.indices.size())};
-                    LATTICESKIN_RETURN_IF_ERROR(gpu->update(lp.refine_mesh.corners(),
+                    LATTICESKIN_RETURN_IF_ERROR(gpu->update(lp.refine_mesh.corners(), {},
                                                             std::span(&all, 1), primitive.indices,
                                                             std::span(&triangles, 1)));
                 }
@@ -281,7 +282,8 @@ Status CharacterScene::upload() {
         if (const refine::RefineInstance* refinement =
                 instance_.refinement(draw.lattice_primitive)) {
             LATTICESKIN_RETURN_IF_ERROR(
-                draw.mesh.update(refinement->vertices(), refinement->dirty_vertex_ranges(),
+                draw.mesh.update(refinement->mesh().corners(), refinement->added_vertices(),
+                                 refinement->dirty_vertex_ranges(),
                                  refinement->indices(), refinement->dirty_index_ranges()));
         }
         const anim::Primitive& part = lp.direct_part;

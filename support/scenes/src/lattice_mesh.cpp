@@ -141,11 +141,12 @@ Status LatticeMesh::partition() {
     return {};
 }
 
-Status LatticeMesh::update(std::span<const refine::RefineVertex> vertices,
+Status LatticeMesh::update(std::span<const refine::RefineVertex> base,
+                           std::span<const refine::RefineVertex> added,
                            std::span<const latticeskin::refine::IndexRange> dirty_vertices,
                            std::span<const std::uint32_t> indices,
                            std::span<const latticeskin::refine::IndexRange> dirty_indices) {
-    const auto vertex_count = static_cast<std::uint32_t>(vertices.size());
+    const auto vertex_count = static_cast<std::uint32_t>(base.size() + added.size());
     const auto index_count = static_cast<std::uint32_t>(indices.size());
     if (vertex_count == 0 || vertex_count > positions_.size() || index_count % 3 != 0 ||
         index_count / 3 > kinds_.size()) {
@@ -167,7 +168,7 @@ Status LatticeMesh::update(std::span<const refine::RefineVertex> vertices,
                                            range.begin, range.end, vertex_count));
         }
         for (std::uint32_t v = range.begin; v < range.end; ++v) {
-            const refine::RefineVertex& vertex = vertices[v];
+            const refine::RefineVertex& vertex = v < base.size() ? base[v] : added[v - base.size()];
             positions_[v] = vertex.rest_position;
             normals_[v] = vertex.rest_normal;
             uvs_[v] = vertex.uv;

@@ -1,70 +1,38 @@
 // The per-instance side of adaptive refinement (paper §5): a forest of triangle trees over a
 // shared RefineMesh, updated once per frame from the instance's control points, and the
-// renderable result (vertex and index arrays with dirty ranges).
+// renderable result (vertex and index arrays with dirty ranges). docs/refinement.md describes
+// the algorithm; this header states the contract.
 //
-// Forest (§5.2). Every root is an input triangle; a split node has four children (midpoint
-// subdivision, Fig. 5) and keeps its own triangle, so a split can be undone. A node links to
-// the node of its own level across each edge; neighbours differ by at most one level (a split
-// first forces the coarser neighbour), so a leaf's edge carries at most one midpoint.
-// Each edge midpoint is created once, when the first of its two triangles splits, and shared
-// by both sides; it is parameterised in the lattice then: in an affine rest lattice (a box)
-// its parameters are the mean of its ends' (rest positions are an affine function of the
-// parameters there), otherwise Newton warm-started from the ends' parameters. On a UV or
-// normal seam each side gets its own output vertex with its own attributes, at the same rest
-// position with the same embedding, so the two deform to bitwise equal positions.
+// What an update does. Leaves whose criterion (§5.3: the distance between the deformed rest
+// centroid and the mean of the deformed corners) exceeds settings().threshold times the mesh's
+// diagonal are split by midpoint subdivision (Fig. 5), split nodes whose criterion fell below
+// threshold * hysteresis merge again, and boundary triangles are cut by the chosen policy
+// (§5.1, Fig. 6): the output is always conforming (no cracks, no T-junctions). Settings are a
+// level of detail chosen per update (set_settings); options are fixed at create().
 //
-// Boundary triangles (§5.1). A leaf whose neighbours split puts their midpoints on its edges:
-//  - split: one midpoint halves it (Fig. 6a), two cut it in three (Fig. 6c, the quadrilateral
-//    cut along its shorter rest diagonal), three in four (the midpoint pattern);
-//  - resubdivide: one midpoint halves it; with two or three the leaf is split itself (Fig. 6b),
-//    which adds midpoints to its other neighbours and may cascade (Fig. 7). The cascade ends:
-//    each step is a split of a leaf at a level its neighbours already reached. Where such a
-//    split is refused (budget, a triangle that must not be refined), the leaf falls back to the
-//    split pattern. A node merges only together with enough of its neighbours that it would
-//    not be split again at once (the merge set of a level is pruned to a fixed point).
-// Either way the output is conforming: no cracks, no T-junctions.
+// Bounded work. Most decisions come from bounds on the criterion that need no Eq. 1
+// evaluation (affine rest lattices only; docs/refinement.md). With settings().evaluation_budget
+// set, an update evaluates the criterion exactly at most that many times, largest possible
+// excess first; the decisions it leaves are taken up by later updates, which keep working on a
+// still pose until every decision is made. From any state, a still pose reaches exactly the
+// decisions of unbounded updates within converge_frames_bound() updates.
 //
-// Criterion (§5.3). For a node with rest centroid c (parameterised once) and vertices x_i:
-// err = |Eq1(c) - (Eq1(x0)+Eq1(x1)+Eq1(x2))/3|. A leaf splits when err > threshold * diagonal
-// (and its level is below max_depth and the budget allows); a split node whose children are
-// leaves merges again when its own err <= threshold * hysteresis * diagonal, and balance allows.
-// Triangles with a corner outside the lattice are never refined (their vertices stay at rest,
-// so the deformation is not continuous across them); nor is any split whose new midpoint or
-// centroid would fall outside, so every refined vertex is inside.
+// Output. Vertices [0, base_vertex_count()) are the mesh's corners (RefineMesh::corners(),
+// shared by every instance and never written); the instance's own vertices (edge midpoints)
+// follow. Triangle t < mesh().triangle_count() is always the first triangle of root t's tree, so
+// an unrefined root keeps its input triangle at its input position.
 //
-// Per-frame work (what update() does, in order):
-//  1. compares the control points with the previous frame's: a cell none of whose 64 points
-//     moved, with no moved cell next to it, is not looked at (O(control points));
-//  2. for moved cells of an affine rest lattice, bounds the criterion: the second derivatives
-//     of Eq. 1 in a cell are convex combinations of the control points' second differences
-//     (along an axis) and mixed differences (across two), so K = the largest row sum of their
-//     largest norms bounds every second directional derivative there, and a triangle whose
-//     vertex parameters p_i have spread S = sum |p_i - mean|^2 has err <= K S / 6 (Taylor
-//     with integral remainder about the mean, whose linear terms cancel; the rest centroid's
-//     parameter is the mean). K vanishes for any affine motion, so rigid parts cost nothing.
-//     The same seminorm of the frame's displacement, accumulated per cell over frames, bounds
-//     how far each node's criterion has moved since it was last evaluated exactly (the
-//     criterion is linear in the control points): err lies in [e0 - slack, e0 + slack];
-//  3. visits the lists of nodes (by their centroid's cell; nodes wider than a cell in one more
-//     list, bounded with the largest K) near moved cells, and, in a frame that moves, those
-//     with refinement the budget refused; a list without split nodes whose largest spread passes
-//     the bound is skipped. Only the frontier is decided: leaves that may still split and split
-//     nodes whose children are leaves (a deeper one is queued when its children merge; leaves at
-//     max_depth are in no list). Eq. 1 is evaluated only where the interval of step 2 straddles the
-//     threshold; deformed vertex positions are cached until their cell moves;
-//  4. merges, deepest level first (a return to rest undoes every level in one update), then
-//     splits, each new child decided at once (a bend reaches its depth in one update).
-// For non-affine rest lattices step 2's bounds do not apply and every frontier node near a
-// moved cell is evaluated exactly (use_bounds = false does the same in any lattice).
-//
-// No allocation after create(): every pool is sized from the triangle budget (about 300 bytes
-// per budgeted triangle).
+// Memory. create() allocates every pool from the options' capacities; nothing is allocated
+// afterwards. A pool that runs out refuses splits (RefineStats::refused_budget) and never
+// fails an update. Threads: an instance is updated by one thread at a time; instances of one
+// mesh are independent.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -83,15 +51,29 @@ inline constexpr std::uint32_t max_refine_depth = 12;
 // Largest triangle budget: node ids times four (triangle owners) must fit 32 bits.
 inline constexpr std::uint32_t max_refine_budget = 1u << 29;
 
-struct RefineOptions {
+// The level of detail of one update: may change every frame.
+struct RefineSettings {
     // Largest accepted centroid error, as a fraction of the mesh's rest bounding-box diagonal.
     double threshold = 1e-3;
     // A refined triangle merges back only once its error falls below threshold * hysteresis:
     // in (0, 1], so a triangle near the threshold does not flicker between levels.
     double hysteresis = 0.5;
-    std::uint32_t max_depth = 4;  // <= max_refine_depth
+    std::uint32_t max_depth = 4;  // <= max_refine_depth; lowering it merges deeper nodes
+    // Exact criterion evaluations per update at most; 0: as many as the decisions need.
+    std::uint32_t evaluation_budget = 0;
+};
+
+// What create() fixes: the pools and the behaviour. The settings are the initial level of
+// detail.
+struct RefineOptions : RefineSettings {
     // Output triangles at most (>= the mesh's triangle count); 0: 16 x the mesh's triangles.
     std::uint32_t triangle_budget = 0;
+    // Live splits, touched roots (split roots and their neighbours, which carry midpoints) and
+    // added vertices at most; 0: what the triangle budget can need in the worst case. A
+    // character sizes all four from the peaks its set-up recorded.
+    std::uint32_t split_budget = 0;
+    std::uint32_t touched_budget = 0;
+    std::uint32_t vertex_budget = 0;
     BoundaryPolicy boundary = BoundaryPolicy::split;
     // Decide with the cell and motion bounds where they suffice (affine rest lattices only).
     // false evaluates Eq. 1 for every decision: the same results, slower; a reference for the
@@ -99,10 +81,12 @@ struct RefineOptions {
     bool use_bounds = true;
 };
 
-// Threshold, hysteresis and depth in range (the budget is checked against a mesh by create()).
-Status validate(const RefineOptions& options);
+// Threshold, hysteresis and depth in range.
+Status validate(const RefineSettings& settings);
+// The settings, and the budgets against `mesh`.
+Status validate(const RefineOptions& options, const RefineMesh& mesh);
 
-// A range of elements [begin, end) of vertices() or indices().
+// A range of elements [begin, end) of the output vertices or of indices().
 struct IndexRange {
     std::uint32_t begin = 0;
     std::uint32_t end = 0;
@@ -113,10 +97,12 @@ inline constexpr std::uint32_t dirty_block_size = 64;
 
 // What create() allocated, once: nothing grows afterwards.
 struct RefineCapacity {
-    std::uint32_t triangles = 0;           // the budget
-    std::uint32_t nodes = 0;               // roots + 4 per possible split
-    std::uint32_t vertices = 0;            // output vertices: corners + midpoints per side
-    std::uint32_t geometric_vertices = 0;  // welded vertices + midpoints
+    std::uint32_t triangles = 0;           // the triangle budget
+    std::uint32_t splits = 0;              // live splits (blocks of four children)
+    std::uint32_t touched_roots = 0;       // roots with a node
+    std::uint32_t nodes = 0;               // touched roots + 4 x splits
+    std::uint32_t vertices = 0;            // added output vertices (midpoints, one per side)
+    std::uint32_t geometric_vertices = 0;  // added welded vertices (midpoints)
     std::size_t bytes = 0;                 // heap memory of the instance
 };
 
@@ -126,17 +112,38 @@ struct RefineStats {
     std::uint32_t visited_lists = 0;      // cell lists looked at (the large list counts one)
     std::uint32_t bounded_nodes = 0;      // decisions made from the bounds alone
     std::uint32_t evaluated_nodes = 0;    // exact criterion evaluations (Eq. 1 at a centroid)
+    std::uint32_t deferred_nodes = 0;     // decisions left for a later update by the budget
     std::uint32_t deformed_vertices = 0;  // cached vertex positions recomputed
     std::uint32_t splits = 0;             // all splits, including the two kinds below
     std::uint32_t forced_splits = 0;      // splits of a coarser neighbour, for balance
     std::uint32_t closure_splits = 0;     // resubdivide policy: boundary triangles split
     std::uint32_t merges = 0;
-    std::uint32_t refused_budget = 0;     // splits refused by the triangle budget
+    std::uint32_t refused_budget = 0;     // splits refused by a pool (triangles, nodes, vertices)
     std::uint32_t refused_embedding = 0;  // a new midpoint or centroid fell outside
-    std::uint32_t embedded_points = 0;    // Newton solves (new midpoints and centroids)
+    std::uint32_t embedded_points = 0;    // new midpoints and centroids parameterised
     std::uint32_t triangles = 0;          // output triangles after the update
     std::uint32_t vertices = 0;           // output vertices in use after the update
+    std::uint32_t live_splits = 0;        // split nodes after the update
+    std::uint32_t touched_roots = 0;      // roots with a node after the update
+    std::uint32_t added_vertices = 0;     // added vertices in use after the update
     std::uint32_t max_level = 0;          // deepest live node
+};
+
+// Why a leaf is not split (see leaf_report).
+enum class LeafState : std::uint8_t {
+    below_threshold,  // its criterion is at most the threshold
+    max_depth,        // at settings().max_depth
+    not_refinable,    // its root may not refine (RootState), or a new point fell outside
+    refused_budget,   // a pool is full
+    pending,          // above the threshold, not decided yet (evaluation budget)
+};
+const char* to_string(LeafState state);
+
+struct LeafReport {
+    std::uint32_t root = 0;
+    std::uint32_t level = 0;
+    float error = 0.0f;  // the exact criterion, model units
+    LeafState state = LeafState::below_threshold;
 };
 
 namespace detail {
@@ -146,28 +153,53 @@ struct RefineState;
 class RefineInstance {
 public:
     // Validates the options and allocates every pool; the output starts as the input mesh
-    // (all of it dirty until the first update reports it).
+    // (its triangles dirty until the first update reports them; the base vertices are the
+    // mesh's, never dirty).
     static Result<RefineInstance> create(const RefineMesh& mesh, const RefineOptions& options = {});
 
     RefineInstance(RefineInstance&&) noexcept;
     RefineInstance& operator=(RefineInstance&&) noexcept;
     ~RefineInstance();
 
+    // The level of detail of the next updates (validated; the current output is kept and
+    // adapts to them from the next update).
+    Status set_settings(const RefineSettings& settings);
+    const RefineSettings& settings() const;
+
     // One frame: control_points.size() must be the lattice's point count, every value finite.
     // Refines where the criterion now fails, coarsens where it holds again; allocates nothing.
     Status update(std::span<const glm::vec3> control_points);
+    // Back to the input mesh at once (every triangle and added vertex dirty): for reusing an
+    // instance for another character. Allocates nothing.
+    void reset();
+    // Whether the output is the input mesh (nothing split, no midpoints).
+    bool unrefined() const;
 
-    // Output vertices, [0, extent): slots no triangle references (freed midpoints) keep stale
-    // but valid data, so a renderer may upload and deform the whole span.
-    std::span<const RefineVertex> vertices() const;
+    // Output vertices: base_vertex_count() shared corners, then added_vertices(). Slots no
+    // triangle references (freed midpoints) keep stale but valid data, so a renderer may
+    // upload and deform every slot.
+    std::uint32_t base_vertex_count() const;
+    std::span<const RefineVertex> added_vertices() const;
+    std::uint32_t vertex_count() const;     // base + added
+    std::uint32_t vertex_capacity() const;  // the most vertex_count() can reach
+    const RefineVertex& vertex(std::uint32_t index) const;
     // Three per output triangle, counter-clockwise like the input.
     std::span<const std::uint32_t> indices() const;
     std::uint32_t triangle_count() const;
-    // Elements of vertices() and of indices() written by the last update() (by create() as
-    // well, for the first), in increasing order, within the current spans. A renderer that
-    // uploads these ranges after each update keeps an exact copy.
+    // Elements of the output vertices (added ones only) and of indices() written by the last
+    // update() (by create() and reset() as well), in increasing order, within the current
+    // extents. A renderer that uploads the corners once and these ranges after each update
+    // keeps an exact copy.
     std::span<const IndexRange> dirty_vertex_ranges() const;
     std::span<const IndexRange> dirty_index_ranges() const;
+
+    // Every leaf with its exact criterion at `control_points` and why it is not split: for
+    // tests and measurements, not per frame (evaluates Eq. 1 at every leaf; allocates `out`).
+    Status leaf_report(std::span<const glm::vec3> control_points,
+                       std::vector<LeafReport>& out) const;
+    // Updates a still pose needs at most, from any state, to reach the decisions of unbounded
+    // updates with the current settings.
+    std::uint32_t converge_frames_bound() const;
 
     const RefineStats& stats() const;
     const RefineCapacity& capacity() const;
@@ -178,5 +210,11 @@ private:
     explicit RefineInstance(std::unique_ptr<detail::RefineState> state);
     std::unique_ptr<detail::RefineState> state_;
 };
+
+// The CPU path for a whole output: positions[i] and normals[i] of output vertex i (base and
+// added) as deform_vertices computes them; both spans hold vertex_count() entries (normals may
+// be empty).
+Status deform_output(const RefineInstance& instance, std::span<const glm::vec3> control_points,
+                     std::span<glm::vec3> positions, std::span<glm::vec3> normals = {});
 
 }  // namespace latticeskin::refine

@@ -6,7 +6,10 @@
 //  - edge adjacency of the input triangles (the roots of the refinement forest);
 //  - each root's rest centroid, parameterised in the lattice once (§5.3), and its spread in
 //    parameter space, which the per-cell error bound scales with (see refine_instance.h);
-//  - each root's state: whether it may be refined at all.
+//  - each root's state: whether it may be refined at all;
+//  - the cell lists: every refinable root belongs to the list of the cell its centroid lies in,
+//    or, when its corners reach beyond that cell's neighbours, to the large list; instances
+//    decide a list's roots together, with that list's bounds (see refine_instance.h).
 // Instances keep a pointer to the mesh and the mesh one to the lattice: the lattice must
 // outlive the mesh, and the mesh its instances.
 #pragma once
@@ -71,6 +74,7 @@ struct RootTriangle {
     // triangle's size in parameter space, in cells^2.
     float spread = 0.0f;
     RootState state = RootState::refinable;
+    std::uint32_t list = 0;  // its cell list (refinable roots only)
 };
 
 struct RefineMeshStats {
@@ -114,6 +118,17 @@ public:
     bool rest_affine() const { return rest_affine_; }
     const RefineMeshStats& stats() const { return stats_; }
 
+    // Cell lists: one per cell of the lattice, then the large list.
+    std::uint32_t list_count() const { return static_cast<std::uint32_t>(list_spread_.size()); }
+    std::uint32_t large_list() const { return list_count() - 1; }
+    // The refinable roots of a list, in increasing order.
+    std::span<const std::uint32_t> list_roots(std::uint32_t list) const {
+        return std::span<const std::uint32_t>(list_roots_)
+            .subspan(list_first_[list], list_first_[list + 1] - list_first_[list]);
+    }
+    // The largest spread of a list's roots.
+    float list_spread(std::uint32_t list) const { return list_spread_[list]; }
+
 private:
     RefineMesh() = default;
 
@@ -123,6 +138,9 @@ private:
     std::vector<std::uint32_t> welded_ids_;
     std::vector<glm::vec3> welded_rest_;
     std::vector<lattice::Embedding> welded_embeddings_;
+    std::vector<std::uint32_t> list_first_;  // list_count() + 1 offsets into list_roots_
+    std::vector<std::uint32_t> list_roots_;
+    std::vector<float> list_spread_;
     double diagonal_ = 0.0;
     bool rest_affine_ = false;
     RefineMeshStats stats_;

@@ -61,9 +61,11 @@ public:
                                       std::uint32_t triangle_capacity,
                                       std::shared_ptr<const DirectSkin> skin = nullptr);
 
-    // One frame of the source's output: uploads the dirty vertex and index ranges (everything the
-    // first time) and re-partitions the triangles when any index changed.
-    Status update(std::span<const refine::RefineVertex> vertices,
+    // One frame of the source's output, whose vertices are `base` then `added` (a refinement's
+    // shared corners and its own vertices): uploads the dirty vertex and index ranges
+    // (everything the first time) and re-partitions the triangles when any index changed.
+    Status update(std::span<const refine::RefineVertex> base,
+                  std::span<const refine::RefineVertex> added,
                   std::span<const latticeskin::refine::IndexRange> dirty_vertices,
                   std::span<const std::uint32_t> indices,
                   std::span<const latticeskin::refine::IndexRange> dirty_indices);
