@@ -6,7 +6,7 @@ latticeskin_test(refine
         test_refine_mesh.cpp
         test_refine_update.cpp
         test_table1.cpp
-        test_watertight.cpp
+        test_watertight.cpp test_budget.cpp
     LIBS latticeskin::refine latticeskin_scenarios)
 # test_cell_bounds.cpp tests an internal header of the refinement.
 target_include_directories(test-refine PRIVATE ${PROJECT_SOURCE_DIR}/runtime/refine/src)

@@ -65,9 +65,11 @@ Topology check_topology(std::span<const refine::RefineVertex> vertices,
             edge_sum += glm::length(x[(k + 1) % 3] - x[k]);
         }
     }
+    topology.vertices = welded.size();
     topology.edges = undirected.size();
     for (const auto& [edge, count] : undirected) {
         if (count != 2) ++topology.edges_not_two;
+        if (count == 1) topology.boundary.push_back({welded[edge.first], welded[edge.second]});
     }
     for (const auto& [edge, count] : directed) {
         if (count > 1) ++topology.repeated_directed;

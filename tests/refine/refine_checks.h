@@ -1,6 +1,7 @@
 // Independent checks of refined output, and deformations, the refine tests share.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -20,12 +21,17 @@ namespace latticeskin::test {
 // Topology of an indexed triangle set, with vertices welded by bitwise-equal rest position.
 struct Topology {
     std::size_t triangles = 0;
+    std::size_t vertices = 0;           // welded vertices the triangles use
     std::size_t edges = 0;              // welded undirected edges
     std::size_t edges_not_two = 0;      // edges without exactly two triangles
     std::size_t repeated_directed = 0;  // directed edges used by two triangles (orientation)
     std::size_t t_junctions = 0;        // (vertex, edge) pairs: vertex strictly inside the edge
     std::size_t degenerate = 0;         // triangles with two welded corners equal
     double area = 0.0;                  // total rest area
+    // Edges with exactly one triangle, by their ends' rest positions.
+    std::vector<std::array<glm::vec3, 2>> boundary;
+    // V - E + F of the welded surface.
+    long euler() const { return long(vertices) - long(edges) + long(triangles); }
 };
 Topology check_topology(std::span<const refine::RefineVertex> vertices,
                         std::span<const std::uint32_t> indices);

@@ -279,11 +279,29 @@ TEST_CASE("the budget, the depth and depth 0 are respected; options are validate
         REQUIRE(instance.update(pose).ok());
         CHECK(instance.stats().visited_lists == 0);
         CHECK(instance.stats().refused_budget == 0);
-        // Still conforming: boundary edges only at the tube's two rims.
-        const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
+        // Still conforming: boundary edges only at the tube's two rims, as long as the input's.
+        const test::Topology t =
+            test::check_topology(test::output_vertices(instance), instance.indices());
+        const test::Topology input = test::check_topology(rig->mesh->corners(), tube.indices);
         CHECK(t.t_junctions == 0);
         CHECK(t.repeated_directed == 0);
         CHECK(t.area == doctest::Approx(test::rest_area(tube)).epsilon(1e-5));
+        CHECK(t.euler() == input.euler());
+        const double low = tube.bounds().min.y, high = tube.bounds().max.y;
+        const auto rim_length = [&](const test::Topology& topology) {
+            double length = 0.0;
+            std::size_t off_rim = 0;
+            for (const auto& [a, b] : topology.boundary) {
+                const bool on_low = std::abs(a.y - low) < 1e-6 && std::abs(b.y - low) < 1e-6;
+                const bool on_high = std::abs(a.y - high) < 1e-6 && std::abs(b.y - high) < 1e-6;
+                if (!on_low && !on_high) ++off_rim;
+                length += glm::length(glm::dvec3(b - a));
+            }
+            CHECK(off_rim == 0);
+            return length;
+        };
+        CHECK(input.boundary.size() == 2 * 12);  // two rims of 12 segments
+        CHECK(rim_length(t) == doctest::Approx(rim_length(input)).epsilon(1e-6));
     }
     refine::RefineOptions options;
     options.threshold = 1e-6;
@@ -366,7 +384,8 @@ TEST_CASE("triangles marked not refinable stay whole but for their neighbours' m
     }
     CHECK(inside_band == 0);
     CHECK(on_rims > 0);
-    const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
+    const test::Topology t =
+        test::check_topology(test::output_vertices(instance), instance.indices());
     CHECK(t.t_junctions == 0);
     CHECK(t.repeated_directed == 0);
 }
@@ -460,7 +479,8 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
         const auto points = bent(rig->lattice, quarter_turn);
         REQUIRE(instance.update(points).ok());
         CHECK(instance.triangle_count() > 10 * cube.triangle_count());
-        const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
+        const test::Topology t =
+            test::check_topology(test::output_vertices(instance), instance.indices());
         CHECK(t.edges_not_two == 0);
         CHECK(t.t_junctions == 0);
         CHECK(t.repeated_directed == 0);

@@ -38,7 +38,8 @@ struct Totals {
 
 // 50 deformations in sequence (so refinement and coarsening both happen), each checked.
 Totals run_deformations(const lattice::Lattice& lattice, const refine::RefineMesh& mesh,
-                        double expected_area, refine::BoundaryPolicy policy, std::uint64_t seed) {
+                        double expected_area, long expected_euler, refine::BoundaryPolicy policy,
+                        std::uint64_t seed) {
     refine::RefineOptions options;
     options.threshold = 1e-3;
     options.max_depth = 3;
@@ -60,7 +61,8 @@ Totals run_deformations(const lattice::Lattice& lattice, const refine::RefineMes
         totals.max_level = std::max(totals.max_level, stats.max_level);
         if (instance.triangle_count() > mesh.triangle_count()) ++totals.refined_poses;
 
-        const test::Topology t = test::check_topology(test::output_vertices(instance), instance.indices());
+        const test::Topology t =
+            test::check_topology(test::output_vertices(instance), instance.indices());
         CAPTURE(pose);
         REQUIRE(t.triangles == instance.triangle_count());
         CHECK(t.edges_not_two == 0);
@@ -69,6 +71,7 @@ Totals run_deformations(const lattice::Lattice& lattice, const refine::RefineMes
         CHECK(t.degenerate == 0);
         CHECK(t.area == doctest::Approx(expected_area).epsilon(1e-5));
         // Euler characteristic of the welded surface is the input's: V - E + F.
+        CHECK(t.euler() == expected_euler);
         CHECK(t.triangles <= options.triangle_budget);
         if (t.edges_not_two != 0 || t.t_junctions != 0) break;
     }
@@ -85,12 +88,14 @@ TEST_CASE("closed meshes stay watertight under 50 random smooth deformations, bo
         const test::Topology input =
             test::check_topology(rig->mesh->corners(), closed.mesh.indices);
         REQUIRE(input.edges_not_two == 0);
+        CHECK(input.euler() == (closed.name == "torus" ? 0 : 2));  // genus 1 and 0
         for (const refine::BoundaryPolicy policy :
              {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
             CAPTURE(closed.name);
             const std::string policy_name = to_string(policy);
             CAPTURE(policy_name);
-            const Totals totals = run_deformations(rig->lattice, *rig->mesh, area, policy, 7);
+            const Totals totals =
+                run_deformations(rig->lattice, *rig->mesh, area, input.euler(), policy, 7);
             std::printf(
                 "watertight %-6s %-11s: %llu splits (%llu forced, %llu boundary), %llu "
                 "merges, deepest level %u, %u of 50 poses refined\n",
@@ -126,7 +131,7 @@ TEST_CASE("watertight in a lattice that is not a box (criterion evaluated exactl
         const std::string policy_name = to_string(policy);
         CAPTURE(policy_name);
         const Totals totals =
-            run_deformations(*lattice, *mesh, test::rest_area(sphere), policy, 11);
+            run_deformations(*lattice, *mesh, test::rest_area(sphere), 2, policy, 11);
         CHECK(totals.refined_poses >= 40);
         CHECK(totals.merges > 0);
     }

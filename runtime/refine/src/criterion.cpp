@@ -53,7 +53,8 @@ RefineState::Interval RefineState::interval(std::uint32_t element) const {
     const ElementData d = element_data(*this, element);
     const RootTriangle& root = mesh->roots()[d.root];
     const bool known = (d.root_level ? root_flags[d.root] : nodes[d.node].flags) & has_reference;
-    const float reference = d.root_level ? root_reference_error[d.root] : nodes[d.node].reference_error;
+    const float reference =
+        d.root_level ? root_reference_error[d.root] : nodes[d.node].reference_error;
     const double reference_motion =
         d.root_level ? root_reference_motion[d.root] : nodes[d.node].reference_motion;
     Interval result;

@@ -75,7 +75,9 @@ public:
     // Frees a slot after the roots': the last slot moves into it. Returns the moved slot's owner
     // (none when `slot` was the last), which now lives at `slot`.
     std::uint32_t release(std::uint32_t slot);
-    void set_owner(std::uint32_t slot, std::uint32_t owner) { owners_[slot - base_triangles_] = owner; }
+    void set_owner(std::uint32_t slot, std::uint32_t owner) {
+        owners_[slot - base_triangles_] = owner;
+    }
 
     // Added vertices: ids from base_vertices() on.
     std::uint32_t base_vertices() const { return base_vertices_; }
@@ -99,7 +101,7 @@ private:
     std::vector<std::uint32_t> indices_;
     std::vector<std::uint32_t> owners_;  // per slot after the roots'
     std::uint32_t base_vertices_ = 0;
-    std::vector<RefineVertex> vertices_;      // added vertices
+    std::vector<RefineVertex> vertices_;     // added vertices
     std::vector<std::uint32_t> vertex_geo_;  // per added vertex: its geometric vertex
     Stack free_vertices_;
     std::uint32_t vertex_extent_ = 0;  // added slots ever used

@@ -24,8 +24,7 @@ bool same_corners(std::uint32_t a0, std::uint32_t a1, std::uint32_t b0, std::uin
 
 // ---- geometry ----
 
-RefineVertex RefineState::midpoint_vertex(std::uint32_t a, std::uint32_t b,
-                                          std::uint32_t g) const {
+RefineVertex RefineState::midpoint_vertex(std::uint32_t a, std::uint32_t b, std::uint32_t g) const {
     const RefineVertex &va = vertex(a), &vb = vertex(b);
     glm::vec3 normal = va.rest_normal + vb.rest_normal;
     const float length = glm::length(normal);
@@ -101,20 +100,30 @@ std::uint32_t RefineState::touch(std::uint32_t root) {
     n.flags = 0;
     root_node[root] = id;
     ++live_nodes;
+    push_untouch(id);  // if nothing splits next to it after all
     return id;
 }
 
-void RefineState::untouch_if_plain(std::uint32_t id) {
+void RefineState::push_untouch(std::uint32_t id) {
     Node& n = nodes[id];
-    if (n.root == none || n.level != 0 || n.children != none || n.flags != 0) return;
-    for (int e = 0; e < 3; ++e) {
-        if (n.mid[e] != none) return;
+    if (n.level != 0 || (n.flags & queued_untouch)) return;
+    n.flags |= queued_untouch;
+    untouch_stack.push(id);
+}
+
+void RefineState::untouch_plain() {
+    while (!untouch_stack.empty()) {
+        const std::uint32_t id = untouch_stack.pop();
+        Node& n = nodes[id];
+        n.flags &= ~queued_untouch;
+        if (n.root == none || n.children != none || n.flags != 0) continue;
+        if (n.mid[0] != none || n.mid[1] != none || n.mid[2] != none) continue;
+        assert(n.tri_count == 1 && n.tri[0] == n.root);
+        root_node[n.root] = none;
+        n.root = none;
+        free_touched.push(id);
+        --live_nodes;
     }
-    assert(n.tri_count == 1 && n.tri[0] == n.root);
-    root_node[n.root] = none;
-    n.root = none;
-    free_touched.push(id);
-    --live_nodes;
 }
 
 // ---- emission ----
@@ -328,9 +337,8 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
         Node& other = nodes[other_id];
         const int oe = n.nbr_edge[e];
         const std::uint32_t oa = other.v[oe], ob = other.v[(oe + 1) % 3];
-        other.mid[oe] = same_corners(a, b, oa, ob)
-                            ? mine
-                            : out.alloc_vertex(midpoint_vertex(oa, ob, g), g);
+        other.mid[oe] =
+            same_corners(a, b, oa, ob) ? mine : out.alloc_vertex(midpoint_vertex(oa, ob, g), g);
     }
     const std::uint32_t base = touched_capacity + 4 * free_blocks.pop();
     const std::uint32_t point_vertex[6] = {n.v[0], n.v[1], n.v[2], n.mid[0], n.mid[1], n.mid[2]};
@@ -548,6 +556,13 @@ void RefineState::merge(std::uint32_t id) {
     emit(id);
     emit_leaf_neighbours(n);
     ++stats.merges;
+    if (n.level == 0) {
+        push_untouch(id);
+        for (int e = 0; e < 3; ++e) {
+            const std::uint32_t other = across(n, e);
+            if (is_link(other)) push_untouch(other);
+        }
+    }
 
     // Merges this one may have unblocked: the parent (all its children may be leaves now) and
     // the parent's neighbours (whose neighbour's children may all be leaves now), and, for
@@ -590,6 +605,7 @@ void RefineState::reset_forest() {
         n.flags = 0;
         n.children = none;
     }
+    untouch_stack.size = 0;
     live_nodes = 0;
     split_counts.fill(0);
     std::fill(list_splits.begin(), list_splits.end(), 0u);

@@ -92,14 +92,14 @@ RefineState::RefineState(const RefineMesh& m, const RefineOptions& o)
       bounds(m.lattice().dims()) {}
 
 std::size_t RefineState::bytes() const {
-    return bytes_of(root_node) + bytes_of(root_reference_error) +
-           bytes_of(root_reference_motion) + bytes_of(root_flags) + bytes_of(nodes) +
-           free_touched.bytes() + free_blocks.bytes() + bytes_of(added_rest) +
-           bytes_of(added_embedding) + free_geo.bytes() + bytes_of(deformed) + bytes_of(stamp) +
-           out.bytes() + bounds.bytes() + bytes_of(list_splits) + bytes_of(list_pending) +
-           bytes_of(straddlers) + bytes_of(split_candidates) + walk.bytes() +
-           refine_stack.bytes() + closure_stack.bytes() + merge_round.bytes() +
-           prune_list.bytes() + sizeof(RefineState);
+    return bytes_of(root_node) + bytes_of(root_reference_error) + bytes_of(root_reference_motion) +
+           bytes_of(root_flags) + bytes_of(nodes) + free_touched.bytes() + free_blocks.bytes() +
+           bytes_of(added_rest) + bytes_of(added_embedding) + free_geo.bytes() +
+           bytes_of(deformed) + bytes_of(stamp) + out.bytes() + bounds.bytes() +
+           bytes_of(list_splits) + bytes_of(list_pending) + bytes_of(straddlers) +
+           bytes_of(split_candidates) + walk.bytes() + refine_stack.bytes() +
+           closure_stack.bytes() + merge_round.bytes() + prune_list.bytes() +
+           untouch_stack.bytes() + sizeof(RefineState);
 }
 
 void RefineState::apply_settings() {
@@ -310,9 +310,7 @@ Status RefineState::update(std::span<const glm::vec3> points) {
     apply_merges();
     apply_splits();
     // Roots whose node is plain again (a leaf without midpoints) give it back.
-    for (std::uint32_t id = 0; id < touched_capacity; ++id) {
-        if (nodes[id].root != none) untouch_if_plain(id);
-    }
+    untouch_plain();
     settings_changed = false;
 
     out.build_ranges();
@@ -344,11 +342,11 @@ Status validate(const RefineOptions& options, const RefineMesh& mesh) {
                    "triangles, the limit)",
                    static_cast<unsigned long long>(budget), roots, max_refine_budget));
     }
-    for (const std::uint32_t b : {options.split_budget, options.touched_budget,
-                                  options.vertex_budget}) {
+    for (const std::uint32_t b :
+         {options.split_budget, options.touched_budget, options.vertex_budget}) {
         if (b > max_refine_budget) {
-            return invalid_argument(format("refine options: budget %u exceeds %u", b,
-                                           max_refine_budget));
+            return invalid_argument(
+                format("refine options: budget %u exceeds %u", b, max_refine_budget));
         }
     }
     return {};
@@ -406,6 +404,7 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.closure_stack.reserve(cap.nodes);
     s.merge_round.reserve(cap.nodes);
     s.prune_list.reserve(3 * std::size_t(cap.nodes));
+    s.untouch_stack.reserve(touched);
     s.reset_forest();
     cap.bytes = s.bytes();
     return RefineInstance(std::move(state));
@@ -490,7 +489,8 @@ std::uint32_t RefineInstance::converge_frames_bound() const {
     // updates, plus one to apply the last of them.
     const std::uint32_t budget = s.settings.evaluation_budget;
     if (budget == 0) return 1;
-    const std::uint64_t elements = std::uint64_t(s.mesh->stats().roots_by_state[0]) + s.capacity.nodes;
+    const std::uint64_t elements =
+        std::uint64_t(s.mesh->stats().roots_by_state[0]) + s.capacity.nodes;
     return static_cast<std::uint32_t>((elements + budget - 1) / budget + 1);
 }
 
@@ -576,9 +576,10 @@ Status deform_output(const RefineInstance& instance, std::span<const glm::vec3> 
                      std::span<glm::vec3> positions, std::span<glm::vec3> normals) {
     const std::size_t count = instance.vertex_count();
     if (positions.size() != count || (!normals.empty() && normals.size() != count)) {
-        return invalid_argument(format("deform_output: %zu output vertices but %zu positions and "
-                                       "%zu normals",
-                                       count, positions.size(), normals.size()));
+        return invalid_argument(
+            format("deform_output: %zu output vertices but %zu positions and "
+                   "%zu normals",
+                   count, positions.size(), normals.size()));
     }
     const std::uint32_t base = instance.base_vertex_count();
     const lattice::LatticeDims& dims = instance.mesh().lattice().dims();

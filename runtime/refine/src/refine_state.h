@@ -38,13 +38,14 @@ constexpr bool is_link(std::uint32_t link) {
 inline constexpr std::uint32_t root_tag = 0x80000000u;
 
 enum NodeFlags : std::uint8_t {
-    has_reference = 1,   // the reference error and motion hold an exact evaluation
-    no_split = 2,        // a root that must not refine, or a split whose new points fell outside
-    queued_refine = 4,   // on the refine stack
-    queued_closure = 8,  // on the closure stack
-    queued_merge = 16,   // on its level's merge list
-    merge_set = 32,      // chosen to merge in this round of its level
-    refused = 64,        // its last split was refused by a pool
+    has_reference = 1,     // the reference error and motion hold an exact evaluation
+    no_split = 2,          // a root that must not refine, or a split whose new points fell outside
+    queued_refine = 4,     // on the refine stack
+    queued_closure = 8,    // on the closure stack
+    queued_merge = 16,     // on its level's merge list
+    merge_set = 32,        // chosen to merge in this round of its level
+    refused = 64,          // its last split was refused by a pool
+    queued_untouch = 128,  // level 0: may be plain at the end of the update
 };
 
 enum class SplitKind { criterion, forced, closure };
@@ -121,7 +122,7 @@ struct RefineState {
 
     // Per update.
     std::vector<Candidate> straddlers, split_candidates;
-    Stack walk, refine_stack, closure_stack, merge_round, prune_list;
+    Stack walk, refine_stack, closure_stack, merge_round, prune_list, untouch_stack;
     std::array<std::uint32_t, max_refine_depth + 1> merge_heads{};
     std::uint32_t evaluations_left = 0;
     bool budget_hit = false;
@@ -167,7 +168,8 @@ struct RefineState {
     std::uint32_t list_of(const Node& n) const { return mesh->roots()[n.root].list; }
 
     std::uint32_t touch(std::uint32_t root);  // the root's node, made if needed; none: pool full
-    void untouch_if_plain(std::uint32_t id);  // frees a level-0 leaf without midpoints
+    void push_untouch(std::uint32_t id);      // a level-0 node that may have become plain
+    void untouch_plain();                     // frees the level-0 leaves without midpoints
     void emit(std::uint32_t id);
     void emit_leaf_neighbours(const Node& n);
     bool split(std::uint32_t id, SplitKind kind);
