@@ -5,5 +5,6 @@ latticeskin_library(character GL_FREE
     SOURCES
         src/bake.cpp
         src/instance.cpp
+        src/refinement.cpp
         src/setup.cpp
     PUBLIC_DEPS latticeskin::anim latticeskin::control latticeskin::lattice latticeskin::refine)

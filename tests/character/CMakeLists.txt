@@ -1,7 +1,8 @@
 latticeskin_test(character
-    SOURCES test_character.cpp test_bake.cpp
-    LIBS latticeskin::character latticeskin::gltf latticeskin::procedural
+    SOURCES test_character.cpp test_bake.cpp test_refinement.cpp ../refine/refine_checks.cpp
+    LIBS latticeskin::character latticeskin::gltf latticeskin::procedural latticeskin_scenarios
         latticeskin_allocation_counter)
+target_include_directories(test-character PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../refine)
 
 latticeskin_test(character_conformance
     SOURCES test_fidelity.cpp

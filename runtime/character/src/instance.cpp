@@ -1,5 +1,8 @@
 #include <algorithm>
 #include <cassert>
+#include <cmath>
+#include <limits>
+#include <utility>
 
 #include "latticeskin/anim/skinning.h"
 #include "latticeskin/character/character.h"
@@ -17,7 +20,8 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
 
 }  // namespace
 
-CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset)
+CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
+                                     const InstanceOptions& options)
     : asset_(std::move(asset)), animation_(asset_->shared_model()) {
     std::uint32_t total = 0;
     for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
@@ -39,20 +43,145 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     direct_normals_.resize(largest_direct);
     morphed_positions_.resize(largest_direct);
     morphed_normals_.resize(largest_direct);
-    const CharacterOptions& options = asset_->options();
-    if (options.refinement) {
-        for (const LatticePrimitive& lp : asset_->primitives()) {
-            refine::RefineOptions refine = options.refine;
-            refine.triangle_budget =
-                refine_triangle_budget(options, lp.refine_mesh.triangle_count());
-            // The options were validated when the asset was built or loaded.
-            Result<refine::RefineInstance> refiner =
-                refine::RefineInstance::create(lp.refine_mesh, refine);
-            assert(refiner.ok());
-            refiners_.push_back(std::move(refiner).value());
-        }
+
+    const CharacterOptions& asset_options = asset_->options();
+    if (!asset_options.refinement) lod_.mode = RefinementLod::Mode::off;
+    lod_.threshold = asset_options.refine.threshold;
+    lod_.max_depth = asset_options.refine.max_depth;
+    thresholds_.assign(asset_->primitives().size(), lod_.threshold);
+    budget_shares_.assign(asset_->primitives().size(), 0);
+    pool_ = options.refinement_pool;
+    if (asset_options.refinement && pool_ == nullptr) {
+        // The options were validated when the asset was built or loaded.
+        Result<RefinementSlot> slot = make_refinement_slot(*asset_);
+        assert(slot.ok());
+        own_slot_ = std::make_unique<RefinementSlot>(std::move(slot).value());
+        slot_ = own_slot_.get();
+        active_ = true;  // at the asset's threshold from the first update
     }
     (void)update_from_matrices();
+}
+
+CharacterInstance::~CharacterInstance() {
+    if (pool_ != nullptr && slot_ != nullptr) pool_->release(slot_);
+}
+
+CharacterInstance::CharacterInstance(CharacterInstance&& other) noexcept = default;
+
+CharacterInstance& CharacterInstance::operator=(CharacterInstance&& other) noexcept {
+    if (this == &other) return *this;
+    if (pool_ != nullptr && slot_ != nullptr) pool_->release(slot_);
+    asset_ = std::move(other.asset_);
+    animation_ = std::move(other.animation_);
+    control_points_ = std::move(other.control_points_);
+    first_control_point_ = std::move(other.first_control_point_);
+    direct_positions_ = std::move(other.direct_positions_);
+    direct_normals_ = std::move(other.direct_normals_);
+    morphed_positions_ = std::move(other.morphed_positions_);
+    morphed_normals_ = std::move(other.morphed_normals_);
+    stacks_ = std::move(other.stacks_);
+    lod_ = other.lod_;
+    pixels_per_unit_ = other.pixels_per_unit_;
+    pool_ = other.pool_;
+    own_slot_ = std::move(other.own_slot_);
+    slot_ = std::exchange(other.slot_, nullptr);
+    active_ = std::exchange(other.active_, false);
+    wanted_ = other.wanted_;
+    thresholds_ = std::move(other.thresholds_);
+    budget_shares_ = std::move(other.budget_shares_);
+    starved_ = other.starved_;
+    return *this;
+}
+
+Status CharacterInstance::set_refinement_lod(const RefinementLod& lod) {
+    LATTICESKIN_RETURN_IF_ERROR(validate(lod));
+    if (!asset_->options().refinement && lod.mode != RefinementLod::Mode::off) {
+        return invalid_argument("refinement lod: the asset was built without refinement");
+    }
+    if (lod.max_depth > asset_->options().refine.max_depth) {
+        return invalid_argument(format("refinement lod: max_depth %u exceeds the asset's %u",
+                                       lod.max_depth, asset_->options().refine.max_depth));
+    }
+    lod_ = lod;
+    return {};
+}
+
+Status CharacterInstance::set_pixels_per_unit(float pixels) {
+    if (!(pixels >= 0.0f) || !std::isfinite(pixels)) {
+        return invalid_argument(
+            format("pixels per unit %g must be finite and not negative", double(pixels)));
+    }
+    pixels_per_unit_ = pixels;
+    return {};
+}
+
+// Per update: whether the level of detail wants refinement, and each primitive's threshold,
+// which moves toward its target by at most a factor 2 per update (and toward "nothing split"
+// by doubling while refinement is not wanted), so a change of level of detail spreads over
+// updates. False when the refiners are not to be updated.
+// Merged back to the input with refinement no longer wanted: it stops (and a leased slot goes
+// back to its pool).
+void CharacterInstance::stop_refining() {
+    active_ = false;
+    if (pool_ != nullptr) {
+        pool_->release(slot_);
+        slot_ = nullptr;
+    }
+}
+
+bool CharacterInstance::update_refinement() {
+    const std::span<const LatticePrimitive> primitives = asset_->primitives();
+    const double screen_diagonal = asset_->diagonal() * pixels_per_unit_;
+    wanted_ = lod_.mode == RefinementLod::Mode::fraction ||
+              (lod_.mode == RefinementLod::Mode::pixels && pixels_per_unit_ > 0.0f &&
+               screen_diagonal >= lod_.min_screen_diagonal);
+    if (wanted_ && !active_) {
+        if (slot_ == nullptr) slot_ = pool_ != nullptr ? pool_->lease() : nullptr;
+        if (slot_ == nullptr) {
+            ++starved_;
+            return false;
+        }
+        active_ = true;
+        // Refinement starts coarse and refines toward the target over a few updates.
+        std::fill(thresholds_.begin(), thresholds_.end(), 0.0);
+    }
+    if (!active_) return false;
+    if (!wanted_ && std::all_of(slot_->refiners.begin(), slot_->refiners.end(),
+                                [](const refine::RefineInstance& r) { return r.unrefined(); })) {
+        stop_refining();
+        return false;
+    }
+
+    const double finest = asset_->options().refine.threshold;
+    std::uint64_t total_triangles = 0;
+    for (const LatticePrimitive& lp : primitives)
+        total_triangles += lp.refine_mesh.triangle_count();
+    for (std::size_t n = 0; n < primitives.size(); ++n) {
+        const LatticePrimitive& lp = primitives[n];
+        double& current = thresholds_[n];
+        if (wanted_) {
+            const double target = std::max(
+                finest, lod_.mode == RefinementLod::Mode::pixels
+                            ? lod_.threshold / (pixels_per_unit_ * lp.refine_mesh.diagonal())
+                            : lod_.threshold);
+            current = current == 0.0 ? 8.0 * target : std::max(target, 0.5 * current);
+        } else {
+            current = std::min(2.0 * current, max_threshold);
+        }
+        refine::RefineSettings settings;
+        settings.threshold = current;
+        settings.hysteresis = lod_.hysteresis;
+        // At the largest threshold what is left (nothing a criterion would keep) merges at once.
+        settings.max_depth = current < max_threshold ? lod_.max_depth : 0;
+        settings.evaluation_budget =
+            lod_.evaluation_budget == 0
+                ? 0
+                : static_cast<std::uint32_t>(std::max<std::uint64_t>(
+                      1, std::uint64_t(lod_.evaluation_budget) * lp.refine_mesh.triangle_count() /
+                             std::max<std::uint64_t>(1, total_triangles)));
+        (void)slot_->refiners[n].set_settings(settings);  // in range by construction
+    }
+    return true;
 }
 
 Status CharacterInstance::update(float dt) {
@@ -72,15 +201,22 @@ Status CharacterInstance::update_from_matrices(float dt) {
             dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};
         LATTICESKIN_RETURN_IF_ERROR(stacks_[sl].update(frame, control_points(sl)));
     }
-    for (std::size_t n = 0; n < refiners_.size(); ++n) {
+    if (!update_refinement()) return {};
+    bool unrefined = true;
+    for (std::size_t n = 0; n < slot_->refiners.size(); ++n) {
+        refine::RefineInstance& refiner = slot_->refiners[n];
         LATTICESKIN_RETURN_IF_ERROR(
-            refiners_[n].update(control_points(asset_->primitives()[n].skin_lattice)));
+            refiner.update(control_points(asset_->primitives()[n].skin_lattice)));
+        unrefined = unrefined && refiner.unrefined();
     }
+    if (!wanted_ && unrefined) stop_refining();
     return {};
 }
 
 const refine::RefineInstance* CharacterInstance::refinement(std::uint32_t lattice_primitive) const {
-    return lattice_primitive < refiners_.size() ? &refiners_[lattice_primitive] : nullptr;
+    return active_ && lattice_primitive < slot_->refiners.size()
+               ? &slot_->refiners[lattice_primitive]
+               : nullptr;
 }
 
 std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) const {

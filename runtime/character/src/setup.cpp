@@ -425,11 +425,14 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
             refine::RefineMesh::create(skin_lattice.lattice, input,
                                        format("meshes[%u].primitives[%u]", sp.mesh, sp.primitive));
         if (!refine_mesh) return refine_mesh.status();
+        refine::RefineOptions refine_options = asset.options_.refine;
+        refine_options.triangle_budget =
+            refine_triangle_budget(asset.options_, refine_mesh->triangle_count());
         asset.primitives_.push_back(LatticePrimitive{
             sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
             std::move(sp.direct_weight), std::move(normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
-            std::move(refine_mesh).value()});
+            std::move(refine_mesh).value(), refine_options});
     }
 
     // Drawn primitives of unskinned mesh instances stay on the reference path.

@@ -47,8 +47,8 @@ const glm::vec3& RefineState::deformed_geo(std::uint32_t g) {
 
 // The criterion lies in [low, high]: high = K spread / 6 from the list's curvature bound and,
 // since its last exact evaluation e0, within e0 -/+ (motion now - motion then) spread / 6. Without
-// bounds, only an evaluation in this very update is known (its reference motion holds the
-// frame).
+// bounds, an evaluation is known while no cell near the list has moved since (its reference
+// motion holds the frame it was made in).
 RefineState::Interval RefineState::interval(std::uint32_t element) const {
     const ElementData d = element_data(*this, element);
     const RootTriangle& root = mesh->roots()[d.root];
@@ -59,7 +59,8 @@ RefineState::Interval RefineState::interval(std::uint32_t element) const {
         d.root_level ? root_reference_motion[d.root] : nodes[d.node].reference_motion;
     Interval result;
     if (!bounded) {
-        if (known && reference_motion == double(frame)) result.low = result.high = reference;
+        if (known && reference_motion >= double(bounds.changed(root.list)))
+            result.low = result.high = reference;
         return result;
     }
     const float spread = d.root_level ? root.spread : nodes[d.node].spread;

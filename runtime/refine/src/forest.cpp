@@ -232,7 +232,7 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
     if (nodes[id].children != none) return true;
     {
         const Node& n = nodes[id];
-        const std::uint8_t flags = n.level == 0 ? root_flags[n.root] : n.flags;
+        const std::uint16_t flags = n.level == 0 ? root_flags[n.root] : n.flags;
         if ((flags & no_split) || n.level >= settings.max_depth) return false;
     }
     for (int e = 0; e < 3; ++e) {
@@ -245,7 +245,11 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
             budget_hit = true;
             return false;
         }
-        if (!split(coarser, SplitKind::forced)) return false;
+        if (!split(coarser, SplitKind::forced)) {
+            // Unless a pool ran out, the neighbour will never split, nor will this node.
+            if (!budget_hit) nodes[id].flags |= no_split | blocked;
+            return false;
+        }
         assert(nodes[id].nbr[e] != none);
     }
     // At level 0 the neighbours get this node's midpoints: they need nodes.

@@ -25,6 +25,7 @@ FrameBounds::FrameBounds(const lattice::LatticeDims& dims)
       near_moved_(dims.cell_count(), 0),
       cell_scratch_(dims.cell_count(), 0),
       last_moved_(dims.cell_count(), 0),
+      changed_(std::size_t(dims.cell_count()) + 1, 0),
       points_bounds_(dims),
       motion_bounds_(dims),
       curvature_(std::size_t(dims.cell_count()) + 1, 0.0f),
@@ -37,6 +38,7 @@ void FrameBounds::reset() {
               glm::vec3(std::numeric_limits<float>::quiet_NaN()));
     has_previous_ = false;
     std::fill(last_moved_.begin(), last_moved_.end(), 0u);
+    std::fill(changed_.begin(), changed_.end(), 0u);
     std::fill(near_moved_.begin(), near_moved_.end(), std::uint8_t(0));
     std::fill(curvature_.begin(), curvature_.end(), 0.0f);
     std::fill(motion_.begin(), motion_.end(), 0.0);
@@ -47,8 +49,8 @@ std::size_t FrameBounds::bytes() const {
     return bytes_of(previous_) + bytes_of(displacement_) + bytes_of(point_moved_) +
            bytes_of(window_a_) + bytes_of(window_b_) + bytes_of(cell_moved_) +
            bytes_of(near_moved_) + bytes_of(cell_scratch_) + bytes_of(last_moved_) +
-           points_bounds_.bytes() + motion_bounds_.bytes() + bytes_of(curvature_) +
-           bytes_of(motion_);
+           bytes_of(changed_) + points_bounds_.bytes() + motion_bounds_.bytes() +
+           bytes_of(curvature_) + bytes_of(motion_);
 }
 
 std::uint32_t FrameBounds::update(std::span<const glm::vec3> points, std::uint32_t frame,
@@ -104,6 +106,10 @@ std::uint32_t FrameBounds::update(std::span<const glm::vec3> points, std::uint32
     } else {
         neighbourhood_max<std::uint8_t>(dims_.cells(), cell_moved_, near_moved_, cell_scratch_);
     }
+    for (std::uint32_t c = 0; c < cells; ++c) {
+        if (near_moved_[c]) changed_[c] = frame;
+    }
+    changed_[cells] = frame;
     has_previous_ = true;
     return moved_cells;
 }

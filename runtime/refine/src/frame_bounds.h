@@ -31,6 +31,8 @@ public:
     bool cell_near_moved(std::uint32_t cell) const { return near_moved_[cell] != 0; }
     // The frame in which a cell's control points last changed (0: never).
     std::uint32_t last_moved(std::uint32_t cell) const { return last_moved_[cell]; }
+    // The last frame in which a cell near the list (any cell, for the large list) moved.
+    std::uint32_t changed(std::uint32_t list) const { return changed_[list]; }
     float curvature(std::uint32_t list) const { return curvature_[list]; }
     double motion(std::uint32_t list) const { return motion_[list]; }
 
@@ -45,7 +47,7 @@ private:
     bool has_previous_ = false;
     std::vector<std::uint8_t> point_moved_, window_a_, window_b_;
     std::vector<std::uint8_t> cell_moved_, near_moved_, cell_scratch_;
-    std::vector<std::uint32_t> last_moved_;
+    std::vector<std::uint32_t> last_moved_, changed_;
     CellBounds points_bounds_;  // of the control points
     CellBounds motion_bounds_;  // of the update's displacement
     // Per list (the large list last): K of the control points over its neighbourhood, exact

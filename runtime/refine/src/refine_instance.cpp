@@ -25,6 +25,7 @@ const char* to_string(LeafState state) {
         case LeafState::below_threshold: return "below threshold";
         case LeafState::max_depth: return "at the maximum depth";
         case LeafState::not_refinable: return "not refinable";
+        case LeafState::blocked: return "blocked by a neighbour that may not split";
         case LeafState::refused_budget: return "refused by the budget";
         case LeafState::pending: return "pending";
     }
@@ -352,6 +353,26 @@ Status validate(const RefineOptions& options, const RefineMesh& mesh) {
     return {};
 }
 
+RefineCapacity plan_capacity(const RefineMesh& mesh, const RefineOptions& options) {
+    // The budgets given, the worst case of the triangle budget where none is.
+    const std::uint32_t roots = mesh.triangle_count();
+    const std::uint64_t triangles =
+        options.triangle_budget == 0 ? std::uint64_t(roots) * 16 : options.triangle_budget;
+    const detail::WorstCase worst = detail::worst_case(mesh, triangles, max_refine_depth);
+    RefineCapacity cap;
+    cap.triangles = static_cast<std::uint32_t>(triangles);
+    cap.splits = static_cast<std::uint32_t>(
+        options.split_budget != 0 ? std::min<std::uint64_t>(options.split_budget, worst.splits)
+                                  : worst.splits);
+    cap.touched_roots = options.touched_budget != 0 ? std::min(options.touched_budget, roots)
+                                                    : static_cast<std::uint32_t>(worst.touched);
+    cap.nodes = cap.touched_roots + 4 * cap.splits;
+    cap.vertices = static_cast<std::uint32_t>(options.vertex_budget != 0 ? options.vertex_budget
+                                                                         : worst.vertices);
+    cap.geometric_vertices = std::min(3 * cap.splits, cap.vertices);
+    return cap;
+}
+
 Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
                                               const RefineOptions& options) {
     LATTICESKIN_RETURN_IF_ERROR(validate(options, mesh));
@@ -365,19 +386,8 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.bounded = mesh.rest_affine() && options.use_bounds;
     s.apply_settings();
 
-    // Pools: the budgets given, the worst case of the triangle budget where none is.
-    const detail::WorstCase worst = detail::worst_case(mesh, triangles, max_refine_depth);
     RefineCapacity& cap = s.capacity;
-    cap.triangles = static_cast<std::uint32_t>(triangles);
-    cap.splits = static_cast<std::uint32_t>(
-        options.split_budget != 0 ? std::min<std::uint64_t>(options.split_budget, worst.splits)
-                                  : worst.splits);
-    cap.touched_roots = options.touched_budget != 0 ? std::min(options.touched_budget, roots)
-                                                    : static_cast<std::uint32_t>(worst.touched);
-    cap.nodes = cap.touched_roots + 4 * cap.splits;
-    cap.vertices = static_cast<std::uint32_t>(options.vertex_budget != 0 ? options.vertex_budget
-                                                                         : worst.vertices);
-    cap.geometric_vertices = std::min(3 * cap.splits, cap.vertices);
+    cap = plan_capacity(mesh, options);
     const std::uint32_t touched = cap.touched_roots, splits = cap.splits;
 
     s.touched_capacity = static_cast<std::uint32_t>(touched);
@@ -506,7 +516,7 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
         return e.inside() ? lattice::evaluate_ffd(s.dims, control_points, e) : s.rest_of(v);
     };
     const auto report = [&](std::uint32_t root, std::uint32_t level, const lattice::Embedding& c,
-                            const std::array<std::uint32_t, 3>& v, std::uint8_t flags,
+                            const std::array<std::uint32_t, 3>& v, std::uint16_t flags,
                             bool refinable) {
         LeafReport r;
         r.root = root;
@@ -515,7 +525,9 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
             const glm::vec3 mean = (deformed(v[0]) + deformed(v[1]) + deformed(v[2])) / 3.0f;
             r.error = glm::length(lattice::evaluate_ffd(s.dims, control_points, c) - mean);
         }
-        if (!refinable || (flags & detail::no_split)) {
+        if (flags & detail::blocked) {
+            r.state = LeafState::blocked;
+        } else if (!refinable || (flags & detail::no_split)) {
             r.state = LeafState::not_refinable;
         } else if (r.error <= s.threshold) {
             r.state = LeafState::below_threshold;
@@ -548,7 +560,7 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
                     stack.push_back(node.children + c);
                 continue;
             }
-            const std::uint8_t flags = node.level == 0 ? s.root_flags[t] : node.flags;
+            const std::uint16_t flags = node.level == 0 ? s.root_flags[t] : node.flags;
             report(t, node.level, node.level == 0 ? root.centroid : node.centroid, node.v, flags,
                    refinable);
         }

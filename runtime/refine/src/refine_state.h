@@ -37,7 +37,7 @@ constexpr bool is_link(std::uint32_t link) {
 // A frontier element is a node id, or an untouched root marked with this bit.
 inline constexpr std::uint32_t root_tag = 0x80000000u;
 
-enum NodeFlags : std::uint8_t {
+enum NodeFlags : std::uint16_t {
     has_reference = 1,     // the reference error and motion hold an exact evaluation
     no_split = 2,          // a root that must not refine, or a split whose new points fell outside
     queued_refine = 4,     // on the refine stack
@@ -46,6 +46,7 @@ enum NodeFlags : std::uint8_t {
     merge_set = 32,        // chosen to merge in this round of its level
     refused = 64,          // its last split was refused by a pool
     queued_untouch = 128,  // level 0: may be plain at the end of the update
+    blocked = 256,         // with no_split: balance needs a coarser neighbour that may not split
 };
 
 enum class SplitKind { criterion, forced, closure };
@@ -70,7 +71,7 @@ struct Node {
     std::array<std::uint8_t, 3> nbr_edge;
     std::uint8_t level;
     std::uint8_t tri_count;
-    std::uint8_t flags;
+    std::uint16_t flags;
 };
 
 // A decision the sweep could not make from the bounds, or a split it found necessary.
@@ -98,7 +99,7 @@ struct RefineState {
     std::vector<std::uint32_t> root_node;  // none while untouched
     std::vector<float> root_reference_error;
     std::vector<double> root_reference_motion;
-    std::vector<std::uint8_t> root_flags;  // has_reference, no_split, refused
+    std::vector<std::uint16_t> root_flags;  // has_reference, no_split, blocked, refused
 
     // Nodes: touched roots in [0, touched_capacity), then blocks of four children.
     std::vector<Node> nodes;

@@ -23,6 +23,7 @@
 
 #include "latticeskin/anim/instance.h"
 #include "latticeskin/anim/model.h"
+#include "latticeskin/character/refinement.h"
 #include "latticeskin/common/log.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/skeletal.h"
@@ -127,6 +128,9 @@ struct LatticePrimitive {
     // The refinement forest's shared data; its corners() are the primitive's vertices, in
     // order, with their normals carried into the lattice (RefineVertex::lattice_normal).
     refine::RefineMesh refine_mesh;
+    // What each instance's refinement of it is made with (budgets, boundary policy, the
+    // finest settings instances may ask for); refine::plan_capacity tells a renderer the sizes.
+    refine::RefineOptions refine_options;
 };
 
 class CharacterAsset {
@@ -163,6 +167,8 @@ public:
 
     // Vertices following the lattice / all vertices of lattice-bound primitives.
     double lattice_vertex_fraction() const;
+    // The largest bind-pose diagonal of its skin lattices' vertices: the character's size.
+    double diagonal() const;
 
 private:
     friend struct CharacterAssetAccess;
@@ -179,11 +185,25 @@ private:
     std::vector<std::int32_t> first_primitive_;
 };
 
-// One animated character. Everything a frame needs is allocated here, so update() never
-// allocates; instances of one asset update on different threads independently.
+// How an instance is made.
+struct InstanceOptions {
+    // Where its refinement's memory comes from while it refines: leased from this pool (which
+    // must outlive the instance), or, when null, its own, made here.
+    RefinementPool* refinement_pool = nullptr;
+};
+
+// One animated character. Everything a frame needs is allocated here (or leased from a
+// refinement pool), so update() never allocates; instances of one asset update on different
+// threads independently.
 class CharacterInstance {
 public:
-    explicit CharacterInstance(std::shared_ptr<const CharacterAsset> asset);
+    explicit CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
+                               const InstanceOptions& options = {});
+    ~CharacterInstance();
+    CharacterInstance(CharacterInstance&&) noexcept;
+    CharacterInstance& operator=(CharacterInstance&&) noexcept;
+    CharacterInstance(const CharacterInstance&) = delete;
+    CharacterInstance& operator=(const CharacterInstance&) = delete;
 
     const CharacterAsset& asset() const { return *asset_; }
     anim::ModelInstance& animation() { return animation_; }
@@ -191,13 +211,25 @@ public:
 
     // One frame: advance playback by dt, then the pose at the animator's new times, joint
     // matrices, every skin lattice's controller stack (dt seconds of it), then the refinement
-    // of every lattice primitive (when enabled).
+    // of every lattice primitive at the instance's level of detail.
     Status update(float dt);
     // The same without advancing time (controllers see dt = 0: a mass-spring takes no step).
     Status evaluate();
     // Runs the controller stacks on the current joint matrices (after editing the pose and
     // calling animation().update_matrices()), then the refinement.
     Status update_from_matrices(float dt = 0.0f);
+
+    // The refinement's level of detail from the next update on (refinement.h). Refused (and
+    // nothing changes) when invalid.
+    Status set_refinement_lod(const RefinementLod& lod);
+    const RefinementLod& refinement_lod() const { return lod_; }
+    // Pixels mode: pixels per model unit at the character this frame (pixels_per_unit()).
+    // Refused when negative or not finite.
+    Status set_pixels_per_unit(float pixels);
+    // Whether the instance refines now (its lattice primitives' refinement() are non-null).
+    bool refining() const { return active_; }
+    // Updates in which the instance wanted to refine but its pool had no free slot.
+    std::uint64_t refinement_starved() const { return starved_; }
 
     // A skin lattice's controller stack: a SkeletalController at the bottom; push controllers
     // on top (mass-spring jiggle, DMFFD, ...) to layer them over the skeleton.
@@ -220,9 +252,10 @@ public:
     Status deform(std::uint32_t mesh_instance, std::uint32_t primitive,
                   std::span<glm::vec3> positions, std::span<glm::vec3> normals = {});
 
-    // The refinement of a lattice primitive this frame (null when refinement is off): output
-    // vertices and triangles with dirty ranges, for a renderer to upload; its first vertices
-    // are the primitive's own, in order.
+    // The refinement of a lattice primitive this frame (null while the instance does not
+    // refine: draw the primitive's own triangles): output vertices and triangles with dirty
+    // ranges, for a renderer to upload; its first vertices are the primitive's own, in order.
+    // When an instance starts refining, every triangle of the output is dirty.
     const refine::RefineInstance* refinement(std::uint32_t lattice_primitive) const;
     // The CPU deformation of that refined output: vertices() of refinement(), deformed as
     // deform() deforms the primitive's own. `mesh_instance` supplies the morph weights.
@@ -243,7 +276,22 @@ private:
     std::vector<glm::vec3> morphed_positions_;
     std::vector<glm::vec3> morphed_normals_;
     std::vector<control::ControllerStack> stacks_;  // per skin lattice
-    std::vector<refine::RefineInstance> refiners_;  // per lattice primitive, when refinement is on
+    // Refinement: the level of detail, the slot while refining (own_slot_ or leased from
+    // pool_), each lattice primitive's current threshold (a fraction of its diagonal, moving
+    // toward the target by at most a factor 2 per update) and evaluation budget share.
+    bool update_refinement();
+    void stop_refining();
+    static constexpr double max_threshold = 1e3;  // fraction of the diagonal: nothing exceeds it
+    RefinementLod lod_;
+    float pixels_per_unit_ = 0.0f;
+    RefinementPool* pool_ = nullptr;
+    std::unique_ptr<RefinementSlot> own_slot_;
+    RefinementSlot* slot_ = nullptr;  // held: own_slot_, or leased while active_
+    bool active_ = false;             // refining (refinement() non-null)
+    bool wanted_ = false;             // the level of detail asks for refinement
+    std::vector<double> thresholds_;
+    std::vector<std::uint32_t> budget_shares_;
+    std::uint64_t starved_ = 0;
 };
 
 }  // namespace latticeskin::character

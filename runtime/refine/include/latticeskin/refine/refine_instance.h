@@ -129,11 +129,16 @@ struct RefineStats {
     std::uint32_t max_level = 0;          // deepest live node
 };
 
+// What create() will allocate for `mesh` with `options` (bytes excepted), without allocating:
+// for a renderer that sizes its buffers before an instance exists. Options must be valid.
+RefineCapacity plan_capacity(const RefineMesh& mesh, const RefineOptions& options);
+
 // Why a leaf is not split (see leaf_report).
 enum class LeafState : std::uint8_t {
     below_threshold,  // its criterion is at most the threshold
     max_depth,        // at settings().max_depth
     not_refinable,    // its root may not refine (RootState), or a new point fell outside
+    blocked,          // balance would split a coarser neighbour that may not refine
     refused_budget,   // a pool is full
     pending,          // above the threshold, not decided yet (evaluation budget)
 };
