@@ -4,6 +4,8 @@ latticeskin_library(control GL_FREE
     SOURCES
         src/controller.cpp
         src/dmffd.cpp
+        src/fem.cpp
+        src/fem_builder.cpp
         src/mass_spring.cpp
         src/rbf.cpp
         src/skeletal.cpp

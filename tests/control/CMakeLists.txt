@@ -2,11 +2,12 @@ latticeskin_test(control
     SOURCES
         control_fixtures.cpp
         test_dmffd.cpp
+        test_fem.cpp
         test_mass_spring.cpp
         test_rbf.cpp
         test_skeletal.cpp
         test_stack.cpp
-    LIBS latticeskin::control Eigen3::Eigen)
+    LIBS latticeskin::control latticeskin_scenarios Eigen3::Eigen)
 
 # Its own program: it counts every allocation (tests/support/allocation_counter.cpp).
 latticeskin_test(control_allocation

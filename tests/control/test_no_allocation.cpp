@@ -10,6 +10,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <latticeskin/control/dmffd.h>
+#include <latticeskin/control/fem.h>
+#include <latticeskin/control/fem_builder.h>
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/control/rbf.h>
 
@@ -75,4 +77,41 @@ TEST_CASE("steady-state frames of a driven lattice + jiggle + RBF + DMFFD stack 
     }
     CHECK(during == 0);
     CHECK(jiggle_ptr->steps_taken() > 0);
+}
+
+TEST_CASE("steady-state frames of a driven lattice + FEM stack allocate nothing") {
+    const lattice::Lattice lattice =
+        test::box_lattice({{-0.1, -0.1, -0.1}, {1.1, 0.4, 0.4}}, {7, 4, 4});
+    // A bar's surface, voxelised; the nodes at x = 0 follow the driven lattice.
+    const std::vector<glm::vec3> corners = {{0, 0, 0},       {1, 0, 0},      {1, 0.3f, 0},
+                                            {0, 0.3f, 0},    {0, 0, 0.3f},   {1, 0, 0.3f},
+                                            {1, 0.3f, 0.3f}, {0, 0.3f, 0.3f}};
+    const std::vector<std::uint32_t> faces = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+                                              3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
+    Result<control::TetMesh> mesh = control::voxel_tetrahedra(corners, faces, {0.08, 10000});
+    REQUIRE(mesh.ok());
+    std::vector<std::uint32_t> pinned;
+    for (std::uint32_t i = 0; i < mesh->nodes.size(); ++i)
+        if (mesh->nodes[i].x == 0.0) pinned.push_back(i);
+    Result<control::FemBody> body =
+        control::FemBody::create(lattice, mesh->nodes, mesh->tetrahedra, pinned);
+    REQUIRE(body.ok());
+    control::ControllerStack stack(lattice);
+    REQUIRE(stack.push(std::make_unique<test::RigidJointController>(lattice)).ok());
+    auto fem = std::make_unique<control::FemController>(
+        std::make_shared<const control::FemBody>(std::move(body).value()));
+    control::FemController* fem_ptr = fem.get();
+    REQUIRE(stack.push(std::move(fem)).ok());
+    std::vector<glm::vec3> out(lattice.dims().point_count());
+    long during = 0;
+    for (int frame = 0; frame < 60; ++frame) {
+        const glm::mat4 joint = glm::rotate(glm::mat4(1.0f), 0.5f * std::sin(0.1f * frame),
+                                            glm::vec3(0.0f, 0.0f, 1.0f));
+        const long before = test::allocation_count();
+        const Status status = stack.update({1.0 / 60, std::span<const glm::mat4>(&joint, 1)}, out);
+        during += test::allocation_count() - before;
+        REQUIRE(status.ok());
+    }
+    CHECK(during == 0);
+    CHECK(fem_ptr->simulation().steps_taken() == 120);
 }
