@@ -4,6 +4,7 @@
 latticeskin_library(character GL_FREE
     SOURCES
         src/bake.cpp
+        src/fem_body.cpp
         src/instance.cpp
         src/setup.cpp
     PUBLIC_DEPS latticeskin::anim latticeskin::control latticeskin::lattice latticeskin::refine)

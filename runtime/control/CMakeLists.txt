@@ -1,5 +1,6 @@
 # Controlling mechanisms (paper §6): the controller stack, the skeletal lattice (glTF skins
-# drive the control points), RBF, DMFFD retargeting, mass-spring.
+# drive the control points), RBF, DMFFD retargeting, mass-spring, the co-rotational FEM (its
+# voxel builder in src/fem_builder.cpp).
 latticeskin_library(control GL_FREE
     SOURCES
         src/controller.cpp

@@ -27,10 +27,10 @@ constexpr const char* kUsage =
     "usage: latticeskin-turntable [MODEL.gltf|.glb] [--anim NAME|INDEX] [--frames N (36)]\n"
     "                             [--size WxH (512x512)] [--out DIR (out/turntable)]\n"
     "                             [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
-    "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle]\n"
+    "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
     "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
-    "model's skeleton.\n";
+    "model's skeleton, fem a finite-element body retargeted to its lattice.\n";
 
 struct Options {
     demo::SceneOptions scene;
@@ -110,7 +110,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             } else {
                 const std::optional<demo::SceneController> controller = demo::parse_controller(*v);
                 if (!controller)
-                    return usage_error("--controller: '" + *v + "' is not rbf-bend or jiggle");
+                    return usage_error("--controller: '" + *v + "' is not rbf-bend, jiggle or fem");
                 options.scene.controller = *controller;
             }
         } else if (!arg.empty() && arg[0] != '-' && !options.scene.model) {

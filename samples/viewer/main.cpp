@@ -27,7 +27,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: latticeskin-viewer [MODEL.gltf|.glb] [--anim NAME|INDEX]\n"
-    "                          [--controller rbf-bend|jiggle] [--size WxH (960x720)]\n"
+    "                          [--controller rbf-bend|jiggle|fem] [--size WxH (960x720)]\n"
     "                          [--ffd-path uniform|texture|buffer]\n"
     "                          [--frames N --screenshot FILE]\n"
     "Mouse: drag to orbit, wheel to zoom. Keys: space play/pause, left/right step, tab next\n"
@@ -81,7 +81,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             } else if (arg == "--controller") {
                 const std::optional<demo::SceneController> controller = demo::parse_controller(v);
                 if (!controller)
-                    return usage_error("--controller: '" + v + "' is not rbf-bend or jiggle");
+                    return usage_error("--controller: '" + v + "' is not rbf-bend, jiggle or fem");
                 options.scene.controller = *controller;
             } else if (arg == "--size") {
                 int w = 0, h = 0;

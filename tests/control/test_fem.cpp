@@ -53,12 +53,12 @@ lattice::Lattice lattice_around(const control::TetMesh& mesh, const lattice::Lat
     return test::box_lattice({box.min - pad, box.max + pad}, dims);
 }
 
-std::shared_ptr<const control::FemBody> make_body(const lattice::Lattice& lattice,
-                                                  const control::TetMesh& mesh,
-                                                  std::span<const std::uint32_t> pinned,
-                                                  const control::FemParams& params) {
-    Result<control::FemBody> body =
-        control::FemBody::create(lattice, mesh.nodes, mesh.tetrahedra, pinned, params);
+std::shared_ptr<const control::FemBody> make_body(
+    const lattice::Lattice& lattice, const control::TetMesh& mesh,
+    std::span<const std::uint32_t> pinned, const control::FemParams& params,
+    double regularization = control::fem_retarget_regularization) {
+    Result<control::FemBody> body = control::FemBody::create(lattice, mesh.nodes, mesh.tetrahedra,
+                                                             pinned, params, {regularization});
     REQUIRE_MESSAGE(body.ok(), body.status().message());
     return std::make_shared<const control::FemBody>(std::move(body).value());
 }
@@ -316,51 +316,55 @@ TEST_CASE("FEM: co-rotation, a body turned by its pinned end settles undeformed"
     CHECK(retargeted < 1e-5);
 }
 
+// Where the nodes come from a lattice displacement, the retargeting finds it back: exactly (to
+// rounding) with DMFFD's own tiny regularization; with the FEM's default, which keeps control
+// points that barely weigh on any node with the layer below, within the bias that costs.
 TEST_CASE("FEM: the retargeted lattice reproduces a reachable FEM displacement") {
     std::mt19937_64 rng(65);
     const control::TetMesh mesh = voxelise(scenarios::make_uv_sphere(1.0, 24, 12), 0.08);
     const lattice::Lattice lattice = lattice_around(mesh, {6, 6, 6}, 0.05);
-    const std::vector<std::uint32_t> pinned = {0};
-    auto body = make_body(lattice, mesh, pinned, {});
-    REQUIRE(body->solver().overdetermined());  // more nodes than control points they touch
     const lattice::LatticeDims& dims = lattice.dims();
+    const double size = test::lattice_size(lattice);
+    const std::vector<std::uint32_t> pinned = {0};
 
     // Nodes where a randomly displaced lattice puts them: a displacement the lattice can make.
     std::vector<glm::vec3> displaced = lattice.rest_points_float();
     for (glm::vec3& p : displaced)
         p += glm::vec3(test::random_vector(rng, 0.15));
-    std::vector<glm::dvec3> reachable(mesh.nodes.size()), still(mesh.nodes.size(), glm::dvec3(0.0));
-    for (std::size_t i = 0; i < reachable.size(); ++i)
-        reachable[i] =
-            glm::dvec3(lattice::evaluate_ffd(dims, displaced, body->node_embeddings()[i]));
+    const auto worst_fit = [&](control::FemController& fem, std::span<const glm::dvec3> targets) {
+        const std::vector<glm::dvec3> still(targets.size(), glm::dvec3(0.0));
+        REQUIRE(fem.simulation().set_state(targets, still).ok());
+        std::vector<glm::vec3> out = lattice.rest_points_float();
+        REQUIRE(fem.update({0.0}, out).ok());  // no time: no step, only the retargeting
+        double worst = 0.0;
+        for (std::size_t i = 0; i < targets.size(); ++i) {
+            const glm::dvec3 image(
+                lattice::evaluate_ffd(dims, out, fem.simulation().body().node_embeddings()[i]));
+            worst = std::max(worst, glm::length(image - targets[i]) / size);
+        }
+        return worst;
+    };
+    for (const double regularization : {1e-12, control::fem_retarget_regularization}) {
+        auto body = make_body(lattice, mesh, pinned, {}, regularization);
+        REQUIRE(body->solver().overdetermined());  // more nodes than control points they touch
+        std::vector<glm::dvec3> reachable(mesh.nodes.size());
+        for (std::size_t i = 0; i < reachable.size(); ++i)
+            reachable[i] =
+                glm::dvec3(lattice::evaluate_ffd(dims, displaced, body->node_embeddings()[i]));
+        control::FemController fem(body);
+        const double error = worst_fit(fem, reachable);
+        std::printf(
+            "reachable displacement, regularization %g: worst node error %.3g of the "
+            "lattice size\n",
+            regularization, error);
+        CHECK(error < (regularization < 1e-9 ? 1e-6 : 1e-4));
 
-    control::FemController fem(body);
-    std::vector<glm::vec3> out = lattice.rest_points_float();
-    REQUIRE(fem.update({0.0}, out).ok());  // starts at rest
-    REQUIRE(fem.simulation().set_state(reachable, still).ok());
-    out = lattice.rest_points_float();
-    REQUIRE(fem.update({0.0}, out).ok());  // no time: no step, only the retargeting
-    const double size = test::lattice_size(lattice);
-    double worst = 0.0;
-    for (std::size_t i = 0; i < reachable.size(); ++i) {
-        const glm::dvec3 image(lattice::evaluate_ffd(dims, out, body->node_embeddings()[i]));
-        worst = std::max(worst, glm::length(image - reachable[i]) / size);
+        // Noise on every node is not reachable: the least-squares fit leaves a residual.
+        std::vector<glm::dvec3> noisy = reachable;
+        for (glm::dvec3& p : noisy)
+            p += test::random_vector(rng, 0.05);
+        CHECK(worst_fit(fem, noisy) > 1e-2);
     }
-    CHECK(worst < 1e-6);
-
-    // Noise on every node is not reachable: the least-squares fit leaves a residual.
-    std::vector<glm::dvec3> noisy = reachable;
-    for (glm::dvec3& p : noisy)
-        p += test::random_vector(rng, 0.05);
-    REQUIRE(fem.simulation().set_state(noisy, still).ok());
-    out = lattice.rest_points_float();
-    REQUIRE(fem.update({0.0}, out).ok());
-    double residual = 0.0;
-    for (std::size_t i = 0; i < noisy.size(); ++i) {
-        const glm::dvec3 image(lattice::evaluate_ffd(dims, out, body->node_embeddings()[i]));
-        residual = std::max(residual, glm::length(image - noisy[i]) / size);
-    }
-    CHECK(residual > 1e-2);
 }
 
 TEST_CASE("FEM: runs with the same inputs are bit-identical, also after a reset") {

@@ -1,7 +1,7 @@
-// Smoke tests of the samples. latticeskin-turntable: the default asset, the RBF bend and the
-// jiggle each write frames and a contact sheet, not blank, with the silhouette changing across
-// frames; clear errors for bad arguments and models. latticeskin-viewer: a few frames in a GLFW
-// window under xvfb-run, and its screenshot.
+// Smoke tests of the samples. latticeskin-turntable: the default asset, the RBF bend, the
+// jiggle and the FEM each write frames and a contact sheet, not blank, with the silhouette changing
+// across frames; clear errors for bad arguments and models. latticeskin-viewer: a few frames in a
+// GLFW window under xvfb-run, and its screenshot.
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
@@ -132,6 +132,11 @@ TEST_CASE("the turntable plays the walker with a mass-spring jiggle on its skele
     CHECK(output.find("skeleton + mass-spring jiggle") != std::string::npos);
 }
 
+TEST_CASE("the turntable plays the walker with an FEM body retargeted to its skeletal lattice") {
+    const std::string output = check_turntable("--controller fem", 3, 2);
+    CHECK(output.find("skeleton + FEM (") != std::string::npos);
+}
+
 TEST_CASE("the turntable refuses bad arguments and models clearly") {
     std::string output;
     CHECK(run_turntable("--frames 0", output) == 2);
@@ -139,7 +144,7 @@ TEST_CASE("the turntable refuses bad arguments and models clearly") {
     CHECK(run_turntable("--ffd-path magic", output) == 2);
     CHECK(output.find("is not uniform, texture or buffer") != std::string::npos);
     CHECK(run_turntable("--controller magic", output) == 2);
-    CHECK(output.find("is not rbf-bend or jiggle") != std::string::npos);
+    CHECK(output.find("is not rbf-bend, jiggle or fem") != std::string::npos);
     CHECK(run_turntable("--bogus", output) == 2);
     const fs::path out = fs::temp_directory_path() /
                          ("latticeskin-turntable-" + std::to_string(getpid()) + "-errors");

@@ -3,18 +3,28 @@
 // (building and factorising the system, then solving) against a solve with the cached
 // factorisation. Mass-spring: one fixed integration step of a 16x16x16 lattice (default
 // parameters, edges and face diagonals), timed over whole 60 Hz frames and divided by the
-// steps each frame takes.
+// steps each frame takes. FEM (§6.5): the default asset's (the walker's) body on its skeletal
+// lattice over 120 frames of its walk: one implicit step of 1/120 s (fem_step_us, with the node
+// and tetrahedron counts) and the retargeting of the nodes to the lattice (fem_retarget_us), each
+// timed alone, and how far the retargeted lattice puts the nodes from where the simulation has
+// them (fem_retarget_error: the largest over nodes and frames, a fraction of the skin's
+// bind-pose diagonal).
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <random>
 #include <vector>
 
+#include <latticeskin/character/character.h>
+#include <latticeskin/character/fem_body.h>
 #include <latticeskin/control/dmffd.h>
+#include <latticeskin/control/fem.h>
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/control/rbf.h>
+#include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/evaluate.h>
 #include <latticeskin/lattice/generators.h>
+#include <latticeskin/procedural/creature.h>
 
 #include "bench.h"
 
@@ -23,6 +33,7 @@ namespace latticeskin::bench {
 namespace {
 
 constexpr std::size_t dmffd_targets = 100;
+constexpr int fem_frames = 120;
 
 // Median microseconds per call of fn, over `repeats` batches of `batch` calls.
 template <class F>
@@ -31,6 +42,67 @@ double median_us(int repeats, int batch, F&& fn) {
                for (int i = 0; i < batch; ++i)
                    fn();
            });
+}
+
+// The FEM figures on the walker; false when a step failed.
+bool run_fem(Json& out) {
+    Result<anim::Model> model = procedural::build_creature(procedural::walker());
+    if (!model) {
+        out["fem_skipped"] = model.status().message();
+        return true;
+    }
+    Result<character::CharacterAsset> built = character::CharacterAsset::build(
+        std::make_shared<const anim::Model>(std::move(model).value()));
+    if (!built) {
+        out["fem_skipped"] = built.status().message();
+        return true;
+    }
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    Result<control::FemBody> made = character::build_fem_body(*asset, 0);
+    if (!made) {
+        out["fem_skipped"] = made.status().message();
+        return true;
+    }
+    const auto body = std::make_shared<const control::FemBody>(std::move(made).value());
+    // The skeleton alone drives the instance's lattice; the FEM runs beside it, as it would on
+    // top of it in the stack (FemController::update: advance, then retarget).
+    character::CharacterInstance instance(asset);
+    control::FemSimulation simulation(body);
+    control::DmffdWorkspace workspace(body->solver());
+    const double h = body->params().time_step;
+    std::vector<glm::vec3> retargeted(body->dims().point_count());
+    std::vector<glm::vec3> images(body->node_count());
+    std::vector<double> step_times, retarget_times, iterations;
+    double worst = 0.0;
+    bool ok = true;
+    for (int frame = 0; frame < fem_frames && ok; ++frame) {
+        ok = instance.update(2.0f * float(h)).ok();
+        const std::span<const glm::vec3> skeletal = instance.control_points(0);
+        for (int s = 0; s < 2 && ok; ++s) {
+            const double t0 = now_seconds();
+            ok = simulation.advance(h, skeletal).ok();
+            step_times.push_back(now_seconds() - t0);
+            iterations.push_back(simulation.last_solve().iterations);
+        }
+        const double t0 = now_seconds();
+        ok = ok && control::retarget(body->solver(), skeletal, simulation.positions_float(),
+                                     retargeted, workspace)
+                       .ok();
+        retarget_times.push_back(now_seconds() - t0);
+        ok = ok && lattice::deform_points(body->node_groups(), retargeted, images).ok();
+        for (std::size_t i = 0; ok && i < images.size(); ++i) {
+            worst =
+                std::max(worst, double(glm::length(images[i] - simulation.positions_float()[i])));
+        }
+    }
+    out["fem_step_us"] = 1e6 * median(step_times);
+    out["fem_nodes"] = body->node_count();
+    out["fem_tetrahedra"] = body->tetrahedron_count();
+    out["fem_pinned_nodes"] = body->pinned_count();
+    out["fem_solver_iterations"] = median(iterations);
+    out["fem_retarget_us"] = 1e6 * median(retarget_times);
+    out["fem_retarget_error"] = worst / asset->skin_lattices()[0].diagonal;
+    return ok;
 }
 
 }  // namespace
@@ -133,6 +205,7 @@ void run_control_suite(Json& out) {
         do_not_optimize(driven[1000]);
     });
     out["massspring_step_us"] = steps > 0 ? frame_us / double(steps) : 0.0;
+    ok = ok && run_fem(out);
     if (!ok) out["skipped"] = "a controller update failed";
 }
 

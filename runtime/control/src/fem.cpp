@@ -368,12 +368,17 @@ void FemSimulation::step(double alpha) {
         }
         const std::array<std::uint32_t, 16>& blocks = body.element_blocks_[e];
         for (int a = 0; a < 4; ++a) {
-            for (int b = 0; b < 4; ++b) {
-                // R K_ab R^T with K_ab = V (mu (g_a . g_b) I + mu g_b g_a^T + lambda g_a g_b^T).
-                stiffness_[blocks[a * 4 + b]] +=
-                    volume * (mu * glm::dot(g[a], g[b]) * glm::dmat3(1.0) +
-                              mu * glm::outerProduct(rg[b], rg[a]) +
-                              lambda * glm::outerProduct(rg[a], rg[b]));
+            for (int b = a; b < 4; ++b) {
+                // R K_ab R^T with K_ab = V (mu (g_a . g_b) I + mu g_b g_a^T + lambda g_a g_b^T);
+                // K_ba is its transpose.
+                glm::dmat3 k = (mu * volume) * glm::outerProduct(rg[b], rg[a]) +
+                               (lambda * volume) * glm::outerProduct(rg[a], rg[b]);
+                const double diagonal = mu * volume * glm::dot(g[a], g[b]);
+                k[0][0] += diagonal;
+                k[1][1] += diagonal;
+                k[2][2] += diagonal;
+                stiffness_[blocks[a * 4 + b]] += k;
+                if (b != a) stiffness_[blocks[b * 4 + a]] += glm::transpose(k);
             }
         }
     }

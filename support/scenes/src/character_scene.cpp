@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "latticeskin/anim/skinning.h"
+#include "latticeskin/character/fem_body.h"
 #include "latticeskin/control/mass_spring.h"
 #include "latticeskin/gltf/image_decode.h"
 
@@ -207,6 +208,19 @@ Status CharacterScene::add_jiggle() {
     return {};
 }
 
+Status CharacterScene::add_fem() {
+    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
+        Result<control::FemBody> body = character::build_fem_body(*asset_, sl);
+        if (!body) return body.status();
+        fem_ += format("%s%zu nodes, %zu tetrahedra", fem_.empty() ? "" : "; ", body->node_count(),
+                       body->tetrahedron_count());
+        LATTICESKIN_RETURN_IF_ERROR(
+            instance_.controllers(sl).push(std::make_unique<control::FemController>(
+                std::make_shared<const control::FemBody>(std::move(body).value()))));
+    }
+    return {};
+}
+
 std::string CharacterScene::description() const {
     std::uint32_t lattice_vertices = 0;
     for (const LatticeDraw& draw : lattice_draws_) {
@@ -223,7 +237,8 @@ std::string CharacterScene::description() const {
     const std::string lattice_part =
         lattices.empty() ? std::string("no lattice")
                          : "lattice(s) " + lattices +
-                               (jiggle_ ? "; skeleton + mass-spring jiggle" : "; skeleton");
+                               (jiggle_ ? "; skeleton + mass-spring jiggle" : "; skeleton") +
+                               (fem_.empty() ? "" : " + FEM (" + fem_ + ")");
     return format(
         "%s: %zu skinned primitive(s) on the GPU path (%u vertices, %.1f%% on the lattice), "
         "%zu on the CPU reference path; %s",

@@ -33,6 +33,7 @@ const char* to_string(SceneController controller) {
     switch (controller) {
         case SceneController::skeleton: return "skeleton";
         case SceneController::jiggle: return "jiggle";
+        case SceneController::fem: return "fem";
         case SceneController::rbf_bend: return "rbf-bend";
     }
     return "?";
@@ -41,6 +42,7 @@ const char* to_string(SceneController controller) {
 std::optional<SceneController> parse_controller(std::string_view name) {
     if (name == "rbf-bend") return SceneController::rbf_bend;
     if (name == "jiggle") return SceneController::jiggle;
+    if (name == "fem") return SceneController::fem;
     return std::nullopt;
 }
 
@@ -83,6 +85,8 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
     if (!scene) return scene.status();
     if (options.controller == SceneController::jiggle)
         LATTICESKIN_RETURN_IF_ERROR((*scene)->add_jiggle());
+    if (options.controller == SceneController::fem)
+        LATTICESKIN_RETURN_IF_ERROR((*scene)->add_fem());
     LATTICESKIN_RETURN_IF_ERROR((*scene)->select_animation(clip));
     LATTICESKIN_RETURN_IF_ERROR((*scene)->update(0.0, 0.0));
     return std::unique_ptr<Scene>(std::move(scene).value());

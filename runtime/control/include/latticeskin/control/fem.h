@@ -79,6 +79,15 @@ struct FemParams {
     double solver_tolerance = 1e-4;
 };
 
+// The DMFFD regularization the retargeting uses by default. Much larger than DMFFD's own
+// default on purpose: the nodes are a volume sample, and a control point that barely weighs on
+// any node (at the lattice's rim, or near a limb thinner than a cube) would otherwise move far
+// for a tiny gain at the nodes and drag the surface vertices beyond the nodes with it. With it,
+// such control points stay with the layer below (the skeleton); well-determined ones are
+// changed by about 1e-5 of their own influence. Measured on the walker (bench "control"): the
+// surface then moves about as far as the nodes do, not 180 times as far as with 1e-8.
+inline constexpr double fem_retarget_regularization = 1e-5;
+
 // Immutable, shared by instances.
 class FemBody {
 public:
@@ -87,12 +96,11 @@ public:
     // cube of the mesh's bounding-box diagonal; pinned: node indices that follow the layer
     // below (repeats allowed). Errors name the element. The DMFFD solver over the nodes uses
     // dmffd_options.
-    static Result<FemBody> create(const lattice::Lattice& lattice,
-                                  std::span<const glm::dvec3> nodes,
-                                  std::span<const Tetrahedron> tetrahedra,
-                                  std::span<const std::uint32_t> pinned,
-                                  const FemParams& params = {},
-                                  const DmffdOptions& dmffd_options = {1e-8});
+    static Result<FemBody> create(
+        const lattice::Lattice& lattice, std::span<const glm::dvec3> nodes,
+        std::span<const Tetrahedron> tetrahedra, std::span<const std::uint32_t> pinned,
+        const FemParams& params = {},
+        const DmffdOptions& dmffd_options = {fem_retarget_regularization});
 
     const lattice::LatticeDims& dims() const { return dims_; }
     const FemParams& params() const { return params_; }

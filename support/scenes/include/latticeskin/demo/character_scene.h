@@ -54,6 +54,9 @@ public:
 
     // A mass-spring (the soft preset) on top of every skin lattice's stack.
     Status add_jiggle();
+    // An FEM body (character::build_fem_body, default options) on top of every skin lattice's
+    // stack.
+    Status add_fem();
 
     std::string description() const override;
     std::uint32_t animation_count() const override;
@@ -88,6 +91,7 @@ private:
     character::CharacterInstance instance_;
     std::uint32_t clip_ = 0;
     bool jiggle_ = false;
+    std::string fem_;                             // what add_fem() added, for description()
     std::vector<gl::DeformerBuffers> deformers_;  // per skin lattice
     std::vector<LatticeDraw> lattice_draws_;
     std::vector<ReferenceDraw> reference_draws_;

@@ -1,8 +1,8 @@
 // What the turntable and the viewer animate and draw, on the GPU path: a character (a glTF
 // model, or the embedded default asset) through the character layer, optionally with a
-// mass-spring jiggle on its skeleton, or the RBF bend of the refinement experiment's Table 1.
-// A scene owns GL objects: create, update and destroy it with its context current, before the
-// Renderer.
+// mass-spring jiggle or an FEM body on its skeleton, or the RBF bend of the refinement experiment's
+// Table 1. A scene owns GL objects: create, update and destroy it with its context current, before
+// the Renderer.
 #pragma once
 
 #include <cstdint>
@@ -73,10 +73,12 @@ public:
 enum class SceneController : std::uint8_t {
     skeleton,  // the skin drives the lattice (the character layer's default stack)
     jiggle,    // a mass-spring layered on the skeleton: secondary motion
+    fem,       // a co-rotational FEM of the body on the skeleton, retargeted through DMFFD
     rbf_bend,  // no model: the cube and bookcase of Table 1 bent by an RBF on the corners
 };
 const char* to_string(SceneController controller);
-std::optional<SceneController> parse_controller(std::string_view name);  // "rbf-bend", "jiggle"
+// "rbf-bend", "jiggle", "fem"
+std::optional<SceneController> parse_controller(std::string_view name);
 
 struct SceneOptions {
     std::optional<std::filesystem::path> model;  // none: the embedded default asset (walker)

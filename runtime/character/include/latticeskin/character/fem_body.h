@@ -1,0 +1,40 @@
+// Offline: the FEM body (control/fem.h, paper §6.5) of a character's skin lattice, to push on
+// top of its skeletal controller (CharacterInstance::controllers): the volume inside the skin's
+// bind-pose surface, voxelised into tetrahedra; the nodes near its bones follow the skeleton
+// (through the skeletal lattice below the FEM), the rest is elastic, with gravity and damping.
+#pragma once
+
+#include <cstdint>
+
+#include "latticeskin/character/character.h"
+#include "latticeskin/common/status.h"
+#include "latticeskin/control/fem.h"
+#include "latticeskin/control/fem_builder.h"
+
+namespace latticeskin::character {
+
+struct CharacterFemOptions {
+    control::FemParams params;  // the material, gravity (model space) and the step
+    // The voxel cubes' edge (of the skin's bind-pose surface, every drawn primitive): the
+    // lattice's cell edge (the smallest of its three) divided by this, so that the nodes
+    // outnumber the control points they weigh on and the retargeting is a least-squares fit
+    // where the surface is, not an under-determined one.
+    double cubes_per_cell = 2.0;
+    // The cubes grow until the body has at most this many nodes (control::VoxelOptions).
+    std::uint32_t max_nodes = 3000;
+    // Nodes this close to a bone (the segment from a skin joint's bind position to a child
+    // joint's; for a joint without children, through the centroid of the vertices it
+    // influences most to twice as far), as a fraction of the skin's bind-pose diagonal, are
+    // pinned to the skeleton.
+    double pin_radius = 0.05;
+};
+
+// The body of skin_lattices()[skin_lattice]: its drawn primitives' triangles in bind space,
+// voxelised; pinned nodes near the skin's bones, and every part of the volume they do not hold
+// (control::anchor_free_parts) pinned whole. Fails when the skin lattice does not exist, on a
+// surface the voxelisation refuses, or on a node outside the skin's lattice (a lattice given
+// to build_with_lattice may not cover the surface).
+Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32_t skin_lattice,
+                                        const CharacterFemOptions& options = {});
+
+}  // namespace latticeskin::character

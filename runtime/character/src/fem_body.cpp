@@ -1,0 +1,97 @@
+#include "latticeskin/character/fem_body.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <glm/matrix.hpp>
+
+namespace latticeskin::character {
+
+Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32_t skin_lattice,
+                                        const CharacterFemOptions& options) {
+    if (skin_lattice >= asset.skin_lattices().size()) {
+        return invalid_argument(format("FEM body: skin lattice %u, the character has %zu",
+                                       skin_lattice, asset.skin_lattices().size()));
+    }
+    if (!(std::isfinite(options.pin_radius) && options.pin_radius >= 0.0 &&
+          std::isfinite(options.cubes_per_cell) && options.cubes_per_cell > 0.0)) {
+        return invalid_argument(
+            format("FEM body: pin radius %g must be finite and >= 0, cubes per cell %g finite "
+                   "and > 0",
+                   options.pin_radius, options.cubes_per_cell));
+    }
+    const SkinLattice& sl = asset.skin_lattices()[skin_lattice];
+    const anim::Model& model = asset.model();
+
+    // The skin's surface in bind space: every drawn primitive on this lattice.
+    std::vector<glm::vec3> positions;
+    std::vector<std::uint32_t> indices;
+    for (const LatticePrimitive& lp : asset.primitives()) {
+        if (lp.skin_lattice != skin_lattice) continue;
+        const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
+        const auto base = static_cast<std::uint32_t>(positions.size());
+        positions.insert(positions.end(), primitive.positions.begin(), primitive.positions.end());
+        for (const std::uint32_t i : primitive.indices)
+            indices.push_back(base + i);
+    }
+    lattice::Aabb surface;
+    for (const std::uint32_t i : indices)
+        surface.extend(glm::dvec3(positions[i]));
+    const glm::dvec3 cell =
+        sl.lattice.region_bounds().extent() / glm::dvec3(sl.lattice.dims().cells());
+    const control::VoxelOptions voxels{
+        std::min({cell.x, cell.y, cell.z}) / options.cubes_per_cell / glm::length(surface.extent()),
+        options.max_nodes};
+    Result<control::TetMesh> mesh = control::voxel_tetrahedra(positions, indices, voxels);
+    if (!mesh) return Status(mesh.status()).with_context(format("skins[%u]: ", sl.skin));
+
+    // Bones in bind space: from each joint's bind position to each child joint's; a joint
+    // without children in the skin (a hand, a head, a tail) has no next joint to end at, so its
+    // bone runs through the centroid of the vertices it influences most, to twice as far (the
+    // far end of a limb-like part).
+    const anim::Skin& skin = model.skins[sl.skin];
+    std::vector<std::int32_t> skin_index(model.skeleton.joint_count(), -1);
+    for (std::uint32_t j = 0; j < skin.joint_count(); ++j)
+        skin_index[skin.joints[j]] = static_cast<std::int32_t>(j);
+    const auto bind_position = [&](std::uint32_t j) {
+        return glm::dvec3(glm::inverse(glm::dmat4(skin.inverse_bind_matrices[j]))[3]);
+    };
+    std::vector<glm::dvec3> dominated_sum(skin.joint_count(), glm::dvec3(0.0));
+    std::vector<std::size_t> dominated(skin.joint_count(), 0);
+    for (const LatticePrimitive& lp : asset.primitives()) {
+        if (lp.skin_lattice != skin_lattice) continue;
+        const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
+        const anim::SkinInfluences& influences = primitive.influences;
+        for (std::uint32_t v = 0; v < primitive.vertex_count(); ++v) {
+            const std::uint16_t j = influences.joints[std::size_t(v) * influences.per_vertex];
+            if (j >= skin.joint_count()) continue;
+            dominated_sum[j] += glm::dvec3(primitive.positions[v]);
+            ++dominated[j];
+        }
+    }
+    std::vector<control::Segment> bones;
+    std::vector<std::uint8_t> has_child(skin.joint_count(), 0);
+    for (std::uint32_t j = 0; j < skin.joint_count(); ++j) {
+        const std::int32_t parent = model.skeleton.parents[skin.joints[j]];
+        const std::int32_t parent_in_skin = parent >= 0 ? skin_index[std::size_t(parent)] : -1;
+        if (parent_in_skin < 0) continue;
+        has_child[std::size_t(parent_in_skin)] = 1;
+        bones.push_back({bind_position(std::uint32_t(parent_in_skin)), bind_position(j)});
+    }
+    for (std::uint32_t j = 0; j < skin.joint_count(); ++j) {
+        if (has_child[j]) continue;
+        const glm::dvec3 at = bind_position(j);
+        const glm::dvec3 centroid = dominated[j] > 0 ? dominated_sum[j] / double(dominated[j]) : at;
+        bones.push_back({at, at + 2.0 * (centroid - at)});
+    }
+    const std::vector<std::uint32_t> near =
+        control::nodes_near_segments(mesh->nodes, bones, options.pin_radius * sl.diagonal);
+    const std::vector<std::uint32_t> pinned = control::anchor_free_parts(*mesh, near);
+    Result<control::FemBody> body =
+        control::FemBody::create(sl.lattice, mesh->nodes, mesh->tetrahedra, pinned, options.params);
+    if (!body) return Status(body.status()).with_context(format("skins[%u]: ", sl.skin));
+    return body;
+}
+
+}  // namespace latticeskin::character
