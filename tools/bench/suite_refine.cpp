@@ -261,7 +261,9 @@ void run_refine_suite(Json& out) {
     out["uniform_build_s"] = uniform_build_seconds;
     Json rows = Json::object();
     for (const scenarios::Table1Row& row : *table)
-        rows[row.model] = {{"undeformed", row.undeformed}, {"deformed", row.deformed}};
+        rows[row.model] = {{"undeformed", row.undeformed},
+                           {"deformed", row.deformed},
+                           {"added_histogram", row.added_histogram}};
     out["table1"] = rows;
 }
 
