@@ -67,6 +67,7 @@ bool run_fem(Json& out) {
     // The skeleton alone drives the instance's lattice; the FEM runs beside it, as it would on
     // top of it in the stack (FemController::update: advance, then retarget).
     character::CharacterInstance instance(asset);
+    if (!instance.animation().animator().play(0).ok()) return false;
     control::FemSimulation simulation(body);
     control::DmffdWorkspace workspace(body->solver());
     const double h = body->params().time_step;

@@ -4,6 +4,15 @@
 // each one's largest deviation from the exactly deformed surface at the most bent frame; and
 // the Table 1 counts.
 //
+// Figs. 6-7, what the two boundary policies cost ("policies": "split" and "resubdivide"): on the
+// same tube with the same options bent from rest to the most bent frame in one update, and on
+// CesiumMan (../shared) through the character layer (its default refinement options) over its
+// clip, the output triangles, the splits the criterion
+// asked for against the closure splits the resubdivide policy adds to boundary triangles (Fig.
+// 7's cascade) and the balance splits of coarser neighbours, and the minimum angles of the new
+// triangles (those with a refinement midpoint), in rest space: how many slivers the split
+// policy's three-way cuts (Fig. 6c) make. All from RefineInstance's public output and stats.
+//
 // Per frame, adaptive = RefineInstance::update + deform_vertices of its output; uniform =
 // deform_vertices of the uniformly subdivided mesh (its topology never changes). The exact
 // surface is Eq. 1 applied to the input's rest triangles: each output triangle is sampled on a
@@ -17,6 +26,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <latticeskin/character/character.h>
+#include <latticeskin/gltf/import.h>
 #include <latticeskin/lattice/evaluate.h>
 #include <latticeskin/refine/refine_instance.h>
 #include <latticeskin/scenarios/bend.h>
@@ -120,6 +131,127 @@ double max_deviation(const lattice::Lattice& lattice, std::span<const glm::dvec3
         }
     }
     return worst;
+}
+
+// Smallest interior angle of a triangle, degrees.
+double min_angle_degrees(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+    const auto angle = [](const glm::dvec3& p, const glm::dvec3& q, const glm::dvec3& r) {
+        const glm::dvec3 u = q - p, v = r - p;
+        return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+    };
+    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)}) * 57.29577951308232;
+}
+
+// What a boundary policy did, summed over updates.
+struct PolicyTally {
+    double triangles = 0.0;  // output triangles, summed over the sampled states
+    std::uint32_t states = 0;
+    std::uint64_t splits = 0, forced = 0, closure = 0;
+    std::vector<double> min_angles;  // of new triangles, every sampled state
+
+    void add_update(const refine::RefineStats& stats) {
+        splits += stats.splits;
+        forced += stats.forced_splits;
+        closure += stats.closure_splits;
+    }
+    // The output's new triangles: those with a vertex beyond the input's corners.
+    void add_state(const refine::RefineInstance& refined) {
+        triangles += refined.triangle_count();
+        ++states;
+        const std::uint32_t corners = refined.mesh().corner_count();
+        const std::span<const refine::RefineVertex> vertices = refined.vertices();
+        const std::span<const std::uint32_t> indices = refined.indices();
+        for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+            if (indices[t] < corners && indices[t + 1] < corners && indices[t + 2] < corners)
+                continue;
+            min_angles.push_back(
+                min_angle_degrees(glm::dvec3(vertices[indices[t]].rest_position),
+                                  glm::dvec3(vertices[indices[t + 1]].rest_position),
+                                  glm::dvec3(vertices[indices[t + 2]].rest_position)));
+        }
+    }
+    Json json() const {
+        const std::uint64_t criterion = splits - forced - closure;
+        std::vector<std::uint64_t> histogram(6, 0);  // 10-degree bins, 0 .. 60
+        std::size_t slivers = 0;
+        for (const double a : min_angles) {
+            ++histogram[std::min<std::size_t>(5, static_cast<std::size_t>(a / 10.0))];
+            slivers += a < 10.0;
+        }
+        Json j;
+        j["triangles"] = states > 0 ? triangles / states : 0.0;
+        j["splits"] = splits;
+        // A closure split may split a triangle the criterion would have split later in the
+        // same update, so the criterion's count depends on the policy too.
+        j["criterion_splits"] = criterion;
+        j["closure_splits"] = closure;
+        j["forced_splits"] = forced;
+        j["closure_splits_per_criterion_split"] = criterion > 0 ? double(closure) / criterion : 0.0;
+        j["forced_splits_per_criterion_split"] = criterion > 0 ? double(forced) / criterion : 0.0;
+        j["new_triangles"] = states > 0 ? double(min_angles.size()) / states : 0.0;
+        j["new_min_angle_histogram_deg"] = histogram;  // [0,10), [10,20), ... [50,60]
+        j["new_sliver_fraction"] = min_angles.empty() ? 0.0 : double(slivers) / min_angles.size();
+        j["new_min_angle_deg"] =
+            min_angles.empty() ? 0.0 : *std::min_element(min_angles.begin(), min_angles.end());
+        j["new_median_min_angle_deg"] = min_angles.empty() ? 0.0 : median(min_angles);
+        return j;
+    }
+};
+
+// The tube from rest to `bent` in one update.
+Json tube_policy(const refine::RefineMesh& mesh, refine::RefineOptions options,
+                 refine::BoundaryPolicy policy, std::span<const glm::vec3> rest,
+                 std::span<const glm::vec3> bent) {
+    options.boundary = policy;
+    Result<refine::RefineInstance> instance = refine::RefineInstance::create(mesh, options);
+    if (!instance) return Json{{"skipped", instance.status().message()}};
+    PolicyTally tally;
+    if (!instance->update(rest).ok() || !instance->update(bent).ok())
+        return Json{{"skipped", "an update failed"}};
+    tally.add_update(instance->stats());
+    tally.add_state(*instance);
+    Json j = tally.json();
+    j["input_triangles"] = mesh.triangle_count();
+    return j;
+}
+
+// CesiumMan's clip through the character layer (its default refinement options but for the
+// policy), 60 frames, every lattice primitive refined.
+Json cesium_man_policy(refine::BoundaryPolicy policy) {
+    const std::optional<std::filesystem::path> shared = shared_dir();
+    if (!shared) return Json{{"skipped", "../shared not found"}};
+    Result<anim::Model> model =
+        gltf::import_file(*shared / "assets/gltf/CesiumMan/glTF/CesiumMan.gltf");
+    if (!model) return Json{{"skipped", model.status().message()}};
+    character::CharacterOptions options;
+    options.refine.boundary = policy;
+    Result<character::CharacterAsset> built = character::CharacterAsset::build(
+        std::make_shared<const anim::Model>(std::move(model).value()), options);
+    if (!built) return Json{{"skipped", built.status().message()}};
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    character::CharacterInstance instance(asset);
+    if (!instance.animation().animator().play(0).ok())
+        return Json{{"skipped", "CesiumMan's clip does not play"}};
+    const double duration = asset->model().clips.empty() ? 0.0 : asset->model().clips[0].duration;
+    constexpr int clip_frames = 60;
+    PolicyTally tally;
+    std::uint32_t input_triangles = 0;
+    for (std::uint32_t lp = 0; lp < asset->primitives().size(); ++lp)
+        input_triangles += asset->primitives()[lp].refine_mesh.triangle_count();
+    for (int f = 0; f < clip_frames; ++f) {
+        if (!instance.update(float(duration / clip_frames)).ok())
+            return Json{{"skipped", "an update failed"}};
+        for (std::uint32_t lp = 0; lp < asset->primitives().size(); ++lp) {
+            const refine::RefineInstance* refined = instance.refinement(lp);
+            if (refined == nullptr) continue;
+            tally.add_update(refined->stats());
+            tally.add_state(*refined);
+        }
+    }
+    Json j = tally.json();
+    j["input_triangles"] = input_triangles;
+    j["frames"] = clip_frames;
+    return j;
 }
 
 }  // namespace
@@ -265,6 +397,17 @@ void run_refine_suite(Json& out) {
                            {"deformed", row.deformed},
                            {"added_histogram", row.added_histogram}};
     out["table1"] = rows;
+
+    // Figs. 6-7: the boundary policies, on the tube at its most bent frame and on CesiumMan.
+    Json policies;
+    for (const refine::BoundaryPolicy policy :
+         {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+        Json p;
+        p["tube"] = tube_policy(*mesh, options, policy, poses[0], poses[peak_frame]);
+        p["cesium_man"] = cesium_man_policy(policy);
+        policies[refine::to_string(policy)] = p;
+    }
+    out["policies"] = policies;
 }
 
 }  // namespace latticeskin::bench
