@@ -18,10 +18,12 @@ namespace {
 constexpr std::size_t max_fem_elements = std::size_t(1) << 24;
 // Steps of up to 1e-9 h short of a whole number still count (accumulated 1/60 s frames).
 constexpr double step_slack = 1e-9;
-// Rotation extraction: iterations per step (warm-started, it usually needs one or two) and the
-// rotation angle below which it has converged.
-constexpr int rotation_iterations = 16;
-constexpr double rotation_converged = 1e-12;
+// Rotation extraction: at most a few iterations per step (its convergence is linear, and it is
+// warm-started from the previous step, so a rotation that is not yet exact keeps converging over
+// the following steps; a static equilibrium is reached with exact rotations), and the angle
+// below which it has converged.
+constexpr int rotation_iterations = 4;
+constexpr double rotation_converged = 1e-9;
 
 bool finite(const glm::dvec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);

@@ -84,8 +84,9 @@ struct FemParams {
 // any node (at the lattice's rim, or near a limb thinner than a cube) would otherwise move far
 // for a tiny gain at the nodes and drag the surface vertices beyond the nodes with it. With it,
 // such control points stay with the layer below (the skeleton); well-determined ones are
-// changed by about 1e-5 of their own influence. Measured on the walker (bench "control"): the
-// surface then moves about as far as the nodes do, not 180 times as far as with 1e-8.
+// changed by about 1e-5 of their own influence. Measured on the walker with a coarse body (269
+// nodes, fewer than the control points they weigh on): with 1e-8 its surface moved 180 times as
+// far from the skeleton's as the nodes did, with 1e-5 1.2 times.
 inline constexpr double fem_retarget_regularization = 1e-5;
 
 // Immutable, shared by instances.
