@@ -515,12 +515,13 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
         const lattice::Embedding& e = s.embedding_of(v);
         return e.inside() ? lattice::evaluate_ffd(s.dims, control_points, e) : s.rest_of(v);
     };
-    const auto report = [&](std::uint32_t root, std::uint32_t level, const lattice::Embedding& c,
-                            const std::array<std::uint32_t, 3>& v, std::uint16_t flags,
-                            bool refinable) {
+    const auto report = [&](std::uint32_t root, std::uint32_t level, std::uint32_t node,
+                            const lattice::Embedding& c, const std::array<std::uint32_t, 3>& v,
+                            std::uint16_t flags, bool refinable) {
         LeafReport r;
         r.root = root;
         r.level = level;
+        r.node = node;
         if (refinable) {
             const glm::vec3 mean = (deformed(v[0]) + deformed(v[1]) + deformed(v[2])) / 3.0f;
             r.error = glm::length(lattice::evaluate_ffd(s.dims, control_points, c) - mean);
@@ -547,7 +548,8 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
         const bool refinable = root.state == RootState::refinable;
         const std::uint32_t id = s.root_node[t];
         if (id == detail::none) {
-            report(t, 0, root.centroid, root.corners, s.root_flags[t], refinable);
+            report(t, 0, detail::root_tag | t, root.centroid, root.corners, s.root_flags[t],
+                   refinable);
             continue;
         }
         std::vector<std::uint32_t> stack{id};
@@ -561,8 +563,8 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
                 continue;
             }
             const std::uint16_t flags = node.level == 0 ? s.root_flags[t] : node.flags;
-            report(t, node.level, node.level == 0 ? root.centroid : node.centroid, node.v, flags,
-                   refinable);
+            report(t, node.level, node.level == 0 ? (detail::root_tag | t) : n,
+                   node.level == 0 ? root.centroid : node.centroid, node.v, flags, refinable);
         }
     }
     return {};
