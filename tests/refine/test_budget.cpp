@@ -93,28 +93,35 @@ TEST_CASE("a budgeted update reaches the unbudgeted decisions on a still pose wi
         CHECK(unbounded.stats().splits == 0);  // one update reached its fixed point
         check_converged(unbounded, pose);
 
-        for (const std::uint32_t budget : {1u, 7u, 64u}) {
+        for (const auto& [budget, period] :
+             {std::pair{1u, 1u}, std::pair{7u, 1u}, std::pair{64u, 1u}, std::pair{16u, 4u}}) {
             CAPTURE(budget);
+            CAPTURE(period);
             options.evaluation_budget = budget;
+            options.sweep_period = period;
             refine::RefineInstance bounded = make(*rig->mesh, options);
             const std::uint32_t bound = bounded.converge_frames_bound();
-            std::uint32_t frames = 0;
+            std::uint32_t frames = 0, quiet = 0;
             for (; frames < bound; ++frames) {
                 REQUIRE(bounded.update(pose).ok());
                 CHECK(bounded.stats().evaluated_nodes <= budget);
-                if (bounded.stats().deferred_nodes == 0 && bounded.stats().splits == 0 &&
-                    bounded.stats().merges == 0 && frames > 0)
-                    break;
+                // Still for a whole period: every slab had nothing left to do.
+                quiet = bounded.stats().deferred_nodes == 0 && bounded.stats().splits == 0 &&
+                                bounded.stats().merges == 0 && frames > 0
+                            ? quiet + 1
+                            : 0;
+                if (quiet == period) break;
             }
-            MESSAGE("budget " << budget << ": " << frames << " updates (bound " << bound << "), "
-                              << bounded.triangle_count() << " triangles, unbounded "
-                              << unbounded.triangle_count());
+            MESSAGE("budget " << budget << ", period " << period << ": " << frames
+                              << " updates (bound " << bound << ")");
             CHECK(frames < bound);
             CHECK(geometric_triangles(bounded) == geometric_triangles(unbounded));
             check_converged(bounded, pose);
-            // Converged means still: another update does no work.
-            REQUIRE(bounded.update(pose).ok());
-            CHECK(bounded.stats().visited_lists == 0);
+            // Converged means still: another period of updates does no work.
+            for (std::uint32_t f = 0; f < period; ++f) {
+                REQUIRE(bounded.update(pose).ok());
+                CHECK(bounded.stats().visited_lists == 0);
+            }
         }
     }
 }

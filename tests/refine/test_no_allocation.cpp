@@ -25,6 +25,9 @@ TEST_CASE("update and deform_output allocate nothing once the instance exists") 
             refine::RefineOptions options;
             options.threshold = 5e-4;
             options.boundary = policy;
+            // Budgets and slabs too: the resubdivide runs look at one slab of two per update.
+            options.evaluation_budget = policy == refine::BoundaryPolicy::split ? 0 : 512;
+            options.sweep_period = policy == refine::BoundaryPolicy::split ? 1 : 2;
             Result<refine::RefineInstance> instance =
                 refine::RefineInstance::create(*rig->mesh, options);
             REQUIRE(instance.ok());
@@ -40,8 +43,9 @@ TEST_CASE("update and deform_output allocate nothing once the instance exists") 
             std::uint64_t splits = 0, merges = 0;
 
             const long before = test::allocation_count();
-            for (int frame = 0; frame <= 60; ++frame) {
-                bend.angle = 1.6 * std::sin(3.14159265358979 * frame / 30.0);
+            // The bend and back, then still frames (merges across slabs take a look per level).
+            for (int frame = 0; frame <= 80; ++frame) {
+                bend.angle = frame < 60 ? 1.6 * std::sin(3.14159265358979 * frame / 30.0) : 0.0;
                 scenarios::bend_points(bend, rig->lattice.rest_points(), points);
                 if (!instance->update(points).ok()) break;
                 const std::size_t n = instance->vertex_count();

@@ -587,11 +587,14 @@ TEST_CASE("the bounds change no decision: same output as evaluating Eq. 1 everyw
     for (const Case& c : cases) {
         const TriangleMesh& m = c.mesh;
         const auto rig = test::make_rig(m, {6, 9, 6});
-        for (const refine::BoundaryPolicy policy :
-             {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+        for (const auto& [policy, period] : {std::pair{refine::BoundaryPolicy::split, 1u},
+                                             std::pair{refine::BoundaryPolicy::resubdivide, 1u},
+                                             std::pair{refine::BoundaryPolicy::split, 3u}}) {
+            CAPTURE(period);
             refine::RefineOptions options;
             options.threshold = 2e-4;
             options.boundary = policy;
+            options.sweep_period = period;  // slabs: the same looks, with and without bounds
             refine::RefineInstance bounded = make_instance(*rig->mesh, options);
             options.use_bounds = false;
             refine::RefineInstance exact = make_instance(*rig->mesh, options);
@@ -617,7 +620,7 @@ TEST_CASE("the bounds change no decision: same output as evaluating Eq. 1 everyw
                     << ": Eq. 1 at " << bounded_evaluations << " centroids with the bounds, "
                     << exact_evaluations << " without");
             CHECK(bounded_evaluations < exact_evaluations);
-            if (c.smooth) CHECK(3 * bounded_evaluations < exact_evaluations);
+            if (c.smooth && period == 1) CHECK(3 * bounded_evaluations < exact_evaluations);
         }
     }
 }

@@ -39,8 +39,9 @@ struct Totals {
 // 50 deformations in sequence (so refinement and coarsening both happen), each checked.
 Totals run_deformations(const lattice::Lattice& lattice, const refine::RefineMesh& mesh,
                         double expected_area, long expected_euler, refine::BoundaryPolicy policy,
-                        std::uint64_t seed) {
+                        std::uint64_t seed, std::uint32_t period = 1) {
     refine::RefineOptions options;
+    options.sweep_period = period;
     options.threshold = 1e-3;
     options.max_depth = 3;
     options.boundary = policy;
@@ -112,6 +113,23 @@ TEST_CASE("closed meshes stay watertight under 50 random smooth deformations, bo
             CHECK(totals.forced_splits > 0);
             if (policy == refine::BoundaryPolicy::resubdivide) CHECK(totals.closure_splits > 0);
             if (policy == refine::BoundaryPolicy::split) CHECK(totals.closure_splits == 0);
+        }
+    }
+}
+
+TEST_CASE("watertight when each update looks at one slab of the lattice (sweep period 3)") {
+    for (const Closed& closed : closed_meshes()) {
+        const auto rig = test::make_rig(closed.mesh, {6, 6, 7});
+        const test::Topology input =
+            test::check_topology(rig->mesh->corners(), closed.mesh.indices);
+        for (const refine::BoundaryPolicy policy :
+             {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
+            CAPTURE(closed.name);
+            const Totals totals =
+                run_deformations(rig->lattice, *rig->mesh, test::rest_area(closed.mesh),
+                                 input.euler(), policy, 13, 3);
+            CHECK(totals.refined_poses >= 40);
+            CHECK(totals.merges > 0);
         }
     }
 }

@@ -82,6 +82,7 @@ Result<Crowd> make_crowd(const std::shared_ptr<const character::CharacterAsset>&
         crowd.pool = std::move(pool).value();
     }
     character::InstanceOptions options;
+    options.refinement = refine;
     options.refinement_pool = crowd.pool.get();
     crowd.instances.reserve(grid * grid);
     const std::size_t clips = asset->model().clips.size();
@@ -184,11 +185,12 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
         out["skipped"] = lone_pool.status().message();
         return;
     }
-    character::InstanceOptions pooled;
+    character::InstanceOptions pooled, plain_options;
     pooled.refinement_pool = lone_pool->get();
+    plain_options.refinement = false;
     {
         const std::size_t before = heap_bytes();
-        character::CharacterInstance plain(asset, pooled);
+        character::CharacterInstance plain(asset, plain_options);
         out["instance_heap_without_refinement_kib"] = double(heap_bytes() - before) / 1024.0;
     }
     out["instance_construct_us"] = median_seconds(21,

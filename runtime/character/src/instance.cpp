@@ -45,13 +45,14 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     morphed_normals_.resize(largest_direct);
 
     const CharacterOptions& asset_options = asset_->options();
-    if (!asset_options.refinement) lod_.mode = RefinementLod::Mode::off;
+    refinable_ = asset_options.refinement && options.refinement;
+    if (!refinable_) lod_.mode = RefinementLod::Mode::off;
     lod_.threshold = asset_options.refine.threshold;
     lod_.max_depth = asset_options.refine.max_depth;
     thresholds_.assign(asset_->primitives().size(), lod_.threshold);
     budget_shares_.assign(asset_->primitives().size(), 0);
-    pool_ = options.refinement_pool;
-    if (asset_options.refinement && pool_ == nullptr) {
+    pool_ = options.refinement ? options.refinement_pool : nullptr;
+    if (refinable_ && pool_ == nullptr) {
         // The options were validated when the asset was built or loaded.
         Result<RefinementSlot> slot = make_refinement_slot(*asset_);
         assert(slot.ok());
@@ -80,6 +81,7 @@ CharacterInstance& CharacterInstance::operator=(CharacterInstance&& other) noexc
     morphed_positions_ = std::move(other.morphed_positions_);
     morphed_normals_ = std::move(other.morphed_normals_);
     stacks_ = std::move(other.stacks_);
+    refinable_ = other.refinable_;
     lod_ = other.lod_;
     pixels_per_unit_ = other.pixels_per_unit_;
     pool_ = other.pool_;
@@ -95,8 +97,10 @@ CharacterInstance& CharacterInstance::operator=(CharacterInstance&& other) noexc
 
 Status CharacterInstance::set_refinement_lod(const RefinementLod& lod) {
     LATTICESKIN_RETURN_IF_ERROR(validate(lod));
-    if (!asset_->options().refinement && lod.mode != RefinementLod::Mode::off) {
-        return invalid_argument("refinement lod: the asset was built without refinement");
+    if (!refinable_ && lod.mode != RefinementLod::Mode::off) {
+        return invalid_argument(asset_->options().refinement
+                                    ? "refinement lod: the instance was made without refinement"
+                                    : "refinement lod: the asset was built without refinement");
     }
     if (lod.max_depth > asset_->options().refine.max_depth) {
         return invalid_argument(format("refinement lod: max_depth %u exceeds the asset's %u",

@@ -55,17 +55,18 @@ template void neighbourhood_max<float>(const glm::uvec3&, std::span<const float>
 template void neighbourhood_max<std::uint8_t>(const glm::uvec3&, std::span<const std::uint8_t>,
                                               std::span<std::uint8_t>, std::span<std::uint8_t>);
 
-CellBounds::CellBounds(const lattice::LatticeDims& dims)
-    : dims_(dims),
-      stencils_(dims.point_count() * stencil_count, 0.0f),
-      coordinates_(3 * dims.point_count(), 0.0f),
-      k_(dims.cell_count(), 0.0f),
-      k_near_(dims.cell_count(), 0.0f),
-      scratch_(dims.cell_count(), 0.0f) {}
+CellBounds::CellBounds(const lattice::LatticeDims& largest)
+    : largest_(largest),
+      plane_(largest.point_count(), 0.0f),
+      coordinates_(3 * largest.point_count(), 0.0f),
+      rows_(3 * std::size_t(largest.cell_count()), 0.0f),
+      k_(largest.cell_count(), 0.0f),
+      k_near_(largest.cell_count(), 0.0f),
+      scratch_(largest.cell_count(), 0.0f) {}
 
 std::size_t CellBounds::bytes() const {
-    return (stencils_.capacity() + coordinates_.capacity() + k_.capacity() + k_near_.capacity() +
-            scratch_.capacity()) *
+    return (plane_.capacity() + coordinates_.capacity() + rows_.capacity() + k_.capacity() +
+            k_near_.capacity() + scratch_.capacity()) *
            sizeof(float);
 }
 
@@ -90,12 +91,10 @@ void window_max(std::span<float> plane, std::size_t stride, int width) {
 
 }  // namespace
 
-void CellBounds::update(std::span<const glm::vec3> points) {
-    const std::size_t count = dims_.point_count();
-    const std::size_t sj = dims_.nx, sk = std::size_t(dims_.nx) * dims_.ny;
-    const auto plane = [&](int st) {
-        return std::span<float>(stencils_).subspan(std::size_t(st) * count, count);
-    };
+void CellBounds::update(const lattice::LatticeDims& dims, std::span<const glm::vec3> points) {
+    const std::size_t count = dims.point_count();
+    const std::uint32_t cells = dims.cell_count();
+    const std::size_t sj = dims.nx, sk = std::size_t(dims.nx) * dims.ny;
     // Coordinates as three planes, then each stencil as one flat loop over the points (which
     // the compiler vectorises). A stencil at a point where it leaves the grid wraps into the
     // next row or layer; no cell's window reads such a point (a cell based at (ci,cj,ck) reads
@@ -107,11 +106,20 @@ void CellBounds::update(std::span<const glm::vec3> points) {
         for (int a = 0; a < 3; ++a)
             coordinate[a][p] = points[p][a];
     }
+    std::fill_n(rows_.begin(), 3 * std::size_t(cells), 0.0f);
     // Second differences c[p+2a] - 2c[p+a] + c[p]; mixed ones c[p+a+b] - c[p+a] - c[p+b] + c[p].
     const std::size_t steps[stencil_count][2] = {{1, 0},  {sj, 0}, {sk, 0},
                                                  {1, sj}, {1, sk}, {sj, sk}};
+    // Window of each stencil within a cell's 4x4x4 block: 2 along a second difference's axis,
+    // 3 along a mixed difference's axes, 4 elsewhere; separable, one axis at a time.
+    static constexpr int window[stencil_count][3] = {{2, 4, 4}, {4, 2, 4}, {4, 4, 2},
+                                                     {3, 3, 4}, {3, 4, 3}, {4, 3, 3}};
+    // The rows of K each stencil's maximum adds to: xx to x, xy to x and y, and so on.
+    static constexpr int row_of[stencil_count][2] = {{0, -1}, {1, -1}, {2, -1},
+                                                     {0, 1},  {0, 2},  {1, 2}};
+    const std::span<float> plane = std::span<float>(plane_).first(count);
+    float* const out = plane.data();
     for (int st = 0; st < stencil_count; ++st) {
-        float* const out = plane(st).data();
         const std::size_t a = steps[st][0], b = steps[st][1];
         const std::size_t reach = b == 0 ? 2 * a : a + b;
         const std::size_t n = count > reach ? count - reach : 0;
@@ -121,41 +129,44 @@ void CellBounds::update(std::span<const glm::vec3> points) {
         const float weight[4] = {1.0f, -2.0f, 1.0f, 0.0f};
         const float mixed[4] = {1.0f, -1.0f, -1.0f, 1.0f};
         const float* const w = b == 0 ? weight : mixed;
-        for (std::size_t p = 0; p < n; ++p)
-            out[p] = 0.0f;
         for (int axis = 0; axis < 3; ++axis) {
             const float* __restrict const c0 = coordinate[axis] + shift[0];
             const float* __restrict const c1 = coordinate[axis] + shift[1];
             const float* __restrict const c2 = coordinate[axis] + shift[2];
             const float* __restrict const c3 = coordinate[axis] + shift[3];
             const float w0 = w[0], w1 = w[1], w2 = w[2], w3 = w[3];
-            for (std::size_t p = 0; p < n; ++p) {
-                const float d = w0 * c0[p] + w1 * c1[p] + w2 * c2[p] + w3 * c3[p];
-                out[p] += d * d;
+            if (axis == 0) {
+                for (std::size_t p = 0; p < n; ++p) {
+                    const float d = w0 * c0[p] + w1 * c1[p] + w2 * c2[p] + w3 * c3[p];
+                    out[p] = d * d;
+                }
+            } else {
+                for (std::size_t p = 0; p < n; ++p) {
+                    const float d = w0 * c0[p] + w1 * c1[p] + w2 * c2[p] + w3 * c3[p];
+                    out[p] += d * d;
+                }
             }
         }
         for (std::size_t p = n; p < count; ++p)
             out[p] = 0.0f;
+        window_max(plane, 1, window[st][0]);
+        window_max(plane, sj, window[st][1]);
+        window_max(plane, sk, window[st][2]);
+        for (std::uint32_t c = 0; c < cells; ++c) {
+            const float m = std::sqrt(out[dims.cell_base_point(c)]);
+            for (const int row : row_of[st]) {
+                if (row >= 0) rows_[3 * std::size_t(c) + std::size_t(row)] += m;
+            }
+        }
     }
-    // Window of each stencil within a cell's 4x4x4 block: 2 along a second difference's axis,
-    // 3 along a mixed difference's axes, 4 elsewhere; separable, one axis at a time.
-    static constexpr int window[stencil_count][3] = {{2, 4, 4}, {4, 2, 4}, {4, 4, 2},
-                                                     {3, 3, 4}, {3, 4, 3}, {4, 3, 3}};
-    for (int st = 0; st < stencil_count; ++st) {
-        window_max(plane(st), 1, window[st][0]);
-        window_max(plane(st), sj, window[st][1]);
-        window_max(plane(st), sk, window[st][2]);
-    }
-    const std::uint32_t cells = dims_.cell_count();
     for (std::uint32_t c = 0; c < cells; ++c) {
-        const std::size_t base = dims_.cell_base_point(c);
-        float m[stencil_count];
-        for (int st = 0; st < stencil_count; ++st)
-            m[st] = std::sqrt(stencils_[st * count + base]);
-        k_[c] = std::max({m[xx] + m[xy] + m[xz], m[xy] + m[yy] + m[yz], m[xz] + m[yz] + m[zz]});
+        const float* r = &rows_[3 * std::size_t(c)];
+        k_[c] = std::max({r[0], r[1], r[2]});
     }
-    neighbourhood_max<float>(dims_.cells(), k_, k_near_, scratch_);
-    k_global_ = cells == 0 ? 0.0f : *std::max_element(k_.begin(), k_.end());
+    neighbourhood_max<float>(dims.cells(), std::span<const float>(k_).first(cells),
+                             std::span<float>(k_near_).first(cells),
+                             std::span<float>(scratch_).first(cells));
+    k_global_ = cells == 0 ? 0.0f : *std::max_element(k_.begin(), k_.begin() + cells);
 }
 
 }  // namespace latticeskin::refine::detail

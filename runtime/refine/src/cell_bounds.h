@@ -1,5 +1,5 @@
-// The per-cell bound on Eq. 1's non-affinity that lets update() skip whole cells (see
-// refine_instance.h, "Per-frame work").
+// The per-cell bound on Eq. 1's non-affinity that lets an update skip whole cells (see
+// docs/refinement.md, "Bounds").
 //
 // Within cell (ci,cj,ck), with P the 4x4x4 control points,
 //   d2q/ds2  = sum over l in {0,1}, m, n of (P[l+2]-2P[l+1]+P[l])_mn (1-s or s) Bm(t) Bn(u),
@@ -22,13 +22,17 @@ namespace latticeskin::refine::detail {
 
 class CellBounds {
 public:
-    explicit CellBounds(const lattice::LatticeDims& dims);
+    // Room for any lattice of at most `largest`'s points and cells.
+    explicit CellBounds(const lattice::LatticeDims& largest);
 
-    // Recomputes K for every cell, then the largest K over each cell's 3x3x3 neighbourhood and
-    // over all cells. K is a seminorm of the points (zero for any affine image of the grid,
-    // K(a + b) <= K(a) + K(b)), so applied to a displacement it bounds how much the criterion
-    // can change. Cost: a few passes over the control points (separable window maxima).
-    void update(std::span<const glm::vec3> points);
+    // Recomputes K for every cell of a lattice of `dims` whose control points (or a
+    // displacement of them) are `points`, then the largest K over each cell's 3x3x3
+    // neighbourhood and over all cells. K is a seminorm of the points (zero for any affine
+    // image of the grid, K(a + b) <= K(a) + K(b)), so applied to a displacement it bounds how
+    // much the criterion can change. Cost: a few passes over the control points (separable
+    // window maxima), one stencil at a time.
+    void update(const lattice::LatticeDims& dims, std::span<const glm::vec3> points);
+    void update(std::span<const glm::vec3> points) { update(largest_, points); }
 
     float cell(std::uint32_t cell) const { return k_[cell]; }
     // The largest K of the cells within one of `cell` on every axis.
@@ -38,13 +42,12 @@ public:
     std::size_t bytes() const;
 
 private:
-    lattice::LatticeDims dims_;
-    // Per stencil (xx, yy, zz, xy, xz, yz), one value per control point: the squared norm of
-    // that difference starting at the point (zero where it leaves the grid); then, in place,
-    // its maximum over the window a cell based at the point reads.
-    std::vector<float> stencils_;
-    std::vector<float> coordinates_;  // the points as three planes
-    std::vector<float> k_, k_near_, scratch_;
+    lattice::LatticeDims largest_;
+    // One stencil's squared difference norms, one per control point, then in place their
+    // maximum over the window a cell based at the point reads; the points as three planes.
+    std::vector<float> plane_, coordinates_;
+    // Per cell: the three row sums of the stencils' maxima, K, its neighbourhood maximum.
+    std::vector<float> rows_, k_, k_near_, scratch_;
     float k_global_ = 0.0f;
 };
 

@@ -34,9 +34,12 @@ std::uint32_t RefineState::element_level(std::uint32_t element) const {
     return element & root_tag ? 0 : nodes[element].level;
 }
 
-const glm::vec3& RefineState::deformed_geo(std::uint32_t g) {
+// Cached for vertices of the lists the update looks at (their cells' motion is current);
+// others are evaluated afresh.
+glm::vec3 RefineState::deformed_geo(std::uint32_t g, bool cached) {
     const lattice::Embedding& e = geo_embedding(g);
     assert(e.inside());
+    if (!cached) return lattice::evaluate_ffd(dims, control_points, e);
     if (stamp[g] == 0 || stamp[g] < bounds.last_moved(e.cell)) {
         deformed[g] = lattice::evaluate_ffd(dims, control_points, e);
         stamp[g] = frame;
@@ -46,19 +49,21 @@ const glm::vec3& RefineState::deformed_geo(std::uint32_t g) {
 }
 
 // The criterion lies in [low, high]: high = K spread / 6 from the list's curvature bound and,
-// since its last exact evaluation e0, within e0 -/+ (motion now - motion then) spread / 6. Without
-// bounds, an evaluation is known while no cell near the list has moved since (its reference
-// motion holds the frame it was made in).
+// since its last exact evaluation e0, within e0 -/+ (motion now - motion then) spread / 6.
+// Without bounds for the list, an evaluation is known while no cell near the list has moved
+// since (its reference motion holds the frame it was made in). Of a list this update does not
+// look at, nothing is known.
 RefineState::Interval RefineState::interval(std::uint32_t element) const {
     const ElementData d = element_data(*this, element);
     const RootTriangle& root = mesh->roots()[d.root];
+    if (!bounds.current(root.list)) return {};
     const bool known = (d.root_level ? root_flags[d.root] : nodes[d.node].flags) & has_reference;
     const float reference =
         d.root_level ? root_reference_error[d.root] : nodes[d.node].reference_error;
     const double reference_motion =
         d.root_level ? root_reference_motion[d.root] : nodes[d.node].reference_motion;
     Interval result;
-    if (!bounded) {
+    if (!bounded || !bounds.bounded(root.list)) {
         if (known && reference_motion >= double(bounds.changed(root.list)))
             result.low = result.high = reference;
         return result;
@@ -78,15 +83,18 @@ float RefineState::evaluate(std::uint32_t element) {
     const ElementData d = element_data(*this, element);
     const RootTriangle& root = mesh->roots()[d.root];
     const lattice::Embedding& centroid = d.root_level ? root.centroid : nodes[d.node].centroid;
+    const bool current = bounds.current(root.list);
     glm::vec3 mean(0.0f);
     for (int k = 0; k < 3; ++k) {
         const std::uint32_t v = d.root_level ? root.corners[k] : nodes[d.node].v[k];
-        mean += deformed_geo(vertex_geo(v));
+        mean += deformed_geo(vertex_geo(v), current);
     }
     mean *= 1.0f / 3.0f;
     const float error = glm::length(lattice::evaluate_ffd(dims, control_points, centroid) - mean);
     ++stats.evaluated_nodes;
-    const double motion = bounded ? bounds.motion(root.list) : double(frame);
+    if (!current) return error;  // no reference: its list's bounds do not refer to these points
+    const double motion =
+        bounded && bounds.bounded(root.list) ? bounds.motion(root.list) : double(frame);
     if (d.root_level) {
         root_reference_error[d.root] = error;
         root_reference_motion[d.root] = motion;
@@ -101,6 +109,13 @@ float RefineState::evaluate(std::uint32_t element) {
 }
 
 int RefineState::above(std::uint32_t element, float limit) {
+    // A list of another slab (a balance split's children there, a neighbour a merge unblocked)
+    // waits for its own slab's look.
+    const std::uint32_t list = element_list(element);
+    if (!bounds.current(list)) {
+        list_pending[list] = 1;
+        return -1;
+    }
     const Interval range = interval(element);
     if (range.low > limit || range.high <= limit) {
         // Without bounds, only this update's own evaluation decides: not a bounded decision.
@@ -109,7 +124,7 @@ int RefineState::above(std::uint32_t element, float limit) {
     }
     if (evaluations_left == 0) {
         ++stats.deferred_nodes;
-        list_pending[element_list(element)] = 1;
+        list_pending[list] = 1;
         return -1;
     }
     --evaluations_left;

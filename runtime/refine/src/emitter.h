@@ -61,6 +61,8 @@ public:
                   std::uint32_t base_vertices, std::uint32_t vertex_capacity);
     // Back to the roots' triangles (the caller rewrites them) and no added vertex.
     void reset();
+    // Every triangle dirty (for a new user of the output).
+    void mark_all_triangles() { triangle_dirty_.mark_all(0, triangle_count_); }
 
     std::uint32_t base_triangles() const { return base_triangles_; }
     std::uint32_t triangle_count() const { return triangle_count_; }

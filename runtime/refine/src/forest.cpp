@@ -474,7 +474,7 @@ int RefineState::staying_split_neighbours(std::uint32_t id) const {
 // midpoints: a band of split triangles merges as a whole).
 void RefineState::merge_level(std::uint32_t level) {
     merge_round.size = 0;
-    const bool too_deep = level + 1 > settings.max_depth;
+    const bool too_deep = merging_all || level + 1 > settings.max_depth;
     while (merge_heads[level] != none) {
         const std::uint32_t id = merge_heads[level];
         merge_heads[level] = nodes[id].next_merge;
@@ -484,7 +484,7 @@ void RefineState::merge_level(std::uint32_t level) {
         nodes[id].flags |= merge_set;
         merge_round.push(id);
     }
-    if (options.boundary == BoundaryPolicy::resubdivide) {
+    if (options.boundary == BoundaryPolicy::resubdivide && !merging_all) {
         // Each drop re-examines its neighbours in the set: at most three entries per drop.
         auto prune = [&](std::uint32_t id) {
             if (!(nodes[id].flags & merge_set) || staying_split_neighbours(id) < 2) return;
@@ -589,14 +589,8 @@ void RefineState::merge(std::uint32_t id) {
 
 // ---- reset ----
 
-void RefineState::reset_forest() {
-    // Only the mesh's states keep a root from refining; a refused embedding is tried again.
-    for (std::uint32_t r = 0; r < root_count; ++r) {
-        root_node[r] = none;
-        root_flags[r] = mesh->roots()[r].state == RootState::refinable ? 0 : no_split;
-        root_reference_error[r] = 0.0f;
-        root_reference_motion[r] = 0.0;
-    }
+// Every pool full, every root untouched with its input triangle: what create() starts from.
+void RefineState::initialise() {
     free_touched.size = 0;
     for (std::uint32_t id = touched_capacity; id-- > 0;)
         free_touched.push(id);
@@ -609,23 +603,60 @@ void RefineState::reset_forest() {
         n.flags = 0;
         n.children = none;
     }
-    untouch_stack.size = 0;
-    live_nodes = 0;
-    split_counts.fill(0);
-    std::fill(list_splits.begin(), list_splits.end(), 0u);
-    std::fill(list_pending.begin(), list_pending.end(), std::uint8_t(0));
     const std::uint32_t geo_capacity = static_cast<std::uint32_t>(added_rest.size());
     free_geo.size = 0;
     for (std::uint32_t g = geo_capacity; g-- > 0;)
         free_geo.push(welded + g);
-    std::fill(stamp.begin(), stamp.end(), 0u);
+    std::fill(root_node.begin(), root_node.end(), none);
     out.reset();
     const std::span<const RootTriangle> roots = mesh->roots();
     for (std::uint32_t t = 0; t < root_count; ++t)
         out.write(t, roots[t].corners[0], roots[t].corners[1], roots[t].corners[2]);
-    bounds.reset();
     merge_heads.fill(none);
-    settings_changed = true;
+    forget();
+}
+
+// Back to the input in time proportional to what is refined: every split merges (deepest
+// first, whatever the criterion), every touched root is given back.
+void RefineState::reset_forest() {
+    merging_all = true;
+    for (std::uint32_t r = 0; r < root_count; ++r) {
+        const std::uint32_t id = root_node[r];
+        if (id == none) continue;
+        walk.size = 0;
+        walk.push(id);
+        while (!walk.empty()) {
+            const Node& n = nodes[walk.pop()];
+            if (n.children == none) continue;
+            if (children_are_leaves(n)) push_merge(static_cast<std::uint32_t>(&n - nodes.data()));
+            for (int c = 0; c < 4; ++c)
+                walk.push(n.children + c);
+        }
+        push_untouch(id);
+    }
+    for (int level = int(max_refine_depth) - 1; level >= 0; --level) {
+        while (merge_heads[level] != none)
+            merge_level(static_cast<std::uint32_t>(level));
+    }
+    merging_all = false;
+    // Flags of the roots' nodes (queued_untouch aside) are clear once nothing is queued.
+    untouch_plain();
+    out.mark_all_triangles();
+    forget();
+}
+
+// What the decisions knew: references, refusals, pending lists, the bounds' history.
+void RefineState::forget() {
+    // Only the mesh's states keep a root from refining; a refused embedding is tried again.
+    for (std::uint32_t r = 0; r < root_count; ++r) {
+        root_flags[r] = mesh->roots()[r].state == RootState::refinable ? 0 : no_split;
+        root_reference_error[r] = 0.0f;
+        root_reference_motion[r] = 0.0;
+    }
+    // The first look at each slab after this sees every cell move (bounds.reset()), and frames
+    // only grow, so every cached deformed position is refreshed before it is used.
+    std::fill(list_pending.begin(), list_pending.end(), std::uint8_t(1));
+    bounds.reset();
 }
 
 }  // namespace latticeskin::refine::detail

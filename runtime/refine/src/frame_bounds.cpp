@@ -12,116 +12,197 @@ std::size_t bytes_of(const std::vector<T>& v) {
     return v.capacity() * sizeof(T);
 }
 
+// The cell layers of slab s of `slabs`, and the halo of one layer either side.
+struct SlabLayers {
+    std::uint32_t first, end, halo_first, halo_end;
+};
+
+SlabLayers slab_layers(std::uint32_t layers, std::uint32_t slabs, std::uint32_t s) {
+    SlabLayers l;
+    l.first = s * layers / slabs;
+    l.end = (s + 1) * layers / slabs;
+    l.halo_first = l.first > 0 ? l.first - 1 : 0;
+    l.halo_end = std::min(layers, l.end + 1);
+    return l;
+}
+
+std::uint32_t slab_count(const lattice::LatticeDims& dims, std::uint32_t period) {
+    return std::clamp(period, 1u, dims.nz - 3);
+}
+
+// The largest slab's sub-lattice: its cell layers with the halo, and three more point layers.
+lattice::LatticeDims largest_slab(const lattice::LatticeDims& dims, std::uint32_t period) {
+    const std::uint32_t slabs = slab_count(dims, period);
+    std::uint32_t layers = 0;
+    for (std::uint32_t s = 0; s < slabs; ++s) {
+        const SlabLayers l = slab_layers(dims.nz - 3, slabs, s);
+        layers = std::max(layers, l.halo_end - l.halo_first);
+    }
+    return {dims.nx, dims.ny, layers + 3};
+}
+
 }  // namespace
 
-FrameBounds::FrameBounds(const lattice::LatticeDims& dims)
+FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
     : dims_(dims),
-      previous_(dims.point_count()),
-      displacement_(dims.point_count(), glm::vec3(0.0f)),
-      point_moved_(dims.point_count(), 0),
-      window_a_(std::size_t(dims.nx - 3) * dims.ny * dims.nz, 0),
-      window_b_(std::size_t(dims.nx - 3) * (dims.ny - 3) * dims.nz, 0),
-      cell_moved_(dims.cell_count(), 0),
+      large_(dims.cell_count()),
+      cell_bounds_(largest_slab(dims, period)),
       near_moved_(dims.cell_count(), 0),
-      cell_scratch_(dims.cell_count(), 0),
       last_moved_(dims.cell_count(), 0),
       changed_(std::size_t(dims.cell_count()) + 1, 0),
-      points_bounds_(dims),
-      motion_bounds_(dims),
       curvature_(std::size_t(dims.cell_count()) + 1, 0.0f),
       motion_(std::size_t(dims.cell_count()) + 1, 0.0) {
+    const std::uint32_t slabs = slab_count(dims, period);
+    const std::size_t layer_points = std::size_t(dims.nx) * dims.ny;
+    for (std::uint32_t s = 0; s < slabs; ++s) {
+        const SlabLayers l = slab_layers(dims.nz - 3, slabs, s);
+        Slab& slab = slabs_.emplace_back();
+        slab.first_layer = l.first;
+        slab.end_layer = l.end;
+        slab.halo_first = l.halo_first;
+        slab.halo_end = l.halo_end;
+        slab.snapshot.resize((l.halo_end - l.halo_first + 3) * layer_points);
+    }
+    const lattice::LatticeDims largest = largest_slab(dims, period);
+    point_moved_.resize(largest.point_count());
+    displacement_.resize(largest.point_count());
+    window_a_.resize(std::size_t(largest.nx - 3) * largest.ny * largest.nz);
+    window_b_.resize(std::size_t(largest.nx - 3) * (largest.ny - 3) * largest.nz);
+    cell_moved_.resize(largest.cell_count());
+    near_sub_.resize(largest.cell_count());
+    cell_scratch_.resize(largest.cell_count());
     reset();
 }
 
 void FrameBounds::reset() {
-    std::fill(previous_.begin(), previous_.end(),
-              glm::vec3(std::numeric_limits<float>::quiet_NaN()));
-    has_previous_ = false;
+    for (Slab& slab : slabs_) {
+        slab.has_snapshot = false;
+        slab.since_exact = 0;
+    }
     std::fill(last_moved_.begin(), last_moved_.end(), 0u);
     std::fill(changed_.begin(), changed_.end(), 0u);
     std::fill(near_moved_.begin(), near_moved_.end(), std::uint8_t(0));
     std::fill(curvature_.begin(), curvature_.end(), 0.0f);
     std::fill(motion_.begin(), motion_.end(), 0.0);
-    since_exact_ = 0;
+    large_moved_ = false;
 }
 
 std::size_t FrameBounds::bytes() const {
-    return bytes_of(previous_) + bytes_of(displacement_) + bytes_of(point_moved_) +
-           bytes_of(window_a_) + bytes_of(window_b_) + bytes_of(cell_moved_) +
-           bytes_of(near_moved_) + bytes_of(cell_scratch_) + bytes_of(last_moved_) +
-           bytes_of(changed_) + points_bounds_.bytes() + motion_bounds_.bytes() +
-           bytes_of(curvature_) + bytes_of(motion_);
+    std::size_t bytes = bytes_of(slabs_) + bytes_of(point_moved_) + bytes_of(window_a_) +
+                        bytes_of(window_b_) + bytes_of(cell_moved_) + bytes_of(near_sub_) +
+                        bytes_of(cell_scratch_) + bytes_of(displacement_) + cell_bounds_.bytes() +
+                        bytes_of(near_moved_) + bytes_of(last_moved_) + bytes_of(changed_) +
+                        bytes_of(curvature_) + bytes_of(motion_);
+    for (const Slab& slab : slabs_)
+        bytes += bytes_of(slab.snapshot);
+    return bytes;
 }
 
 std::uint32_t FrameBounds::update(std::span<const glm::vec3> points, std::uint32_t frame,
                                   bool bounded) {
-    std::size_t moved_points = 0;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        const bool moved = points[i] != previous_[i];  // NaN before the first update
-        point_moved_[i] = moved;
-        moved_points += moved;
-        displacement_[i] = points[i] - previous_[i];
-        previous_[i] = points[i];
+    const std::uint32_t s = next_;
+    next_ = (next_ + 1) % period();
+    Slab& slab = slabs_[s];
+    const std::uint32_t layer_cells = (dims_.nx - 3) * (dims_.ny - 3);
+    current_first_ = slab.first_layer * layer_cells;
+    current_end_ = slab.end_layer * layer_cells;
+    look(slab, points, frame, bounded);
+    large_current_ = s == 0;
+    if (large_current_) {
+        large_near_moved_ = large_moved_;
+        large_moved_ = false;
     }
-    const std::uint32_t cells = dims_.cell_count();
-    if (moved_points == 0) {
-        std::fill(near_moved_.begin(), near_moved_.end(), std::uint8_t(0));
-        return 0;
-    }
-    // A skinned character moves every point every update: then every cell moved.
-    const bool all_moved = moved_points == points.size();
-    if (all_moved) {
-        std::fill(cell_moved_.begin(), cell_moved_.end(), std::uint8_t(1));
-    } else {
-        find_moved_cells();
-    }
-    std::uint32_t moved_cells = 0;
-    for (std::uint32_t c = 0; c < cells; ++c) {
-        if (!cell_moved_[c]) continue;
-        last_moved_[c] = frame;
-        ++moved_cells;
-    }
-    if (bounded) {
-        // Before the first update there is no displacement, and no reference yet.
-        if (has_previous_) {
-            motion_bounds_.update(displacement_);
-            for (std::uint32_t c = 0; c < cells; ++c)
-                motion_[c] += motion_bounds_.neighbourhood(c);
-            motion_[cells] += motion_bounds_.global();
-        }
-        if (!has_previous_ || ++since_exact_ == exact_period) {
-            since_exact_ = 0;
-            points_bounds_.update(points);
-            for (std::uint32_t c = 0; c < cells; ++c)
-                curvature_[c] = points_bounds_.neighbourhood(c);
-            curvature_[cells] = points_bounds_.global();
-        } else {
-            for (std::uint32_t c = 0; c < cells; ++c)
-                curvature_[c] += motion_bounds_.neighbourhood(c);
-            curvature_[cells] += motion_bounds_.global();
-        }
-    }
-    if (all_moved) {
-        std::fill(near_moved_.begin(), near_moved_.end(), std::uint8_t(1));
-    } else {
-        neighbourhood_max<std::uint8_t>(dims_.cells(), cell_moved_, near_moved_, cell_scratch_);
-    }
-    for (std::uint32_t c = 0; c < cells; ++c) {
-        if (near_moved_[c]) changed_[c] = frame;
-    }
-    changed_[cells] = frame;
-    has_previous_ = true;
-    return moved_cells;
+    return moved_cells_;
 }
 
-// Windows of four along x, then y, then z.
-void FrameBounds::find_moved_cells() {
-    const std::uint32_t nx = dims_.nx, ny = dims_.ny, nz = dims_.nz;
+void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint32_t frame,
+                       bool bounded) {
+    const std::size_t layer_points = std::size_t(dims_.nx) * dims_.ny;
+    const lattice::LatticeDims sub{dims_.nx, dims_.ny, slab.halo_end - slab.halo_first + 3};
+    const std::span<const glm::vec3> own =
+        points.subspan(slab.halo_first * layer_points, sub.point_count());
+    const std::uint32_t layer_cells = (dims_.nx - 3) * (dims_.ny - 3);
+    const std::uint32_t cell_offset = slab.halo_first * layer_cells;
+    const std::uint32_t own_first = (slab.first_layer - slab.halo_first) * layer_cells;
+    const std::uint32_t own_end = (slab.end_layer - slab.halo_first) * layer_cells;
+    moved_cells_ = 0;
+
+    std::size_t moved_points = 0;
+    for (std::size_t i = 0; i < own.size(); ++i) {
+        const glm::vec3 before = slab.has_snapshot
+                                     ? slab.snapshot[i]
+                                     : glm::vec3(std::numeric_limits<float>::quiet_NaN());
+        const bool moved = own[i] != before;
+        point_moved_[i] = moved;
+        moved_points += moved;
+        displacement_[i] = own[i] - before;
+        slab.snapshot[i] = own[i];
+    }
+    const bool had_snapshot = slab.has_snapshot;
+    slab.has_snapshot = true;
+    const std::uint32_t cells = sub.cell_count();
+    if (moved_points == 0) {
+        for (std::uint32_t c = own_first; c < own_end; ++c)
+            near_moved_[cell_offset + c] = 0;
+        return;
+    }
+    large_moved_ = true;
+    changed_[large_] = frame;
+    // A skinned character moves every point every update: then every cell moved.
+    const bool all_moved = moved_points == own.size();
+    if (all_moved) {
+        std::fill_n(cell_moved_.begin(), cells, std::uint8_t(1));
+    } else {
+        find_moved_cells(sub);
+    }
+    for (std::uint32_t c = 0; c < cells; ++c) {
+        if (!cell_moved_[c]) continue;
+        last_moved_[cell_offset + c] = frame;
+        moved_cells_ += c >= own_first && c < own_end;
+    }
+    if (bounded) {
+        const bool whole = slabs_.size() == 1;
+        if (had_snapshot) {
+            cell_bounds_.update(sub, std::span<const glm::vec3>(displacement_).first(own.size()));
+            for (std::uint32_t c = own_first; c < own_end; ++c)
+                motion_[cell_offset + c] += cell_bounds_.neighbourhood(c);
+            if (whole) motion_[large_] += cell_bounds_.global();
+        }
+        if (!had_snapshot || ++slab.since_exact == exact_period) {
+            slab.since_exact = 0;
+            cell_bounds_.update(sub, own);
+            for (std::uint32_t c = own_first; c < own_end; ++c)
+                curvature_[cell_offset + c] = cell_bounds_.neighbourhood(c);
+            if (whole) curvature_[large_] = cell_bounds_.global();
+        } else {
+            for (std::uint32_t c = own_first; c < own_end; ++c)
+                curvature_[cell_offset + c] += cell_bounds_.neighbourhood(c);
+            if (whole) curvature_[large_] += cell_bounds_.global();
+        }
+    }
+    if (all_moved) {
+        std::fill_n(near_sub_.begin(), cells, std::uint8_t(1));
+    } else {
+        neighbourhood_max<std::uint8_t>(sub.cells(),
+                                        std::span<const std::uint8_t>(cell_moved_).first(cells),
+                                        std::span<std::uint8_t>(near_sub_).first(cells),
+                                        std::span<std::uint8_t>(cell_scratch_).first(cells));
+    }
+    for (std::uint32_t c = own_first; c < own_end; ++c) {
+        near_moved_[cell_offset + c] = near_sub_[c];
+        if (near_sub_[c]) changed_[cell_offset + c] = frame;
+    }
+}
+
+// cell_moved_[c] = whether any point of sub-lattice cell c's 4x4x4 block moved: windows of four
+// along x, then y, then z.
+void FrameBounds::find_moved_cells(const lattice::LatticeDims& sub) {
+    const std::uint32_t nx = sub.nx, ny = sub.ny, nz = sub.nz;
     const std::uint32_t cx = nx - 3, cy = ny - 3, cz = nz - 3;
     for (std::uint32_t k = 0; k < nz; ++k) {
         for (std::uint32_t j = 0; j < ny; ++j) {
             for (std::uint32_t i = 0; i < cx; ++i) {
-                const std::size_t p = dims_.point_index(i, j, k);
+                const std::size_t p = sub.point_index(i, j, k);
                 window_a_[i + cx * (j + ny * k)] = point_moved_[p] | point_moved_[p + 1] |
                                                    point_moved_[p + 2] | point_moved_[p + 3];
             }

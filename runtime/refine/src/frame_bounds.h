@@ -1,9 +1,17 @@
-// What changed since the last update, and the bounds on the criterion that follow (see
-// docs/refinement.md, "Bounds"): per cell whether its control points moved and when they last
-// did; per cell list a bound K on the second derivatives of Eq. 1 over the list's neighbourhood
-// (the criterion of a triangle of spread S is at most K S / 6), and the sum over updates of the
-// same bound applied to each update's displacement (the criterion moves by at most that sum
-// times S / 6 between two updates).
+// What changed, and the bounds on the criterion that follow (docs/refinement.md, "Bounds"):
+// per cell whether its control points moved and when they last did; per cell list a bound K on
+// the second derivatives of Eq. 1 over the list's neighbourhood (a triangle of spread S has a
+// criterion of at most K S / 6), and the sum over looks of the same bound applied to the
+// displacement since the previous look (the criterion moves by at most that sum times S / 6).
+//
+// Slabs. With a sweep period F > 1 the lattice's cell layers (along z) are cut into F slabs and
+// an update looks at one of them, in turn: it compares that slab's points (with a halo of one
+// cell layer either side, so every list of the slab sees its whole neighbourhood) against the
+// slab's own snapshot from its previous look, and bounds the slab's cells from the points and
+// that displacement. So a look costs about 1/F of the lattice, and a list's bounds and
+// references always refer to the control points of its slab's looks. The large list (triangles
+// wider than a cell) is bounded by the whole lattice, which only a period of 1 looks at; with
+// F > 1 it is decided by exact evaluation.
 #pragma once
 
 #include <cstdint>
@@ -19,17 +27,35 @@ namespace latticeskin::refine::detail {
 
 class FrameBounds {
 public:
-    explicit FrameBounds(const lattice::LatticeDims& dims);
+    FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period);
 
-    // The next update starts from nothing known: every point moves.
+    // The next looks start from nothing known: every point moves.
     void reset();
-    // Compares `points` with the last update's and, when `bounded`, updates the bounds of
-    // every list (lists: one per cell, then the large list). Returns the number of cells whose
-    // points moved.
+    // Looks at the next slab in turn: compares its points with its snapshot and, when
+    // `bounded`, updates the bounds of its lists (with a period of 1, also the large list's).
+    // Returns the number of its cells whose points moved.
     std::uint32_t update(std::span<const glm::vec3> points, std::uint32_t frame, bool bounded);
 
-    bool cell_near_moved(std::uint32_t cell) const { return near_moved_[cell] != 0; }
-    // The frame in which a cell's control points last changed (0: never).
+    std::uint32_t period() const { return static_cast<std::uint32_t>(slabs_.size()); }
+    // The lists the last update looked at: the cells [first, end) and, when large_current(),
+    // the large list.
+    std::uint32_t first_current_cell() const { return current_first_; }
+    std::uint32_t end_current_cell() const { return current_end_; }
+    bool large_current() const { return large_current_; }
+    bool current(std::uint32_t list) const {
+        return list == large_ ? large_current_ : list >= current_first_ && list < current_end_;
+    }
+    // Bounds exist for the list (current, and not the large list with a period above 1).
+    bool bounded(std::uint32_t list) const {
+        return current(list) && (list != large_ || slabs_.size() == 1);
+    }
+
+    // Whether a cell near the list moved since the list's last look (for the large list: any
+    // cell, since the large list's last look).
+    bool near_moved(std::uint32_t list) const {
+        return list == large_ ? large_near_moved_ : near_moved_[list] != 0;
+    }
+    // The frame in which a cell's control points were last seen to change (0: never).
     std::uint32_t last_moved(std::uint32_t cell) const { return last_moved_[cell]; }
     // The last frame in which a cell near the list (any cell, for the large list) moved.
     std::uint32_t changed(std::uint32_t list) const { return changed_[list]; }
@@ -39,24 +65,38 @@ public:
     std::size_t bytes() const;
 
 private:
-    // cell_moved_[c] = whether any point of cell c's 4x4x4 block moved.
-    void find_moved_cells();
+    struct Slab {
+        std::uint32_t first_layer = 0, end_layer = 0;  // its cell layers
+        std::uint32_t halo_first = 0, halo_end = 0;    // with the halo
+        std::vector<glm::vec3> snapshot;  // points of layers [halo_first, halo_end + 3)
+        bool has_snapshot = false;
+        std::uint32_t since_exact = 0;
+    };
+    void look(Slab& slab, std::span<const glm::vec3> points, std::uint32_t frame, bool bounded);
+    void find_moved_cells(const lattice::LatticeDims& sub);
 
     lattice::LatticeDims dims_;
-    std::vector<glm::vec3> previous_, displacement_;
-    bool has_previous_ = false;
-    std::vector<std::uint8_t> point_moved_, window_a_, window_b_;
-    std::vector<std::uint8_t> cell_moved_, near_moved_, cell_scratch_;
+    std::uint32_t large_ = 0;
+    std::vector<Slab> slabs_;
+    std::uint32_t next_ = 0;
+    std::uint32_t current_first_ = 0, current_end_ = 0;
+    bool large_current_ = false;
+    bool large_moved_ = false;       // since the large list's last look
+    bool large_near_moved_ = false;  // at its current look
+    std::uint32_t moved_cells_ = 0;
+    // Scratch for a slab's sub-lattice: point and cell flags, windows, the displacement.
+    std::vector<std::uint8_t> point_moved_, window_a_, window_b_, cell_moved_, near_sub_,
+        cell_scratch_;
+    std::vector<glm::vec3> displacement_;
+    CellBounds cell_bounds_;
+    // Per cell (and list: the large list last).
+    std::vector<std::uint8_t> near_moved_;
     std::vector<std::uint32_t> last_moved_, changed_;
-    CellBounds points_bounds_;  // of the control points
-    CellBounds motion_bounds_;  // of the update's displacement
-    // Per list (the large list last): K of the control points over its neighbourhood, exact
-    // every exact_period moving updates and in between the last exact value plus every
-    // displacement's K since (K is a seminorm), which saves one pass per update; and the motion
-    // sum.
+    // Per list: K of the control points over its neighbourhood, exact every exact_period looks
+    // that move and in between the last exact value plus every displacement's K since (K is a
+    // seminorm), which saves one pass per look; and the motion sum.
     std::vector<float> curvature_;
     std::vector<double> motion_;
-    std::uint32_t since_exact_ = 0;
     static constexpr std::uint32_t exact_period = 8;
 };
 

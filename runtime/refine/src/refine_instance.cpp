@@ -90,7 +90,7 @@ RefineState::RefineState(const RefineMesh& m, const RefineOptions& o)
       settings(o),
       root_count(m.triangle_count()),
       welded(m.welded_count()),
-      bounds(m.lattice().dims()) {}
+      bounds(m.lattice().dims(), o.sweep_period) {}
 
 std::size_t RefineState::bytes() const {
     return bytes_of(root_node) + bytes_of(root_reference_error) + bytes_of(root_reference_motion) +
@@ -144,7 +144,7 @@ void RefineState::consider_split_node(std::uint32_t id) {
 // all leaves (only those may merge; a deeper one is queued when its children merge).
 void RefineState::sweep(std::uint32_t list) {
     ++stats.visited_lists;
-    if (bounded && list_splits[list] == 0 &&
+    if (bounded && bounds.bounded(list) && list_splits[list] == 0 &&
         bounds.curvature(list) * mesh->list_spread(list) * (1.0f / 6.0f) <= threshold)
         return;  // only refinement is in question, and no root of the list can need it
     for (const std::uint32_t r : mesh->list_roots(list)) {
@@ -295,24 +295,23 @@ Status RefineState::update(std::span<const glm::vec3> points) {
     straddlers.clear();
     split_candidates.clear();
 
-    // Lists near a moved cell, lists with decisions left, and, where something could have
-    // freed a pool (motion, other settings), lists whose splits a pool refused.
-    const std::uint32_t lists = mesh->list_count();
-    const bool retry_refused = any_moved || settings_changed;
-    for (std::uint32_t list = 0; list < lists; ++list) {
-        const bool near = list == mesh->large_list() ? any_moved : bounds.cell_near_moved(list);
+    // Of the lists this update looks at (one slab's, see frame_bounds.h): those near a moved
+    // cell, those with decisions left, and, where motion could have freed a pool, those whose
+    // splits a pool refused. (A change of settings makes every list pending.)
+    const auto consider = [&](std::uint32_t list) {
         const std::uint8_t pending = list_pending[list];
-        if (!(near || settings_changed || pending == 1 || (pending == 2 && retry_refused)))
-            continue;
+        if (!(bounds.near_moved(list) || pending == 1 || (pending == 2 && any_moved))) return;
         list_pending[list] = 0;
         sweep(list);
-    }
+    };
+    for (std::uint32_t list = bounds.first_current_cell(); list < bounds.end_current_cell(); ++list)
+        consider(list);
+    if (bounds.large_current()) consider(mesh->large_list());
     decide_straddlers();
     apply_merges();
     apply_splits();
     // Roots whose node is plain again (a leaf without midpoints) give it back.
     untouch_plain();
-    settings_changed = false;
 
     out.build_ranges();
     stats.triangles = out.triangle_count();
@@ -415,7 +414,7 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.merge_round.reserve(cap.nodes);
     s.prune_list.reserve(3 * std::size_t(cap.nodes));
     s.untouch_stack.reserve(touched);
-    s.reset_forest();
+    s.initialise();
     cap.bytes = s.bytes();
     return RefineInstance(std::move(state));
 }
@@ -430,9 +429,10 @@ Status RefineInstance::set_settings(const RefineSettings& settings) {
     LATTICESKIN_RETURN_IF_ERROR(validate(settings));
     RefineState& s = *state_;
     const RefineSettings& old = s.settings;
+    // Other limits: every list is decided again (each at its slab's next look).
     if (settings.threshold != old.threshold || settings.hysteresis != old.hysteresis ||
         settings.max_depth != old.max_depth) {
-        s.settings_changed = true;
+        std::fill(s.list_pending.begin(), s.list_pending.end(), std::uint8_t(1));
     }
     s.settings = settings;
     s.apply_settings();

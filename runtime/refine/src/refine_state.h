@@ -88,7 +88,6 @@ struct RefineState {
     lattice::LatticeDims dims;
     RefineOptions options;
     RefineSettings settings;
-    bool settings_changed = true;
     float threshold = 0.0f;        // split above (model units)
     float merge_threshold = 0.0f;  // merge at or below
     bool affine_rest = false;      // parameters of new points in closed form
@@ -181,7 +180,10 @@ struct RefineState {
     void push_refine(std::uint32_t id);
     void push_closure(std::uint32_t id);
     void push_merge(std::uint32_t id);
+    void initialise();
     void reset_forest();
+    void forget();
+    bool merging_all = false;  // reset_forest(): every split merges, whatever the criterion
 
     // ---- the criterion (criterion.cpp) ----
     // Where the element's criterion lies this update, from the bounds alone.
@@ -194,7 +196,7 @@ struct RefineState {
     // Whether the criterion exceeds `limit`: 1 yes, 0 no, -1 undecided (the bounds do not
     // tell and the evaluation budget is spent; the element's list is marked pending).
     int above(std::uint32_t element, float limit);
-    const glm::vec3& deformed_geo(std::uint32_t g);
+    glm::vec3 deformed_geo(std::uint32_t g, bool cached);
     std::uint32_t element_list(std::uint32_t element) const;
     std::uint32_t element_level(std::uint32_t element) const;
 

@@ -187,6 +187,9 @@ private:
 
 // How an instance is made.
 struct InstanceOptions {
+    // false: the instance never refines and holds no refinement memory (its level of detail
+    // stays off).
+    bool refinement = true;
     // Where its refinement's memory comes from while it refines: leased from this pool (which
     // must outlive the instance), or, when null, its own, made here.
     RefinementPool* refinement_pool = nullptr;
@@ -282,6 +285,7 @@ private:
     bool update_refinement();
     void stop_refining();
     static constexpr double max_threshold = 1e3;  // fraction of the diagonal: nothing exceeds it
+    bool refinable_ = false;  // the asset and the instance options allow refinement
     RefinementLod lod_;
     float pixels_per_unit_ = 0.0f;
     RefinementPool* pool_ = nullptr;

@@ -75,6 +75,10 @@ struct RefineOptions : RefineSettings {
     std::uint32_t touched_budget = 0;
     std::uint32_t vertex_budget = 0;
     BoundaryPolicy boundary = BoundaryPolicy::split;
+    // Updates over which every cell list is looked at once (1 .. 64): an update looks at one
+    // slab of the lattice's cell layers in turn, so its work is about 1/sweep_period of the
+    // lattice's, and a decision waits at most that many updates for its slab.
+    std::uint32_t sweep_period = 1;
     // Decide with the cell and motion bounds where they suffice (affine rest lattices only).
     // false evaluates Eq. 1 for every decision: the same results, slower; a reference for the
     // bounds.
