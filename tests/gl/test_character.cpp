@@ -35,6 +35,7 @@ character::CharacterOptions coarse_walker_options() {
     character::CharacterOptions options;
     options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
     options.refine.threshold = 5e-4;  // refines visibly within a few frames
+    options.refine.sweep_period = 1;  // at each of the few sampled times
     return options;
 }
 

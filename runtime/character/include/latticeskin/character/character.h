@@ -47,9 +47,12 @@ struct LatticeFitOptions {
     double margin = 0.02;
 };
 
+// A character's refinement looks at a quarter of its lattice per update: every cell moves every
+// frame, and a decision four frames late costs nothing visible (docs/refinement.md).
 inline refine::RefineOptions character_refine_defaults() {
     refine::RefineOptions options;
     options.threshold = 3e-3;
+    options.sweep_period = 4;
     return options;
 }
 
