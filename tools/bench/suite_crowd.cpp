@@ -1,9 +1,9 @@
 // Suite "crowd": what refinement costs a game. Per model (CesiumMan, Fox, the generated 50k
 // character), 100 instances on a 10 x 10 grid, each on its own clip and phase, seen by a camera
 // that flies through the grid (1280x720, 60 degrees vertically) in 240 frames on one thread,
-// refining in the screen-space mode at 1 pixel with an evaluation budget, their refinement
-// memory leased from one pool. Every figure is measured against a baseline in the same process,
-// frame by frame in turn:
+// refining in the screen-space mode at 1 pixel with an evaluation budget once their rest
+// diagonal covers 250 pixels, their refinement memory leased from one pool of 8 slots. Every figure
+// is measured against a baseline in the same process, frame by frame in turn:
 //   crowd_frame_us                      median over frames of all instances' update (the pose,
 //                                       the control points, the refinement)
 //   crowd_frame_without_refinement_us   the same crowd with refinement off
@@ -43,6 +43,8 @@ constexpr int frames = 240;
 constexpr float frame_dt = 1.0f / 60.0f;
 constexpr std::uint32_t pool_slots = 8;
 constexpr std::uint32_t evaluation_budget = 256;
+// Characters whose rest diagonal covers fewer pixels do not refine: about the nearest eight.
+constexpr double min_screen_diagonal = 250.0;
 const glm::vec2 viewport(1280.0f, 720.0f);
 
 std::size_t heap_bytes() {
@@ -92,6 +94,7 @@ Result<Crowd> make_crowd(const std::shared_ptr<const character::CharacterAsset>&
         if (refine) {
             lod.mode = character::RefinementLod::Mode::pixels;
             lod.threshold = 1.0;
+            lod.min_screen_diagonal = min_screen_diagonal;
             lod.evaluation_budget = evaluation_budget;
         } else {
             lod.mode = character::RefinementLod::Mode::off;
@@ -172,6 +175,7 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
     out["instances"] = grid * grid;
     out["pool_slots"] = pool_slots;
     out["evaluation_budget"] = evaluation_budget;
+    out["min_screen_diagonal"] = min_screen_diagonal;
 
     // One instance: heap and construction.
     {

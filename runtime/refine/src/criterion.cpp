@@ -30,6 +30,11 @@ std::uint32_t RefineState::element_list(std::uint32_t element) const {
     return mesh->roots()[element_data(*this, element).root].list;
 }
 
+std::uint8_t& RefineState::element_waits(std::uint32_t element) {
+    const ElementData d = element_data(*this, element);
+    return d.root_level ? root_waits[d.root] : nodes[d.node].waits;
+}
+
 std::uint32_t RefineState::element_level(std::uint32_t element) const {
     return element & root_tag ? 0 : nodes[element].level;
 }
@@ -92,6 +97,7 @@ float RefineState::evaluate(std::uint32_t element) {
     mean *= 1.0f / 3.0f;
     const float error = glm::length(lattice::evaluate_ffd(dims, control_points, centroid) - mean);
     ++stats.evaluated_nodes;
+    element_waits(element) = 0;
     if (!current) return error;  // no reference: its list's bounds do not refer to these points
     const double motion =
         bounded && bounds.bounded(root.list) ? bounds.motion(root.list) : double(frame);

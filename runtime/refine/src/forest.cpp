@@ -98,6 +98,7 @@ std::uint32_t RefineState::touch(std::uint32_t root) {
     n.reference_motion = 0.0;
     n.level = 0;
     n.flags = 0;
+    n.waits = 0;
     root_node[root] = id;
     ++live_nodes;
     push_untouch(id);  // if nothing splits next to it after all
@@ -364,6 +365,7 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
         child.reference_motion = 0.0;
         child.level = level;
         child.flags = 0;
+        child.waits = 0;
         // sum |p_i - mean|^2 of the child's vertex parameters.
         glm::dvec3 p[3], mean(0.0);
         for (int k = 0; k < 3; ++k) {
@@ -620,17 +622,16 @@ void RefineState::initialise() {
 // first, whatever the criterion), every touched root is given back.
 void RefineState::reset_forest() {
     merging_all = true;
-    for (std::uint32_t r = 0; r < root_count; ++r) {
-        const std::uint32_t id = root_node[r];
-        if (id == none) continue;
+    for (std::uint32_t id = 0; id < touched_capacity; ++id) {
+        if (nodes[id].root == none) continue;
         walk.size = 0;
         walk.push(id);
         while (!walk.empty()) {
-            const Node& n = nodes[walk.pop()];
-            if (n.children == none) continue;
-            if (children_are_leaves(n)) push_merge(static_cast<std::uint32_t>(&n - nodes.data()));
+            const std::uint32_t n = walk.pop();
+            if (nodes[n].children == none) continue;
+            if (children_are_leaves(nodes[n])) push_merge(n);
             for (int c = 0; c < 4; ++c)
-                walk.push(n.children + c);
+                walk.push(nodes[n].children + c);
         }
         push_untouch(id);
     }
@@ -648,11 +649,9 @@ void RefineState::reset_forest() {
 // What the decisions knew: references, refusals, pending lists, the bounds' history.
 void RefineState::forget() {
     // Only the mesh's states keep a root from refining; a refused embedding is tried again.
-    for (std::uint32_t r = 0; r < root_count; ++r) {
-        root_flags[r] = mesh->roots()[r].state == RootState::refinable ? 0 : no_split;
-        root_reference_error[r] = 0.0f;
-        root_reference_motion[r] = 0.0;
-    }
+    // (Without has_reference, a root's reference values are never read.)
+    std::copy(initial_root_flags.begin(), initial_root_flags.end(), root_flags.begin());
+    std::fill(root_waits.begin(), root_waits.end(), std::uint8_t(0));
     // The first look at each slab after this sees every cell move (bounds.reset()), and frames
     // only grow, so every cached deformed position is refreshed before it is used.
     std::fill(list_pending.begin(), list_pending.end(), std::uint8_t(1));

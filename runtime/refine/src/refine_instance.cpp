@@ -120,7 +120,7 @@ void RefineState::consider_leaf(std::uint32_t element) {
         ++stats.bounded_nodes;
         split_candidates.push_back({element, range.low - threshold});
     } else {
-        straddlers.push_back({element, range.high - threshold});
+        straddlers.push_back({element, (range.high - threshold) * (1.0f + element_waits(element))});
     }
 }
 
@@ -136,7 +136,7 @@ void RefineState::consider_split_node(std::uint32_t id) {
     } else if (range.low > merge_threshold) {
         ++stats.bounded_nodes;
     } else {
-        straddlers.push_back({id, merge_threshold - range.low});
+        straddlers.push_back({id, (merge_threshold - range.low) * (1.0f + nodes[id].waits)});
     }
 }
 
@@ -171,7 +171,8 @@ void RefineState::sweep(std::uint32_t list) {
 }
 
 // The budget goes to the straddling decisions with the largest possible excess over their
-// limit; the others wait for a later update in their lists.
+// limit, weighed by how many updates they have waited (so none waits for ever); the others
+// wait for a later update in their lists.
 void RefineState::decide_straddlers() {
     std::size_t chosen = straddlers.size();
     if (chosen > evaluations_left) {
@@ -182,6 +183,8 @@ void RefineState::decide_straddlers() {
         for (std::size_t i = chosen; i < straddlers.size(); ++i) {
             ++stats.deferred_nodes;
             list_pending[element_list(straddlers[i].element)] = 1;
+            std::uint8_t& waits = element_waits(straddlers[i].element);
+            waits = static_cast<std::uint8_t>(std::min(255, waits + 1));
         }
     }
     for (std::size_t i = 0; i < chosen; ++i) {
@@ -397,6 +400,12 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.root_reference_error.resize(roots);
     s.root_reference_motion.resize(roots);
     s.root_flags.resize(roots);
+    s.root_waits.resize(roots);
+    s.initial_root_flags.resize(roots);
+    for (std::uint32_t r = 0; r < roots; ++r) {
+        s.initial_root_flags[r] =
+            mesh.roots()[r].state == RootState::refinable ? 0 : detail::no_split;
+    }
     s.added_rest.resize(cap.geometric_vertices);
     s.added_embedding.resize(cap.geometric_vertices);
     s.free_geo.reserve(cap.geometric_vertices);

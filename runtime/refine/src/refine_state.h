@@ -72,6 +72,7 @@ struct Node {
     std::uint8_t level;
     std::uint8_t tri_count;
     std::uint16_t flags;
+    std::uint8_t waits;  // children only: updates its decision was left for the budget
 };
 
 // A decision the sweep could not make from the bounds, or a split it found necessary.
@@ -98,7 +99,9 @@ struct RefineState {
     std::vector<std::uint32_t> root_node;  // none while untouched
     std::vector<float> root_reference_error;
     std::vector<double> root_reference_motion;
-    std::vector<std::uint16_t> root_flags;  // has_reference, no_split, blocked, refused
+    std::vector<std::uint16_t> root_flags;          // has_reference, no_split, blocked, refused
+    std::vector<std::uint16_t> initial_root_flags;  // no_split where the mesh says so
+    std::vector<std::uint8_t> root_waits;
 
     // Nodes: touched roots in [0, touched_capacity), then blocks of four children.
     std::vector<Node> nodes;
@@ -199,6 +202,7 @@ struct RefineState {
     glm::vec3 deformed_geo(std::uint32_t g, bool cached);
     std::uint32_t element_list(std::uint32_t element) const;
     std::uint32_t element_level(std::uint32_t element) const;
+    std::uint8_t& element_waits(std::uint32_t element);
 
     // ---- one update (refine_instance.cpp) ----
     Status update(std::span<const glm::vec3> points);
