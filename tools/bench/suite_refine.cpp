@@ -1,8 +1,9 @@
-// Suite "refine": adaptive refinement of a 20,000-triangle tube under a 120-frame bend (an
-// elbow: the middle quarter curves, the ends follow rigidly), against uniform midpoint
-// subdivision to the same depth, both producing a deformed mesh on the CPU every frame, with
-// each one's largest deviation from the exactly deformed surface at the most bent frame; and
-// the Table 1 counts.
+// Suite "refine": adaptive refinement of a 5,000-triangle tube under a 120-frame bend (an
+// elbow: the middle eighth curves, the ends follow rigidly), looking at a quarter of the lattice
+// per update as a character does, against uniform midpoint
+// subdivision at equal accuracy: the shallowest uniform level whose largest deviation from the
+// exactly deformed surface at the most bent frame is at most the adaptive output's (RMS beside
+// the maxima), both producing a deformed mesh on the CPU every frame; and the Table 1 counts.
 //
 // Figs. 6-7, what the two boundary policies cost ("policies": "split" and "resubdivide"): on the
 // same tube with the same options bent from rest to the most bent frame in one update, and on
@@ -43,7 +44,7 @@ namespace {
 constexpr int frames = 120;
 constexpr int peak_frame = 60;
 constexpr double peak_angle = 1.5707963267948966;
-constexpr std::uint32_t depth = 2;
+constexpr std::uint32_t depth = 3;
 constexpr double threshold = 3e-6;
 constexpr int samples_per_edge = 4;  // barycentric grid for the deviation
 
@@ -100,23 +101,34 @@ IndexedMesh uniform_subdivision(const refine::RefineMesh& mesh, std::uint32_t le
     return out;
 }
 
-// Largest distance, over a barycentric grid on every triangle, between the triangle with its
-// deformed vertices and Eq. 1 at the same point of the rest surface. The lattice is a box, so a
-// rest point's global parameters (cell + (s,t,u)) are an affine function of it: the point at
-// barycentric b of a triangle has parameters sum b_i p_i of its vertices' parameters.
-double max_deviation(const lattice::Lattice& lattice, std::span<const glm::dvec3> control_points,
-                     std::span<const refine::RefineVertex> vertices,
-                     std::span<const glm::vec3> deformed, std::span<const std::uint32_t> indices) {
+// How far a triangle mesh with deformed vertices lies from Eq. 1 at the same points of the
+// rest surface, over a barycentric grid on every triangle: the largest distance and the RMS
+// (each triangle's samples weighted by its rest area). The lattice is a box, so a rest point's
+// global parameters (cell + (s,t,u)) are an affine function of it: the point at barycentric b of
+// a triangle has parameters sum b_i p_i of its vertices' parameters.
+struct Deviation {
+    double max = 0.0, rms = 0.0;
+};
+
+template <class VertexAt>
+Deviation deviation(const lattice::Lattice& lattice, std::span<const glm::dvec3> control_points,
+                    VertexAt vertex, std::span<const glm::vec3> deformed,
+                    std::span<const std::uint32_t> indices) {
     const lattice::LatticeDims& dims = lattice.dims();
     const glm::dvec3 cells(dims.cells());
-    double worst = 0.0;
+    Deviation d;
+    double weighted = 0.0, area = 0.0;
     for (std::size_t t = 0; t < indices.size() / 3; ++t) {
-        glm::dvec3 p[3], y[3];
+        glm::dvec3 p[3], y[3], x[3];
         for (int k = 0; k < 3; ++k) {
-            const lattice::Embedding& e = vertices[indices[3 * t + k]].embedding;
-            p[k] = glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
+            const refine::RefineVertex& v = vertex(indices[3 * t + k]);
+            p[k] = glm::dvec3(dims.cell_coords(v.embedding.cell)) + glm::dvec3(v.embedding.stu);
             y[k] = glm::dvec3(deformed[indices[3 * t + k]]);
+            x[k] = glm::dvec3(v.rest_position);
         }
+        const double a = 0.5 * glm::length(glm::cross(x[1] - x[0], x[2] - x[0]));
+        double sum = 0.0;
+        int samples = 0;
         for (int i = 0; i <= samples_per_edge; ++i) {
             for (int j = 0; i + j <= samples_per_edge; ++j) {
                 const double b1 = double(i) / samples_per_edge, b2 = double(j) / samples_per_edge;
@@ -125,12 +137,17 @@ double max_deviation(const lattice::Lattice& lattice, std::span<const glm::dvec3
                 const glm::dvec3 cell = glm::clamp(glm::floor(q), glm::dvec3(0.0), cells - 1.0);
                 const lattice::EmbeddingD e{dims.cell_index(glm::uvec3(cell)), q - cell};
                 const glm::dvec3 exact = lattice::evaluate_ffd(dims, control_points, e);
-                const glm::dvec3 approx = b0 * y[0] + b1 * y[1] + b2 * y[2];
-                worst = std::max(worst, glm::length(approx - exact));
+                const double distance = glm::length(b0 * y[0] + b1 * y[1] + b2 * y[2] - exact);
+                d.max = std::max(d.max, distance);
+                sum += distance * distance;
+                ++samples;
             }
         }
+        weighted += a * sum / samples;
+        area += a;
     }
-    return worst;
+    d.rms = area > 0.0 ? std::sqrt(weighted / area) : 0.0;
+    return d;
 }
 
 // Smallest interior angle of a triangle, degrees.
@@ -197,11 +214,12 @@ struct PolicyTally {
     }
 };
 
-// The tube from rest to `bent` in one update.
+// The tube from rest to `bent` in one update (looking at the whole lattice).
 Json tube_policy(const refine::RefineMesh& mesh, refine::RefineOptions options,
                  refine::BoundaryPolicy policy, std::span<const glm::vec3> rest,
                  std::span<const glm::vec3> bent) {
     options.boundary = policy;
+    options.sweep_period = 1;
     Result<refine::RefineInstance> instance = refine::RefineInstance::create(mesh, options);
     if (!instance) return Json{{"skipped", instance.status().message()}};
     PolicyTally tally;
@@ -263,7 +281,7 @@ void run_refine_suite(Json& out) {
         return;
     }
 
-    const scenarios::TriangleMesh tube = scenarios::make_tube(1.0, 8.0, 100, 100);
+    const scenarios::TriangleMesh tube = scenarios::make_tube(1.0, 8.0, 50, 50);
     Result<lattice::Lattice> lattice = scenarios::fit_box_lattice(tube.bounds(), {7, 19, 7}, 0.02);
     if (!lattice) {
         out["skipped"] = lattice.status().message();
@@ -277,7 +295,9 @@ void run_refine_suite(Json& out) {
     refine::RefineOptions options;
     options.threshold = threshold;
     options.max_depth = depth;
-    options.triangle_budget = 16 * mesh->triangle_count();
+    options.triangle_budget = 32 * mesh->triangle_count();
+    // Looks at a quarter of the lattice per update, as a character's refinement does.
+    options.sweep_period = 4;
     Result<refine::RefineInstance> instance = refine::RefineInstance::create(*mesh, options);
     // The same refinement deciding everything with Eq. 1: what the bounds save.
     refine::RefineOptions exact_options = options;
@@ -287,33 +307,69 @@ void run_refine_suite(Json& out) {
         out["skipped"] = (instance ? exact.status() : instance.status()).message();
         return;
     }
-    const double build_start = now_seconds();
-    const IndexedMesh uniform = uniform_subdivision(*mesh, depth);
-    const double uniform_build_seconds = now_seconds() - build_start;
 
-    // The elbow: y in [-1, 1] curves by up to a quarter turn toward +x.
+    // The elbow: y in [-0.5, 0.5] (an eighth of the tube) curves by up to a quarter turn
+    // toward +x; the rest follows rigidly.
     scenarios::Bend bend;
-    bend.begin = -1.0;
-    bend.end = 1.0;
+    bend.begin = -0.5;
+    bend.end = 0.5;
     const std::span<const glm::dvec3> rest = lattice->rest_points();
     std::vector<std::vector<glm::vec3>> poses(frames, std::vector<glm::vec3>(rest.size()));
     for (int f = 0; f < frames; ++f) {
         bend.angle = peak_angle * std::sin(3.14159265358979323846 * f / (2.0 * peak_frame));
         scenarios::bend_points(bend, rest, poses[f]);
     }
-
+    const std::vector<glm::dvec3> peak_points(poses[peak_frame].begin(), poses[peak_frame].end());
     const lattice::LatticeDims& dims = lattice->dims();
+
+    // Equal accuracy: the adaptive output's deviation at the most bent frame (after the
+    // animation up to it), and the shallowest uniform subdivision that is at least as accurate.
     std::vector<glm::vec3> positions(instance->vertex_capacity());
     std::vector<glm::vec3> normals(instance->vertex_capacity());
+    bool ok = true;
+    for (int f = 0; f <= peak_frame && ok; ++f)
+        ok = instance->update(poses[f]).ok();
+    const std::size_t peak_vertices = instance->vertex_count();
+    ok = ok && refine::deform_output(*instance, poses[peak_frame],
+                                     std::span(positions).first(peak_vertices), {})
+                   .ok();
+    if (!ok) {
+        out["skipped"] = "an update or deformation failed";
+        return;
+    }
+    const std::uint32_t triangles_adaptive = instance->triangle_count();
+    const std::uint32_t adaptive_vertices = instance->stats().vertices;
+    const Deviation adaptive = deviation(
+        *lattice, peak_points,
+        [&](std::uint32_t v) -> const refine::RefineVertex& { return instance->vertex(v); },
+        positions, instance->indices());
+    const double build_start = now_seconds();
+    IndexedMesh uniform;
+    Deviation uniform_deviation;
+    std::uint32_t uniform_level = 0;
+    for (;; ++uniform_level) {
+        uniform = uniform_subdivision(*mesh, uniform_level);
+        std::vector<glm::vec3> deformed(uniform.vertices.size());
+        if (!refine::deform_vertices(dims, poses[peak_frame], uniform.vertices, deformed, {})
+                 .ok()) {
+            out["skipped"] = "the uniform deformation failed";
+            return;
+        }
+        uniform_deviation = deviation(
+            *lattice, peak_points,
+            [&](std::uint32_t v) -> const refine::RefineVertex& { return uniform.vertices[v]; },
+            deformed, uniform.indices);
+        if (uniform_deviation.max <= adaptive.max || uniform_level == depth) break;
+    }
+    const double uniform_build_seconds = now_seconds() - build_start;
+
+    // The animation, timed: adaptive (update and CPU deformation of its output) and the uniform
+    // mesh's CPU deformation, frame by frame in turn so both see the same machine state; the
+    // first pass warms up.
     std::vector<glm::vec3> uniform_positions(uniform.vertices.size());
     std::vector<glm::vec3> uniform_normals(uniform.vertices.size());
     std::vector<double> adaptive_times, update_times, uniform_times, exact_times;
     std::vector<double> evaluated, exact_evaluated, visited, uploaded_index_fraction;
-    std::uint32_t triangles_adaptive = 0, adaptive_vertices = 0;
-    double deviation_adaptive = 0.0, deviation_uniform = 0.0;
-    bool ok = true;
-    // Two passes of the animation, adaptive and uniform frame by frame in turn, so that both
-    // see the same machine state; the first pass warms up.
     for (int pass = 0; pass < 2 && ok; ++pass) {
         for (int f = 0; f < frames && ok; ++f) {
             const double t0 = now_seconds();
@@ -345,20 +401,6 @@ void run_refine_suite(Json& out) {
             for (const refine::IndexRange& r : instance->dirty_index_ranges())
                 uploaded += r.end - r.begin;
             uploaded_index_fraction.push_back(double(uploaded) / instance->indices().size());
-            if (f == peak_frame) {
-                triangles_adaptive = instance->triangle_count();
-                adaptive_vertices = stats.vertices;
-                // Eq. 1 with the control points the frame used, in double.
-                const std::vector<glm::dvec3> exact_points(poses[f].begin(), poses[f].end());
-                std::vector<refine::RefineVertex> output(instance->mesh().corners().begin(),
-                                                         instance->mesh().corners().end());
-                output.insert(output.end(), instance->added_vertices().begin(),
-                              instance->added_vertices().end());
-                deviation_adaptive =
-                    max_deviation(*lattice, exact_points, output, positions, instance->indices());
-                deviation_uniform = max_deviation(*lattice, exact_points, uniform.vertices,
-                                                  uniform_positions, uniform.indices);
-            }
         }
     }
     if (!ok) {
@@ -376,8 +418,11 @@ void run_refine_suite(Json& out) {
     out["triangles_adaptive"] = triangles_adaptive;
     out["triangles_uniform"] = triangles_uniform;
     out["triangle_ratio"] = double(triangles_adaptive) / triangles_uniform;
-    out["deviation_adaptive"] = deviation_adaptive / diagonal;
-    out["deviation_uniform"] = deviation_uniform / diagonal;
+    out["uniform_level"] = uniform_level;
+    out["deviation_adaptive"] = adaptive.max / diagonal;
+    out["deviation_uniform"] = uniform_deviation.max / diagonal;
+    out["rms_deviation_adaptive"] = adaptive.rms / diagonal;
+    out["rms_deviation_uniform"] = uniform_deviation.rms / diagonal;
     // What the figures above stand on.
     out["input_triangles"] = mesh->triangle_count();
     out["max_depth"] = depth;
