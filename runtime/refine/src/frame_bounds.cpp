@@ -26,25 +26,44 @@ SlabLayers slab_layers(std::uint32_t layers, std::uint32_t slabs, std::uint32_t 
     return l;
 }
 
-std::uint32_t slab_count(const lattice::LatticeDims& dims, std::uint32_t period) {
-    return std::clamp(period, 1u, dims.nz - 3);
+// The axis with the most cells.
+int slab_axis(const lattice::LatticeDims& dims) {
+    const glm::uvec3 cells = dims.cells();
+    return cells.z >= cells.x && cells.z >= cells.y ? 2 : cells.y >= cells.x ? 1 : 0;
 }
 
-// The largest slab's sub-lattice: its cell layers with the halo, and three more point layers.
+std::uint32_t slab_count(const lattice::LatticeDims& dims, std::uint32_t period) {
+    return std::clamp(period, 1u, dims.cells()[slab_axis(dims)]);
+}
+
+lattice::LatticeDims slab_dims(const lattice::LatticeDims& dims, int axis, const SlabLayers& l) {
+    glm::uvec3 n(dims.nx, dims.ny, dims.nz);
+    n[axis] = l.halo_end - l.halo_first + 3;
+    return {n.x, n.y, n.z};
+}
+
+// The largest slab's sub-lattice.
 lattice::LatticeDims largest_slab(const lattice::LatticeDims& dims, std::uint32_t period) {
+    const int axis = slab_axis(dims);
     const std::uint32_t slabs = slab_count(dims, period);
-    std::uint32_t layers = 0;
+    lattice::LatticeDims largest{dims.nx, dims.ny, dims.nz};
+    std::size_t points = 0;
     for (std::uint32_t s = 0; s < slabs; ++s) {
-        const SlabLayers l = slab_layers(dims.nz - 3, slabs, s);
-        layers = std::max(layers, l.halo_end - l.halo_first);
+        const lattice::LatticeDims sub =
+            slab_dims(dims, axis, slab_layers(dims.cells()[axis], slabs, s));
+        if (sub.point_count() > points) {
+            points = sub.point_count();
+            largest = sub;
+        }
     }
-    return {dims.nx, dims.ny, layers + 3};
+    return largest;
 }
 
 }  // namespace
 
 FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
     : dims_(dims),
+      axis_(slab_axis(dims)),
       large_(dims.cell_count()),
       cell_bounds_(largest_slab(dims, period)),
       near_moved_(dims.cell_count(), 0),
@@ -53,18 +72,26 @@ FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
       curvature_(std::size_t(dims.cell_count()) + 1, 0.0f),
       motion_(std::size_t(dims.cell_count()) + 1, 0.0) {
     const std::uint32_t slabs = slab_count(dims, period);
-    const std::size_t layer_points = std::size_t(dims.nx) * dims.ny;
+    cell_slab_.resize(dims.cell_count());
     for (std::uint32_t s = 0; s < slabs; ++s) {
-        const SlabLayers l = slab_layers(dims.nz - 3, slabs, s);
+        const SlabLayers l = slab_layers(dims.cells()[axis_], slabs, s);
         Slab& slab = slabs_.emplace_back();
         slab.first_layer = l.first;
         slab.end_layer = l.end;
         slab.halo_first = l.halo_first;
         slab.halo_end = l.halo_end;
-        slab.snapshot.resize((l.halo_end - l.halo_first + 3) * layer_points);
+        slab.sub = slab_dims(dims, axis_, l);
+        slab.snapshot.resize(slab.sub.point_count());
+        for (std::uint32_t c = 0; c < dims.cell_count(); ++c) {
+            const std::uint32_t layer = dims.cell_coords(c)[axis_];
+            if (layer < l.first || layer >= l.end) continue;
+            slab.cells.push_back(c);
+            cell_slab_[c] = static_cast<std::uint8_t>(s);
+        }
     }
     const lattice::LatticeDims largest = largest_slab(dims, period);
     point_moved_.resize(largest.point_count());
+    gathered_.resize(largest.point_count());
     displacement_.resize(largest.point_count());
     window_a_.resize(std::size_t(largest.nx - 3) * largest.ny * largest.nz);
     window_b_.resize(std::size_t(largest.nx - 3) * (largest.ny - 3) * largest.nz);
@@ -88,13 +115,14 @@ void FrameBounds::reset() {
 }
 
 std::size_t FrameBounds::bytes() const {
-    std::size_t bytes = bytes_of(slabs_) + bytes_of(point_moved_) + bytes_of(window_a_) +
-                        bytes_of(window_b_) + bytes_of(cell_moved_) + bytes_of(near_sub_) +
-                        bytes_of(cell_scratch_) + bytes_of(displacement_) + cell_bounds_.bytes() +
-                        bytes_of(near_moved_) + bytes_of(last_moved_) + bytes_of(changed_) +
-                        bytes_of(curvature_) + bytes_of(motion_);
+    std::size_t bytes = bytes_of(slabs_) + bytes_of(cell_slab_) + bytes_of(point_moved_) +
+                        bytes_of(window_a_) + bytes_of(window_b_) + bytes_of(cell_moved_) +
+                        bytes_of(near_sub_) + bytes_of(cell_scratch_) + bytes_of(gathered_) +
+                        bytes_of(displacement_) + cell_bounds_.bytes() + bytes_of(near_moved_) +
+                        bytes_of(last_moved_) + bytes_of(changed_) + bytes_of(curvature_) +
+                        bytes_of(motion_);
     for (const Slab& slab : slabs_)
-        bytes += bytes_of(slab.snapshot);
+        bytes += bytes_of(slab.snapshot) + bytes_of(slab.cells);
     return bytes;
 }
 
@@ -102,11 +130,8 @@ std::uint32_t FrameBounds::update(std::span<const glm::vec3> points, std::uint32
                                   bool bounded) {
     const std::uint32_t s = next_;
     next_ = (next_ + 1) % period();
-    Slab& slab = slabs_[s];
-    const std::uint32_t layer_cells = (dims_.nx - 3) * (dims_.ny - 3);
-    current_first_ = slab.first_layer * layer_cells;
-    current_end_ = slab.end_layer * layer_cells;
-    look(slab, points, frame, bounded);
+    current_ = s;
+    look(slabs_[s], points, frame, bounded);
     large_current_ = s == 0;
     if (large_current_) {
         large_near_moved_ = large_moved_;
@@ -117,39 +142,50 @@ std::uint32_t FrameBounds::update(std::span<const glm::vec3> points, std::uint32
 
 void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint32_t frame,
                        bool bounded) {
-    const std::size_t layer_points = std::size_t(dims_.nx) * dims_.ny;
-    const lattice::LatticeDims sub{dims_.nx, dims_.ny, slab.halo_end - slab.halo_first + 3};
-    const std::span<const glm::vec3> own =
-        points.subspan(slab.halo_first * layer_points, sub.point_count());
-    const std::uint32_t layer_cells = (dims_.nx - 3) * (dims_.ny - 3);
-    const std::uint32_t cell_offset = slab.halo_first * layer_cells;
-    const std::uint32_t own_first = (slab.first_layer - slab.halo_first) * layer_cells;
-    const std::uint32_t own_end = (slab.end_layer - slab.halo_first) * layer_cells;
+    const lattice::LatticeDims& sub = slab.sub;
+    const std::size_t count = sub.point_count();
     moved_cells_ = 0;
-
+    // The slab's points in sub-lattice order, compared with its snapshot.
     std::size_t moved_points = 0;
-    for (std::size_t i = 0; i < own.size(); ++i) {
-        const glm::vec3 before = slab.has_snapshot
-                                     ? slab.snapshot[i]
-                                     : glm::vec3(std::numeric_limits<float>::quiet_NaN());
-        const bool moved = own[i] != before;
-        point_moved_[i] = moved;
-        moved_points += moved;
-        displacement_[i] = own[i] - before;
-        slab.snapshot[i] = own[i];
+    std::size_t p = 0;
+    for (std::uint32_t k = 0; k < sub.nz; ++k) {
+        for (std::uint32_t j = 0; j < sub.ny; ++j) {
+            for (std::uint32_t i = 0; i < sub.nx; ++i, ++p) {
+                const glm::uvec3 g = global_coords(slab, {i, j, k});
+                const glm::vec3 now = points[dims_.point_index(g.x, g.y, g.z)];
+                const glm::vec3 before = slab.has_snapshot
+                                             ? slab.snapshot[p]
+                                             : glm::vec3(std::numeric_limits<float>::quiet_NaN());
+                const bool moved = now != before;
+                point_moved_[p] = moved;
+                moved_points += moved;
+                gathered_[p] = now;
+                displacement_[p] = now - before;
+                slab.snapshot[p] = now;
+            }
+        }
     }
     const bool had_snapshot = slab.has_snapshot;
     slab.has_snapshot = true;
     const std::uint32_t cells = sub.cell_count();
+    // Sub-lattice cell c of the slab's own cells, and its global index.
+    const auto global_cell = [&](std::uint32_t c) {
+        const glm::uvec3 g = global_coords(slab, sub.cell_coords(c));
+        return dims_.cell_index(g);
+    };
+    const auto own = [&](std::uint32_t c) {
+        const std::uint32_t layer = sub.cell_coords(c)[axis_] + slab.halo_first;
+        return layer >= slab.first_layer && layer < slab.end_layer;
+    };
     if (moved_points == 0) {
-        for (std::uint32_t c = own_first; c < own_end; ++c)
-            near_moved_[cell_offset + c] = 0;
+        for (const std::uint32_t c : slab.cells)
+            near_moved_[c] = 0;
         return;
     }
     large_moved_ = true;
     changed_[large_] = frame;
     // A skinned character moves every point every update: then every cell moved.
-    const bool all_moved = moved_points == own.size();
+    const bool all_moved = moved_points == count;
     if (all_moved) {
         std::fill_n(cell_moved_.begin(), cells, std::uint8_t(1));
     } else {
@@ -157,26 +193,30 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
     }
     for (std::uint32_t c = 0; c < cells; ++c) {
         if (!cell_moved_[c]) continue;
-        last_moved_[cell_offset + c] = frame;
-        moved_cells_ += c >= own_first && c < own_end;
+        last_moved_[global_cell(c)] = frame;
+        moved_cells_ += own(c);
     }
+    const std::span<const glm::vec3> gathered = std::span<const glm::vec3>(gathered_).first(count);
     if (bounded) {
         const bool whole = slabs_.size() == 1;
         if (had_snapshot) {
-            cell_bounds_.update(sub, std::span<const glm::vec3>(displacement_).first(own.size()));
-            for (std::uint32_t c = own_first; c < own_end; ++c)
-                motion_[cell_offset + c] += cell_bounds_.neighbourhood(c);
+            cell_bounds_.update(sub, std::span<const glm::vec3>(displacement_).first(count));
+            for (std::uint32_t c = 0; c < cells; ++c) {
+                if (own(c)) motion_[global_cell(c)] += cell_bounds_.neighbourhood(c);
+            }
             if (whole) motion_[large_] += cell_bounds_.global();
         }
         if (!had_snapshot || ++slab.since_exact == exact_period) {
             slab.since_exact = 0;
-            cell_bounds_.update(sub, own);
-            for (std::uint32_t c = own_first; c < own_end; ++c)
-                curvature_[cell_offset + c] = cell_bounds_.neighbourhood(c);
+            cell_bounds_.update(sub, gathered);
+            for (std::uint32_t c = 0; c < cells; ++c) {
+                if (own(c)) curvature_[global_cell(c)] = cell_bounds_.neighbourhood(c);
+            }
             if (whole) curvature_[large_] = cell_bounds_.global();
         } else {
-            for (std::uint32_t c = own_first; c < own_end; ++c)
-                curvature_[cell_offset + c] += cell_bounds_.neighbourhood(c);
+            for (std::uint32_t c = 0; c < cells; ++c) {
+                if (own(c)) curvature_[global_cell(c)] += cell_bounds_.neighbourhood(c);
+            }
             if (whole) curvature_[large_] += cell_bounds_.global();
         }
     }
@@ -188,9 +228,11 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
                                         std::span<std::uint8_t>(near_sub_).first(cells),
                                         std::span<std::uint8_t>(cell_scratch_).first(cells));
     }
-    for (std::uint32_t c = own_first; c < own_end; ++c) {
-        near_moved_[cell_offset + c] = near_sub_[c];
-        if (near_sub_[c]) changed_[cell_offset + c] = frame;
+    for (std::uint32_t c = 0; c < cells; ++c) {
+        if (!own(c)) continue;
+        const std::uint32_t g = global_cell(c);
+        near_moved_[g] = near_sub_[c];
+        if (near_sub_[c]) changed_[g] = frame;
     }
 }
 

@@ -4,8 +4,9 @@
 // criterion of at most K S / 6), and the sum over looks of the same bound applied to the
 // displacement since the previous look (the criterion moves by at most that sum times S / 6).
 //
-// Slabs. With a sweep period F > 1 the lattice's cell layers (along z) are cut into F slabs and
-// an update looks at one of them, in turn: it compares that slab's points (with a halo of one
+// Slabs. With a sweep period F > 1 the lattice's cell layers along its longest axis (the one
+// with the most cells, where the halo below costs least) are cut into F slabs and an update
+// looks at one of them, in turn: it compares that slab's points (with a halo of one
 // cell layer either side, so every list of the slab sees its whole neighbourhood) against the
 // slab's own snapshot from its previous look, and bounds the slab's cells from the points and
 // that displacement. So a look costs about 1/F of the lattice, and a list's bounds and
@@ -37,13 +38,12 @@ public:
     std::uint32_t update(std::span<const glm::vec3> points, std::uint32_t frame, bool bounded);
 
     std::uint32_t period() const { return static_cast<std::uint32_t>(slabs_.size()); }
-    // The lists the last update looked at: the cells [first, end) and, when large_current(),
-    // the large list.
-    std::uint32_t first_current_cell() const { return current_first_; }
-    std::uint32_t end_current_cell() const { return current_end_; }
+    // The lists the last update looked at: its slab's cells and, when large_current(), the large
+    // list.
+    std::span<const std::uint32_t> current_cells() const { return slabs_[current_].cells; }
     bool large_current() const { return large_current_; }
     bool current(std::uint32_t list) const {
-        return list == large_ ? large_current_ : list >= current_first_ && list < current_end_;
+        return list == large_ ? large_current_ : cell_slab_[list] == current_;
     }
     // Bounds exist for the list (current, and not the large list with a period above 1).
     bool bounded(std::uint32_t list) const {
@@ -66,20 +66,28 @@ public:
 
 private:
     struct Slab {
-        std::uint32_t first_layer = 0, end_layer = 0;  // its cell layers
+        std::uint32_t first_layer = 0, end_layer = 0;  // its cell layers along the axis
         std::uint32_t halo_first = 0, halo_end = 0;    // with the halo
-        std::vector<glm::vec3> snapshot;  // points of layers [halo_first, halo_end + 3)
+        lattice::LatticeDims sub;          // its points: layers [halo_first, halo_end + 3)
+        std::vector<std::uint32_t> cells;  // its own cells (global indices)
+        std::vector<glm::vec3> snapshot;   // its points, in sub-lattice order
         bool has_snapshot = false;
         std::uint32_t since_exact = 0;
     };
+    // The global index of sub-lattice point (or cell) coordinates of a slab.
+    glm::uvec3 global_coords(const Slab& slab, glm::uvec3 sub) const {
+        sub[axis_] += slab.halo_first;
+        return sub;
+    }
     void look(Slab& slab, std::span<const glm::vec3> points, std::uint32_t frame, bool bounded);
     void find_moved_cells(const lattice::LatticeDims& sub);
 
     lattice::LatticeDims dims_;
+    int axis_ = 2;  // the slabs' axis
     std::uint32_t large_ = 0;
     std::vector<Slab> slabs_;
-    std::uint32_t next_ = 0;
-    std::uint32_t current_first_ = 0, current_end_ = 0;
+    std::vector<std::uint8_t> cell_slab_;  // per cell
+    std::uint32_t next_ = 0, current_ = 0;
     bool large_current_ = false;
     bool large_moved_ = false;       // since the large list's last look
     bool large_near_moved_ = false;  // at its current look
@@ -87,7 +95,7 @@ private:
     // Scratch for a slab's sub-lattice: point and cell flags, windows, the displacement.
     std::vector<std::uint8_t> point_moved_, window_a_, window_b_, cell_moved_, near_sub_,
         cell_scratch_;
-    std::vector<glm::vec3> displacement_;
+    std::vector<glm::vec3> gathered_, displacement_;
     CellBounds cell_bounds_;
     // Per cell (and list: the large list last).
     std::vector<std::uint8_t> near_moved_;

@@ -307,7 +307,7 @@ Status RefineState::update(std::span<const glm::vec3> points) {
         list_pending[list] = 0;
         sweep(list);
     };
-    for (std::uint32_t list = bounds.first_current_cell(); list < bounds.end_current_cell(); ++list)
+    for (const std::uint32_t list : bounds.current_cells())
         consider(list);
     if (bounds.large_current()) consider(mesh->large_list());
     decide_straddlers();
