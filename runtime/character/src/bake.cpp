@@ -201,7 +201,7 @@ Result<BakeContents> parse_bake(std::span<const std::uint8_t> bytes, std::string
             return bake_error(name, where + format("diagonal %g is not positive", diagonal));
         }
         contents.skin_lattices.push_back(
-            SkinLattice{skin, std::move(lattice).value(), std::move(weights), diagonal, {}});
+            SkinLattice{skin, std::move(lattice).value(), std::move(weights), diagonal});
     }
     const std::uint32_t primitive_count = in.u32();
     if (in.overrun() || primitive_count > in.remaining() / 16) {

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cassert>
+#include <limits>
 
 #include "latticeskin/anim/skinning.h"
 #include "latticeskin/character/character.h"
@@ -185,23 +186,76 @@ void extend_transformed(lattice::AabbF& bounds, const glm::mat4& matrix, const l
     }
 }
 
+// Extends `bounds` by the 64 Bezier control points of a patch of a cell (CellPatch): the
+// tensor product of the patch's per-axis matrices applied to the cell's control points, one
+// axis at a time on rows of four values of one coordinate (this runs for every patch every
+// frame, so each x-row of points is read once, as the 12 floats it is).
+void extend_patch(lattice::AabbF& bounds, const lattice::LatticeDims& dims,
+                  std::span<const glm::vec3> points, const CellPatch& patch) {
+    const glm::uvec3 c = dims.cell_coords(patch.cell);
+    const glm::mat4 &mx = patch.bezier[0], &my = patch.bezier[1], &mz = patch.bezier[2];
+    glm::vec4 q[3][4][4];  // [coordinate][k][j]: Bezier along i
+    for (std::uint32_t k = 0; k < 4; ++k) {
+        for (std::uint32_t j = 0; j < 4; ++j) {
+            const glm::vec3* row = &points[dims.point_index(c.x, c.y + j, c.z + k)];
+            for (int a = 0; a < 3; ++a)
+                q[a][k][j] = mx * glm::vec4(row[0][a], row[1][a], row[2][a], row[3][a]);
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        glm::vec4 r[4][4];  // [k][o]: Bezier along j
+        for (int k = 0; k < 4; ++k)
+            for (int o = 0; o < 4; ++o)
+                r[k][o] = my[0][o] * q[a][k][0] + my[1][o] * q[a][k][1] + my[2][o] * q[a][k][2] +
+                          my[3][o] * q[a][k][3];
+        glm::vec4 low(std::numeric_limits<float>::infinity()), high(-low);
+        for (int o = 0; o < 4; ++o) {
+            for (int j = 0; j < 4; ++j) {
+                const glm::vec4 bezier = mz[0][o] * r[0][j] + mz[1][o] * r[1][j] +
+                                         mz[2][o] * r[2][j] + mz[3][o] * r[3][j];
+                low = glm::min(low, bezier);
+                high = glm::max(high, bezier);
+            }
+        }
+        bounds.min[a] = std::min({bounds.min[a], low.x, low.y, low.z, low.w});
+        bounds.max[a] = std::max({bounds.max[a], high.x, high.y, high.z, high.w});
+    }
+}
+
 }  // namespace
 
 lattice::AabbF CharacterInstance::bounds() const {
     lattice::AabbF bounds;
-    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        const lattice::AabbF b = lattice::control_point_bounds(control_points(sl));
-        bounds.extend(b.min);
-        bounds.extend(b.max);
-        const SkinLattice& skin_lattice = asset_->skin_lattices()[sl];
-        const std::span<const glm::mat4> matrices = animation_.skinning_matrices(skin_lattice.skin);
-        for (std::size_t j = 0; j < skin_lattice.direct_joint_bounds.size(); ++j) {
-            extend_transformed(bounds, matrices[j], skin_lattice.direct_joint_bounds[j]);
+    for (const LatticePrimitive& lp : asset_->primitives()) {
+        const lattice::LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
+        for (const CellPatch& patch : lp.patches)
+            extend_patch(bounds, dims, control_points(lp.skin_lattice), patch);
+    }
+    const anim::Model& model = asset_->model();
+    for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
+        const anim::Mesh& mesh = model.meshes[model.mesh_instances[mi].mesh];
+        for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
+            const std::int32_t index = asset_->lattice_primitive(mi, p);
+            if (index < 0) continue;
+            const LatticePrimitive& lp = asset_->primitives()[static_cast<std::size_t>(index)];
+            const std::span<const glm::mat4> matrices =
+                animation_.skinning_matrices(asset_->skin_lattices()[lp.skin_lattice].skin);
+            for (const JointBounds& joint : lp.direct_bounds) {
+                extend_transformed(bounds, matrices[joint.joint],
+                                   joint.local.morphed(animation_.morph_weights(mi)));
+            }
         }
     }
     for (const ReferenceBounds& reference : asset_->reference_bounds()) {
-        extend_transformed(bounds, animation_.model_matrices()[reference.joint], reference.local);
+        extend_transformed(
+            bounds, animation_.model_matrices()[reference.joint],
+            reference.local.morphed(animation_.morph_weights(reference.mesh_instance)));
     }
+    if (bounds.empty()) return bounds;
+    // Float rounding: the points these bound are computed with different roundings.
+    const float largest = std::max(glm::length(bounds.min), glm::length(bounds.max));
+    bounds.min -= glm::vec3(1e-5f * largest);
+    bounds.max += glm::vec3(1e-5f * largest);
     return bounds;
 }
 

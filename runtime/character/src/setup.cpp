@@ -178,14 +178,24 @@ std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
     return poses;
 }
 
-// Bounds of a vertex's position under morph weights in [-1, 1].
-void extend_with_morphs(lattice::Aabb& box, const anim::Primitive& primitive, std::uint32_t v) {
-    glm::dvec3 reach(0.0);
-    for (const anim::MorphTarget& target : primitive.morph_targets) {
-        if (!target.positions.empty()) reach += glm::abs(glm::dvec3(target.positions[v]));
+// Bounds of skinned or moved vertices are kept per group of consecutive vertices, at most this
+// many groups per primitive: smaller groups make tighter boxes (a rotated box, or morph
+// displacements summed per target, grow with the group) for more work per frame.
+constexpr std::size_t kBoundsGroups = 64;
+
+std::size_t bounds_group_size(std::size_t vertices) {
+    return std::max<std::size_t>(1, (vertices + kBoundsGroups - 1) / kBoundsGroups);
+}
+
+// Extends `bounds` by vertex v of `primitive` (its rest position and morph displacements).
+void extend_morphable(MorphableBounds& bounds, const anim::Primitive& primitive, std::uint32_t v) {
+    bounds.rest.extend(glm::dvec3(primitive.positions[v]));
+    bounds.displacements.resize(primitive.morph_targets.size());
+    for (std::size_t t = 0; t < primitive.morph_targets.size(); ++t) {
+        const anim::MorphTarget& target = primitive.morph_targets[t];
+        if (!target.positions.empty())
+            bounds.displacements[t].extend(glm::dvec3(target.positions[v]));
     }
-    box.extend(glm::dvec3(primitive.positions[v]) - reach);
-    box.extend(glm::dvec3(primitive.positions[v]) + reach);
 }
 
 // Area-weighted face normals at the vertices: the normals of a primitive that has none.
@@ -205,6 +215,129 @@ std::vector<glm::vec3> face_normals(const anim::Primitive& primitive) {
         if (length > 0.0f) n /= length;
     }
     return normals;
+}
+
+// The Bezier control points of the uniform cubic B-spline segment restricted to [a, b]: row k
+// (Bezier point k) weights the 4 control points by each basis function's blossom at k copies of
+// b and 3 - k of a (the polar form of 6 B_i(s) = p_i0 + p_i1 s + p_i2 s^2 + p_i3 s^3).
+glm::mat4 restricted_bezier(double a, double b) {
+    static constexpr double p[4][4] = {{1, -3, 3, -1}, {4, 0, -6, 3}, {1, 3, 3, -3}, {0, 0, 0, 1}};
+    glm::mat4 m(0.0f);
+    for (int k = 0; k < 4; ++k) {
+        const double x[3] = {k > 2 ? b : a, k > 1 ? b : a, k > 0 ? b : a};
+        const double e1 = (x[0] + x[1] + x[2]) / 3.0;
+        const double e2 = (x[0] * x[1] + x[0] * x[2] + x[1] * x[2]) / 3.0;
+        const double e3 = x[0] * x[1] * x[2];
+        for (int i = 0; i < 4; ++i)
+            m[i][k] = float((p[i][0] + p[i][1] * e1 + p[i][2] * e2 + p[i][3] * e3) / 6.0);
+    }
+    return m;
+}
+
+// Extends `box` by the part of triangle `corners` (global lattice parameters) inside the unit
+// cube at `cell` (its local parameters): the triangle clipped against the cube's six faces.
+void extend_by_clipped(lattice::AabbF& box, const glm::dvec3 (&corners)[3],
+                       const glm::dvec3& cell) {
+    glm::dvec3 polygon[9], clipped[9];  // a triangle clipped by 6 planes has at most 9 corners
+    int count = 3;
+    for (int c = 0; c < 3; ++c)
+        polygon[c] = corners[c] - cell;
+    for (int plane = 0; plane < 6 && count > 0; ++plane) {
+        const int axis = plane / 2;
+        // Inside: x[axis] >= 0 (even planes) or x[axis] <= 1 (odd planes).
+        const auto distance = [&](const glm::dvec3& p) {
+            return plane % 2 == 0 ? p[axis] : 1.0 - p[axis];
+        };
+        int out = 0;
+        for (int i = 0; i < count; ++i) {
+            const glm::dvec3& a = polygon[i];
+            const glm::dvec3& b = polygon[(i + 1) % count];
+            const double da = distance(a), db = distance(b);
+            if (da >= 0.0) clipped[out++] = a;
+            if ((da >= 0.0) != (db >= 0.0)) clipped[out++] = a + (b - a) * (da / (da - db));
+        }
+        count = out;
+        std::copy(clipped, clipped + count, polygon);
+    }
+    for (int i = 0; i < count; ++i)
+        box.extend(glm::vec3(glm::clamp(polygon[i], 0.0, 1.0)));
+}
+
+// The patches of a lattice primitive: per cell, the box of the parameters (s,t,u) its points
+// take. Vertices with a direct weight below 1 contribute their embedding. With refinement, a
+// refinable triangle gains points anywhere in its rest-space triangle: in an affine rest lattice
+// their parameters are means of the corners' (global parameters), so within the corners'
+// parameter triangle, which adds its part to every cell it crosses; otherwise every cell whose
+// image's box (Lattice::cell_bounds) meets the triangle's rest-space box gains its whole cube
+// (the LTT's candidates of the cubes under that box are the cells to try).
+std::vector<CellPatch> bound_patches(const lattice::Lattice& lattice,
+                                     const anim::Primitive& primitive,
+                                     std::span<const lattice::Embedding> embeddings,
+                                     std::span<const float> direct_weight,
+                                     std::span<const std::uint8_t> refinable, bool refined,
+                                     bool rest_affine) {
+    const lattice::LatticeDims& dims = lattice.dims();
+    std::vector<lattice::AabbF> boxes(dims.cell_count());
+    for (std::size_t v = 0; v < embeddings.size(); ++v) {
+        if (direct_weight[v] < 1.0f && embeddings[v].inside())
+            boxes[embeddings[v].cell].extend(embeddings[v].stu);
+    }
+    const glm::uvec3 cells = dims.cells();
+    const lattice::Ltt& ltt = lattice.ltt();
+    for (std::size_t t = 0; refined && t < refinable.size(); ++t) {
+        if (refinable[t] == 0) continue;
+        lattice::Aabb box;
+        glm::dvec3 corners[3];
+        for (int c = 0; c < 3; ++c) {
+            const std::uint32_t v = primitive.indices[3 * t + c];
+            corners[c] = rest_affine ? glm::dvec3(dims.cell_coords(embeddings[v].cell)) +
+                                           glm::dvec3(embeddings[v].stu)
+                                     : glm::dvec3(primitive.positions[v]);
+            box.extend(corners[c]);
+        }
+        if (rest_affine) {
+            const glm::uvec3 first = glm::min(glm::uvec3(glm::floor(box.min)), cells - 1u);
+            const glm::uvec3 last = glm::min(glm::uvec3(glm::floor(box.max)), cells - 1u);
+            for (std::uint32_t k = first.z; k <= last.z; ++k)
+                for (std::uint32_t j = first.y; j <= last.y; ++j)
+                    for (std::uint32_t i = first.x; i <= last.x; ++i)
+                        extend_by_clipped(boxes[dims.cell_index({i, j, k})], corners,
+                                          glm::dvec3(i, j, k));
+            continue;
+        }
+        glm::uvec3 first, last;
+        for (int a = 0; a < 3; ++a) {
+            const double lo = (box.min[a] - ltt.origin()[a]) / ltt.cube_edge();
+            const double hi = (box.max[a] - ltt.origin()[a]) / ltt.cube_edge();
+            const double top = double(ltt.dims()[a] - 1);
+            first[a] = static_cast<std::uint32_t>(std::clamp(std::floor(lo), 0.0, top));
+            last[a] = static_cast<std::uint32_t>(std::clamp(std::floor(hi), 0.0, top));
+        }
+        for (std::uint32_t k = first.z; k <= last.z; ++k)
+            for (std::uint32_t j = first.y; j <= last.y; ++j)
+                for (std::uint32_t i = first.x; i <= last.x; ++i) {
+                    const std::uint32_t cube = i + ltt.dims().x * (j + ltt.dims().y * k);
+                    for (const std::uint32_t cell : ltt.candidates(cube)) {
+                        const lattice::Aabb& image = lattice.cell_bounds(cell);
+                        if (glm::any(glm::lessThan(image.max, box.min)) ||
+                            glm::any(glm::greaterThan(image.min, box.max))) {
+                            continue;
+                        }
+                        boxes[cell].extend(glm::vec3(0.0f));
+                        boxes[cell].extend(glm::vec3(1.0f));
+                    }
+                }
+    }
+    std::vector<CellPatch> patches;
+    for (std::uint32_t cell = 0; cell < boxes.size(); ++cell) {
+        const lattice::AabbF& box = boxes[cell];
+        if (box.empty()) continue;
+        CellPatch& patch = patches.emplace_back();
+        patch.cell = cell;
+        for (int a = 0; a < 3; ++a)
+            patch.bezier[a] = restricted_bezier(box.min[a], box.max[a]);
+    }
+    return patches;
 }
 
 }  // namespace
@@ -242,7 +375,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         }
         lattice_of_skin[s] = static_cast<std::int32_t>(asset.skin_lattices_.size());
         asset.skin_lattices_.push_back(
-            SkinLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent()), {}});
+            SkinLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent())});
     }
 
     // Embed every vertex; gather each skin's vertices and influences for the fit.
@@ -375,9 +508,6 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
 
 Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored) {
     const anim::Model& model = *asset.model_;
-    for (SkinLattice& skin_lattice : asset.skin_lattices_) {
-        skin_lattice.direct_joint_bounds.assign(model.skins[skin_lattice.skin].joint_count(), {});
-    }
     for (StoredPrimitive& sp : stored) {
         const anim::Primitive& primitive = model.meshes[sp.mesh].primitives[sp.primitive];
         SkinLattice& skin_lattice = asset.skin_lattices_[sp.skin_lattice];
@@ -394,14 +524,26 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         Result<lattice::CellGroupedEmbeddings> grouped = lattice::CellGroupedEmbeddings::create(
             skin_lattice.lattice.dims(), lattice_embeddings, primitive.positions);
         if (!grouped) return grouped.status();
+        // Per group of direct vertices (consecutive, at most kBoundsGroups groups), per joint.
         const std::uint32_t per_vertex = primitive.influences.per_vertex;
-        for (const std::uint32_t v : direct_vertices) {
-            for (std::uint32_t k = 0; k < per_vertex; ++k) {
-                if (primitive.influences.weights[v * per_vertex + k] == 0.0f) continue;
-                extend_with_morphs(
-                    skin_lattice
-                        .direct_joint_bounds[primitive.influences.joints[v * per_vertex + k]],
-                    primitive, v);
+        const std::size_t group = bounds_group_size(direct_vertices.size());
+        std::vector<std::int32_t> bounds_of_joint(model.skins[skin_lattice.skin].joint_count(), -1);
+        std::vector<JointBounds> direct_bounds;
+        for (std::size_t first = 0; first < direct_vertices.size(); first += group) {
+            std::fill(bounds_of_joint.begin(), bounds_of_joint.end(), -1);
+            const std::size_t end = std::min(direct_vertices.size(), first + group);
+            for (std::size_t d = first; d < end; ++d) {
+                const std::uint32_t v = direct_vertices[d];
+                for (std::uint32_t k = 0; k < per_vertex; ++k) {
+                    if (primitive.influences.weights[v * per_vertex + k] == 0.0f) continue;
+                    const std::uint16_t joint = primitive.influences.joints[v * per_vertex + k];
+                    if (bounds_of_joint[joint] < 0) {
+                        bounds_of_joint[joint] = static_cast<std::int32_t>(direct_bounds.size());
+                        direct_bounds.push_back({joint, {}});
+                    }
+                    extend_morphable(direct_bounds[std::size_t(bounds_of_joint[joint])].local,
+                                     primitive, v);
+                }
             }
         }
         std::vector<glm::vec3> normals =
@@ -425,22 +567,31 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
             refine::RefineMesh::create(skin_lattice.lattice, input,
                                        format("meshes[%u].primitives[%u]", sp.mesh, sp.primitive));
         if (!refine_mesh) return refine_mesh.status();
+        std::vector<CellPatch> patches =
+            bound_patches(skin_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
+                          refinable, asset.options_.refinement, refine_mesh->rest_affine());
         asset.primitives_.push_back(LatticePrimitive{
             sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
             std::move(sp.direct_weight), std::move(normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
-            std::move(refine_mesh).value()});
+            std::move(refine_mesh).value(), std::move(patches), std::move(direct_bounds)});
     }
 
     // Drawn primitives of unskinned mesh instances stay on the reference path.
-    for (const anim::MeshInstance& instance : model.mesh_instances) {
+    for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
+        const anim::MeshInstance& instance = model.mesh_instances[mi];
         if (instance.skin >= 0) continue;
         for (const anim::Primitive& primitive : model.meshes[instance.mesh].primitives) {
             if (!primitive.drawn()) continue;
-            ReferenceBounds& bounds = asset.reference_bounds_.emplace_back();
-            bounds.joint = instance.joint;
-            for (std::uint32_t v = 0; v < primitive.vertex_count(); ++v) {
-                extend_with_morphs(bounds.local, primitive, v);
+            const std::size_t group = bounds_group_size(primitive.vertex_count());
+            for (std::uint32_t first = 0; first < primitive.vertex_count(); first += group) {
+                ReferenceBounds& bounds = asset.reference_bounds_.emplace_back();
+                bounds.mesh_instance = mi;
+                bounds.joint = instance.joint;
+                const std::uint32_t end =
+                    std::min<std::uint32_t>(primitive.vertex_count(), first + group);
+                for (std::uint32_t v = first; v < end; ++v)
+                    extend_morphable(bounds.local, primitive, v);
             }
         }
     }
@@ -459,6 +610,18 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         }
     }
     return {};
+}
+
+lattice::Aabb MorphableBounds::morphed(std::span<const float> weights) const {
+    lattice::Aabb box = rest;
+    for (std::size_t t = 0; t < displacements.size() && t < weights.size(); ++t) {
+        if (displacements[t].empty()) continue;
+        const double w = weights[t];
+        const glm::dvec3 a = w * displacements[t].min, b = w * displacements[t].max;
+        box.min += glm::min(a, b);
+        box.max += glm::max(a, b);
+    }
+    return box;
 }
 
 Result<CharacterAsset> CharacterAsset::build(std::shared_ptr<const anim::Model> model,

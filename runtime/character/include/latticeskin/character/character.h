@@ -19,6 +19,7 @@
 #include <span>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "latticeskin/anim/instance.h"
@@ -94,18 +95,43 @@ struct SkinLattice {
     lattice::Lattice lattice;
     control::SkeletalLatticeWeights weights;
     double diagonal = 0.0;  // of the bound vertices' bind-pose bounds
-    // Per joint of the skin: bind-space bounds of the directly skinned (or blended) vertices
-    // it influences, morph displacements included (for weights in [-1, 1]); empty when none.
-    // A linearly blended vertex lies in the hull of its joints' images, so the union of these
-    // boxes, each moved by its joint, bounds every directly skinned vertex.
-    std::vector<lattice::Aabb> direct_joint_bounds;
 };
 
-// A drawn primitive on the reference path (not skinned): its joint and its local bounds,
-// morph displacements included (for weights in [-1, 1]).
+// Bounds of some vertices of a primitive under any morph weights w: their rest box plus, per
+// morph target, the box of that target's displacements of them, so they lie in
+// rest + sum_t w_t * displacements[t] (interval arithmetic).
+struct MorphableBounds {
+    lattice::Aabb rest;
+    std::vector<lattice::Aabb> displacements;  // per morph target (empty: it moves no position)
+
+    lattice::Aabb morphed(std::span<const float> weights) const;
+};
+
+// A group of a drawn primitive's vertices on the reference path (not skinned): its mesh
+// instance (for the morph weights), its joint and its local bounds.
 struct ReferenceBounds {
+    std::uint32_t mesh_instance = 0;
     std::uint32_t joint = 0;
-    lattice::Aabb local;
+    MorphableBounds local;
+};
+
+// A joint of a lattice primitive's skin and the bind-space bounds of a group of the directly
+// skinned (or blended) vertices it influences. A linearly blended vertex lies in the hull of
+// its joints' images, so the union of these boxes, each moved by its joint, bounds every such
+// vertex.
+struct JointBounds {
+    std::uint32_t joint = 0;
+    MorphableBounds local;
+};
+
+// Where the lattice carries a primitive's points within one cell: the part of the cell's
+// parameter cube they occupy, as per-axis matrices that turn the cell's 4 B-spline control
+// points along that axis into the 4 Bezier control points of the polynomial over that part
+// (columns: control points, rows: Bezier points). The 64 points these make from the cell's
+// current control points contain every deformed point of the part (Bernstein convex hull).
+struct CellPatch {
+    std::uint32_t cell = 0;
+    glm::mat4 bezier[3]{};
 };
 
 // A drawn primitive of a skinned mesh bound to its skin's lattice. Shared by every mesh
@@ -127,6 +153,11 @@ struct LatticePrimitive {
     // The refinement forest's shared data; its corners() are the primitive's vertices, in
     // order, with their normals carried into the lattice (RefineVertex::lattice_normal).
     refine::RefineMesh refine_mesh;
+    // The cells its vertices with a direct weight below 1, and (with refinement) every point
+    // its refinable triangles can gain, lie in, with the parts they occupy (bounds()).
+    std::vector<CellPatch> patches;
+    // Per group of its direct_vertices, per joint influencing one of them (bounds()).
+    std::vector<JointBounds> direct_bounds;
 };
 
 class CharacterAsset {
@@ -208,9 +239,11 @@ public:
     // A skin lattice's current control points, in model space.
     std::span<const glm::vec3> control_points(std::uint32_t skin_lattice) const;
     std::span<glm::vec3> control_points(std::uint32_t skin_lattice);
-    // Model-space bounds of everything this instance draws this frame: the control points'
-    // bounds (the deformed lattice lies in their convex hull), joined with the skinning bounds
-    // of directly skinned vertices and of reference-path primitives.
+    // Model-space bounds of everything this instance draws this frame, refined vertices
+    // included: per lattice primitive the boxes of its patches' Bezier points (see CellPatch)
+    // and of its JointBounds moved by their joints, and the reference-path primitives' bounds
+    // moved by their joints, morph weights applied, widened by 1e-5 of the largest coordinate
+    // for rounding. Allocates nothing.
     lattice::AabbF bounds() const;
 
     // The CPU deformation of one primitive of one mesh instance (its own vertices, no
