@@ -76,8 +76,10 @@ install(TARGETS ${install_targets} EXPORT latticeskinTargets
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/latticeskin)
 install(EXPORT latticeskinTargets NAMESPACE latticeskin:: DESTINATION ${config_dir})
+set(LATTICESKIN_SHADER_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/latticeskin/shaders)
 configure_package_config_file(cmake/latticeskinConfig.cmake.in
-    ${PROJECT_BINARY_DIR}/latticeskinConfig.cmake INSTALL_DESTINATION ${config_dir})
+    ${PROJECT_BINARY_DIR}/latticeskinConfig.cmake INSTALL_DESTINATION ${config_dir}
+    PATH_VARS LATTICESKIN_SHADER_INSTALL_DIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/latticeskinConfigVersion.cmake
     COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/latticeskinConfig.cmake

@@ -1,15 +1,8 @@
-// Lattice-driven vertices: Eq. 1 from the vertex's embedding (cell, s, t, u) and the control
-// points of the active path (ffd_uniform/ffd_buffer + ffd_exact, or ffd_texture).
-//
-// Normals: the deformation maps rest positions X = F0(s,t,u) to q = F(s,t,u), so it carries a
-// rest normal n to J^-T J0^T n, i.e. (up to a positive factor) cof(J) m with m = J0^T n, the
-// rest normal as a covector of lattice parameter space. The runtime uploads m (the caller
-// computes it once from the rest lattice's Jacobian J0 at the embedding, which Newton's
-// method has at hand), so the shader needs no rest-lattice evaluation.
-// Vertices outside the lattice stay at their rest position, with their rest normal.
+// The renderer's lattice program (its own use of the contract): Eq. 1 from the vertex's
+// embedding, by ls_ffd (ffd.glsl) on the path's storage.
 
 layout(location = 0) in vec3 a_position;
-layout(location = 2) in vec3 a_lattice_normal;  // J0^T n inside the lattice, n outside
+layout(location = 2) in vec3 a_lattice_normal;
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in uint a_cell;
 layout(location = 5) in vec3 a_stu;
@@ -23,16 +16,14 @@ out vec2 v_uv;
 #endif
 
 void main() {
-    ivec3 cell = lattice_cell(a_cell);
-    bool outside = lattice_outside(a_cell);
+#ifdef LS_INSTANCED
+    ls_select_instance(gl_InstanceID);
+#endif
 #ifdef WITH_NORMALS
-    vec3 normal;
-    vec3 position = ffd_position_normal(cell, a_stu, a_lattice_normal, normal);
-    v_normal = outside ? normalize(a_lattice_normal) : normal;
+    v_position = ls_ffd(a_cell, a_stu, a_position, a_lattice_normal, v_normal);
     v_uv = a_uv;
 #else
-    vec3 position = ffd_position(cell, a_stu);
+    v_position = ls_ffd_position(a_cell, a_stu, a_position);
 #endif
-    v_position = outside ? a_position : position;
     gl_Position = u_model_view_projection * vec4(v_position, 1.0);
 }

@@ -1,5 +1,4 @@
-// Directly skinned vertices (and the benchmark's baseline): plain 4-influence linear blend
-// skinning; the normal goes through the blended matrix's upper 3x3, as glTF viewers do.
+// The renderer's direct skinning program (and the benchmark's baseline): ls_skin (skin.glsl).
 
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -16,11 +15,14 @@ out vec2 v_uv;
 #endif
 
 void main() {
-    mat4 skin = skin_matrix(a_joints, a_weights);
-    v_position = (skin * vec4(a_position, 1.0)).xyz;
+#ifdef LS_INSTANCED
+    ls_select_instance(gl_InstanceID);
+#endif
 #ifdef WITH_NORMALS
-    v_normal = normalize(mat3(skin) * a_normal);
+    v_position = ls_skin(a_joints, a_weights, a_position, a_normal, v_normal);
     v_uv = a_uv;
+#else
+    v_position = ls_skin_position(a_joints, a_weights, a_position);
 #endif
     gl_Position = u_model_view_projection * vec4(v_position, 1.0);
 }

@@ -1,20 +1,28 @@
-# The OpenGL 3.3 module: FFD, skinning and pass-through programs (shaders/ embedded at build
-# time), GPU buffers with dirty-range uploads, drawing and transform-feedback readback. It links
-# no GL library: entry points come from the caller's GetProcAddress.
+# The OpenGL 3.3 module: the shader contract (shaders/*.glsl, embedded at build time and
+# installed in share/latticeskin/shaders/), the renderer's own programs built on it (shaders/
+# *.vert, *.frag), GPU buffers with dirty-range uploads, drawing and transform-feedback
+# readback. It links no GL library: entry points come from the caller's GetProcAddress.
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake)
 
 latticeskin_library(gl GL_FREE
     SOURCES
+        src/character_buffers.cpp
         src/deformer_buffers.cpp
         src/functions.cpp
+        src/lattice_mesh.cpp
         src/mesh_buffers.cpp
         src/path_check.cpp
         src/program.cpp
         src/programs.cpp
         src/renderer.cpp
+        src/shader_contract.cpp
         src/state_guard.cpp
-    PUBLIC_DEPS latticeskin::common glm::glm)
+        src/triangle_partition.cpp
+    PUBLIC_DEPS latticeskin::common latticeskin::character glm::glm)
 
-latticeskin_embed_shaders(latticeskin_gl ${PROJECT_SOURCE_DIR}/shaders
-    lattice.glsl ffd_uniform.glsl ffd_buffer.glsl ffd_exact.glsl ffd_texture.glsl skin.glsl
+set(contract_files instances.glsl lattice.glsl ffd_uniform.glsl ffd_buffer.glsl ffd_texture.glsl
+    ffd_packed.glsl ffd_exact.glsl ffd.glsl skin.glsl skin_packed.glsl blend.glsl)
+latticeskin_embed_shaders(latticeskin_gl ${PROJECT_SOURCE_DIR}/shaders ${contract_files}
     ffd.vert lbs.vert blend.vert passthrough.vert cage.vert lit.frag flat.frag)
+list(TRANSFORM contract_files PREPEND ${PROJECT_SOURCE_DIR}/shaders/)
+install(FILES ${contract_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/latticeskin/shaders)

@@ -216,10 +216,10 @@ int main(int argc, char** argv) {
     std::printf("animation: %s (%.2f s, one loop over %d frames)\n",
                 scene.animation_name(scene.animation()).c_str(), scene.duration(), options.frames);
     std::printf(
-        "last frame: %u vertices, %u triangles: %u FFD, %u blend, %u LBS, %u CPU reference "
-        "(%u draw ranges); at most %u triangles in a frame\n",
+        "last frame: %u vertices, %u triangles: %u FFD, %u blend, %u LBS, %u rigid "
+        "(%u draw calls); at most %u triangles in a frame\n",
         last.vertices, last.triangles(), last.lattice_triangles, last.blend_triangles,
-        last.direct_triangles, last.reference_triangles, last.draw_ranges, most_triangles);
+        last.direct_triangles, last.rigid_triangles, last.draw_calls, most_triangles);
     std::printf("GL: %s\n", context->description().c_str());
     std::printf(
         "FFD path: %s (%s)\n", gl::to_string(renderer->ffd_path()),

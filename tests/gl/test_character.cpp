@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <latticeskin/character/character.h>
@@ -53,10 +54,66 @@ struct ParityReport {
     std::size_t refined = 0;       // midpoints among them (beyond the primitives' own vertices)
 };
 
-// At each of `times`, every lattice draw's refined vertices (its own without refinement) through
-// every program that draws them: the lattice program for vertices on the lattice, LBS for those
-// on direct skinning, and the blend program for all (it draws every triangle with a corner on
-// the skin).
+// Triangles as sorted corner triples, for comparing index buffers as multisets.
+using Triangle = std::array<std::uint32_t, 3>;
+Triangle sorted(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    Triangle t{a, b, c};
+    std::sort(t.begin(), t.end());
+    return t;
+}
+
+// The partition, read back from the GL index buffer: it holds exactly the refinement's
+// triangles (in vertex slots), each kind one contiguous range drawn by its program.
+void check_partition(const gl::GlFunctions& gl, const gl::LatticeMesh& mesh,
+                     std::span<const std::uint32_t> indices, std::span<const float> direct_weight) {
+    const gl::MeshBuffers& buffers = mesh.buffers();
+    REQUIRE(buffers.index_count() == indices.size());
+    std::vector<std::uint32_t> uploaded(indices.size());
+    GLint previous = 0;
+    gl.GetIntegerv(GL_COPY_READ_BUFFER_BINDING, &previous);
+    gl.BindBuffer(GL_COPY_READ_BUFFER, buffers.index_buffer());
+    gl.GetBufferSubData(GL_COPY_READ_BUFFER, 0, static_cast<GLsizeiptr>(indices.size() * 4),
+                        uploaded.data());
+    gl.BindBuffer(GL_COPY_READ_BUFFER, static_cast<GLuint>(previous));
+    const std::span<const std::uint32_t> slots = mesh.own_vertex_slots();
+    const auto slot = [&](std::uint32_t v) { return v < slots.size() ? slots[v] : v; };
+    // Expected triangles per kind (0 lattice, 1 direct, 2 blend: Deformation's order).
+    std::vector<Triangle> expected[3], drawn[3];
+    for (std::size_t t = 0; t < indices.size(); t += 3) {
+        int on_skin = 0, fully_direct = 0;
+        for (std::size_t c = 0; c < 3; ++c) {
+            const std::uint32_t v = indices[t + c];
+            const float w = v < direct_weight.size() ? direct_weight[v] : 0.0f;
+            on_skin += w > 0.0f;
+            fully_direct += w == 1.0f;
+        }
+        expected[fully_direct == 3 ? 1
+                 : on_skin > 0     ? 2
+                                   : 0]
+            .push_back(sorted(slot(indices[t]), slot(indices[t + 1]), slot(indices[t + 2])));
+    }
+    std::uint32_t covered = 0;
+    for (int k = 0; k < 3; ++k) {
+        const auto kind = static_cast<gl::Deformation>(k);
+        const std::span<const gl::IndexRange> ranges = buffers.draw_ranges(kind);
+        CHECK(ranges.size() <= 1);
+        CHECK(mesh.triangles(kind) == expected[k].size());
+        for (const gl::IndexRange& range : ranges) {
+            covered += range.count;
+            for (std::uint32_t i = range.first; i < range.first + range.count; i += 3)
+                drawn[k].push_back(sorted(uploaded[i], uploaded[i + 1], uploaded[i + 2]));
+        }
+        std::sort(expected[k].begin(), expected[k].end());
+        std::sort(drawn[k].begin(), drawn[k].end());
+        CHECK(drawn[k] == expected[k]);
+    }
+    CHECK(covered == indices.size());
+}
+
+// At each of `times`, every lattice-bound primitive's refined vertices (its own without
+// refinement) through every program that draws them: the lattice program for vertices on the
+// lattice, LBS for those on direct skinning, and the blend program for all (it draws every
+// triangle with a corner on the skin). GPU vertices are in slots (LatticeMesh's order).
 ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene,
                                        std::initializer_list<double> times) {
     ParityReport report;
@@ -64,54 +121,45 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
     const character::CharacterAsset& asset = instance.asset();
     for (const double time : times) {
         REQUIRE(scene.update(time * scene.duration(), 0.0).ok());
-        for (const demo::CharacterScene::LatticeDraw& draw : scene.lattice_draws()) {
-            const character::LatticePrimitive& lp = asset.primitives()[draw.lattice_primitive];
-            const refine::RefineInstance* refinement = instance.refinement(draw.lattice_primitive);
+        const std::span<const gl::CharacterPrimitive> primitives = scene.buffers().primitives();
+        for (std::uint32_t i = 0; i < primitives.size(); ++i) {
+            const gl::CharacterPrimitive& p = primitives[i];
+            if (p.lattice_primitive < 0) continue;
+            const auto lattice_primitive = static_cast<std::uint32_t>(p.lattice_primitive);
+            const character::LatticePrimitive& lp = asset.primitives()[lattice_primitive];
+            const refine::RefineInstance* refinement = instance.refinement(lattice_primitive);
             const anim::Primitive& primitive =
                 asset.model().meshes[lp.mesh].primitives[lp.primitive];
             const auto n = refinement != nullptr
                                ? static_cast<std::uint32_t>(refinement->vertices().size())
                                : primitive.vertex_count();
-            REQUIRE(draw.mesh.vertex_count() == n);
+            const gl::LatticeMesh& mesh = *scene.buffers().lattice_mesh(i);
+            REQUIRE(mesh.vertex_count() == n);
             std::vector<glm::vec3> cpu(n), cpu_normals(n);
             if (refinement != nullptr) {
-                REQUIRE(instance
-                            .deform_refined(draw.mesh_instance, draw.lattice_primitive, cpu,
-                                            cpu_normals)
-                            .ok());
+                REQUIRE(
+                    instance.deform_refined(p.mesh_instance, lattice_primitive, cpu, cpu_normals)
+                        .ok());
             } else {
-                REQUIRE(instance.deform(draw.mesh_instance, draw.primitive, cpu, cpu_normals).ok());
+                REQUIRE(instance.deform(p.mesh_instance, p.primitive, cpu, cpu_normals).ok());
             }
             lattice::AabbF box;
-            for (const glm::vec3& p : cpu)
-                box.extend(p);
+            for (const glm::vec3& q : cpu)
+                box.extend(q);
             const double diagonal = glm::length(glm::dvec3(box.extent()));
-            const bool skinned = draw.mesh.buffers().layout().joint_count > 0;
+            const bool skinned = mesh.buffers().layout().joint_count > 0;
             report.refined += n - lp.direct_weight.size();
-            // The partition: each triangle drawn by the program its corners call for.
-            std::uint32_t kinds[3] = {};
-            const std::span<const std::uint32_t> indices =
-                refinement != nullptr ? refinement->indices() : primitive.indices;
-            for (std::size_t t = 0; t < indices.size(); t += 3) {
-                int on_skin = 0, fully_direct = 0;
-                for (std::size_t c = 0; c < 3; ++c) {
-                    const std::uint32_t v = indices[t + c];
-                    const float w = v < lp.direct_weight.size() ? lp.direct_weight[v] : 0.0f;
-                    on_skin += w > 0.0f;
-                    fully_direct += w == 1.0f;
-                }
-                ++kinds[fully_direct == 3 ? 1 : on_skin > 0 ? 2 : 0];
-            }
-            CHECK(draw.mesh.counts().lattice == kinds[0]);
-            CHECK(draw.mesh.counts().direct == kinds[1]);
-            CHECK(draw.mesh.counts().blend == kinds[2]);
+            check_partition(f.renderer.gl(), mesh,
+                            refinement != nullptr ? refinement->indices() : primitive.indices,
+                            lp.direct_weight);
+            const std::span<const std::uint32_t> slots = mesh.own_vertex_slots();
             for (const gl::Deformation kind :
                  {gl::Deformation::lattice, gl::Deformation::direct, gl::Deformation::blend}) {
                 if (kind != gl::Deformation::lattice && !skinned) continue;
                 std::vector<glm::vec3> gpu(n), gpu_normals(n);
-                const Status status = f.renderer.deform_vertices(draw.mesh.buffers(),
-                                                                 &scene.deformer(lp.skin_lattice),
-                                                                 kind, {0, n}, gpu, gpu_normals);
+                const Status status =
+                    f.renderer.deform_vertices(*p.mesh, &scene.buffers().deformer(lp.skin_lattice),
+                                               kind, {0, n}, gpu, gpu_normals);
                 REQUIRE_MESSAGE(status.ok(), status.message());
                 for (std::uint32_t v = 0; v < n; ++v) {
                     const float w = v < lp.direct_weight.size() ? lp.direct_weight[v] : 0.0f;
@@ -119,14 +167,15 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                                           : kind == gl::Deformation::direct ? w == 1.0f
                                                                             : w == 0.0f;
                     if (!drawn_by) continue;
+                    const std::uint32_t s = v < slots.size() ? slots[v] : v;
                     ++report.vertices[static_cast<int>(kind)];
                     report.position = std::max(
                         report.position,
-                        double(glm::length(glm::dvec3(gpu[v]) - glm::dvec3(cpu[v]))) / diagonal);
+                        double(glm::length(glm::dvec3(gpu[s]) - glm::dvec3(cpu[v]))) / diagonal);
                     if (glm::length(cpu_normals[v]) == 0.0f) continue;  // no rest normal
                     for (int c = 0; c < 3; ++c) {
                         report.normal = std::max(
-                            report.normal, double(std::abs(gpu_normals[v][c] - cpu_normals[v][c])));
+                            report.normal, double(std::abs(gpu_normals[s][c] - cpu_normals[v][c])));
                     }
                 }
             }
@@ -226,7 +275,7 @@ TEST_CASE("directly skinned vertices that a morph target displaces get their mor
     CHECK(report.vertices[1] >= 2 * lifted);  // at both times
 }
 
-TEST_CASE("unskinned and morph-only primitives are drawn from the CPU reference path") {
+TEST_CASE("unskinned and morph-only primitives are drawn as rigid meshes with their node matrix") {
     LATTICESKIN_REQUIRE_SHARED(shared);
     for (const char* name : {"BoxAnimated/glTF-Binary/BoxAnimated.glb",
                              "MorphPrimitivesTest/glTF-Binary/MorphPrimitivesTest.glb"}) {
@@ -234,13 +283,37 @@ TEST_CASE("unskinned and morph-only primitives are drawn from the CPU reference 
         const auto asset = build(gltf::import_file(shared / "assets/gltf" / name), {});
         GlFixture f = make_fixture(gl::FfdPath::uniform, 64, 64);
         std::unique_ptr<demo::CharacterScene> scene = make_scene(f, asset);
-        CHECK(scene->lattice_draws().empty());
+        for (const gl::CharacterPrimitive& p : scene->buffers().primitives())
+            CHECK(p.lattice_primitive < 0);
         REQUIRE(scene->update(0.5 * scene->duration(), 0.0).ok());
         const demo::SceneStats stats = scene->stats();
-        CHECK(stats.reference_triangles > 0);
-        CHECK(stats.triangles() == stats.reference_triangles);
-        // What is drawn is what the CPU path deformed: the bounds come from it, and the frame
-        // framed on them is covered.
+        CHECK(stats.rigid_triangles > 0);
+        CHECK(stats.triangles() == stats.rigid_triangles);
+        CHECK(stats.draw_calls == scene->buffers().primitives().size());
+        // What the GPU draws (node matrix times the uploaded, possibly morphed, vertices) is what
+        // the CPU reference path deforms.
+        for (const gl::CharacterPrimitive& p : scene->buffers().primitives()) {
+            const anim::Primitive& primitive =
+                asset->model()
+                    .meshes[asset->model().mesh_instances[p.mesh_instance].mesh]
+                    .primitives[p.primitive];
+            const std::uint32_t n = primitive.vertex_count();
+            std::vector<glm::vec3> cpu(n), gpu(n);
+            REQUIRE(scene->instance().deform(p.mesh_instance, p.primitive, cpu).ok());
+            REQUIRE(f.renderer.deform_vertices(*p.mesh, nullptr, gl::Deformation::none, {0, n}, gpu)
+                        .ok());
+            lattice::AabbF box;
+            for (const glm::vec3& q : cpu)
+                box.extend(q);
+            const double diagonal = glm::length(glm::dvec3(box.extent()));
+            double error = 0;
+            for (std::uint32_t v = 0; v < n; ++v) {
+                const glm::vec3 drawn = glm::vec3(p.node_matrix * glm::vec4(gpu[v], 1.0f));
+                error = std::max(error, double(glm::length(drawn - cpu[v])) / diagonal);
+            }
+            CHECK(error <= 1e-5);
+        }
+        // The frame framed on the instance's bounds is covered.
         const demo::Orbit orbit;
         f.context.bind_framebuffer();
         f.context.gl().ClearColor(0, 0, 0, 1);
@@ -305,7 +378,7 @@ TEST_CASE("the walker drawn by the GPU programs matches its CPU-deformed surface
                 REQUIRE(scene->draw(f.renderer, camera, draw).ok());
             } else {
                 gl::DrawOptions options;
-                options.base_color = scene->lattice_draws()[0].material.base_color;
+                options.base_color = scene->materials()[0].base_color;
                 options.light_direction = draw.light_direction;
                 REQUIRE(f.renderer.draw(*cpu, nullptr, camera, options).ok());
             }

@@ -9,25 +9,6 @@ namespace {
 
 constexpr float kStuTolerance = 1e-5f;
 
-// Per attribute: components and GL type as uploaded, and whether the shader reads integers.
-struct StreamFormat {
-    GLint components;
-    GLenum type;
-    bool integer;
-    std::size_t bytes;  // per vertex
-};
-
-constexpr StreamFormat stream_format(Attribute attribute) {
-    switch (attribute) {
-        case kAttributeUv: return {2, GL_FLOAT, false, 8};
-        case kAttributeCell: return {1, GL_UNSIGNED_INT, true, 4};
-        case kAttributeJoints: return {4, GL_UNSIGNED_SHORT, true, 8};
-        case kAttributeWeights: return {4, GL_FLOAT, false, 16};
-        case kAttributeBlend: return {1, GL_FLOAT, false, 4};
-        default: return {3, GL_FLOAT, false, 12};
-    }
-}
-
 bool finite(const glm::vec2& v) {
     return std::isfinite(v.x) && std::isfinite(v.y);
 }
@@ -50,7 +31,7 @@ std::array<bool, kAttributeCount> layout_streams(const MeshLayout& layout) {
     return present;
 }
 
-std::size_t stream_size(const VertexStreams& streams, Attribute attribute) {
+std::size_t stream_size(const VertexStreams& streams, VertexAttribute attribute) {
     switch (attribute) {
         case kAttributePosition: return streams.positions.size();
         case kAttributeNormal: return streams.normals.size();
@@ -65,7 +46,7 @@ std::size_t stream_size(const VertexStreams& streams, Attribute attribute) {
     return 0;
 }
 
-const char* stream_name(Attribute attribute) {
+const char* stream_name(VertexAttribute attribute) {
     switch (attribute) {
         case kAttributePosition: return "positions";
         case kAttributeNormal: return "normals";
@@ -120,7 +101,7 @@ Status validate_vertex(const MeshLayout& layout, const VertexStreams& s, std::ui
 }
 
 const void* stream_data(const MeshBuffers::Impl& impl, const VertexStreams& s,
-                        Attribute attribute) {
+                        VertexAttribute attribute) {
     switch (attribute) {
         case kAttributePosition: return s.positions.data();
         case kAttributeNormal: return s.normals.data();
@@ -155,6 +136,17 @@ Status check_ranges(const char* what, std::uint32_t size, std::span<const Vertex
 
 }  // namespace
 
+StreamFormat stream_format(VertexAttribute attribute) {
+    switch (attribute) {
+        case kAttributeUv: return {2, GL_FLOAT, false, 8};
+        case kAttributeCell: return {1, GL_UNSIGNED_INT, true, 4};
+        case kAttributeJoints: return {4, GL_UNSIGNED_SHORT, true, 8};
+        case kAttributeWeights: return {4, GL_FLOAT, false, 16};
+        case kAttributeBlend: return {1, GL_FLOAT, false, 4};
+        default: return {3, GL_FLOAT, false, 12};
+    }
+}
+
 const char* to_string(Deformation deformation) {
     switch (deformation) {
         case Deformation::lattice: return "lattice";
@@ -187,6 +179,18 @@ std::uint32_t MeshBuffers::vertex_count() const {
 std::uint32_t MeshBuffers::index_count() const {
     return impl_->index_count;
 }
+std::span<const IndexRange> MeshBuffers::draw_ranges(Deformation deformation) const {
+    return impl_->ranges[static_cast<std::size_t>(deformation)];
+}
+std::uint32_t MeshBuffers::vertex_array() const {
+    return impl_->vertex_array.id();
+}
+std::uint32_t MeshBuffers::index_buffer() const {
+    return impl_->indices.id();
+}
+std::uint32_t MeshBuffers::stream_buffer(VertexAttribute attribute) const {
+    return impl_->streams[attribute].id();
+}
 
 Status MeshBuffers::upload_vertices(const VertexStreams& streams,
                                     std::span<const VertexRange> dirty) {
@@ -198,7 +202,7 @@ Status MeshBuffers::upload_vertices(const VertexStreams& streams,
         return invalid_argument(format("GL: upload_vertices: %zu vertices", count));
     }
     for (int a = 0; a < kAttributeCount; ++a) {
-        const auto attribute = static_cast<Attribute>(a);
+        const auto attribute = static_cast<VertexAttribute>(a);
         const std::size_t size = stream_size(streams, attribute);
         if (present[a] ? size != count : size != 0) {
             return invalid_argument(format(
@@ -233,7 +237,7 @@ Status MeshBuffers::upload_vertices(const VertexStreams& streams,
     const CopyWriteBindingGuard binding(gl);
     for (int a = 0; a < kAttributeCount; ++a) {
         if (!present[a]) continue;
-        const auto attribute = static_cast<Attribute>(a);
+        const auto attribute = static_cast<VertexAttribute>(a);
         const std::size_t stride = stream_format(attribute).bytes;
         const auto* data = static_cast<const std::byte*>(stream_data(m, streams, attribute));
         gl.BindBuffer(GL_COPY_WRITE_BUFFER, m.streams[a].id());
@@ -316,7 +320,7 @@ void set_up_vertex_array(MeshBuffers::Impl& m) {
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.indices.id());
     for (int a = 0; a < kAttributeCount; ++a) {
         if (!present[a]) continue;
-        const auto attribute = static_cast<Attribute>(a);
+        const auto attribute = static_cast<VertexAttribute>(a);
         const StreamFormat format = stream_format(attribute);
         m.streams[a] = GlBuffer(gl);
         gl.BindBuffer(GL_ARRAY_BUFFER, m.streams[a].id());

@@ -56,20 +56,6 @@ using GlBuffer = GlName<GlKind::buffer>;
 using GlTexture = GlName<GlKind::texture>;
 using GlVertexArray = GlName<GlKind::vertex_array>;
 
-// Vertex attribute locations, as the shaders declare them.
-enum Attribute : GLuint {
-    kAttributePosition = 0,
-    kAttributeNormal = 1,
-    kAttributeLatticeNormal = 2,
-    kAttributeUv = 3,
-    kAttributeCell = 4,
-    kAttributeStu = 5,
-    kAttributeJoints = 6,
-    kAttributeWeights = 7,
-    kAttributeBlend = 8,
-};
-inline constexpr int kAttributeCount = 9;
-
 // Restores GL_COPY_WRITE_BUFFER, the one binding buffer uploads change, on scope exit.
 class CopyWriteBindingGuard {
 public:

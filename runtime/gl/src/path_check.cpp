@@ -3,8 +3,9 @@
 // A 6x6x6 probe lattice, bent and twisted, deforms 16,384 vertices spread over all 27 cells.
 // Every path evaluates them with normals through transform feedback; the texture and buffer
 // paths are compared with the uniform path (the reference) and are eligible when they match
-// within PathCheck::tolerance. Then each path's vertex stage is timed (5 interleaved rounds,
-// median) and the fastest eligible path becomes the default. On llvmpipe the texture path
+// within PathCheck::tolerance. Then each path's vertex stage is timed (7 interleaved rounds; the
+// fastest round of each, since other work on the machine only ever slows a round down) and the
+// fastest eligible path becomes the default. On llvmpipe the texture path
 // matches (its filtering is full fp32) but the buffer path is fastest; on GPUs whose filtering
 // uses ~8-bit weights the texture path is not eligible.
 #include <algorithm>
@@ -20,7 +21,7 @@ namespace {
 
 constexpr LatticeShape kProbeLattice{6, 6, 6};
 constexpr std::uint32_t kProbeVertices = 16384;
-constexpr int kTimingRounds = 5;
+constexpr int kTimingRounds = 7;
 
 // A smooth, non-affine deformation of the regular grid (i, j, k).
 glm::vec3 probe_control_point(int i, int j, int k) {
@@ -136,8 +137,7 @@ Result<PathCheck> Renderer::check_paths() {
     }
     r.path = active;
     for (int p = 0; p < kFfdPathCount; ++p) {
-        std::nth_element(times[p].begin(), times[p].begin() + kTimingRounds / 2, times[p].end());
-        check.milliseconds[p] = times[p][kTimingRounds / 2];
+        check.milliseconds[p] = *std::min_element(times[p].begin(), times[p].end());
     }
     check.fastest_eligible = FfdPath::uniform;
     for (const FfdPath candidate : {FfdPath::texture, FfdPath::buffer}) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "latticeskin/gl/program.h"
 #include "latticeskin/gl/renderer.h"
@@ -17,8 +18,9 @@ enum class Outputs : std::uint8_t { lit, positions };
 
 struct ProgramKey {
     VertexStage stage;
-    FfdPath path;  // ignored by the stages that read no control points
+    FfdPath path;  // ignored by the stages that read no control points, and when instanced
     Outputs outputs;
+    bool instanced = false;  // an InstanceBatch's packed storage (lattice, direct and blend)
 };
 
 inline bool reads_control_points(VertexStage stage) {
@@ -26,13 +28,16 @@ inline bool reads_control_points(VertexStage stage) {
            stage == VertexStage::cage;
 }
 
-inline constexpr int kProgramSlots = kVertexStageCount * kFfdPathCount * 2;
+inline constexpr int kProgramSlots = kVertexStageCount * kFfdPathCount * 2 * 2;
 int program_slot(const ProgramKey& key);
 
 struct Capacities {
-    std::uint32_t control_points = 0;  // CONTROL_POINT_CAPACITY of the uniform block
-    std::uint32_t joints = 0;          // JOINT_CAPACITY
+    std::uint32_t control_points = 0;  // LS_CONTROL_POINT_CAPACITY of the uniform block
+    std::uint32_t joints = 0;          // LS_JOINT_CAPACITY
 };
+
+// contract_defines() for these capacities.
+std::string capacity_defines(const Capacities& capacities);
 
 // A built program and the locations of the uniforms the renderer sets per draw.
 struct RendererProgram {
@@ -42,14 +47,13 @@ struct RendererProgram {
     GLint light_direction = -1;
     GLint base_color = -1;
     GLint color = -1;
-    GLint lattice_size = -1;
-    GLint lattice_texel_size = -1;
 };
 
-// Builds a variant and binds its samplers and blocks to the renderer's units and binding points
-// (changes the current program: call under a StateGuard).
+// Builds a variant from the shader contract (shader_contract.h) and the renderer's own main()
+// pieces, and binds its blocks and samplers to `bindings` and the base colour texture to
+// `base_color_unit` (changes the current program: call under a StateGuard).
 Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& key,
-                                      const Capacities& capacities, GLuint first_uniform_binding,
-                                      GLuint first_texture_unit);
+                                      const Capacities& capacities,
+                                      const ContractBindings& bindings, GLuint base_color_unit);
 
 }  // namespace latticeskin::gl

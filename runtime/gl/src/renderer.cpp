@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "latticeskin/gl/shader_contract.h"
 #include "objects.h"
 #include "programs.h"
 #include "renderer_impl.h"
@@ -78,8 +79,8 @@ int Texture2D::height() const {
 Result<const RendererProgram*> Renderer::Impl::program(const ProgramKey& key) {
     std::unique_ptr<RendererProgram>& slot = programs[static_cast<std::size_t>(program_slot(key))];
     if (!slot) {
-        Result<RendererProgram> built = build_program(
-            gl, key, capacities, options.first_uniform_binding, options.first_texture_unit);
+        Result<RendererProgram> built =
+            build_program(gl, key, capacities, bindings, base_color_unit);
         if (!built) return built.status();
         slot = std::make_unique<RendererProgram>(std::move(built).value());
     }
@@ -171,16 +172,18 @@ Status Renderer::Impl::check_inputs(const char* what, const MeshBuffers::Impl& m
 void Renderer::Impl::bind_inputs(DeformerBuffers* deformer, Deformation deformation,
                                  const RendererProgram& program, FfdPath ffd_path) {
     if (deformation == Deformation::none) return;
-    DeformerBuffers::Impl& d = Access::impl(*deformer);
+    bind_storage(Access::impl(*deformer), deformation, ffd_path, program.program.id(), bindings);
+}
+
+void Renderer::Impl::bind_storage(DeformerBuffers::Impl& d, Deformation deformation,
+                                  FfdPath ffd_path, GLuint program, const ContractBindings& where) {
     if (deformation == Deformation::lattice || deformation == Deformation::blend) {
-        bind_control_points(d, ffd_path, options.first_uniform_binding, options.first_texture_unit);
-        gl.Uniform3i(program.lattice_size, d.lattice.nx, d.lattice.ny, d.lattice.nz);
-        gl.Uniform3f(program.lattice_texel_size, 1.0f / static_cast<float>(d.lattice.nx),
-                     1.0f / static_cast<float>(d.lattice.ny),
-                     1.0f / static_cast<float>(d.lattice.nz));
+        bind_control_points(d, ffd_path, where.control_point_block, where.control_point_unit);
+        const GLint lattice_size = gl.GetUniformLocation(program, kLatticeSizeUniform);
+        if (lattice_size >= 0) gl.Uniform3i(lattice_size, d.lattice.nx, d.lattice.ny, d.lattice.nz);
     }
     if (deformation == Deformation::direct || deformation == Deformation::blend) {
-        bind_skinning_matrices(d, options.first_uniform_binding + 1);
+        bind_skinning_matrices(d, where.joint_block);
     }
 }
 
@@ -264,13 +267,17 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
                    version.description.c_str(), vertex_blocks, vertex_textures));
     }
     if (options.first_uniform_binding + 2 > static_cast<std::uint32_t>(bindings) ||
-        options.first_texture_unit + 2 > static_cast<std::uint32_t>(texture_units)) {
+        options.first_texture_unit + 4 > static_cast<std::uint32_t>(texture_units)) {
         return invalid_argument(format(
             "GL: uniform bindings %u-%u or texture units %u-%u exceed the "
             "context's %d and %d",
             options.first_uniform_binding, options.first_uniform_binding + 1,
-            options.first_texture_unit, options.first_texture_unit + 1, bindings, texture_units));
+            options.first_texture_unit, options.first_texture_unit + 3, bindings, texture_units));
     }
+    impl->bindings = {options.first_uniform_binding, options.first_uniform_binding + 1,
+                      options.first_texture_unit, options.first_texture_unit + 1,
+                      options.first_texture_unit + 2};
+    impl->base_color_unit = options.first_texture_unit + 3;
     // Capped at 64 KiB: the shaders declare the whole block and every deformer allocates it,
     // and some drivers report far more than a lattice or skin needs.
     const auto block_bytes =
@@ -282,7 +289,7 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
         StateGuard guard(gl, options.first_uniform_binding, options.first_texture_unit);
         impl->white = GlTexture(gl);
         const std::uint8_t white[4] = {255, 255, 255, 255};
-        gl.ActiveTexture(GL_TEXTURE0 + options.first_texture_unit + 1);
+        gl.ActiveTexture(GL_TEXTURE0 + impl->base_color_unit);
         gl.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
         gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
         gl.BindTexture(GL_TEXTURE_2D, impl->white.id());
@@ -388,7 +395,7 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
     impl->texture = GlTexture(gl);
     impl->width = width;
     impl->height = height;
-    gl.ActiveTexture(GL_TEXTURE0 + impl_->options.first_texture_unit + 1);
+    gl.ActiveTexture(GL_TEXTURE0 + impl_->base_color_unit);
     gl.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
     for (const GLenum parameter :
          {GL_UNPACK_ROW_LENGTH, GL_UNPACK_SKIP_ROWS, GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SWAP_BYTES}) {
@@ -438,7 +445,7 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
     } else {
         gl.Disable(GL_CULL_FACE);
     }
-    gl.ActiveTexture(GL_TEXTURE0 + r.options.first_texture_unit + 1);
+    gl.ActiveTexture(GL_TEXTURE0 + r.base_color_unit);
     gl.BindTexture(GL_TEXTURE_2D, options.base_color_texture != nullptr
                                       ? Access::impl(*options.base_color_texture).texture.id()
                                       : r.white.id());
@@ -484,6 +491,22 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
             }
         }
     }
+    return {};
+}
+
+Status Renderer::bind_deformer(DeformerBuffers& deformer, FfdPath path, std::uint32_t program,
+                               const ContractBindings& bindings) {
+    Impl& r = *impl_;
+    DeformerBuffers::Impl& d = Access::impl(deformer);
+    if (!d.has_control_points) {
+        return invalid_argument("GL: bind_deformer: set_control_points was never called");
+    }
+    if (!r.path_holds(path, d.lattice)) {
+        return invalid_argument(
+            format("GL: bind_deformer: the %s path cannot hold a %dx%dx%d lattice", to_string(path),
+                   d.lattice.nx, d.lattice.ny, d.lattice.nz));
+    }
+    r.bind_storage(d, Deformation::blend, path, program, bindings);
     return {};
 }
 

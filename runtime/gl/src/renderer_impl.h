@@ -17,6 +17,8 @@ struct Renderer::Impl {
     GlFunctions gl;
     std::string description;
     RendererOptions options;
+    ContractBindings bindings;  // of the renderer's own programs, from the options
+    GLuint base_color_unit = 0;
     Capacities capacities;
     GLint max_3d_texture_size = 0;
     GLint max_texture_size = 0;
@@ -37,6 +39,9 @@ struct Renderer::Impl {
     // Uploads and binds what `deformation` reads, and sets the program's lattice uniforms.
     void bind_inputs(DeformerBuffers* deformer, Deformation deformation,
                      const RendererProgram& program, FfdPath ffd_path);
+    // The same at `where`, for `program` (current).
+    void bind_storage(DeformerBuffers::Impl& deformer, Deformation deformation, FfdPath ffd_path,
+                      GLuint program, const ContractBindings& where);
     // One transform feedback pass over `range`; reads back into positions/normals unless
     // positions is empty, in which case it waits for the pass to finish.
     Status feedback_pass(const MeshBuffers& mesh, DeformerBuffers* deformer,

@@ -49,7 +49,7 @@ private:
     std::array<GLboolean, 5> enabled_{};
     std::array<IndexedBuffer, 2> uniform_bindings_{};
     IndexedBuffer feedback_binding_{};
-    std::array<TextureUnit, 2> units_{};
+    std::array<TextureUnit, 4> units_{};
 };
 
 }  // namespace latticeskin::gl

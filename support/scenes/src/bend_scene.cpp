@@ -12,8 +12,8 @@
 
 #include "latticeskin/control/controller.h"
 #include "latticeskin/control/rbf.h"
-#include "latticeskin/demo/lattice_mesh.h"
 #include "latticeskin/demo/scene.h"
+#include "latticeskin/gl/lattice_mesh.h"
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_mesh.h"
 #include "latticeskin/scenarios/bend.h"
@@ -54,7 +54,7 @@ struct BendObject {
     std::vector<glm::vec3> control_points;
     std::vector<glm::vec3> deformed;  // scratch for bounds()
     gl::DeformerBuffers deformer;
-    LatticeMesh gpu;
+    gl::LatticeMesh gpu;
     glm::mat4 model{1.0f};
     glm::vec4 color{1.0f};
     std::uint32_t rest_triangles = 0;
@@ -88,8 +88,8 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
                                  static_cast<int>(kDims.nz)};
     Result<gl::DeformerBuffers> deformer = renderer.create_deformer(shape, 0);
     if (!deformer) return deformer.status();
-    Result<LatticeMesh> gpu = LatticeMesh::create(renderer, shape, refinement->capacity().vertices,
-                                                  refinement->capacity().triangles);
+    Result<gl::LatticeMesh> gpu = gl::LatticeMesh::create(
+        renderer, shape, 0, refinement->capacity().vertices, refinement->capacity().triangles);
     if (!gpu) return gpu.status();
     auto object = std::unique_ptr<BendObject>(
         new BendObject{name,
@@ -199,8 +199,8 @@ public:
         SceneStats stats;
         for (const std::unique_ptr<BendObject>& o : objects_) {
             stats.vertices += o->gpu.vertex_count();
-            stats.lattice_triangles += o->gpu.counts().lattice;
-            stats.draw_ranges += o->gpu.counts().draw_ranges;
+            stats.lattice_triangles += o->gpu.triangles(gl::Deformation::lattice);
+            stats.draw_calls += o->gpu.draw_calls();
         }
         return stats;
     }

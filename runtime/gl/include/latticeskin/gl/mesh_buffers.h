@@ -35,6 +35,36 @@ const char* to_string(Deformation deformation);
 // The embedding's "outside" cell: deformation leaves such a vertex where it is.
 inline constexpr std::uint32_t kOutsideLattice = 0xFFFFFFFFu;
 
+// The vertex streams of a mesh, by the attribute location the contract's pieces read them at
+// (and MeshBuffers' vertex array binds them to). Formats as uploaded:
+//   position, normal, lattice_normal, stu   3 x GL_FLOAT
+//   uv                                     2 x GL_FLOAT
+//   cell                                   1 x GL_UNSIGNED_INT (integer attribute: packed cell)
+//   joints                                 4 x GL_UNSIGNED_SHORT (integer attribute)
+//   weights                                4 x GL_FLOAT
+//   blend                                  1 x GL_FLOAT
+// tightly packed, one buffer per stream (MeshBuffers::stream_buffer), vertex v at v * size.
+enum VertexAttribute : std::uint32_t {
+    kAttributePosition = 0,
+    kAttributeNormal = 1,
+    kAttributeLatticeNormal = 2,
+    kAttributeUv = 3,
+    kAttributeCell = 4,
+    kAttributeStu = 5,
+    kAttributeJoints = 6,
+    kAttributeWeights = 7,
+    kAttributeBlend = 8,
+};
+inline constexpr int kAttributeCount = 9;
+
+struct StreamFormat {
+    std::int32_t components = 0;
+    std::uint32_t type = 0;   // GL_FLOAT, GL_UNSIGNED_INT or GL_UNSIGNED_SHORT
+    bool integer = false;     // glVertexAttribIPointer
+    std::uint32_t bytes = 0;  // per vertex
+};
+StreamFormat stream_format(VertexAttribute attribute);
+
 struct VertexRange {
     std::uint32_t first = 0;
     std::uint32_t count = 0;
@@ -98,6 +128,15 @@ public:
     const MeshLayout& layout() const;
     std::uint32_t vertex_count() const;
     std::uint32_t index_count() const;
+    std::span<const IndexRange> draw_ranges(Deformation deformation) const;
+
+    // For an engine's own draws: GL names, valid while this object lives (uploads that grow the
+    // buffers reallocate their storage, never their names). The vertex array binds every
+    // stream of the layout at its VertexAttribute location and the index buffer (32-bit
+    // indices); stream_buffer is 0 for a stream the layout lacks.
+    std::uint32_t vertex_array() const;
+    std::uint32_t index_buffer() const;
+    std::uint32_t stream_buffer(VertexAttribute attribute) const;
 
     struct Impl;
 

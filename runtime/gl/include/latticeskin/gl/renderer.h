@@ -2,15 +2,19 @@
 // DeformerBuffers with the FFD, skinning, blend and pass-through programs built from the
 // embedded shaders (shaders/), and reads deformed vertices back with transform feedback.
 //
-// GL state. Every call that issues GL commands saves, and restores before returning, the state
-// it changes: the current program, vertex array, GL_ARRAY_BUFFER, GL_COPY_WRITE_BUFFER,
-// GL_PIXEL_UNPACK_BUFFER, GL_TRANSFORM_FEEDBACK_BUFFER and GL_UNIFORM_BUFFER bindings (generic, and
-// indexed at first_uniform_binding and the next), the active texture unit and the 2-D, 3-D and
-// buffer texture bindings of first_texture_unit and the next, the pixel unpack parameters, depth
-// test/function/mask, face culling (enable, mode, front face), polygon mode and offset
-// (fill and line) and GL_RASTERIZER_DISCARD. It draws into the caller's framebuffer and
-// viewport with the caller's blending, stencil, scissor and colour mask, which it never touches.
-// Draws enable the depth test (GL_LESS, depth writes on).
+// An engine that draws with its own shaders needs only the buffers: it builds its programs on
+// the shader contract (shader_contract.h), binds a MeshBuffers' vertex array and a deformer
+// (bind_deformer) and draws the mesh's draw ranges itself; samples/engine_draw does so.
+//
+// GL state. Every call that issues GL commands, bind_deformer and bind_batch excepted, saves,
+// and restores before returning, the state it changes: the current program, vertex array,
+// GL_ARRAY_BUFFER, GL_COPY_WRITE_BUFFER, GL_PIXEL_UNPACK_BUFFER, GL_TRANSFORM_FEEDBACK_BUFFER and
+// GL_UNIFORM_BUFFER bindings (generic, and indexed at first_uniform_binding and the next), the
+// active texture unit and the 2-D, 3-D and buffer texture bindings of first_texture_unit and
+// the next three, the pixel unpack parameters, depth test/function/mask, face culling (enable,
+// mode, front face), polygon mode and offset (fill and line) and GL_RASTERIZER_DISCARD. It draws
+// into the caller's framebuffer and viewport with the caller's blending, stencil, scissor and
+// colour mask, which it never touches. Draws enable the depth test (GL_LESS, depth writes on).
 #pragma once
 
 #include <cstdint>
@@ -61,7 +65,7 @@ struct PathCheck {
     double tolerance = 1e-5;
     bool texture_eligible = false;
     bool buffer_eligible = false;
-    // Median vertex-stage time of the probe (positions and normals), milliseconds.
+    // Fastest of 7 interleaved timings of the probe's vertex stage (positions and normals), ms.
     double milliseconds[kFfdPathCount] = {};
     FfdPath fastest_eligible = FfdPath::uniform;
 };
@@ -69,7 +73,17 @@ struct PathCheck {
 struct RendererOptions {
     std::optional<FfdPath> ffd_path;  // empty: run check_paths() and take its fastest eligible
     std::uint32_t first_uniform_binding = 0;  // the renderer uses this binding point and the next
-    std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next
+    std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next 3
+};
+
+// Where a program built on the shader contract finds the deformation's inputs: the uniform
+// binding points of its blocks and the texture units of its samplers.
+struct ContractBindings {
+    std::uint32_t control_point_block = 0;  // LatticeskinControlPoints
+    std::uint32_t joint_block = 1;          // LatticeskinJoints
+    std::uint32_t control_point_unit = 0;   // the buffer, 3-D texture or packed points
+    std::uint32_t instance_frame_unit = 1;  // an InstanceBatch's frames
+    std::uint32_t instance_joint_unit = 2;  // an InstanceBatch's joint matrices
 };
 
 struct Camera {
@@ -126,6 +140,18 @@ public:
     // when the mesh has only Deformation::none ranges.
     Status draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const Camera& camera,
                 const DrawOptions& options = {});
+
+    // For an engine's own program built on the shader contract (current, linked, its resources
+    // pointed at `bindings` by bind_contract_resources): uploads what `path` reads of the
+    // deformer's control points and joint matrices if they changed since their last upload,
+    // binds them at `bindings` and sets the program's ls_lattice_size. `path` is usually
+    // ffd_path_for(deformer); the variant's program must read that storage. Leaves bound: the
+    // uniform buffers (generic and indexed) at the two block bindings, the textures at
+    // control_point_unit and that unit active; resets the pixel unpack state to GL's defaults
+    // when it uploads the 3-D texture. Errors: set_control_points was never called, a lattice
+    // that `path` cannot hold.
+    Status bind_deformer(DeformerBuffers& deformer, FfdPath path, std::uint32_t program,
+                         const ContractBindings& bindings);
 
     // The lattice cage: every lattice edge between neighbouring control points.
     Status draw_cage(DeformerBuffers& deformer, const Camera& camera, const glm::mat4& model,

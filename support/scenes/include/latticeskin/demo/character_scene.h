@@ -1,14 +1,9 @@
-// A character on the GPU through the character layer. Per frame: the instance's animation,
+// A character on the GPU through the character layer. Per frame the instance's animation,
 // controller stacks and refinement run on the CPU (CharacterInstance), then
-//  - per skin lattice, one DeformerBuffers gets the control points and the skin's joint
-//    matrices;
-//  - per skinned (lattice-bound) primitive, a LatticeMesh gets the refinement's output through
-//    its dirty ranges and draws its triangles with the FFD, blend and LBS programs (see
-//    lattice_mesh.h); directly skinned vertices that morph targets displace get their morphed
-//    rest data uploaded, since the GPU programs do not morph;
-//  - unskinned (node-animated) and morph-only primitives take the reference CPU path
-//    (CharacterInstance::deform, i.e. anim::ModelInstance::deform) and are drawn as uploaded
-//    with the pass-through program.
+// gl::CharacterBuffers uploads what changed (control points, joint matrices, the refinement's
+// dirty ranges, morphed rest data, node matrices) and each primitive is drawn with the
+// renderer's programs: lattice-bound ones with the FFD, blend and LBS programs (one draw range
+// each at most), rigid ones with the pass-through program and their node matrix.
 // Materials: base colour factor times the base colour texture (decoded once).
 #pragma once
 
@@ -20,8 +15,8 @@
 #include <vector>
 
 #include "latticeskin/character/character.h"
-#include "latticeskin/demo/lattice_mesh.h"
 #include "latticeskin/demo/scene.h"
+#include "latticeskin/gl/character_buffers.h"
 
 namespace latticeskin::demo {
 
@@ -32,15 +27,6 @@ struct SurfaceMaterial {
 
 class CharacterScene final : public Scene {
 public:
-    // Everything a lattice-bound primitive of a mesh instance draws with.
-    struct LatticeDraw {
-        std::uint32_t mesh_instance = 0;
-        std::uint32_t primitive = 0;
-        std::uint32_t lattice_primitive = 0;  // into CharacterAsset::primitives()
-        LatticeMesh mesh;
-        SurfaceMaterial material;
-    };
-
     // `name` names the model in description(); warnings (textures that do not decode) go to log.
     static Result<std::unique_ptr<CharacterScene>> create(
         gl::Renderer& renderer, std::shared_ptr<const character::CharacterAsset> asset,
@@ -49,8 +35,10 @@ public:
     ~CharacterScene() override;
 
     character::CharacterInstance& instance() { return instance_; }
-    std::span<const LatticeDraw> lattice_draws() const { return lattice_draws_; }
-    gl::DeformerBuffers& deformer(std::uint32_t skin_lattice) { return deformers_[skin_lattice]; }
+    const gl::CharacterBuffers& buffers() const { return *buffers_; }
+    gl::CharacterBuffers& buffers() { return *buffers_; }
+    // Per primitive of buffers().primitives().
+    std::span<const SurfaceMaterial> materials() const { return materials_; }
 
     // A mass-spring (the soft preset) on top of every skin lattice's stack.
     Status add_jiggle();
@@ -69,31 +57,16 @@ public:
                 const SceneDraw& options) override;
 
 private:
-    struct ReferenceDraw {
-        std::uint32_t mesh_instance = 0;
-        std::uint32_t primitive = 0;
-        gl::MeshBuffers mesh;
-        SurfaceMaterial material;
-        bool computed_normals = false;  // the primitive has none: area-weighted face normals
-        std::vector<glm::vec3> positions, normals;
-        std::vector<glm::vec2> uvs;  // TEXCOORD_0, or zeros
-    };
-
     CharacterScene(std::shared_ptr<const character::CharacterAsset> asset, std::string name);
-    Status upload();
-    Status upload_reference(ReferenceDraw& draw);  // CPU deformation, then all vertices
 
     std::shared_ptr<const character::CharacterAsset> asset_;
     std::string name_;
     character::CharacterInstance instance_;
     std::uint32_t clip_ = 0;
     bool jiggle_ = false;
-    std::vector<gl::DeformerBuffers> deformers_;  // per skin lattice
-    std::vector<LatticeDraw> lattice_draws_;
-    std::vector<ReferenceDraw> reference_draws_;
+    std::optional<gl::CharacterBuffers> buffers_;
+    std::vector<SurfaceMaterial> materials_;
     std::vector<gl::Texture2D> textures_;
-    // Scratch for the morphed rest data of directly skinned vertices, and for bounds().
-    std::vector<glm::vec3> morphed_positions_, morphed_normals_, deformed_;
 };
 
 }  // namespace latticeskin::demo

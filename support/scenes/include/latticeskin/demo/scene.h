@@ -28,14 +28,14 @@ struct SceneDraw {
 // What the last update() left to draw.
 struct SceneStats {
     std::uint32_t vertices = 0;
-    std::uint32_t lattice_triangles = 0;    // FFD program
-    std::uint32_t blend_triangles = 0;      // blend program (a corner on direct skinning)
-    std::uint32_t direct_triangles = 0;     // LBS program (every corner on direct skinning)
-    std::uint32_t reference_triangles = 0;  // deformed on the CPU, pass-through program
-    std::uint32_t draw_ranges = 0;          // draw calls for the surfaces
+    std::uint32_t lattice_triangles = 0;  // FFD program
+    std::uint32_t blend_triangles = 0;    // blend program (a corner on direct skinning)
+    std::uint32_t direct_triangles = 0;   // LBS program (every corner on direct skinning)
+    std::uint32_t rigid_triangles = 0;    // node-animated, pass-through program
+    std::uint32_t draw_calls = 0;         // for the surfaces, per pass
 
     std::uint32_t triangles() const {
-        return lattice_triangles + blend_triangles + direct_triangles + reference_triangles;
+        return lattice_triangles + blend_triangles + direct_triangles + rigid_triangles;
     }
 };
 
