@@ -5,14 +5,18 @@ target_link_libraries(latticeskin_gl_test_support
     PUBLIC latticeskin_offscreen latticeskin_demo latticeskin_test_support latticeskin::lattice)
 latticeskin_compile_defaults(latticeskin_gl_test_support)
 
+# The shader contract's SPIR-V check needs glslangValidator (glslang-tools, scripts/install-deps):
+# the test fails, saying so, where it is missing.
+find_program(LATTICESKIN_GLSLANG_VALIDATOR glslangValidator)
 latticeskin_test(gl
     SOURCES test_deform.cpp test_render.cpp test_errors.cpp test_backends.cpp test_character.cpp
-        test_samples.cpp
+        test_samples.cpp test_contract.cpp
     LIBS latticeskin_gl_test_support latticeskin::gltf latticeskin::procedural)
 target_include_directories(test-gl SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
 target_compile_definitions(test-gl PRIVATE
     LATTICESKIN_TURNTABLE="$<TARGET_FILE:latticeskin-turntable>"
-    LATTICESKIN_VIEWER="$<TARGET_FILE:latticeskin-viewer>")
+    LATTICESKIN_VIEWER="$<TARGET_FILE:latticeskin-viewer>"
+    LATTICESKIN_GLSLANG_VALIDATOR="$<$<BOOL:${LATTICESKIN_GLSLANG_VALIDATOR}>:${LATTICESKIN_GLSLANG_VALIDATOR}>")
 add_dependencies(test-gl latticeskin-turntable latticeskin-viewer)
 # Under LeakSanitizer the viewer runs with Mesa's GLX driver preloaded: XCloseDisplay (in
 # glfwTerminate) unloads the driver it dlopened, and memory the driver still holds in its globals
