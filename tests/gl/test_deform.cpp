@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include <latticeskin/demo/bending_cylinder.h>
+
 #include "gl_test_support.h"
 
 using namespace latticeskin;
@@ -333,4 +335,81 @@ TEST_CASE(
         CHECK(check->milliseconds[p] > 0.0);
     CHECK(f.renderer.ffd_path() == gl::FfdPath::uniform);  // checking does not switch paths
     CHECK(f.renderer.path_check().has_value());
+}
+
+TEST_CASE(
+    "deform once writes what the vertex stage computes, by compute and by transform feedback") {
+    constexpr gl::LatticeShape shape{8, 10, 8};
+    constexpr std::uint32_t joints = 12;
+    const demo::BendingCylinder cylinder = demo::make_bending_cylinder(40, 30, shape, joints);
+    const auto n = static_cast<std::uint32_t>(cylinder.positions.size());
+    std::vector<float> blend(n);
+    for (std::uint32_t v = 0; v < n; ++v)
+        blend[v] = float(v % 7) / 6.0f;
+    // Thirds of the vertices per program: lattice, direct, blend.
+    const gl::VertexRange ranges[3] = {{0, n / 3}, {n / 3, n / 3}, {2 * (n / 3), n - 2 * (n / 3)}};
+    const gl::Deformation kinds[3] = {gl::Deformation::lattice, gl::Deformation::direct,
+                                      gl::Deformation::blend};
+    for (const gl::DeformMethod method :
+         {gl::DeformMethod::compute, gl::DeformMethod::transform_feedback}) {
+        CAPTURE(std::string(gl::to_string(method)));
+        Result<offscreen::Context> context =
+            offscreen::Context::create(offscreen::Backend::osmesa, 16, 16);
+        REQUIRE(context.ok());
+        gl::RendererOptions options;
+        options.ffd_path = gl::FfdPath::buffer;
+        options.deform_method = method;
+        Result<gl::Renderer> renderer = gl::Renderer::create(context->get_proc_address(), options);
+        REQUIRE_MESSAGE(renderer.ok(), renderer.status().message());
+        CHECK(renderer->deform_method() == method);
+        gl::MeshLayout layout;
+        layout.lattice = shape;
+        layout.joint_count = joints;
+        layout.uvs = true;
+        layout.blend = true;
+        Result<gl::MeshBuffers> mesh = renderer->create_mesh(layout);
+        REQUIRE(mesh.ok());
+        gl::VertexStreams streams = cylinder.streams();
+        streams.blend = blend;
+        const gl::VertexRange all{0, n};
+        REQUIRE(mesh->upload_vertices(streams, std::span(&all, 1)).ok());
+        Result<gl::DeformerBuffers> deformer = renderer->create_deformer(shape, joints);
+        REQUIRE(deformer.ok());
+        REQUIRE(deformer->set_control_points(demo::bent_control_points(shape, 0.7f)).ok());
+        REQUIRE(deformer->set_skinning_matrices(cylinder.skinning_matrices).ok());
+        Result<gl::DeformedVertices> deformed = renderer->create_deformed(*mesh);
+        REQUIRE(deformed.ok());
+        for (int k = 0; k < 3; ++k) {
+            const Status status =
+                renderer->deform(*mesh, &*deformer, kinds[k], ranges[k], *deformed);
+            REQUIRE_MESSAGE(status.ok(), status.message());
+        }
+        const gl::GlFunctions& gl = renderer->gl();
+        std::vector<float> written(std::size_t(n) * 6);
+        gl.BindBuffer(GL_COPY_READ_BUFFER, deformed->buffer());
+        gl.GetBufferSubData(GL_COPY_READ_BUFFER, 0, static_cast<GLsizeiptr>(written.size() * 4),
+                            written.data());
+        gl.BindBuffer(GL_COPY_READ_BUFFER, 0);
+        double position = 0, normal = 0, extent = 0;
+        for (int k = 0; k < 3; ++k) {
+            std::vector<glm::vec3> positions(ranges[k].count), normals(ranges[k].count);
+            REQUIRE(
+                renderer
+                    ->deform_vertices(*mesh, &*deformer, kinds[k], ranges[k], positions, normals)
+                    .ok());
+            for (std::uint32_t i = 0; i < ranges[k].count; ++i) {
+                const float* record = &written[std::size_t(ranges[k].first + i) * 6];
+                for (int c = 0; c < 3; ++c) {
+                    position = std::max(position, double(std::abs(record[c] - positions[i][c])));
+                    normal = std::max(normal, double(std::abs(record[3 + c] - normals[i][c])));
+                    extent = std::max(extent, double(std::abs(positions[i][c])));
+                }
+            }
+        }
+        MESSAGE(std::string(gl::to_string(method)), ": largest difference from the vertex stage ",
+                position, " (positions up to ", extent, "), normals ", normal);
+        CHECK(position <= 1e-6 * extent);
+        CHECK(normal <= 1e-5);
+        CHECK(gl_error(gl) == GL_NO_ERROR);
+    }
 }

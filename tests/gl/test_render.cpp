@@ -208,6 +208,7 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
     gl.BindBuffer(GL_UNIFORM_BUFFER, buffers[2]);
     gl.BufferData(GL_UNIFORM_BUFFER, 256, nullptr, GL_STATIC_DRAW);
     gl.BindBufferRange(GL_UNIFORM_BUFFER, 1, buffers[2], 0, 64);
+    gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, buffers[2], 64, 128);
     gl.ActiveTexture(GL_TEXTURE1);
     gl.BindTexture(GL_TEXTURE_2D, textures[0]);
     gl.BindTexture(GL_TEXTURE_3D, textures[1]);
@@ -248,7 +249,13 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
                 state.push_back(value);
             }
         }
-        for (GLenum unit = 0; unit < 2; ++unit) {
+        GLint storage[4] = {};
+        gl.GetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &storage[0]);
+        gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 0, &storage[1]);
+        gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_START, 0, &storage[2]);
+        gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_SIZE, 0, &storage[3]);
+        state.insert(state.end(), storage, storage + 4);
+        for (GLenum unit = 0; unit < 12; ++unit) {
             gl.ActiveTexture(GL_TEXTURE0 + unit);
             for (const GLenum name :
                  {GL_TEXTURE_BINDING_2D, GL_TEXTURE_BINDING_3D, GL_TEXTURE_BINDING_BUFFER}) {
@@ -302,8 +309,136 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
     const std::uint8_t texel[4] = {1, 2, 3, 4};
     REQUIRE(f.renderer.create_texture(1, 1, texel).ok());
     CHECK(same());
+    // Deform once (compute on this context) and instanced draws.
+    REQUIRE(f.renderer.deform_method() == gl::DeformMethod::compute);
+    Result<gl::DeformerBuffers> deformer = f.renderer.create_deformer(kShape, 0);
+    REQUIRE(deformer.ok());
+    REQUIRE(deformer->set_control_points(to_float(lattice.deformed)).ok());
+    Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(mesh);
+    REQUIRE(deformed.ok());
+    CHECK(same());
+    REQUIRE(f.renderer
+                .deform(mesh, &*deformer, gl::Deformation::lattice, {0, mesh.vertex_count()},
+                        *deformed)
+                .ok());
+    CHECK(same());
+    const gl::Camera camera = camera_for(lattice.deformed, 1.0f);
+    REQUIRE(f.renderer.draw_deformed(mesh, *deformed, camera).ok());
+    CHECK(same());
+    Result<gl::InstanceBatch> batch = f.renderer.create_batch(kShape, 0, 2);
+    REQUIRE(batch.ok());
+    CHECK(same());
+    for (std::uint32_t k = 0; k < 2; ++k)
+        REQUIRE(batch->set_instance(k, to_float(lattice.deformed), {}).ok());
+    REQUIRE(batch->set_count(2).ok());
+    REQUIRE(f.renderer.draw_instances(mesh, *batch, camera).ok());
+    CHECK(same());
     CHECK(gl_error(gl) == GL_NO_ERROR);
     gl.DeleteTextures(2, textures);
     gl.DeleteBuffers(3, buffers);
     gl.DeleteVertexArrays(1, &vertex_array);
+}
+
+namespace {
+
+// Pixels whose colour differs by more than 1 in some channel, and pixels not background.
+struct ImageDifference {
+    int different = 0;
+    int covered = 0;
+};
+ImageDifference difference(const demo::Image& a, const demo::Image& b) {
+    ImageDifference d;
+    for (std::size_t i = 0; i < a.rgba.size(); i += 4) {
+        int largest = 0;
+        for (std::size_t c = 0; c < 3; ++c)
+            largest = std::max(largest, std::abs(int(a.rgba[i + c]) - int(b.rgba[i + c])));
+        d.different += largest > 1;
+        d.covered += b.rgba[i] != b.rgba[0] || b.rgba[i + 1] != b.rgba[1];
+    }
+    return d;
+}
+
+}  // namespace
+
+TEST_CASE("the surface deformed once and drawn as a static mesh is the vertex stage's image") {
+    const TestLattice lattice = make_lattice(kShape);
+    const Surface surface = make_surface(lattice, 24, 32);
+    const int size = 96;
+    GlFixture f = make_fixture(gl::FfdPath::buffer, size, size);
+    const gl::MeshBuffers mesh = upload_mesh(f.renderer, surface, true);
+    Result<gl::DeformerBuffers> deformer = f.renderer.create_deformer(kShape, 0);
+    REQUIRE(deformer.ok());
+    REQUIRE(deformer->set_control_points(to_float(lattice.deformed)).ok());
+    Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(mesh);
+    REQUIRE(deformed.ok());
+    REQUIRE(
+        f.renderer
+            .deform(mesh, &*deformer, gl::Deformation::lattice, {0, mesh.vertex_count()}, *deformed)
+            .ok());
+    const gl::Camera camera = camera_for(surface.vertices.expected_positions, 1.0f);
+    const demo::Image vertex_stage = render(f, mesh, &*deformer, camera);
+    // Two passes from the same deformed vertices, as a depth and a colour pass would.
+    for (int pass = 0; pass < 2; ++pass) {
+        f.context.bind_framebuffer();
+        f.context.gl().ClearColor(0.1f, 0.1f, 0.15f, 1.0f);
+        f.context.gl().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        REQUIRE(f.renderer.draw_deformed(mesh, *deformed, camera).ok());
+        const ImageDifference d = difference(f.context.read_pixels(), vertex_stage);
+        MESSAGE("pass ", pass, ": ", d.different, " of ", size * size,
+                " pixels differ by more than 1; the surface covers ", d.covered);
+        CHECK(d.covered > size * size / 4);
+        CHECK(d.different <= size * size / 200);
+    }
+    CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
+}
+
+TEST_CASE("one instanced draw of a batch draws what one draw per instance draws") {
+    const TestLattice lattice = make_lattice(kShape);
+    const Surface surface = make_surface(lattice, 16, 24);
+    const int size = 128;
+    GlFixture f = make_fixture(gl::FfdPath::buffer, size, size);
+    const gl::MeshBuffers mesh = upload_mesh(f.renderer, surface, true);
+    const int instances = 3;
+    Result<gl::InstanceBatch> batch = f.renderer.create_batch(kShape, 0, instances);
+    REQUIRE(batch.ok());
+    CHECK(batch->upload_bytes_per_instance() == kShape.control_point_count() * 8 + 32);
+    std::vector<std::vector<glm::vec3>> points;
+    std::vector<glm::dvec3> everything;
+    for (int k = 0; k < instances; ++k) {
+        // Side by side, each bent a little further.
+        std::vector<glm::vec3> p = to_float(lattice.deformed);
+        for (glm::vec3& q : p) {
+            q.x += 9.0f * float(k);
+            q.y += 0.05f * float(k) * q.x;
+        }
+        for (const glm::vec3& q : p)
+            everything.push_back(glm::dvec3(q));
+        REQUIRE(batch->set_instance(static_cast<std::uint32_t>(k), p, {}).ok());
+        points.push_back(std::move(p));
+    }
+    CHECK_FALSE(batch->set_count(instances + 1).ok());
+    REQUIRE(batch->set_count(instances).ok());
+    const gl::Camera camera = camera_for(everything, 1.0f);
+    f.context.bind_framebuffer();
+    f.context.gl().ClearColor(0.1f, 0.1f, 0.15f, 1.0f);
+    f.context.gl().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    const Status drawn = f.renderer.draw_instances(mesh, *batch, camera);
+    REQUIRE_MESSAGE(drawn.ok(), drawn.message());
+    const demo::Image instanced = f.context.read_pixels();
+    f.context.bind_framebuffer();
+    f.context.gl().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    Result<gl::DeformerBuffers> deformer = f.renderer.create_deformer(kShape, 0);
+    REQUIRE(deformer.ok());
+    for (int k = 0; k < instances; ++k) {
+        REQUIRE(deformer->set_control_points(points[std::size_t(k)]).ok());
+        REQUIRE(f.renderer.draw(mesh, &*deformer, camera).ok());
+    }
+    const demo::Image separate = f.context.read_pixels();
+    const ImageDifference d = difference(instanced, separate);
+    MESSAGE(d.different, " of ", size * size,
+            " pixels differ by more than 1 (quantised control points); the instances cover ",
+            d.covered, "; error bound of instance 2: ", batch->error_bound(2).x);
+    CHECK(d.covered > size * size / 50);
+    CHECK(d.different <= size * size / 100);
+    CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
 }

@@ -57,6 +57,14 @@ Result<GlFunctions> load_gl_functions(GetProcAddress get_proc_address, GlVersion
         return unavailable(
             format("GL: %s is missing from %s", missing, version.description.c_str()));
     }
+    if (version.major > 4 || (version.major == 4 && version.minor >= 3)) {
+        gl.compute = true;
+#define LATTICESKIN_GL43_LOAD(type, name)               \
+    gl.name = load<type>(get_proc_address, "gl" #name); \
+    gl.compute = gl.compute && gl.name != nullptr;
+        LATTICESKIN_GL43_FUNCTIONS(LATTICESKIN_GL43_LOAD)
+#undef LATTICESKIN_GL43_LOAD
+    }
     if (version_out != nullptr) *version_out = std::move(version);
     return gl;
 }

@@ -9,8 +9,10 @@
 
 #include <glm/glm.hpp>
 
+#include "latticeskin/gl/deformed_vertices.h"
 #include "latticeskin/gl/deformer_buffers.h"
 #include "latticeskin/gl/functions.h"
+#include "latticeskin/gl/instance_batch.h"
 #include "latticeskin/gl/mesh_buffers.h"
 #include "latticeskin/gl/renderer.h"
 #include "latticeskin/gl/texture.h"
@@ -128,6 +130,32 @@ void bind_control_points(DeformerBuffers::Impl& deformer, FfdPath path, GLuint u
 void bind_skinning_matrices(DeformerBuffers::Impl& deformer, GLuint uniform_binding);
 // The cage's vertex array (created on first use): lattice edges as GL_LINES indices.
 void bind_cage(DeformerBuffers::Impl& deformer);
+
+struct DeformedVertices::Impl {
+    const GlFunctions* gl = nullptr;
+    const MeshBuffers::Impl* mesh = nullptr;  // the mesh it was made for
+    GlBuffer buffer;                          // 6 floats per vertex slot
+    GlVertexArray vertex_array;
+    std::uint32_t capacity = 0;  // vertex slots the buffer holds
+    // The mesh's streams as buffer textures, for the compute path (made on first use).
+    std::array<GlTexture, kAttributeCount> streams;
+};
+
+struct InstanceBatch::Impl {
+    const GlFunctions* gl = nullptr;
+    LatticeShape lattice;
+    std::uint32_t joint_count = 0;
+    std::uint32_t capacity = 0;
+    std::uint32_t count = 0;
+    std::vector<std::uint16_t> points;  // per instance, per control point: xyz quantised, 0
+    std::vector<glm::vec4> frames;      // per instance: origin, scale
+    std::vector<glm::vec4> joints;      // per instance, per joint: the matrix's first 3 rows
+    std::vector<std::uint8_t> set;      // per instance: set at least once
+    std::uint32_t dirty_first = 0;      // instances [dirty_first, dirty_end) to upload
+    std::uint32_t dirty_end = 0;
+    GlBuffer points_buffer, frames_buffer, joints_buffer;
+    GlTexture points_texture, frames_texture, joints_texture;
+};
 
 struct Texture2D::Impl {
     GlTexture texture;

@@ -45,7 +45,9 @@ Result<GLuint> compile(const GlFunctions& gl, GLenum stage, std::string_view lab
     gl.DeleteShader(shader);
     return invalid_data(format("GL: program '%.*s': %s shader does not compile: %s (%s)",
                                static_cast<int>(label.size()), label.data(),
-                               stage == GL_VERTEX_SHADER ? "vertex" : "fragment",
+                               stage == GL_VERTEX_SHADER     ? "vertex"
+                               : stage == GL_FRAGMENT_SHADER ? "fragment"
+                                                             : "compute",
                                trimmed(std::move(log)).c_str(), piece_list(pieces).c_str()));
 }
 
@@ -53,23 +55,31 @@ Result<GLuint> compile(const GlFunctions& gl, GLenum stage, std::string_view lab
 
 Result<ShaderProgram> ShaderProgram::build(const GlFunctions& gl, std::string_view label,
                                            const ProgramSources& sources) {
-    if (sources.vertex.empty()) {
-        return invalid_argument(format("GL: program '%.*s' has no vertex shader",
-                                       static_cast<int>(label.size()), label.data()));
+    const bool compute = !sources.compute.empty();
+    if (compute ? !sources.vertex.empty() || !sources.fragment.empty() : sources.vertex.empty()) {
+        return invalid_argument(
+            format("GL: program '%.*s' needs a vertex shader or a compute shader alone",
+                   static_cast<int>(label.size()), label.data()));
     }
-    Result<GLuint> vertex = compile(gl, GL_VERTEX_SHADER, label, sources.vertex);
-    if (!vertex) return vertex.status();
+    if (compute && !gl.compute) {
+        return Status(StatusCode::unavailable,
+                      format("GL: program '%.*s': compute shaders need OpenGL 4.3",
+                             static_cast<int>(label.size()), label.data()));
+    }
+    Result<GLuint> first_stage = compute ? compile(gl, GL_COMPUTE_SHADER, label, sources.compute)
+                                         : compile(gl, GL_VERTEX_SHADER, label, sources.vertex);
+    if (!first_stage) return first_stage.status();
     GLuint fragment = 0;
     if (!sources.fragment.empty()) {
         Result<GLuint> compiled = compile(gl, GL_FRAGMENT_SHADER, label, sources.fragment);
         if (!compiled) {
-            gl.DeleteShader(*vertex);
+            gl.DeleteShader(*first_stage);
             return compiled.status();
         }
         fragment = *compiled;
     }
     const GLuint program = gl.CreateProgram();
-    gl.AttachShader(program, *vertex);
+    gl.AttachShader(program, *first_stage);
     if (fragment != 0) gl.AttachShader(program, fragment);
     if (!sources.feedback_varyings.empty()) {
         gl.TransformFeedbackVaryings(program,
@@ -77,8 +87,8 @@ Result<ShaderProgram> ShaderProgram::build(const GlFunctions& gl, std::string_vi
                                      sources.feedback_varyings.data(), GL_INTERLEAVED_ATTRIBS);
     }
     gl.LinkProgram(program);
-    gl.DetachShader(program, *vertex);
-    gl.DeleteShader(*vertex);
+    gl.DetachShader(program, *first_stage);
+    gl.DeleteShader(*first_stage);
     if (fragment != 0) {
         gl.DetachShader(program, fragment);
         gl.DeleteShader(fragment);

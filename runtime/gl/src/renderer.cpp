@@ -189,7 +189,8 @@ void Renderer::Impl::bind_storage(DeformerBuffers::Impl& d, Deformation deformat
 
 Status Renderer::Impl::feedback_pass(const MeshBuffers& mesh, DeformerBuffers* deformer,
                                      Deformation deformation, VertexRange range, bool with_normals,
-                                     std::span<glm::vec3> positions, std::span<glm::vec3> normals) {
+                                     std::span<glm::vec3> positions, std::span<glm::vec3> normals,
+                                     GLuint target, GLintptr offset) {
     const MeshBuffers::Impl& m = Access::impl(mesh);
     LATTICESKIN_RETURN_IF_ERROR(check_inputs("deform_vertices", m, deformer, deformation));
     if (range.count == 0 || range.first > m.vertex_count ||
@@ -206,18 +207,24 @@ Status Renderer::Impl::feedback_pass(const MeshBuffers& mesh, DeformerBuffers* d
     gl.UseProgram((*program)->program.id());
     bind_inputs(deformer, deformation, **program, ffd_path);
     const std::size_t bytes = range.count * floats * sizeof(float);
-    if (!feedback) feedback = GlBuffer(gl);
-    gl.BindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, feedback.id());
-    if (bytes > feedback_capacity) {
-        feedback_capacity = bytes;
-        gl.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr,
-                      GL_STREAM_READ);
+    if (target != 0) {
+        gl.BindBufferRange(GL_TRANSFORM_FEEDBACK_BUFFER, 0, target, offset,
+                           static_cast<GLsizeiptr>(bytes));
+    } else {
+        if (!feedback) feedback = GlBuffer(gl);
+        gl.BindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, feedback.id());
+        if (bytes > feedback_capacity) {
+            feedback_capacity = bytes;
+            gl.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr,
+                          GL_STREAM_READ);
+        }
     }
     gl.BindVertexArray(m.vertex_array.id());
     gl.Enable(GL_RASTERIZER_DISCARD);
     gl.BeginTransformFeedback(GL_POINTS);
     gl.DrawArrays(GL_POINTS, static_cast<GLint>(range.first), static_cast<GLsizei>(range.count));
     gl.EndTransformFeedback();
+    if (target != 0) return {};
     if (positions.empty()) {
         gl.Finish();
         return {};
@@ -297,6 +304,12 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     }
+    if (options.deform_method == DeformMethod::compute && !gl.compute) {
+        return unavailable(
+            format("GL: deform_method compute needs OpenGL 4.3; %s", version.description.c_str()));
+    }
+    impl->deform_method = options.deform_method.value_or(
+        gl.compute ? DeformMethod::compute : DeformMethod::transform_feedback);
     Renderer renderer(std::move(impl));
     if (options.ffd_path) {
         renderer.impl_->path = *options.ffd_path;
@@ -412,25 +425,45 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
     return Access::make<Texture2D>(std::move(impl));
 }
 
-Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const Camera& camera,
-                      const DrawOptions& options) {
-    Impl& r = *impl_;
-    const GlFunctions& gl = r.gl;
-    const MeshBuffers::Impl& m = Access::impl(mesh);
+Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Camera& camera,
+                            const DrawOptions& options) {
+    const MeshBuffers::Impl& m = source.mesh;
     for (int k = 0; k < kDeformationCount; ++k) {
         const auto deformation = static_cast<Deformation>(k);
         const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
         if (ranges.empty()) continue;
-        LATTICESKIN_RETURN_IF_ERROR(r.check_inputs("draw", m, deformer, deformation));
+        if (source.batch != nullptr) {
+            LATTICESKIN_RETURN_IF_ERROR(check_batch(what, m, *source.batch, deformation));
+        } else if (source.deformed == nullptr) {
+            LATTICESKIN_RETURN_IF_ERROR(check_inputs(what, m, source.deformer, deformation));
+        }
         for (const IndexRange& range : ranges) {
             if (range.first > m.index_count || range.count > m.index_count - range.first) {
-                return invalid_argument(
-                    format("GL: draw: %s range [%u, +%u) exceeds the %u indices",
-                           to_string(deformation), range.first, range.count, m.index_count));
+                return invalid_argument(format("GL: %s: %s range [%u, +%u) exceeds the %u indices",
+                                               what, to_string(deformation), range.first,
+                                               range.count, m.index_count));
             }
         }
     }
-    StateGuard guard(gl, r.options.first_uniform_binding, r.options.first_texture_unit);
+    // Pre-deformed vertices are all drawn by one program: adjacent ranges make one call.
+    draw_runs.clear();
+    for (int k = 0; k < kDeformationCount && source.deformed != nullptr; ++k) {
+        const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
+        draw_runs.insert(draw_runs.end(), ranges.begin(), ranges.end());
+    }
+    std::sort(draw_runs.begin(), draw_runs.end(),
+              [](const IndexRange& a, const IndexRange& b) { return a.first < b.first; });
+    std::size_t runs = 0;
+    for (const IndexRange& range : draw_runs) {
+        if (runs > 0 && draw_runs[runs - 1].first + draw_runs[runs - 1].count == range.first) {
+            draw_runs[runs - 1].count += range.count;
+        } else {
+            draw_runs[runs++] = range;
+        }
+    }
+    draw_runs.resize(runs);
+
+    StateGuard guard(gl, this->options.first_uniform_binding, this->options.first_texture_unit);
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
     gl.DepthMask(GL_TRUE);
@@ -445,16 +478,17 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
     } else {
         gl.Disable(GL_CULL_FACE);
     }
-    gl.ActiveTexture(GL_TEXTURE0 + r.base_color_unit);
+    gl.ActiveTexture(GL_TEXTURE0 + base_color_unit);
     gl.BindTexture(GL_TEXTURE_2D, options.base_color_texture != nullptr
                                       ? Access::impl(*options.base_color_texture).texture.id()
-                                      : r.white.id());
-    gl.BindVertexArray(m.vertex_array.id());
+                                      : white.id());
+    gl.BindVertexArray(source.deformed != nullptr ? source.deformed->vertex_array.id()
+                                                  : m.vertex_array.id());
     const glm::mat4 model_view_projection = camera.projection * camera.view * options.model;
     const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(options.model)));
     const glm::vec3 light = glm::normalize(options.light_direction);
     const FfdPath ffd_path =
-        deformer != nullptr ? r.path_for(Access::impl(*deformer).lattice) : r.path;
+        source.deformer != nullptr ? path_for(Access::impl(*source.deformer).lattice) : path;
 
     const int passes = options.wireframe ? 2 : 1;
     for (int pass = 0; pass < passes; ++pass) {
@@ -466,14 +500,22 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
         }
         for (int k = 0; k < kDeformationCount; ++k) {
             const auto deformation = static_cast<Deformation>(k);
-            const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
+            const std::span<const IndexRange> ranges =
+                source.deformed != nullptr
+                    ? (deformation == Deformation::none ? std::span<const IndexRange>(draw_runs)
+                                                        : std::span<const IndexRange>())
+                    : std::span<const IndexRange>(m.ranges[static_cast<std::size_t>(k)]);
             if (ranges.empty()) continue;
             Result<const RendererProgram*> program =
-                r.program({stage_of(deformation), ffd_path, outputs});
+                this->program({stage_of(deformation), ffd_path, outputs, source.batch != nullptr});
             if (!program) return program.status();
             const RendererProgram& p = **program;
             gl.UseProgram(p.program.id());
-            r.bind_inputs(deformer, deformation, p, ffd_path);
+            if (source.batch != nullptr) {
+                bind_batch_storage(*source.batch, p.program.id(), bindings);
+            } else if (source.deformed == nullptr) {
+                bind_inputs(source.deformer, deformation, p, ffd_path);
+            }
             gl.UniformMatrix4fv(p.model_view_projection, 1, GL_FALSE, &model_view_projection[0][0]);
             if (outputs == Outputs::lit) {
                 gl.UniformMatrix3fv(p.normal_matrix, 1, GL_FALSE, &normal_matrix[0][0]);
@@ -485,13 +527,47 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
                              options.wireframe_color.b, options.wireframe_color.a);
             }
             for (const IndexRange& range : ranges) {
-                gl.DrawElements(
-                    GL_TRIANGLES, static_cast<GLsizei>(range.count), GL_UNSIGNED_INT,
-                    reinterpret_cast<const void*>(static_cast<std::uintptr_t>(range.first) * 4u));
+                const auto* offset =
+                    reinterpret_cast<const void*>(static_cast<std::uintptr_t>(range.first) * 4u);
+                if (source.batch != nullptr) {
+                    gl.DrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(range.count),
+                                             GL_UNSIGNED_INT, offset,
+                                             static_cast<GLsizei>(source.batch->count));
+                } else {
+                    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(range.count),
+                                    GL_UNSIGNED_INT, offset);
+                }
             }
         }
     }
     return {};
+}
+
+Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const Camera& camera,
+                      const DrawOptions& options) {
+    return impl_->draw("draw", {Access::impl(mesh), deformer, nullptr, nullptr}, camera, options);
+}
+
+Status Renderer::draw_instances(const MeshBuffers& mesh, InstanceBatch& batch, const Camera& camera,
+                                const DrawOptions& options) {
+    return impl_->draw("draw_instances",
+                       {Access::impl(mesh), nullptr, &Access::impl(batch), nullptr}, camera,
+                       options);
+}
+
+Status Renderer::draw_deformed(const MeshBuffers& mesh, const DeformedVertices& deformed,
+                               const Camera& camera, const DrawOptions& options) {
+    const DeformedVertices::Impl& d = Access::impl(deformed);
+    if (d.mesh != &Access::impl(mesh)) {
+        return invalid_argument("GL: draw_deformed: the deformed vertices are another mesh's");
+    }
+    if (d.capacity < mesh.vertex_count()) {
+        return invalid_argument(
+            format("GL: draw_deformed: %u vertices deformed, the mesh has %u (deform first)",
+                   d.capacity, mesh.vertex_count()));
+    }
+    return impl_->draw("draw_deformed", {Access::impl(mesh), nullptr, nullptr, &d}, camera,
+                       options);
 }
 
 Status Renderer::bind_deformer(DeformerBuffers& deformer, FfdPath path, std::uint32_t program,

@@ -13,6 +13,15 @@
 
 namespace latticeskin::gl {
 
+// Where a draw's vertices come from: the mesh's streams deformed in the vertex stage by the
+// deformer, or by an InstanceBatch per instance, or already deformed (DeformedVertices).
+struct DrawSource {
+    const MeshBuffers::Impl& mesh;
+    DeformerBuffers* deformer = nullptr;
+    InstanceBatch::Impl* batch = nullptr;
+    const DeformedVertices::Impl* deformed = nullptr;
+};
+
 struct Renderer::Impl {
     GlFunctions gl;
     std::string description;
@@ -27,9 +36,13 @@ struct Renderer::Impl {
     std::optional<PathCheck> check;
     std::array<std::unique_ptr<RendererProgram>, kProgramSlots> programs;  // built on first use
     GlTexture white;  // the base colour texture of untextured draws
+    std::array<std::unique_ptr<ShaderProgram>, kDeformationCount * kFfdPathCount>
+        compute_programs;  // deform(): per (deformation, path), built on first use
+    DeformMethod deform_method = DeformMethod::transform_feedback;
     GlBuffer feedback;
     std::size_t feedback_capacity = 0;
     std::vector<float> feedback_staging;
+    std::vector<IndexRange> draw_runs;  // draw_deformed's merged ranges
 
     Result<const RendererProgram*> program(const ProgramKey& key);
     bool path_holds(FfdPath candidate, const LatticeShape& lattice) const;
@@ -42,11 +55,22 @@ struct Renderer::Impl {
     // The same at `where`, for `program` (current).
     void bind_storage(DeformerBuffers::Impl& deformer, Deformation deformation, FfdPath ffd_path,
                       GLuint program, const ContractBindings& where);
-    // One transform feedback pass over `range`; reads back into positions/normals unless
-    // positions is empty, in which case it waits for the pass to finish.
+    Status check_batch(const char* what, const MeshBuffers::Impl& mesh,
+                       const InstanceBatch::Impl& batch, Deformation deformation) const;
+    // Uploads what changed in the batch and binds it at `where` for `program` (current).
+    void bind_batch_storage(InstanceBatch::Impl& batch, GLuint program,
+                            const ContractBindings& where);
+    Status draw(const char* what, const DrawSource& source, const Camera& camera,
+                const DrawOptions& options);
+    // One transform feedback pass over `range` into `target` at byte `offset` (the internal
+    // feedback buffer when target is 0; then read back into positions/normals unless positions
+    // is empty, in which case it waits for the pass to finish).
     Status feedback_pass(const MeshBuffers& mesh, DeformerBuffers* deformer,
                          Deformation deformation, VertexRange range, bool with_normals,
-                         std::span<glm::vec3> positions, std::span<glm::vec3> normals);
+                         std::span<glm::vec3> positions, std::span<glm::vec3> normals,
+                         GLuint target = 0, GLintptr offset = 0);
+    Status compute_pass(const MeshBuffers::Impl& mesh, DeformerBuffers* deformer,
+                        Deformation deformation, VertexRange range, DeformedVertices::Impl& out);
 };
 
 }  // namespace latticeskin::gl

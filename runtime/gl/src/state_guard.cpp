@@ -13,10 +13,12 @@ constexpr std::array<GLenum, 8> kUnpackParameters = {
 }  // namespace
 
 StateGuard::StateGuard(const GlFunctions& gl, GLuint first_uniform_binding,
-                       GLuint first_texture_unit)
+                       GLuint first_texture_unit, int texture_units, bool storage_buffer)
     : gl_(gl),
       first_uniform_binding_(first_uniform_binding),
-      first_texture_unit_(first_texture_unit) {
+      first_texture_unit_(first_texture_unit),
+      unit_count_(texture_units),
+      storage_buffer_(storage_buffer) {
     gl.GetIntegerv(GL_CURRENT_PROGRAM, &program_);
     gl.GetIntegerv(GL_VERTEX_ARRAY_BINDING, &vertex_array_);
     gl.GetIntegerv(GL_ARRAY_BUFFER_BINDING, &array_buffer_);
@@ -46,7 +48,13 @@ StateGuard::StateGuard(const GlFunctions& gl, GLuint first_uniform_binding,
     gl.GetIntegeri_v(GL_TRANSFORM_FEEDBACK_BUFFER_BINDING, 0, &feedback_binding_.buffer);
     gl.GetIntegeri_v(GL_TRANSFORM_FEEDBACK_BUFFER_START, 0, &feedback_binding_.start);
     gl.GetIntegeri_v(GL_TRANSFORM_FEEDBACK_BUFFER_SIZE, 0, &feedback_binding_.size);
-    for (GLuint i = 0; i < units_.size(); ++i) {
+    if (storage_buffer) {
+        gl.GetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &storage_generic_);
+        gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 0, &storage_binding_.buffer);
+        gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_START, 0, &storage_binding_.start);
+        gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_SIZE, 0, &storage_binding_.size);
+    }
+    for (GLuint i = 0; i < GLuint(unit_count_); ++i) {
         gl.ActiveTexture(GL_TEXTURE0 + first_texture_unit + i);
         gl.GetIntegerv(GL_TEXTURE_BINDING_2D, &units_[i].texture_2d);
         gl.GetIntegerv(GL_TEXTURE_BINDING_3D, &units_[i].texture_3d);
@@ -69,13 +77,17 @@ StateGuard::~StateGuard() {
         restore_indexed(GL_UNIFORM_BUFFER, first_uniform_binding_ + i, uniform_bindings_[i]);
     }
     restore_indexed(GL_TRANSFORM_FEEDBACK_BUFFER, 0, feedback_binding_);
+    if (storage_buffer_) {
+        restore_indexed(GL_SHADER_STORAGE_BUFFER, 0, storage_binding_);
+        gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, static_cast<GLuint>(storage_generic_));
+    }
     // The indexed binds also set the generic bindings, so those come after them.
     gl.BindBuffer(GL_UNIFORM_BUFFER, static_cast<GLuint>(uniform_buffer_));
     gl.BindBuffer(GL_TRANSFORM_FEEDBACK_BUFFER, static_cast<GLuint>(feedback_buffer_));
     gl.BindBuffer(GL_ARRAY_BUFFER, static_cast<GLuint>(array_buffer_));
     gl.BindBuffer(GL_COPY_WRITE_BUFFER, static_cast<GLuint>(copy_write_buffer_));
     gl.BindBuffer(GL_PIXEL_UNPACK_BUFFER, static_cast<GLuint>(pixel_unpack_buffer_));
-    for (GLuint i = 0; i < units_.size(); ++i) {
+    for (GLuint i = 0; i < GLuint(unit_count_); ++i) {
         gl.ActiveTexture(GL_TEXTURE0 + first_texture_unit_ + i);
         gl.BindTexture(GL_TEXTURE_2D, static_cast<GLuint>(units_[i].texture_2d));
         gl.BindTexture(GL_TEXTURE_3D, static_cast<GLuint>(units_[i].texture_3d));

@@ -10,7 +10,11 @@ namespace latticeskin::gl {
 
 class StateGuard {
 public:
-    StateGuard(const GlFunctions& gl, GLuint first_uniform_binding, GLuint first_texture_unit);
+    // `texture_units` units from first_texture_unit (at most kMaxTextureUnits); with
+    // `storage_buffer`, also shader storage buffer binding 0 (generic and indexed; GL 4.3).
+    StateGuard(const GlFunctions& gl, GLuint first_uniform_binding, GLuint first_texture_unit,
+               int texture_units = 4, bool storage_buffer = false);
+    static constexpr int kMaxTextureUnits = 12;
     StateGuard(const StateGuard&) = delete;
     StateGuard& operator=(const StateGuard&) = delete;
     ~StateGuard();
@@ -49,7 +53,11 @@ private:
     std::array<GLboolean, 5> enabled_{};
     std::array<IndexedBuffer, 2> uniform_bindings_{};
     IndexedBuffer feedback_binding_{};
-    std::array<TextureUnit, 4> units_{};
+    int unit_count_ = 0;
+    std::array<TextureUnit, kMaxTextureUnits> units_{};
+    bool storage_buffer_ = false;
+    GLint storage_generic_ = 0;
+    IndexedBuffer storage_binding_{};
 };
 
 }  // namespace latticeskin::gl

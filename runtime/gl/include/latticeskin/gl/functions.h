@@ -81,6 +81,7 @@ using GetProcAddress = GlProc (*)(const char* name);
     X(PFNGLVERTEXATTRIBIPOINTERPROC, VertexAttribIPointer)           \
     X(PFNGLDRAWARRAYSPROC, DrawArrays)                               \
     X(PFNGLDRAWELEMENTSPROC, DrawElements)                           \
+    X(PFNGLDRAWELEMENTSINSTANCEDPROC, DrawElementsInstanced)         \
     X(PFNGLBEGINTRANSFORMFEEDBACKPROC, BeginTransformFeedback)       \
     X(PFNGLENDTRANSFORMFEEDBACKPROC, EndTransformFeedback)           \
     X(PFNGLGENTEXTURESPROC, GenTextures)                             \
@@ -102,10 +103,18 @@ using GetProcAddress = GlProc (*)(const char* name);
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                   \
     X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)
 
+// OpenGL 4.3 entry points (compute shaders), loaded when the context is 4.3 or newer and null
+// otherwise.
+#define LATTICESKIN_GL43_FUNCTIONS(X)            \
+    X(PFNGLDISPATCHCOMPUTEPROC, DispatchCompute) \
+    X(PFNGLMEMORYBARRIERPROC, MemoryBarrier)
+
 struct GlFunctions {
 #define LATTICESKIN_GL_DECLARE(type, name) type name = nullptr;
     LATTICESKIN_GL_FUNCTIONS(LATTICESKIN_GL_DECLARE)
+    LATTICESKIN_GL43_FUNCTIONS(LATTICESKIN_GL_DECLARE)
 #undef LATTICESKIN_GL_DECLARE
+    bool compute = false;  // the 4.3 entry points are there
 };
 
 // The version of the current context, parsed from GL_VERSION.
@@ -116,7 +125,8 @@ struct GlVersion {
     std::string description;  // "4.5 (Core Profile) Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits)"
 };
 
-// Checks that a context is current and is OpenGL 3.3 or newer, then loads every entry point.
+// Checks that a context is current and is OpenGL 3.3 or newer, then loads every entry point
+// (the 4.3 ones where the context has them).
 // Errors (StatusCode::unavailable): no current context, OpenGL < 3.3 or OpenGL ES (the message
 // says which version was found and how to ask for 3.3 core), or a missing entry point.
 Result<GlFunctions> load_gl_functions(GetProcAddress get_proc_address,

@@ -22,6 +22,7 @@ struct ProgramSources {
     std::span<const ShaderSource> vertex;
     std::span<const ShaderSource> fragment;          // empty: vertex stage only
     std::span<const char* const> feedback_varyings;  // captured interleaved, in this order
+    std::span<const ShaderSource> compute;           // a compute program: nothing else (GL 4.3)
 };
 
 // A linked program; deletes it on destruction (with the context that built it current).

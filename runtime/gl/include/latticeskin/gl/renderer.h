@@ -29,7 +29,9 @@
 #include <glm/vec4.hpp>
 
 #include "latticeskin/common/status.h"
+#include "latticeskin/gl/deformed_vertices.h"
 #include "latticeskin/gl/deformer_buffers.h"
+#include "latticeskin/gl/instance_batch.h"
 #include "latticeskin/gl/mesh_buffers.h"
 #include "latticeskin/gl/texture.h"
 
@@ -72,6 +74,9 @@ struct PathCheck {
 
 struct RendererOptions {
     std::optional<FfdPath> ffd_path;  // empty: run check_paths() and take its fastest eligible
+    // How deform() writes; empty: compute where the context has OpenGL 4.3, else transform
+    // feedback. Asking for compute without 4.3 fails create().
+    std::optional<DeformMethod> deform_method;
     std::uint32_t first_uniform_binding = 0;  // the renderer uses this binding point and the next
     std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next 3
 };
@@ -132,6 +137,11 @@ public:
     const std::optional<PathCheck>& path_check() const;
 
     Result<MeshBuffers> create_mesh(const MeshLayout& layout);
+    Result<DeformedVertices> create_deformed(const MeshBuffers& mesh);
+    // Room for `capacity` instances of meshes embedded in `lattice` and skinned by
+    // `joint_count` joints (the skin's; 0 for none).
+    Result<InstanceBatch> create_batch(const LatticeShape& lattice, std::uint32_t joint_count,
+                                       std::uint32_t capacity);
     Result<DeformerBuffers> create_deformer(const LatticeShape& lattice,
                                             std::uint32_t joint_capacity);
     Result<Texture2D> create_texture(int width, int height, std::span<const std::uint8_t> rgba);
@@ -152,6 +162,33 @@ public:
     // that `path` cannot hold.
     Status bind_deformer(DeformerBuffers& deformer, FfdPath path, std::uint32_t program,
                          const ContractBindings& bindings);
+
+    // The same for an InstanceBatch and a program built on the contract's instanced variants:
+    // uploads the instances set since the last upload, binds the packed points, frames and joint
+    // matrices at bindings' control_point_unit, instance_frame_unit and instance_joint_unit,
+    // and sets the program's ls_lattice_size and ls_instance_joint_count. Leaves bound: those
+    // units' buffer textures, the last of them active.
+    Status bind_batch(InstanceBatch& batch, std::uint32_t program,
+                      const ContractBindings& bindings);
+
+    // Every draw range of the mesh (lattice, blend and direct kinds), each in one instanced
+    // call over the batch's count() instances, lit; options.model applies to all. The mesh's
+    // embedding and skin must match the batch's lattice and joint count.
+    Status draw_instances(const MeshBuffers& mesh, InstanceBatch& batch, const Camera& camera,
+                          const DrawOptions& options = {});
+
+    // Deform once: vertices `range` (slots) of the mesh deformed by one program, positions and
+    // normals, into the same slots of `out` (made for this mesh), by deform_method(). The mesh's
+    // vertex slots per program (e.g. LatticeMesh::vertices) make one call each. Growing the
+    // mesh's buffers grows `out` and discards what it held: deform every range each frame.
+    // Nothing is waited for; the GL orders the draws that read `out` after it.
+    Status deform(const MeshBuffers& mesh, DeformerBuffers* deformer, Deformation deformation,
+                  VertexRange range, DeformedVertices& out);
+    DeformMethod deform_method() const;
+    // Every draw range of the mesh from `deformed`, with the pass-through program (lit; the
+    // wireframe as in draw()), one call per run of adjacent ranges.
+    Status draw_deformed(const MeshBuffers& mesh, const DeformedVertices& deformed,
+                         const Camera& camera, const DrawOptions& options = {});
 
     // The lattice cage: every lattice edge between neighbouring control points.
     Status draw_cage(DeformerBuffers& deformer, const Camera& camera, const glm::mat4& model,
