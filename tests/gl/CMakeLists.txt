@@ -16,8 +16,9 @@ target_include_directories(test-gl SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
 target_compile_definitions(test-gl PRIVATE
     LATTICESKIN_TURNTABLE="$<TARGET_FILE:latticeskin-turntable>"
     LATTICESKIN_VIEWER="$<TARGET_FILE:latticeskin-viewer>"
+    LATTICESKIN_ENGINE_DRAW="$<TARGET_FILE:latticeskin-engine-draw>"
     LATTICESKIN_GLSLANG_VALIDATOR="$<$<BOOL:${LATTICESKIN_GLSLANG_VALIDATOR}>:${LATTICESKIN_GLSLANG_VALIDATOR}>")
-add_dependencies(test-gl latticeskin-turntable latticeskin-viewer)
+add_dependencies(test-gl latticeskin-turntable latticeskin-viewer latticeskin-engine-draw)
 # Under LeakSanitizer the viewer runs with Mesa's GLX driver preloaded: XCloseDisplay (in
 # glfwTerminate) unloads the driver it dlopened, and memory the driver still holds in its globals
 # then looks leaked, from a module LSan can no longer name (so no suppression can match it).

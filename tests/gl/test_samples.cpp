@@ -1,7 +1,8 @@
 // Smoke tests of the samples. latticeskin-turntable: the default asset, the RBF bend and the
 // jiggle each write frames and a contact sheet, not blank, with the silhouette changing across
-// frames; clear errors for bad arguments and models. latticeskin-viewer: a few frames in a GLFW
-// window under xvfb-run, and its screenshot.
+// frames; clear errors for bad arguments and models. latticeskin-engine-draw: its own shaders
+// draw the walker, and deforming once gives the silhouette deforming per pass gives.
+// latticeskin-viewer: a few frames in a GLFW window under xvfb-run, and its screenshot.
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
@@ -163,6 +164,33 @@ TEST_CASE("the turntable refuses bad arguments and models clearly") {
           1);
     CHECK(output.find("cannot create the output folder") != std::string::npos);
     fs::remove_all(out);
+}
+
+TEST_CASE(
+    "the engine sample draws with its own shaders, the same image deformed once or per pass") {
+    const fs::path folder =
+        fs::temp_directory_path() / ("latticeskin-engine-" + std::to_string(getpid()));
+    fs::create_directories(folder);
+    std::string output;
+    REQUIRE(run(LATTICESKIN_ENGINE_DRAW, "--size 96x96 --out " + (folder / "pass.png").string(),
+                output) == 0);
+    INFO(output);
+    CHECK(output.find("deformed in each pass by the contract") != std::string::npos);
+    CHECK(output.find("in 2 passes (shadow, colour)") != std::string::npos);
+    REQUIRE(run(LATTICESKIN_ENGINE_DRAW,
+                "--size 96x96 --deform-once --out " + (folder / "once.png").string(), output) == 0);
+    CHECK(output.find("vertices deformed once") != std::string::npos);
+    const Frame pass = load(folder / "pass.png");
+    const Frame once = load(folder / "once.png");
+    int covered = 0, changed = 0;
+    for (std::size_t i = 0; i < pass.covered.size(); ++i) {
+        covered += pass.covered[i];
+        changed += pass.covered[i] != once.covered[i];
+    }
+    CHECK(covered > 96 * 96 / 20);
+    CHECK(changed <= 96 * 96 / 500);  // the same silhouette, shadow included
+    CHECK(run(LATTICESKIN_ENGINE_DRAW, "--size 3x3", output) == 2);
+    fs::remove_all(folder);
 }
 
 TEST_CASE("the viewer renders a few frames in a window under xvfb-run and saves a screenshot") {

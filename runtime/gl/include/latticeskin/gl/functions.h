@@ -60,6 +60,7 @@ using GetProcAddress = GlProc (*)(const char* name);
     X(PFNGLGETUNIFORMBLOCKINDEXPROC, GetUniformBlockIndex)           \
     X(PFNGLUNIFORMBLOCKBINDINGPROC, UniformBlockBinding)             \
     X(PFNGLUNIFORM1IPROC, Uniform1i)                                 \
+    X(PFNGLUNIFORM1FPROC, Uniform1f)                                 \
     X(PFNGLUNIFORM3IPROC, Uniform3i)                                 \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                 \
     X(PFNGLUNIFORM4FPROC, Uniform4f)                                 \
