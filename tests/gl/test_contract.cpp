@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -247,7 +248,15 @@ std::vector<Name> bind_storage(const gl::GlFunctions& gl, gl::FfdPath path,
             break;
         }
         case gl::FfdPath::buffer: {
-            names.push_back(buffer(gl, GL_TEXTURE_BUFFER, texels.data(), texels.size() * 16));
+            // Rows: per point its xyz and the next three points' (the last one repeated).
+            std::vector<float> rows;
+            for (std::size_t i = 0; i < points.size(); ++i) {
+                for (std::size_t k = 0; k < 4; ++k) {
+                    const glm::vec3& p = points[std::min(i + k, points.size() - 1)];
+                    rows.insert(rows.end(), {p.x, p.y, p.z});
+                }
+            }
+            names.push_back(buffer(gl, GL_TEXTURE_BUFFER, rows.data(), rows.size() * 4));
             names.push_back(texture(gl));
             gl.ActiveTexture(GL_TEXTURE0);
             gl.BindTexture(GL_TEXTURE_BUFFER, names.back().id);

@@ -5,23 +5,35 @@
 // bends, and skinned to 60 joints with 4 influences per vertex. Each program runs as a
 // transform feedback pass over every vertex with the rasterizer discarded (so rasterisation
 // does not hide the vertex stage), waited for with glFinish; all programs take turns within
-// each round, and each figure is the median over the rounds. The control points are already
+// each round, and each figure is the median over the rounds (the FFD/LBS ratios: the median of
+// the rounds' ratios). The control points are already
 // on the GPU in every path's storage, so the passes time evaluation only. frame_ms is a whole
 // 512x512 frame (control point upload, clear, lit draw with the default path, glFinish).
 // walker_frame_ms is a whole 512x512 frame of the default asset as the turntable renders it
 // (demo::Scene and Stage): walker_update_ms on the CPU (animation, skeleton controller,
 // refinement, dirty-range uploads) plus walker_draw_ms (clear, floor, the FFD/blend/LBS draws,
 // glFinish), medians over one loop of its walk.
+// variant_paths: the storage each variant's pass actually read (a lattice a path cannot hold
+// would be drawn by another). deform_once_ms: the same mesh deformed once into a vertex buffer
+// (deform_once_method), against the vertex-stage FFD per pass; break_even_passes: the passes
+// from which deforming once costs less. Instancing and draw calls: see below. On this machine
+// (Mesa llvmpipe) every figure is llvmpipe's: the vertex stage runs on the CPU, one thread.
 #include <algorithm>
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <latticeskin/character/character.h>
 #include <latticeskin/demo/bending_cylinder.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
+#include <latticeskin/gl/character_buffers.h>
 #include <latticeskin/gl/functions.h>
 #include <latticeskin/gl/renderer.h>
+#include <latticeskin/gltf/import.h>
 #include <latticeskin/offscreen/context.h>
+#include <latticeskin/procedural/creature.h>
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -35,8 +47,159 @@ constexpr int kRings = 400;
 constexpr int kSegments = 250;
 constexpr gl::LatticeShape kLattice{8, 12, 8};
 constexpr std::uint32_t kJoints = 60;
-constexpr int kRounds = 11;
+constexpr int kRounds = 15;
 constexpr int kFrameSize = 512;
+constexpr std::uint32_t kInstances = 100;
+
+// 100 instances of the walker without refinement (a far level of detail) on a grid, each at its
+// own phase of the walk: one instanced call per program against one draw per instance and
+// program, each with its own upload (the batch's quantised points and 3x4 joints, the deformer's
+// float points and 4x4 joints) and glFinish, medians over the rounds.
+void measure_instancing(gl::Renderer& renderer, Json& out) {
+    Result<anim::Model> model = procedural::build_creature(procedural::walker());
+    character::CharacterOptions options;
+    options.refinement = false;
+    Result<character::CharacterAsset> built =
+        model ? character::CharacterAsset::build(
+                    std::make_shared<const anim::Model>(std::move(model).value()), options)
+              : Result<character::CharacterAsset>(model.status());
+    if (!built) {
+        out["instancing_skipped"] = built.status().message();
+        return;
+    }
+    character::CharacterInstance instance(
+        std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+    (void)instance.animation().animator().play(0);
+    Result<gl::CharacterBuffers> buffers = gl::CharacterBuffers::create(renderer, instance);
+    if (!buffers) {
+        out["instancing_skipped"] = buffers.status().message();
+        return;
+    }
+    const gl::CharacterPrimitive& primitive = buffers->primitives()[0];
+    gl::DeformerBuffers& deformer = buffers->deformer(0);
+    const std::uint32_t skin = instance.asset().skin_lattices()[0].skin;
+    const std::uint32_t joints = instance.asset().model().skins[skin].joint_count();
+    Result<gl::InstanceBatch> batch = renderer.create_batch(deformer.lattice(), joints, kInstances);
+    if (!batch) {
+        out["instancing_skipped"] = batch.status().message();
+        return;
+    }
+    const lattice::AabbF rest = instance.bounds();
+    const float spacing = 1.2f * std::max(rest.extent().x, rest.extent().z);
+    std::vector<std::vector<glm::vec3>> points(kInstances);
+    std::vector<std::vector<glm::mat4>> matrices(kInstances);
+    const float duration = instance.asset().model().clips[0].duration;
+    for (std::uint32_t k = 0; k < kInstances; ++k) {
+        instance.animation().animator().set_time(duration * float(k) / float(kInstances));
+        (void)instance.evaluate();
+        const glm::vec3 offset(spacing * float(k % 10), 0.0f, spacing * float(k / 10));
+        for (const glm::vec3& p : instance.control_points(0))
+            points[k].push_back(p + offset);
+        for (glm::mat4 m : instance.animation().skinning_matrices(skin)) {
+            m[3] += glm::vec4(offset, 0.0f);
+            matrices[k].push_back(m);
+        }
+    }
+    const glm::vec3 center =
+        0.5f * (rest.min + rest.max) + glm::vec3(4.5f * spacing, 0, 4.5f * spacing);
+    gl::Camera camera;
+    camera.view =
+        glm::lookAt(center + glm::vec3(0.0f, 9.0f, 12.0f) * spacing, center, glm::vec3(0, 1, 0));
+    camera.projection = glm::perspective(0.8f, 1.0f, 0.5f * spacing, 60.0f * spacing);
+    std::vector<double> instanced, separate;
+    double largest_bound = 0.0;
+    for (int round = -1; round < kRounds; ++round) {
+        double start = now_seconds();
+        Status status;
+        for (std::uint32_t k = 0; k < kInstances && status; ++k) {
+            status = deformer.set_control_points(points[k]);
+            if (status) status = deformer.set_skinning_matrices(matrices[k]);
+            if (status) status = renderer.draw(*primitive.mesh, &deformer, camera);
+        }
+        renderer.gl().Finish();
+        if (round >= 0) separate.push_back((now_seconds() - start) * 1e3);
+        start = now_seconds();
+        for (std::uint32_t k = 0; k < kInstances && status; ++k)
+            status = batch->set_instance(k, points[k], matrices[k]);
+        if (status) status = batch->set_count(kInstances);
+        if (status) status = renderer.draw_instances(*primitive.mesh, *batch, camera);
+        renderer.gl().Finish();
+        if (round >= 0) instanced.push_back((now_seconds() - start) * 1e3);
+        if (!status) {
+            out["instancing_skipped"] = status.message();
+            return;
+        }
+    }
+    for (std::uint32_t k = 0; k < kInstances; ++k)
+        largest_bound = std::max(largest_bound, double(glm::length(batch->error_bound(k))));
+    std::uint32_t calls = 0;
+    for (int k = 0; k < gl::kDeformationCount; ++k)
+        calls += static_cast<std::uint32_t>(
+            primitive.mesh->draw_ranges(static_cast<gl::Deformation>(k)).size());
+    out["instances"] = kInstances;
+    out["instanced_asset"] = "walker without refinement";
+    out["instanced_draw_ms"] = median(instanced);
+    out["separate_draws_ms"] = median(separate);
+    out["instanced_speedup"] = median(separate) / median(instanced);
+    out["instanced_draw_calls"] = calls;
+    out["separate_draw_calls"] = calls * kInstances;
+    out["upload_bytes_per_instance"] = batch->upload_bytes_per_instance();
+    out["upload_bytes_per_instance_separate"] =
+        deformer.lattice().control_point_count() * 16u + joints * 64u;
+    out["instance_error_bound_of_diagonal"] = largest_bound / glm::length(rest.extent());
+}
+
+// Draw calls one pass of each of the turntable's models takes (the walker, and every shared
+// glTF model): at most one per program (FFD, blend, LBS) per lattice-bound primitive and one per
+// rigid primitive; the largest over a loop of its first animation, refinement on.
+Json draw_calls_per_frame(gl::Renderer& renderer, Json& detail) {
+    std::vector<std::pair<std::string, Result<anim::Model>>> models;
+    models.emplace_back("walker", procedural::build_creature(procedural::walker()));
+    if (const std::optional<std::filesystem::path> shared = shared_dir()) {
+        std::vector<std::filesystem::path> files;
+        for (const auto& entry : std::filesystem::directory_iterator(*shared / "assets/gltf")) {
+            const std::string name = entry.path().filename().string();
+            for (const std::filesystem::path& file :
+                 {entry.path() / "glTF-Binary" / (name + ".glb"),
+                  entry.path() / "glTF" / (name + ".gltf")}) {
+                if (std::filesystem::exists(file)) {
+                    files.push_back(file);
+                    break;
+                }
+            }
+        }
+        std::sort(files.begin(), files.end());
+        for (const std::filesystem::path& file : files)
+            models.emplace_back(file.stem().string(), gltf::import_file(file));
+    }
+    Json calls = Json::object();
+    for (auto& [name, model] : models) {
+        Result<character::CharacterAsset> built =
+            model ? character::CharacterAsset::build(
+                        std::make_shared<const anim::Model>(std::move(model).value()))
+                  : Result<character::CharacterAsset>(model.status());
+        if (!built) continue;
+        character::CharacterInstance instance(
+            std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+        const bool animated = !instance.asset().model().clips.empty();
+        if (animated) (void)instance.animation().animator().play(0);
+        Result<gl::CharacterBuffers> buffers = gl::CharacterBuffers::create(renderer, instance);
+        if (!buffers) continue;
+        const float step = animated ? instance.asset().model().clips[0].duration / 24.0f : 0.0f;
+        std::uint32_t most = buffers->draw_calls(), lattice = 0;
+        for (int frame = 0; frame < 24; ++frame) {
+            if (!instance.update(step).ok() || !buffers->update(instance).ok()) break;
+            most = std::max(most, buffers->draw_calls());
+        }
+        for (const gl::CharacterPrimitive& p : buffers->primitives())
+            lattice += p.lattice_primitive >= 0;
+        calls[name] = most;
+        detail[name] = {{"primitives", buffers->primitives().size()},
+                        {"lattice_bound", lattice},
+                        {"bound", 3 * lattice + (buffers->primitives().size() - lattice)}};
+    }
+    return calls;
+}
 
 }  // namespace
 
@@ -90,22 +253,33 @@ void run_gpu_suite(Json& out) {
         gl::FfdPath path;
         bool normals;
         std::vector<double> ms;
+        std::string used;  // the storage the pass read its control points from
     };
     std::vector<Variant> variants = {
-        {"ffd_uniform_ms", gl::Deformation::lattice, gl::FfdPath::uniform, true, {}},
-        {"ffd_tex_ms", gl::Deformation::lattice, gl::FfdPath::texture, true, {}},
-        {"ffd_buffer_ms", gl::Deformation::lattice, gl::FfdPath::buffer, true, {}},
-        {"lbs_ms", gl::Deformation::direct, default_path, true, {}},
-        {"passthrough_ms", gl::Deformation::none, default_path, true, {}},
-        {"ffd_uniform_pos_ms", gl::Deformation::lattice, gl::FfdPath::uniform, false, {}},
-        {"ffd_tex_pos_ms", gl::Deformation::lattice, gl::FfdPath::texture, false, {}},
-        {"ffd_buffer_pos_ms", gl::Deformation::lattice, gl::FfdPath::buffer, false, {}},
-        {"lbs_pos_ms", gl::Deformation::direct, default_path, false, {}},
-        {"passthrough_pos_ms", gl::Deformation::none, default_path, false, {}},
+        {"ffd_uniform_ms", gl::Deformation::lattice, gl::FfdPath::uniform, true, {}, {}},
+        {"ffd_tex_ms", gl::Deformation::lattice, gl::FfdPath::texture, true, {}, {}},
+        {"ffd_buffer_ms", gl::Deformation::lattice, gl::FfdPath::buffer, true, {}, {}},
+        {"lbs_ms", gl::Deformation::direct, default_path, true, {}, {}},
+        {"passthrough_ms", gl::Deformation::none, default_path, true, {}, {}},
+        {"ffd_uniform_pos_ms", gl::Deformation::lattice, gl::FfdPath::uniform, false, {}, {}},
+        {"ffd_tex_pos_ms", gl::Deformation::lattice, gl::FfdPath::texture, false, {}, {}},
+        {"ffd_buffer_pos_ms", gl::Deformation::lattice, gl::FfdPath::buffer, false, {}, {}},
+        {"lbs_pos_ms", gl::Deformation::direct, default_path, false, {}, {}},
+        {"passthrough_pos_ms", gl::Deformation::none, default_path, false, {}, {}},
     };
+    // Deform once: the same vertices written once into a vertex buffer (compute where GL 4.3,
+    // else transform feedback), each later pass then reading them as a static mesh does.
+    Result<gl::DeformedVertices> deformed = renderer.create_deformed(*mesh);
+    if (!deformed) {
+        out["skipped"] = "set-up failed: " + deformed.status().message();
+        return;
+    }
+    std::vector<double> deform_once;
     for (int round = -1; round < kRounds; ++round) {  // round -1 builds the programs
         for (Variant& v : variants) {
             renderer.set_ffd_path(v.path);
+            const bool lattice = v.deformation == gl::Deformation::lattice;
+            v.used = lattice ? gl::to_string(renderer.ffd_path_for(*deformer)) : "none";
             const double start = now_seconds();
             status = renderer.run_vertex_stage(*mesh, &*deformer, v.deformation, all, v.normals);
             const double ms = (now_seconds() - start) * 1e3;
@@ -115,6 +289,15 @@ void run_gpu_suite(Json& out) {
             }
             if (round >= 0) v.ms.push_back(ms);
         }
+        renderer.set_ffd_path(default_path);
+        const double start = now_seconds();
+        status = renderer.deform(*mesh, &*deformer, gl::Deformation::lattice, all, *deformed);
+        renderer.gl().Finish();
+        if (!status) {
+            out["skipped"] = "deform once: " + status.message();
+            return;
+        }
+        if (round >= 0) deform_once.push_back((now_seconds() - start) * 1e3);
     }
     renderer.set_ffd_path(default_path);
 
@@ -196,14 +379,26 @@ void run_gpu_suite(Json& out) {
         out[key] = medians[key];
     }
     out["default_ffd_path"] = gl::to_string(default_path);
-    out["ffd_lbs_ratio"] =
-        medians[std::string(default_key) + "_ms"].get<double>() / medians["lbs_ms"].get<double>();
+    // The ratios are medians of the per-round ratios: both programs of a round ran back to back,
+    // so a slow spell of this (shared, two-core) machine weighs on both alike.
+    const auto round_ratio = [&](const std::string& ffd_key, const char* lbs_key) {
+        const auto find = [&](const std::string& key) -> const Variant& {
+            return *std::find_if(variants.begin(), variants.end(),
+                                 [&](const Variant& v) { return key == v.key; });
+        };
+        const Variant& ffd = find(ffd_key);
+        const Variant& lbs = find(lbs_key);
+        std::vector<double> ratios;
+        for (std::size_t r = 0; r < ffd.ms.size(); ++r)
+            ratios.push_back(ffd.ms[r] / lbs.ms[r]);
+        return median(ratios);
+    };
+    out["ffd_lbs_ratio"] = round_ratio(std::string(default_key) + "_ms", "lbs_ms");
     for (const char* key : {"ffd_uniform_pos_ms", "ffd_tex_pos_ms", "ffd_buffer_pos_ms",
                             "lbs_pos_ms", "passthrough_pos_ms"}) {
         out[key] = medians[key];
     }
-    out["ffd_lbs_pos_ratio"] = medians[std::string(default_key) + "_pos_ms"].get<double>() /
-                               medians["lbs_pos_ms"].get<double>();
+    out["ffd_lbs_pos_ratio"] = round_ratio(std::string(default_key) + "_pos_ms", "lbs_pos_ms");
     out["frame_ms"] = median(frames);
     out["walker_frame_ms"] = median(walker_frames);
     out["walker_update_ms"] = median(walker_updates);
@@ -211,6 +406,26 @@ void run_gpu_suite(Json& out) {
     out["walker_triangles_last_frame"] = {{"ffd", walker_stats.lattice_triangles},
                                           {"blend", walker_stats.blend_triangles},
                                           {"lbs", walker_stats.direct_triangles}};
+    // Deform once against the vertex-stage FFD (the default path, normals): a pass drawing the
+    // deformed vertices reads positions and normals as the pass-through program does, so
+    // N passes cost deform_once + N * passthrough against N * ffd.
+    const double ffd_ms = medians[std::string(default_key) + "_ms"].get<double>();
+    const std::uint32_t vertex_total = vertex_count;
+    const double pass_ms = medians["passthrough_ms"].get<double>();
+    out["deform_once_method"] = gl::to_string(renderer.deform_method());
+    out["deform_once_ms"] = median(deform_once);
+    out["deform_once_ns_per_vertex"] = median(deform_once) * 1e6 / vertex_total;
+    out["ffd_vertex_stage_ns_per_vertex"] = ffd_ms * 1e6 / vertex_total;
+    out["pass_from_deformed_ms"] = pass_ms;
+    out["break_even_passes"] = median(deform_once) / std::max(ffd_ms - pass_ms, 1e-9);
+    Json paths = Json::object();
+    for (const Variant& v : variants)
+        paths[v.key] = v.used;
+    out["variant_paths"] = std::move(paths);
+    measure_instancing(renderer, out);
+    Json detail = Json::object();
+    out["draw_calls_per_frame"] = draw_calls_per_frame(renderer, detail);
+    out["draw_calls_detail"] = std::move(detail);
     out["texture_position_error"] = check.texture_position_error;
     out["texture_normal_error"] = check.texture_normal_error;
     out["buffer_position_error"] = check.buffer_position_error;

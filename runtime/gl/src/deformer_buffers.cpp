@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "objects.h"
@@ -77,19 +78,33 @@ void bind_control_points(DeformerBuffers::Impl& d, FfdPath path, GLuint uniform_
             }
             gl.BindBufferBase(GL_UNIFORM_BUFFER, uniform_binding, d.uniform_block.id());
             break;
-        case FfdPath::buffer:
+        case FfdPath::buffer: {
+            // Rows (ffd_buffer.glsl): per point, its xyz and the next three points' (clamped at
+            // the end), 12 floats, so a cell's x-row is 3 fetches.
+            const std::size_t n = d.control_points.size();
+            if (stale || !d.point_buffer) {
+                d.point_rows.resize(n * 12);
+                for (std::size_t i = 0; i < n; ++i) {
+                    for (std::size_t k = 0; k < 4; ++k) {
+                        const glm::vec4& p = d.control_points[std::min(i + k, n - 1)];
+                        std::copy_n(&p.x, 3, &d.point_rows[12 * i + 3 * k]);
+                    }
+                }
+            }
+            const std::size_t row_bytes = d.point_rows.size() * sizeof(float);
             gl.ActiveTexture(GL_TEXTURE0 + texture_unit);
             if (!d.point_buffer) {
                 d.point_buffer = GlBuffer(gl);
                 d.point_buffer_texture = GlTexture(gl);
-                write_buffer(gl, d.point_buffer.id(), bytes, d.control_points.data(), bytes);
+                write_buffer(gl, d.point_buffer.id(), row_bytes, d.point_rows.data(), row_bytes);
                 gl.BindTexture(GL_TEXTURE_BUFFER, d.point_buffer_texture.id());
                 gl.TexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, d.point_buffer.id());
             } else if (stale) {
-                write_buffer(gl, d.point_buffer.id(), bytes, d.control_points.data(), bytes);
+                write_buffer(gl, d.point_buffer.id(), row_bytes, d.point_rows.data(), row_bytes);
             }
             gl.BindTexture(GL_TEXTURE_BUFFER, d.point_buffer_texture.id());
             break;
+        }
         case FfdPath::texture:
             gl.ActiveTexture(GL_TEXTURE0 + texture_unit);
             gl.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);

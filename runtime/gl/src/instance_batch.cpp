@@ -76,14 +76,17 @@ Status InstanceBatch::set_instance(std::uint32_t instance,
         }
     }
     const glm::vec3 scale = high - low;
+    const glm::vec3 inverse(scale.x > 0.0f ? 1.0f / scale.x : 0.0f,
+                            scale.y > 0.0f ? 1.0f / scale.y : 0.0f,
+                            scale.z > 0.0f ? 1.0f / scale.z : 0.0f);
     b.frames[2 * std::size_t(instance)] = glm::vec4(low, 0.0f);
     b.frames[2 * std::size_t(instance) + 1] = glm::vec4(scale, 0.0f);
     std::uint16_t* q = &b.points[std::size_t(instance) * n * 4];
     for (std::size_t i = 0; i < control_points.size(); ++i) {
         for (int a = 0; a < 3; ++a) {
-            const float unit = scale[a] > 0.0f ? (control_points[i][a] - low[a]) / scale[a] : 0.0f;
-            q[4 * i + a] =
-                static_cast<std::uint16_t>(std::lround(std::clamp(unit, 0.0f, 1.0f) * kSteps));
+            // Rounded to the nearest step (unit is in [0, 1] up to rounding).
+            const float unit = (control_points[i][a] - low[a]) * inverse[a];
+            q[4 * i + a] = static_cast<std::uint16_t>(std::clamp(unit, 0.0f, 1.0f) * kSteps + 0.5f);
         }
         q[4 * i + 3] = 0;
     }

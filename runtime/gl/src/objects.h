@@ -105,6 +105,7 @@ struct DeformerBuffers::Impl {
     bool has_control_points = false;
     std::uint32_t joint_count = 0;          // joint matrices set
     std::vector<glm::vec4> control_points;  // std140 / RGBA32F layout, xyz used
+    std::vector<float> point_rows;          // the buffer path's rows (12 floats per point)
     std::vector<glm::mat4> skinning_matrices;
     // Each storage is uploaded lazily: it holds the data of `uploaded[...]` and is current
     // when that equals `version`.

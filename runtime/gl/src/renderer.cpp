@@ -92,7 +92,8 @@ bool Renderer::Impl::path_holds(FfdPath candidate, const LatticeShape& lattice) 
         case FfdPath::uniform: return lattice.control_point_count() <= capacities.control_points;
         case FfdPath::texture:
             return std::max({lattice.nx, lattice.ny, lattice.nz}) <= max_3d_texture_size;
-        case FfdPath::buffer: return lattice.control_point_count() <= max_texture_buffer_size;
+        case FfdPath::buffer:  // 3 texels a point (ffd_buffer.glsl)
+            return std::uint64_t(lattice.control_point_count()) * 3 <= max_texture_buffer_size;
     }
     return false;
 }
