@@ -128,6 +128,56 @@ void measure_frame_costs(const std::shared_ptr<const anim::Model>& model,
     out["lbs_cpu_us_same_run"] = without.lbs_us;
 }
 
+// The largest, over 24 frames of every clip, of bounds()'s volume over the volume of the box of
+// every vertex drawn that frame (refinement's output included), each extent taken as at least
+// 1% of that box's diagonal (so that flat models compare by area).
+double bounds_volume_ratio(const std::shared_ptr<const character::CharacterAsset>& asset) {
+    character::CharacterInstance instance(asset);
+    const anim::Model& model = asset->model();
+    std::vector<glm::vec3> positions;
+    double worst = 0.0;
+    const auto frame = [&] {
+        lattice::AabbF box;
+        for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
+            const anim::Mesh& mesh = model.meshes[model.mesh_instances[mi].mesh];
+            for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
+                if (!mesh.primitives[p].drawn()) continue;
+                const std::int32_t lp = asset->lattice_primitive(mi, p);
+                const refine::RefineInstance* refinement =
+                    lp >= 0 ? instance.refinement(static_cast<std::uint32_t>(lp)) : nullptr;
+                if (refinement != nullptr) {
+                    positions.resize(refinement->vertices().size());
+                    if (!instance.deform_refined(mi, static_cast<std::uint32_t>(lp), positions)
+                             .ok())
+                        return;
+                    for (const std::uint32_t v : refinement->indices())
+                        box.extend(positions[v]);
+                } else {
+                    positions.resize(mesh.primitives[p].vertex_count());
+                    if (!instance.deform(mi, p, positions).ok()) return;
+                    for (const glm::vec3& v : positions)
+                        box.extend(v);
+                }
+            }
+        }
+        if (box.empty()) return;
+        const glm::dvec3 bounds(instance.bounds().extent()), vertices(box.extent());
+        const double floor = 0.01 * glm::length(vertices);
+        const auto volume = [&](const glm::dvec3& e) {
+            return std::max(e.x, floor) * std::max(e.y, floor) * std::max(e.z, floor);
+        };
+        worst = std::max(worst, volume(bounds) / volume(vertices));
+    };
+    for (std::uint32_t clip = 0; clip < model.clips.size(); ++clip) {
+        (void)instance.animation().animator().play(clip);
+        for (int s = 0; s < 24; ++s) {
+            instance.animation().animator().set_time(model.clips[clip].duration * float(s) / 24.0f);
+            if (instance.evaluate().ok()) frame();
+        }
+    }
+    return worst;
+}
+
 std::size_t control_point_count(const character::CharacterAsset& asset) {
     std::size_t points = 0;
     for (const character::SkinLattice& sl : asset.skin_lattices())
@@ -191,6 +241,7 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
     out["fidelity_rms"] = fidelity->rms();
     out["fidelity_max"] = fidelity->max;
     out["lattice_vertex_fraction"] = asset->lattice_vertex_fraction();
+    out["bounds_volume_ratio"] = bounds_volume_ratio(asset);
     measure_frame_costs(model, asset, 200, 7, out);
 
     // Fidelity from coarse to fine lattices (the finest capped at 4096 control points): with
