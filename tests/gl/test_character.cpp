@@ -11,9 +11,11 @@
 #include <latticeskin/character/character.h>
 #include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/stage.h>
+#include <latticeskin/gl/character_buffers.h>
 #include <latticeskin/gltf/import.h>
 #include <latticeskin/procedural/creature.h>
 
+#include "allocation_counter.h"
 #include "gl_test_support.h"
 #include "test_support.h"
 
@@ -407,4 +409,50 @@ TEST_CASE("the walker drawn by the GPU programs matches its CPU-deformed surface
         CHECK(fraction <= 0.005);
         CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
     }
+}
+
+TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once, instanced draw") {
+    const auto asset =
+        build(procedural::build_creature(procedural::walker()), coarse_walker_options());
+    GlFixture f = make_fixture(gl::FfdPath::buffer, 32, 32);
+    character::CharacterInstance instance(asset);
+    REQUIRE(instance.animation().animator().play(0).ok());
+    Result<gl::CharacterBuffers> buffers = gl::CharacterBuffers::create(f.renderer, instance);
+    REQUIRE(buffers.ok());
+    const gl::CharacterPrimitive& p = buffers->primitives()[0];
+    Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(*p.mesh);
+    REQUIRE(deformed.ok());
+    const std::uint32_t skin = asset->skin_lattices()[0].skin;
+    Result<gl::InstanceBatch> batch = f.renderer.create_batch(
+        buffers->deformer(0).lattice(), asset->model().skins[skin].joint_count(), 2);
+    REQUIRE(batch.ok());
+    const gl::Camera camera = demo::orbit_camera(instance.bounds(), demo::Orbit{}, 1.0f);
+    const float dt = asset->model().clips[0].duration / 30.0f;
+    const auto frame = [&] {
+        REQUIRE(instance.update(dt).ok());
+        REQUIRE(buffers->update(instance).ok());
+        gl::DeformerBuffers& deformer = buffers->deformer(0);
+        REQUIRE(f.renderer.draw(*p.mesh, &deformer, camera).ok());
+        for (int k = 0; k < gl::kDeformationCount - 1; ++k) {
+            const auto kind = static_cast<gl::Deformation>(k);
+            REQUIRE(f.renderer.deform(*p.mesh, &deformer, kind, p.vertices[k], *deformed).ok());
+        }
+        REQUIRE(f.renderer.draw_deformed(*p.mesh, *deformed, camera).ok());
+        for (std::uint32_t k = 0; k < 2; ++k) {
+            REQUIRE(batch
+                        ->set_instance(k, instance.control_points(0),
+                                       instance.animation().skinning_matrices(skin))
+                        .ok());
+        }
+        REQUIRE(batch->set_count(2).ok());
+        (void)instance.bounds();
+    };
+    // Two loops of the walk: every buffer has grown to what the walk needs.
+    for (int i = 0; i < 60; ++i)
+        frame();
+    const long before = test::allocation_count();
+    for (int i = 0; i < 30; ++i)
+        frame();
+    CHECK(test::allocation_count() == before);
+    CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
 }

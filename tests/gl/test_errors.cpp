@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include <latticeskin/gl/lattice_mesh.h>
 #include <latticeskin/gl/program.h>
 
 #include "gl_test_support.h"
@@ -189,5 +190,94 @@ TEST_CASE("draws and readbacks that cannot work say why") {
     CHECK(
         contains(f.renderer.create_texture(2, 2, std::vector<std::uint8_t>(15)).status().message(),
                  "15 bytes for 2x2 RGBA8"));
+    CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
+}
+
+TEST_CASE(
+    "deform once, instance batches, the contract's bindings and lattice meshes refuse bad use") {
+    GlFixture f = make_fixture(gl::FfdPath::uniform);
+    const gl::LatticeShape shape{5, 5, 5};
+    gl::MeshLayout layout;
+    layout.lattice = shape;
+    Result<gl::MeshBuffers> mesh = f.renderer.create_mesh(layout);
+    Result<gl::MeshBuffers> other = f.renderer.create_mesh(layout);
+    REQUIRE(mesh.ok());
+    REQUIRE(other.ok());
+    const std::vector<glm::vec3> positions(3, glm::vec3(0.5f)), normals(3, glm::vec3(0, 0, 1)),
+        stu(3, glm::vec3(0.5f));
+    const std::vector<std::uint32_t> cells = {0, 1, 2};
+    gl::VertexStreams s;
+    s.positions = positions;
+    s.normals = normals;
+    s.cells = cells;
+    s.stu = stu;
+    s.lattice_normals = normals;
+    const gl::VertexRange all{0, 3};
+    REQUIRE(mesh->upload_vertices(s, std::span(&all, 1)).ok());
+    Result<gl::DeformerBuffers> deformer = f.renderer.create_deformer(shape, 0);
+    REQUIRE(deformer.ok());
+    Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(*other);
+    REQUIRE(deformed.ok());
+    CHECK(contains(
+        f.renderer.deform(*mesh, &*deformer, gl::Deformation::lattice, all, *deformed).message(),
+        "the deformed vertices are another mesh's"));
+    Result<gl::DeformedVertices> mine = f.renderer.create_deformed(*mesh);
+    REQUIRE(mine.ok());
+    CHECK(contains(
+        f.renderer.deform(*mesh, &*deformer, gl::Deformation::lattice, all, *mine).message(),
+        "set_control_points was never called"));
+    CHECK(
+        contains(f.renderer.deform(*mesh, &*deformer, gl::Deformation::none, all, *mine).message(),
+                 "Deformation::none deforms nothing"));
+    CHECK(contains(f.renderer.bind_deformer(*deformer, gl::FfdPath::buffer, 0, {}).message(),
+                   "set_control_points was never called"));
+
+    Result<gl::InstanceBatch> batch = f.renderer.create_batch(shape, 2, 3);
+    REQUIRE(batch.ok());
+    std::vector<glm::vec3> points(shape.control_point_count(), glm::vec3(1.0f));
+    const std::vector<glm::mat4> joints(2, glm::mat4(1.0f));
+    CHECK(contains(batch->set_instance(3, points, joints).message(), "instance 3 of a batch of 3"));
+    CHECK(contains(batch->set_instance(0, points, {}).message(),
+                   "125 control points and 0 joint matrices for 125 and 2"));
+    points[9].y = std::numeric_limits<float>::quiet_NaN();
+    CHECK(contains(batch->set_instance(0, points, joints).message(),
+                   "control point 9 is not finite"));
+    points[9].y = 1.0f;
+    REQUIRE(batch->set_instance(0, points, joints).ok());
+    CHECK(contains(batch->set_count(2).message(), "instance 1 was never set"));
+    CHECK(contains(f.renderer.create_batch({5, 5, 2}, 0, 1).status().message(), "a 5x5x2 lattice"));
+    const gl::IndexRange triangle{0, 3};
+    const std::vector<std::uint32_t> indices = {0, 1, 2};
+    REQUIRE(mesh->upload_indices(indices, std::span(&triangle, 1)).ok());
+    REQUIRE(mesh->set_draw_ranges(gl::Deformation::lattice, std::span(&triangle, 1)).ok());
+    CHECK(contains(f.renderer.draw_instances(*mesh, *batch, gl::Camera{}).message(),
+                   "the batch has no instances"));
+    Result<gl::InstanceBatch> wrong = f.renderer.create_batch({6, 5, 5}, 0, 1);
+    REQUIRE(wrong.ok());
+    REQUIRE(wrong->set_instance(0, std::vector<glm::vec3>(150, glm::vec3(0.0f)), {}).ok());
+    REQUIRE(wrong->set_count(1).ok());
+    CHECK(contains(f.renderer.draw_instances(*mesh, *wrong, gl::Camera{}).message(),
+                   "the batch's 6x5x5 lattice is not the mesh's 5x5x5"));
+
+    // A lattice mesh checks what a refinement hands it.
+    Result<gl::LatticeMesh> lattice_mesh = gl::LatticeMesh::create(f.renderer, shape, 0, 4, 2);
+    REQUIRE(lattice_mesh.ok());
+    std::vector<refine::RefineVertex> vertices(3);
+    for (refine::RefineVertex& v : vertices)
+        v.embedding = {0, glm::vec3(0.5f)};
+    const refine::IndexRange all_vertices{0, 3};
+    const std::vector<std::uint32_t> beyond = {0, 1, 3};
+    const refine::IndexRange all_indices{0, 3};
+    CHECK(contains(
+        lattice_mesh
+            ->update(vertices, std::span(&all_vertices, 1), beyond, std::span(&all_indices, 1))
+            .message(),
+        "index 2 is vertex 3 of 3"));
+    const std::vector<std::uint32_t> nine(9, 0);
+    CHECK(contains(
+        lattice_mesh
+            ->update(vertices, std::span(&all_vertices, 1), nine, std::span(&all_indices, 1))
+            .message(),
+        "for room for 4 vertices and 2 triangles"));
     CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
 }

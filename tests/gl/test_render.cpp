@@ -317,10 +317,10 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
     Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(mesh);
     REQUIRE(deformed.ok());
     CHECK(same());
-    REQUIRE(f.renderer
-                .deform(mesh, &*deformer, gl::Deformation::lattice, {0, mesh.vertex_count()},
-                        *deformed)
-                .ok());
+    REQUIRE(
+        f.renderer
+            .deform(mesh, &*deformer, gl::Deformation::lattice, {0, mesh.vertex_count()}, *deformed)
+            .ok());
     CHECK(same());
     const gl::Camera camera = camera_for(lattice.deformed, 1.0f);
     REQUIRE(f.renderer.draw_deformed(mesh, *deformed, camera).ok());
