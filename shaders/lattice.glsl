@@ -3,9 +3,10 @@
 // An engine deforms its own vertices with latticeskin by pasting, after its #version line
 // (GLSL 330 core or newer, or Vulkan GLSL 450), the contract's defines and pieces in this
 // order, then its own main() calling the ls_* functions:
-//   lattice.glsl, one storage piece (ffd_uniform.glsl, ffd_buffer.glsl, ffd_texture.glsl or
-//   ffd_packed.glsl), ffd_exact.glsl (not with ffd_texture.glsl), ffd.glsl
-//   [, skin.glsl [, blend.glsl]]        (skin.glsl alone for direct skinning)
+//   [instances.glsl,] lattice.glsl, one storage piece (ffd_uniform.glsl, ffd_buffer.glsl,
+//   ffd_texture.glsl or, instanced, ffd_packed.glsl), ffd_exact.glsl (not with
+//   ffd_texture.glsl), ffd.glsl [, skin.glsl or skin_packed.glsl [, blend.glsl]]
+//   (skin.glsl or skin_packed.glsl alone for direct skinning)
 // latticeskin::gl::contract_sources() returns that list; the files are installed in
 // share/latticeskin/shaders/. Every identifier the contract declares starts with ls_ / LS_
 // (or Latticeskin for block names).

@@ -13,6 +13,7 @@
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/character_buffers.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/lattice/evaluate.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
@@ -49,9 +50,32 @@ std::unique_ptr<demo::CharacterScene> make_scene(
     return std::move(scene).value();
 }
 
+// How much the cofactor form of a lattice vertex's normal cancels: the sum of its three terms'
+// lengths over the length of their sum (1 when they agree; the fp32 error of the unit normal
+// grows with it), from the control points in double.
+double cancellation(const lattice::LatticeDims& dims, std::span<const glm::vec3> control_points,
+                    const refine::RefineVertex& vertex) {
+    if (!vertex.embedding.inside()) return 1.0;
+    const std::vector<glm::dvec3> points(control_points.begin(), control_points.end());
+    glm::dmat3 j;
+    lattice::evaluate_ffd_jacobian(
+        dims, points, lattice::EmbeddingD{vertex.embedding.cell, glm::dvec3(vertex.embedding.stu)},
+        j);
+    const glm::dvec3 m(vertex.lattice_normal);
+    const glm::dvec3 terms[3] = {m.x * glm::cross(j[1], j[2]), m.y * glm::cross(j[2], j[0]),
+                                 m.z * glm::cross(j[0], j[1])};
+    const double sum = glm::length(terms[0] + terms[1] + terms[2]);
+    const double lengths = glm::length(terms[0]) + glm::length(terms[1]) + glm::length(terms[2]);
+    return sum > 0.0 ? std::max(1.0, lengths / sum) : 1.0;
+}
+
 struct ParityReport {
     double position = 0;  // largest error, as a fraction of the deformed bounding-box diagonal
-    double normal = 0;    // largest per-component error of unit normals
+    // Largest per-component error of unit normals, over its allowance: 1e-5 where the normal's
+    // cofactor form does not cancel, and 1e-6 (some 16 fp32 roundings of its sums) times the
+    // cancellation where it does (see cancellation()).
+    double normal = 0;
+    double most_cancellation = 1;
     std::size_t vertices[3] = {};  // compared per program: lattice, direct, blend
     std::size_t refined = 0;       // midpoints among them (beyond the primitives' own vertices)
 };
@@ -175,9 +199,19 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                         report.position,
                         double(glm::length(glm::dvec3(gpu[s]) - glm::dvec3(cpu[v]))) / diagonal);
                     if (glm::length(cpu_normals[v]) == 0.0f) continue;  // no rest normal
+                    const double k =
+                        w < 1.0f
+                            ? cancellation(asset.skin_lattices()[lp.skin_lattice].lattice.dims(),
+                                           instance.control_points(lp.skin_lattice),
+                                           refinement != nullptr ? refinement->vertices()[v]
+                                                                 : lp.refine_mesh.corners()[v])
+                            : 1.0;
+                    report.most_cancellation = std::max(report.most_cancellation, k);
+                    const double allowance = std::max(1e-5, 1e-6 * k);
                     for (int c = 0; c < 3; ++c) {
                         report.normal = std::max(
-                            report.normal, double(std::abs(gpu_normals[s][c] - cpu_normals[v][c])));
+                            report.normal,
+                            double(std::abs(gpu_normals[s][c] - cpu_normals[v][c])) / allowance);
                     }
                 }
             }
@@ -188,11 +222,11 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
 
 void check_report(const ParityReport& report, const std::string& what) {
     MESSAGE(what, ": largest position error ", report.position, " of the diagonal, normal error ",
-            report.normal, "; vertices compared: ", report.vertices[0], " lattice, ",
-            report.vertices[1], " direct, ", report.vertices[2], " blend (", report.refined,
-            " refinement midpoints)");
+            report.normal, " of its allowance (most cancelling normal: ", report.most_cancellation,
+            "); vertices compared: ", report.vertices[0], " lattice, ", report.vertices[1],
+            " direct, ", report.vertices[2], " blend (", report.refined, " refinement midpoints)");
     CHECK(report.position <= 1e-5);
-    CHECK(report.normal <= 1e-5);
+    CHECK(report.normal <= 1.0);
     CHECK(report.vertices[0] > 0);
 }
 
