@@ -27,10 +27,10 @@
 // An engine's vertex shader is: its #version (330 core or newer), contract_defines(), the
 // pieces contract_sources() lists for the variant, then its own code. After linking it calls
 // bind_contract_resources() once, and per draw Renderer::bind_deformer() (or
-// Renderer::bind_batch() for the instanced variants). Nothing in the pieces is tied to OpenGL: each resource's layout
-// qualifier is a macro (LS_*_LAYOUT) and the loose uniforms can be redirected (LS_LATTICE_SIZE,
-// LS_INSTANCE_JOINT_COUNT), so they also compile as Vulkan GLSL (tests/gl checks both with
-// glslangValidator).
+// Renderer::bind_batch() for the instanced variants). Nothing in the pieces is tied to OpenGL: each
+// resource's layout qualifier is a macro (LS_*_LAYOUT) and the loose uniforms can be redirected
+// (LS_LATTICE_SIZE, LS_INSTANCE_JOINT_COUNT), so they also compile as Vulkan GLSL (tests/gl checks
+// both with glslangValidator).
 #pragma once
 
 #include <cstdint>
