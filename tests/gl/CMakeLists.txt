@@ -5,15 +5,21 @@ target_link_libraries(latticeskin_gl_test_support
     PUBLIC latticeskin_offscreen latticeskin_demo latticeskin_test_support latticeskin::lattice)
 latticeskin_compile_defaults(latticeskin_gl_test_support)
 
+# The shader contract's SPIR-V check needs glslangValidator (glslang-tools, scripts/install-deps):
+# the test fails, saying so, where it is missing.
+find_program(LATTICESKIN_GLSLANG_VALIDATOR glslangValidator)
 latticeskin_test(gl
     SOURCES test_deform.cpp test_render.cpp test_errors.cpp test_backends.cpp test_character.cpp
-        test_samples.cpp
-    LIBS latticeskin_gl_test_support latticeskin::gltf latticeskin::procedural)
+        test_samples.cpp test_contract.cpp
+    LIBS latticeskin_gl_test_support latticeskin::gltf latticeskin::procedural
+        latticeskin_allocation_counter)
 target_include_directories(test-gl SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
 target_compile_definitions(test-gl PRIVATE
     LATTICESKIN_TURNTABLE="$<TARGET_FILE:latticeskin-turntable>"
-    LATTICESKIN_VIEWER="$<TARGET_FILE:latticeskin-viewer>")
-add_dependencies(test-gl latticeskin-turntable latticeskin-viewer)
+    LATTICESKIN_VIEWER="$<TARGET_FILE:latticeskin-viewer>"
+    LATTICESKIN_ENGINE_DRAW="$<TARGET_FILE:latticeskin-engine-draw>"
+    LATTICESKIN_GLSLANG_VALIDATOR="$<$<BOOL:${LATTICESKIN_GLSLANG_VALIDATOR}>:${LATTICESKIN_GLSLANG_VALIDATOR}>")
+add_dependencies(test-gl latticeskin-turntable latticeskin-viewer latticeskin-engine-draw)
 # Under LeakSanitizer the viewer runs with Mesa's GLX driver preloaded: XCloseDisplay (in
 # glfwTerminate) unloads the driver it dlopened, and memory the driver still holds in its globals
 # then looks leaked, from a module LSan can no longer name (so no suppression can match it).
