@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "latticeskin/gl/shader_contract.h"
 #include "objects.h"
 #include "programs.h"
 #include "renderer_impl.h"
@@ -78,8 +79,8 @@ int Texture2D::height() const {
 Result<const RendererProgram*> Renderer::Impl::program(const ProgramKey& key) {
     std::unique_ptr<RendererProgram>& slot = programs[static_cast<std::size_t>(program_slot(key))];
     if (!slot) {
-        Result<RendererProgram> built = build_program(
-            gl, key, capacities, options.first_uniform_binding, options.first_texture_unit);
+        Result<RendererProgram> built =
+            build_program(gl, key, capacities, bindings, base_color_unit);
         if (!built) return built.status();
         slot = std::make_unique<RendererProgram>(std::move(built).value());
     }
@@ -91,7 +92,8 @@ bool Renderer::Impl::path_holds(FfdPath candidate, const LatticeShape& lattice) 
         case FfdPath::uniform: return lattice.control_point_count() <= capacities.control_points;
         case FfdPath::texture:
             return std::max({lattice.nx, lattice.ny, lattice.nz}) <= max_3d_texture_size;
-        case FfdPath::buffer: return lattice.control_point_count() <= max_texture_buffer_size;
+        case FfdPath::buffer:  // 3 texels a point (ffd_buffer.glsl)
+            return std::uint64_t(lattice.control_point_count()) * 3 <= max_texture_buffer_size;
     }
     return false;
 }
@@ -171,22 +173,25 @@ Status Renderer::Impl::check_inputs(const char* what, const MeshBuffers::Impl& m
 void Renderer::Impl::bind_inputs(DeformerBuffers* deformer, Deformation deformation,
                                  const RendererProgram& program, FfdPath ffd_path) {
     if (deformation == Deformation::none) return;
-    DeformerBuffers::Impl& d = Access::impl(*deformer);
+    bind_storage(Access::impl(*deformer), deformation, ffd_path, program.program.id(), bindings);
+}
+
+void Renderer::Impl::bind_storage(DeformerBuffers::Impl& d, Deformation deformation,
+                                  FfdPath ffd_path, GLuint program, const ContractBindings& where) {
     if (deformation == Deformation::lattice || deformation == Deformation::blend) {
-        bind_control_points(d, ffd_path, options.first_uniform_binding, options.first_texture_unit);
-        gl.Uniform3i(program.lattice_size, d.lattice.nx, d.lattice.ny, d.lattice.nz);
-        gl.Uniform3f(program.lattice_texel_size, 1.0f / static_cast<float>(d.lattice.nx),
-                     1.0f / static_cast<float>(d.lattice.ny),
-                     1.0f / static_cast<float>(d.lattice.nz));
+        bind_control_points(d, ffd_path, where.control_point_block, where.control_point_unit);
+        const GLint lattice_size = gl.GetUniformLocation(program, kLatticeSizeUniform);
+        if (lattice_size >= 0) gl.Uniform3i(lattice_size, d.lattice.nx, d.lattice.ny, d.lattice.nz);
     }
     if (deformation == Deformation::direct || deformation == Deformation::blend) {
-        bind_skinning_matrices(d, options.first_uniform_binding + 1);
+        bind_skinning_matrices(d, where.joint_block);
     }
 }
 
 Status Renderer::Impl::feedback_pass(const MeshBuffers& mesh, DeformerBuffers* deformer,
                                      Deformation deformation, VertexRange range, bool with_normals,
-                                     std::span<glm::vec3> positions, std::span<glm::vec3> normals) {
+                                     std::span<glm::vec3> positions, std::span<glm::vec3> normals,
+                                     GLuint target, GLintptr offset) {
     const MeshBuffers::Impl& m = Access::impl(mesh);
     LATTICESKIN_RETURN_IF_ERROR(check_inputs("deform_vertices", m, deformer, deformation));
     if (range.count == 0 || range.first > m.vertex_count ||
@@ -203,18 +208,24 @@ Status Renderer::Impl::feedback_pass(const MeshBuffers& mesh, DeformerBuffers* d
     gl.UseProgram((*program)->program.id());
     bind_inputs(deformer, deformation, **program, ffd_path);
     const std::size_t bytes = range.count * floats * sizeof(float);
-    if (!feedback) feedback = GlBuffer(gl);
-    gl.BindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, feedback.id());
-    if (bytes > feedback_capacity) {
-        feedback_capacity = bytes;
-        gl.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr,
-                      GL_STREAM_READ);
+    if (target != 0) {
+        gl.BindBufferRange(GL_TRANSFORM_FEEDBACK_BUFFER, 0, target, offset,
+                           static_cast<GLsizeiptr>(bytes));
+    } else {
+        if (!feedback) feedback = GlBuffer(gl);
+        gl.BindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, feedback.id());
+        if (bytes > feedback_capacity) {
+            feedback_capacity = bytes;
+            gl.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr,
+                          GL_STREAM_READ);
+        }
     }
     gl.BindVertexArray(m.vertex_array.id());
     gl.Enable(GL_RASTERIZER_DISCARD);
     gl.BeginTransformFeedback(GL_POINTS);
     gl.DrawArrays(GL_POINTS, static_cast<GLint>(range.first), static_cast<GLsizei>(range.count));
     gl.EndTransformFeedback();
+    if (target != 0) return {};
     if (positions.empty()) {
         gl.Finish();
         return {};
@@ -264,13 +275,17 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
                    version.description.c_str(), vertex_blocks, vertex_textures));
     }
     if (options.first_uniform_binding + 2 > static_cast<std::uint32_t>(bindings) ||
-        options.first_texture_unit + 2 > static_cast<std::uint32_t>(texture_units)) {
+        options.first_texture_unit + 4 > static_cast<std::uint32_t>(texture_units)) {
         return invalid_argument(format(
             "GL: uniform bindings %u-%u or texture units %u-%u exceed the "
             "context's %d and %d",
             options.first_uniform_binding, options.first_uniform_binding + 1,
-            options.first_texture_unit, options.first_texture_unit + 1, bindings, texture_units));
+            options.first_texture_unit, options.first_texture_unit + 3, bindings, texture_units));
     }
+    impl->bindings = {options.first_uniform_binding, options.first_uniform_binding + 1,
+                      options.first_texture_unit, options.first_texture_unit + 1,
+                      options.first_texture_unit + 2};
+    impl->base_color_unit = options.first_texture_unit + 3;
     // Capped at 64 KiB: the shaders declare the whole block and every deformer allocates it,
     // and some drivers report far more than a lattice or skin needs.
     const auto block_bytes =
@@ -282,7 +297,7 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
         StateGuard guard(gl, options.first_uniform_binding, options.first_texture_unit);
         impl->white = GlTexture(gl);
         const std::uint8_t white[4] = {255, 255, 255, 255};
-        gl.ActiveTexture(GL_TEXTURE0 + options.first_texture_unit + 1);
+        gl.ActiveTexture(GL_TEXTURE0 + impl->base_color_unit);
         gl.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
         gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
         gl.BindTexture(GL_TEXTURE_2D, impl->white.id());
@@ -290,6 +305,12 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     }
+    if (options.deform_method == DeformMethod::compute && !gl.compute) {
+        return unavailable(
+            format("GL: deform_method compute needs OpenGL 4.3; %s", version.description.c_str()));
+    }
+    impl->deform_method = options.deform_method.value_or(
+        gl.compute ? DeformMethod::compute : DeformMethod::transform_feedback);
     Renderer renderer(std::move(impl));
     if (options.ffd_path) {
         renderer.impl_->path = *options.ffd_path;
@@ -388,7 +409,7 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
     impl->texture = GlTexture(gl);
     impl->width = width;
     impl->height = height;
-    gl.ActiveTexture(GL_TEXTURE0 + impl_->options.first_texture_unit + 1);
+    gl.ActiveTexture(GL_TEXTURE0 + impl_->base_color_unit);
     gl.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
     for (const GLenum parameter :
          {GL_UNPACK_ROW_LENGTH, GL_UNPACK_SKIP_ROWS, GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SWAP_BYTES}) {
@@ -405,25 +426,45 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
     return Access::make<Texture2D>(std::move(impl));
 }
 
-Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const Camera& camera,
-                      const DrawOptions& options) {
-    Impl& r = *impl_;
-    const GlFunctions& gl = r.gl;
-    const MeshBuffers::Impl& m = Access::impl(mesh);
+Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Camera& camera,
+                            const DrawOptions& options) {
+    const MeshBuffers::Impl& m = source.mesh;
     for (int k = 0; k < kDeformationCount; ++k) {
         const auto deformation = static_cast<Deformation>(k);
         const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
         if (ranges.empty()) continue;
-        LATTICESKIN_RETURN_IF_ERROR(r.check_inputs("draw", m, deformer, deformation));
+        if (source.batch != nullptr) {
+            LATTICESKIN_RETURN_IF_ERROR(check_batch(what, m, *source.batch, deformation));
+        } else if (source.deformed == nullptr) {
+            LATTICESKIN_RETURN_IF_ERROR(check_inputs(what, m, source.deformer, deformation));
+        }
         for (const IndexRange& range : ranges) {
             if (range.first > m.index_count || range.count > m.index_count - range.first) {
-                return invalid_argument(
-                    format("GL: draw: %s range [%u, +%u) exceeds the %u indices",
-                           to_string(deformation), range.first, range.count, m.index_count));
+                return invalid_argument(format("GL: %s: %s range [%u, +%u) exceeds the %u indices",
+                                               what, to_string(deformation), range.first,
+                                               range.count, m.index_count));
             }
         }
     }
-    StateGuard guard(gl, r.options.first_uniform_binding, r.options.first_texture_unit);
+    // Pre-deformed vertices are all drawn by one program: adjacent ranges make one call.
+    draw_runs.clear();
+    for (int k = 0; k < kDeformationCount && source.deformed != nullptr; ++k) {
+        const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
+        draw_runs.insert(draw_runs.end(), ranges.begin(), ranges.end());
+    }
+    std::sort(draw_runs.begin(), draw_runs.end(),
+              [](const IndexRange& a, const IndexRange& b) { return a.first < b.first; });
+    std::size_t runs = 0;
+    for (const IndexRange& range : draw_runs) {
+        if (runs > 0 && draw_runs[runs - 1].first + draw_runs[runs - 1].count == range.first) {
+            draw_runs[runs - 1].count += range.count;
+        } else {
+            draw_runs[runs++] = range;
+        }
+    }
+    draw_runs.resize(runs);
+
+    StateGuard guard(gl, this->options.first_uniform_binding, this->options.first_texture_unit);
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
     gl.DepthMask(GL_TRUE);
@@ -438,16 +479,17 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
     } else {
         gl.Disable(GL_CULL_FACE);
     }
-    gl.ActiveTexture(GL_TEXTURE0 + r.options.first_texture_unit + 1);
+    gl.ActiveTexture(GL_TEXTURE0 + base_color_unit);
     gl.BindTexture(GL_TEXTURE_2D, options.base_color_texture != nullptr
                                       ? Access::impl(*options.base_color_texture).texture.id()
-                                      : r.white.id());
-    gl.BindVertexArray(m.vertex_array.id());
+                                      : white.id());
+    gl.BindVertexArray(source.deformed != nullptr ? source.deformed->vertex_array.id()
+                                                  : m.vertex_array.id());
     const glm::mat4 model_view_projection = camera.projection * camera.view * options.model;
     const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(options.model)));
     const glm::vec3 light = glm::normalize(options.light_direction);
     const FfdPath ffd_path =
-        deformer != nullptr ? r.path_for(Access::impl(*deformer).lattice) : r.path;
+        source.deformer != nullptr ? path_for(Access::impl(*source.deformer).lattice) : path;
 
     const int passes = options.wireframe ? 2 : 1;
     for (int pass = 0; pass < passes; ++pass) {
@@ -459,14 +501,22 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
         }
         for (int k = 0; k < kDeformationCount; ++k) {
             const auto deformation = static_cast<Deformation>(k);
-            const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
+            const std::span<const IndexRange> ranges =
+                source.deformed != nullptr
+                    ? (deformation == Deformation::none ? std::span<const IndexRange>(draw_runs)
+                                                        : std::span<const IndexRange>())
+                    : std::span<const IndexRange>(m.ranges[static_cast<std::size_t>(k)]);
             if (ranges.empty()) continue;
             Result<const RendererProgram*> program =
-                r.program({stage_of(deformation), ffd_path, outputs});
+                this->program({stage_of(deformation), ffd_path, outputs, source.batch != nullptr});
             if (!program) return program.status();
             const RendererProgram& p = **program;
             gl.UseProgram(p.program.id());
-            r.bind_inputs(deformer, deformation, p, ffd_path);
+            if (source.batch != nullptr) {
+                bind_batch_storage(*source.batch, p.program.id(), bindings);
+            } else if (source.deformed == nullptr) {
+                bind_inputs(source.deformer, deformation, p, ffd_path);
+            }
             gl.UniformMatrix4fv(p.model_view_projection, 1, GL_FALSE, &model_view_projection[0][0]);
             if (outputs == Outputs::lit) {
                 gl.UniformMatrix3fv(p.normal_matrix, 1, GL_FALSE, &normal_matrix[0][0]);
@@ -478,12 +528,62 @@ Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const 
                              options.wireframe_color.b, options.wireframe_color.a);
             }
             for (const IndexRange& range : ranges) {
-                gl.DrawElements(
-                    GL_TRIANGLES, static_cast<GLsizei>(range.count), GL_UNSIGNED_INT,
-                    reinterpret_cast<const void*>(static_cast<std::uintptr_t>(range.first) * 4u));
+                const auto* offset =
+                    reinterpret_cast<const void*>(static_cast<std::uintptr_t>(range.first) * 4u);
+                if (source.batch != nullptr) {
+                    gl.DrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(range.count),
+                                             GL_UNSIGNED_INT, offset,
+                                             static_cast<GLsizei>(source.batch->count));
+                } else {
+                    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(range.count),
+                                    GL_UNSIGNED_INT, offset);
+                }
             }
         }
     }
+    return {};
+}
+
+Status Renderer::draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const Camera& camera,
+                      const DrawOptions& options) {
+    return impl_->draw("draw", {Access::impl(mesh), deformer, nullptr, nullptr}, camera, options);
+}
+
+Status Renderer::draw_instances(const MeshBuffers& mesh, InstanceBatch& batch, const Camera& camera,
+                                const DrawOptions& options) {
+    return impl_->draw("draw_instances",
+                       {Access::impl(mesh), nullptr, &Access::impl(batch), nullptr}, camera,
+                       options);
+}
+
+Status Renderer::draw_deformed(const MeshBuffers& mesh, const DeformedVertices& deformed,
+                               const Camera& camera, const DrawOptions& options) {
+    const DeformedVertices::Impl& d = Access::impl(deformed);
+    if (d.mesh != &Access::impl(mesh)) {
+        return invalid_argument("GL: draw_deformed: the deformed vertices are another mesh's");
+    }
+    if (d.capacity < mesh.vertex_count()) {
+        return invalid_argument(
+            format("GL: draw_deformed: %u vertices deformed, the mesh has %u (deform first)",
+                   d.capacity, mesh.vertex_count()));
+    }
+    return impl_->draw("draw_deformed", {Access::impl(mesh), nullptr, nullptr, &d}, camera,
+                       options);
+}
+
+Status Renderer::bind_deformer(DeformerBuffers& deformer, FfdPath path, std::uint32_t program,
+                               const ContractBindings& bindings) {
+    Impl& r = *impl_;
+    DeformerBuffers::Impl& d = Access::impl(deformer);
+    if (!d.has_control_points) {
+        return invalid_argument("GL: bind_deformer: set_control_points was never called");
+    }
+    if (!r.path_holds(path, d.lattice)) {
+        return invalid_argument(
+            format("GL: bind_deformer: the %s path cannot hold a %dx%dx%d lattice", to_string(path),
+                   d.lattice.nx, d.lattice.ny, d.lattice.nz));
+    }
+    r.bind_storage(d, Deformation::blend, path, program, bindings);
     return {};
 }
 

@@ -2,15 +2,19 @@
 // DeformerBuffers with the FFD, skinning, blend and pass-through programs built from the
 // embedded shaders (shaders/), and reads deformed vertices back with transform feedback.
 //
-// GL state. Every call that issues GL commands saves, and restores before returning, the state
-// it changes: the current program, vertex array, GL_ARRAY_BUFFER, GL_COPY_WRITE_BUFFER,
-// GL_PIXEL_UNPACK_BUFFER, GL_TRANSFORM_FEEDBACK_BUFFER and GL_UNIFORM_BUFFER bindings (generic, and
-// indexed at first_uniform_binding and the next), the active texture unit and the 2-D, 3-D and
-// buffer texture bindings of first_texture_unit and the next, the pixel unpack parameters, depth
-// test/function/mask, face culling (enable, mode, front face), polygon mode and offset
-// (fill and line) and GL_RASTERIZER_DISCARD. It draws into the caller's framebuffer and
-// viewport with the caller's blending, stencil, scissor and colour mask, which it never touches.
-// Draws enable the depth test (GL_LESS, depth writes on).
+// An engine that draws with its own shaders needs only the buffers: it builds its programs on
+// the shader contract (shader_contract.h), binds a MeshBuffers' vertex array and a deformer
+// (bind_deformer) and draws the mesh's draw ranges itself; samples/engine_draw does so.
+//
+// GL state. Every call that issues GL commands, bind_deformer and bind_batch excepted, saves,
+// and restores before returning, the state it changes: the current program, vertex array,
+// GL_ARRAY_BUFFER, GL_COPY_WRITE_BUFFER, GL_PIXEL_UNPACK_BUFFER, GL_TRANSFORM_FEEDBACK_BUFFER and
+// GL_UNIFORM_BUFFER bindings (generic, and indexed at first_uniform_binding and the next), the
+// active texture unit and the 2-D, 3-D and buffer texture bindings of first_texture_unit and
+// the next three, the pixel unpack parameters, depth test/function/mask, face culling (enable,
+// mode, front face), polygon mode and offset (fill and line) and GL_RASTERIZER_DISCARD. It draws
+// into the caller's framebuffer and viewport with the caller's blending, stencil, scissor and
+// colour mask, which it never touches. Draws enable the depth test (GL_LESS, depth writes on).
 #pragma once
 
 #include <cstdint>
@@ -25,7 +29,9 @@
 #include <glm/vec4.hpp>
 
 #include "latticeskin/common/status.h"
+#include "latticeskin/gl/deformed_vertices.h"
 #include "latticeskin/gl/deformer_buffers.h"
+#include "latticeskin/gl/instance_batch.h"
 #include "latticeskin/gl/mesh_buffers.h"
 #include "latticeskin/gl/texture.h"
 
@@ -61,15 +67,28 @@ struct PathCheck {
     double tolerance = 1e-5;
     bool texture_eligible = false;
     bool buffer_eligible = false;
-    // Median vertex-stage time of the probe (positions and normals), milliseconds.
+    // Fastest of 7 interleaved timings of the probe's vertex stage (positions and normals), ms.
     double milliseconds[kFfdPathCount] = {};
     FfdPath fastest_eligible = FfdPath::uniform;
 };
 
 struct RendererOptions {
     std::optional<FfdPath> ffd_path;  // empty: run check_paths() and take its fastest eligible
+    // How deform() writes; empty: compute where the context has OpenGL 4.3, else transform
+    // feedback. Asking for compute without 4.3 fails create().
+    std::optional<DeformMethod> deform_method;
     std::uint32_t first_uniform_binding = 0;  // the renderer uses this binding point and the next
-    std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next
+    std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next 3
+};
+
+// Where a program built on the shader contract finds the deformation's inputs: the uniform
+// binding points of its blocks and the texture units of its samplers.
+struct ContractBindings {
+    std::uint32_t control_point_block = 0;  // LatticeskinControlPoints
+    std::uint32_t joint_block = 1;          // LatticeskinJoints
+    std::uint32_t control_point_unit = 0;   // the buffer, 3-D texture or packed points
+    std::uint32_t instance_frame_unit = 1;  // an InstanceBatch's frames
+    std::uint32_t instance_joint_unit = 2;  // an InstanceBatch's joint matrices
 };
 
 struct Camera {
@@ -118,6 +137,11 @@ public:
     const std::optional<PathCheck>& path_check() const;
 
     Result<MeshBuffers> create_mesh(const MeshLayout& layout);
+    Result<DeformedVertices> create_deformed(const MeshBuffers& mesh);
+    // Room for `capacity` instances of meshes embedded in `lattice` and skinned by
+    // `joint_count` joints (the skin's; 0 for none).
+    Result<InstanceBatch> create_batch(const LatticeShape& lattice, std::uint32_t joint_count,
+                                       std::uint32_t capacity);
     Result<DeformerBuffers> create_deformer(const LatticeShape& lattice,
                                             std::uint32_t joint_capacity);
     Result<Texture2D> create_texture(int width, int height, std::span<const std::uint8_t> rgba);
@@ -126,6 +150,45 @@ public:
     // when the mesh has only Deformation::none ranges.
     Status draw(const MeshBuffers& mesh, DeformerBuffers* deformer, const Camera& camera,
                 const DrawOptions& options = {});
+
+    // For an engine's own program built on the shader contract (current, linked, its resources
+    // pointed at `bindings` by bind_contract_resources): uploads what `path` reads of the
+    // deformer's control points and joint matrices if they changed since their last upload,
+    // binds them at `bindings` and sets the program's ls_lattice_size. `path` is usually
+    // ffd_path_for(deformer); the variant's program must read that storage. Leaves bound: the
+    // uniform buffers (generic and indexed) at the two block bindings, the textures at
+    // control_point_unit and that unit active; resets the pixel unpack state to GL's defaults
+    // when it uploads the 3-D texture. Errors: set_control_points was never called, a lattice
+    // that `path` cannot hold.
+    Status bind_deformer(DeformerBuffers& deformer, FfdPath path, std::uint32_t program,
+                         const ContractBindings& bindings);
+
+    // The same for an InstanceBatch and a program built on the contract's instanced variants:
+    // uploads the instances set since the last upload, binds the packed points, frames and joint
+    // matrices at bindings' control_point_unit, instance_frame_unit and instance_joint_unit,
+    // and sets the program's ls_lattice_size and ls_instance_joint_count. Leaves bound: those
+    // units' buffer textures, the last of them active.
+    Status bind_batch(InstanceBatch& batch, std::uint32_t program,
+                      const ContractBindings& bindings);
+
+    // Every draw range of the mesh (lattice, blend and direct kinds), each in one instanced
+    // call over the batch's count() instances, lit; options.model applies to all. The mesh's
+    // embedding and skin must match the batch's lattice and joint count.
+    Status draw_instances(const MeshBuffers& mesh, InstanceBatch& batch, const Camera& camera,
+                          const DrawOptions& options = {});
+
+    // Deform once: vertices `range` (slots) of the mesh deformed by one program, positions and
+    // normals, into the same slots of `out` (made for this mesh), by deform_method(). The mesh's
+    // vertex slots per program (e.g. LatticeMesh::vertices) make one call each. Growing the
+    // mesh's buffers grows `out` and discards what it held: deform every range each frame.
+    // Nothing is waited for; the GL orders the draws that read `out` after it.
+    Status deform(const MeshBuffers& mesh, DeformerBuffers* deformer, Deformation deformation,
+                  VertexRange range, DeformedVertices& out);
+    DeformMethod deform_method() const;
+    // Every draw range of the mesh from `deformed`, with the pass-through program (lit; the
+    // wireframe as in draw()), one call per run of adjacent ranges.
+    Status draw_deformed(const MeshBuffers& mesh, const DeformedVertices& deformed,
+                         const Camera& camera, const DrawOptions& options = {});
 
     // The lattice cage: every lattice edge between neighbouring control points.
     Status draw_cage(DeformerBuffers& deformer, const Camera& camera, const glm::mat4& model,
