@@ -157,9 +157,8 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
             const refine::RefineInstance* refinement = instance.refinement(lattice_primitive);
             const anim::Primitive& primitive =
                 asset.model().meshes[lp.mesh].primitives[lp.primitive];
-            const auto n = refinement != nullptr
-                               ? refinement->vertex_count()
-                               : primitive.vertex_count();
+            const auto n =
+                refinement != nullptr ? refinement->vertex_count() : primitive.vertex_count();
             const gl::LatticeMesh& mesh = *scene.buffers().lattice_mesh(i);
             REQUIRE(mesh.vertex_count() == n);
             std::vector<glm::vec3> cpu(n), cpu_normals(n);

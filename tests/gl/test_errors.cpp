@@ -270,8 +270,7 @@ TEST_CASE(
     const refine::IndexRange all_indices{0, 3};
     CHECK(contains(
         lattice_mesh
-            ->update({}, vertices, std::span(&all_vertices, 1), beyond,
-                    std::span(&all_indices, 1))
+            ->update({}, vertices, std::span(&all_vertices, 1), beyond, std::span(&all_indices, 1))
             .message(),
         "index 2 is vertex 3 of 3"));
     const std::vector<std::uint32_t> nine(9, 0);

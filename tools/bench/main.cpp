@@ -34,8 +34,9 @@ const std::vector<Suite>& suites() {
         {"control", "RBF update, DMFFD solve vs cached solve, mass-spring step", run_control_suite},
         {"skin", "skeletal lattice: CPU cost per frame vs CPU skinning, fidelity on shared models",
          run_skin_suite},
-        {"crowd", "100 characters seen by a moving camera: refinement per instance vs none, CPU "
-                  "skinning, heap, lag",
+        {"crowd",
+         "100 characters seen by a moving camera: refinement per instance vs none, CPU "
+         "skinning, heap, lag",
          run_crowd_suite},
         {"gpu", "FFD vertex shader paths vs linear blend skinning, 100k vertices, offscreen GL",
          run_gpu_suite},

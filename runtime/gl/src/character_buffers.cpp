@@ -80,10 +80,10 @@ Status CharacterBuffers::Impl::update(LatticeDraw& draw,
     // A refinement starts from the primitive's own triangles and reports every change since;
     // when the instance stops refining, the own triangles are uploaded again.
     if (const refine::RefineInstance* refinement = instance.refinement(draw.lattice_primitive)) {
-        LATTICESKIN_RETURN_IF_ERROR(draw.mesh.update(
-            lp.refine_mesh.corners(), refinement->added_vertices(),
-            refinement->dirty_vertex_ranges(), refinement->indices(),
-            refinement->dirty_index_ranges()));
+        LATTICESKIN_RETURN_IF_ERROR(
+            draw.mesh.update(lp.refine_mesh.corners(), refinement->added_vertices(),
+                             refinement->dirty_vertex_ranges(), refinement->indices(),
+                             refinement->dirty_index_ranges()));
         draw.refined = true;
     } else if (!draw.uploaded || draw.refined) {
         const std::span<const std::uint32_t> indices =
@@ -227,8 +227,7 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             const LatticeMeshSkin skin{model.skins[skin_lattice.skin].joint_count(),
                                        lp.direct_weight, &primitive.influences};
             Result<LatticeMesh> mesh_buffers = LatticeMesh::create(
-                renderer, shape_of(skin_lattice.lattice.dims()), own,
-                own + capacity.vertices,
+                renderer, shape_of(skin_lattice.lattice.dims()), own, own + capacity.vertices,
                 refines ? capacity.triangles
                         : static_cast<std::uint32_t>(primitive.indices.size() / 3),
                 lp.direct_vertices.empty() ? nullptr : &skin);

@@ -88,8 +88,9 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
                                  static_cast<int>(kDims.nz)};
     Result<gl::DeformerBuffers> deformer = renderer.create_deformer(shape, 0);
     if (!deformer) return deformer.status();
-    Result<gl::LatticeMesh> gpu = gl::LatticeMesh::create(
-        renderer, shape, refinement->base_vertex_count(), refinement->vertex_capacity(), refinement->capacity().triangles);
+    Result<gl::LatticeMesh> gpu =
+        gl::LatticeMesh::create(renderer, shape, refinement->base_vertex_count(),
+                                refinement->vertex_capacity(), refinement->capacity().triangles);
     if (!gpu) return gpu.status();
     auto object = std::unique_ptr<BendObject>(
         new BendObject{name,
@@ -168,8 +169,8 @@ public:
             LATTICESKIN_RETURN_IF_ERROR(o->refinement->update(o->control_points));
             LATTICESKIN_RETURN_IF_ERROR(
                 o->gpu.update(o->refinement->mesh().corners(), o->refinement->added_vertices(),
-                              o->refinement->dirty_vertex_ranges(),
-                              o->refinement->indices(), o->refinement->dirty_index_ranges()));
+                              o->refinement->dirty_vertex_ranges(), o->refinement->indices(),
+                              o->refinement->dirty_index_ranges()));
             LATTICESKIN_RETURN_IF_ERROR(o->deformer.set_control_points(o->control_points));
         }
         return {};

@@ -152,7 +152,7 @@ struct LeafReport {
     std::uint32_t root = 0;
     std::uint32_t level = 0;
     std::uint32_t node = 0;  // stable while the leaf lives (the root's own for an untouched root)
-    float error = 0.0f;  // the exact criterion, model units
+    float error = 0.0f;      // the exact criterion, model units
     LeafState state = LeafState::below_threshold;
 };
 
