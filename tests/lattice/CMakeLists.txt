@@ -5,5 +5,6 @@ latticeskin_test(lattice
         test_evaluate.cpp
         test_lattice.cpp
         test_lattice_file.cpp
+        test_wrapping.cpp
         lattice_fixtures.cpp
     LIBS latticeskin::lattice)

@@ -24,6 +24,11 @@ std::vector<NamedLattice> generator_lattices() {
     add(out, "bulged", lattice::make_bulged_lattice({7, 7, 7}));
     add(out, "twisted", lattice::make_twisted_lattice({6, 6, 9}));
     add(out, "star", lattice::make_star_lattice({12, 12, 5}));
+    add(out, "cylinder",
+        lattice::make_cylinder_lattice({5, 9, 6}, {{0.5, -1.0, 0.25}, {1.5, 1.0, 1.0}, 0.6, 1.3}));
+    add(out, "sphere",
+        lattice::make_sphere_lattice({5, 10, 8},
+                                     {{1.0, 2.0, 3.0}, {0.3, 1.0, -0.2}, 0.8, 1.4, 0.6}));
     return out;
 }
 
@@ -41,7 +46,7 @@ double stencil_size(const lattice::Lattice& lattice, std::uint32_t cell) {
     for (std::uint32_t n = 0; n < 4; ++n) {
         for (std::uint32_t m = 0; m < 4; ++m) {
             for (std::uint32_t l = 0; l < 4; ++l) {
-                box.extend(lattice.rest_points()[dims.point_index(c.x + l, c.y + m, c.z + n)]);
+                box.extend(lattice.rest_points()[dims.block_point(c, l, m, n)]);
             }
         }
     }

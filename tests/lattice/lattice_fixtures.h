@@ -18,7 +18,8 @@ struct NamedLattice {
     lattice::Lattice lattice;
 };
 
-// One lattice of each generator (box, bent, bulged, twisted, star), at test-sized resolutions.
+// One lattice of each generator (box, bent, bulged, twisted, star, cylinder, sphere), at
+// test-sized resolutions.
 std::vector<NamedLattice> generator_lattices();
 
 // A cell and (s,t,u) drawn uniformly, (s,t,u) in [margin, 1-margin]^3.

@@ -28,12 +28,27 @@ glm::dvec3 global_parameter(const lattice::Lattice& lattice, const lattice::Embe
     return glm::dvec3(lattice.dims().cell_coords(e.cell)) + e.stu;
 }
 
+// The difference of two global parameters, modulo the cell count along periodic axes (a point
+// on the seam is at 0 in the first cell and at the cell count in the last).
+glm::dvec3 parameter_difference(const lattice::Lattice& lattice, const glm::dvec3& a,
+                                const glm::dvec3& b) {
+    const lattice::LatticeDims& dims = lattice.dims();
+    glm::dvec3 d = a - b;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!dims.is_periodic(axis)) continue;
+        const double n = dims.cells()[axis];
+        d[axis] -= n * std::round(d[axis] / n);
+    }
+    return d;
+}
+
 double residual(const lattice::Lattice& lattice, const lattice::EmbeddingD& e,
                 const glm::dvec3& x) {
     return glm::length(lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), e) - x);
 }
 
-// A point on one of the six outer faces of the cell grid, with the face's outward unit normal.
+// A point on one of the outer faces of the cell grid (not across a periodic axis, which has
+// none), with the face's outward unit normal.
 struct BoundaryPoint {
     glm::dvec3 x;
     glm::dvec3 outward;
@@ -44,7 +59,9 @@ BoundaryPoint random_boundary_point(std::mt19937_64& rng, const lattice::Lattice
     std::uniform_real_distribution<double> unit(0.05, 0.95);
     const lattice::LatticeDims& dims = lattice.dims();
     const glm::uvec3 cells = dims.cells();
-    const int axis = static_cast<int>(rng() % 3);
+    int axis = static_cast<int>(rng() % 3);
+    while (dims.is_periodic(axis))
+        axis = (axis + 1) % 3;
     const int side = static_cast<int>(rng() % 2);
     glm::uvec3 c(rng() % cells.x, rng() % cells.y, rng() % cells.z);
     c[axis] = side == 0 ? 0 : cells[axis] - 1;
@@ -175,7 +192,8 @@ TEST_CASE("points on cell faces, edges and corners embed consistently") {
                     continue;
                 }
                 const glm::dvec3 d =
-                    global_parameter(lattice, result.embedding) - global_parameter(lattice, e);
+                    parameter_difference(lattice, global_parameter(lattice, result.embedding),
+                                         global_parameter(lattice, e));
                 worst_parameter = std::max(worst_parameter, max_abs(d));
                 worst_residual = std::max(worst_residual, residual(lattice, result.embedding, x) /
                                                               test::stencil_size(lattice, cell));

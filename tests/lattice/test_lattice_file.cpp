@@ -32,7 +32,9 @@ TEST_CASE("saving, loading and saving again is bit-exact, for every generator") 
         const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
         const std::vector<std::uint8_t> bytes = lattice::save_lattice(lattice);
-        CHECK(bytes.size() == header_size + 56 + lattice.dims().point_count() * 24 +
+        // Version 2 (periodic axes) has one more u32 than version 1.
+        const std::size_t fixed = lattice.dims().periodic != 0 ? 60 : 56;
+        CHECK(bytes.size() == header_size + fixed + lattice.dims().point_count() * 24 +
                                   std::size_t(lattice.ltt().cube_count()) * 4);
         const Result<lattice::Lattice> loaded = lattice::load_lattice(bytes, name);
         REQUIRE_MESSAGE(loaded.ok(), loaded.status().message());

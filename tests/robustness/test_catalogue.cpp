@@ -706,10 +706,10 @@ std::vector<BadInput> lattice_inputs() {
     entries.push_back(lattice("a lattice file with a bad magic", magic, kData,
                               "bad.lattice: not a latticeskin lattice file (bad magic)"));
     std::vector<std::uint8_t> version = good;
-    put_u32(version, 8, 2);
-    entries.push_back(lattice("a lattice file of version 2", version, kUnsupported,
-                              "bad.lattice: unsupported lattice file version 2 (this build reads "
-                              "version 1)"));
+    put_u32(version, 8, 3);
+    entries.push_back(lattice("a lattice file of version 3", version, kUnsupported,
+                              "bad.lattice: unsupported lattice file version 3 (this build reads "
+                              "versions 1 to 2)"));
     std::vector<std::uint8_t> reserved = good;
     put_u32(reserved, 12, 7);
     entries.push_back(lattice("a lattice file with a reserved field set", reserved, kData,

@@ -90,6 +90,14 @@ Status file_error(StatusCode code, std::string_view name, const std::string& mes
 Result<std::span<const std::uint8_t>> unframe_file(std::span<const std::uint8_t> bytes,
                                                    std::string_view name, const FileMagic& magic,
                                                    std::uint32_t version, std::string_view kind) {
+    Result<FramedPayload> framed = unframe_file(bytes, name, magic, version, version, kind);
+    if (!framed) return framed.status();
+    return framed->payload;
+}
+
+Result<FramedPayload> unframe_file(std::span<const std::uint8_t> bytes, std::string_view name,
+                                   const FileMagic& magic, std::uint32_t oldest_version,
+                                   std::uint32_t newest_version, std::string_view kind) {
     const std::string what(kind);
     if (bytes.size() < file_header_size) {
         return file_error(StatusCode::invalid_data, name,
@@ -105,10 +113,14 @@ Result<std::span<const std::uint8_t>> unframe_file(std::span<const std::uint8_t>
     const std::uint32_t reserved = header.u32();
     const std::uint64_t payload_size = header.u64();
     const std::uint64_t checksum = header.u64();
-    if (found_version != version) {
+    if (found_version < oldest_version || found_version > newest_version) {
+        const std::string readable =
+            oldest_version == newest_version
+                ? format("version %u", newest_version)
+                : format("versions %u to %u", oldest_version, newest_version);
         return file_error(StatusCode::unsupported, name,
-                          format("unsupported %s file version %u (this build reads version %u)",
-                                 what.c_str(), found_version, version));
+                          format("unsupported %s file version %u (this build reads %s)",
+                                 what.c_str(), found_version, readable.c_str()));
     }
     if (reserved != 0) {
         return file_error(StatusCode::invalid_data, name,
@@ -134,7 +146,7 @@ Result<std::span<const std::uint8_t>> unframe_file(std::span<const std::uint8_t>
                                  static_cast<unsigned long long>(actual),
                                  static_cast<unsigned long long>(checksum)));
     }
-    return payload;
+    return FramedPayload{payload, found_version};
 }
 
 Status write_file(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {

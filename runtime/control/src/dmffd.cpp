@@ -128,7 +128,7 @@ Result<DmffdSolver> DmffdSolver::create_impl(const lattice::LatticeDims& dims,
                     solver.weights_[entry] = w;
                     solver.columns_[entry] = 0;
                     if (w == 0.0) continue;  // s, t or u exactly 0 or 1
-                    const std::size_t point = dims.point_index(c.x + l, c.y + mm, c.z + n);
+                    const std::size_t point = dims.block_point(c, l, mm, n);
                     if (point_to_active[point] < 0) {
                         point_to_active[point] = std::int64_t(solver.active_to_point_.size());
                         solver.active_to_point_.push_back(static_cast<std::uint32_t>(point));

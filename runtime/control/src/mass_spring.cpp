@@ -110,8 +110,13 @@ Result<SpringNetwork> SpringNetwork::create(const lattice::Lattice& lattice,
             for (std::uint32_t i = 0; i < dims.nx; ++i) {
                 const auto a = static_cast<std::uint32_t>(dims.point_index(i, j, k));
                 for (const Offset& o : offsets) {
-                    const std::int64_t ni = std::int64_t(i) + o.di, nj = std::int64_t(j) + o.dj,
-                                       nk = std::int64_t(k) + o.dk;
+                    // Along a periodic axis the neighbours wrap: springs join across the seam.
+                    const auto neighbour = [&](int axis, std::uint32_t at, int step) {
+                        const std::int64_t n = dims.size(axis), to = std::int64_t(at) + step;
+                        return dims.is_periodic(axis) ? (to + n) % n : to;
+                    };
+                    const std::int64_t ni = neighbour(0, i, o.di), nj = neighbour(1, j, o.dj),
+                                       nk = neighbour(2, k, o.dk);
                     if (ni < 0 || nj < 0 || nk < 0 || ni >= dims.nx || nj >= dims.ny ||
                         nk >= dims.nz)
                         continue;

@@ -36,11 +36,11 @@ SparseMatrix vertex_weights(const lattice::LatticeDims& dims,
         lattice::bspline_basis<double>(e.stu.x, bs);
         lattice::bspline_basis<double>(e.stu.y, bt);
         lattice::bspline_basis<double>(e.stu.z, bu);
-        const std::size_t base = dims.cell_base_point(e.cell);
+        const glm::uvec3 c = dims.cell_coords(e.cell);
         for (std::uint32_t n = 0; n < 4; ++n) {
             for (std::uint32_t m = 0; m < 4; ++m) {
                 for (std::uint32_t l = 0; l < 4; ++l) {
-                    const std::size_t point = base + dims.point_index(l, m, n);
+                    const std::size_t point = dims.block_point(c, l, m, n);
                     triplets.emplace_back(row, static_cast<int>(point), bs[l] * bt[m] * bu[n]);
                 }
             }
@@ -52,7 +52,7 @@ SparseMatrix vertex_weights(const lattice::LatticeDims& dims,
 }
 
 // Second differences of a field over the control grid along each axis: zero exactly for
-// fields affine in (i,j,k).
+// fields affine in (i,j,k). Along a periodic axis they run across the seam too (modulo).
 SparseMatrix second_differences(const lattice::LatticeDims& dims) {
     std::vector<Triplet> triplets;
     int row = 0;
@@ -60,12 +60,15 @@ SparseMatrix second_differences(const lattice::LatticeDims& dims) {
     for (int axis = 0; axis < 3; ++axis) {
         glm::uvec3 step{0};
         step[axis] = 1;
-        for (std::uint32_t k = 0; k + 2 * step.z < size.z; ++k) {
-            for (std::uint32_t j = 0; j + 2 * step.y < size.y; ++j) {
-                for (std::uint32_t i = 0; i + 2 * step.x < size.x; ++i) {
+        glm::uvec3 end = size;
+        if (!dims.is_periodic(axis)) end[axis] -= 2;
+        for (std::uint32_t k = 0; k < end.z; ++k) {
+            for (std::uint32_t j = 0; j < end.y; ++j) {
+                for (std::uint32_t i = 0; i < end.x; ++i) {
                     const auto at = [&](std::uint32_t s) {
-                        return static_cast<int>(
-                            dims.point_index(i + s * step.x, j + s * step.y, k + s * step.z));
+                        return static_cast<int>(dims.point_index(dims.wrap(0, i + s * step.x),
+                                                                 dims.wrap(1, j + s * step.y),
+                                                                 dims.wrap(2, k + s * step.z)));
                     };
                     triplets.emplace_back(row, at(0), 1.0);
                     triplets.emplace_back(row, at(1), -2.0);
@@ -97,7 +100,6 @@ Eigen::MatrixXd prior_bone_weights(const lattice::LatticeDims& dims, const Eigen
     std::vector<std::uint8_t> known(static_cast<std::size_t>(points));
     for (int c = 0; c < points; ++c)
         known[std::size_t(c)] = omega.row(c).sum() > 0.0;
-    const int steps[3] = {1, int(dims.nx), int(dims.nx * dims.ny)};
     const int sizes[3] = {int(dims.nx), int(dims.ny), int(dims.nz)};
     for (bool grew = true; grew;) {
         grew = false;
@@ -107,9 +109,12 @@ Eigen::MatrixXd prior_bone_weights(const lattice::LatticeDims& dims, const Eigen
             const int at[3] = {c % sizes[0], (c / sizes[0]) % sizes[1], c / (sizes[0] * sizes[1])};
             for (int axis = 0; axis < 3; ++axis) {
                 for (const int side : {-1, 1}) {
-                    const int to = at[axis] + side;
-                    if (to < 0 || to >= sizes[axis]) continue;
-                    const int n = c + side * steps[axis];
+                    int to[3] = {at[0], at[1], at[2]};
+                    to[axis] += side;
+                    if (dims.is_periodic(axis)) to[axis] = (to[axis] + sizes[axis]) % sizes[axis];
+                    if (to[axis] < 0 || to[axis] >= sizes[axis]) continue;
+                    const auto n = static_cast<int>(dims.point_index(
+                        std::uint32_t(to[0]), std::uint32_t(to[1]), std::uint32_t(to[2])));
                     if (!known[std::size_t(n)]) continue;
                     omega.row(c) += omega.row(n) / omega.row(n).sum();
                     next[std::size_t(c)] = 1;

@@ -205,11 +205,30 @@ Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::v
                                        out.size(), groups.point_count_));
     }
     const float* points = &control_points.data()->x;
-    const std::size_t row_j = 3 * std::size_t(dims.nx);
-    const std::size_t row_k = row_j * dims.ny;
+    const std::size_t lattice_row_j = 3 * std::size_t(dims.nx);
+    const std::size_t lattice_row_k = lattice_row_j * dims.ny;
     alignas(32) float x[lanes], y[lanes], z[lanes];
+    // A block across a periodic seam is not contiguous: its 64 points are gathered here once
+    // per run, and evaluate8 reads them as a 4x4x4 grid of its own.
+    float gathered[64 * 3];
     for (const CellGroupedEmbeddings::Run& run : groups.runs_) {
-        const float* block = points + 3 * dims.cell_base_point(run.cell);
+        const glm::uvec3 c = dims.cell_coords(run.cell);
+        const float* block = points + 3 * dims.point_index(c.x, c.y, c.z);
+        std::size_t row_j = lattice_row_j, row_k = lattice_row_k;
+        if (dims.block_wraps(c)) {
+            for (std::uint32_t n = 0; n < 4; ++n) {
+                for (std::uint32_t m = 0; m < 4; ++m) {
+                    for (std::uint32_t l = 0; l < 4; ++l) {
+                        const glm::vec3& p = control_points[dims.block_point(c, l, m, n)];
+                        float* to = gathered + 3 * (l + 4 * (m + 4 * n));
+                        to[0] = p.x, to[1] = p.y, to[2] = p.z;
+                    }
+                }
+            }
+            block = gathered;
+            row_j = 3 * 4;
+            row_k = 3 * 16;
+        }
         const std::uint32_t end = run.begin + run.count;
         for (std::uint32_t slot = run.begin; slot < end; slot += lanes) {
             evaluate8(block, row_j, row_k, load(&groups.s_[slot]), load(&groups.t_[slot]),

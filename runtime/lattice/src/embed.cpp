@@ -355,15 +355,24 @@ bool walk(const Lattice& lattice, const glm::dvec3& xl, std::uint32_t cell, cons
             accept(result, cell, solve.stu);
             return true;
         }
-        // §4.3: the parameter that left [0,1] points to the neighbour holding x.
+        // §4.3: the parameter that left [0,1] points to the neighbour holding x; along a
+        // periodic axis the first and last cells are neighbours across the seam.
         const glm::uvec3 at = dims.cell_coords(cell);
         glm::ivec3 direction(0);
+        glm::uvec3 to = at;
         for (int a = 0; a < 3; ++a) {
-            if (solve.stu[a] < -tolerance && at[a] > 0) direction[a] = -1;
-            if (solve.stu[a] > 1.0 + tolerance && at[a] + 1 < cells[a]) direction[a] = 1;
+            const bool periodic = dims.is_periodic(a);
+            if (solve.stu[a] < -tolerance && (at[a] > 0 || periodic)) {
+                direction[a] = -1;
+                to[a] = at[a] > 0 ? at[a] - 1 : cells[a] - 1;
+            }
+            if (solve.stu[a] > 1.0 + tolerance && (at[a] + 1 < cells[a] || periodic)) {
+                direction[a] = 1;
+                to[a] = at[a] + 1 < cells[a] ? at[a] + 1 : 0;
+            }
         }
         if (direction == glm::ivec3(0) || steps == max_steps) return false;
-        const std::uint32_t next = dims.cell_index(glm::uvec3(glm::ivec3(at) + direction));
+        const std::uint32_t next = dims.cell_index(to);
         if (visited.contains(next)) return false;
         stu = glm::clamp(solve.stu - glm::dvec3(direction), 0.0, 1.0);
         cell = next;

@@ -10,21 +10,33 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-// Control points g(a,b,c) for grid coordinates (a,b,c) = (i,j,k) / (n-1).
-template <class Morph>
-Result<Lattice> morph_grid(const LatticeDims& dims, const LttOptions& ltt_options, Morph morph) {
+// Control points point(i,j,k) for every grid index; dims as given (periodic axes included).
+template <class Point>
+Result<Lattice> build_grid(const LatticeDims& dims, const LttOptions& ltt_options, Point point) {
     LATTICESKIN_RETURN_IF_ERROR(validate_dims(dims));
     std::vector<glm::dvec3> points(dims.point_count());
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
         for (std::uint32_t j = 0; j < dims.ny; ++j) {
-            for (std::uint32_t i = 0; i < dims.nx; ++i) {
-                const glm::dvec3 abc(double(i) / (dims.nx - 1), double(j) / (dims.ny - 1),
-                                     double(k) / (dims.nz - 1));
-                points[dims.point_index(i, j, k)] = morph(abc);
-            }
+            for (std::uint32_t i = 0; i < dims.nx; ++i)
+                points[dims.point_index(i, j, k)] = point(i, j, k);
         }
     }
     return Lattice::create(dims, std::move(points), ltt_options);
+}
+
+// Control points g(a,b,c) for grid coordinates (a,b,c) = (i,j,k) / (n-1) of a lattice that
+// does not wrap.
+template <class Morph>
+Result<Lattice> morph_grid(const LatticeDims& dims, const LttOptions& ltt_options, Morph morph) {
+    if (dims.periodic != 0) {
+        return invalid_argument(
+            format("lattice %ux%ux%u: this generator makes no periodic axis (periodic 0x%x)",
+                   dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
+    }
+    return build_grid(dims, ltt_options, [&](std::uint32_t i, std::uint32_t j, std::uint32_t k) {
+        return morph(glm::dvec3(double(i) / (dims.nx - 1), double(j) / (dims.ny - 1),
+                                double(k) / (dims.nz - 1)));
+    });
 }
 
 bool finite_positive(double x) {
@@ -135,6 +147,141 @@ Result<Lattice> make_star_lattice(const LatticeDims& dims, const StarShape& shap
         const double theta = sigma * (pi / 4.0);
         const double r = ring * (mid + amplitude * std::cos(double(shape.arms) * theta));
         return glm::dvec3(r * std::cos(theta), r * std::sin(theta), abc.z * shape.height);
+    });
+}
+
+namespace {
+
+// The dims of a wrapping generator: the caller's, with the angle axis y periodic (the caller may
+// already have marked it, and nothing else).
+Result<LatticeDims> angular_dims(const char* what, LatticeDims dims) {
+    if ((dims.periodic & ~2u) != 0) {
+        return invalid_argument(
+            format("%s lattice %ux%ux%u: only the angle axis (y) wraps, not "
+                   "periodic 0x%x",
+                   what, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
+    }
+    dims.periodic = 2;
+    LATTICESKIN_RETURN_IF_ERROR(validate_dims(dims));
+    return dims;
+}
+
+// The frame of a wrapping lattice: the unit axis and two unit vectors completing a
+// right-handed frame (first, second, axis), first from the world axis least aligned with it.
+struct AxisFrame {
+    glm::dvec3 first, second, axis;
+};
+AxisFrame axis_frame(const glm::dvec3& direction) {
+    AxisFrame f;
+    f.axis = direction / std::sqrt(direction.x * direction.x + direction.y * direction.y +
+                                   direction.z * direction.z);
+    int least = 0;
+    for (int a = 1; a < 3; ++a) {
+        if (std::abs(f.axis[a]) < std::abs(f.axis[least])) least = a;
+    }
+    glm::dvec3 w(0.0);
+    w[least] = 1.0;
+    w -= (w.x * f.axis.x + w.y * f.axis.y + w.z * f.axis.z) * f.axis;
+    f.first = w / std::sqrt(w.x * w.x + w.y * w.y + w.z * w.z);
+    f.second = glm::dvec3(f.axis.y * f.first.z - f.axis.z * f.first.y,
+                          f.axis.z * f.first.x - f.axis.x * f.first.z,
+                          f.axis.x * f.first.y - f.axis.y * f.first.x);
+    return f;
+}
+
+// A uniform cubic B-spline through points on a circle `spacing` radians apart, at a knot, lies
+// on the circle's radius times this: control points at radius r / ring_factor put the knots on
+// the circle of radius r.
+double ring_factor(double spacing) {
+    return (4.0 + 2.0 * std::cos(spacing)) / 6.0;
+}
+
+bool finite_vector(const glm::dvec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+}  // namespace
+
+Result<Lattice> make_cylinder_lattice(const LatticeDims& dims, const CylinderShape& shape,
+                                      const LttOptions& ltt_options) {
+    Result<LatticeDims> wrapping = angular_dims("cylinder", dims);
+    if (!wrapping) return wrapping.status();
+    const LatticeDims d = *wrapping;
+    const glm::dvec3 axis = shape.top - shape.base;
+    const double height = std::sqrt(axis.x * axis.x + axis.y * axis.y + axis.z * axis.z);
+    if (!finite_vector(shape.base) || !finite_positive(height) || !std::isfinite(height) ||
+        !finite_positive(shape.inner_radius) || !(shape.outer_radius > shape.inner_radius) ||
+        !std::isfinite(shape.outer_radius)) {
+        return invalid_argument(
+            format("cylinder lattice: need a finite base and a top apart from it (height %g), and "
+                   "0 < inner radius (%g) < outer radius (%g)",
+                   height, shape.inner_radius, shape.outer_radius));
+    }
+    const double radial_spacing = (shape.outer_radius - shape.inner_radius) / (d.nx - 3);
+    if (!(shape.inner_radius > radial_spacing)) {
+        return invalid_argument(format(
+            "cylinder lattice %ux%ux%u: the control ring inside the inner radius %g would reach "
+            "the axis (radial spacing %g); make the wall thinner or use more radial points",
+            d.nx, d.ny, d.nz, shape.inner_radius, radial_spacing));
+    }
+    const AxisFrame frame = axis_frame(axis);
+    const double angle_spacing = 2.0 * pi / d.ny;
+    const double ring = ring_factor(angle_spacing);
+    const double height_spacing = height / (d.nz - 3);
+    // Point i sits one spacing inside the region's first knot, as for the box: cell c of an
+    // axis spans knots c+1..c+2, i.e. radius inner + c*spacing.., angle c*spacing.., height
+    // c*spacing...
+    return build_grid(d, ltt_options, [&](std::uint32_t i, std::uint32_t j, std::uint32_t k) {
+        const double radius = (shape.inner_radius + (double(i) - 1.0) * radial_spacing) / ring;
+        const double angle = (double(j) - 1.0) * angle_spacing;
+        return shape.base +
+               radius * (std::cos(angle) * frame.first + std::sin(angle) * frame.second) +
+               (double(k) - 1.0) * height_spacing * frame.axis;
+    });
+}
+
+Result<Lattice> make_sphere_lattice(const LatticeDims& dims, const SphereShape& shape,
+                                    const LttOptions& ltt_options) {
+    Result<LatticeDims> wrapping = angular_dims("sphere", dims);
+    if (!wrapping) return wrapping.status();
+    const LatticeDims d = *wrapping;
+    const glm::dvec3& a = shape.polar_axis;
+    const double axis_length = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+    if (!finite_vector(shape.center) || !finite_positive(axis_length) ||
+        !std::isfinite(axis_length) || !finite_positive(shape.inner_radius) ||
+        !(shape.outer_radius > shape.inner_radius) || !std::isfinite(shape.outer_radius) ||
+        !finite_positive(shape.polar_cap) || !(shape.polar_cap < 0.5 * pi)) {
+        return invalid_argument(format(
+            "sphere lattice: need a finite centre, a non-zero polar axis, 0 < inner radius (%g) "
+            "< outer radius (%g) and 0 < polar cap %g < pi/2",
+            shape.inner_radius, shape.outer_radius, shape.polar_cap));
+    }
+    const double radial_spacing = (shape.outer_radius - shape.inner_radius) / (d.nx - 3);
+    const double latitude_spacing = (pi - 2.0 * shape.polar_cap) / (d.nz - 3);
+    if (!(shape.inner_radius > radial_spacing) || !(shape.polar_cap > latitude_spacing)) {
+        return invalid_argument(format(
+            "sphere lattice %ux%ux%u: the control points beyond the region would reach the "
+            "centre or cross a pole: need inner radius %g > radial spacing %g and polar cap %g > "
+            "latitude spacing %g (use more points, a thinner shell or a wider cap)",
+            d.nx, d.ny, d.nz, shape.inner_radius, radial_spacing, shape.polar_cap,
+            latitude_spacing));
+    }
+    const AxisFrame frame = axis_frame(a);
+    const double longitude_spacing = 2.0 * pi / d.ny;
+    const double longitude_ring = ring_factor(longitude_spacing);
+    const double latitude_ring = ring_factor(latitude_spacing);
+    const double lowest = -0.5 * pi + shape.polar_cap;
+    // Separable: radius(i) * (cos(lat) ring(lon) / longitude_ring, sin(lat)) / latitude_ring,
+    // so that at the knots of both angles Eq. 1 lies on the sphere of its radius.
+    return build_grid(d, ltt_options, [&](std::uint32_t i, std::uint32_t j, std::uint32_t k) {
+        const double radius = shape.inner_radius + (double(i) - 1.0) * radial_spacing;
+        const double longitude = (double(j) - 1.0) * longitude_spacing;
+        const double latitude = lowest + (double(k) - 1.0) * latitude_spacing;
+        const glm::dvec3 around =
+            (std::cos(longitude) * frame.first + std::sin(longitude) * frame.second) /
+            longitude_ring;
+        return shape.center + radius / latitude_ring *
+                                  (std::cos(latitude) * around + std::sin(latitude) * frame.axis);
     });
 }
 

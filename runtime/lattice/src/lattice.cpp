@@ -41,12 +41,12 @@ void bezier_points(const LatticeDims& dims, const glm::dvec3* points, std::uint3
                                              {0.0, 4.0 / 6, 2.0 / 6, 0.0},
                                              {0.0, 2.0 / 6, 4.0 / 6, 0.0},
                                              {0.0, 1.0 / 6, 4.0 / 6, 1.0 / 6}};
-    const std::size_t base = dims.cell_base_point(cell);
+    const glm::uvec3 c = dims.cell_coords(cell);
     BezierPatch block;
     for (int n = 0; n < 4; ++n) {
         for (int m = 0; m < 4; ++m) {
             for (int l = 0; l < 4; ++l)
-                block.at(l, m, n) = points[base + dims.point_index(l, m, n)];
+                block.at(l, m, n) = points[dims.block_point(c, l, m, n)];
         }
     }
     for (int axis = 0; axis < 3; ++axis) {
@@ -90,6 +90,10 @@ Status validate_dims(const LatticeDims& dims) {
         return invalid_argument(
             format("lattice %ux%ux%u: every axis needs at least 4 control points", dims.nx, dims.ny,
                    dims.nz));
+    }
+    if ((dims.periodic & ~7u) != 0) {
+        return invalid_argument(format("lattice %ux%ux%u: periodic axes 0x%x name an axis beyond z",
+                                       dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
     }
     if (dims.point_count() > max_lattice_points) {
         return Status(StatusCode::out_of_memory,

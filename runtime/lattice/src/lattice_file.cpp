@@ -15,12 +15,17 @@ namespace {
 using detail::LatticeAccess;
 
 constexpr FileMagic magic = {'L', 'S', 'K', 'L', 'A', 'T', 'T', '\0'};
-// nx, ny, nz, LTT dims (u32 each), LTT origin and cube edge (f64 each).
-constexpr std::size_t fixed_payload_size = 6 * 4 + 4 * 8;
+// The first version with periodic axes.
+constexpr std::uint32_t periodic_version = 2;
+// nx, ny, nz, (version 2: periodic axes,) LTT dims (u32 each), LTT origin and cube edge (f64
+// each).
+std::size_t fixed_payload_size(std::uint32_t version) {
+    return (version >= periodic_version ? 7 : 6) * 4 + 4 * 8;
+}
 // Largest LTT a file may declare (64 MiB of cells); more is corrupt, not a lattice.
 constexpr std::uint64_t max_file_cubes = std::uint64_t(1) << 24;
 constexpr std::uint64_t max_file_size =
-    file_header_size + fixed_payload_size + max_lattice_points * 24 + max_file_cubes * 4;
+    file_header_size + 7 * 4 + 4 * 8 + max_lattice_points * 24 + max_file_cubes * 4;
 
 Status file_error(StatusCode code, std::string_view name, const std::string& message) {
     return Status(code, std::string(name) + ": " + message);
@@ -39,10 +44,12 @@ Status file_status(const Status& status, std::string_view name) {
 std::vector<std::uint8_t> save_lattice(const Lattice& lattice) {
     const LatticeDims& dims = lattice.dims();
     const Ltt& table = lattice.ltt();
+    const std::uint32_t version = dims.periodic != 0 ? periodic_version : 1;
     ByteWriter payload;
     payload.u32(dims.nx);
     payload.u32(dims.ny);
     payload.u32(dims.nz);
+    if (version >= periodic_version) payload.u32(dims.periodic);
     for (int a = 0; a < 3; ++a)
         payload.u32(table.dims()[a]);
     for (int a = 0; a < 3; ++a)
@@ -54,18 +61,20 @@ std::vector<std::uint8_t> save_lattice(const Lattice& lattice) {
     }
     for (std::uint32_t cube = 0; cube < table.cube_count(); ++cube)
         payload.u32(table.cell(cube));
-    return frame_file(magic, lattice_file_version, payload.data());
+    return frame_file(magic, version, payload.data());
 }
 
 Result<Lattice> load_lattice(std::span<const std::uint8_t> bytes, std::string_view name) {
-    Result<std::span<const std::uint8_t>> unframed =
-        unframe_file(bytes, name, magic, lattice_file_version, "lattice");
+    Result<FramedPayload> unframed =
+        unframe_file(bytes, name, magic, 1, lattice_file_version, "lattice");
     if (!unframed) return unframed.status();
-    const std::span<const std::uint8_t> payload = *unframed;
-    if (payload.size() < fixed_payload_size) {
+    const std::span<const std::uint8_t> payload = unframed->payload;
+    const std::uint32_t version = unframed->version;
+    const std::size_t fixed_size = fixed_payload_size(version);
+    if (payload.size() < fixed_size) {
         return file_error(StatusCode::invalid_data, name,
                           format("payload of %zu bytes is shorter than its %zu-byte size fields",
-                                 payload.size(), fixed_payload_size));
+                                 payload.size(), fixed_size));
     }
 
     ByteReader reader(payload);
@@ -73,6 +82,14 @@ Result<Lattice> load_lattice(std::span<const std::uint8_t> bytes, std::string_vi
     dims.nx = reader.u32();
     dims.ny = reader.u32();
     dims.nz = reader.u32();
+    if (version >= periodic_version) {
+        const std::uint32_t periodic = reader.u32();
+        if (periodic > 7) {
+            return file_error(StatusCode::invalid_data, name,
+                              format("periodic axes 0x%x name an axis beyond z", periodic));
+        }
+        dims.periodic = static_cast<std::uint8_t>(periodic);
+    }
     glm::uvec3 grid;
     for (int a = 0; a < 3; ++a)
         grid[a] = reader.u32();
@@ -89,7 +106,7 @@ Result<Lattice> load_lattice(std::span<const std::uint8_t> bytes, std::string_vi
                           format("LTT of %ux%ux%u cubes is empty or larger than %llu cubes", grid.x,
                                  grid.y, grid.z, static_cast<unsigned long long>(max_file_cubes)));
     }
-    const std::uint64_t expected = fixed_payload_size + dims.point_count() * 24 + cubes * 4;
+    const std::uint64_t expected = fixed_size + dims.point_count() * 24 + cubes * 4;
     if (expected != payload.size()) {
         return file_error(StatusCode::invalid_data, name,
                           format("a %ux%ux%u lattice with %llu LTT cubes needs %llu payload bytes, "

@@ -19,7 +19,9 @@ namespace latticeskin::lattice::detail {
 inline constexpr std::size_t max_ltt_candidates = std::size_t(1) << 26;
 
 // Eq. 1 in one cell with the tensor product factored: per (m,n) row, the sum over l with Bs
-// (and dBs), then weighted by Bt*Bu. jacobian may be null.
+// (and dBs), then weighted by Bt*Bu. The block's columns and rows are looked up through dims,
+// so that a block across a periodic seam reads the points modulo that axis. jacobian may be
+// null.
 template <class T>
 inline glm::vec<3, T> ffd_cell(const LatticeDims& dims, const glm::vec<3, T>* points,
                                std::uint32_t cell, const glm::vec<3, T>& stu,
@@ -29,16 +31,23 @@ inline glm::vec<3, T> ffd_cell(const LatticeDims& dims, const glm::vec<3, T>* po
     bspline_basis(stu.x, bs);
     bspline_basis(stu.y, bt);
     bspline_basis(stu.z, bu);
-    const Vec* base = points + dims.cell_base_point(cell);
-    const std::size_t step_j = dims.nx, step_k = std::size_t(dims.nx) * dims.ny;
+    const glm::uvec3 c = dims.cell_coords(cell);
+    std::size_t column[4], row[4][4];
+    for (std::uint32_t l = 0; l < 4; ++l)
+        column[l] = dims.wrap(0, c.x + l);
+    for (std::uint32_t n = 0; n < 4; ++n) {
+        for (std::uint32_t m = 0; m < 4; ++m)
+            row[n][m] = dims.point_index(0, dims.wrap(1, c.y + m), dims.wrap(2, c.z + n));
+    }
+    const auto sum_row = [&](const Vec* r, const T* b) {
+        return r[column[0]] * b[0] + r[column[1]] * b[1] + r[column[2]] * b[2] +
+               r[column[3]] * b[3];
+    };
     Vec q(T(0));
     if (jacobian == nullptr) {
         for (int n = 0; n < 4; ++n) {
-            for (int m = 0; m < 4; ++m) {
-                const Vec* row = base + m * step_j + n * step_k;
-                const Vec r = row[0] * bs[0] + row[1] * bs[1] + row[2] * bs[2] + row[3] * bs[3];
-                q += r * (bt[m] * bu[n]);
-            }
+            for (int m = 0; m < 4; ++m)
+                q += sum_row(points + row[n][m], bs) * (bt[m] * bu[n]);
         }
         return q;
     }
@@ -49,13 +58,13 @@ inline glm::vec<3, T> ffd_cell(const LatticeDims& dims, const glm::vec<3, T>* po
     Vec qs(T(0)), qt(T(0)), qu(T(0));
     for (int n = 0; n < 4; ++n) {
         for (int m = 0; m < 4; ++m) {
-            const Vec* row = base + m * step_j + n * step_k;
-            const Vec r = row[0] * bs[0] + row[1] * bs[1] + row[2] * bs[2] + row[3] * bs[3];
-            const Vec rs = row[0] * ds[0] + row[1] * ds[1] + row[2] * ds[2] + row[3] * ds[3];
-            q += r * (bt[m] * bu[n]);
-            qs += rs * (bt[m] * bu[n]);
-            qt += r * (dt[m] * bu[n]);
-            qu += r * (bt[m] * du[n]);
+            const Vec* r = points + row[n][m];
+            const Vec sum = sum_row(r, bs);
+            const Vec sum_s = sum_row(r, ds);
+            q += sum * (bt[m] * bu[n]);
+            qs += sum_s * (bt[m] * bu[n]);
+            qt += sum * (dt[m] * bu[n]);
+            qu += sum * (bt[m] * du[n]);
         }
     }
     *jacobian = glm::mat<3, 3, T>(qs, qt, qu);

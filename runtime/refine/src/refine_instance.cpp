@@ -906,8 +906,11 @@ struct RefineState {
             previous[i] = points[i];
         }
         const bool any_moved = moved_points > 0;
-        // A skinned character moves every point every frame: then every cell moved.
-        const bool all_moved = moved_points == points.size();
+        // A skinned character moves every point every frame: then every cell moved. On a lattice
+        // with a periodic axis the cells' blocks wrap, which moved_cells() and
+        // neighbourhood_max() do not model: there any motion counts as moving every cell (the
+        // criterion is then evaluated exactly everywhere, as bounds need an affine rest lattice).
+        const bool all_moved = moved_points == points.size() || (any_moved && dims.periodic != 0);
         const std::uint32_t cells = dims.cell_count();
         if (any_moved) {
             if (all_moved) {

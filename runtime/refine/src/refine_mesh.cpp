@@ -38,6 +38,8 @@ glm::dvec3 global_parameter(const lattice::LatticeDims& dims, const lattice::Emb
 
 bool rest_lattice_affine(const lattice::Lattice& lattice) {
     const lattice::LatticeDims& d = lattice.dims();
+    // A lattice that wraps onto itself is never an affine image of the grid.
+    if (d.periodic != 0) return false;
     const std::span<const glm::dvec3> p = lattice.rest_points();
     const glm::dvec3 extent = lattice.control_bounds().extent();
     const double tolerance = affine_tolerance * std::max({extent.x, extent.y, extent.z});

@@ -13,8 +13,17 @@ namespace {
 
 constexpr control::MassSpringPreset kJigglePreset = control::MassSpringPreset::soft;
 
-gl::LatticeShape shape_of(const lattice::LatticeDims& dims) {
-    return {static_cast<int>(dims.nx), static_cast<int>(dims.ny), static_cast<int>(dims.nz)};
+// The GPU programs index a cell's 4x4x4 block without wrapping, so a lattice with a periodic
+// axis (a cylinder or sphere, lattice/generators.h) is refused here rather than drawn wrong.
+Result<gl::LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skin) {
+    if (dims.periodic != 0) {
+        return unsupported(
+            format("skins[%u]: the %ux%ux%u lattice wraps (periodic axes 0x%x), which the GPU FFD "
+                   "programs do not support; deform it on the CPU (CharacterInstance::deform)",
+                   skin, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
+    }
+    return gl::LatticeShape{static_cast<int>(dims.nx), static_cast<int>(dims.ny),
+                            static_cast<int>(dims.nz)};
 }
 
 // Area-weighted vertex normals of a triangle list (for primitives that have none).
@@ -86,8 +95,11 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
     };
 
     for (const character::SkinLattice& skin_lattice : a.skin_lattices()) {
-        Result<gl::DeformerBuffers> deformer = renderer.create_deformer(
-            shape_of(skin_lattice.lattice.dims()), model.skins[skin_lattice.skin].joint_count());
+        const Result<gl::LatticeShape> shape =
+            shape_of(skin_lattice.lattice.dims(), skin_lattice.skin);
+        if (!shape) return shape.status();
+        Result<gl::DeformerBuffers> deformer =
+            renderer.create_deformer(*shape, model.skins[skin_lattice.skin].joint_count());
         if (!deformer) return deformer.status();
         scene->deformers_.push_back(std::move(deformer).value());
     }
@@ -122,7 +134,7 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
                         ? refinement->capacity().triangles
                         : static_cast<std::uint32_t>(primitive.indices.size() / 3);
                 Result<LatticeMesh> gpu =
-                    LatticeMesh::create(renderer, shape_of(skin_lattice.lattice.dims()),
+                    LatticeMesh::create(renderer, scene->deformers_[lp.skin_lattice].lattice(),
                                         vertex_capacity, triangle_capacity, std::move(skin));
                 if (!gpu) return gpu.status();
                 if (refinement == nullptr) {  // static: the primitive's own vertices, once
@@ -191,7 +203,7 @@ Status CharacterScene::add_jiggle() {
                 for (std::uint32_t k = 0; k < 4; ++k)
                     for (std::uint32_t j = 0; j < 4; ++j)
                         for (std::uint32_t i = 0; i < 4; ++i)
-                            used[dims.point_index(c.x + i, c.y + j, c.z + k)] = 1;
+                            used[dims.block_point(c, i, j, k)] = 1;
             }
         }
         std::vector<std::uint32_t> pinned;

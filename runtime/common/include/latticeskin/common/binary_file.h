@@ -70,6 +70,16 @@ Result<std::span<const std::uint8_t>> unframe_file(std::span<const std::uint8_t>
                                                    std::string_view name, const FileMagic& magic,
                                                    std::uint32_t version, std::string_view kind);
 
+// The same for a reader of every version from oldest to newest: the payload and the version the
+// file declares.
+struct FramedPayload {
+    std::span<const std::uint8_t> payload;
+    std::uint32_t version = 0;
+};
+Result<FramedPayload> unframe_file(std::span<const std::uint8_t> bytes, std::string_view name,
+                                   const FileMagic& magic, std::uint32_t oldest_version,
+                                   std::uint32_t newest_version, std::string_view kind);
+
 // Whole-file I/O with messages naming the path; read_file refuses files above max_bytes
 // ("larger than any <kind> file") before allocating.
 Status write_file(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);

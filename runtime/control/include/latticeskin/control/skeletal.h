@@ -14,12 +14,12 @@
 // The fit (fit_skeletal_lattice):
 //  1. B is the vertices' Eq. 1 weights (vertices outside the lattice are left out);
 //     a smoothness term lambda * |L a|^2 (second differences of the coefficient field along the
-//     three lattice axes, lambda relative to B's scale) keeps each bone's field smooth and local,
-//     which makes pruning cheap; a rigid prior mu * |a - omega (p, 1)|^2 pulls every control
-//     point toward being skinned rigidly like the vertices near it (omega: their bone weights,
-//     spread over the grid to control points without vertices), so that control points no vertex
-//     constrains follow the skeleton instead of swinging wildly (which would ruin the instance
-//     bounds and the cage) — it barely moves the fit where vertices are;
+//     three lattice axes, across the seam of a periodic one, lambda relative to B's scale) keeps
+//     each bone's field smooth and local, which makes pruning cheap; a rigid prior mu * |a - omega
+//     (p, 1)|^2 pulls every control point toward being skinned rigidly like the vertices near it
+//     (omega: their bone weights, spread over the grid to control points without vertices), so that
+//     control points no vertex constrains follow the skeleton instead of swinging wildly (which
+//     would ruin the instance bounds and the cage) — it barely moves the fit where vertices are;
 //  2. every bone's field is solved with one sparse Cholesky factorisation of
 //     B^T B + lambda L^T L + mu I;
 //  3. each control point keeps the K bones with the largest weight |a.w|, and each bone's field

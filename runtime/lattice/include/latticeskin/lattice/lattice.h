@@ -5,9 +5,17 @@
 //
 // Conventions shared by every layer:
 //  - control point (i,j,k) is rest_points()[i + nx*(j + ny*k)];
-//  - cell (ci,cj,ck), 0 <= ci < nx-3 etc., uses control points ci..ci+3, cj..cj+3, ck..ck+3 and
-//    has linear index ci + (nx-3)*(cj + (ny-3)*ck);
+//  - cell (ci,cj,ck), 0 <= ci < cells().x etc., uses control points ci..ci+3, cj..cj+3, ck..ck+3
+//    and has linear index ci + cells().x*(cj + cells().y*ck);
 //  - a point's embedding is its cell plus (s,t,u) in [0,1]^3, or outside_cell.
+//
+// Periodic axes (§4.1's cylinders and spheres, see generators.h): along an axis marked
+// periodic the lattice wraps onto itself. Its n control points give n cells, not n-3, and cell c
+// uses points c, c+1, c+2, c+3 modulo n, so Eq. 1 runs across the seam between points n-1 and 0
+// as anywhere else: position and derivatives are continuous there, and the deformable region
+// closes on itself (the morph is then one of a box whose two faces across that axis are
+// identified). Every index computation goes through LatticeDims (block_point), never through
+// "+ 3" arithmetic of its own.
 #pragma once
 
 #include <cstddef>
@@ -62,22 +70,51 @@ AabbF control_point_bounds(std::span<const glm::vec3> points);
 
 struct LatticeDims {
     std::uint32_t nx = 0, ny = 0, nz = 0;
+    // Axes along which the lattice wraps onto itself: bit a set for axis a (1: x, 2: y, 4: z).
+    std::uint8_t periodic = 0;
 
     std::size_t point_count() const { return std::size_t(nx) * ny * nz; }
-    // Cells per axis (nx-3, ny-3, nz-3); only meaningful for a valid lattice (each axis >= 4).
-    glm::uvec3 cells() const { return {nx - 3, ny - 3, nz - 3}; }
-    std::uint32_t cell_count() const { return (nx - 3) * (ny - 3) * (nz - 3); }
+    std::uint32_t size(int axis) const { return axis == 0 ? nx : axis == 1 ? ny : nz; }
+    bool is_periodic(int axis) const { return ((periodic >> axis) & 1u) != 0; }
+    // Cells per axis: n-3, or n along a periodic axis; only meaningful for a valid lattice
+    // (each axis >= 4).
+    glm::uvec3 cells() const {
+        return {nx - (is_periodic(0) ? 0 : 3), ny - (is_periodic(1) ? 0 : 3),
+                nz - (is_periodic(2) ? 0 : 3)};
+    }
+    std::uint32_t cell_count() const {
+        const glm::uvec3 c = cells();
+        return c.x * c.y * c.z;
+    }
     std::size_t point_index(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
         return i + std::size_t(nx) * (j + std::size_t(ny) * k);
     }
     std::uint32_t cell_index(const glm::uvec3& c) const {
-        return c.x + (nx - 3) * (c.y + (ny - 3) * c.z);
+        const glm::uvec3 n = cells();
+        return c.x + n.x * (c.y + n.y * c.z);
     }
     glm::uvec3 cell_coords(std::uint32_t cell) const {
-        const std::uint32_t cx = nx - 3, cy = ny - 3;
-        return {cell % cx, (cell / cx) % cy, cell / (cx * cy)};
+        const glm::uvec3 n = cells();
+        return {cell % n.x, (cell / n.x) % n.y, cell / (n.x * n.y)};
     }
-    // Index of control point (ci,cj,ck) + (0,0,0) of a cell: its 4x4x4 block starts there.
+    // Grid coordinate i + offset along an axis (0 <= i < size, 0 <= offset <= 3): modulo the
+    // size along a periodic axis.
+    std::uint32_t wrap(int axis, std::uint32_t i) const {
+        const std::uint32_t n = size(axis);
+        return is_periodic(axis) && i >= n ? i - n : i;
+    }
+    // Control point (l,m,n), each 0..3, of the 4x4x4 block of the cell at coordinates c.
+    std::size_t block_point(const glm::uvec3& c, std::uint32_t l, std::uint32_t m,
+                            std::uint32_t n) const {
+        return point_index(wrap(0, c.x + l), wrap(1, c.y + m), wrap(2, c.z + n));
+    }
+    // Whether the cell's block crosses a periodic seam; otherwise it is the contiguous block
+    // cell_base_point(cell) + point_index(l,m,n).
+    bool block_wraps(const glm::uvec3& c) const {
+        return (is_periodic(0) && c.x + 3 >= nx) || (is_periodic(1) && c.y + 3 >= ny) ||
+               (is_periodic(2) && c.z + 3 >= nz);
+    }
+    // Index of control point (0,0,0) of a cell's block.
     std::size_t cell_base_point(std::uint32_t cell) const {
         const glm::uvec3 c = cell_coords(cell);
         return point_index(c.x, c.y, c.z);
@@ -85,7 +122,8 @@ struct LatticeDims {
     bool operator==(const LatticeDims&) const = default;
 };
 
-// Checks dims alone: at least 4 control points per axis, at most max_lattice_points in all.
+// Checks dims alone: at least 4 control points per axis (periodic ones too), at most
+// max_lattice_points in all, periodic only on axes 0..2.
 Status validate_dims(const LatticeDims& dims);
 
 // An embedding: the runtime stores float, the offline tools compute in double.
