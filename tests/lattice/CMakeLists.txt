@@ -5,6 +5,7 @@ latticeskin_test(lattice
         test_evaluate.cpp
         test_lattice.cpp
         test_lattice_file.cpp
+        test_twist.cpp
         test_wrapping.cpp
         lattice_fixtures.cpp
-    LIBS latticeskin::lattice)
+    LIBS latticeskin::lattice latticeskin_scenarios)

@@ -1,13 +1,20 @@
 // Suite "effd": embedding with the LTT against trying every cell, and the array evaluation of
-// Eq. 1 against this machine's FMA peak, on a 12x12x12 twisted lattice.
+// Eq. 1 against this machine's FMA peak, on a 12x12x12 twisted lattice; the same evaluation on a
+// cylinder lattice of as many points (blocks across the periodic seam are gathered); and the
+// twisted limb of scenarios/twist.h (a cylinder lattice against the box the character layer
+// fits, with as many control points).
+#include <cmath>
 #include <cstdint>
 #include <random>
+#include <span>
+#include <string>
 #include <vector>
 
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
 #include <latticeskin/lattice/generators.h>
+#include <latticeskin/scenarios/twist.h>
 
 #include "bench.h"
 
@@ -36,6 +43,111 @@ bool embed_bruteforce(const lattice::Lattice& lattice, const glm::dvec3& x,
     return false;
 }
 
+// Points per second of deform_points over these embeddings, stored in cell order (as a mesh
+// sorted by cell offline, cell_order) so that the output is written sequentially.
+double eval_points_per_s(const lattice::Lattice& lattice,
+                         std::span<const lattice::Embedding> embeddings,
+                         std::span<const glm::vec3> positions, std::string& error) {
+    const std::size_t count = embeddings.size();
+    const std::vector<std::uint32_t> order = lattice::cell_order(embeddings);
+    std::vector<lattice::Embedding> sorted(count);
+    std::vector<glm::vec3> rest(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        sorted[i] = embeddings[order[i]];
+        rest[i] = positions[order[i]];
+    }
+    Result<lattice::CellGroupedEmbeddings> groups =
+        lattice::CellGroupedEmbeddings::create(lattice.dims(), sorted, rest);
+    if (!groups) {
+        error = groups.status().message();
+        return 0.0;
+    }
+    const std::vector<glm::vec3> control_points = lattice.rest_points_float();
+    std::vector<glm::vec3> deformed(count);
+    const int passes = 20;
+    const double seconds = median_seconds(7, [&] {
+        for (int pass = 0; pass < passes; ++pass) {
+            const Status status = lattice::deform_points(*groups, control_points, deformed);
+            do_not_optimize(status.ok());
+            do_not_optimize(deformed[pass]);
+        }
+    });
+    return double(count) * passes / seconds;
+}
+
+// Points spread uniformly over cells and parameters, so every one is inside.
+void random_points(const lattice::Lattice& lattice, std::mt19937_64& rng, std::size_t count,
+                   std::vector<lattice::Embedding>& embeddings, std::vector<glm::dvec3>& points) {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    embeddings.resize(count);
+    points.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const lattice::EmbeddingD e{static_cast<std::uint32_t>(rng() % lattice.cell_count()),
+                                    {unit(rng), unit(rng), unit(rng)}};
+        embeddings[i] = lattice::to_float(e);
+        points[i] = lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), e);
+    }
+}
+
+std::vector<glm::vec3> rest_of(const std::vector<glm::dvec3>& points) {
+    return std::vector<glm::vec3>(points.begin(), points.end());
+}
+
+Json twist_json(const scenarios::TwistFit& fit) {
+    Json j;
+    j["lattice"] = fit.lattice;
+    j["control_points"] = fit.control_points;
+    j["max_deviation"] = fit.max_deviation;
+    j["roundness"] = fit.roundness;
+    j["retarget_max_deviation"] = fit.retarget_max_deviation;
+    j["retarget_roundness"] = fit.retarget_roundness;
+    return j;
+}
+
+// The twisted limb: the tilted tube in a cylinder lattice of 4 x 6 x 13 control points (the
+// fewest around it, the rest along it) and in the box the character layer fits with at most as
+// many; then the same tube along z, where a box with the cylinder's layers follows the twist
+// exactly as well (the error is the blend between rigidly rotated layers, the same for both).
+Json twist_experiment() {
+    Json out;
+    const scenarios::TwistedTube tube;
+    out["tube_radius"] = tube.radius;
+    out["tube_length"] = tube.length;
+    out["twist_radians"] = tube.twist;
+    out["tilt_radians"] = std::acos(tube.axis.z);
+    const lattice::LatticeDims cylinder_dims{4, 6, 13};
+    Result<lattice::Lattice> cylinder = scenarios::tube_cylinder_lattice(tube, cylinder_dims);
+    if (!cylinder) return Json{{"skipped", cylinder.status().message()}};
+    Result<lattice::Lattice> box = scenarios::tube_box_lattice(tube, cylinder_dims.point_count());
+    if (!box) return Json{{"skipped", box.status().message()}};
+    const Result<scenarios::TwistFit> on_cylinder = scenarios::measure_twist(*cylinder, tube);
+    const Result<scenarios::TwistFit> on_box = scenarios::measure_twist(*box, tube);
+    if (!on_cylinder || !on_box) {
+        return Json{{"skipped", (on_cylinder ? on_box : on_cylinder).status().message()}};
+    }
+    out["cylinder"] = twist_json(*on_cylinder);
+    out["box"] = twist_json(*on_box);
+    out["max_deviation_ratio"] = on_box->max_deviation / on_cylinder->max_deviation;
+    out["retarget_max_deviation_ratio"] =
+        on_box->retarget_max_deviation / on_cylinder->retarget_max_deviation;
+
+    scenarios::TwistedTube aligned = tube;
+    aligned.axis = glm::dvec3(0.0, 0.0, 1.0);
+    Result<lattice::Lattice> aligned_cylinder =
+        scenarios::tube_cylinder_lattice(aligned, cylinder_dims);
+    const double half = 1.25 * aligned.radius;
+    Result<lattice::Lattice> aligned_box = lattice::make_box_lattice(
+        lattice::Aabb{{-half, -half, 0.0}, {half, half, aligned.length}}, {4, 4, cylinder_dims.nz});
+    if (!aligned_cylinder || !aligned_box) return out;
+    const Result<scenarios::TwistFit> a = scenarios::measure_twist(*aligned_cylinder, aligned);
+    const Result<scenarios::TwistFit> b = scenarios::measure_twist(*aligned_box, aligned);
+    if (!a || !b) return out;
+    out["aligned"] = {{"cylinder_max_deviation", a->max_deviation},
+                      {"box_lattice", b->lattice},
+                      {"box_max_deviation", b->max_deviation}};
+    return out;
+}
+
 }  // namespace
 
 void run_effd_suite(Json& out) {
@@ -45,19 +157,11 @@ void run_effd_suite(Json& out) {
         return;
     }
     const lattice::Lattice& lattice = *made;
-    const lattice::LatticeDims& dims = lattice.dims();
 
-    // Points spread uniformly over cells and parameters, so every one is inside.
     std::mt19937_64 rng(20010601);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::vector<glm::dvec3> points(embed_count);
-    for (glm::dvec3& x : points) {
-        const lattice::EmbeddingD e{static_cast<std::uint32_t>(rng() % lattice.cell_count()),
-                                    {unit(rng), unit(rng), unit(rng)}};
-        x = lattice::evaluate_ffd(dims, lattice.rest_points(), e);
-    }
-
-    std::vector<lattice::Embedding> embeddings(embed_count);
+    std::vector<glm::dvec3> points;
+    std::vector<lattice::Embedding> embeddings;
+    random_points(lattice, rng, embed_count, embeddings, points);
     std::size_t inside = 0;
     const double embed_seconds = median_seconds(3, [&] {
         Result<lattice::EmbedStats> result = lattice::embed_points(lattice, points, embeddings);
@@ -83,38 +187,32 @@ void run_effd_suite(Json& out) {
     out["embed_bruteforce_points_per_s"] = bruteforce_rate;
     out["embed_speedup"] = embed_rate / bruteforce_rate;
 
-    // The vertex order a mesh would be stored in after sorting it by cell offline (cell_order),
-    // so that the output is written sequentially.
-    const std::vector<std::uint32_t> order = lattice::cell_order(embeddings);
-    std::vector<lattice::Embedding> sorted(embed_count);
-    std::vector<glm::vec3> rest(embed_count);
-    for (std::size_t i = 0; i < embed_count; ++i) {
-        sorted[i] = embeddings[order[i]];
-        rest[i] = glm::vec3(points[order[i]]);
-    }
-    Result<lattice::CellGroupedEmbeddings> groups =
-        lattice::CellGroupedEmbeddings::create(dims, sorted, rest);
-    if (!groups) {
-        out["skipped"] = groups.status().message();
+    std::string error;
+    const double eval_rate = eval_points_per_s(lattice, embeddings, rest_of(points), error);
+    if (!error.empty()) {
+        out["skipped"] = error;
         return;
     }
-    const std::vector<glm::vec3> control_points = lattice.rest_points_float();
-    std::vector<glm::vec3> deformed(embed_count);
-    const int passes = 20;
-    const double eval_seconds = median_seconds(7, [&] {
-        for (int pass = 0; pass < passes; ++pass) {
-            const Status status = lattice::deform_points(*groups, control_points, deformed);
-            do_not_optimize(status.ok());
-            do_not_optimize(deformed[pass]);
-        }
-    });
-    const double eval_rate = double(embed_count) * passes / eval_seconds;
     const double eval_gflops = eval_rate * flops_per_evaluation * 1e-9;
     const double fma_gflops = measure_fma_gflops();
     out["eval_points_per_s"] = eval_rate;
     out["eval_gflops"] = eval_gflops;
     out["fma_gflops"] = fma_gflops;
     out["eval_fraction_of_fma_peak"] = fma_gflops > 0.0 ? eval_gflops / fma_gflops : 0.0;
+
+    // A cylinder lattice with the twisted one's point count (12 x 12 x 12, 12 angular cells, a
+    // quarter of them across the seam), the same number of points.
+    Result<lattice::Lattice> cylinder = lattice::make_cylinder_lattice({12, 12, 12});
+    if (cylinder) {
+        std::vector<lattice::Embedding> cylinder_embeddings;
+        std::vector<glm::dvec3> cylinder_points;
+        random_points(*cylinder, rng, embed_count, cylinder_embeddings, cylinder_points);
+        const double rate =
+            eval_points_per_s(*cylinder, cylinder_embeddings, rest_of(cylinder_points), error);
+        out["eval_cylinder_points_per_s"] = rate;
+        out["eval_cylinder_ratio"] = rate / eval_rate;
+    }
+    out["twist"] = twist_experiment();
 }
 
 }  // namespace latticeskin::bench
