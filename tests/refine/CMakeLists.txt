@@ -3,6 +3,7 @@ latticeskin_test(refine
         refine_checks.cpp
         test_cell_bounds.cpp
         test_deform_vertices.cpp
+        test_periodic.cpp
         test_refine_mesh.cpp
         test_refine_update.cpp
         test_table1.cpp
