@@ -7,7 +7,9 @@
 #   offscreen  GL 3.3 core contexts through OSMesa or EGL, without a display
 #   scenes     what the turntable and the viewer draw (and the benchmark times): a character on
 #              the GPU path, the RBF bend of Table 1, the stage, the bending cylinder
+#   manipulation  direct manipulation of a character's surface (picking, DMFFD drag), GL-free
 add_subdirectory(scenarios)
+add_subdirectory(manipulation)
 add_subdirectory(reference)
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(image)

@@ -1,8 +1,9 @@
 // latticeskin-viewer: a GLFW window on a scene (the same scenes and stage as the turntable).
-// Mouse: drag to orbit, wheel to zoom. Keys: space play/pause, left/right step one frame
-// (pauses), tab next animation, C cage, W wireframe, S screenshot, Esc quit.
+// Mouse: drag to orbit, wheel to zoom, right-drag a point of the surface to move it (DMFFD,
+// direct_manipulation.h). Keys: space play/pause, left/right step one frame (pauses), tab next
+// animation, C cage, W wireframe, S screenshot, Backspace drop the surface edits, Esc quit.
 // --frames N --screenshot FILE renders N frames (1/30 s apart), writes the last and exits: for
-// CI under xvfb-run.
+// CI under xvfb-run; --drag scripts a right-drag in them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,8 @@
 #include <latticeskin/gl/functions.h>
 #include <latticeskin/gl/renderer.h>
 
+#include "direct_manipulation.h"
+
 // After glcorearb.h (functions.h): GLFW includes no GL header of its own.
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -29,9 +32,10 @@ constexpr const char* kUsage =
     "usage: latticeskin-viewer [MODEL.gltf|.glb] [--anim NAME|INDEX]\n"
     "                          [--controller rbf-bend|jiggle|fem] [--size WxH (960x720)]\n"
     "                          [--ffd-path uniform|texture|buffer]\n"
-    "                          [--frames N --screenshot FILE]\n"
-    "Mouse: drag to orbit, wheel to zoom. Keys: space play/pause, left/right step, tab next\n"
-    "animation, C cage, W wireframe, S screenshot, Esc quit.\n";
+    "                          [--frames N --screenshot FILE [--drag X0,Y0,X1,Y1]]\n"
+    "Mouse: drag to orbit, wheel to zoom, right-drag the surface to move it. Keys: space\n"
+    "play/pause, left/right step, tab next animation, C cage, W wireframe, S screenshot,\n"
+    "Backspace drop the surface edits, Esc quit.\n";
 
 constexpr double kStep = 1.0 / 30.0;  // seconds per stepped (or scripted) frame
 
@@ -42,6 +46,7 @@ struct Options {
     std::optional<gl::FfdPath> ffd_path;
     int frames = 0;  // > 0: scripted run
     std::optional<std::filesystem::path> screenshot;
+    std::optional<viewer::ScriptedDrag> drag;
 };
 
 int usage_error(const std::string& message) {
@@ -73,7 +78,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             return 0;
         }
         if (arg == "--anim" || arg == "--controller" || arg == "--size" || arg == "--frames" ||
-            arg == "--screenshot" || arg == "--ffd-path") {
+            arg == "--screenshot" || arg == "--ffd-path" || arg == "--drag") {
             if (i + 1 == argc) return usage_error(arg + " needs a value");
             const std::string v = argv[++i];
             if (arg == "--anim") {
@@ -100,6 +105,10 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                 options.frames = static_cast<int>(frames);
             } else if (arg == "--screenshot") {
                 options.screenshot = v;
+            } else if (arg == "--drag") {
+                options.drag = viewer::parse_drag(v);
+                if (!options.drag)
+                    return usage_error("--drag: '" + v + "' is not X0,Y0,X1,Y1 with 0..1 each");
             } else {
                 options.ffd_path = gl::parse_ffd_path(v);
                 if (!options.ffd_path)
@@ -113,6 +122,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
     }
     if ((options.frames > 0) != options.screenshot.has_value())
         return usage_error("--frames and --screenshot go together");
+    if (options.drag && options.frames == 0) return usage_error("--drag needs --frames");
     return std::nullopt;
 }
 
@@ -128,7 +138,13 @@ struct ViewerState {
     bool animation_changed = false;
     bool dragging = false;
     double last_x = 0.0, last_y = 0.0;
+    viewer::DirectManipulation* manipulation = nullptr;  // null: the scene has no character
+    gl::Camera camera;                                   // of the frame on screen
 };
+
+void report(const Status& status) {
+    if (!status) std::fprintf(stderr, "latticeskin-viewer: %s\n", status.message().c_str());
+}
 
 ViewerState& state_of(GLFWwindow* window) {
     return *static_cast<ViewerState*>(glfwGetWindowUserPointer(window));
@@ -151,6 +167,9 @@ void on_key(GLFWwindow* window, int key, int, int action, int) {
         case GLFW_KEY_C: s.draw.cage = !s.draw.cage; break;
         case GLFW_KEY_W: s.draw.wireframe = !s.draw.wireframe; break;
         case GLFW_KEY_S: s.screenshot = true; break;
+        case GLFW_KEY_BACKSPACE:
+            if (s.manipulation != nullptr) s.manipulation->clear();
+            break;
         case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window, GLFW_TRUE); break;
         default: break;
     }
@@ -158,6 +177,8 @@ void on_key(GLFWwindow* window, int key, int, int action, int) {
 
 void on_button(GLFWwindow* window, int button, int action, int) {
     ViewerState& s = state_of(window);
+    if (s.manipulation != nullptr)
+        report(s.manipulation->on_button(window, button, action, s.camera));
     if (button != GLFW_MOUSE_BUTTON_LEFT) return;
     s.dragging = action == GLFW_PRESS;
     glfwGetCursorPos(window, &s.last_x, &s.last_y);
@@ -165,6 +186,7 @@ void on_button(GLFWwindow* window, int button, int action, int) {
 
 void on_cursor(GLFWwindow* window, double x, double y) {
     ViewerState& s = state_of(window);
+    if (s.manipulation != nullptr) report(s.manipulation->on_cursor(window, s.camera));
     if (!s.dragging) return;
     s.orbit.yaw -= 0.01f * static_cast<float>(x - s.last_x);
     s.orbit.pitch =
@@ -235,8 +257,14 @@ int main(int argc, char** argv) {
     std::printf("scene: %s\nGL: %s; FFD path: %s\n", scene.description().c_str(),
                 renderer->gl_description().c_str(), gl::to_string(renderer->ffd_path()));
 
+    // Only a character can be dragged; without --drag other scenes just go without.
+    Result<std::unique_ptr<viewer::DirectManipulation>> manipulation =
+        viewer::DirectManipulation::attach(scene);
+    if (!manipulation && options.drag) return fail(manipulation.status().message());
+
     ViewerState s;
     s.scene = &scene;
+    if (manipulation) s.manipulation = manipulation->get();
     glfwSetWindowUserPointer(glfw.window, &s);
     glfwSetKeyCallback(glfw.window, on_key);
     glfwSetMouseButtonCallback(glfw.window, on_button);
@@ -264,15 +292,21 @@ int main(int argc, char** argv) {
             glfwSetWindowTitle(glfw.window, title(scene, s).c_str());
         }
         if (!s.playing) dt = 0.0;
+        int width = 0, height = 0;
+        glfwGetFramebufferSize(glfw.window, &width, &height);
+        const float aspect = height > 0 ? static_cast<float>(width) / height : 1.0f;
+        s.camera = demo::orbit_camera(*framing, s.orbit, aspect);
+        if (options.drag) {
+            const Status scripted =
+                s.manipulation->script(*options.drag, frame, options.frames, glfw.window, s.camera);
+            if (!scripted) return fail(scripted.message());
+        }
         s.time = std::max(0.0, s.time + dt + s.step);
         // A step backwards gives controllers no time (a mass-spring does not run backwards).
         Status status = scene.update(s.time, std::max(0.0, dt + s.step));
         s.step = 0.0;
-        int width = 0, height = 0;
-        glfwGetFramebufferSize(glfw.window, &width, &height);
         gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
         gl.Viewport(0, 0, width, height);
-        const float aspect = height > 0 ? static_cast<float>(width) / height : 1.0f;
         if (status) status = stage->draw(*renderer, scene, *framing, s.orbit, aspect, s.draw);
         if (!status) return fail(status.message());
         if (options.frames > 0 && frame + 1 == options.frames) {
@@ -281,6 +315,7 @@ int main(int argc, char** argv) {
             if (!status) return fail(status.message());
             std::printf("screenshot: %s (%dx%d, after %d frames)\n", options.screenshot->c_str(),
                         width, height, options.frames);
+            if (options.drag) std::printf("%s\n", s.manipulation->report().c_str());
             break;
         }
         if (s.screenshot) {

@@ -7,3 +7,7 @@ latticeskin_test(character_conformance
     SOURCES test_fidelity.cpp
     LIBS latticeskin::character latticeskin::gltf latticeskin_reference
     LABELS conformance)
+
+# Direct manipulation through the viewer's code (support/manipulation): it counts allocations.
+latticeskin_test(surface_drag SOURCES test_surface_drag.cpp
+    LIBS latticeskin_manipulation latticeskin::procedural latticeskin_allocation_counter)

@@ -202,3 +202,41 @@ TEST_CASE("the viewer renders a few frames in a window under xvfb-run and saves 
     CHECK(run(LATTICESKIN_VIEWER, "--frames 2", output) == 2);
     CHECK(output.find("--frames and --screenshot go together") != std::string::npos);
 }
+
+TEST_CASE("the viewer's scripted right-drag moves the grabbed point onto its target (DMFFD)") {
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) {
+        latticeskin::test::report_skipped("xvfb-run is not installed (apt-get install xvfb xauth)");
+        return;
+    }
+    const fs::path screenshot = fs::temp_directory_path() /
+                                ("latticeskin-viewer-drag-" + std::to_string(getpid()) + ".png");
+    std::string output;
+#ifdef LATTICESKIN_VIEWER_PRELOAD
+    const std::string preload = "env LD_PRELOAD=" LATTICESKIN_VIEWER_PRELOAD " ";
+#else
+    const std::string preload;
+#endif
+    const int code = run(
+        "xvfb-run -a " + preload + LATTICESKIN_VIEWER,
+        "--frames 6 --size 160x120 --drag 0.5,0.45,0.58,0.38 --screenshot " + screenshot.string(),
+        output);
+    INFO(output);
+    REQUIRE(code == 0);
+    // "drag: mesh instance M, primitive P, triangle T; the point at (x, y, z), D cells from its
+    // target": the mouse ray found the surface and the point reached the target.
+    const std::size_t at = output.find("cells from its target");
+    REQUIRE(at != std::string::npos);
+    const std::size_t begin = output.rfind(' ', output.rfind(' ', at) - 1);
+    REQUIRE(begin != std::string::npos);
+    char* end = nullptr;
+    const double cells = std::strtod(output.c_str() + begin, &end);
+    REQUIRE(end == output.c_str() + output.rfind(' ', at));  // the whole number was read
+    CHECK(cells < 1e-6);
+    fs::remove(screenshot);
+
+    CHECK(run(LATTICESKIN_VIEWER, "--drag 0.5,0.5,0.6,0.5", output) == 2);
+    CHECK(output.find("--drag needs --frames") != std::string::npos);
+    CHECK(run(LATTICESKIN_VIEWER, "--frames 2 --screenshot x.png --drag 0.5,0.5,1.5", output) == 2);
+    CHECK(output.find("--drag: '0.5,0.5,1.5' is not X0,Y0,X1,Y1 with 0..1 each") !=
+          std::string::npos);
+}
