@@ -17,6 +17,7 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/lattice/bspline.h>
+#include <latticeskin/lattice/generators.h>
 #include <latticeskin/manipulation/surface_drag.h>
 #include <latticeskin/procedural/creature.h>
 
@@ -173,4 +174,48 @@ TEST_CASE("a scripted drag: the point follows its target, by the least-norm chan
     CHECK_FALSE(*missed);
     CHECK_FALSE(drag.begin({centre, glm::dvec3(0.0)}).ok());
     CHECK_FALSE(drag.drag_to(ray).ok());
+}
+
+TEST_CASE("a drag across the seam of a wrapping lattice: the walker in a cylinder lattice") {
+    // The cylinder around the walker's body along y; its seam (angle 0) faces +x, where the ray
+    // comes from, so the grabbed point's block wraps.
+    Result<anim::Model> model = procedural::build_creature(procedural::walker());
+    REQUIRE(model.ok());
+    Result<lattice::Lattice> cylinder =
+        lattice::make_cylinder_lattice({5, 12, 8}, {{0.0, -0.2, 0.0}, {0.0, 2.2, 0.0}, 0.4, 1.2});
+    REQUIRE_MESSAGE(cylinder.ok(), cylinder.status().message());
+    Result<character::CharacterAsset> built = character::CharacterAsset::build_with_lattice(
+        std::make_shared<const anim::Model>(std::move(model).value()), *cylinder);
+    REQUIRE_MESSAGE(built.ok(), built.status().message());
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    character::CharacterInstance instance(asset);
+    REQUIRE(instance.animation().animator().play(0).ok());
+    REQUIRE(instance.update(0.1f).ok());
+    Result<manipulation::SurfaceDrag> attached = manipulation::SurfaceDrag::attach(instance);
+    REQUIRE(attached.ok());
+    manipulation::SurfaceDrag& drag = *attached;
+
+    // Every hit along a vertical line on the +x side, until one grabs a point whose block wraps.
+    const lattice::LatticeDims& dims = asset->skin_lattices()[0].lattice.dims();
+    bool grabbed = false;
+    for (double y = 0.6; y < 1.8 && !grabbed; y += 0.02) {
+        for (double z = -0.2; z <= 0.2 && !grabbed; z += 0.05) {
+            const Result<bool> began = drag.begin({{3.0, y, z}, {-1.0, 0.0, 0.0}});
+            REQUIRE(began.ok());
+            grabbed = *began && dims.block_wraps(dims.cell_coords(drag.grabbed().embedding.cell));
+        }
+    }
+    REQUIRE(grabbed);
+    const double cell = drag.grabbed_cell_size();
+    const glm::dvec3 start = drag.grabbed_position();
+    double worst = 0.0;
+    for (int frame = 1; frame <= 5; ++frame) {
+        REQUIRE(drag.set_target(glm::vec3(start + 0.1 * frame * cell * glm::dvec3(0.3, 1.0, 0.5)))
+                    .ok());
+        REQUIRE(instance.update(1.0f / 30.0f).ok());
+        worst = std::max(worst,
+                         glm::length(drag.grabbed_position() - glm::dvec3(drag.target())) / cell);
+    }
+    CHECK(worst < 1e-6);
+    MESSAGE("across the seam: target reached to " << worst << " cells");
 }

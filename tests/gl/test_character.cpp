@@ -11,6 +11,7 @@
 #include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/lattice/generators.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "gl_test_support.h"
@@ -334,4 +335,25 @@ TEST_CASE("the walker drawn by the GPU programs matches its CPU-deformed surface
         CHECK(fraction <= 0.005);
         CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
     }
+}
+
+TEST_CASE("a character on a wrapping lattice is refused by the GPU scene, not drawn wrong") {
+    // The walker in a cylinder lattice around its body: the CPU path deforms it (the character
+    // layer builds it), but the GPU programs index cells without wrapping.
+    Result<anim::Model> model = procedural::build_creature(procedural::walker());
+    REQUIRE(model.ok());
+    Result<lattice::Lattice> cylinder =
+        lattice::make_cylinder_lattice({5, 12, 8}, {{0.0, -0.2, 0.0}, {0.0, 2.2, 0.0}, 0.4, 1.2});
+    REQUIRE_MESSAGE(cylinder.ok(), cylinder.status().message());
+    Result<character::CharacterAsset> asset = character::CharacterAsset::build_with_lattice(
+        std::make_shared<const anim::Model>(std::move(model).value()), *cylinder);
+    REQUIRE_MESSAGE(asset.ok(), asset.status().message());
+    GlFixture f = make_fixture(gl::FfdPath::uniform);
+    const Result<std::unique_ptr<demo::CharacterScene>> scene = demo::CharacterScene::create(
+        f.renderer, std::make_shared<const character::CharacterAsset>(std::move(asset).value()),
+        "walker");
+    REQUIRE_FALSE(scene.ok());
+    CHECK(scene.status().message() ==
+          "skins[0]: the 5x12x8 lattice wraps (periodic axes 0x2), which the GPU FFD programs do "
+          "not support; deform it on the CPU (CharacterInstance::deform)");
 }
