@@ -1,6 +1,6 @@
 // Seeds of the lattice target: small lattices of every generator saved with their LTTs, at
 // the default cube size and at a coarse one (cubes overlapping several cells), and one with
-// the minimum of 4 control points per axis.
+// the minimum of 4 control points per axis; the cylinder and the sphere are version-2 files.
 #include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice_file.h>
 
@@ -22,6 +22,9 @@ std::vector<fuzz::Seed> lattice_seeds(const std::optional<std::filesystem::path>
         {"twisted-4x4x7", lattice::make_twisted_lattice({4, 4, 7})},
         {"twisted-coarse-5x5x6", lattice::make_twisted_lattice({5, 5, 6}, {}, coarse)},
         {"star-9x9x4", lattice::make_star_lattice({9, 9, 4})},
+        {"cylinder-4x6x4", lattice::make_cylinder_lattice({4, 6, 4})},
+        {"sphere-4x6x5",
+         lattice::make_sphere_lattice({4, 6, 5}, {{0, 0, 0}, {0, 0, 1}, 0.5, 0.8, 0.7})},
     };
     std::vector<fuzz::Seed> seeds;
     for (const auto& [name, lattice] : lattices) {
