@@ -9,8 +9,17 @@ namespace latticeskin::gl {
 
 namespace {
 
-LatticeShape shape_of(const lattice::LatticeDims& dims) {
-    return {static_cast<int>(dims.nx), static_cast<int>(dims.ny), static_cast<int>(dims.nz)};
+// The GPU programs index a cell's 4x4x4 block without wrapping, so a lattice with a periodic
+// axis (a cylinder or sphere, lattice/generators.h) is refused rather than drawn wrong.
+Result<LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skin) {
+    if (dims.periodic != 0) {
+        return unsupported(
+            format("skins[%u]: the %ux%ux%u lattice wraps (periodic axes 0x%x), which the GPU FFD "
+                   "programs do not support; deform it on the CPU (CharacterInstance::deform)",
+                   skin, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
+    }
+    return LatticeShape{static_cast<int>(dims.nx), static_cast<int>(dims.ny),
+                        static_cast<int>(dims.nz)};
 }
 
 // Area-weighted vertex normals of a triangle list (for primitives that have none).
@@ -172,8 +181,10 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
     const anim::Model& model = a.model();
     impl->asset = &a;
     for (const character::SkinLattice& skin_lattice : a.skin_lattices()) {
-        Result<DeformerBuffers> deformer = renderer.create_deformer(
-            shape_of(skin_lattice.lattice.dims()), model.skins[skin_lattice.skin].joint_count());
+        const Result<LatticeShape> shape = shape_of(skin_lattice.lattice.dims(), skin_lattice.skin);
+        if (!shape) return shape.status();
+        Result<DeformerBuffers> deformer =
+            renderer.create_deformer(*shape, model.skins[skin_lattice.skin].joint_count());
         if (!deformer) return deformer.status();
         impl->deformers.push_back(std::move(deformer).value());
     }
@@ -227,7 +238,7 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             const LatticeMeshSkin skin{model.skins[skin_lattice.skin].joint_count(),
                                        lp.direct_weight, &primitive.influences};
             Result<LatticeMesh> mesh_buffers = LatticeMesh::create(
-                renderer, shape_of(skin_lattice.lattice.dims()), own, own + capacity.vertices,
+                renderer, impl->deformers[lp.skin_lattice].lattice(), own, own + capacity.vertices,
                 refines ? capacity.triangles
                         : static_cast<std::uint32_t>(primitive.indices.size() / 3),
                 lp.direct_vertices.empty() ? nullptr : &skin);

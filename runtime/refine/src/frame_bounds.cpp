@@ -32,11 +32,15 @@ int slab_axis(const lattice::LatticeDims& dims) {
     return cells.z >= cells.x && cells.z >= cells.y ? 2 : cells.y >= cells.x ? 1 : 0;
 }
 
+// A lattice that wraps is swept whole: its cells' blocks wrap, which slabs and the moved-cell
+// windows do not model.
 std::uint32_t slab_count(const lattice::LatticeDims& dims, std::uint32_t period) {
+    if (dims.periodic != 0) return 1;
     return std::clamp(period, 1u, dims.cells()[slab_axis(dims)]);
 }
 
 lattice::LatticeDims slab_dims(const lattice::LatticeDims& dims, int axis, const SlabLayers& l) {
+    if (dims.periodic != 0) return dims;
     glm::uvec3 n(dims.nx, dims.ny, dims.nz);
     n[axis] = l.halo_end - l.halo_first + 3;
     return {n.x, n.y, n.z};
@@ -184,8 +188,10 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
     }
     large_moved_ = true;
     changed_[large_] = frame;
-    // A skinned character moves every point every update: then every cell moved.
-    const bool all_moved = moved_points == count;
+    // A skinned character moves every point every update: then every cell moved. On a lattice
+    // that wraps any motion counts as moving every cell (the criterion is then evaluated exactly
+    // everywhere, as bounds need an affine rest lattice).
+    const bool all_moved = moved_points == count || dims_.periodic != 0;
     if (all_moved) {
         std::fill_n(cell_moved_.begin(), cells, std::uint8_t(1));
     } else {

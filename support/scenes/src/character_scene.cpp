@@ -91,7 +91,7 @@ Status CharacterScene::add_jiggle() {
                 for (std::uint32_t k = 0; k < 4; ++k)
                     for (std::uint32_t j = 0; j < 4; ++j)
                         for (std::uint32_t i = 0; i < 4; ++i)
-                            used[dims.point_index(c.x + i, c.y + j, c.z + k)] = 1;
+                            used[dims.block_point(c, i, j, k)] = 1;
             }
         }
         std::vector<std::uint32_t> pinned;
