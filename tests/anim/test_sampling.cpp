@@ -9,6 +9,17 @@ using namespace latticeskin::anim;
 
 namespace {
 
+// One SamplingJob over a whole pose, checked first.
+bool sample_into(const AnimationClip& clip, float time, ClipCursor* cursor, Pose& pose) {
+    SamplingJob job;
+    job.clip = &clip;
+    job.time = time;
+    job.cursor = cursor;
+    job.locals = pose.locals;
+    job.morph_weights = pose.morph_weights;
+    return job.validate().ok() && job.run();
+}
+
 // One joint and one clip whose tracks the test adds.
 struct OneJoint {
     Model model;
@@ -19,7 +30,7 @@ struct OneJoint {
     }
     Pose sample(float time) {
         Pose pose = make_rest_pose(model);
-        sample_clip(model.clips[0], time, pose);
+        REQUIRE(sample_into(model.clips[0], time, nullptr, pose));
         return pose;
     }
 };
@@ -176,7 +187,7 @@ TEST_CASE("weights tracks interpolate every morph target") {
     const float values[] = {0.0f, 1.0f, 1.0f, 0.0f};
     clip.add_track(TrackPath::weights, Interpolation::linear, 0, 2, times, values);
     Pose pose = make_rest_pose(model);
-    sample_clip(clip, 0.25f, pose);
+    REQUIRE(sample_into(clip, 0.25f, nullptr, pose));
     CHECK(pose.morph_weights[0] == 0.25f);
     CHECK(pose.morph_weights[1] == 0.75f);
 }
@@ -243,8 +254,8 @@ TEST_CASE(
     for (int i = 0; i < 200; ++i)
         schedule.push_back((unit(random) + 1.0f) * clip.duration * 0.6f);  // jumps
     for (const float t : schedule) {
-        sample_clip(clip, t, cursor, sequential);
-        sample_clip(clip, t, random_access);
+        REQUIRE(sample_into(clip, t, &cursor, sequential));
+        REQUIRE(sample_into(clip, t, nullptr, random_access));
         for (std::size_t j = 0; j < sequential.locals.size(); ++j) {
             REQUIRE(sequential.locals[j].translation == random_access.locals[j].translation);
             REQUIRE(sequential.locals[j].rotation == random_access.locals[j].rotation);

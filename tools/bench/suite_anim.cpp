@@ -78,12 +78,20 @@ void measure_sampling(const anim::Model& model, Json& out) {
     constexpr int repeats = 7;
     const float dt = 1.0f / 60.0f;
 
-    float time = 0.0f;
+    anim::SamplingJob job;
+    job.clip = &clip;
+    job.cursor = &cursor;
+    job.locals = pose.locals;
+    job.morph_weights = pose.morph_weights;
+    if (!job.validate().ok()) {
+        out["skipped"] = "sampling job does not validate";
+        return;
+    }
     const double sequential = median_seconds(repeats, [&] {
         for (int f = 0; f < frames; ++f) {
-            anim::sample_clip(clip, time, cursor, pose);
-            time += dt;
-            if (time > clip.duration) time -= clip.duration;
+            (void)job.run();
+            job.time += dt;
+            if (job.time > clip.duration) job.time -= clip.duration;
         }
         do_not_optimize(pose.locals[0]);
     });
@@ -91,9 +99,13 @@ void measure_sampling(const anim::Model& model, Json& out) {
     std::vector<float> random_times(4096);
     for (float& t : random_times)
         t = std::uniform_real_distribution<float>(0.0f, clip.duration)(random);
+    anim::SamplingJob random_job = job;
+    random_job.cursor = nullptr;
     const double random_access = median_seconds(repeats, [&] {
-        for (int f = 0; f < frames; ++f)
-            anim::sample_clip(clip, random_times[std::size_t(f) & 4095], pose);
+        for (int f = 0; f < frames; ++f) {
+            random_job.time = random_times[std::size_t(f) & 4095];
+            (void)random_job.run();
+        }
         do_not_optimize(pose.locals[0]);
     });
     std::vector<glm::mat4> matrices(model.skeleton.joint_count());

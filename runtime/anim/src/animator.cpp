@@ -100,8 +100,13 @@ void Animator::advance(float dt) {
 void Animator::sample_layer(std::uint32_t layer, Pose& out) {
     const ClipLayer& playing = layers_[layer];
     const AnimationClip& clip = model_->clips[playing.clip];
-    sample_clip(clip, wrap_time(playing.time, clip.duration, playing.wrap), cursors_[playing.clip],
-                out);
+    SamplingJob job;
+    job.clip = &clip;
+    job.time = wrap_time(playing.time, clip.duration, playing.wrap);
+    job.cursor = &cursors_[playing.clip];
+    job.locals = out.locals;
+    job.morph_weights = out.morph_weights;
+    (void)job.run();
 }
 
 void Animator::evaluate(Pose& out) {

@@ -52,10 +52,33 @@ void AnimationClip::add_track(TrackPath path, Interpolation interpolation, std::
     } else {
         track.first_time = static_cast<std::uint32_t>(times.size());
         times.insert(times.end(), key_times.begin(), key_times.end());
+        layout.key_groups.push_back({track.first_time, track.key_count});
     }
     values.insert(values.end(), key_values.begin(), key_values.end());
     if (!key_times.empty()) duration = std::max(duration, key_times.back());
+
+    const TrackRef ref{static_cast<std::uint32_t>(tracks.size()),
+                       static_cast<std::uint32_t>(layout.key_groups.size() - 1), target,
+                       track.first_value};
+    const bool linear = interpolation == Interpolation::linear;
+    switch (linear ? path : TrackPath::weights) {
+        case TrackPath::translation: layout.translations.push_back(ref); break;
+        case TrackPath::rotation: layout.rotations.push_back(ref); break;
+        case TrackPath::scale: layout.scales.push_back(ref); break;
+        case TrackPath::weights: layout.others.push_back(ref); break;
+    }
+    if (path == TrackPath::weights) {
+        layout.weight_extent = std::max(layout.weight_extent, target + width);
+    } else {
+        layout.joint_extent = std::max(layout.joint_extent, target + 1);
+    }
     tracks.push_back(track);
+}
+
+void AnimationClip::add_marker(float time, std::string name) {
+    const auto after = std::upper_bound(markers.begin(), markers.end(), time,
+                                        [](float t, const Marker& m) { return t < m.time; });
+    markers.insert(after, Marker{time, std::move(name)});
 }
 
 std::optional<std::uint32_t> Model::find_clip(std::string_view name) const {
@@ -214,6 +237,86 @@ Status validate_track(const Track& track, const Model& model, const AnimationCli
     return {};
 }
 
+// The layout must be what add_track derives from the tracks: each track referenced once, in the
+// list of its kind, with its own target, values and key times; no joint property animated twice
+// (which track would win would depend on the layout's order).
+Status validate_layout(const AnimationClip& clip, std::uint32_t joint_count) {
+    const TrackLayout& layout = clip.layout;
+    std::vector<std::uint8_t> seen(clip.tracks.size(), 0);
+    std::vector<std::uint8_t> animated(std::size_t(joint_count) * 3, 0);
+    std::uint32_t joint_extent = 0;
+    std::uint32_t weight_extent = 0;
+    const auto check = [&](std::span<const TrackRef> refs, const char* list,
+                           bool (*belongs)(const Track&)) -> Status {
+        for (std::size_t r = 0; r < refs.size(); ++r) {
+            const TrackRef& ref = refs[r];
+            if (ref.track >= clip.tracks.size() || seen[ref.track] != 0 ||
+                ref.group >= layout.key_groups.size()) {
+                return invalid_data(
+                    format("layout.%s[%zu] refers to track %u, group %u: out of "
+                           "range or listed twice",
+                           list, r, ref.track, ref.group));
+            }
+            const Track& track = clip.tracks[ref.track];
+            const KeyGroup& group = layout.key_groups[ref.group];
+            if (!belongs(track) || ref.target != track.target ||
+                ref.first_value != track.first_value || group.first_time != track.first_time ||
+                group.key_count != track.key_count) {
+                return invalid_data(
+                    format("layout.%s[%zu] does not match tracks[%u]", list, r, ref.track));
+            }
+            seen[ref.track] = 1;
+            if (track.path == TrackPath::weights) {
+                weight_extent = std::max(weight_extent, track.target + track.width);
+                continue;
+            }
+            joint_extent = std::max(joint_extent, track.target + 1);
+            std::uint8_t& once = animated[std::size_t(track.target) * 3 + std::size_t(track.path)];
+            if (once != 0) {
+                return invalid_data(format("tracks[%u]: joint %u's %s is animated twice", ref.track,
+                                           track.target, to_string(track.path)));
+            }
+            once = 1;
+        }
+        return {};
+    };
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.translations, "translations", [](const Track& t) {
+        return t.interpolation == Interpolation::linear && t.path == TrackPath::translation;
+    }));
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.rotations, "rotations", [](const Track& t) {
+        return t.interpolation == Interpolation::linear && t.path == TrackPath::rotation;
+    }));
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.scales, "scales", [](const Track& t) {
+        return t.interpolation == Interpolation::linear && t.path == TrackPath::scale;
+    }));
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.others, "others", [](const Track& t) {
+        return t.interpolation != Interpolation::linear || t.path == TrackPath::weights;
+    }));
+    for (std::size_t t = 0; t < seen.size(); ++t) {
+        if (seen[t] == 0) return invalid_data(format("tracks[%zu] is missing from the layout", t));
+    }
+    if (layout.joint_extent != joint_extent || layout.weight_extent != weight_extent) {
+        return invalid_data(format("layout extents %u joints, %u weights; the tracks need %u, %u",
+                                   layout.joint_extent, layout.weight_extent, joint_extent,
+                                   weight_extent));
+    }
+    return {};
+}
+
+Status validate_markers(const AnimationClip& clip) {
+    for (std::size_t m = 0; m < clip.markers.size(); ++m) {
+        const float time = clip.markers[m].time;
+        if (!finite(time) || time < 0.0f || time > clip.duration ||
+            (m > 0 && time < clip.markers[m - 1].time)) {
+            return invalid_data(
+                format("markers[%zu] (\"%s\") at %g: not finite, outside [0, %g] "
+                       "or before the marker ahead of it",
+                       m, clip.markers[m].name.c_str(), double(time), double(clip.duration)));
+        }
+    }
+    return {};
+}
+
 }  // namespace
 
 Status Model::validate() const {
@@ -312,6 +415,9 @@ Status Model::validate() const {
             Status status = validate_track(clip.tracks[t], *this, clip);
             if (!status.ok()) return status.with_context(format("clips[%zu].tracks[%zu]: ", c, t));
         }
+        Status status = validate_layout(clip, joint_count);
+        if (status.ok()) status = validate_markers(clip);
+        if (!status.ok()) return status.with_context(format("clips[%zu]: ", c));
     }
     for (std::size_t s = 0; s < scenes.size(); ++s) {
         for (const std::uint32_t root : scenes[s].roots) {

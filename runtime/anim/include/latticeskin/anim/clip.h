@@ -1,5 +1,5 @@
 // Animation clips: keyframe tracks on joint translations, rotations, scales and on morph
-// target weights, with glTF's three interpolations.
+// target weights, with glTF's three interpolations, and named markers on the clip's timeline.
 #pragma once
 
 #include <cstdint>
@@ -36,12 +36,48 @@ struct Track {
     }
 };
 
+// A named instant on the clip's timeline (a footstep, a hit frame): playback reports an event
+// each time it crosses one (see animator.h). From the caller (add_marker) or from the glTF
+// animation's extras (latticeskin/gltf/import.h).
+struct Marker {
+    float time = 0.0f;  // seconds, within [0, duration]
+    std::string name;
+};
+
+// How sampling walks a clip, derived from the tracks by add_track: tracks on the same key
+// times form one key group, whose key interval sampling finds once; LINEAR translations,
+// rotations and scales are evaluated by kind in tight loops, everything else (STEP,
+// CUBICSPLINE, weights) track by track. Model::validate checks it against the tracks.
+struct KeyGroup {
+    std::uint32_t first_time = 0;
+    std::uint32_t key_count = 0;
+};
+
+struct TrackRef {
+    std::uint32_t track = 0;  // into AnimationClip::tracks
+    std::uint32_t group = 0;  // into TrackLayout::key_groups
+    std::uint32_t target = 0;
+    std::uint32_t first_value = 0;
+};
+
+struct TrackLayout {
+    std::vector<KeyGroup> key_groups;
+    std::vector<TrackRef> translations;  // LINEAR
+    std::vector<TrackRef> rotations;     // LINEAR
+    std::vector<TrackRef> scales;        // LINEAR
+    std::vector<TrackRef> others;
+    std::uint32_t joint_extent = 0;   // 1 + the largest joint a track targets (0: none)
+    std::uint32_t weight_extent = 0;  // 1 + the last morph weight a weights track writes
+};
+
 struct AnimationClip {
     std::string name;
     float duration = 0.0f;  // the latest key time over all tracks
     std::vector<Track> tracks;
     std::vector<float> times;  // non-decreasing within each track
     std::vector<float> values;
+    std::vector<Marker> markers;  // by time (equal times in the order added)
+    TrackLayout layout;
 
     std::span<const float> track_times(const Track& track) const {
         return {times.data() + track.first_time, track.key_count};
@@ -52,11 +88,15 @@ struct AnimationClip {
     }
 
     // Appends a track and its keys to the pools (values as described for Track); sets
-    // duration to cover it. Key times equal to the previous track's are shared with it. For
-    // building clips in code; the importer uses it too.
+    // duration to cover it and extends the layout. Key times equal to the previous track's
+    // are shared with it. For building clips in code; the importer uses it too.
     void add_track(TrackPath path, Interpolation interpolation, std::uint32_t target,
                    std::uint32_t width, std::span<const float> key_times,
                    std::span<const float> key_values);
+
+    // Inserts a marker, keeping `markers` ordered by time (Model::validate checks that it is
+    // finite and within [0, duration]).
+    void add_marker(float time, std::string name);
 };
 
 }  // namespace latticeskin::anim
