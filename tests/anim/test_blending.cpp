@@ -1,135 +1,180 @@
+// BlendingJob against hand-computed poses: relative weights, per-joint masks, additive layers.
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <memory>
+#include <vector>
 
-#include <latticeskin/anim/animator.h>
 #include <latticeskin/anim/blending.h>
 
 using namespace latticeskin::anim;
 
 namespace {
 
-// One joint; clip c holds translation.x = values[c] constant, or a ramp when ramp is set.
-std::shared_ptr<const Model> model_with_clips() {
-    auto model = std::make_shared<Model>();
-    model->skeleton.add_joint("joint", -1, Transform{});
-    const float constant_times[] = {0.0f, 1.0f};
-    for (const float x : {0.0f, 10.0f, 20.0f}) {
-        AnimationClip clip;
-        const float values[] = {x, 0, 0, x, 0, 0};
-        clip.add_track(TrackPath::translation, Interpolation::linear, 0, 3, constant_times, values);
-        model->clips.push_back(std::move(clip));
-    }
-    AnimationClip ramp;  // clip 3: x goes from 0 to 2 over 2 s
-    ramp.name = "ramp";
-    const float ramp_times[] = {0.0f, 2.0f};
-    const float ramp_values[] = {0, 0, 0, 2, 0, 0};
-    ramp.add_track(TrackPath::translation, Interpolation::linear, 0, 3, ramp_times, ramp_values);
-    model->clips.push_back(std::move(ramp));
-    return model;
+glm::quat about(float degrees, const glm::vec3& axis) {
+    return glm::angleAxis(glm::radians(degrees), glm::normalize(axis));
 }
 
-float x_of(Animator& animator, const Model& model) {
-    Pose pose = make_rest_pose(model);
-    animator.evaluate(pose);
-    return pose.locals[0].translation.x;
+// The same rotation (q and -q alike) within 1e-6.
+bool same_rotation(const glm::quat& a, const glm::quat& b) {
+    return std::abs(std::abs(glm::dot(a, b)) - 1.0f) < 1e-6f;
 }
+
+bool near(const glm::vec3& a, const glm::vec3& b, float tolerance = 1e-6f) {
+    return glm::length(a - b) <= tolerance;
+}
+
+// Poses of `joints` joints and `weights` morph weights, and the job over them.
+struct Blend {
+    std::vector<Transform> rest;
+    std::vector<float> rest_weights;
+    std::vector<Transform> out;
+    std::vector<float> out_weights;
+    std::vector<BlendLayer> layers;
+    std::vector<AdditiveLayer> additive;
+
+    Blend(std::size_t joints, std::size_t weights)
+        : rest(joints), rest_weights(weights, 0.0f), out(joints), out_weights(weights, -1.0f) {}
+
+    bool run() {
+        BlendingJob job;
+        job.layers = layers;
+        job.additive_layers = additive;
+        job.rest = rest;
+        job.rest_morph_weights = rest_weights;
+        job.locals = out;
+        job.morph_weights = out_weights;
+        return job.validate().ok() && job.run();
+    }
+};
 
 }  // namespace
 
-TEST_CASE("blend_poses averages translations and scales and nlerps rotations, weights relative") {
-    Model model;
-    model.skeleton.add_joint("joint", -1, Transform{});
-    Pose a = make_rest_pose(model);
-    Pose b = make_rest_pose(model);
-    a.locals[0].translation = {0, 0, 0};
-    b.locals[0].translation = {4, 8, 0};
-    a.locals[0].scale = {1, 1, 1};
-    b.locals[0].scale = {3, 1, 1};
-    a.locals[0].rotation = glm::quat(1, 0, 0, 0);
-    b.locals[0].rotation = glm::angleAxis(glm::radians(90.0f), glm::vec3(0, 0, 1));
-    Pose out = make_rest_pose(model);
-    const WeightedPose layers[] = {{&a, 1.0f}, {&b, 3.0f}};  // 0.25 / 0.75
-    blend_poses(layers, make_rest_pose(model), out);
-    CHECK(out.locals[0].translation == glm::vec3(3, 6, 0));
-    CHECK(out.locals[0].scale == glm::vec3(2.5f, 1, 1));
-    const glm::quat expected =
-        glm::normalize(0.25f * a.locals[0].rotation + 0.75f * b.locals[0].rotation);
-    CHECK(std::abs(glm::dot(out.locals[0].rotation, expected) - 1.0f) < 1e-6f);
+TEST_CASE("blending: translations and scales average, rotations nlerp, weights relative") {
+    Blend blend(1, 1);
+    std::vector<Transform> a(1), b(1);
+    b[0].translation = {4, 8, 0};
+    b[0].scale = {3, 1, 1};
+    b[0].rotation = about(90, {0, 0, 1});
+    const std::vector<float> wa{0.0f}, wb{1.0f};
+    blend.layers = {{a, wa, 1.0f, {}}, {b, wb, 3.0f, {}}};  // 0.25 / 0.75
+    REQUIRE(blend.run());
+    CHECK(blend.out[0].translation == glm::vec3(3, 6, 0));
+    CHECK(blend.out[0].scale == glm::vec3(2.5f, 1, 1));
+    CHECK(blend.out_weights[0] == 0.75f);
+    const glm::quat expected = glm::normalize(0.25f * a[0].rotation + 0.75f * b[0].rotation);
+    CHECK(same_rotation(blend.out[0].rotation, expected));
 
     // The same rotation from the other hemisphere blends to the same result.
-    b.locals[0].rotation = -b.locals[0].rotation;
-    Pose flipped = make_rest_pose(model);
-    blend_poses(layers, make_rest_pose(model), flipped);
-    CHECK(std::abs(std::abs(glm::dot(flipped.locals[0].rotation, expected)) - 1.0f) < 1e-6f);
+    b[0].rotation = -b[0].rotation;
+    REQUIRE(blend.run());
+    CHECK(same_rotation(blend.out[0].rotation, expected));
 }
 
-TEST_CASE("blend_poses with no positive weight gives the rest pose") {
-    Model model;
-    Transform rest;
-    rest.translation = {1, 2, 3};
-    model.skeleton.add_joint("joint", -1, rest);
-    Pose moved = make_rest_pose(model);
-    moved.locals[0].translation = {9, 9, 9};
-    Pose out = make_rest_pose(model);
-    out.locals[0].translation = {5, 5, 5};
-    const WeightedPose layers[] = {{&moved, 0.0f}};
-    blend_poses(layers, make_rest_pose(model), out);
-    CHECK(out.locals[0].translation == glm::vec3(1, 2, 3));
+TEST_CASE("blending: with no positive weight a joint takes the rest pose") {
+    Blend blend(1, 1);
+    blend.rest[0].translation = {1, 2, 3};
+    blend.rest_weights[0] = 0.5f;
+    std::vector<Transform> moved(1);
+    moved[0].translation = {9, 9, 9};
+    const std::vector<float> weights{1.0f};
+    blend.layers = {{moved, weights, 0.0f, {}}};
+    REQUIRE(blend.run());
+    CHECK(blend.out[0].translation == glm::vec3(1, 2, 3));
+    CHECK(blend.out_weights[0] == 0.5f);
 }
 
-TEST_CASE("looping, clamping and speed map playback time onto the clip") {
-    const auto model = model_with_clips();
-    Animator animator(model);
-    REQUIRE(animator.play(3, WrapMode::loop, 2.0f).ok());
-    animator.advance(1.5f);  // playback time 3 s, wrapped to 1 s of a 2 s clip
-    CHECK(std::abs(x_of(animator, *model) - 1.0f) < 1e-6f);
-    REQUIRE(animator.play(3, WrapMode::clamp, 2.0f).ok());
-    animator.advance(1.5f);  // clamped at the end
-    CHECK(x_of(animator, *model) == 2.0f);
-    REQUIRE(animator.play(3, WrapMode::loop, -1.0f, 0.5f).ok());
-    animator.advance(1.0f);  // backwards from 0.5 s to -0.5 s, wrapped to 1.5 s
-    CHECK(std::abs(x_of(animator, *model) - 1.5f) < 1e-6f);
-    CHECK(wrap_time(-0.5f, 2.0f, WrapMode::clamp) == 0.0f);
-    CHECK(wrap_time(5.0f, 0.0f, WrapMode::loop) == 0.0f);
-    CHECK(animator.play(9).message() == "clip 9 out of range (the model has 4)");
+TEST_CASE("blending: a joint mask shares the masked layer's joints with the others") {
+    // Three joints; A everywhere at the origin unrotated, B at (4, 0, 0) turned 90 degrees about
+    // z, masked (0, 0.5, 1). A fourth joint neither layer weighs takes the rest pose.
+    Blend blend(4, 0);
+    blend.rest[3].translation = {7, 7, 7};
+    std::vector<Transform> a(4), b(4);
+    for (Transform& t : b) {
+        t.translation = {4, 0, 0};
+        t.rotation = about(90, {0, 0, 1});
+    }
+    const std::vector<float> mask_a{1, 1, 1, 0};
+    const std::vector<float> mask_b{0, 0.5f, 1, 0};
+    blend.layers = {{a, {}, 1.0f, mask_a}, {b, {}, 1.0f, mask_b}};
+    REQUIRE(blend.run());
+    // Joint 0: A alone.
+    CHECK(blend.out[0].translation == glm::vec3(0, 0, 0));
+    CHECK(same_rotation(blend.out[0].rotation, glm::quat(1, 0, 0, 0)));
+    // Joint 1: weights 1 and 0.5: (0.5 * 4) / 1.5, and identity + 0.5 q90 normalised.
+    CHECK(near(blend.out[1].translation, glm::vec3(4.0f / 3.0f, 0, 0)));
+    CHECK(same_rotation(blend.out[1].rotation,
+                        glm::normalize(glm::quat(1, 0, 0, 0) + 0.5f * about(90, {0, 0, 1}))));
+    // Joint 2: an even mix: halfway, and the nlerp of equal weights is the 45-degree turn.
+    CHECK(near(blend.out[2].translation, glm::vec3(2, 0, 0)));
+    CHECK(same_rotation(blend.out[2].rotation, about(45, {0, 0, 1})));
+    // Joint 3: no weight.
+    CHECK(blend.out[3].translation == glm::vec3(7, 7, 7));
 }
 
-TEST_CASE("cross_fade blends linearly over its duration, then leaves only the new clip") {
-    const auto model = model_with_clips();
-    Animator animator(model);
-    REQUIRE(animator.play(0).ok());              // x = 0
-    REQUIRE(animator.cross_fade(1, 1.0f).ok());  // to x = 10 over 1 s
-    CHECK(x_of(animator, *model) == 0.0f);
-    animator.advance(0.25f);
-    CHECK(std::abs(x_of(animator, *model) - 2.5f) < 1e-5f);
-    animator.advance(0.5f);
-    CHECK(std::abs(x_of(animator, *model) - 7.5f) < 1e-5f);
-    animator.advance(0.5f);
-    CHECK(x_of(animator, *model) == 10.0f);
-    CHECK(animator.layers().size() == 1);
-    CHECK(animator.layers()[0].clip == 1);
+TEST_CASE("blending: an additive layer adds its weighted difference to the reference") {
+    // Base: (1, 0, 0), 30 degrees about z, unit scale, morph weight 0.2. Additive: reference
+    // (0, 1, 0), 20 degrees about y, scale 2; pose (0, 3, 0), ref * 90 degrees about x, scale
+    // (4, 2, 1): the difference is (0, 2, 0), 90 degrees about x in the joint's frame, scale
+    // ratio (2, 1, 0.5), morph weight 0.9 - 0.4.
+    Blend blend(1, 1);
+    std::vector<Transform> base(1), reference(1), pose(1);
+    base[0].translation = {1, 0, 0};
+    base[0].rotation = about(30, {0, 0, 1});
+    reference[0].translation = {0, 1, 0};
+    reference[0].rotation = about(20, {0, 1, 0});
+    reference[0].scale = {2, 2, 2};
+    pose[0].translation = {0, 3, 0};
+    pose[0].rotation = reference[0].rotation * about(90, {1, 0, 0});
+    pose[0].scale = {4, 2, 1};
+    const std::vector<float> base_weights{0.2f}, pose_weights{0.9f}, reference_weights{0.4f};
+    blend.layers = {{base, base_weights, 1.0f, {}}};
 
-    // A cross-fade during a cross-fade fades everything playing out together.
-    REQUIRE(animator.cross_fade(2, 1.0f).ok());  // 10 -> 20
-    animator.advance(0.5f);
-    REQUIRE(animator.cross_fade(0, 1.0f).ok());  // (15) -> 0
-    animator.advance(0.5f);
-    // Weights now: clip 1: 0.25, clip 2: 0.25, clip 0: 0.5 -> x = 2.5 + 5 + 0.
-    CHECK(std::abs(x_of(animator, *model) - 7.5f) < 1e-5f);
+    blend.additive = {{pose, reference, pose_weights, reference_weights, 0.5f, {}}};
+    REQUIRE(blend.run());
+    CHECK(near(blend.out[0].translation, glm::vec3(1, 1, 0)));
+    CHECK(same_rotation(blend.out[0].rotation, about(30, {0, 0, 1}) * about(45, {1, 0, 0})));
+    CHECK(near(blend.out[0].scale, glm::vec3(1.5f, 1.0f, 0.75f)));
+    CHECK(std::abs(blend.out_weights[0] - 0.45f) < 1e-6f);
+
+    blend.additive[0].weight = 1.0f;
+    REQUIRE(blend.run());
+    CHECK(near(blend.out[0].translation, glm::vec3(1, 2, 0)));
+    CHECK(same_rotation(blend.out[0].rotation, about(30, {0, 0, 1}) * about(90, {1, 0, 0})));
+    CHECK(near(blend.out[0].scale, glm::vec3(2.0f, 1.0f, 0.5f)));
+
+    // Over a base equal to its reference, weight 1 gives back the additive pose itself.
+    blend.layers = {{reference, reference_weights, 1.0f, {}}};
+    REQUIRE(blend.run());
+    CHECK(near(blend.out[0].translation, pose[0].translation));
+    CHECK(same_rotation(blend.out[0].rotation, pose[0].rotation));
+    CHECK(near(blend.out[0].scale, pose[0].scale, 1e-5f));
+    CHECK(std::abs(blend.out_weights[0] - 0.9f) < 1e-6f);
 }
 
-TEST_CASE("set_layers blends N clips with their weights") {
-    const auto model = model_with_clips();
-    Animator animator(model, 3);
-    const ClipLayer layers[] = {{0, 0, 1, WrapMode::loop, 1, 0},
-                                {1, 0, 1, WrapMode::loop, 1, 0},
-                                {2, 0, 1, WrapMode::loop, 2, 0}};
-    REQUIRE(animator.set_layers(layers).ok());
-    CHECK(std::abs(x_of(animator, *model) - (0 * 0.25f + 10 * 0.25f + 20 * 0.5f)) < 1e-5f);
-    const ClipLayer too_many[4] = {};
-    CHECK(animator.set_layers(too_many).message() == "4 layers, but this animator has room for 3");
-    animator.stop();
-    CHECK(x_of(animator, *model) == 0.0f);
+TEST_CASE("blending: additive layers apply in order, each masked per joint") {
+    Blend blend(2, 0);
+    std::vector<Transform> base(2), identity(2), first(2), second(2);
+    for (std::size_t j = 0; j < 2; ++j) {
+        first[j].rotation = about(90, {1, 0, 0});
+        first[j].translation = {1, 0, 0};
+        second[j].rotation = about(90, {0, 1, 0});
+    }
+    const std::vector<float> mask{0, 1};
+    blend.layers = {{base, {}, 1.0f, {}}};
+    blend.additive = {{first, identity, {}, {}, 1.0f, mask}, {second, identity, {}, {}, 1.0f, {}}};
+    REQUIRE(blend.run());
+    // Joint 0: the first layer is masked off, the second applies.
+    CHECK(near(blend.out[0].translation, glm::vec3(0, 0, 0)));
+    CHECK(same_rotation(blend.out[0].rotation, about(90, {0, 1, 0})));
+    // Joint 1: x then y, in the joint's frame: Rx(90) * Ry(90), not Ry(90) * Rx(90).
+    CHECK(near(blend.out[1].translation, glm::vec3(1, 0, 0)));
+    CHECK(same_rotation(blend.out[1].rotation, about(90, {1, 0, 0}) * about(90, {0, 1, 0})));
+    CHECK_FALSE(same_rotation(blend.out[1].rotation, about(90, {0, 1, 0}) * about(90, {1, 0, 0})));
+    // Half a mask on the additive layer halves its difference at that joint.
+    const std::vector<float> half{0.5f, 0.0f};
+    blend.additive = {{first, identity, {}, {}, 1.0f, half}};
+    REQUIRE(blend.run());
+    CHECK(near(blend.out[0].translation, glm::vec3(0.5f, 0, 0)));
+    CHECK(same_rotation(blend.out[0].rotation, about(45, {1, 0, 0})));
+    CHECK(same_rotation(blend.out[1].rotation, glm::quat(1, 0, 0, 0)));
 }

@@ -5,6 +5,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <latticeskin/anim/ik.h>
 #include <latticeskin/anim/instance.h>
 #include <latticeskin/anim/local_to_model.h>
 
@@ -54,6 +55,8 @@ std::shared_ptr<const Model> bending_model() {
         clip.add_track(TrackPath::rotation, Interpolation::linear, 1, 4, times, rotations);
         const float weights[] = {0.0f, 1.0f};
         clip.add_track(TrackPath::weights, Interpolation::linear, 0, 1, times, weights);
+        clip.add_marker(0.0f, "start");
+        clip.add_marker(0.5f, "middle");
         model->clips.push_back(std::move(clip));
     }
     REQUIRE(model->validate().ok());
@@ -61,6 +64,26 @@ std::shared_ptr<const Model> bending_model() {
 }
 
 }  // namespace
+
+// Turns the child joint to look at a target: an aim pose job run between blending and the
+// skinning matrices.
+struct LookAt final : PoseHook {
+    glm::vec3 target{2, 1, 0};
+    std::uint32_t chain[1] = {1};
+    int runs = 0;
+    void apply(ModelInstance& instance) override {
+        AimJob aim;
+        aim.model = instance.model_matrices();
+        aim.locals = instance.pose().locals;
+        aim.chain = chain;
+        aim.target = target;
+        aim.forward = {0, 1, 0};
+        aim.up = {1, 0, 0};
+        aim.pole = {0, 0, 0};
+        if (aim.run()) ++runs;
+        instance.update_model_matrices(chain[0]);
+    }
+};
 
 TEST_CASE("local_to_model multiplies down the hierarchy") {
     Skeleton skeleton;
@@ -73,7 +96,9 @@ TEST_CASE("local_to_model multiplies down the hierarchy") {
     skeleton.add_joint("a", -1, a);
     skeleton.add_joint("b", 0, b);
     std::vector<glm::mat4> model(2);
-    local_to_model(skeleton, skeleton.rest, model);
+    const LocalToModelJob job{skeleton.parents, skeleton.rest, model, 0};
+    REQUIRE(job.validate().ok());
+    REQUIRE(job.run());
     // b's origin: a's origin (1,0,0) plus a's rotation of (2,0,0) = (0,2,0).
     const glm::vec3 origin(model[1][3]);
     CHECK(glm::length(origin - glm::vec3(1, 2, 0)) < 1e-6f);
@@ -111,27 +136,66 @@ TEST_CASE("ModelInstance deforms skinned and rigid instances in closed form") {
           "deform: 3 positions and 0 normals for 4 vertices (with normals)");
 }
 
-TEST_CASE("a frame allocates nothing once the instance exists") {
+TEST_CASE("a pose hook runs between blending and the skinning matrices") {
+    const auto model = bending_model();
+    ModelInstance instance(model);
+    LookAt look_at;
+    instance.set_pose_hook(&look_at);
+    REQUIRE(instance.animator().play(0, WrapMode::clamp).ok());  // t = 0: the rest pose
+    instance.evaluate();
+    CHECK(look_at.runs == 1);
+    // The child's y axis now points from its origin (0, 1, 0) at the target (2, 1, 0): a turn
+    // of -90 degrees about z, which the skinned vertex on the child follows: (1, 2, 0) is
+    // (1, 1, 0) from the child, turned to (1, -1, 0), so at (1, 0, 0).
+    const glm::mat4& child = instance.model_matrices()[1];
+    CHECK(glm::length(glm::normalize(glm::vec3(child[1])) - glm::vec3(1, 0, 0)) < 1e-5f);
+    std::vector<glm::vec3> positions(4);
+    REQUIRE(instance.deform(0, 0, positions).ok());
+    CHECK(glm::length(positions[1] - glm::vec3(1, 0, 0)) < 1e-5f);
+    instance.set_pose_hook(nullptr);
+    instance.evaluate();
+    CHECK(look_at.runs == 1);
+    CHECK(instance.update(-0.1f).message() == "advance: dt -0.1 is not finite and >= 0");
+}
+
+TEST_CASE("a frame allocates nothing once the instance exists, events and IK included") {
     const auto model = bending_model();
     ModelInstance instance(model, 4);
+    LookAt look_at;
+    instance.set_pose_hook(&look_at);
     std::vector<glm::vec3> positions(4), normals(4);
     REQUIRE(instance.animator().play(0).ok());
-    instance.update(0.0f);
+    REQUIRE(instance.animator().enable_root_motion(0).ok());
+    REQUIRE(instance.update(0.0f).ok());
     REQUIRE(instance.deform(0, 0, positions, normals).ok());
 
     const long before = latticeskin::test::allocation_count();
-    for (int frame = 0; frame < 120; ++frame) {
+    std::size_t events = 0;
+    for (int frame = 0; frame < 240; ++frame) {
         if (frame == 30) REQUIRE(instance.animator().cross_fade(1, 0.5f).ok());
         if (frame == 90) {
-            const ClipLayer layers[] = {{0, 0, 1, WrapMode::loop, 1, 0},
-                                        {1, 0, 1, WrapMode::clamp, 2, 0}};
+            const ClipLayer layers[] = {{0, 0, 1, WrapMode::loop, 1, LayerMode::blend},
+                                        {1, 0, 1, WrapMode::ping_pong, 2, LayerMode::blend},
+                                        {0, 0.5f, 1, WrapMode::loop, 0.5f, LayerMode::additive}};
             REQUIRE(instance.animator().set_layers(layers).ok());
+            const float mask[] = {0.0f, 1.0f};
+            REQUIRE(
+                instance.animator().set_mask(instance.animator().layers()[1].handle, mask).ok());
         }
-        instance.update(1.0f / 60.0f);
+        if (frame == 150) {
+            const LayerHandle handle = instance.animator().layers()[2].handle;
+            REQUIRE(instance.animator().set_additive_reference(handle, 1, 0.25f).ok());
+            REQUIRE(instance.animator().set_speed(handle, -2.0f).ok());
+        }
+        look_at.target.z = 0.01f * float(frame);
+        REQUIRE(instance.update(1.0f / 30.0f).ok());
+        events += instance.animator().events().size();
         REQUIRE(instance.deform(0, 0, positions, normals).ok());
         REQUIRE(instance.deform(1, 0, positions, normals).ok());
     }
     CHECK(latticeskin::test::allocation_count() == before);
+    CHECK(events > 20);
+    CHECK(look_at.runs == 241);
 }
 
 TEST_CASE("Model::validate names the inconsistent element") {

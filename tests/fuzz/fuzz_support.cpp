@@ -107,12 +107,12 @@ void play_everything(const std::shared_ptr<const anim::Model>& model) {
     for (std::uint32_t c = 0; c < clips; ++c) {
         const float duration = model->clips[c].duration;
         check(instance.animator().play(c, anim::WrapMode::loop, 1.0f, 0.37f * duration), "play");
-        instance.update(1.0f / 60.0f);
+        check(instance.update(1.0f / 60.0f), "update");
         deform_everything(instance);
     }
     if (clips >= 2) {
         check(instance.animator().cross_fade(clips - 1, 0.25f), "cross_fade");
-        instance.update(0.1f);
+        check(instance.update(0.1f), "update");
         deform_everything(instance);
     }
 }

@@ -81,7 +81,7 @@ std::vector<glm::vec3> play_instance(const std::shared_ptr<const anim::Model>& m
     std::vector<glm::vec3> out;
     std::vector<glm::vec3> positions, normals;
     for (int frame = 0; frame < frames; ++frame) {
-        instance.update(1.0f / 30.0f);
+        if (!instance.update(1.0f / 30.0f).ok()) return {};
         for (std::uint32_t i = 0; i < model->mesh_instances.size(); ++i) {
             const anim::Mesh& mesh = model->meshes[model->mesh_instances[i].mesh];
             for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {

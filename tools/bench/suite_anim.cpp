@@ -109,9 +109,10 @@ void measure_sampling(const anim::Model& model, Json& out) {
         do_not_optimize(pose.locals[0]);
     });
     std::vector<glm::mat4> matrices(model.skeleton.joint_count());
+    const anim::LocalToModelJob to_model{model.skeleton.parents, pose.locals, matrices, 0};
     const double local_to_model = median_seconds(repeats, [&] {
         for (int f = 0; f < frames; ++f)
-            anim::local_to_model(model.skeleton, pose.locals, matrices);
+            (void)to_model.run();
         do_not_optimize(matrices[0]);
     });
 

@@ -65,7 +65,7 @@ FrameCosts measure_frames(const std::shared_ptr<const character::CharacterAsset>
         }));
         lbs_rounds.push_back(median_seconds(1, [&] {
             for (int f = 0; f < frames; ++f) {
-                plain.update(frame_dt);
+                (void)plain.update(frame_dt);
                 for (Target& t : targets)
                     (void)plain.deform(t.instance, t.primitive, t.positions);
             }

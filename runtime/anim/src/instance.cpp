@@ -12,8 +12,11 @@
 
 namespace latticeskin::anim {
 
-ModelInstance::ModelInstance(std::shared_ptr<const Model> model, std::uint32_t max_layers)
-    : model_(std::move(model)), animator_(model_, max_layers), pose_(make_rest_pose(*model_)) {
+ModelInstance::ModelInstance(std::shared_ptr<const Model> model, std::uint32_t max_layers,
+                             std::uint32_t max_events)
+    : model_(std::move(model)),
+      animator_(model_, max_layers, max_events),
+      pose_(make_rest_pose(*model_)) {
     model_matrices_.resize(model_->skeleton.joint_count(), glm::mat4(1.0f));
     std::uint32_t total = 0;
     for (const Skin& skin : model_->skins) {
@@ -33,18 +36,36 @@ ModelInstance::ModelInstance(std::shared_ptr<const Model> model, std::uint32_t m
     update_matrices();
 }
 
-void ModelInstance::update(float dt) {
-    animator_.advance(dt);
+Status ModelInstance::update(float dt) {
+    LATTICESKIN_RETURN_IF_ERROR(animator_.advance(dt));
     evaluate();
+    return {};
 }
 
 void ModelInstance::evaluate() {
-    animator_.evaluate(pose_);
-    update_matrices();
+    // The pose has the model's sizes since construction.
+    const Status evaluated = animator_.evaluate(pose_);
+    assert(evaluated.ok());
+    (void)evaluated;
+    update_model_matrices();
+    if (hook_ != nullptr) hook_->apply(*this);
+    update_skinning_matrices();
 }
 
 void ModelInstance::update_matrices() {
-    local_to_model(model_->skeleton, pose_.locals, model_matrices_);
+    update_model_matrices();
+    update_skinning_matrices();
+}
+
+void ModelInstance::update_model_matrices(std::uint32_t from) {
+    const LocalToModelJob job{model_->skeleton.parents, pose_.locals, model_matrices_,
+                              std::min(from, model_->skeleton.joint_count())};
+    const bool computed = job.run();
+    assert(computed);
+    (void)computed;
+}
+
+void ModelInstance::update_skinning_matrices() {
     for (std::size_t s = 0; s < model_->skins.size(); ++s) {
         const Skin& skin = model_->skins[s];
         compute_skinning_matrices(

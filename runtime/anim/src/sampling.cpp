@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "track_value.h"
+
 namespace latticeskin::anim {
 
 std::uint32_t find_key(std::span<const float> times, float time) {
@@ -310,6 +312,25 @@ void sample_others(const AnimationClip& clip, const Segments& segments, Transfor
 }
 
 }  // namespace
+
+void detail::sample_track(const AnimationClip& clip, const Track& track, float time, float* out) {
+    const Segment segment =
+        segment_of(clip.times.data() + track.first_time, track.key_count, time, nullptr);
+    const float* values = clip.values.data() + track.first_value;
+    if (track.interpolation != Interpolation::linear || track.path == TrackPath::weights) {
+        evaluate_track(track, values, segment, out);
+        return;
+    }
+    const float* a = values + std::size_t(segment.key) * track.width;
+    const float* b = a + std::size_t(segment.next) * track.width;
+    if (track.path == TrackPath::rotation) {
+        const glm::quat q = slerp_shortest(load_quat(a), load_quat(b), segment.s);
+        out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+        return;
+    }
+    for (std::uint32_t c = 0; c < 3; ++c)
+        out[c] = a[c] + segment.s * (b[c] - a[c]);
+}
 
 Status SamplingJob::validate() const {
     if (clip == nullptr) return invalid_argument("sampling job: no clip");

@@ -21,6 +21,35 @@ void compute_skinning_matrices(const Skin& skin, std::span<const glm::mat4> mode
     }
 }
 
+namespace {
+
+bool sizes_agree(const MorphJob& job) {
+    const std::size_t n = job.positions.size();
+    if (job.weights.size() != job.targets.size() || job.out_positions.size() != n ||
+        job.out_normals.size() != job.normals.size() ||
+        (!job.normals.empty() && job.normals.size() != n)) {
+        return false;
+    }
+    for (const MorphTarget& target : job.targets) {
+        if ((!target.positions.empty() && target.positions.size() != n) ||
+            (!target.normals.empty() && target.normals.size() != n)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+bool sizes_agree(const SkinningJob& job) {
+    const std::size_t n = job.positions.size();
+    const std::size_t k = job.influences_per_vertex;
+    return k > 0 && job.joints.size() == n * k && job.weights.size() == n * k &&
+           job.out_positions.size() == n && job.out_normals.size() == job.normals.size() &&
+           (job.normals.empty() || job.normals.size() == n) &&
+           (n == 0 || !job.skinning_matrices.empty());
+}
+
+}  // namespace
+
 Status MorphJob::validate() const {
     const std::size_t n = positions.size();
     if (weights.size() != targets.size()) {
@@ -42,7 +71,8 @@ Status MorphJob::validate() const {
     return {};
 }
 
-void MorphJob::run() const {
+bool MorphJob::run() const {
+    if (!sizes_agree(*this)) return false;
     std::copy(positions.begin(), positions.end(), out_positions.begin());
     std::copy(normals.begin(), normals.end(), out_normals.begin());
     bool normals_moved = false;
@@ -58,11 +88,12 @@ void MorphJob::run() const {
             out_normals[v] += w * delta_normals[v];
         normals_moved = normals_moved || !delta_normals.empty();
     }
-    if (!normals_moved) return;
+    if (!normals_moved) return true;
     for (glm::vec3& normal : out_normals) {
         const float length = glm::length(normal);
         if (length > 0.0f) normal /= length;
     }
+    return true;
 }
 
 Status SkinningJob::validate() const {
@@ -88,7 +119,8 @@ Status SkinningJob::validate() const {
     return {};
 }
 
-void SkinningJob::run_portable() const {
+bool SkinningJob::run_portable() const {
+    if (!sizes_agree(*this)) return false;
     const std::size_t n = positions.size();
     const std::uint32_t k_count = influences_per_vertex;
     const bool skin_normals = !normals.empty();
@@ -111,6 +143,7 @@ void SkinningJob::run_portable() const {
         const float length = glm::length(skinned);
         out_normals[v] = length > 0.0f ? skinned / length : skinned;
     }
+    return true;
 }
 
 namespace {
@@ -230,11 +263,16 @@ bool cpu_has_avx2_fma() {
 
 }  // namespace
 
-void SkinningJob::run() const {
-    if (positions.empty()) return;
+bool SkinningJob::run() const {
+    if (!sizes_agree(*this)) return false;
+    if (positions.empty()) return true;
     if (!cpu_has_avx2_fma()) return run_portable();
-    if (normals.empty()) return skin_avx2_dispatch<false>(*this);
-    skin_avx2_dispatch<true>(*this);
+    if (normals.empty()) {
+        skin_avx2_dispatch<false>(*this);
+    } else {
+        skin_avx2_dispatch<true>(*this);
+    }
+    return true;
 }
 
 MorphedVertices morph_primitive(const Primitive& primitive, std::span<const float> weights,
@@ -253,7 +291,9 @@ MorphedVertices morph_primitive(const Primitive& primitive, std::span<const floa
         morph.normals = primitive.normals;
         morph.out_normals = scratch_normals.first(n);
     }
-    morph.run();
+    const bool morphed = morph.run();
+    assert(morphed);
+    (void)morphed;
     return {morph.out_positions, morph.out_normals};
 }
 
@@ -269,7 +309,9 @@ void skin_primitive(const Primitive& primitive, const MorphedVertices& source,
     skinning.normals = source.normals;
     skinning.out_positions = out_positions;
     skinning.out_normals = out_normals;
-    skinning.run();
+    const bool skinned = skinning.run();
+    assert(skinned);
+    (void)skinned;
 }
 
 }  // namespace latticeskin::anim

@@ -17,8 +17,9 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
 
 }  // namespace
 
-CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset)
-    : asset_(std::move(asset)), animation_(asset_->shared_model()) {
+CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
+                                     std::uint32_t max_layers)
+    : asset_(std::move(asset)), animation_(asset_->shared_model(), max_layers) {
     std::uint32_t total = 0;
     for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
         first_control_point_.push_back(total);
@@ -56,8 +57,7 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
 }
 
 Status CharacterInstance::update(float dt) {
-    animation_.animator().advance(dt);
-    animation_.evaluate();
+    LATTICESKIN_RETURN_IF_ERROR(animation_.update(dt));
     return update_from_matrices(dt);
 }
 

@@ -18,23 +18,48 @@
 
 namespace latticeskin::anim {
 
+class ModelInstance;
+
+// Edits the pose between blending and the skinning matrices: inverse kinematics (ik.h),
+// procedural motion. Called by ModelInstance::evaluate() (so by update()) with pose() blended
+// and model_matrices() computed from it; after changing locals, call
+// update_model_matrices(first changed joint) before reading model matrices again (a chain of
+// pose jobs does it between jobs). It must leave the locals finite and must not call evaluate()
+// or update(). Owned by the caller; one instance per hook while they run on different threads.
+class PoseHook {
+public:
+    virtual ~PoseHook() = default;
+    virtual void apply(ModelInstance& instance) = 0;
+};
+
 class ModelInstance {
 public:
-    // `model` must pass Model::validate() (the importer guarantees it).
-    explicit ModelInstance(std::shared_ptr<const Model> model, std::uint32_t max_layers = 4);
+    // `model` must pass Model::validate() (the importer guarantees it). The animator gets
+    // room for `max_layers` layers and `max_events` events per update (animator.h).
+    explicit ModelInstance(std::shared_ptr<const Model> model, std::uint32_t max_layers = 4,
+                           std::uint32_t max_events = 64);
 
     const Model& model() const { return *model_; }
     Animator& animator() { return animator_; }
+    const Animator& animator() const { return animator_; }
     // The pose of the last evaluate(); may be edited, then update_matrices().
     Pose& pose() { return pose_; }
     const Pose& pose() const { return pose_; }
 
-    // One frame: advance playback by dt, then evaluate().
-    void update(float dt);
-    // Pose from the animator at its current times, then update_matrices().
+    // Runs between blending and the skinning matrices from now on; null removes it. Not owned.
+    void set_pose_hook(PoseHook* hook) { hook_ = hook; }
+
+    // One frame: advance playback by dt (finite, >= 0; refused otherwise, nothing changed),
+    // then evaluate().
+    Status update(float dt);
+    // The pose from the animator at its current times, the model matrices, the pose hook,
+    // then the skinning matrices.
     void evaluate();
-    // Model matrices and every skin's skinning matrices from pose().
+    // Model matrices and every skin's skinning matrices from pose() (no hook).
     void update_matrices();
+    // Model matrices of the joints from `from` on (LocalToModelJob::from), after a pose job
+    // changed joint `from` and maybe its descendants.
+    void update_model_matrices(std::uint32_t from = 0);
 
     // Per joint, in model space.
     std::span<const glm::mat4> model_matrices() const { return model_matrices_; }
@@ -50,8 +75,11 @@ public:
                   std::span<glm::vec3> positions, std::span<glm::vec3> normals = {});
 
 private:
+    void update_skinning_matrices();
+
     std::shared_ptr<const Model> model_;
     Animator animator_;
+    PoseHook* hook_ = nullptr;
     Pose pose_;
     std::vector<glm::mat4> model_matrices_;
     std::vector<glm::mat4> skinning_matrices_;          // all skins, concatenated

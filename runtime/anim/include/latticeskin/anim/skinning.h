@@ -30,8 +30,10 @@ struct MorphJob {
     std::span<glm::vec3> out_positions;    // may alias nothing above
     std::span<glm::vec3> out_normals;      // normals.size() entries
 
+    // Sizes agree, every target has no deltas or one per vertex.
     Status validate() const;
-    void run() const;
+    // False, writing nothing, unless those sizes agree (O(targets) checks).
+    bool run() const;
 };
 
 // Linear blend skinning of all influences: p' = (sum_k w_k M[j_k]) p, n' = normalize of the
@@ -50,10 +52,12 @@ struct SkinningJob {
     // Sizes agree and every joint index is below skinning_matrices.size() (reads every index: call
     // it when binding buffers, not every frame).
     Status validate() const;
-    // AVX2+FMA when this CPU has it, otherwise run_portable().
-    void run() const;
+    // AVX2+FMA when this CPU has it, otherwise run_portable(). Both return false, writing
+    // nothing, unless the sizes agree (O(1) checks); joint indices are trusted, as validate()
+    // found them.
+    bool run() const;
     // Plain C++, the reference the SIMD path is tested against.
-    void run_portable() const;
+    bool run_portable() const;
 };
 
 // The two steps of the reference path for a whole primitive, shared by every caller that

@@ -181,17 +181,26 @@ private:
 
 // One animated character. Everything a frame needs is allocated here, so update() never
 // allocates; instances of one asset update on different threads independently.
+//
+// Animation goes through animation() (anim::ModelInstance): its animator plays up to
+// `max_layers` layers, chosen here; a call that would need more fails with an error naming the
+// limit and changes nothing (anim/animator.h), so no layer is ever dropped silently. Layer
+// handles, events and root motion are the animator's; a pose hook set on animation() (IK,
+// anim/ik.h) runs between blending and the joint matrices, so the lattice, its controllers and
+// the refinement all see the final pose.
 class CharacterInstance {
 public:
-    explicit CharacterInstance(std::shared_ptr<const CharacterAsset> asset);
+    explicit CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
+                               std::uint32_t max_layers = 4);
 
     const CharacterAsset& asset() const { return *asset_; }
     anim::ModelInstance& animation() { return animation_; }
     const anim::ModelInstance& animation() const { return animation_; }
 
-    // One frame: advance playback by dt, then the pose at the animator's new times, joint
-    // matrices, every skin lattice's controller stack (dt seconds of it), then the refinement
-    // of every lattice primitive (when enabled).
+    // One frame: advance playback by dt, then the pose at the animator's new times (pose hook
+    // included), joint matrices, every skin lattice's controller stack (dt seconds of it), then
+    // the refinement of every lattice primitive (when enabled). A dt that is not finite and
+    // >= 0 is refused before anything changes.
     Status update(float dt);
     // The same without advancing time (controllers see dt = 0: a mass-spring takes no step).
     Status evaluate();
