@@ -1,5 +1,5 @@
 latticeskin_test(character
-    SOURCES test_character.cpp test_bake.cpp
+    SOURCES test_character.cpp test_character_animation.cpp test_bake.cpp
     LIBS latticeskin::character latticeskin::gltf latticeskin::procedural
         latticeskin_allocation_counter)
 
