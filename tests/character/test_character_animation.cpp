@@ -172,8 +172,8 @@ TEST_CASE("character animation: a refused update changes neither time nor contro
     const float time = animator.layers()[0].time;
     const std::vector<glm::vec3> points(instance.control_points(0).begin(),
                                         instance.control_points(0).end());
-    for (const float bad : {-0.1f, std::numeric_limits<float>::quiet_NaN(),
-                            std::numeric_limits<float>::infinity()}) {
+    for (const float bad :
+         {-0.1f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
         CAPTURE(bad);
         CHECK_FALSE(instance.update(bad).ok());
         CHECK(animator.layers()[0].time == time);

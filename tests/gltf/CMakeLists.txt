@@ -11,9 +11,10 @@ latticeskin_test(gltf
         test_warnings.cpp
         test_closed_form.cpp
         test_writer.cpp
+        test_markers.cpp
         test_shared_models.cpp
         test_inspect.cpp
-    LIBS latticeskin_test_gltf)
+    LIBS latticeskin_test_gltf latticeskin::procedural)
 target_compile_definitions(test-gltf PRIVATE LATTICESKIN_INSPECT="$<TARGET_FILE:latticeskin-inspect>")
 add_dependencies(test-gltf latticeskin-inspect)
 

@@ -87,6 +87,34 @@ Status read_sampler(const Context& context, const tinygltf::AnimationSampler& sa
     return {};
 }
 
+// Markers from the animation's extras (see import.h), once the clip's duration is known.
+void read_markers(const Context& context, const tinygltf::Value& extras, std::size_t animation,
+                  anim::AnimationClip& clip) {
+    if (!extras.IsObject() || !extras.Has("markers")) return;
+    const tinygltf::Value& markers = extras.Get("markers");
+    if (!markers.IsArray()) {
+        context.warn(format("animations[%zu].extras.markers is not an array, ignored", animation));
+        return;
+    }
+    for (std::size_t m = 0; m < markers.ArrayLen(); ++m) {
+        const tinygltf::Value& marker = markers.Get(int(m));
+        const bool has_time =
+            marker.IsObject() && marker.Has("time") && marker.Get("time").IsNumber();
+        const bool has_name =
+            marker.IsObject() && marker.Has("name") && marker.Get("name").IsString();
+        const double time = has_time ? marker.Get("time").GetNumberAsDouble() : 0.0;
+        if (!has_time || !has_name || !std::isfinite(time) || time < 0.0 ||
+            float(time) > clip.duration) {
+            context.warn(
+                format("animations[%zu].extras.markers[%zu]: needs a \"time\" within "
+                       "[0, %g] and a string \"name\"; skipped",
+                       animation, m, double(clip.duration)));
+            continue;
+        }
+        clip.add_marker(float(time), marker.Get("name").Get<std::string>());
+    }
+}
+
 }  // namespace
 
 Status convert_animations(const Context& context, anim::Model& model) {
@@ -161,6 +189,7 @@ Status convert_animations(const Context& context, anim::Model& model) {
                     format("%s: samplers[%d].", where.c_str(), channel.sampler));
             clip.add_track(path, interpolation, target, width, times.values, values.values);
         }
+        read_markers(context, animation.extras, a, clip);
         model.clips.push_back(std::move(clip));
     }
     return {};

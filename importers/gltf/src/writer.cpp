@@ -231,6 +231,12 @@ Result<Json> animation_json(const anim::Model& model, const anim::AnimationClip&
     }
     Json animation = {{"channels", std::move(channels)}, {"samplers", std::move(samplers)}};
     if (!clip.name.empty()) animation["name"] = clip.name;
+    if (!clip.markers.empty()) {
+        Json markers = Json::array();
+        for (const anim::Marker& marker : clip.markers)
+            markers.push_back({{"time", marker.time}, {"name", marker.name}});
+        animation["extras"] = {{"markers", std::move(markers)}};
+    }
     return animation;
 }
 

@@ -3,6 +3,12 @@
 // "model.gltf: meshes[0].primitives[0].indices: accessors[3]: element 7 is 40, beyond the 36
 // vertices"; warnings (skipped channels, points and lines that are not drawn, ...) go to
 // options.log. Nothing here throws.
+//
+// Markers (anim::Marker): an animation's "extras" may name instants on its timeline, e.g.
+//   "extras": { "markers": [ { "time": 0.35, "name": "left_foot" }, ... ] }
+// each with a finite time within [0, the clip's duration] (its latest key time) and a string
+// name. A marker that is not so is skipped with a warning naming it (extras belong to the
+// application, so they never fail an import); the writer stores markers the same way.
 #pragma once
 
 #include <cstdint>
