@@ -1,14 +1,18 @@
-// Suite "anim": sampling (sequential with cursors vs random access), local-to-model, and the
-// reference CPU skinning path (SIMD vs its portable C++ baseline), each measured against its
-// baseline in this process. Sampling runs on CesiumMan from ../shared, or on a generated
-// 60-joint skeleton when ../shared is absent; skinning always on 50,000 generated vertices with
-// 4 influences over 60 joints, single thread, positions only (and positions + normals).
+// Suite "anim": sampling (sequential with cursors vs random access), local-to-model, additive
+// blending, two-bone IK, playback events, and the reference CPU skinning path (SIMD vs its
+// portable C++ baseline), each measured in this process. Sampling and the pose jobs run on
+// CesiumMan from ../shared, or on a generated 60-joint skeleton when ../shared is absent;
+// skinning always on 50,000 generated vertices with 4 influences over 60 joints, single thread,
+// positions only (and positions + normals).
 #include <cmath>
 #include <memory>
 #include <random>
 #include <set>
 
 #include "bench.h"
+#include "latticeskin/anim/animator.h"
+#include "latticeskin/anim/blending.h"
+#include "latticeskin/anim/ik.h"
 #include "latticeskin/anim/local_to_model.h"
 #include "latticeskin/anim/sampling.h"
 #include "latticeskin/anim/skinning.h"
@@ -17,6 +21,12 @@
 namespace latticeskin::bench {
 
 namespace {
+
+// Every figure is the median of many short batches (about a millisecond each): on a loaded
+// machine a long batch is rarely left alone for its whole length (100,000-frame batches of
+// sampling read three times slower under a load of 15 on two cores), while most short ones are.
+constexpr int kBatch = 2000;
+constexpr int kRepeats = 61;
 
 // A 60-joint tree (each joint's parent is a random earlier one) with a 2 s clip of 48 LINEAR
 // keys on every joint's translation, rotation and scale, like an exported character.
@@ -74,8 +84,8 @@ void measure_sampling(const anim::Model& model, Json& out) {
     const std::uint32_t joints = animated_joints(clip);
     anim::Pose pose = anim::make_rest_pose(model);
     anim::ClipCursor cursor(clip);
-    constexpr int frames = 100000;
-    constexpr int repeats = 7;
+    constexpr int frames = kBatch;
+    constexpr int repeats = kRepeats;
     const float dt = 1.0f / 60.0f;
 
     anim::SamplingJob job;
@@ -124,6 +134,133 @@ void measure_sampling(const anim::Model& model, Json& out) {
     out["sample_random_over_sequential"] = random_access / sequential;
     out["local_to_model_ns_per_joint"] =
         local_to_model / frames / model.skeleton.joint_count() * 1e9;
+}
+
+// A normal layer and an additive one (weight 0.5, so the delta is slerped) over the whole
+// skeleton: the cost of a blend with an additive layer, per skeleton joint.
+void measure_additive_blend(const anim::Model& model, Json& out) {
+    const anim::AnimationClip& clip = model.clips[0];
+    anim::Pose base = anim::make_rest_pose(model);
+    anim::Pose pose = base;
+    anim::Pose reference = base;
+    anim::Pose blended = base;
+    const anim::Pose rest = base;
+    const float times[] = {0.3f * clip.duration, 0.7f * clip.duration, 0.0f};
+    anim::Pose* targets[] = {&base, &pose, &reference};
+    for (int i = 0; i < 3; ++i) {
+        anim::SamplingJob sample;
+        sample.clip = &clip;
+        sample.time = times[i];
+        sample.locals = targets[i]->locals;
+        sample.morph_weights = targets[i]->morph_weights;
+        (void)sample.run();
+    }
+    const anim::BlendLayer layers[] = {{base.locals, base.morph_weights, 1.0f, {}}};
+    const anim::AdditiveLayer additive[] = {
+        {pose.locals, reference.locals, pose.morph_weights, reference.morph_weights, 0.5f, {}}};
+    anim::BlendingJob job;
+    job.layers = layers;
+    job.additive_layers = additive;
+    job.rest = rest.locals;
+    job.rest_morph_weights = rest.morph_weights;
+    job.locals = blended.locals;
+    job.morph_weights = blended.morph_weights;
+    if (!job.validate().ok()) {
+        out["additive_blend_skipped"] = "blending job does not validate";
+        return;
+    }
+    constexpr int frames = kBatch;
+    const double seconds = median_seconds(kRepeats, [&] {
+        for (int f = 0; f < frames; ++f)
+            (void)job.run();
+        do_not_optimize(blended.locals[0]);
+    });
+    out["additive_blend_ns_per_joint"] = seconds / frames / model.skeleton.joint_count() * 1e9;
+}
+
+// Two-bone IK on a three-joint chain (CesiumMan's left leg; in a generated skeleton, the first
+// joint with a parent and a grandparent), the target moving each run: ns per solve (the job
+// alone; local-to-model after it is local_to_model_ns_per_joint).
+void measure_two_bone_ik(const anim::Model& model, Json& out) {
+    const anim::Skeleton& skeleton = model.skeleton;
+    std::uint32_t end = 0;
+    if (const std::optional<std::uint32_t> foot = skeleton.find("leg_joint_L_3")) {
+        end = *foot;
+    } else {
+        while (
+            end < skeleton.joint_count() &&
+            (skeleton.parents[end] < 0 || skeleton.parents[std::size_t(skeleton.parents[end])] < 0))
+            ++end;
+    }
+    if (end == skeleton.joint_count()) {
+        out["two_bone_ik_skipped"] = "no chain of three joints";
+        return;
+    }
+    const auto mid = std::uint32_t(skeleton.parents[end]);
+    const auto start = std::uint32_t(skeleton.parents[mid]);
+    std::vector<anim::Transform> locals = skeleton.rest;
+    std::vector<glm::mat4> matrices(skeleton.joint_count());
+    (void)anim::LocalToModelJob{skeleton.parents, locals, matrices, 0}.run();
+    const glm::vec3 reach_from(matrices[start][3]);
+    const glm::vec3 reach_to(matrices[end][3]);
+    anim::TwoBoneIkJob ik;
+    ik.parents = skeleton.parents;
+    ik.model = matrices;
+    ik.locals = locals;
+    ik.start_joint = start;
+    ik.mid_joint = mid;
+    ik.end_joint = end;
+    ik.pole = {0, 0, 1};
+    ik.soft = 0.95f;
+    if (!ik.validate().ok()) {
+        out["two_bone_ik_skipped"] = "IK job does not validate";
+        return;
+    }
+    constexpr int runs = kBatch;
+    const double seconds = median_seconds(kRepeats, [&] {
+        for (int r = 0; r < runs; ++r) {
+            const float phase = float(r & 1023) / 1024.0f;
+            ik.target = reach_from + (0.6f + 0.5f * phase) * (reach_to - reach_from) +
+                        glm::vec3(0.0f, 0.05f * phase, 0.0f);
+            (void)ik.run();
+            locals[start] = skeleton.rest[start];
+            locals[mid] = skeleton.rest[mid];
+        }
+        do_not_optimize(locals[mid]);
+    });
+    out["two_bone_ik_ns"] = seconds / runs * 1e9;
+}
+
+// Four layers of the first clip, with eight markers on it, advanced at 60 Hz (some updates
+// cross markers, every one searches them): ns per layer per update.
+void measure_events(const anim::Model& source, Json& out) {
+    auto model = std::make_shared<anim::Model>(source);
+    anim::AnimationClip& clip = model->clips[0];
+    clip.markers.clear();
+    for (int m = 0; m < 8; ++m)
+        clip.add_marker(clip.duration * float(m) / 8.0f, "marker" + std::to_string(m));
+    constexpr std::uint32_t layers = 4;
+    anim::Animator animator(model, layers);
+    for (std::uint32_t l = 0; l < layers; ++l) {
+        const anim::ClipLayer layer{0, 0.1f * float(l), 1.0f + 0.25f * float(l),
+                                    l % 2 == 0 ? anim::WrapMode::loop : anim::WrapMode::ping_pong,
+                                    1.0f};
+        if (!animator.add_layer(layer).ok()) {
+            out["events_skipped"] = "cannot add the layers";
+            return;
+        }
+    }
+    constexpr int updates = kBatch;
+    std::size_t events = 0;
+    const double seconds = median_seconds(kRepeats, [&] {
+        events = 0;
+        for (int u = 0; u < updates; ++u) {
+            (void)animator.advance(1.0f / 60.0f);
+            events += animator.events().size();
+        }
+    });
+    out["events_ns_per_layer"] = seconds / updates / layers * 1e9;
+    out["events_per_update"] = double(events) / updates;
 }
 
 void measure_skinning(Json& out) {
@@ -209,6 +346,10 @@ void run_anim_suite(Json& out) {
     }
     measure_sampling(*model, out);
     out["sample_over_target_20ns"] = out["sample_ns_per_joint"].get<double>() / 20.0;
+    out["sample_over_target_10ns"] = out["sample_ns_per_joint"].get<double>() / 10.0;
+    measure_additive_blend(*model, out);
+    measure_two_bone_ik(*model, out);
+    measure_events(*model, out);
     measure_skinning(out);
 }
 

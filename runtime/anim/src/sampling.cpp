@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "affine.h"
 #include "track_value.h"
 
 namespace latticeskin::anim {
@@ -35,16 +36,17 @@ namespace {
 // D. Eberly, "A Fast and Accurate Algorithm for Computing SLERP" (2011): the slerp
 // coefficients sin((1-t) theta)/sin(theta) and sin(t theta)/sin(theta) as truncated series in
 // cos(theta) - 1, u_i = 1/(i(2i+1)), v_i = i/(2i+1). The series converges faster the closer the
-// keys, so the number of terms follows the smallest cosine (measured in double against the
-// trigonometric coefficients over t in [0, 1]):
+// keys, so the number of terms follows the smallest cosine of the four slerps computed together
+// (measured in double against the trigonometric coefficients over t in [0, 1]):
 //   cosine >= 0.9 (keys up to 51 degrees apart): 4 terms, within 4e-8;
 //   cosine >= 0.7 (up to 91 degrees): 8 terms, within 4e-9;
 //   otherwise 16 terms with the last scaled by 1 + mu, mu = 0.92 (fitted here): within 1.3e-7
 //   in float over the whole range (eight terms, as in the paper, drift to 2e-5 as the keys
 //   approach 180 degrees apart).
-// Keys of a sampled animation are close, so the short series is the usual one. `cosine` is
-// |a.b| (rounding may push it a few ulps past 1, which the series tolerates); the caller applies
-// the sign to b. Inline and branch-free, so that the batch loop vectorises.
+// Keys of a sampled animation are close, so the short series is the usual one. The cosine is
+// |a.b| (rounding may push it a few ulps past 1, which the series tolerates) and b takes the
+// sign of a.b (the shorter arc). Four slerps at once in SSE registers: no trigonometry, and no
+// branch but the choice of series.
 constexpr float kFourTermsFrom = 0.9f;
 constexpr float kEightTermsFrom = 0.7f;
 constexpr float kSixteenthTermScale = 1.92f;
@@ -58,59 +60,77 @@ constexpr float slerp_v(int i) {
     return (kTerms == 16 && i == 16 ? kSixteenthTermScale : 1.0f) * float(i) / float(2 * i + 1);
 }
 
+using detail::multiply_add;
+
+// Four quaternions, component by component.
+struct Quat4 {
+    __m128 x, y, z, w;
+};
+
+inline Quat4 load_transposed(const float* q0, const float* q1, const float* q2, const float* q3) {
+    __m128 r0 = _mm_loadu_ps(q0), r1 = _mm_loadu_ps(q1), r2 = _mm_loadu_ps(q2);
+    __m128 r3 = _mm_loadu_ps(q3);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    return {r0, r1, r2, r3};
+}
+
+// The four results, one quaternion each, to x, y, z, w memory.
+inline void store_transposed(Quat4 q, float* q0, float* q1, float* q2, float* q3) {
+    _MM_TRANSPOSE4_PS(q.x, q.y, q.z, q.w);
+    _mm_storeu_ps(q0, q.x);
+    _mm_storeu_ps(q1, q.y);
+    _mm_storeu_ps(q2, q.z);
+    _mm_storeu_ps(q3, q.w);
+}
+
 template <int kTerms>
-inline void slerp_coefficients(float cosine, float t, float& coefficient_a, float& coefficient_b) {
-    const float x_minus_1 = cosine - 1.0f;
-    const float d = 1.0f - t;
-    const float t2 = t * t;
-    const float d2 = d * d;
-    float series_t = 1.0f;
-    float series_d = 1.0f;
+inline Quat4 slerp4(const Quat4& a, const Quat4& b, __m128 cosine, __m128 t) {
+    const __m128 one = _mm_set1_ps(1.0f);
+    const __m128 x_minus_1 = _mm_sub_ps(cosine, one);
+    const __m128 d = _mm_sub_ps(one, t);
+    const __m128 t2 = _mm_mul_ps(t, t);
+    const __m128 d2 = _mm_mul_ps(d, d);
+    __m128 series_t = one;
+    __m128 series_d = one;
 #pragma GCC unroll 16
     for (int i = kTerms; i >= 1; --i) {
-        series_t = 1.0f + (slerp_u<kTerms>(i) * t2 - slerp_v<kTerms>(i)) * x_minus_1 * series_t;
-        series_d = 1.0f + (slerp_u<kTerms>(i) * d2 - slerp_v<kTerms>(i)) * x_minus_1 * series_d;
+        const __m128 u = _mm_set1_ps(slerp_u<kTerms>(i));
+        const __m128 v = _mm_set1_ps(slerp_v<kTerms>(i));
+        const __m128 term_t = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(u, t2), v), x_minus_1);
+        const __m128 term_d = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(u, d2), v), x_minus_1);
+        series_t = multiply_add(term_t, series_t, one);
+        series_d = multiply_add(term_d, series_d, one);
     }
-    coefficient_a = d * series_d;
-    coefficient_b = t * series_t;
+    const __m128 ca = _mm_mul_ps(d, series_d);
+    const __m128 cb = _mm_mul_ps(t, series_t);
+    return {multiply_add(ca, a.x, _mm_mul_ps(cb, b.x)), multiply_add(ca, a.y, _mm_mul_ps(cb, b.y)),
+            multiply_add(ca, a.z, _mm_mul_ps(cb, b.z)), multiply_add(ca, a.w, _mm_mul_ps(cb, b.w))};
 }
 
-// Slerps n quaternions in structure-of-arrays form in place (a becomes the result), each by its
-// t, with the series the smallest cosine needs.
-template <int kTerms>
-void slerp_batch(std::size_t n, float* ax, float* ay, float* az, float* aw, const float* bx,
-                 const float* by, const float* bz, const float* bw, const float* t) {
-    for (std::size_t i = 0; i < n; ++i) {
-        const float dot = ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i] + aw[i] * bw[i];
-        float ca;
-        float cb;
-        slerp_coefficients<kTerms>(std::abs(dot), t[i], ca, cb);
-        cb = dot < 0.0f ? -cb : cb;
-        ax[i] = ca * ax[i] + cb * bx[i];
-        ay[i] = ca * ay[i] + cb * by[i];
-        az[i] = ca * az[i] + cb * bz[i];
-        aw[i] = ca * aw[i] + cb * bw[i];
-    }
-}
-
-void slerp_batch(std::size_t n, float* ax, float* ay, float* az, float* aw, const float* bx,
-                 const float* by, const float* bz, const float* bw, const float* t) {
-    float smallest = 1.0f;
-    for (std::size_t i = 0; i < n; ++i) {
-        smallest = std::min(
-            smallest, std::abs(ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i] + aw[i] * bw[i]));
-    }
-    if (smallest >= kFourTermsFrom) return slerp_batch<4>(n, ax, ay, az, aw, bx, by, bz, bw, t);
-    if (smallest >= kEightTermsFrom) return slerp_batch<8>(n, ax, ay, az, aw, bx, by, bz, bw, t);
-    slerp_batch<16>(n, ax, ay, az, aw, bx, by, bz, bw, t);
+// Four slerps from a to b by t, along the shorter arcs.
+inline Quat4 slerp4(const Quat4& a, Quat4 b, __m128 t) {
+    const __m128 dot = multiply_add(
+        a.x, b.x, multiply_add(a.y, b.y, multiply_add(a.z, b.z, _mm_mul_ps(a.w, b.w))));
+    const __m128 sign = _mm_and_ps(dot, _mm_set1_ps(-0.0f));
+    b = {_mm_xor_ps(b.x, sign), _mm_xor_ps(b.y, sign), _mm_xor_ps(b.z, sign),
+         _mm_xor_ps(b.w, sign)};
+    const __m128 cosine = _mm_xor_ps(dot, sign);
+    __m128 smallest = _mm_min_ps(cosine, _mm_movehl_ps(cosine, cosine));
+    smallest = _mm_min_ss(smallest, _mm_shuffle_ps(smallest, smallest, 1));
+    const float least = _mm_cvtss_f32(smallest);
+    if (least >= kFourTermsFrom) return slerp4<4>(a, b, cosine, t);
+    if (least >= kEightTermsFrom) return slerp4<8>(a, b, cosine, t);
+    return slerp4<16>(a, b, cosine, t);
 }
 
 }  // namespace
 
 glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float t) {
-    float ax = a.x, ay = a.y, az = a.z, aw = a.w;
-    slerp_batch(1, &ax, &ay, &az, &aw, &b.x, &b.y, &b.z, &b.w, &t);
-    return glm::quat(aw, ax, ay, az);
+    const Quat4 qa{_mm_set1_ps(a.x), _mm_set1_ps(a.y), _mm_set1_ps(a.z), _mm_set1_ps(a.w)};
+    const Quat4 qb{_mm_set1_ps(b.x), _mm_set1_ps(b.y), _mm_set1_ps(b.z), _mm_set1_ps(b.w)};
+    const Quat4 q = slerp4(qa, qb, _mm_set1_ps(t));
+    return glm::quat(_mm_cvtss_f32(q.w), _mm_cvtss_f32(q.x), _mm_cvtss_f32(q.y),
+                     _mm_cvtss_f32(q.z));
 }
 
 namespace {
@@ -180,9 +200,8 @@ inline Segment segment_of(const float* times, std::uint32_t count, float time,
     return segment;
 }
 
-// The segments of a clip's key groups at one time, each found when first asked for: the refs of
-// one kind come in track order, so groups come in runs and one is looked up per run. Held by
-// value in the loops below (a pose store could alias a member and force reloads).
+// The segments of a clip's key groups at one time, each looked up when a run of tracks on it
+// starts (the refs of one kind come in track order, so each key group's refs are one run).
 class Segments {
 public:
     Segments(const AnimationClip& clip, float time, std::uint32_t* cursor)
@@ -200,66 +219,71 @@ private:
     std::uint32_t* cursor_;
 };
 
-// The current run's segment, as the offsets the loops index with: key * width and next * width.
-template <std::uint32_t kWidth>
-struct RunSegment {
-    std::uint32_t group = ~0u;
-    std::size_t key = 0;
-    std::size_t next = 0;
-    float s = 0.0f;
-
-    void update(const Segments& segments, std::uint32_t ref_group) {
-        if (ref_group == group) return;
-        const Segment segment = segments.of(ref_group);
-        group = ref_group;
-        key = std::size_t(segment.key) * kWidth;
-        next = std::size_t(segment.next) * kWidth;
-        s = segment.s;
+// Calls run(first, end, segment) for each run of refs on one key group.
+template <class Run>
+void for_each_run(std::span<const TrackRef> refs, const Segments& segments, Run&& run) {
+    std::size_t first = 0;
+    while (first < refs.size()) {
+        const std::uint32_t group = refs[first].group;
+        std::size_t end = first + 1;
+        while (end < refs.size() && refs[end].group == group)
+            ++end;
+        run(first, end, segments.of(group));
+        first = end;
     }
-};
+}
+
+// x, y, z (w = 0) from three floats, and back, touching no fourth float.
+inline __m128 load3(const float* p) {
+    const __m128 xy = _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p)));
+    return _mm_movelh_ps(xy, _mm_load_ss(p + 2));
+}
+
+inline void store3(float* p, __m128 v) {
+    _mm_store_sd(reinterpret_cast<double*>(p), _mm_castps_pd(v));
+    _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+}
 
 // LINEAR vec3 tracks (translations or scales, by `field`) lerped straight into the pose.
 void sample_linear_vec3(const AnimationClip& clip, std::span<const TrackRef> refs,
                         const Segments& segments, glm::vec3 Transform::*field, Transform* locals) {
     const float* values = clip.values.data();
-    RunSegment<3> run;
-    for (const TrackRef& ref : refs) {
-        run.update(segments, ref.group);
-        const float* a = values + ref.first_value + run.key;
-        const float* b = a + run.next;
-        const float s = run.s;
-        glm::vec3& out = locals[ref.target].*field;
-        out.x = a[0] + s * (b[0] - a[0]);
-        out.y = a[1] + s * (b[1] - a[1]);
-        out.z = a[2] + s * (b[2] - a[2]);
-    }
+    for_each_run(refs, segments, [&](std::size_t first, std::size_t end, const Segment& segment) {
+        const std::size_t key = std::size_t(segment.key) * 3;
+        const std::size_t next = std::size_t(segment.next) * 3;
+        const __m128 s = _mm_set1_ps(segment.s);
+        for (std::size_t r = first; r < end; ++r) {
+            const float* a = values + refs[r].first_value + key;
+            const __m128 from = load3(a);
+            const __m128 to = load3(a + next);
+            store3(&(locals[refs[r].target].*field).x, multiply_add(s, _mm_sub_ps(to, from), from));
+        }
+    });
 }
 
-// LINEAR rotations, slerped in structure-of-arrays batches so that the compiler vectorises the
-// polynomial across tracks.
+// LINEAR rotations, four tracks at a time (a run's last block repeats its last track).
 void sample_linear_rotations(const AnimationClip& clip, std::span<const TrackRef> refs,
                              const Segments& segments, Transform* locals) {
-    constexpr std::size_t kBatch = 32;
     const float* values = clip.values.data();
-    float ax[kBatch], ay[kBatch], az[kBatch], aw[kBatch];
-    float bx[kBatch], by[kBatch], bz[kBatch], bw[kBatch];
-    float t[kBatch];
-    RunSegment<4> run;
-    for (std::size_t first = 0; first < refs.size(); first += kBatch) {
-        const std::size_t n = std::min(kBatch, refs.size() - first);
-        for (std::size_t i = 0; i < n; ++i) {
-            const TrackRef& ref = refs[first + i];
-            run.update(segments, ref.group);
-            const float* a = values + ref.first_value + run.key;
-            const float* b = a + run.next;
-            ax[i] = a[0], ay[i] = a[1], az[i] = a[2], aw[i] = a[3];
-            bx[i] = b[0], by[i] = b[1], bz[i] = b[2], bw[i] = b[3];
-            t[i] = run.s;
+    for_each_run(refs, segments, [&](std::size_t first, std::size_t end, const Segment& segment) {
+        const std::size_t key = std::size_t(segment.key) * 4;
+        const std::size_t next = std::size_t(segment.next) * 4;
+        const __m128 s = _mm_set1_ps(segment.s);
+        for (std::size_t r = first; r < end; r += 4) {
+            const TrackRef& r0 = refs[r];
+            const TrackRef& r1 = refs[std::min(r + 1, end - 1)];
+            const TrackRef& r2 = refs[std::min(r + 2, end - 1)];
+            const TrackRef& r3 = refs[std::min(r + 3, end - 1)];
+            const float* a0 = values + r0.first_value + key;
+            const float* a1 = values + r1.first_value + key;
+            const float* a2 = values + r2.first_value + key;
+            const float* a3 = values + r3.first_value + key;
+            const Quat4 q = slerp4(load_transposed(a0, a1, a2, a3),
+                                   load_transposed(a0 + next, a1 + next, a2 + next, a3 + next), s);
+            store_transposed(q, &locals[r0.target].rotation.x, &locals[r1.target].rotation.x,
+                             &locals[r2.target].rotation.x, &locals[r3.target].rotation.x);
         }
-        slerp_batch(n, ax, ay, az, aw, bx, by, bz, bw, t);
-        for (std::size_t i = 0; i < n; ++i)
-            locals[refs[first + i].target].rotation = glm::quat(aw[i], ax[i], ay[i], az[i]);
-    }
+    });
 }
 
 // One STEP, CUBICSPLINE or weights track of width `width` at `segment`, into out.
