@@ -1,3 +1,3 @@
 # The windowed viewer: GLFW and the system's libGL (never OSMesa in the same program).
-latticeskin_program(latticeskin-viewer INSTALL SOURCES main.cpp
+latticeskin_program(latticeskin-viewer INSTALL SOURCES main.cpp animation_controls.cpp overlay.cpp
     LIBS latticeskin_demo glfw OpenGL::GL)

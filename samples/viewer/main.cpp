@@ -1,9 +1,13 @@
 // latticeskin-viewer: a GLFW window on a scene (the same scenes and stage as the turntable).
 // Mouse: drag to orbit, wheel to zoom. Keys: space play/pause, left/right step one frame
-// (pauses), tab next animation, C cage, W wireframe, S screenshot, Esc quit.
+// (pauses), tab next animation, C cage, W wireframe, S screenshot, Esc quit; on a character
+// (animation_controls.h): N cross-fade to the next clip, A additive layer on/off, L look-at
+// following the mouse; H hides the overlay (overlay.h: clips, times, weights, frame rate,
+// triangles, the keys).
 // --frames N --screenshot FILE renders N frames (1/30 s apart), writes the last and exits: for
-// CI under xvfb-run.
+// CI under xvfb-run; --press KEYS presses keys on the first frame (e.g. NAL).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,11 +15,15 @@
 #include <optional>
 #include <string>
 
+#include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/image.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/functions.h>
 #include <latticeskin/gl/renderer.h>
+
+#include "animation_controls.h"
+#include "overlay.h"
 
 // After glcorearb.h (functions.h): GLFW includes no GL header of its own.
 #define GLFW_INCLUDE_NONE
@@ -29,9 +37,11 @@ constexpr const char* kUsage =
     "usage: latticeskin-viewer [MODEL.gltf|.glb] [--anim NAME|INDEX]\n"
     "                          [--controller rbf-bend|jiggle] [--size WxH (960x720)]\n"
     "                          [--ffd-path uniform|texture|buffer]\n"
-    "                          [--frames N --screenshot FILE]\n"
+    "                          [--frames N --screenshot FILE] [--press KEYS]\n"
     "Mouse: drag to orbit, wheel to zoom. Keys: space play/pause, left/right step, tab next\n"
-    "animation, C cage, W wireframe, S screenshot, Esc quit.\n";
+    "animation, N cross-fade to the next clip, A additive layer on/off, L look-at following\n"
+    "the mouse, C cage, W wireframe, S screenshot, H overlay on/off, Esc quit. --press KEYS\n"
+    "presses those keys (letters) on the first frame.\n";
 
 constexpr double kStep = 1.0 / 30.0;  // seconds per stepped (or scripted) frame
 
@@ -42,6 +52,7 @@ struct Options {
     std::optional<gl::FfdPath> ffd_path;
     int frames = 0;  // > 0: scripted run
     std::optional<std::filesystem::path> screenshot;
+    std::string press;  // keys pressed on the first frame
 };
 
 int usage_error(const std::string& message) {
@@ -73,7 +84,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             return 0;
         }
         if (arg == "--anim" || arg == "--controller" || arg == "--size" || arg == "--frames" ||
-            arg == "--screenshot" || arg == "--ffd-path") {
+            arg == "--screenshot" || arg == "--ffd-path" || arg == "--press") {
             if (i + 1 == argc) return usage_error(arg + " needs a value");
             const std::string v = argv[++i];
             if (arg == "--anim") {
@@ -100,6 +111,12 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                 options.frames = static_cast<int>(frames);
             } else if (arg == "--screenshot") {
                 options.screenshot = v;
+            } else if (arg == "--press") {
+                for (const char c : v) {
+                    if (!std::isalpha(static_cast<unsigned char>(c)))
+                        return usage_error("--press: '" + v + "' is not letters");
+                }
+                options.press = v;
             } else {
                 options.ffd_path = gl::parse_ffd_path(v);
                 if (!options.ffd_path)
@@ -128,6 +145,9 @@ struct ViewerState {
     bool animation_changed = false;
     bool dragging = false;
     double last_x = 0.0, last_y = 0.0;
+    viewer::AnimationControls* controls = nullptr;  // on a character scene
+    bool overlay = true;
+    std::optional<glm::dvec2> cursor;  // window coordinates, once the mouse moved
 };
 
 ViewerState& state_of(GLFWwindow* window) {
@@ -151,8 +171,11 @@ void on_key(GLFWwindow* window, int key, int, int action, int) {
         case GLFW_KEY_C: s.draw.cage = !s.draw.cage; break;
         case GLFW_KEY_W: s.draw.wireframe = !s.draw.wireframe; break;
         case GLFW_KEY_S: s.screenshot = true; break;
+        case GLFW_KEY_H: s.overlay = !s.overlay; break;
         case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window, GLFW_TRUE); break;
-        default: break;
+        default:
+            if (s.controls != nullptr) s.controls->on_key(key);
+            break;
     }
 }
 
@@ -165,6 +188,7 @@ void on_button(GLFWwindow* window, int button, int action, int) {
 
 void on_cursor(GLFWwindow* window, double x, double y) {
     ViewerState& s = state_of(window);
+    s.cursor = glm::dvec2(x, y);
     if (!s.dragging) return;
     s.orbit.yaw -= 0.01f * static_cast<float>(x - s.last_x);
     s.orbit.pitch =
@@ -195,8 +219,40 @@ Status save(const gl::GlFunctions& gl, GLFWwindow* window, const std::filesystem
 }
 
 std::string title(const demo::Scene& scene, const ViewerState& s) {
-    return "latticeskin-viewer: " + scene.animation_name(scene.animation()) +
-           (s.playing ? "" : " (paused)");
+    const std::string playing =
+        s.controls != nullptr ? s.controls->playing() : scene.animation_name(scene.animation());
+    return "latticeskin-viewer: " + playing + (s.playing ? "" : " (paused)");
+}
+
+// What the overlay shows: frame rate, the scene's triangles and the animation at the top, the
+// keys at the bottom.
+std::vector<viewer::Overlay::Line> overlay_lines(const demo::Scene& scene, const ViewerState& s,
+                                                 double fps) {
+    const glm::vec4 dim(0.6f, 0.65f, 0.7f, 1.0f);
+    std::vector<viewer::Overlay::Line> lines;
+    const std::string description = scene.description();
+    lines.push_back({format("%s  %5.1f fps (%5.1f ms)  %s",
+                            description.substr(0, description.find(':')).c_str(), fps,
+                            fps > 0.0 ? 1000.0 / fps : 0.0, s.playing ? "playing" : "paused")});
+    const demo::SceneStats stats = scene.stats();
+    lines.push_back({format("triangles %u: lattice %u, blend %u, direct %u, cpu %u; vertices %u",
+                            stats.triangles(), stats.lattice_triangles, stats.blend_triangles,
+                            stats.direct_triangles, stats.reference_triangles, stats.vertices),
+                     dim});
+    if (s.controls != nullptr) s.controls->describe(lines);
+    return lines;
+}
+
+const std::vector<viewer::Overlay::Line>& key_lines() {
+    const glm::vec4 dim(0.6f, 0.65f, 0.7f, 1.0f);
+    static const std::vector<viewer::Overlay::Line> lines = {
+        {"space play  left/right step  tab next clip  n cross-fade  a additive", dim},
+        {"l look-at (mouse)  c cage  w wireframe  s screenshot  h overlay  esc quit", dim}};
+    return lines;
+}
+
+int key_of(char c) {
+    return GLFW_KEY_A + (std::toupper(static_cast<unsigned char>(c)) - 'A');
 }
 
 }  // namespace
@@ -235,8 +291,15 @@ int main(int argc, char** argv) {
     std::printf("scene: %s\nGL: %s; FFD path: %s\n", scene.description().c_str(),
                 renderer->gl_description().c_str(), gl::to_string(renderer->ffd_path()));
 
+    Result<viewer::Overlay> overlay = viewer::Overlay::create(renderer->gl());
+    if (!overlay) return fail(overlay.status().message());
+    std::unique_ptr<viewer::AnimationControls> controls;
+    if (auto* character = dynamic_cast<demo::CharacterScene*>(&scene))
+        controls = std::make_unique<viewer::AnimationControls>(*character);
+
     ViewerState s;
     s.scene = &scene;
+    s.controls = controls.get();
     glfwSetWindowUserPointer(glfw.window, &s);
     glfwSetKeyCallback(glfw.window, on_key);
     glfwSetMouseButtonCallback(glfw.window, on_button);
@@ -246,11 +309,17 @@ int main(int argc, char** argv) {
 
     const gl::GlFunctions& gl = renderer->gl();
     double last = glfwGetTime();
+    double fps = 0.0;
     int screenshots = 0;
     for (int frame = 0; !glfwWindowShouldClose(glfw.window); ++frame) {
         glfwPollEvents();
+        if (frame == 0) {
+            for (const char c : options.press)
+                on_key(glfw.window, key_of(c), 0, GLFW_PRESS, 0);
+        }
         const double now = glfwGetTime();
         double dt = options.frames > 0 ? kStep : std::min(now - last, 0.1);
+        if (now > last) fps = fps == 0.0 ? 1.0 / (now - last) : 0.9 * fps + 0.1 / (now - last);
         last = now;
         if (s.animation_changed) {
             s.animation_changed = false;
@@ -261,19 +330,42 @@ int main(int argc, char** argv) {
             if (!framing) return fail(framing.status().message());
             s.time = 0.0;
             dt = 0.0;
+            if (controls) controls->restart();
             glfwSetWindowTitle(glfw.window, title(scene, s).c_str());
         }
         if (!s.playing) dt = 0.0;
         s.time = std::max(0.0, s.time + dt + s.step);
-        // A step backwards gives controllers no time (a mass-spring does not run backwards).
-        Status status = scene.update(s.time, std::max(0.0, dt + s.step));
-        s.step = 0.0;
         int width = 0, height = 0;
         glfwGetFramebufferSize(glfw.window, &width, &height);
+        const float aspect = height > 0 ? static_cast<float>(width) / height : 1.0f;
+        // A step backwards gives controllers no time (a mass-spring does not run backwards); a
+        // character plays on its animator's clock, so that fades and events play out.
+        Status status;
+        if (controls) {
+            int window_width = 0, window_height = 0;
+            glfwGetWindowSize(glfw.window, &window_width, &window_height);
+            glm::vec2 cursor(0.0f);  // the middle of the view until the mouse moves
+            if (s.cursor && window_width > 0 && window_height > 0) {
+                cursor = glm::vec2(float(2.0 * s.cursor->x / window_width - 1.0),
+                                   float(1.0 - 2.0 * s.cursor->y / window_height));
+            }
+            controls->aim_at(demo::orbit_camera(*framing, s.orbit, aspect), cursor);
+            status = controls->advance(dt + s.step);
+        } else {
+            status = scene.update(s.time, std::max(0.0, dt + s.step));
+        }
+        s.step = 0.0;
         gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
         gl.Viewport(0, 0, width, height);
-        const float aspect = height > 0 ? static_cast<float>(width) / height : 1.0f;
         if (status) status = stage->draw(*renderer, scene, *framing, s.orbit, aspect, s.draw);
+        if (status && s.overlay) {
+            status = overlay->draw(overlay_lines(scene, s, fps), viewer::Overlay::Corner::top_left,
+                                   width, height);
+            if (status) {
+                status =
+                    overlay->draw(key_lines(), viewer::Overlay::Corner::bottom_left, width, height);
+            }
+        }
         if (!status) return fail(status.message());
         if (options.frames > 0 && frame + 1 == options.frames) {
             gl.Finish();

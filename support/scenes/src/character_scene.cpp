@@ -264,6 +264,11 @@ Status CharacterScene::update(double time, double dt) {
     return upload();
 }
 
+Status CharacterScene::advance(double dt) {
+    LATTICESKIN_RETURN_IF_ERROR(instance_.update(static_cast<float>(dt)));
+    return upload();
+}
+
 void CharacterScene::reset() {
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl)
         instance_.controllers(sl).reset();

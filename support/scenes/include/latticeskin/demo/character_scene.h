@@ -62,6 +62,9 @@ public:
     Status select_animation(std::uint32_t animation) override;
     double duration() const override;
     Status update(double time, double dt) override;
+    // Advances the instance's own playback by dt >= 0 seconds (layers, fades and events as the
+    // animator plays them, rather than update()'s seek of every layer), then uploads.
+    Status advance(double dt);
     void reset() override;
     lattice::AabbF bounds() override;
     SceneStats stats() const override;
