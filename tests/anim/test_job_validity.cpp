@@ -158,15 +158,16 @@ TEST_CASE("job validity: BlendingJob") {
          {"additive reference joints", [&](BlendingJob&) { additive[0].reference = two; }},
          {"additive morph weights",
           [&](BlendingJob&) { additive[0].reference_morph_weights = no_weights; }},
-         {"additive mask size", [&](BlendingJob&) { additive[0].joint_weights = short_mask; }}},
+         {"additive mask size", [&](BlendingJob&) { additive[0].joint_weights = short_mask; }},
+         {"weight NaN", [&](BlendingJob&) { layers[0].weight = kNaN; }},
+         {"weight negative", [&](BlendingJob&) { layers[0].weight = -1.0f; }},
+         {"additive weight above 1", [&](BlendingJob&) { additive[0].weight = 1.5f; }},
+         {"additive weight NaN", [&](BlendingJob&) { additive[0].weight = kNaN; }}},
         true);
     check_cases<BlendingJob>(
         valid, snapshot,
-        {{"weight NaN", [&](BlendingJob&) { layers[0].weight = kNaN; }},
-         {"weight negative", [&](BlendingJob&) { layers[0].weight = -1.0f; }},
-         {"mask above 1", [&](BlendingJob&) { layers[0].joint_weights = bad_mask; }},
+        {{"mask above 1", [&](BlendingJob&) { layers[0].joint_weights = bad_mask; }},
          {"mask NaN", [&](BlendingJob&) { layers[0].joint_weights = nan_mask; }},
-         {"additive weight above 1", [&](BlendingJob&) { additive[0].weight = 1.5f; }},
          {"additive reference scale zero",
           [&](BlendingJob&) { additive[0].reference = zero_scale; }},
          {"output is a layer's input", [&](BlendingJob& j) { layers[0].locals = j.locals; }}},
@@ -326,6 +327,32 @@ TEST_CASE("job validity: SkinningJob, its portable path too") {
     check_cases<SkinningJob>(
         valid, snapshot,
         {{"joint index past the matrices", [&](SkinningJob& j) { j.joints = past; }}}, false);
+}
+
+TEST_CASE("job validity: SkinningMatricesJob") {
+    Skin skin;
+    skin.joints = {1, 0};
+    skin.inverse_bind_matrices = {glm::mat4(1.0f), glm::mat4(1.0f)};
+    Skin short_binds = skin;
+    short_binds.inverse_bind_matrices.pop_back();
+    Skin past = skin;
+    past.joints[1] = 2;
+    const std::vector<glm::mat4> model(2, glm::mat4(2.0f));
+    std::vector<glm::mat4> out(2, glm::mat4(42.0f));
+    const auto valid = [&] { return SkinningMatricesJob{&skin, model, out}; };
+    const auto snapshot = [&] {
+        std::vector<float> all;
+        for (const glm::mat4& m : out)
+            all.push_back(m[0][0]);
+        return all;
+    };
+    check_cases<SkinningMatricesJob>(
+        valid, snapshot,
+        {{"no skin", [](SkinningMatricesJob& j) { j.skin = nullptr; }},
+         {"outputs", [&](SkinningMatricesJob& j) { j.out = std::span(out).first(1); }},
+         {"inverse binds", [&](SkinningMatricesJob& j) { j.skin = &short_binds; }},
+         {"joint past the model", [&](SkinningMatricesJob& j) { j.skin = &past; }}},
+        true);
 }
 
 TEST_CASE("job validity: MorphJob") {

@@ -115,9 +115,14 @@ TEST_CASE("playback: loop wraps, speed scales, negative speed plays backwards") 
     CHECK(animator.layers()[0].time == 1.5f);
     CHECK(std::abs(x_of(animator, *model) - 1.5f) < 1e-6f);
     CHECK(count_events(animator, EventType::looped) == 1);
-    CHECK(wrap_time(-0.5f, 2.0f, WrapMode::clamp) == 0.0f);
-    CHECK(wrap_time(5.0f, 2.0f, WrapMode::ping_pong) == 1.0f);
-    CHECK(wrap_time(5.0f, 0.0f, WrapMode::loop) == 0.0f);
+    // Seeks: clamped, reflected (3 s of a 2 s ping-pong is 1 s into the way back), wrapped.
+    REQUIRE(animator.play(3, WrapMode::clamp, 1.0f, -0.5f).ok());
+    CHECK(animator.layers()[0].time == 0.0f);
+    REQUIRE(animator.play(3, WrapMode::ping_pong, 1.0f, 3.0f).ok());
+    CHECK(animator.layers()[0].time == 1.0f);
+    CHECK(animator.layers()[0].reversed);
+    REQUIRE(animator.play(3, WrapMode::loop, 1.0f, 5.0f).ok());
+    CHECK(animator.layers()[0].time == 1.0f);
     CHECK(animator.play(9).message() == "clip 9 out of range (the model has 4)");
 }
 

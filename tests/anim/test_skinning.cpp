@@ -167,7 +167,9 @@ TEST_CASE("skinning matrices are the joints' model matrices times their inverse 
     const glm::mat4 model[] = {glm::mat4(1.0f),
                                bind * glm::mat4_cast(glm::angleAxis(1.0f, glm::vec3(0, 0, 1)))};
     glm::mat4 out[2];
-    compute_skinning_matrices(skin, model, out);
+    const SkinningMatricesJob job{&skin, model, out};
+    REQUIRE(job.validate().ok());
+    REQUIRE(job.run());
     const glm::mat4 expected = model[1] * glm::inverse(bind);
     for (int c = 0; c < 4; ++c) {
         for (int r = 0; r < 4; ++r)

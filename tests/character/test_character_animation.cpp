@@ -11,6 +11,8 @@
 #include <latticeskin/control/skeletal.h>
 #include <latticeskin/procedural/creature.h>
 
+#include "allocation_counter.h"
+
 using namespace latticeskin;
 
 namespace {
@@ -184,4 +186,37 @@ TEST_CASE("character animation: a refused update changes neither time nor contro
     REQUIRE(animator.events().size() == 1);
     CHECK(animator.events()[0].type == anim::EventType::marker);
     CHECK(asset->model().clips[0].markers[animator.events()[0].marker].name == "half");
+}
+
+TEST_CASE("character animation: a frame allocates nothing with IK, events and layers at work") {
+    const auto asset = asset_of(arm_model());
+    character::CharacterInstance instance(asset);
+    Reach hook;
+    instance.animation().set_pose_hook(&hook);
+    anim::Animator& animator = instance.animation().animator();
+    REQUIRE(animator.play(0).ok());
+    REQUIRE(animator.enable_root_motion(0).ok());
+    const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
+    std::vector<glm::vec3> positions(primitive.vertex_count()), normals(positions.size());
+    REQUIRE(instance.update(0.02f).ok());
+    const long before = test::allocation_count();
+    std::size_t events = 0;
+    for (int frame = 0; frame < 120; ++frame) {
+        if (frame == 20) REQUIRE(animator.cross_fade(0, 0.3f, anim::WrapMode::ping_pong).ok());
+        if (frame == 40) {
+            REQUIRE(animator
+                        .add_layer(
+                            {0, 0.25f, 1.5f, anim::WrapMode::loop, 0.5f, anim::LayerMode::additive},
+                            0.2f)
+                        .ok());
+        }
+        hook.target.y = 1.1f + 0.002f * float(frame);
+        REQUIRE(instance.update(1.0f / 30.0f).ok());
+        events += animator.events().size();
+        REQUIRE(instance.deform(0, 0, positions, normals).ok());
+        (void)instance.bounds();
+    }
+    CHECK(test::allocation_count() == before);
+    CHECK(events >= 4);
+    CHECK(hook.ran);
 }

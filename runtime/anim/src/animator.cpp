@@ -71,12 +71,6 @@ const char* to_string(EventType type) {
     return "unknown";
 }
 
-float wrap_time(float time, float duration, WrapMode wrap) {
-    if (!std::isfinite(time)) return 0.0f;
-    bool reversed = false;
-    return place(time, duration, wrap, reversed);
-}
-
 // Planar frames: a heading h about +y maps (x, z) to (x cos h + z sin h, -x sin h + z cos h).
 namespace {
 
@@ -411,7 +405,7 @@ Status Animator::set_additive_reference(LayerHandle handle, std::uint32_t clip, 
     if (!std::isfinite(time))
         return invalid_argument(format("set_additive_reference: time %g", double(time)));
     sample_reference(slot_of(*state), clip,
-                     wrap_time(time, model_->clips[clip].duration, WrapMode::clamp));
+                     std::clamp(time, 0.0f, std::max(model_->clips[clip].duration, 0.0f)));
     return {};
 }
 

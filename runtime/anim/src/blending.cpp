@@ -24,13 +24,15 @@ bool finite(const glm::vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-bool sizes_agree(const BlendingJob& job) {
+// Sizes and weights: what run() checks (O(layers)); masks are validate()'s.
+bool inputs_agree(const BlendingJob& job) {
     const std::size_t joints = job.rest.size();
     const std::size_t weights = job.rest_morph_weights.size();
     if (job.locals.size() != joints || job.morph_weights.size() != weights) return false;
     for (const BlendLayer& layer : job.layers) {
         if (layer.locals.size() != joints || layer.morph_weights.size() != weights ||
-            (!layer.joint_weights.empty() && layer.joint_weights.size() != joints)) {
+            (!layer.joint_weights.empty() && layer.joint_weights.size() != joints) ||
+            !std::isfinite(layer.weight) || layer.weight < 0.0f) {
             return false;
         }
     }
@@ -38,7 +40,8 @@ bool sizes_agree(const BlendingJob& job) {
         if (layer.locals.size() != joints || layer.reference.size() != joints ||
             layer.morph_weights.size() != weights ||
             layer.reference_morph_weights.size() != weights ||
-            (!layer.joint_weights.empty() && layer.joint_weights.size() != joints)) {
+            (!layer.joint_weights.empty() && layer.joint_weights.size() != joints) ||
+            !(layer.weight >= 0.0f && layer.weight <= 1.0f)) {
             return false;
         }
     }
@@ -216,7 +219,7 @@ Status BlendingJob::validate() const {
 }
 
 bool BlendingJob::run() const {
-    if (!sizes_agree(*this)) return false;
+    if (!inputs_agree(*this)) return false;
     for (std::size_t first = 0; first < rest.size(); first += kChunk)
         blend_chunk(*this, first, std::min(kChunk, rest.size() - first));
     blend_morph_weights(*this);

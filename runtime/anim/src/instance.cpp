@@ -68,10 +68,13 @@ void ModelInstance::update_model_matrices(std::uint32_t from) {
 void ModelInstance::update_skinning_matrices() {
     for (std::size_t s = 0; s < model_->skins.size(); ++s) {
         const Skin& skin = model_->skins[s];
-        compute_skinning_matrices(
-            skin, model_matrices_,
+        const SkinningMatricesJob job{
+            &skin, model_matrices_,
             std::span<glm::mat4>(skinning_matrices_.data() + first_skinning_matrix_[s],
-                                 skin.joint_count()));
+                                 skin.joint_count())};
+        const bool computed = job.run();  // the model passed Model::validate()
+        assert(computed);
+        (void)computed;
     }
 }
 

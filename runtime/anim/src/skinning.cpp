@@ -13,12 +13,39 @@
 
 namespace latticeskin::anim {
 
-void compute_skinning_matrices(const Skin& skin, std::span<const glm::mat4> model,
-                               std::span<glm::mat4> out) {
-    assert(out.size() == skin.joints.size());
-    for (std::size_t i = 0; i < skin.joints.size(); ++i) {
-        detail::affine_multiply(model[skin.joints[i]], skin.inverse_bind_matrices[i], out[i]);
+Status SkinningMatricesJob::validate() const {
+    if (skin == nullptr) return invalid_argument("skinning matrices job: no skin");
+    if (skin->inverse_bind_matrices.size() != skin->joints.size() ||
+        out.size() != skin->joints.size()) {
+        return invalid_argument(
+            format("skinning matrices job: %zu joints, %zu inverse bind "
+                   "matrices, %zu outputs",
+                   skin->joints.size(), skin->inverse_bind_matrices.size(), out.size()));
     }
+    for (std::size_t i = 0; i < skin->joints.size(); ++i) {
+        if (skin->joints[i] >= model.size()) {
+            return invalid_argument(
+                format("skinning matrices job: skin joint %zu is joint %u of "
+                       "%zu",
+                       i, skin->joints[i], model.size()));
+        }
+    }
+    return {};
+}
+
+bool SkinningMatricesJob::run() const {
+    if (skin == nullptr || skin->inverse_bind_matrices.size() != skin->joints.size() ||
+        out.size() != skin->joints.size()) {
+        return false;
+    }
+    const std::size_t count = skin->joints.size();
+    const std::uint32_t* joints = skin->joints.data();
+    for (std::size_t i = 0; i < count; ++i) {
+        if (joints[i] >= model.size()) return false;
+    }
+    for (std::size_t i = 0; i < count; ++i)
+        detail::affine_multiply(model[joints[i]], skin->inverse_bind_matrices[i], out[i]);
+    return true;
 }
 
 namespace {

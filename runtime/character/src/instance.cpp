@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 #include "latticeskin/anim/skinning.h"
 #include "latticeskin/character/character.h"
@@ -67,6 +68,10 @@ Status CharacterInstance::evaluate() {
 }
 
 Status CharacterInstance::update_from_matrices(float dt) {
+    if (!std::isfinite(dt) || dt < 0.0f) {
+        return invalid_argument(
+            format("update_from_matrices: dt %g is not finite and >= 0", double(dt)));
+    }
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
         const control::ControlFrame frame{
             dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};

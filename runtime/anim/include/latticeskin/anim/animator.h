@@ -55,10 +55,6 @@ enum class WrapMode : std::uint8_t {
 };
 const char* to_string(WrapMode wrap);
 
-// The clip time a seek to `time` lands on: loop wraps it into [0, duration), ping_pong
-// reflects it into [0, duration], once and clamp clamp it. 0 for a clip of duration 0.
-float wrap_time(float time, float duration, WrapMode wrap);
-
 enum class LayerMode : std::uint8_t {
     blend,     // mixed with the other blend layers by relative weight
     additive,  // its difference to a reference pose, added over the blend (blending.h)
@@ -73,7 +69,7 @@ struct LayerHandle {
 // What a layer plays: the description add_layer and set_layers take.
 struct ClipLayer {
     std::uint32_t clip = 0;
-    float time = 0.0f;   // where it starts; any finite time, placed by wrap_time
+    float time = 0.0f;   // where it starts; any finite time, placed as a seek places it
     float speed = 1.0f;  // clip seconds per second; negative plays backwards
     WrapMode wrap = WrapMode::loop;
     float weight = 1.0f;  // blend: >= 0 (relative); additive: within [0, 1]
@@ -163,7 +159,9 @@ public:
     // Moves the weight to `weight` linearly over `fade` seconds (at once for 0); cancels a
     // fade-out.
     Status set_weight(LayerHandle handle, float weight, float fade = 0.0f);
-    // Seeks the layer (wrap_time places `time`).
+    // Seeks the layer: a loop wraps `time` into [0, duration), a ping-pong reflects it into
+    // [0, duration] (and plays backwards if it lands in the return half), once and clamp clamp
+    // it; a clip of duration 0 stays at 0.
     Status set_time(LayerHandle handle, float time);
     Status set_wrap(LayerHandle handle, WrapMode wrap);
     // Per-joint weights in [0, 1] (one per skeleton joint) that scale the layer's weight, e.g.

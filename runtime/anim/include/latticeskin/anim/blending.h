@@ -50,7 +50,8 @@ struct BlendingJob {
     // Sizes agree with rest's, weights finite and >= 0, masks finite in [0, 1], reference
     // scales non-zero, no output aliasing an input. O(layers x joints).
     Status validate() const;
-    // False, writing nothing, unless every size agrees (O(layers) checks).
+    // False, writing nothing, unless every size agrees and every weight is in range (O(layers)
+    // checks; masks are trusted).
     bool run() const;
 };
 

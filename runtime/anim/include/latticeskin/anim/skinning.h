@@ -16,9 +16,19 @@
 namespace latticeskin::anim {
 
 // out[i] = model[skin.joints[i]] * skin.inverse_bind_matrices[i]: takes a rest-pose vertex in
-// the mesh's bind space to model space. `out` has skin.joint_count() entries.
-void compute_skinning_matrices(const Skin& skin, std::span<const glm::mat4> model,
-                               std::span<glm::mat4> out);
+// the mesh's bind space to model space.
+struct SkinningMatricesJob {
+    const Skin* skin = nullptr;
+    std::span<const glm::mat4> model;  // per skeleton joint (LocalToModelJob)
+    std::span<glm::mat4> out;          // skin->joint_count() entries
+
+    // The skin is set, has an inverse bind matrix per joint, its joints index `model`, and out
+    // has one entry per joint.
+    Status validate() const;
+    // False, writing nothing, unless all of that holds (O(joints) compares, next to a matrix
+    // product per joint).
+    bool run() const;
+};
 
 // positions = rest + sum_t weights[t] * targets[t].positions (normals likewise, renormalised).
 // Targets with a zero weight cost nothing.

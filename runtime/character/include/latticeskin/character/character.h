@@ -205,7 +205,7 @@ public:
     // The same without advancing time (controllers see dt = 0: a mass-spring takes no step).
     Status evaluate();
     // Runs the controller stacks on the current joint matrices (after editing the pose and
-    // calling animation().update_matrices()), then the refinement.
+    // calling animation().update_matrices()), then the refinement; dt as for update().
     Status update_from_matrices(float dt = 0.0f);
 
     // A skin lattice's controller stack: a SkeletalController at the bottom; push controllers
