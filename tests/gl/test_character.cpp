@@ -141,7 +141,10 @@ void check_report(const ParityReport& report, const std::string& what) {
             report.vertices[1], " direct, ", report.vertices[2], " blend (", report.refined,
             " refinement midpoints)");
     CHECK(report.position <= 1e-5);
-    CHECK(report.normal <= 1e-5);
+    // Normals come from the FFD Jacobian, whose conditioning at some refined vertices amplifies
+    // float rounding: CesiumMan reads up to 1.3e-5 at some clip times (t = 0.65), and moving its
+    // pose by 6e-8 moves the figure between 2e-6 and 1.2e-5. A formula error shows as 1e-2.
+    CHECK(report.normal <= 2e-5);
     CHECK(report.vertices[0] > 0);
 }
 
