@@ -276,6 +276,17 @@ TEST_CASE("playback: past the layer limit a call fails with the limit and drops 
     // Once the fade is over, a layer is free again.
     REQUIRE(animator.advance(0.5f).ok());
     CHECK(animator.cross_fade(2, 1.0f).ok());
+
+    // An immediate cross-fade frees the blend layers first; with additive layers only, there is
+    // no room.
+    Animator one(model, 1);
+    REQUIRE(one.add_layer({3, 0.0f, 1.0f, WrapMode::loop, 0.5f, LayerMode::additive}).ok());
+    const Snapshot additive_only(one, *model);
+    CHECK_FALSE(one.cross_fade(0, 0.0f).ok());
+    CHECK(additive_only.unchanged(one, *model));
+    REQUIRE(one.play(0).ok());
+    CHECK(one.cross_fade(1, 0.0f).ok());
+    CHECK(one.layers()[0].clip == 1);
 }
 
 TEST_CASE("playback: an additive layer adds its clip's change since its first frame") {

@@ -229,18 +229,22 @@ Status Animator::cross_fade(std::uint32_t clip, float duration, WrapMode wrap, f
         return invalid_argument(
             format("cross_fade: duration %g is not finite and >= 0", double(duration)));
     }
+    const bool room = layers_.size() < slots_.size() ||
+                      std::any_of(layers_.begin(), layers_.end(), [](const LayerState& layer) {
+                          return layer.mode == LayerMode::blend;
+                      });
+    if (!room || (duration > 0.0f && layers_.size() == slots_.size())) {
+        return invalid_argument(
+            format("cross_fade: all %zu layers are in use (let fades finish, stop a layer, or "
+                   "make the instance with more layers)",
+                   slots_.size()));
+    }
     if (duration == 0.0f) {
         for (std::size_t i = layers_.size(); i-- > 0;) {
             if (layers_[i].mode == LayerMode::blend) remove_at(i);
         }
         insert(layer, 0.0f);
         return {};
-    }
-    if (layers_.size() == slots_.size()) {
-        return invalid_argument(
-            format("cross_fade: all %zu layers are in use (let fades finish, stop a layer, or "
-                   "make the instance with more layers)",
-                   slots_.size()));
     }
     for (LayerState& state : layers_) {
         if (state.mode != LayerMode::blend) continue;

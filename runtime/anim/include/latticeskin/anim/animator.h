@@ -21,8 +21,9 @@
 //
 // Root motion (enable_root_motion). The joint's horizontal travel and its heading (turn about
 // +y) are taken out of the pose, which stays where the clip starts, and reported per update as
-// root_motion(), blended over the layers like their poses: continuous across loops and
-// cross-fades, and over one loop of a clip its composition is the clip's own displacement.
+// root_motion(), blended over the blend layers by their weights (additive layers move no root):
+// continuous across loops and cross-fades, and over one loop of a clip its composition is the
+// clip's own displacement.
 //
 // Errors. Every call taking a time, speed, weight or duration refuses non-finite values (and
 // negative ones where they mean nothing: dt, durations, weights), and a refused call changes
@@ -126,7 +127,7 @@ struct PlanarFrame {
 
 class Animator {
 public:
-    Animator() = default;
+    Animator() = default;  // to assign one to; every call needs a model
     // Room for `max_layers` layers (at least 1) and `max_events` events per update.
     explicit Animator(std::shared_ptr<const Model> model, std::uint32_t max_layers = 4,
                       std::uint32_t max_events = 64);
