@@ -1,10 +1,15 @@
 // latticeskin-viewer: a GLFW window on a scene (the same scenes and stage as the turntable).
 // Mouse: drag to orbit, wheel to zoom, right-drag a point of the surface to move it (DMFFD,
 // direct_manipulation.h). Keys: space play/pause, left/right step one frame (pauses), tab next
-// animation, C cage, W wireframe, S screenshot, Backspace drop the surface edits, Esc quit.
+// animation, C cage, W wireframe, S screenshot, Backspace drop the surface edits, Esc quit; on a
+// character (animation_controls.h): N cross-fade to the next clip, A additive layer on/off, L
+// look-at following the mouse; H hides the overlay (overlay.h: clips, times, weights, frame
+// rate, triangles, the keys).
 // --frames N --screenshot FILE renders N frames (1/30 s apart), writes the last and exits: for
-// CI under xvfb-run; --drag scripts a right-drag in them.
+// CI under xvfb-run; --drag scripts a right-drag in them, --press KEYS presses keys on the
+// first frame (e.g. NAL).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,13 +17,16 @@
 #include <optional>
 #include <string>
 
+#include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/image.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/functions.h>
 #include <latticeskin/gl/renderer.h>
 
+#include "animation_controls.h"
 #include "direct_manipulation.h"
+#include "overlay.h"
 
 // After glcorearb.h (functions.h): GLFW includes no GL header of its own.
 #define GLFW_INCLUDE_NONE
@@ -33,9 +41,12 @@ constexpr const char* kUsage =
     "                          [--controller rbf-bend|jiggle|fem] [--size WxH (960x720)]\n"
     "                          [--ffd-path uniform|texture|buffer]\n"
     "                          [--frames N --screenshot FILE [--drag X0,Y0,X1,Y1]]\n"
+    "                          [--press KEYS]\n"
     "Mouse: drag to orbit, wheel to zoom, right-drag the surface to move it. Keys: space\n"
-    "play/pause, left/right step, tab next animation, C cage, W wireframe, S screenshot,\n"
-    "Backspace drop the surface edits, Esc quit.\n";
+    "play/pause, left/right step, tab next animation, N cross-fade to the next clip, A additive\n"
+    "layer on/off, L look-at following the mouse, C cage, W wireframe, S screenshot, H overlay\n"
+    "on/off, Backspace drop the surface edits, Esc quit. --press KEYS presses those keys\n"
+    "(letters) on the first frame.\n";
 
 constexpr double kStep = 1.0 / 30.0;  // seconds per stepped (or scripted) frame
 
@@ -47,6 +58,7 @@ struct Options {
     int frames = 0;  // > 0: scripted run
     std::optional<std::filesystem::path> screenshot;
     std::optional<viewer::ScriptedDrag> drag;
+    std::string press;  // keys pressed on the first frame
 };
 
 int usage_error(const std::string& message) {
@@ -78,7 +90,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             return 0;
         }
         if (arg == "--anim" || arg == "--controller" || arg == "--size" || arg == "--frames" ||
-            arg == "--screenshot" || arg == "--ffd-path" || arg == "--drag") {
+            arg == "--screenshot" || arg == "--ffd-path" || arg == "--drag" || arg == "--press") {
             if (i + 1 == argc) return usage_error(arg + " needs a value");
             const std::string v = argv[++i];
             if (arg == "--anim") {
@@ -109,6 +121,12 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                 options.drag = viewer::parse_drag(v);
                 if (!options.drag)
                     return usage_error("--drag: '" + v + "' is not X0,Y0,X1,Y1 with 0..1 each");
+            } else if (arg == "--press") {
+                for (const char c : v) {
+                    if (!std::isalpha(static_cast<unsigned char>(c)))
+                        return usage_error("--press: '" + v + "' is not letters");
+                }
+                options.press = v;
             } else {
                 options.ffd_path = gl::parse_ffd_path(v);
                 if (!options.ffd_path)
@@ -140,6 +158,9 @@ struct ViewerState {
     double last_x = 0.0, last_y = 0.0;
     viewer::DirectManipulation* manipulation = nullptr;  // null: the scene has no character
     gl::Camera camera;                                   // of the frame on screen
+    viewer::AnimationControls* controls = nullptr;       // on a character scene
+    bool overlay = true;
+    std::optional<glm::dvec2> cursor;  // window coordinates, once the mouse moved
 };
 
 void report(const Status& status) {
@@ -170,8 +191,11 @@ void on_key(GLFWwindow* window, int key, int, int action, int) {
         case GLFW_KEY_BACKSPACE:
             if (s.manipulation != nullptr) s.manipulation->clear();
             break;
+        case GLFW_KEY_H: s.overlay = !s.overlay; break;
         case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(window, GLFW_TRUE); break;
-        default: break;
+        default:
+            if (s.controls != nullptr) s.controls->on_key(key);
+            break;
     }
 }
 
@@ -186,6 +210,7 @@ void on_button(GLFWwindow* window, int button, int action, int) {
 
 void on_cursor(GLFWwindow* window, double x, double y) {
     ViewerState& s = state_of(window);
+    s.cursor = glm::dvec2(x, y);
     if (s.manipulation != nullptr) report(s.manipulation->on_cursor(window, s.camera));
     if (!s.dragging) return;
     s.orbit.yaw -= 0.01f * static_cast<float>(x - s.last_x);
@@ -217,8 +242,41 @@ Status save(const gl::GlFunctions& gl, GLFWwindow* window, const std::filesystem
 }
 
 std::string title(const demo::Scene& scene, const ViewerState& s) {
-    return "latticeskin-viewer: " + scene.animation_name(scene.animation()) +
-           (s.playing ? "" : " (paused)");
+    const std::string playing =
+        s.controls != nullptr ? s.controls->playing() : scene.animation_name(scene.animation());
+    return "latticeskin-viewer: " + playing + (s.playing ? "" : " (paused)");
+}
+
+// What the overlay shows: frame rate, the scene's triangles and the animation at the top, the
+// keys at the bottom.
+std::vector<viewer::Overlay::Line> overlay_lines(const demo::Scene& scene, const ViewerState& s,
+                                                 double fps) {
+    const glm::vec4 dim(0.6f, 0.65f, 0.7f, 1.0f);
+    std::vector<viewer::Overlay::Line> lines;
+    const std::string description = scene.description();
+    lines.push_back({format("%s  %5.1f fps (%5.1f ms)  %s",
+                            description.substr(0, description.find(':')).c_str(), fps,
+                            fps > 0.0 ? 1000.0 / fps : 0.0, s.playing ? "playing" : "paused")});
+    const demo::SceneStats stats = scene.stats();
+    lines.push_back(
+        {format("triangles %u: lattice %u, blend %u, direct %u, rigid %u; vertices %u; %u draws",
+                stats.triangles(), stats.lattice_triangles, stats.blend_triangles,
+                stats.direct_triangles, stats.rigid_triangles, stats.vertices, stats.draw_calls),
+         dim});
+    if (s.controls != nullptr) s.controls->describe(lines);
+    return lines;
+}
+
+const std::vector<viewer::Overlay::Line>& key_lines() {
+    const glm::vec4 dim(0.6f, 0.65f, 0.7f, 1.0f);
+    static const std::vector<viewer::Overlay::Line> lines = {
+        {"space play  left/right step  tab next clip  n cross-fade  a additive", dim},
+        {"l look-at (mouse)  c cage  w wireframe  s screenshot  h overlay  esc quit", dim}};
+    return lines;
+}
+
+int key_of(char c) {
+    return GLFW_KEY_A + (std::toupper(static_cast<unsigned char>(c)) - 'A');
 }
 
 }  // namespace
@@ -261,10 +319,16 @@ int main(int argc, char** argv) {
     Result<std::unique_ptr<viewer::DirectManipulation>> manipulation =
         viewer::DirectManipulation::attach(scene);
     if (!manipulation && options.drag) return fail(manipulation.status().message());
+    Result<viewer::Overlay> overlay = viewer::Overlay::create(renderer->gl());
+    if (!overlay) return fail(overlay.status().message());
+    std::unique_ptr<viewer::AnimationControls> controls;
+    if (auto* character = dynamic_cast<demo::CharacterScene*>(&scene))
+        controls = std::make_unique<viewer::AnimationControls>(*character);
 
     ViewerState s;
     s.scene = &scene;
     if (manipulation) s.manipulation = manipulation->get();
+    s.controls = controls.get();
     glfwSetWindowUserPointer(glfw.window, &s);
     glfwSetKeyCallback(glfw.window, on_key);
     glfwSetMouseButtonCallback(glfw.window, on_button);
@@ -274,11 +338,17 @@ int main(int argc, char** argv) {
 
     const gl::GlFunctions& gl = renderer->gl();
     double last = glfwGetTime();
+    double fps = 0.0;
     int screenshots = 0;
     for (int frame = 0; !glfwWindowShouldClose(glfw.window); ++frame) {
         glfwPollEvents();
+        if (frame == 0) {
+            for (const char c : options.press)
+                on_key(glfw.window, key_of(c), 0, GLFW_PRESS, 0);
+        }
         const double now = glfwGetTime();
         double dt = options.frames > 0 ? kStep : std::min(now - last, 0.1);
+        if (now > last) fps = fps == 0.0 ? 1.0 / (now - last) : 0.9 * fps + 0.1 / (now - last);
         last = now;
         if (s.animation_changed) {
             s.animation_changed = false;
@@ -289,6 +359,7 @@ int main(int argc, char** argv) {
             if (!framing) return fail(framing.status().message());
             s.time = 0.0;
             dt = 0.0;
+            if (controls) controls->restart();
             glfwSetWindowTitle(glfw.window, title(scene, s).c_str());
         }
         if (!s.playing) dt = 0.0;
@@ -302,12 +373,34 @@ int main(int argc, char** argv) {
             if (!scripted) return fail(scripted.message());
         }
         s.time = std::max(0.0, s.time + dt + s.step);
-        // A step backwards gives controllers no time (a mass-spring does not run backwards).
-        Status status = scene.update(s.time, std::max(0.0, dt + s.step));
+        // A step backwards gives controllers no time (a mass-spring does not run backwards); a
+        // character plays on its animator's clock, so that fades and events play out.
+        Status status;
+        if (controls) {
+            int window_width = 0, window_height = 0;
+            glfwGetWindowSize(glfw.window, &window_width, &window_height);
+            glm::vec2 cursor(0.0f);  // the middle of the view until the mouse moves
+            if (s.cursor && window_width > 0 && window_height > 0) {
+                cursor = glm::vec2(float(2.0 * s.cursor->x / window_width - 1.0),
+                                   float(1.0 - 2.0 * s.cursor->y / window_height));
+            }
+            controls->aim_at(s.camera, cursor);
+            status = controls->advance(dt + s.step);
+        } else {
+            status = scene.update(s.time, std::max(0.0, dt + s.step));
+        }
         s.step = 0.0;
         gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
         gl.Viewport(0, 0, width, height);
         if (status) status = stage->draw(*renderer, scene, *framing, s.orbit, aspect, s.draw);
+        if (status && s.overlay) {
+            status = overlay->draw(overlay_lines(scene, s, fps), viewer::Overlay::Corner::top_left,
+                                   width, height);
+            if (status) {
+                status =
+                    overlay->draw(key_lines(), viewer::Overlay::Corner::bottom_left, width, height);
+            }
+        }
         if (!status) return fail(status.message());
         if (options.frames > 0 && frame + 1 == options.frames) {
             gl.Finish();

@@ -103,8 +103,8 @@ Result<Crowd> make_crowd(const std::shared_ptr<const character::CharacterAsset>&
         if (clips > 0) {
             const std::uint32_t clip = static_cast<std::uint32_t>(i % clips);
             LATTICESKIN_RETURN_IF_ERROR(c.animation().animator().play(clip));
-            c.animation().animator().advance(asset->model().clips[clip].duration * float(i) /
-                                             float(grid * grid));
+            LATTICESKIN_RETURN_IF_ERROR(c.animation().animator().advance(
+                asset->model().clips[clip].duration * float(i) / float(grid * grid)));
         }
     }
     return crowd;
@@ -223,7 +223,8 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
             if (!model->clips.empty()) {
                 const std::uint32_t clip = static_cast<std::uint32_t>(i % model->clips.size());
                 (void)m.animator().play(clip);
-                m.animator().advance(model->clips[clip].duration * float(i) / float(grid * grid));
+                (void)m.animator().advance(model->clips[clip].duration * float(i) /
+                                           float(grid * grid));
             }
         }
     }
@@ -288,14 +289,14 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
         }
         const double t2 = now_seconds();
         for (anim::ModelInstance& m : skinned) {
-            m.update(frame_dt);
+            (void)m.update(frame_dt);
             for (Target& t : targets)
                 (void)m.deform(t.instance, t.primitive, t.positions);
         }
         const double t3 = now_seconds();
         for (std::size_t i = 0; i < pixels.size(); ++i) {
             const double start = i == nearest ? now_seconds() : 0.0;
-            matrices_only[i].update(frame_dt);
+            (void)matrices_only[i].update(frame_dt);
             if (i == nearest) near_bare = now_seconds() - start;
         }
         const double t4 = now_seconds();

@@ -4,6 +4,9 @@
 #include <cassert>
 #include <cmath>
 
+#include "affine.h"
+#include "track_value.h"
+
 namespace latticeskin::anim {
 
 std::uint32_t find_key(std::span<const float> times, float time) {
@@ -32,49 +35,102 @@ namespace {
 
 // D. Eberly, "A Fast and Accurate Algorithm for Computing SLERP" (2011): the slerp
 // coefficients sin((1-t) theta)/sin(theta) and sin(t theta)/sin(theta) as truncated series in
-// cos(theta) - 1, u_i = 1/(i(2i+1)), v_i = i/(2i+1), the last term scaled by 1 + mu. Sixteen
-// terms with mu = 0.92 (fitted here) keep the coefficients within 1.3e-7 of the trigonometric
-// ones over the whole range in float (eight terms, as in the paper, drift to 2e-5 as the keys
-// approach 180 degrees apart). `cosine` is |a.b| (rounding may push it a few ulps past 1, which
-// the series tolerates); the caller applies the sign to b. Inline and branch-free, so that
-// SlerpBatch's loop vectorises.
-constexpr int kSlerpTerms = 16;
-constexpr float kSlerpLastScale = 1.92f;
+// cos(theta) - 1, u_i = 1/(i(2i+1)), v_i = i/(2i+1). The series converges faster the closer the
+// keys, so the number of terms follows the smallest cosine of the four slerps computed together
+// (measured in double against the trigonometric coefficients over t in [0, 1]):
+//   cosine >= 0.9 (keys up to 51 degrees apart): 4 terms, within 4e-8;
+//   cosine >= 0.7 (up to 91 degrees): 8 terms, within 4e-9;
+//   otherwise 16 terms with the last scaled by 1 + mu, mu = 0.92 (fitted here): within 1.3e-7
+//   in float over the whole range (eight terms, as in the paper, drift to 2e-5 as the keys
+//   approach 180 degrees apart).
+// Keys of a sampled animation are close, so the short series is the usual one. The cosine is
+// |a.b| (rounding may push it a few ulps past 1, which the series tolerates) and b takes the
+// sign of a.b (the shorter arc). Four slerps at once in SSE registers: no trigonometry, and no
+// branch but the choice of series.
+constexpr float kFourTermsFrom = 0.9f;
+constexpr float kEightTermsFrom = 0.7f;
+constexpr float kSixteenthTermScale = 1.92f;
 
+template <int kTerms>
 constexpr float slerp_u(int i) {
-    return (i == kSlerpTerms ? kSlerpLastScale : 1.0f) / float(i * (2 * i + 1));
+    return (kTerms == 16 && i == 16 ? kSixteenthTermScale : 1.0f) / float(i * (2 * i + 1));
 }
+template <int kTerms>
 constexpr float slerp_v(int i) {
-    return (i == kSlerpTerms ? kSlerpLastScale : 1.0f) * float(i) / float(2 * i + 1);
+    return (kTerms == 16 && i == 16 ? kSixteenthTermScale : 1.0f) * float(i) / float(2 * i + 1);
 }
 
-inline void slerp_coefficients(float cosine, float t, float& coefficient_a, float& coefficient_b) {
-    const float x_minus_1 = cosine - 1.0f;
-    const float d = 1.0f - t;
-    const float t2 = t * t;
-    const float d2 = d * d;
-    float series_t = 1.0f;
-    float series_d = 1.0f;
+using detail::multiply_add;
+
+// Four quaternions, component by component.
+struct Quat4 {
+    __m128 x, y, z, w;
+};
+
+inline Quat4 load_transposed(const float* q0, const float* q1, const float* q2, const float* q3) {
+    __m128 r0 = _mm_loadu_ps(q0), r1 = _mm_loadu_ps(q1), r2 = _mm_loadu_ps(q2);
+    __m128 r3 = _mm_loadu_ps(q3);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    return {r0, r1, r2, r3};
+}
+
+// The four results, one quaternion each, to x, y, z, w memory.
+inline void store_transposed(Quat4 q, float* q0, float* q1, float* q2, float* q3) {
+    _MM_TRANSPOSE4_PS(q.x, q.y, q.z, q.w);
+    _mm_storeu_ps(q0, q.x);
+    _mm_storeu_ps(q1, q.y);
+    _mm_storeu_ps(q2, q.z);
+    _mm_storeu_ps(q3, q.w);
+}
+
+template <int kTerms>
+inline Quat4 slerp4(const Quat4& a, const Quat4& b, __m128 cosine, __m128 t) {
+    const __m128 one = _mm_set1_ps(1.0f);
+    const __m128 x_minus_1 = _mm_sub_ps(cosine, one);
+    const __m128 d = _mm_sub_ps(one, t);
+    const __m128 t2 = _mm_mul_ps(t, t);
+    const __m128 d2 = _mm_mul_ps(d, d);
+    __m128 series_t = one;
+    __m128 series_d = one;
 #pragma GCC unroll 16
-    for (int i = kSlerpTerms; i >= 1; --i) {
-        series_t = 1.0f + (slerp_u(i) * t2 - slerp_v(i)) * x_minus_1 * series_t;
-        series_d = 1.0f + (slerp_u(i) * d2 - slerp_v(i)) * x_minus_1 * series_d;
+    for (int i = kTerms; i >= 1; --i) {
+        const __m128 u = _mm_set1_ps(slerp_u<kTerms>(i));
+        const __m128 v = _mm_set1_ps(slerp_v<kTerms>(i));
+        const __m128 term_t = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(u, t2), v), x_minus_1);
+        const __m128 term_d = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(u, d2), v), x_minus_1);
+        series_t = multiply_add(term_t, series_t, one);
+        series_d = multiply_add(term_d, series_d, one);
     }
-    coefficient_a = d * series_d;
-    coefficient_b = t * series_t;
+    const __m128 ca = _mm_mul_ps(d, series_d);
+    const __m128 cb = _mm_mul_ps(t, series_t);
+    return {multiply_add(ca, a.x, _mm_mul_ps(cb, b.x)), multiply_add(ca, a.y, _mm_mul_ps(cb, b.y)),
+            multiply_add(ca, a.z, _mm_mul_ps(cb, b.z)), multiply_add(ca, a.w, _mm_mul_ps(cb, b.w))};
+}
+
+// Four slerps from a to b by t, along the shorter arcs.
+inline Quat4 slerp4(const Quat4& a, Quat4 b, __m128 t) {
+    const __m128 dot = multiply_add(
+        a.x, b.x, multiply_add(a.y, b.y, multiply_add(a.z, b.z, _mm_mul_ps(a.w, b.w))));
+    const __m128 sign = _mm_and_ps(dot, _mm_set1_ps(-0.0f));
+    b = {_mm_xor_ps(b.x, sign), _mm_xor_ps(b.y, sign), _mm_xor_ps(b.z, sign),
+         _mm_xor_ps(b.w, sign)};
+    const __m128 cosine = _mm_xor_ps(dot, sign);
+    __m128 smallest = _mm_min_ps(cosine, _mm_movehl_ps(cosine, cosine));
+    smallest = _mm_min_ss(smallest, _mm_shuffle_ps(smallest, smallest, 1));
+    const float least = _mm_cvtss_f32(smallest);
+    if (least >= kFourTermsFrom) return slerp4<4>(a, b, cosine, t);
+    if (least >= kEightTermsFrom) return slerp4<8>(a, b, cosine, t);
+    return slerp4<16>(a, b, cosine, t);
 }
 
 }  // namespace
 
 glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float t) {
-    const float dot = a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
-    float coefficient_a;
-    float coefficient_b;
-    slerp_coefficients(std::abs(dot), t, coefficient_a, coefficient_b);
-    if (dot < 0.0f) coefficient_b = -coefficient_b;
-    return glm::quat(
-        coefficient_a * a.w + coefficient_b * b.w, coefficient_a * a.x + coefficient_b * b.x,
-        coefficient_a * a.y + coefficient_b * b.y, coefficient_a * a.z + coefficient_b * b.z);
+    const Quat4 qa{_mm_set1_ps(a.x), _mm_set1_ps(a.y), _mm_set1_ps(a.z), _mm_set1_ps(a.w)};
+    const Quat4 qb{_mm_set1_ps(b.x), _mm_set1_ps(b.y), _mm_set1_ps(b.z), _mm_set1_ps(b.w)};
+    const Quat4 q = slerp4(qa, qb, _mm_set1_ps(t));
+    return glm::quat(_mm_cvtss_f32(q.w), _mm_cvtss_f32(q.x), _mm_cvtss_f32(q.y),
+                     _mm_cvtss_f32(q.z));
 }
 
 namespace {
@@ -108,180 +164,267 @@ struct Hermite {
     }
 };
 
-// Linear rotation tracks, the costly case, are gathered in structure-of-arrays batches and
-// slerped together so that the compiler vectorises the polynomial across tracks.
-class SlerpBatch {
-public:
-    explicit SlerpBatch(Pose& pose) : pose_(pose) {}
-    ~SlerpBatch() { flush(); }
-
-    void add(std::uint32_t joint, const float* a, const float* b, float t) {
-        const std::size_t i = count_++;
-        joint_[i] = joint;
-        ax_[i] = a[0], ay_[i] = a[1], az_[i] = a[2], aw_[i] = a[3];
-        bx_[i] = b[0], by_[i] = b[1], bz_[i] = b[2], bw_[i] = b[3];
-        t_[i] = t;
-        if (count_ == kCapacity) flush();
-    }
-
-    void flush() {
-        const std::size_t n = count_;
-        for (std::size_t i = 0; i < n; ++i) {
-            const float dot = ax_[i] * bx_[i] + ay_[i] * by_[i] + az_[i] * bz_[i] + aw_[i] * bw_[i];
-            float ca;
-            float cb;
-            slerp_coefficients(std::abs(dot), t_[i], ca, cb);
-            cb = dot < 0.0f ? -cb : cb;
-            ax_[i] = ca * ax_[i] + cb * bx_[i];
-            ay_[i] = ca * ay_[i] + cb * by_[i];
-            az_[i] = ca * az_[i] + cb * bz_[i];
-            aw_[i] = ca * aw_[i] + cb * bw_[i];
-        }
-        Transform* locals = pose_.locals.data();
-        for (std::size_t i = 0; i < n; ++i)
-            locals[joint_[i]].rotation = glm::quat(aw_[i], ax_[i], ay_[i], az_[i]);
-        count_ = 0;
-    }
-
-private:
-    static constexpr std::size_t kCapacity = 64;
-    Pose& pose_;
-    std::size_t count_ = 0;
-    std::uint32_t joint_[kCapacity];
-    float ax_[kCapacity], ay_[kCapacity], az_[kCapacity], aw_[kCapacity];
-    float bx_[kCapacity], by_[kCapacity], bz_[kCapacity], bw_[kCapacity];
-    float t_[kCapacity];
-};
-
-// Where `time` falls in a track's keys: interval `key` and, when strictly inside it, the
-// segment parameter s and the interval's duration.
+// Where `time` falls in a key group: interval `key`; when strictly inside it, next = 1, the
+// segment parameter s and the interval's duration; otherwise next = 0 and s = 0, so that
+// a + s (b - a) with b = a + next * stride is the held key without a branch.
 struct Segment {
     std::uint32_t key = 0;
-    bool between = false;
+    std::uint32_t next = 0;
     float s = 0.0f;
     float span = 0.0f;
 };
-
-inline Segment segment_of(const float* times, std::uint32_t count, std::uint32_t key, float time) {
-    Segment segment;
-    segment.key = key;
-    segment.between = key + 1 < count && time > times[key];
-    if (segment.between) {
-        segment.span = times[key + 1] - times[key];
-        segment.s = (time - times[key]) / segment.span;
-    }
-    return segment;
-}
 
 // The key interval of `time`, through the cursor entry `hint` when there is one.
 inline std::uint32_t key_of(const float* times, std::uint32_t count, float time,
                             std::uint32_t* hint) {
     if (hint == nullptr) return find_key(std::span<const float>(times, count), time);
-    // Most calls stay in the same interval or move to the next: check those first.
-    const std::uint32_t key = *hint;
+    // Most calls stay in the same interval or move to the next: check those first. A hint
+    // from another clip may be past the end.
+    const std::uint32_t key = std::min(*hint, count - 1);
     if (times[key] <= time) {
-        if (key + 1 == count || time < times[key + 1]) return key;
+        if (key + 1 == count || time < times[key + 1]) return *hint = key;
         if (key + 2 == count || time < times[key + 2]) return *hint = key + 1;
     }
     return *hint = find_key(std::span<const float>(times, count), time, key);
 }
 
-// The value of a track of kWidth floats (0: track.width, for weights) at `segment`, into
-// out; a linear rotation between two keys goes to `batch` instead, and false is returned.
-template <std::uint32_t kWidth, bool kRotation>
-inline bool evaluate(const Track& track, const float* values, const Segment& segment, float* out,
-                     SlerpBatch& batch) {
-    const std::uint32_t width = kWidth != 0 ? kWidth : track.width;
+inline Segment segment_of(const float* times, std::uint32_t count, float time,
+                          std::uint32_t* hint) {
+    Segment segment;
+    segment.key = key_of(times, count, time, hint);
+    if (segment.key + 1 < count && time > times[segment.key]) {
+        segment.next = 1;
+        segment.span = times[segment.key + 1] - times[segment.key];
+        segment.s = (time - times[segment.key]) / segment.span;
+    }
+    return segment;
+}
+
+// The segments of a clip's key groups at one time, each looked up when a run of tracks on it
+// starts (the refs of one kind come in track order, so each key group's refs are one run).
+class Segments {
+public:
+    Segments(const AnimationClip& clip, float time, std::uint32_t* cursor)
+        : clip_(clip), time_(time), cursor_(cursor) {}
+
+    Segment of(std::uint32_t group) const {
+        const KeyGroup& keys = clip_.layout.key_groups[group];
+        return segment_of(clip_.times.data() + keys.first_time, keys.key_count, time_,
+                          cursor_ != nullptr ? cursor_ + group : nullptr);
+    }
+
+private:
+    const AnimationClip& clip_;
+    float time_;
+    std::uint32_t* cursor_;
+};
+
+// Calls run(first, end, segment) for each run of refs on one key group.
+template <class Run>
+void for_each_run(std::span<const TrackRef> refs, const Segments& segments, Run&& run) {
+    std::size_t first = 0;
+    while (first < refs.size()) {
+        const std::uint32_t group = refs[first].group;
+        std::size_t end = first + 1;
+        while (end < refs.size() && refs[end].group == group)
+            ++end;
+        run(first, end, segments.of(group));
+        first = end;
+    }
+}
+
+// x, y, z (w = 0) from three floats, and back, touching no fourth float.
+inline __m128 load3(const float* p) {
+    const __m128 xy = _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p)));
+    return _mm_movelh_ps(xy, _mm_load_ss(p + 2));
+}
+
+inline void store3(float* p, __m128 v) {
+    _mm_store_sd(reinterpret_cast<double*>(p), _mm_castps_pd(v));
+    _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+}
+
+// LINEAR vec3 tracks (translations or scales, by `field`) lerped straight into the pose.
+void sample_linear_vec3(const AnimationClip& clip, std::span<const TrackRef> refs,
+                        const Segments& segments, glm::vec3 Transform::*field, Transform* locals) {
+    const float* values = clip.values.data();
+    for_each_run(refs, segments, [&](std::size_t first, std::size_t end, const Segment& segment) {
+        const std::size_t key = std::size_t(segment.key) * 3;
+        const std::size_t next = std::size_t(segment.next) * 3;
+        const __m128 s = _mm_set1_ps(segment.s);
+        for (std::size_t r = first; r < end; ++r) {
+            const float* a = values + refs[r].first_value + key;
+            const __m128 from = load3(a);
+            const __m128 to = load3(a + next);
+            store3(&(locals[refs[r].target].*field).x, multiply_add(s, _mm_sub_ps(to, from), from));
+        }
+    });
+}
+
+// LINEAR rotations, four tracks at a time (a run's last block repeats its last track).
+void sample_linear_rotations(const AnimationClip& clip, std::span<const TrackRef> refs,
+                             const Segments& segments, Transform* locals) {
+    const float* values = clip.values.data();
+    for_each_run(refs, segments, [&](std::size_t first, std::size_t end, const Segment& segment) {
+        const std::size_t key = std::size_t(segment.key) * 4;
+        const std::size_t next = std::size_t(segment.next) * 4;
+        const __m128 s = _mm_set1_ps(segment.s);
+        for (std::size_t r = first; r < end; r += 4) {
+            const TrackRef& r0 = refs[r];
+            const TrackRef& r1 = refs[std::min(r + 1, end - 1)];
+            const TrackRef& r2 = refs[std::min(r + 2, end - 1)];
+            const TrackRef& r3 = refs[std::min(r + 3, end - 1)];
+            const float* a0 = values + r0.first_value + key;
+            const float* a1 = values + r1.first_value + key;
+            const float* a2 = values + r2.first_value + key;
+            const float* a3 = values + r3.first_value + key;
+            const Quat4 q = slerp4(load_transposed(a0, a1, a2, a3),
+                                   load_transposed(a0 + next, a1 + next, a2 + next, a3 + next), s);
+            store_transposed(q, &locals[r0.target].rotation.x, &locals[r1.target].rotation.x,
+                             &locals[r2.target].rotation.x, &locals[r3.target].rotation.x);
+        }
+    });
+}
+
+// One STEP, CUBICSPLINE or weights track of width `width` at `segment`, into out.
+void evaluate_track(const Track& track, const float* values, const Segment& segment, float* out) {
+    const std::uint32_t width = track.width;
     const bool cubic = track.interpolation == Interpolation::cubic_spline;
     const std::uint32_t stride = cubic ? 3 * width : width;
     const float* current = values + std::size_t(segment.key) * stride;
-    if (!segment.between || track.interpolation == Interpolation::step) {
+    if (segment.next == 0 || track.interpolation == Interpolation::step) {
         const float* value = cubic ? current + width : current;
-        for (std::uint32_t c = 0; c < width; ++c)
-            out[c] = value[c];
-        return true;
+        std::copy(value, value + width, out);
+        return;
     }
     const float* next = current + stride;
-    const float s = segment.s;
-    if (!cubic) {
-        if (kRotation) {
-            batch.add(track.target, current, next, s);
-            return false;
-        }
+    if (!cubic) {  // LINEAR weights
         for (std::uint32_t c = 0; c < width; ++c)
-            out[c] = current[c] + s * (next[c] - current[c]);
-        return true;
+            out[c] = current[c] + segment.s * (next[c] - current[c]);
+        return;
     }
-    const Hermite hermite(s, segment.span);
+    const Hermite hermite(segment.s, segment.span);
     for (std::uint32_t c = 0; c < width; ++c)
         out[c] = hermite(current, next, width, c);
-    if (kRotation) {
-        const float norm =
-            std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
-        for (std::uint32_t c = 0; c < 4; ++c)
-            out[c] = norm > 1e-12f ? out[c] / norm : current[width + c];
-    }
-    return true;
+    if (track.path != TrackPath::rotation) return;
+    const float norm =
+        std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+    for (std::uint32_t c = 0; c < 4; ++c)
+        out[c] = norm > 1e-12f ? out[c] / norm : current[width + c];
 }
 
-// Samples every track; `cursor` holds one key hint per track, or is null for random access.
-// Consecutive tracks on the same key times (AnimationClip::add_track shares them) reuse the
-// previous track's segment.
-void sample_tracks(const AnimationClip& clip, float time, std::uint32_t* cursor, Pose& pose) {
-    if (std::isnan(time)) time = 0.0f;
-    SlerpBatch batch(pose);
-    const std::size_t track_count = clip.tracks.size();
-    const Track* tracks = clip.tracks.data();
-    Transform* locals = pose.locals.data();
-    const float* shared_times = nullptr;
-    std::uint32_t shared_count = 0;
-    Segment segment;
-    for (std::size_t i = 0; i < track_count; ++i) {
-        const Track& track = tracks[i];
-        const float* times = clip.times.data() + track.first_time;
-        const float* values = clip.values.data() + track.first_value;
-        if (times != shared_times || track.key_count != shared_count) {
-            const std::uint32_t key =
-                key_of(times, track.key_count, time, cursor != nullptr ? cursor + i : nullptr);
-            segment = segment_of(times, track.key_count, key, time);
-            shared_times = times;
-            shared_count = track.key_count;
-        } else if (cursor != nullptr) {
-            cursor[i] = segment.key;
+void sample_others(const AnimationClip& clip, const Segments& segments, Transform* locals,
+                   float* morph_weights) {
+    const float* values = clip.values.data();
+    for (const TrackRef& ref : clip.layout.others) {
+        const Track& track = clip.tracks[ref.track];
+        const Segment segment = segments.of(ref.group);
+        if (track.path == TrackPath::weights) {
+            evaluate_track(track, values + ref.first_value, segment, morph_weights + ref.target);
+            continue;
         }
         float out[4];
+        evaluate_track(track, values + ref.first_value, segment, out);
+        Transform& local = locals[ref.target];
         switch (track.path) {
-            case TrackPath::translation:
-                evaluate<3, false>(track, values, segment, out, batch);
-                locals[track.target].translation = load_vec3(out);
-                break;
-            case TrackPath::scale:
-                evaluate<3, false>(track, values, segment, out, batch);
-                locals[track.target].scale = load_vec3(out);
-                break;
-            case TrackPath::rotation:
-                // Unless it went to the batch, which writes it when it flushes.
-                if (evaluate<4, true>(track, values, segment, out, batch)) {
-                    locals[track.target].rotation = load_quat(out);
-                }
-                break;
-            case TrackPath::weights:
-                evaluate<0, false>(track, values, segment, pose.morph_weights.data() + track.target,
-                                   batch);
-                break;
+            case TrackPath::translation: local.translation = load_vec3(out); break;
+            case TrackPath::rotation: local.rotation = load_quat(out); break;
+            case TrackPath::scale: local.scale = load_vec3(out); break;
+            case TrackPath::weights: break;
         }
     }
 }
 
 }  // namespace
 
-void sample_clip(const AnimationClip& clip, float time, ClipCursor& cursor, Pose& pose) {
-    assert(cursor.track_count() == clip.tracks.size());
-    sample_tracks(clip, time, cursor.keys().data(), pose);
+void detail::sample_track(const AnimationClip& clip, const Track& track, float time, float* out) {
+    const Segment segment =
+        segment_of(clip.times.data() + track.first_time, track.key_count, time, nullptr);
+    const float* values = clip.values.data() + track.first_value;
+    if (track.interpolation != Interpolation::linear || track.path == TrackPath::weights) {
+        evaluate_track(track, values, segment, out);
+        return;
+    }
+    const float* a = values + std::size_t(segment.key) * track.width;
+    const float* b = a + std::size_t(segment.next) * track.width;
+    if (track.path == TrackPath::rotation) {
+        const glm::quat q = slerp_shortest(load_quat(a), load_quat(b), segment.s);
+        out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+        return;
+    }
+    for (std::uint32_t c = 0; c < 3; ++c)
+        out[c] = a[c] + segment.s * (b[c] - a[c]);
 }
 
-void sample_clip(const AnimationClip& clip, float time, Pose& pose) {
-    sample_tracks(clip, time, nullptr, pose);
+Status SamplingJob::validate() const {
+    if (clip == nullptr) return invalid_argument("sampling job: no clip");
+    if (!std::isfinite(time))
+        return invalid_argument(format("sampling job: time %g is not finite", double(time)));
+    const TrackLayout& layout = clip->layout;
+    if (locals.size() < layout.joint_extent || morph_weights.size() < layout.weight_extent) {
+        return invalid_argument(
+            format("sampling job: %zu locals and %zu morph weights, the clip writes %u and %u",
+                   locals.size(), morph_weights.size(), layout.joint_extent, layout.weight_extent));
+    }
+    if (cursor != nullptr && cursor->size() < layout.key_groups.size()) {
+        return invalid_argument(format("sampling job: the cursor has %zu hints for %zu key groups",
+                                       cursor->size(), layout.key_groups.size()));
+    }
+    for (std::size_t g = 0; g < layout.key_groups.size(); ++g) {
+        const KeyGroup& group = layout.key_groups[g];
+        if (group.key_count == 0 ||
+            std::uint64_t(group.first_time) + group.key_count > clip->times.size()) {
+            return invalid_argument(
+                format("sampling job: key group %zu has no keys or runs past the times", g));
+        }
+    }
+    const auto check = [&](std::span<const TrackRef> refs, std::uint32_t width,
+                           const char* kind) -> Status {
+        for (const TrackRef& ref : refs) {
+            if (ref.group >= layout.key_groups.size() || ref.track >= clip->tracks.size()) {
+                return invalid_argument(format("sampling job: a %s refers to group %u, track %u",
+                                               kind, ref.group, ref.track));
+            }
+            const Track& track = clip->tracks[ref.track];
+            const std::uint32_t w = width != 0 ? width : track.values_per_key();
+            const std::uint64_t end = std::uint64_t(ref.first_value) +
+                                      std::uint64_t(layout.key_groups[ref.group].key_count) * w;
+            const bool weights = width == 0 && track.path == TrackPath::weights;
+            const std::uint64_t extent =
+                weights ? std::uint64_t(ref.target) + track.width : ref.target + 1ull;
+            if (end > clip->values.size() ||
+                extent > (weights ? layout.weight_extent : layout.joint_extent) ||
+                (width == 0 && track.width != (track.path == TrackPath::rotation  ? 4u
+                                               : track.path == TrackPath::weights ? track.width
+                                                                                  : 3u))) {
+                return invalid_argument(
+                    format("sampling job: tracks[%u] (%s) reads past the values or writes past "
+                           "the layout's extents",
+                           ref.track, kind));
+            }
+        }
+        return {};
+    };
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.translations, 3, "translation"));
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.rotations, 4, "rotation"));
+    LATTICESKIN_RETURN_IF_ERROR(check(layout.scales, 3, "scale"));
+    return check(layout.others, 0, "track");
+}
+
+bool SamplingJob::run() const {
+    if (clip == nullptr || !std::isfinite(time)) return false;
+    const TrackLayout& layout = clip->layout;
+    if (locals.size() < layout.joint_extent || morph_weights.size() < layout.weight_extent ||
+        (cursor != nullptr && cursor->size() < layout.key_groups.size())) {
+        return false;
+    }
+    const Segments segments(*clip, time, cursor != nullptr ? cursor->keys().data() : nullptr);
+    Transform* out = locals.data();
+    sample_linear_vec3(*clip, layout.translations, segments, &Transform::translation, out);
+    sample_linear_rotations(*clip, layout.rotations, segments, out);
+    sample_linear_vec3(*clip, layout.scales, segments, &Transform::scale, out);
+    sample_others(*clip, segments, out, morph_weights.data());
+    return true;
 }
 
 }  // namespace latticeskin::anim

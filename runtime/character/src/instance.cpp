@@ -22,7 +22,7 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
 
 CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
                                      const InstanceOptions& options)
-    : asset_(std::move(asset)), animation_(asset_->shared_model()) {
+    : asset_(std::move(asset)), animation_(asset_->shared_model(), options.max_layers) {
     std::uint32_t total = 0;
     for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
         first_control_point_.push_back(total);
@@ -189,8 +189,7 @@ bool CharacterInstance::update_refinement() {
 }
 
 Status CharacterInstance::update(float dt) {
-    animation_.animator().advance(dt);
-    animation_.evaluate();
+    LATTICESKIN_RETURN_IF_ERROR(animation_.update(dt));
     return update_from_matrices(dt);
 }
 
@@ -200,6 +199,10 @@ Status CharacterInstance::evaluate() {
 }
 
 Status CharacterInstance::update_from_matrices(float dt) {
+    if (!std::isfinite(dt) || dt < 0.0f) {
+        return invalid_argument(
+            format("update_from_matrices: dt %g is not finite and >= 0", double(dt)));
+    }
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
         const control::ControlFrame frame{
             dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};

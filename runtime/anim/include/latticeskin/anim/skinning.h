@@ -16,9 +16,19 @@
 namespace latticeskin::anim {
 
 // out[i] = model[skin.joints[i]] * skin.inverse_bind_matrices[i]: takes a rest-pose vertex in
-// the mesh's bind space to model space. `out` has skin.joint_count() entries.
-void compute_skinning_matrices(const Skin& skin, std::span<const glm::mat4> model,
-                               std::span<glm::mat4> out);
+// the mesh's bind space to model space.
+struct SkinningMatricesJob {
+    const Skin* skin = nullptr;
+    std::span<const glm::mat4> model;  // per skeleton joint (LocalToModelJob)
+    std::span<glm::mat4> out;          // skin->joint_count() entries
+
+    // The skin is set, has an inverse bind matrix per joint, its joints index `model`, and out
+    // has one entry per joint.
+    Status validate() const;
+    // False, writing nothing, unless all of that holds (O(joints) compares, next to a matrix
+    // product per joint).
+    bool run() const;
+};
 
 // positions = rest + sum_t weights[t] * targets[t].positions (normals likewise, renormalised).
 // Targets with a zero weight cost nothing.
@@ -30,8 +40,10 @@ struct MorphJob {
     std::span<glm::vec3> out_positions;    // may alias nothing above
     std::span<glm::vec3> out_normals;      // normals.size() entries
 
+    // Sizes agree, every target has no deltas or one per vertex.
     Status validate() const;
-    void run() const;
+    // False, writing nothing, unless those sizes agree (O(targets) checks).
+    bool run() const;
 };
 
 // Linear blend skinning of all influences: p' = (sum_k w_k M[j_k]) p, n' = normalize of the
@@ -50,10 +62,12 @@ struct SkinningJob {
     // Sizes agree and every joint index is below skinning_matrices.size() (reads every index: call
     // it when binding buffers, not every frame).
     Status validate() const;
-    // AVX2+FMA when this CPU has it, otherwise run_portable().
-    void run() const;
+    // AVX2+FMA when this CPU has it, otherwise run_portable(). Both return false, writing
+    // nothing, unless the sizes agree (O(1) checks); joint indices are trusted, as validate()
+    // found them.
+    bool run() const;
     // Plain C++, the reference the SIMD path is tested against.
-    void run_portable() const;
+    bool run_portable() const;
 };
 
 // The two steps of the reference path for a whole primitive, shared by every caller that

@@ -227,11 +227,19 @@ struct InstanceOptions {
     // Where its refinement's memory comes from while it refines: leased from this pool (which
     // must outlive the instance), or, when null, its own, made here.
     RefinementPool* refinement_pool = nullptr;
+    // Layers its animator plays at most (anim/animator.h); a call that would need more fails
+    // with an error naming the limit and changes nothing, so no layer is ever dropped silently.
+    std::uint32_t max_layers = 4;
 };
 
 // One animated character. Everything a frame needs is allocated here (or leased from a
 // refinement pool), so update() never allocates; instances of one asset update on different
 // threads independently.
+//
+// Animation goes through animation() (anim::ModelInstance). Layer handles, events and root
+// motion are the animator's; a pose hook set on animation() (IK, anim/ik.h) runs between
+// blending and the joint matrices, so the lattice, its controllers and the refinement all see
+// the final pose.
 class CharacterInstance {
 public:
     explicit CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
@@ -246,14 +254,15 @@ public:
     anim::ModelInstance& animation() { return animation_; }
     const anim::ModelInstance& animation() const { return animation_; }
 
-    // One frame: advance playback by dt, then the pose at the animator's new times, joint
-    // matrices, every skin lattice's controller stack (dt seconds of it), then the refinement
-    // of every lattice primitive at the instance's level of detail.
+    // One frame: advance playback by dt, then the pose at the animator's new times (pose hook
+    // included), joint matrices, every skin lattice's controller stack (dt seconds of it), then
+    // the refinement of every lattice primitive at the instance's level of detail. A dt that is
+    // not finite and >= 0 is refused before anything changes.
     Status update(float dt);
     // The same without advancing time (controllers see dt = 0: a mass-spring takes no step).
     Status evaluate();
     // Runs the controller stacks on the current joint matrices (after editing the pose and
-    // calling animation().update_matrices()), then the refinement.
+    // calling animation().update_matrices()), then the refinement; dt as for update().
     Status update_from_matrices(float dt = 0.0f);
 
     // The refinement's level of detail from the next update on (refinement.h). Refused (and
