@@ -13,8 +13,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-set(LATTICESKIN_ISA "x86-64-v3" CACHE STRING
-    "x86-64 level passed to -march (x86-64, x86-64-v2, x86-64-v3, x86-64-v4, native; empty: compiler default)")
+# The default build runs on every CPU of its architecture (x86-64: SSE2); the hot kernels
+# choose their AVX2+FMA variants at run time (runtime/common/include/latticeskin/common/cpu.h).
+# x86-64-v3 makes the whole build require AVX2+FMA (and FMA-contract everything else).
+set(LATTICESKIN_ISA "" CACHE STRING
+    "-march for our code (x86-64-v2, x86-64-v3, x86-64-v4, native, ...; empty: the compiler's default target)")
 set(LATTICESKIN_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address,undefined or thread")
 option(LATTICESKIN_BUILD_TESTS "Build the doctest suite" ${PROJECT_IS_TOP_LEVEL})
 option(LATTICESKIN_BUILD_GL "Build the OpenGL module and the programs that render" ON)

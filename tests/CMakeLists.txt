@@ -49,7 +49,7 @@ endfunction()
 
 latticeskin_test(common SOURCES common/test_status.cpp LIBS latticeskin::common)
 
-foreach(folder anim lattice refine control character gltf robustness fuzz)
+foreach(folder anim lattice refine control kernels character gltf robustness fuzz)
     add_subdirectory(${folder})
 endforeach()
 if(LATTICESKIN_BUILD_GL)

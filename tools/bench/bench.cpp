@@ -7,6 +7,8 @@
 #include <cstring>
 #include <memory>
 
+#include "latticeskin/common/cpu.h"
+
 namespace latticeskin::bench {
 
 double median(std::vector<double> values) {
@@ -69,6 +71,14 @@ double measure_copy_gbps() {
         best = std::min(best, now_seconds() - start);
     }
     return double(bytes) / best * 1e-9;
+}
+
+Json kernels() {
+    const char* variant = to_string(kernel_variant());
+    return Json{{"eq1_arrays", variant},
+                {"eq1_point", variant},
+                {"lbs", variant},
+                {"control_point_skinning", variant}};
 }
 
 std::optional<std::filesystem::path> shared_dir() {

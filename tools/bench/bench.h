@@ -58,6 +58,10 @@ double measure_fma_gflops();
 // Copy bandwidth of a buffer far larger than the caches, in GB/s of bytes copied.
 double measure_copy_gbps();
 
+// Which variant each run-time dispatched kernel of the library runs in this process
+// (latticeskin/common/cpu.h), stored by each suite that times one under "kernels".
+Json kernels();
+
 // ../shared next to the source tree (or $LATTICESKIN_SHARED_DIR), if it exists.
 std::optional<std::filesystem::path> shared_dir();
 

@@ -166,6 +166,7 @@ void measure_skinning(Json& out) {
     const double simd_normals = median_seconds(repeats, [&] { job.run(); });
     do_not_optimize(out_positions[vertices / 2]);
 
+    out["kernels"] = kernels();
     out["lbs_vertices"] = vertices;
     out["lbs_joints"] = joints;
     out["lbs_influences"] = influences;

@@ -111,6 +111,7 @@ void run_effd_suite(Json& out) {
     const double eval_rate = double(embed_count) * passes / eval_seconds;
     const double eval_gflops = eval_rate * flops_per_evaluation * 1e-9;
     const double fma_gflops = measure_fma_gflops();
+    out["kernels"] = kernels();
     out["eval_points_per_s"] = eval_rate;
     out["eval_gflops"] = eval_gflops;
     out["fma_gflops"] = fma_gflops;

@@ -248,6 +248,7 @@ void run_skin_suite(Json& out) {
         return;
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    out["kernels"] = kernels();
     out["character"] = "generated centipede";
     out["vertices"] = model->meshes[0].primitives[0].vertex_count();
     out["joints"] = model->skins[0].joint_count();

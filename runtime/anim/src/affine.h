@@ -1,8 +1,10 @@
 // The matrix kernels of the per-frame path, inline so that local_to_model and the skinning
-// matrices loop without calls. x86-64 SSE (FMA when the build has it).
+// matrices loop without calls. x86 SSE (FMA when the build has it), plain glm elsewhere.
 #pragma once
 
+#if defined(__SSE2__)
 #include <immintrin.h>
+#endif
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
@@ -11,6 +13,7 @@
 
 namespace latticeskin::anim::detail {
 
+#if defined(__SSE2__)
 inline __m128 multiply_add(__m128 a, __m128 b, __m128 c) {
 #if defined(__FMA__)
     return _mm_fmadd_ps(a, b, c);
@@ -33,6 +36,16 @@ inline void affine_multiply(const glm::mat4& a, const glm::mat4& b, glm::mat4& o
         _mm_storeu_ps(&out[c][0], column);
     }
 }
+#else
+inline void affine_multiply(const glm::mat4& a, const glm::mat4& b, glm::mat4& out) {
+    const glm::mat4 left = a, right = b;  // out may be a or b
+    for (int c = 0; c < 4; ++c) {
+        glm::vec4 column = left[0] * right[c].x + left[1] * right[c].y + left[2] * right[c].z;
+        if (c == 3) column += left[3];
+        out[c] = column;
+    }
+}
+#endif
 
 // T * R * S (the rotation is assumed unit length).
 inline void compose(const Transform& transform, glm::mat4& out) {

@@ -1,7 +1,5 @@
 #include "latticeskin/anim/skinning.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -10,6 +8,11 @@
 #include <glm/geometric.hpp>
 
 #include "affine.h"
+#include "latticeskin/common/cpu.h"
+
+#if LATTICESKIN_X86_KERNELS
+#include <immintrin.h>
+#endif
 
 namespace latticeskin::anim {
 
@@ -113,9 +116,11 @@ void SkinningJob::run_portable() const {
     }
 }
 
-namespace {
+#if LATTICESKIN_X86_KERNELS
+LATTICESKIN_BEGIN_AVX2_FMA
+namespace avx2_fma {
 
-#define LATTICESKIN_AVX2 __attribute__((target("avx2,fma"), always_inline)) inline
+#define LATTICESKIN_AVX2 __attribute__((always_inline)) inline
 
 // The blended matrix of one vertex as two registers: columns 0|1 and columns 2|3.
 struct Blended {
@@ -170,7 +175,7 @@ LATTICESKIN_AVX2 void store_xyz(float* out, __m128 r) {
 }
 
 template <std::uint32_t kInfluences, bool kNormals>
-__attribute__((target("avx2,fma"))) void skin_avx2(const SkinningJob& job) {
+void skin_influences(const SkinningJob& job) {
     const std::size_t n = job.positions.size();
     const std::uint32_t k = job.influences_per_vertex;
     const float* matrices = &job.skinning_matrices[0][0][0];
@@ -210,31 +215,29 @@ __attribute__((target("avx2,fma"))) void skin_avx2(const SkinningJob& job) {
 #undef LATTICESKIN_AVX2
 
 template <bool kNormals>
-void skin_avx2_dispatch(const SkinningJob& job) {
+void skin(const SkinningJob& job) {
     switch (job.influences_per_vertex) {
-        case 1: return skin_avx2<1, kNormals>(job);
-        case 2: return skin_avx2<2, kNormals>(job);
-        case 3: return skin_avx2<3, kNormals>(job);
-        case 4: return skin_avx2<4, kNormals>(job);
-        default: return skin_avx2<0, kNormals>(job);
+        case 1: return skin_influences<1, kNormals>(job);
+        case 2: return skin_influences<2, kNormals>(job);
+        case 3: return skin_influences<3, kNormals>(job);
+        case 4: return skin_influences<4, kNormals>(job);
+        default: return skin_influences<0, kNormals>(job);
     }
 }
 
-bool cpu_has_avx2_fma() {
-#if defined(__AVX2__) && defined(__FMA__)
-    return true;  // the whole build requires it
-#else
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}  // namespace avx2_fma
+LATTICESKIN_END_AVX2_FMA
 #endif
-}
-
-}  // namespace
 
 void SkinningJob::run() const {
     if (positions.empty()) return;
-    if (!cpu_has_avx2_fma()) return run_portable();
-    if (normals.empty()) return skin_avx2_dispatch<false>(*this);
-    skin_avx2_dispatch<true>(*this);
+#if LATTICESKIN_X86_KERNELS
+    if (kernel_variant() == KernelVariant::avx2_fma) {
+        if (normals.empty()) return avx2_fma::skin<false>(*this);
+        return avx2_fma::skin<true>(*this);
+    }
+#endif
+    run_portable();
 }
 
 MorphedVertices morph_primitive(const Primitive& primitive, std::span<const float> weights,

@@ -5,14 +5,15 @@
 #include <cmath>
 #include <numeric>
 
-#if defined(__AVX2__) && defined(__FMA__)
-#include <immintrin.h>
-#endif
-
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 
+#include "latticeskin/common/cpu.h"
 #include "latticeskin/lattice/bspline.h"
+
+#if LATTICESKIN_X86_KERNELS
+#include <immintrin.h>
+#endif
 
 namespace latticeskin::control {
 
@@ -351,41 +352,14 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& latt
     return result;
 }
 
-void skin_control_points(const SkeletalLatticeWeights& weights,
-                         std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out) {
-    assert(skinning_matrices.size() == weights.joint_count);
-    assert(out.size() == weights.point_count());
+namespace {
+
+// out[i] = sum over point i's bones of matrix * coefficient (xyz). Plain C++.
+void skin_points_portable(const SkeletalLatticeWeights& weights,
+                          std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out) {
     const std::uint32_t bones = weights.bones_per_point;
     const std::uint32_t* joint = weights.joints.data();
     const glm::vec4* a = weights.coefficients.data();
-#if defined(__AVX2__) && defined(__FMA__)
-    // Two matrix columns per 256-bit register: per bone two loads of the matrix, one of the
-    // coefficient, two lane permutes and two FMAs. Bones alternate between two pairs of sums
-    // so consecutive FMAs do not wait on each other's latency.
-    const __m256i xy = _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1);
-    const __m256i zw = _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3);
-    const auto accumulate = [&](__m256& s01, __m256& s23, std::uint32_t j, const glm::vec4& c4) {
-        const float* m = &skinning_matrices[j][0][0];
-        const __m256 c = _mm256_castps128_ps256(_mm_loadu_ps(&c4.x));
-        s01 = _mm256_fmadd_ps(_mm256_loadu_ps(m), _mm256_permutevar8x32_ps(c, xy), s01);
-        s23 = _mm256_fmadd_ps(_mm256_loadu_ps(m + 8), _mm256_permutevar8x32_ps(c, zw), s23);
-    };
-    for (glm::vec3& point : out) {
-        __m256 a01 = _mm256_setzero_ps(), a23 = _mm256_setzero_ps();
-        __m256 b01 = _mm256_setzero_ps(), b23 = _mm256_setzero_ps();
-        std::uint32_t k = 0;
-        for (; k + 2 <= bones; k += 2, joint += 2, a += 2) {
-            accumulate(a01, a23, joint[0], a[0]);
-            accumulate(b01, b23, joint[1], a[1]);
-        }
-        if (k < bones) accumulate(a01, a23, *joint++, *a++);
-        const __m256 sum = _mm256_add_ps(_mm256_add_ps(a01, a23), _mm256_add_ps(b01, b23));
-        const __m128 p = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
-        alignas(16) float lanes[4];
-        _mm_store_ps(lanes, p);
-        point = glm::vec3(lanes[0], lanes[1], lanes[2]);
-    }
-#else
     for (glm::vec3& point : out) {
         glm::vec4 sum(0.0f);
         for (std::uint32_t k = 0; k < bones; ++k, ++joint, ++a) {
@@ -394,7 +368,62 @@ void skin_control_points(const SkeletalLatticeWeights& weights,
         }
         point = glm::vec3(sum);
     }
+}
+
+#if LATTICESKIN_X86_KERNELS
+LATTICESKIN_BEGIN_AVX2_FMA
+namespace avx2_fma {
+
+// One bone of the AVX2 kernel: s01 += columns 0|1 * (a.x|a.y), s23 += columns 2|3 * (a.z|a.w).
+inline void accumulate_bone(__m256& s01, __m256& s23, const float* m, const glm::vec4& a) {
+    const __m256i xy = _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1);
+    const __m256i zw = _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3);
+    const __m256 c = _mm256_castps128_ps256(_mm_loadu_ps(&a.x));
+    s01 = _mm256_fmadd_ps(_mm256_loadu_ps(m), _mm256_permutevar8x32_ps(c, xy), s01);
+    s23 = _mm256_fmadd_ps(_mm256_loadu_ps(m + 8), _mm256_permutevar8x32_ps(c, zw), s23);
+}
+
+// Two matrix columns per 256-bit register: per bone two loads of the matrix, one of the
+// coefficient, two lane permutes and two FMAs. Bones alternate between two pairs of sums so
+// consecutive FMAs do not wait on each other's latency.
+void skin_points(const SkeletalLatticeWeights& weights,
+                 std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out) {
+    const std::uint32_t bones = weights.bones_per_point;
+    const std::uint32_t* joint = weights.joints.data();
+    const glm::vec4* a = weights.coefficients.data();
+    const auto* matrices = reinterpret_cast<const float*>(skinning_matrices.data());
+    for (glm::vec3& point : out) {
+        __m256 a01 = _mm256_setzero_ps(), a23 = _mm256_setzero_ps();
+        __m256 b01 = _mm256_setzero_ps(), b23 = _mm256_setzero_ps();
+        std::uint32_t k = 0;
+        for (; k + 2 <= bones; k += 2, joint += 2, a += 2) {
+            accumulate_bone(a01, a23, matrices + 16 * std::size_t(joint[0]), a[0]);
+            accumulate_bone(b01, b23, matrices + 16 * std::size_t(joint[1]), a[1]);
+        }
+        if (k < bones) accumulate_bone(a01, a23, matrices + 16 * std::size_t(*joint++), *a++);
+        const __m256 sum = _mm256_add_ps(_mm256_add_ps(a01, a23), _mm256_add_ps(b01, b23));
+        const __m128 p = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
+        alignas(16) float lanes[4];
+        _mm_store_ps(lanes, p);
+        point = glm::vec3(lanes[0], lanes[1], lanes[2]);
+    }
+}
+
+}  // namespace avx2_fma
+LATTICESKIN_END_AVX2_FMA
 #endif
+
+}  // namespace
+
+void skin_control_points(const SkeletalLatticeWeights& weights,
+                         std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out) {
+    assert(skinning_matrices.size() == weights.joint_count);
+    assert(out.size() == weights.point_count());
+#if LATTICESKIN_X86_KERNELS
+    if (kernel_variant() == KernelVariant::avx2_fma)
+        return avx2_fma::skin_points(weights, skinning_matrices, out);
+#endif
+    skin_points_portable(weights, skinning_matrices, out);
 }
 
 Status SkeletalController::update(const ControlFrame& frame, std::span<glm::vec3> control_points) {

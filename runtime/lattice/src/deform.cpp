@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstring>
 
-#if defined(__AVX2__) && defined(__FMA__)
+#include "latticeskin/common/cpu.h"
+
+#if LATTICESKIN_X86_KERNELS
 #include <immintrin.h>
 #endif
 
@@ -14,105 +16,21 @@ namespace {
 
 constexpr std::uint32_t lanes = 8;
 
-// Eight floats, one per point of a group. Two implementations of the same six operations.
-#if defined(__AVX2__) && defined(__FMA__)
-struct F8 {
-    __m256 v;
-};
-inline F8 load(const float* p) {
-    return {_mm256_loadu_ps(p)};
-}
-inline F8 splat(float x) {
-    return {_mm256_set1_ps(x)};
-}
-inline F8 mul(F8 a, F8 b) {
-    return {_mm256_mul_ps(a.v, b.v)};
-}
-inline F8 sub(F8 a, F8 b) {
-    return {_mm256_sub_ps(a.v, b.v)};
-}
-inline F8 fma(F8 a, F8 b, F8 c) {
-    return {_mm256_fmadd_ps(a.v, b.v, c.v)};
-}
-inline void store(float* p, F8 a) {
-    _mm256_storeu_ps(p, a.v);
-}
-#else
-// GCC/Clang vector extensions: the compiler splits the 8 lanes into what the target has (two
-// SSE registers on plain x86-64).
-typedef float Lanes __attribute__((vector_size(32)));
-struct F8 {
-    Lanes v;
-};
-inline F8 load(const float* p) {
-    F8 r;
-    std::memcpy(&r.v, p, sizeof r.v);
-    return r;
-}
-inline F8 splat(float x) {
-    return {Lanes{} + x};
-}
-inline F8 mul(F8 a, F8 b) {
-    return {a.v * b.v};
-}
-inline F8 sub(F8 a, F8 b) {
-    return {a.v - b.v};
-}
-inline F8 fma(F8 a, F8 b, F8 c) {
-    return {a.v * b.v + c.v};
-}
-inline void store(float* p, F8 a) {
-    std::memcpy(p, &a.v, sizeof a.v);
-}
+namespace portable {
+#define LATTICESKIN_DEFORM_AVX2_FMA 0
+#include "deform_kernel.inl"
+#undef LATTICESKIN_DEFORM_AVX2_FMA
+}  // namespace portable
+
+#if LATTICESKIN_X86_KERNELS
+LATTICESKIN_BEGIN_AVX2_FMA
+namespace avx2_fma {
+#define LATTICESKIN_DEFORM_AVX2_FMA 1
+#include "deform_kernel.inl"
+#undef LATTICESKIN_DEFORM_AVX2_FMA
+}  // namespace avx2_fma
+LATTICESKIN_END_AVX2_FMA
 #endif
-
-// The uniform cubic B-spline basis (bspline.h) for eight parameters.
-inline void basis(F8 s, F8 b[4]) {
-    const F8 s2 = mul(s, s), s3 = mul(s2, s), r = sub(splat(1.0f), s);
-    b[0] = mul(mul(mul(r, r), r), splat(1.0f / 6.0f));
-    b[1] = fma(splat(0.5f), s3, sub(splat(2.0f / 3.0f), s2));
-    b[2] = fma(splat(-0.5f), s3, fma(splat(0.5f), s2, fma(splat(0.5f), s, splat(1.0f / 6.0f))));
-    b[3] = mul(s3, splat(1.0f / 6.0f));
-}
-
-// Eq. 1 for eight points of one cell. block points at the cell's control point (0,0,0) as
-// floats; row_j and row_k are the float strides of j and k. For each (m,n) the weight
-// Bt[m]*Bu[n] is formed once and the row's four control points are broadcast into twelve
-// accumulators (one per l and coordinate); Bs combines them at the end.
-inline void evaluate8(const float* block, std::size_t row_j, std::size_t row_k, F8 s, F8 t, F8 u,
-                      float* x, float* y, float* z) {
-    F8 bs[4], bt[4], bu[4];
-    basis(s, bs);
-    basis(t, bt);
-    basis(u, bu);
-    F8 acc[4][3];
-    for (auto& per_l : acc) {
-        for (F8& a : per_l)
-            a = splat(0.0f);
-    }
-#pragma GCC unroll 4
-    for (int n = 0; n < 4; ++n) {
-#pragma GCC unroll 4
-        for (int m = 0; m < 4; ++m) {
-            const F8 w = mul(bt[m], bu[n]);
-            const float* row = block + m * row_j + n * row_k;
-#pragma GCC unroll 4
-            for (int l = 0; l < 4; ++l) {
-                acc[l][0] = fma(splat(row[3 * l + 0]), w, acc[l][0]);
-                acc[l][1] = fma(splat(row[3 * l + 1]), w, acc[l][1]);
-                acc[l][2] = fma(splat(row[3 * l + 2]), w, acc[l][2]);
-            }
-        }
-    }
-    float* out[3] = {x, y, z};
-    for (int c = 0; c < 3; ++c) {
-        F8 q = mul(bs[0], acc[0][c]);
-        q = fma(bs[1], acc[1][c], q);
-        q = fma(bs[2], acc[2][c], q);
-        q = fma(bs[3], acc[3][c], q);
-        store(out[c], q);
-    }
-}
 
 }  // namespace
 
@@ -204,25 +122,18 @@ Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::v
         return invalid_argument(format("deform_points: output holds %zu points, groups have %zu",
                                        out.size(), groups.point_count_));
     }
-    const float* points = &control_points.data()->x;
-    const std::size_t row_j = 3 * std::size_t(dims.nx);
-    const std::size_t row_k = row_j * dims.ny;
-    alignas(32) float x[lanes], y[lanes], z[lanes];
-    for (const CellGroupedEmbeddings::Run& run : groups.runs_) {
-        const float* block = points + 3 * dims.cell_base_point(run.cell);
-        const std::uint32_t end = run.begin + run.count;
-        for (std::uint32_t slot = run.begin; slot < end; slot += lanes) {
-            evaluate8(block, row_j, row_k, load(&groups.s_[slot]), load(&groups.t_[slot]),
-                      load(&groups.u_[slot]), x, y, z);
-            const std::uint32_t valid = std::min(lanes, end - slot);
-            for (std::uint32_t lane = 0; lane < valid; ++lane) {
-                out[groups.targets_[slot + lane]] = glm::vec3(x[lane], y[lane], z[lane]);
-            }
-        }
-    }
     for (std::size_t i = 0; i < groups.outside_points_.size(); ++i) {
         out[groups.outside_points_[i]] = groups.outside_rest_[i];
     }
+#if LATTICESKIN_X86_KERNELS
+    if (kernel_variant() == KernelVariant::avx2_fma) {
+        avx2_fma::deform_runs(dims, groups.runs_, groups.s_.data(), groups.t_.data(),
+                              groups.u_.data(), groups.targets_.data(), control_points, out);
+        return {};
+    }
+#endif
+    portable::deform_runs(dims, groups.runs_, groups.s_.data(), groups.t_.data(), groups.u_.data(),
+                          groups.targets_.data(), control_points, out);
     return {};
 }
 

@@ -50,7 +50,8 @@ struct SkinningJob {
     // Sizes agree and every joint index is below skinning_matrices.size() (reads every index: call
     // it when binding buffers, not every frame).
     Status validate() const;
-    // AVX2+FMA when this CPU has it, otherwise run_portable().
+    // AVX2+FMA when kernel_variant() is avx2_fma (latticeskin/common/cpu.h), otherwise
+    // run_portable().
     void run() const;
     // Plain C++, the reference the SIMD path is tested against.
     void run_portable() const;

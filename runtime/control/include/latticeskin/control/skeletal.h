@@ -86,7 +86,8 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& latt
 
 // Per frame: control points from the skinning matrices (joint world x inverse bind), one per
 // joint of the skin. Sizes are the caller's contract (asserted): skinning_matrices.size() ==
-// joint_count, out.size() == point_count(). No allocation.
+// joint_count, out.size() == point_count(). No allocation. Dispatched at run time
+// (latticeskin/common/cpu.h): AVX2+FMA where the CPU has it, the build's target otherwise.
 void skin_control_points(const SkeletalLatticeWeights& weights,
                          std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out);
 

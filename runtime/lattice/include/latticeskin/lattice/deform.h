@@ -1,8 +1,8 @@
 // The per-frame array path of Eq. 1: deform many embedded points with an instance's control
 // points. Points are grouped by cell once, offline (CellGroupedEmbeddings), so that each cell's
 // 64 control points are broadcast to 8 points at a time and the tensor product is factored
-// (Bt*Bu weights, then one sum per l, then Bs). With AVX2+FMA (the default x86-64-v3 build) the
-// kernel uses 8-wide intrinsics; otherwise a portable 8-lane loop.
+// (Bt*Bu weights, then one sum per l, then Bs), 8 points per vector. Dispatched at run time
+// (latticeskin/common/cpu.h): AVX2+FMA where the CPU has it, the build's target otherwise.
 #pragma once
 
 #include <cstddef>

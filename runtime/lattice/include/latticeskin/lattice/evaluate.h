@@ -1,6 +1,7 @@
 // Eq. 1 for one point, and its analytic Jacobian, with any set of control points (the rest
 // points of a Lattice, or an instance's deformed ones). For many points per frame use
-// deform.h, which is several times faster.
+// deform.h, which is several times faster. Dispatched at run time (latticeskin/common/cpu.h):
+// AVX2+FMA where the CPU has it, the build's target otherwise.
 //
 // Preconditions (checked by assert only; the embedding and grouping functions validate data
 // once, offline): control_points.size() == dims.point_count(), e.inside() and
