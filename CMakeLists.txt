@@ -19,7 +19,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(LATTICESKIN_ISA "" CACHE STRING
     "-march for our code (x86-64-v2, x86-64-v3, x86-64-v4, native, ...; empty: the compiler's default target)")
 set(LATTICESKIN_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address,undefined or thread")
+option(BUILD_SHARED_LIBS "Build the latticeskin libraries as shared libraries (SOVERSION major.minor)" OFF)
 option(LATTICESKIN_BUILD_TESTS "Build the doctest suite" ${PROJECT_IS_TOP_LEVEL})
+option(LATTICESKIN_BUILD_GLTF
+    "Build the glTF importer (tinygltf, nlohmann_json, stb) and the tools and samples, which need it; OFF: the core alone, e.g. to cross-compile it"
+    ON)
 option(LATTICESKIN_BUILD_GL "Build the OpenGL module and the programs that render" ON)
 option(LATTICESKIN_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
@@ -41,15 +45,28 @@ if(LATTICESKIN_FUZZ)
 endif()
 
 include(cmake/LatticeskinTargets.cmake)
+# The components of the installed package (cmake/latticeskinConfig.cmake.in).
+set(LATTICESKIN_PACKAGE_COMPONENTS core)
+if(LATTICESKIN_BUILD_GLTF)
+    list(APPEND LATTICESKIN_PACKAGE_COMPONENTS gltf)
+endif()
+if(LATTICESKIN_BUILD_GL)
+    list(APPEND LATTICESKIN_PACKAGE_COMPONENTS gl)
+endif()
 
 find_package(glm CONFIG REQUIRED)
 find_package(Eigen3 3.4 CONFIG REQUIRED)
-find_package(nlohmann_json 3 CONFIG REQUIRED)
-find_package(TinyGLTF CONFIG REQUIRED)
 find_package(Threads REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+if(LATTICESKIN_BUILD_GLTF)
+    find_package(nlohmann_json 3 CONFIG REQUIRED)
+    find_package(TinyGLTF CONFIG REQUIRED)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+elseif(LATTICESKIN_BUILD_GL)
+    message(FATAL_ERROR "LATTICESKIN_BUILD_GL needs LATTICESKIN_BUILD_GLTF (the samples import glTF)")
+endif()
 if(LATTICESKIN_BUILD_GL)
+    find_package(PkgConfig REQUIRED)
     pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
     pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
     find_package(glfw3 3.3 CONFIG REQUIRED)
@@ -59,7 +76,9 @@ endif()
 add_subdirectory(runtime)
 add_subdirectory(importers)
 add_subdirectory(support)
-add_subdirectory(tools)
+if(LATTICESKIN_BUILD_GLTF)
+    add_subdirectory(tools)
+endif()
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(samples)
 endif()
@@ -68,17 +87,11 @@ if(LATTICESKIN_BUILD_TESTS)
     add_subdirectory(tests)
 endif()
 
-# The installable package: find_package(latticeskin) gives latticeskin::core (GL-free layers),
-# latticeskin::gltf (importer) and latticeskin::gl (renderer), plus one target per layer.
+# The installable package: find_package(latticeskin [COMPONENTS core gltf gl]), see
+# cmake/latticeskinConfig.cmake.in.
 include(CMakePackageConfigHelpers)
-get_property(install_targets GLOBAL PROPERTY LATTICESKIN_INSTALL_TARGETS)
-install(TARGETS ${install_targets} EXPORT latticeskinTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+latticeskin_install_components(${LATTICESKIN_PACKAGE_COMPONENTS})
 set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/latticeskin)
-install(EXPORT latticeskinTargets NAMESPACE latticeskin:: DESTINATION ${config_dir})
 configure_package_config_file(cmake/latticeskinConfig.cmake.in
     ${PROJECT_BINARY_DIR}/latticeskinConfig.cmake INSTALL_DESTINATION ${config_dir})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/latticeskinConfigVersion.cmake

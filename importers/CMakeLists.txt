@@ -1,3 +1,5 @@
 # Where assets come from: glTF files (the only user of tinygltf) and models built in code.
-add_subdirectory(gltf)
+if(LATTICESKIN_BUILD_GLTF)
+    add_subdirectory(gltf)
+endif()
 add_subdirectory(procedural)

@@ -11,7 +11,7 @@ add_library(latticeskin::core ALIAS latticeskin_core)
 set_target_properties(latticeskin_core PROPERTIES EXPORT_NAME core)
 list(TRANSFORM core_layers PREPEND latticeskin_)
 target_link_libraries(latticeskin_core INTERFACE ${core_layers})
-set_property(GLOBAL APPEND PROPERTY LATTICESKIN_INSTALL_TARGETS latticeskin_core)
+set_property(GLOBAL APPEND PROPERTY LATTICESKIN_COMPONENT_core_TARGETS latticeskin_core)
 
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(gl)

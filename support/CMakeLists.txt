@@ -8,7 +8,9 @@
 #   scenes     what the turntable and the viewer draw (and the benchmark times): a character on
 #              the GPU path, the RBF bend of Table 1, the stage, the bending cylinder
 add_subdirectory(scenarios)
-add_subdirectory(reference)
+if(LATTICESKIN_BUILD_GLTF)
+    add_subdirectory(reference)
+endif()
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(image)
     add_subdirectory(offscreen)

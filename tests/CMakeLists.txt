@@ -49,14 +49,21 @@ endfunction()
 
 latticeskin_test(common SOURCES common/test_status.cpp LIBS latticeskin::common)
 
-foreach(folder anim lattice refine control kernels character gltf robustness fuzz)
+foreach(folder anim lattice refine control kernels)
     add_subdirectory(${folder})
 endforeach()
+if(LATTICESKIN_BUILD_GLTF)
+    foreach(folder character gltf robustness fuzz)
+        add_subdirectory(${folder})
+    endforeach()
+endif()
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(gl)
 endif()
 
-# The installed package must work for another CMake project (tests/consumer).
+# The installed package must work for another CMake project (tests/consumer), component by
+# component.
+string(REPLACE ";" "," consumer_components "${LATTICESKIN_PACKAGE_COMPONENTS}")
 add_test(NAME "consumer: find_package(latticeskin) from an installed tree"
     COMMAND ${CMAKE_COMMAND}
         -DBUILD_DIR=${PROJECT_BINARY_DIR}
@@ -64,6 +71,10 @@ add_test(NAME "consumer: find_package(latticeskin) from an installed tree"
         -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
         -DGENERATOR=${CMAKE_GENERATOR}
         -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+        -DCOMPONENTS=${consumer_components}
+        -DSHARED=${BUILD_SHARED_LIBS}
+        -DSOVERSION=${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+        -DCMAKE_LIBRARY_ARCHITECTURE=${CMAKE_LIBRARY_ARCHITECTURE}
         -DSANITIZE=${LATTICESKIN_SANITIZE}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties("consumer: find_package(latticeskin) from an installed tree"

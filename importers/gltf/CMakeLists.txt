@@ -9,7 +9,7 @@ else()
     set(third_party_sources "")
     set(third_party_libraries TinyGLTF::TinyGLTF PkgConfig::STB)
 endif()
-latticeskin_library(gltf
+latticeskin_library(gltf COMPONENT gltf
     SOURCES
         src/import.cpp
         src/prepass.cpp

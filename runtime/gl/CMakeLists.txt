@@ -3,7 +3,7 @@
 # no GL library: entry points come from the caller's GetProcAddress.
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake)
 
-latticeskin_library(gl GL_FREE
+latticeskin_library(gl GL_FREE COMPONENT gl
     SOURCES
         src/deformer_buffers.cpp
         src/functions.cpp

@@ -1,15 +1,25 @@
 // Uses the installed latticeskin::core the way an embedding engine would, built with
-// -fno-exceptions: a two-joint model made in code becomes a character (lattice fitted, vertices
-// embedded, control points skinned by the joints), one instance is posed, and its lattice path
-// follows the closed form.
+// -fno-exceptions: the library it runs with has the version of the headers it was compiled
+// with; a two-joint model made in code becomes a character (lattice fitted, vertices embedded,
+// control points skinned by the joints), one instance is posed, and its lattice path follows the
+// closed form. With the gltf component (CONSUMER_GLTF) the model also goes through a GLB and
+// back; with gl (CONSUMER_GL) the renderer's library links.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include <glm/gtc/quaternion.hpp>
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/common/version.h>
+#ifdef CONSUMER_GLTF
+#include <latticeskin/gltf/import.h>
+#include <latticeskin/gltf/writer.h>
+#endif
+#ifdef CONSUMER_GL
+#include <latticeskin/gl/renderer.h>
+#endif
 
 namespace {
 
@@ -57,8 +67,25 @@ int fail(const char* what) {
 }  // namespace
 
 int main() {
+    const Version linked = version();
+    if (linked.major != LATTICESKIN_VERSION_MAJOR || linked.minor != LATTICESKIN_VERSION_MINOR ||
+        linked.patch != LATTICESKIN_VERSION_PATCH ||
+        std::strcmp(version_string(), LATTICESKIN_VERSION_STRING) != 0) {
+        return fail("the library's version differs from its headers'");
+    }
     anim::Model model = strip();
     if (!model.validate().ok()) return fail("the model does not validate");
+#ifdef CONSUMER_GLTF
+    Result<std::vector<std::uint8_t>> glb = gltf::write_model(model, gltf::Container::glb);
+    if (!glb) return fail(glb.status().message().c_str());
+    Result<anim::Model> imported = gltf::import_memory(*glb, "strip.glb", {});
+    if (!imported) return fail(imported.status().message().c_str());
+    if (imported->meshes[0].primitives[0].positions != model.meshes[0].primitives[0].positions)
+        return fail("the GLB round trip changed the positions");
+#endif
+#ifdef CONSUMER_GL
+    if (!gl::parse_ffd_path("texture")) return fail("gl::parse_ffd_path does not know texture");
+#endif
     Result<character::CharacterAsset> built =
         character::CharacterAsset::build(std::make_shared<const anim::Model>(std::move(model)));
     if (!built) return fail(built.status().message().c_str());
@@ -75,7 +102,7 @@ int main() {
     const float miss = glm::length(positions[17] - glm::vec3(-1.0f, 1.2f, 0.0f));
     if (!(miss < 0.02f)) return fail("the lattice path does not follow the bend");
     std::printf("consumer: latticeskin %s, %zu control points, top vertex within %.4f\n",
-                LATTICESKIN_VERSION_STRING, asset->skin_lattices()[0].lattice.dims().point_count(),
+                version_string(), asset->skin_lattices()[0].lattice.dims().point_count(),
                 double(miss));
     return 0;
 }

@@ -1,6 +1,8 @@
 # ctest driver: install the build tree into a fresh prefix, then configure, build and run the
-# consumer project against it. Arguments: BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER
-# and optionally SANITIZE.
+# consumer project against it, once with the core component alone and once with every component
+# the package has (COMPONENTS, comma-separated), and check that asking for a component the
+# package lacks fails. Arguments: BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER
+# COMPONENTS SHARED SOVERSION and optionally SANITIZE.
 file(REMOVE_RECURSE ${WORK_DIR})
 
 function(run_step what)
@@ -13,13 +15,46 @@ function(run_step what)
 endfunction()
 
 run_step("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
+if(SHARED)
+    # The loader finds liblatticeskin_common.so.<SOVERSION>, a link to the versioned file.
+    file(GLOB libdirs LIST_DIRECTORIES true ${WORK_DIR}/prefix/lib*)
+    find_file(soname_link liblatticeskin_common.so.${SOVERSION} PATHS ${libdirs}
+        PATH_SUFFIXES ${CMAKE_LIBRARY_ARCHITECTURE} NO_DEFAULT_PATH NO_CACHE)
+    if(NOT soname_link OR NOT IS_SYMLINK ${soname_link})
+        message(FATAL_ERROR "consumer: no liblatticeskin_common.so.${SOVERSION} link installed")
+    endif()
+    message(STATUS "consumer: ${soname_link}: ok")
+endif()
+
 set(flags "")
 if(SANITIZE)
     set(flags "-fsanitize=${SANITIZE}")
 endif()
-run_step("configure" ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
-    "-DCMAKE_CXX_FLAGS=${flags}" -DCMAKE_BUILD_TYPE=Release)
-run_step("build" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
-run_step("run" ${WORK_DIR}/build/consumer)
-message(STATUS "${step_output}")
+function(configure_consumer name components)
+    run_step("configure (${components})" ${CMAKE_COMMAND} -S ${SOURCE_DIR}
+        -B ${WORK_DIR}/build-${name} -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+        -DCMAKE_CXX_COMPILER=${CXX_COMPILER} "-DCMAKE_CXX_FLAGS=${flags}"
+        -DCMAKE_BUILD_TYPE=Release -DCONSUMER_COMPONENTS=${components}
+        -DCONSUMER_SHARED=${SHARED})
+endfunction()
+
+set(configurations core)
+if(NOT COMPONENTS STREQUAL "core")
+    list(APPEND configurations ${COMPONENTS})
+endif()
+foreach(components IN LISTS configurations)
+    string(MAKE_C_IDENTIFIER "${components}" name)
+    configure_consumer(${name} ${components})
+    run_step("build (${components})" ${CMAKE_COMMAND} --build ${WORK_DIR}/build-${name})
+    run_step("run (${components})" ${WORK_DIR}/build-${name}/consumer)
+    message(STATUS "${step_output}")
+endforeach()
+
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build-missing
+        -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
+        -DCONSUMER_COMPONENTS=core,no_such_component
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "no_such_component")
+    message(FATAL_ERROR "consumer: a missing component did not fail find_package (${rc})\n${err}")
+endif()
+message(STATUS "consumer: a missing component fails find_package: ok")
