@@ -1,12 +1,14 @@
 # What the samples, the tools and the tests share, and nothing of the installed library: it
 # depends on runtime/ and importers/ only, and samples/, tools/ and tests/ depend on it (never on
 # one another).
+#   cli        exit statuses, usage errors and progress output of the command-line programs
 #   scenarios  procedural meshes, a procedural bend of control points, the Table 1 experiment
 #   reference  the reader of the independent reference results in ../shared
 #   image      PNG writing and contact sheets
 #   offscreen  GL 3.3 core contexts through OSMesa or EGL, without a display
 #   scenes     what the turntable and the viewer draw (and the benchmark times): a character on
 #              the GPU path, the RBF bend of Table 1, the stage, the bending cylinder
+add_subdirectory(cli)
 add_subdirectory(scenarios)
 if(LATTICESKIN_BUILD_GLTF)
     add_subdirectory(reference)

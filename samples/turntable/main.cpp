@@ -1,6 +1,7 @@
 // latticeskin-turntable: renders a scene offscreen (no display) while the camera orbits it once
 // and its animation plays one loop; writes frame-NNNN.png and contact-sheet.png into the output
-// folder. With no MODEL it renders the embedded default asset (the procedural walker).
+// folder (an empty one, or one an earlier run wrote, whose frames it removes first). With no
+// MODEL it renders the embedded default asset (the procedural walker).
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <latticeskin/cli/cli.h>
 #include <latticeskin/demo/image.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
@@ -30,7 +32,13 @@ constexpr const char* kUsage =
     "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle]\n"
     "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
-    "model's skeleton.\n";
+    "model's skeleton. The output folder must be empty, or hold an earlier run's output (marked\n"
+    "by its .latticeskin-turntable file), whose frames and contact sheet are removed "
+    "first.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
+
+// In the output folder: marks it as written by the turntable, so that a later run may remove
+// the frames it finds there.
+constexpr const char* kMarker = ".latticeskin-turntable";
 
 struct Options {
     demo::SceneOptions scene;
@@ -45,13 +53,12 @@ struct Options {
 };
 
 int usage_error(const std::string& message) {
-    std::fprintf(stderr, "latticeskin-turntable: %s\n%s", message.c_str(), kUsage);
-    return 2;
+    return cli::usage_error("latticeskin-turntable", message, kUsage);
 }
 
 int fail(const std::string& message) {
     std::fprintf(stderr, "latticeskin-turntable: %s\n", message.c_str());
-    return 1;
+    return cli::exit_failure;
 }
 
 void print_warning(void*, LogLevel level, std::string_view message) {
@@ -67,7 +74,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             if (i + 1 == argc) return std::nullopt;
             return std::string(argv[++i]);
         };
-        if (arg == "--help" || arg == "-h") {
+        if (cli::is_help(arg)) {
             std::printf("%s", kUsage);
             return 0;
         } else if (arg == "--cage") {
@@ -122,18 +129,59 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
     return std::nullopt;
 }
 
-void progress(int done, int total) {
-    constexpr int kWidth = 30;
-    const int filled = done * kWidth / total;
-    std::fprintf(stderr, "\r[%.*s%.*s] %d/%d", filled, "##############################",
-                 kWidth - filled, "..............................", done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-}
-
 std::string frame_name(int frame) {
     char name[32];
     std::snprintf(name, sizeof name, "frame-%04d.png", frame);
     return name;
+}
+
+// frame-NNNN.png or contact-sheet.png: what a run writes besides the marker.
+bool is_output_file(const std::string& name) {
+    if (name == "contact-sheet.png") return true;
+    return name.size() == 14 && name.starts_with("frame-") && name.ends_with(".png") &&
+           std::all_of(name.begin() + 6, name.begin() + 10,
+                       [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// Creates the output folder, or empties what an earlier run wrote into it, or refuses a
+// non-empty folder the turntable did not write; marks it as the turntable's. Returns what it
+// removed, for the log (empty when nothing).
+Result<std::string> prepare_output_folder(const std::filesystem::path& out) {
+    std::error_code error;
+    std::filesystem::create_directories(out, error);
+    if (error)
+        return io_error(out.string() + ": cannot create the output folder: " + error.message());
+    if (access(out.c_str(), W_OK) != 0)
+        return io_error(out.string() + ": the output folder is not writable");
+    std::vector<std::filesystem::path> ours;
+    bool empty = true;
+    for (const std::filesystem::directory_entry& entry :
+         std::filesystem::directory_iterator(out, error)) {
+        empty = false;
+        if (is_output_file(entry.path().filename().string())) ours.push_back(entry.path());
+    }
+    if (error)
+        return io_error(out.string() + ": cannot list the output folder: " + error.message());
+    if (!empty && !std::filesystem::exists(out / kMarker)) {
+        return io_error(out.string() +
+                        ": the output folder is not empty and was not written by "
+                        "latticeskin-turntable (it has no " +
+                        kMarker + "): choose another --out or empty it");
+    }
+    for (const std::filesystem::path& path : ours) {
+        if (!std::filesystem::remove(path, error))
+            return io_error(path.string() +
+                            ": cannot remove an earlier run's file: " + error.message());
+    }
+    if (FILE* marker = std::fopen((out / kMarker).c_str(), "w")) {
+        std::fputs("frames and the contact sheet of latticeskin-turntable\n", marker);
+        std::fclose(marker);
+    } else {
+        return io_error((out / kMarker).string() + ": cannot write");
+    }
+    if (ours.empty()) return std::string();
+    return format("removed %zu files of an earlier run (frame-NNNN.png, contact-sheet.png) from %s",
+                  ours.size(), out.c_str());
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -147,12 +195,9 @@ int main(int argc, char** argv) {
     if (const std::optional<int> code = parse(argc, argv, options)) return *code;
     options.scene.log = LogSink{print_warning, nullptr};
 
-    std::error_code error;
-    std::filesystem::create_directories(options.out, error);
-    if (error)
-        return fail(options.out.string() + ": cannot create the output folder: " + error.message());
-    if (access(options.out.c_str(), W_OK) != 0)
-        return fail(options.out.string() + ": the output folder is not writable");
+    const Result<std::string> removed = prepare_output_folder(options.out);
+    if (!removed) return fail(removed.status().message());
+    if (!removed->empty()) std::printf("output: %s\n", removed->c_str());
 
     Result<offscreen::Context> context =
         offscreen::Context::create(options.backend, options.width, options.height);
@@ -184,6 +229,7 @@ int main(int argc, char** argv) {
     double update_seconds = 0, render_seconds = 0;
     std::uint32_t most_triangles = 0;
     demo::SceneStats last;
+    cli::Progress progress("latticeskin-turntable: frames", options.frames);
     const auto started = std::chrono::steady_clock::now();
     for (int f = 0; f < options.frames; ++f) {
         demo::Orbit orbit;
@@ -202,7 +248,7 @@ int main(int argc, char** argv) {
         frames.push_back(context->read_pixels());
         status = demo::write_png(options.out / frame_name(f), frames.back());
         if (!status) return fail(status.message());
-        progress(f + 1, options.frames);
+        progress.update(f + 1);
     }
     const double total_seconds = seconds_since(started);
     const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(options.frames))));

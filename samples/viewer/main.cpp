@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include <latticeskin/cli/cli.h>
 #include <latticeskin/demo/image.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
@@ -31,7 +32,7 @@ constexpr const char* kUsage =
     "                          [--ffd-path uniform|texture|buffer]\n"
     "                          [--frames N --screenshot FILE]\n"
     "Mouse: drag to orbit, wheel to zoom. Keys: space play/pause, left/right step, tab next\n"
-    "animation, C cage, W wireframe, S screenshot, Esc quit.\n";
+    "animation, C cage, W wireframe, S screenshot, Esc quit.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
 
 constexpr double kStep = 1.0 / 30.0;  // seconds per stepped (or scripted) frame
 
@@ -45,13 +46,12 @@ struct Options {
 };
 
 int usage_error(const std::string& message) {
-    std::fprintf(stderr, "latticeskin-viewer: %s\n%s", message.c_str(), kUsage);
-    return 2;
+    return cli::usage_error("latticeskin-viewer", message, kUsage);
 }
 
 int fail(const std::string& message) {
     std::fprintf(stderr, "latticeskin-viewer: %s\n", message.c_str());
-    return 1;
+    return cli::exit_failure;
 }
 
 void print_warning(void*, LogLevel level, std::string_view message) {
@@ -68,7 +68,7 @@ std::string glfw_error() {
 std::optional<int> parse(int argc, char** argv, Options& options) {
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
-        if (arg == "--help" || arg == "-h") {
+        if (cli::is_help(arg)) {
             std::printf("%s", kUsage);
             return 0;
         }

@@ -143,7 +143,8 @@ TEST_CASE("the turntable refuses bad arguments and models clearly") {
     CHECK(run_turntable("--bogus", output) == 2);
     const fs::path out = fs::temp_directory_path() /
                          ("latticeskin-turntable-" + std::to_string(getpid()) + "-errors");
-    CHECK(run_turntable("/nonexistent-folder/model.gltf --out " + out.string(), output) == 1);
+    const std::string frames = (out / "frames").string();  // out itself holds broken.gltf
+    CHECK(run_turntable("/nonexistent-folder/model.gltf --out " + frames, output) == 1);
     CHECK(output.find("model.gltf: cannot read") != std::string::npos);  // the importer's message
     const fs::path broken = out / "broken.gltf";
     fs::create_directories(out);
@@ -153,12 +154,12 @@ TEST_CASE("the turntable refuses bad arguments and models clearly") {
                    file);
         std::fclose(file);
     }
-    CHECK(run_turntable(broken.string() + " --out " + out.string(), output) == 1);
+    CHECK(run_turntable(broken.string() + " --out " + frames, output) == 1);
     CHECK(output.find("broken.gltf: meshes[0].primitives[0]") != std::string::npos);
-    CHECK(run_turntable("--anim run --out " + out.string(), output) == 1);
+    CHECK(run_turntable("--anim run --out " + frames, output) == 1);
     CHECK(output.find("--anim 'run': no such animation (the model's animations: 0 'walk')") !=
           std::string::npos);
-    CHECK(run_turntable("--controller rbf-bend --anim 0 --out " + out.string(), output) == 1);
+    CHECK(run_turntable("--controller rbf-bend --anim 0 --out " + frames, output) == 1);
     CHECK(run_turntable("--frames 1 --size 32x32 --out /proc/latticeskin-cannot-exist", output) ==
           1);
     CHECK(output.find("cannot create the output folder") != std::string::npos);

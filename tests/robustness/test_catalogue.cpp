@@ -150,6 +150,11 @@ std::vector<BadInput> document_inputs(const std::filesystem::path& folder) {
     entries.push_back(
         text_entry("a JSON array", "[1, 2]", kData, "bad.gltf: the JSON root is not an object"));
     entries.push_back(
+        text_entry("an empty file", "", kData, "bad.gltf: not a glTF or GLB file (it is empty)"));
+    entries.push_back(text_entry("a PNG file", "\x89PNG\r\n\x1a\n", kData,
+                                 "bad.gltf: not a glTF or GLB file (it starts with neither the GLB "
+                                 "magic \"glTF\" nor JSON)"));
+    entries.push_back(
         text_entry("no asset", "{\"nodes\": []}", kData, "bad.gltf: asset is missing"));
     RawGltf version = test::triangle();
     version.json["asset"]["version"] = "1.0";

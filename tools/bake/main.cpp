@@ -4,13 +4,14 @@
 // The bake holds everything CharacterAsset::build computes (lattices, LTTs, embeddings,
 // control-point coefficients, the per-vertex choice), with the model's fingerprint, so the
 // runtime (load_or_build) loads it instead of recomputing. Exit status 0, 1 with a one-line
-// error for a file it refuses, 2 for a bad command line.
+// error for a file it refuses, 2 for a bad command line (--help: usage, status 0).
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "lattice_arguments.h"
 #include "latticeskin/character/bake.h"
+#include "latticeskin/cli/cli.h"
 #include "latticeskin/common/binary_file.h"
 #include "latticeskin/gltf/import.h"
 
@@ -23,12 +24,18 @@ int fail(const std::string& message) {
     return 1;
 }
 
+std::string usage_text() {
+    return std::string("usage: latticeskin-bake MODEL ") + tools::lattice_usage +
+           " -o FILE\n"
+           "       latticeskin-bake --info FILE\n"
+           "Computes the offline part of a character from the glTF or GLB file MODEL (lattice\n"
+           "fit, LTT, embeddings, control-point coefficients, the per-vertex choice) and writes\n"
+           "it to the bake FILE, which the runtime loads instead of recomputing; --info describes\n"
+           "a bake.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
+}
+
 int usage(const std::string& message) {
-    std::fprintf(stderr,
-                 "latticeskin-bake: %s (usage: latticeskin-bake MODEL %s -o FILE | "
-                 "latticeskin-bake --info FILE)\n",
-                 message.c_str(), tools::lattice_usage);
-    return 2;
+    return cli::usage_error("latticeskin-bake", message, usage_text().c_str());
 }
 
 void print_warning(void*, LogLevel, std::string_view message) {
@@ -85,6 +92,10 @@ int main(int argc, char** argv) {
         const std::string arg = argv[i];
         const auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
         std::string error;
+        if (cli::is_help(arg)) {
+            std::printf("%s", usage_text().c_str());
+            return cli::exit_success;
+        }
         if (tools::parse_lattice_option(arg, next, lattice, error)) {
             if (!error.empty()) return usage(error);
         } else if (arg == "-o") {

@@ -1,10 +1,11 @@
-// latticeskin-bench [--list] [--suite NAME]... [--json]
+// latticeskin-bench [--list] [--suite NAME]... [--json] [--help]
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "bench.h"
+#include "latticeskin/cli/cli.h"
 
 namespace latticeskin::bench {
 
@@ -52,12 +53,14 @@ void print_text(const std::string& prefix, const latticeskin::bench::Json& value
     }
 }
 
-int usage(const char* error) {
-    std::fprintf(
-        stderr,
-        "latticeskin-bench: %s\nusage: latticeskin-bench [--list] [--suite NAME]... [--json]\n",
-        error);
-    return 2;
+constexpr const char* kUsage =
+    "usage: latticeskin-bench [--list] [--suite NAME]... [--json]\n"
+    "Runs the named suites (all without --suite; --list names them) and prints their figures,\n"
+    "one JSON object per suite with --json. Every figure is measured in this process, most as\n"
+    "ratios against a baseline measured beside it.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
+
+int usage(const std::string& error) {
+    return latticeskin::cli::usage_error("latticeskin-bench", error, kUsage);
 }
 
 }  // namespace
@@ -68,7 +71,10 @@ int main(int argc, char** argv) {
     std::vector<const Suite*> selected;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
-        if (arg == "--json") {
+        if (latticeskin::cli::is_help(arg)) {
+            std::printf("%s", kUsage);
+            return 0;
+        } else if (arg == "--json") {
             json = true;
         } else if (arg == "--list") {
             for (const Suite& suite : suites())
@@ -81,11 +87,10 @@ int main(int argc, char** argv) {
             for (const Suite& suite : suites()) {
                 if (name == suite.name) found = &suite;
             }
-            if (found == nullptr)
-                return usage(("unknown suite '" + name + "' (see --list)").c_str());
+            if (found == nullptr) return usage("unknown suite '" + name + "' (see --list)");
             selected.push_back(found);
         } else {
-            return usage(("unknown argument '" + arg + "'").c_str());
+            return usage("unknown argument '" + arg + "'");
         }
     }
     if (selected.empty()) {

@@ -40,6 +40,10 @@ const char* deformer_modes() {
     return "lbs|lattice";
 }
 
+bool is_deformer_mode(std::string_view mode) {
+    return mode == "lbs" || mode == "lattice";
+}
+
 Result<std::unique_ptr<Deformer>> make_deformer(std::string_view mode,
                                                 std::shared_ptr<const anim::Model> model,
                                                 const tools::LatticeArguments& lattice) {

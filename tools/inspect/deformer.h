@@ -26,6 +26,8 @@ public:
 
 // The modes --mode accepts, for the usage line.
 const char* deformer_modes();
+// Whether make_deformer knows `mode`.
+bool is_deformer_mode(std::string_view mode);
 
 // The deformer for `mode` ("lbs" or "lattice"), prepared for `model`.
 Result<std::unique_ptr<Deformer>> make_deformer(std::string_view mode,

@@ -5,7 +5,8 @@
 // with the world-space deformed positions of every mesh primitive and the world matrices of
 // every joint and node at those times, in the format of ../shared/assets/reference/, so that
 // any glTF can be compared with another implementation. Exit status 0 on success, 1 with a
-// one-line error on stderr for a file it refuses, 2 for a bad command line. --mode lattice
+// one-line error on stderr for a file it refuses, 2 for a bad command line (--help: usage,
+// status 0). --mode lattice
 // deforms through the skeletal lattice (refinement off, so vertices correspond one to one),
 // with a lattice fitted by control points per axis or cell size (a fraction of the
 // bounding-box diagonal), or loaded from a lattice file.
@@ -18,6 +19,7 @@
 
 #include "deformer.h"
 #include "dump.h"
+#include "latticeskin/cli/cli.h"
 #include "latticeskin/gltf/import.h"
 #include "summary.h"
 
@@ -40,12 +42,23 @@ int fail(const std::string& message) {
     return 1;
 }
 
+std::string usage_text() {
+    return std::string(
+               "usage: latticeskin-inspect MODEL [--anim NAME|INDEX] [--times t1,t2,...] "
+               "[--mode ") +
+           inspect::deformer_modes() + "]\n                          " + tools::lattice_usage +
+           " [--json]\n"
+           "Without --times: a summary of the glTF or GLB file MODEL (JSON with --json). With\n"
+           "--times: JSON on stdout with the deformed positions of every mesh primitive and the\n"
+           "world matrices of every joint and node at those times (seconds), in the format of\n"
+           "../shared/assets/reference/. --mode lattice deforms through the skeletal lattice\n"
+           "(fitted by control points per axis, by cell size as a fraction of the bounding-box\n"
+           "diagonal, or loaded from a lattice file), lbs (the default) by linear blend "
+           "skinning.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
+}
+
 int usage(const std::string& message) {
-    std::fprintf(stderr,
-                 "latticeskin-inspect: %s (usage: latticeskin-inspect MODEL [--anim NAME|INDEX] "
-                 "[--times t1,t2,...] [--mode %s] %s [--json])\n",
-                 message.c_str(), inspect::deformer_modes(), tools::lattice_usage);
-    return 2;
+    return cli::usage_error("latticeskin-inspect", message, usage_text().c_str());
 }
 
 bool parse_times(const std::string& text, std::vector<double>& times) {
@@ -96,6 +109,10 @@ int main(int argc, char** argv) {
         };
         std::string text;
         std::string error;
+        if (cli::is_help(arg)) {
+            std::printf("%s", usage_text().c_str());
+            return cli::exit_success;
+        }
         if (tools::parse_lattice_option(
                 arg, [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; },
                 arguments.lattice, error)) {
@@ -108,6 +125,10 @@ int main(int argc, char** argv) {
             arguments.has_times = true;
         } else if (arg == "--mode") {
             if (!value(arguments.mode)) return usage("--mode needs a mode");
+            if (!inspect::is_deformer_mode(arguments.mode)) {
+                return usage("--mode " + arguments.mode +
+                             " is not supported (supported: " + inspect::deformer_modes() + ")");
+            }
         } else if (arg == "--json") {
             arguments.json = true;
         } else if (!arg.empty() && arg[0] == '-') {

@@ -54,6 +54,18 @@ void forward_lines(const Context& context, const std::string& text) {
     }
 }
 
+// Whether the bytes can be a glTF document: JSON text starting with an object or an array (after
+// an optional UTF-8 byte order mark and whitespace), so that the parser's verdict is about a
+// broken glTF, not about a file of another kind.
+bool looks_like_json(std::span<const std::uint8_t> bytes) {
+    std::size_t at = 0;
+    if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) at = 3;
+    while (at < bytes.size() &&
+           (bytes[at] == ' ' || bytes[at] == '\t' || bytes[at] == '\n' || bytes[at] == '\r'))
+        ++at;
+    return at < bytes.size() && (bytes[at] == '{' || bytes[at] == '[');
+}
+
 Result<anim::Model> import_unchecked(std::span<const std::uint8_t> bytes, const std::string& name,
                                      const std::optional<std::filesystem::path>& base_dir,
                                      const ImportOptions& options) {
@@ -63,6 +75,11 @@ Result<anim::Model> import_unchecked(std::span<const std::uint8_t> bytes, const 
                              (unsigned long long)options.max_file_bytes));
     }
     const bool glb = is_glb(bytes);
+    if (bytes.empty()) return invalid_data("not a glTF or GLB file (it is empty)");
+    if (!glb && !looks_like_json(bytes)) {
+        return invalid_data(
+            "not a glTF or GLB file (it starts with neither the GLB magic \"glTF\" nor JSON)");
+    }
     PrepassInput input;
     input.base_dir = base_dir;
     input.options = &options;

@@ -31,8 +31,9 @@ struct ImportOptions {
     std::uint64_t max_image_pixels = std::uint64_t(1) << 26;
 };
 
-// Imports a .gltf or .glb file (told apart by content, not by extension). Messages name the
-// file by its file name.
+// Imports a .gltf or .glb file (told apart by content, not by extension; anything that is
+// neither, e.g. an image, is refused as "not a glTF or GLB file"). Messages name the file by its
+// file name.
 Result<anim::Model> import_file(const std::filesystem::path& path,
                                 const ImportOptions& options = {});
 
