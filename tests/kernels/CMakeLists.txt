@@ -10,3 +10,8 @@ doctest_discover_tests(test-kernels
     PROPERTIES LABELS kernels SKIP_REGULAR_EXPRESSION "SKIPPED:"
         ENVIRONMENT "LATTICESKIN_KERNELS=portable")
 
+# Not a test: scripts/test --portable expects it to die of SIGILL under an emulated CPU without
+# AVX2.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|i.86)$")
+    latticeskin_program(avx2-probe SOURCES avx2_probe.cpp LIBS latticeskin::common)
+endif()
