@@ -3,6 +3,7 @@
 // baseline in this process. Sampling runs on CesiumMan from ../shared, or on a generated
 // 60-joint skeleton when ../shared is absent; skinning always on 50,000 generated vertices with
 // 4 influences over 60 joints, single thread, positions only (and positions + normals).
+#include <array>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -119,7 +120,14 @@ void measure_skinning(Json& out) {
     constexpr std::uint32_t influences = 4;
     std::mt19937 random(11);
     std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
-    std::vector<glm::mat4> matrices(joints);
+    // 64-byte aligned, as an engine keeps them: the kernel loads half a matrix at a time, and
+    // from malloc's 16-byte alignment half of those loads would straddle two cache lines
+    // (about 20% slower, varying from run to run with the heap's layout).
+    struct alignas(64) Matrices {
+        std::array<glm::mat4, joints> m;
+    };
+    const auto storage = std::make_unique<Matrices>();
+    std::span<glm::mat4> matrices = storage->m;
     for (glm::mat4& m : matrices) {
         anim::Transform transform;
         transform.translation = glm::vec3(unit(random), unit(random), unit(random));
