@@ -4,7 +4,7 @@
 # readback. It links no GL library: entry points come from the caller's GetProcAddress.
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake)
 
-latticeskin_library(gl GL_FREE
+latticeskin_library(gl GL_FREE COMPONENT gl
     SOURCES
         src/character_buffers.cpp
         src/deform_once.cpp

@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 
+#include <latticeskin/cli/cli.h>
 #include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/image.h>
 #include <latticeskin/demo/scene.h>
@@ -46,7 +47,7 @@ constexpr const char* kUsage =
     "play/pause, left/right step, tab next animation, N cross-fade to the next clip, A additive\n"
     "layer on/off, L look-at following the mouse, C cage, W wireframe, S screenshot, H overlay\n"
     "on/off, Backspace drop the surface edits, Esc quit. --press KEYS presses those keys\n"
-    "(letters) on the first frame.\n";
+    "(letters) on the first frame.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
 
 constexpr double kStep = 1.0 / 30.0;  // seconds per stepped (or scripted) frame
 
@@ -62,13 +63,12 @@ struct Options {
 };
 
 int usage_error(const std::string& message) {
-    std::fprintf(stderr, "latticeskin-viewer: %s\n%s", message.c_str(), kUsage);
-    return 2;
+    return cli::usage_error("latticeskin-viewer", message, kUsage);
 }
 
 int fail(const std::string& message) {
     std::fprintf(stderr, "latticeskin-viewer: %s\n", message.c_str());
-    return 1;
+    return cli::exit_failure;
 }
 
 void print_warning(void*, LogLevel level, std::string_view message) {
@@ -85,7 +85,7 @@ std::string glfw_error() {
 std::optional<int> parse(int argc, char** argv, Options& options) {
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
-        if (arg == "--help" || arg == "-h") {
+        if (cli::is_help(arg)) {
             std::printf("%s", kUsage);
             return 0;
         }

@@ -62,9 +62,9 @@ struct SkinningJob {
     // Sizes agree and every joint index is below skinning_matrices.size() (reads every index: call
     // it when binding buffers, not every frame).
     Status validate() const;
-    // AVX2+FMA when this CPU has it, otherwise run_portable(). Both return false, writing
-    // nothing, unless the sizes agree (O(1) checks); joint indices are trusted, as validate()
-    // found them.
+    // AVX2+FMA when kernel_variant() is avx2_fma (latticeskin/common/cpu.h), otherwise
+    // run_portable(). Both return false, writing nothing, unless the sizes agree (O(1) checks);
+    // joint indices are trusted, as validate() found them.
     bool run() const;
     // Plain C++, the reference the SIMD path is tested against.
     bool run_portable() const;
