@@ -54,6 +54,7 @@ if(LATTICESKIN_BUILD_GL)
 endif()
 
 add_subdirectory(runtime)
+add_subdirectory(offline)
 add_subdirectory(importers)
 add_subdirectory(support)
 add_subdirectory(tools)
@@ -66,7 +67,8 @@ if(LATTICESKIN_BUILD_TESTS)
 endif()
 
 # The installable package: find_package(latticeskin) gives latticeskin::core (GL-free layers),
-# latticeskin::gltf (importer) and latticeskin::gl (renderer), plus one target per layer.
+# latticeskin::offline (builders and bake writing), latticeskin::gltf (importer) and
+# latticeskin::gl (renderer), plus one target per layer.
 include(CMakePackageConfigHelpers)
 get_property(install_targets GLOBAL PROPERTY LATTICESKIN_INSTALL_TARGETS)
 install(TARGETS ${install_targets} EXPORT latticeskinTargets

@@ -13,6 +13,12 @@ list(TRANSFORM core_layers PREPEND latticeskin_)
 target_link_libraries(latticeskin_core INTERFACE ${core_layers})
 set_property(GLOBAL APPEND PROPERTY LATTICESKIN_INSTALL_TARGETS latticeskin_core)
 
+# The runtime types' private parts, for the builders of latticeskin::offline: the access structs
+# (e.g. CharacterAssetAccess) in the layers' internal headers. Build tree only, never installed.
+add_library(latticeskin_builder_access INTERFACE)
+target_include_directories(latticeskin_builder_access INTERFACE
+    ${CMAKE_CURRENT_SOURCE_DIR}/lattice/src ${CMAKE_CURRENT_SOURCE_DIR}/character/src)
+
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(gl)
 endif()

@@ -4,8 +4,7 @@ latticeskin_library(lattice GL_FREE
         src/deform.cpp
         src/embed.cpp
         src/evaluate.cpp
-        src/generators.cpp
         src/lattice.cpp
         src/lattice_file.cpp
-        src/ltt.cpp
+        src/ltt_candidates.cpp
     PUBLIC_DEPS latticeskin::common glm::glm)

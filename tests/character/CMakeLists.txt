@@ -1,9 +1,9 @@
 latticeskin_test(character
     SOURCES test_character.cpp test_bake.cpp
-    LIBS latticeskin::character latticeskin::gltf latticeskin::procedural
+    LIBS latticeskin::offline latticeskin::gltf latticeskin::procedural
         latticeskin_allocation_counter)
 
 latticeskin_test(character_conformance
     SOURCES test_fidelity.cpp
-    LIBS latticeskin::character latticeskin::gltf latticeskin_reference
+    LIBS latticeskin::offline latticeskin::gltf latticeskin_reference
     LABELS conformance)

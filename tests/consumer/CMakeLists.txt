@@ -6,5 +6,5 @@ project(latticeskin_consumer LANGUAGES CXX)
 find_package(latticeskin 0.1 REQUIRED)
 
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE latticeskin::core)
+target_link_libraries(consumer PRIVATE latticeskin::offline)
 target_compile_options(consumer PRIVATE -fno-exceptions -Wall -Wextra -Werror)

@@ -6,11 +6,11 @@ latticeskin_test(control
         test_rbf.cpp
         test_skeletal.cpp
         test_stack.cpp
-    LIBS latticeskin::control Eigen3::Eigen)
+    LIBS latticeskin::offline Eigen3::Eigen)
 
 # Its own program: it counts every allocation (tests/support/allocation_counter.cpp).
 latticeskin_test(control_allocation
     SOURCES
         control_fixtures.cpp
         test_no_allocation.cpp
-    LIBS latticeskin::control latticeskin_allocation_counter)
+    LIBS latticeskin::offline latticeskin_allocation_counter)

@@ -7,12 +7,12 @@
 # program, and build-fuzz/fuzz_targets.txt lists the names for scripts/fuzz.
 add_library(latticeskin_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(latticeskin_fuzz_support
-    PUBLIC latticeskin::gltf latticeskin::lattice latticeskin::procedural)
+    PUBLIC latticeskin::gltf latticeskin::offline latticeskin::procedural)
 latticeskin_compile_defaults(latticeskin_fuzz_support)
 
 add_library(latticeskin_seed_support STATIC seed_support.cpp)
 target_link_libraries(latticeskin_seed_support
-    PUBLIC latticeskin::gltf latticeskin::lattice PRIVATE latticeskin_test_gltf)
+    PUBLIC latticeskin::gltf latticeskin::offline PRIVATE latticeskin_test_gltf)
 latticeskin_compile_defaults(latticeskin_seed_support)
 
 set(fuzz_target_list ${PROJECT_BINARY_DIR}/fuzz_targets.txt)
@@ -55,4 +55,4 @@ latticeskin_fuzz_target(gltf)
 latticeskin_fuzz_target(glb)
 latticeskin_fuzz_target(lattice)
 # Its seeds are bakes of fuzz::bake_model(), which lives with the fuzz support.
-latticeskin_fuzz_target(bake LIBS latticeskin::character latticeskin_fuzz_support)
+latticeskin_fuzz_target(bake LIBS latticeskin_fuzz_support)

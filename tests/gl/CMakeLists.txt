@@ -2,7 +2,7 @@
 # smoke test runs it under xvfb-run).
 add_library(latticeskin_gl_test_support STATIC gl_test_support.cpp)
 target_link_libraries(latticeskin_gl_test_support
-    PUBLIC latticeskin_offscreen latticeskin_demo latticeskin_test_support latticeskin::lattice)
+    PUBLIC latticeskin_offscreen latticeskin_demo latticeskin_test_support latticeskin::offline)
 latticeskin_compile_defaults(latticeskin_gl_test_support)
 
 latticeskin_test(gl

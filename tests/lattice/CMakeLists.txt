@@ -6,4 +6,4 @@ latticeskin_test(lattice
         test_lattice.cpp
         test_lattice_file.cpp
         lattice_fixtures.cpp
-    LIBS latticeskin::lattice)
+    LIBS latticeskin::offline)

@@ -8,8 +8,8 @@ latticeskin_test(robustness
         test_catalogue.cpp
         test_mutations.cpp
         test_numerical.cpp
-    LIBS latticeskin_test_gltf latticeskin::lattice)
+    LIBS latticeskin_test_gltf latticeskin::offline)
 
 latticeskin_test(threading
     SOURCES test_threading.cpp
-    LIBS latticeskin_test_gltf latticeskin::character latticeskin::procedural Threads::Threads)
+    LIBS latticeskin_test_gltf latticeskin::offline latticeskin::procedural Threads::Threads)

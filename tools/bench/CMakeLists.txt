@@ -1,7 +1,7 @@
 latticeskin_program(latticeskin-bench INSTALL
     SOURCES main.cpp bench.cpp suite_machine.cpp suite_effd.cpp suite_refine.cpp suite_anim.cpp
         suite_control.cpp suite_skin.cpp
-    LIBS latticeskin::core latticeskin::gltf latticeskin::procedural latticeskin_reference
+    LIBS latticeskin::offline latticeskin::gltf latticeskin::procedural latticeskin_reference
         latticeskin_scenarios nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(latticeskin-bench PRIVATE
     LATTICESKIN_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

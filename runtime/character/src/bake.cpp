@@ -11,7 +11,6 @@ namespace latticeskin::character {
 
 namespace {
 
-constexpr FileMagic magic = {'L', 'S', 'K', 'B', 'A', 'K', 'E', '\0'};
 // A bake holds at most a few lattices of max_lattice_points plus per-vertex data: anything
 // larger is not a bake.
 constexpr std::uint64_t max_bake_bytes = std::uint64_t(1) << 31;
@@ -43,34 +42,6 @@ private:
 
 Status bake_error(std::string_view name, const std::string& message) {
     return invalid_data(std::string(name) + ": " + message);
-}
-
-// Every option, so that a loaded asset behaves as the one that was saved (refinement included)
-// and load_or_build can tell whether the caller asks for the same.
-void write_options(ByteWriter& out, const CharacterOptions& options, bool lattice_given) {
-    const LatticeFitOptions& fit = options.lattice;
-    out.u8(fit.resolution ? 1 : 0);
-    const lattice::LatticeDims dims = fit.resolution.value_or(lattice::LatticeDims{});
-    out.u32(dims.nx);
-    out.u32(dims.ny);
-    out.u32(dims.nz);
-    out.f64(fit.cell_size);
-    out.u32(fit.max_control_points);
-    out.f64(fit.margin);
-    out.u32(options.skeletal.bones_per_point);
-    out.f64(options.skeletal.smoothness);
-    out.f64(options.skeletal.rigid_prior);
-    out.f64(options.direct_threshold);
-    out.u32(options.samples_per_clip);
-    out.u8(options.refinement ? 1 : 0);
-    out.f64(options.refine.threshold);
-    out.f64(options.refine.hysteresis);
-    out.u32(options.refine.max_depth);
-    out.u32(options.refine.triangle_budget);
-    out.u8(static_cast<std::uint8_t>(options.refine.boundary));
-    out.u8(options.refine.use_bounds ? 1 : 0);
-    out.f64(options.refine_budget_factor);
-    out.u8(lattice_given ? 1 : 0);
 }
 
 // A flag byte is 0 or 1, so that a loaded bake saves back to the same bytes.
@@ -118,22 +89,6 @@ Result<CharacterOptions> read_options(ByteReader& in, std::string_view name, boo
     return options;
 }
 
-bool same_options(const CharacterOptions& a, const CharacterOptions& b) {
-    const refine::RefineOptions &ra = a.refine, &rb = b.refine;
-    return a.lattice.resolution == b.lattice.resolution &&
-           a.lattice.cell_size == b.lattice.cell_size &&
-           a.lattice.max_control_points == b.lattice.max_control_points &&
-           a.lattice.margin == b.lattice.margin &&
-           a.skeletal.bones_per_point == b.skeletal.bones_per_point &&
-           a.skeletal.smoothness == b.skeletal.smoothness &&
-           a.skeletal.rigid_prior == b.skeletal.rigid_prior &&
-           a.direct_threshold == b.direct_threshold && a.samples_per_clip == b.samples_per_clip &&
-           a.refinement == b.refinement && ra.threshold == rb.threshold &&
-           ra.hysteresis == rb.hysteresis && ra.max_depth == rb.max_depth &&
-           ra.triangle_budget == rb.triangle_budget && ra.boundary == rb.boundary &&
-           ra.use_bounds == rb.use_bounds && a.refine_budget_factor == b.refine_budget_factor;
-}
-
 // Everything a bake stores, before it meets its model.
 struct BakeContents {
     std::uint64_t fingerprint = 0;
@@ -145,7 +100,7 @@ struct BakeContents {
 
 Result<BakeContents> parse_bake(std::span<const std::uint8_t> bytes, std::string_view name) {
     Result<std::span<const std::uint8_t>> payload =
-        unframe_file(bytes, name, magic, bake_file_version, "bake");
+        unframe_file(bytes, name, bake_file_magic, bake_file_version, "bake");
     if (!payload) return payload.status();
     ByteReader in(*payload);
     BakeContents contents;
@@ -299,46 +254,6 @@ std::uint64_t model_fingerprint(const anim::Model& model) {
     return f.value();
 }
 
-std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
-    ByteWriter out;
-    out.u64(model_fingerprint(asset.model()));
-    write_options(out, asset.options(), asset.lattice_given());
-    out.u32(static_cast<std::uint32_t>(asset.skin_lattices().size()));
-    for (const SkinLattice& sl : asset.skin_lattices()) {
-        out.u32(sl.skin);
-        out.f64(sl.diagonal);
-        const std::vector<std::uint8_t> lattice = lattice::save_lattice(sl.lattice);
-        out.u64(lattice.size());
-        out.bytes(lattice);
-        out.u32(sl.weights.bones_per_point);
-        out.u32(sl.weights.joint_count);
-        out.u64(sl.weights.joints.size());
-        for (std::size_t s = 0; s < sl.weights.joints.size(); ++s) {
-            out.u32(sl.weights.joints[s]);
-            for (int c = 0; c < 4; ++c)
-                out.f32(sl.weights.coefficients[s][c]);
-        }
-    }
-    out.u32(static_cast<std::uint32_t>(asset.primitives().size()));
-    for (const LatticePrimitive& lp : asset.primitives()) {
-        out.u32(lp.mesh);
-        out.u32(lp.primitive);
-        out.u32(lp.skin_lattice);
-        out.u32(static_cast<std::uint32_t>(lp.embeddings.size()));
-        for (std::size_t v = 0; v < lp.embeddings.size(); ++v) {
-            out.u32(lp.embeddings[v].cell);
-            for (int a = 0; a < 3; ++a)
-                out.f32(lp.embeddings[v].stu[a]);
-            out.f32(lp.direct_weight[v]);
-        }
-    }
-    return frame_file(magic, bake_file_version, out.data());
-}
-
-Status save_bake_file(const CharacterAsset& asset, const std::filesystem::path& path) {
-    return write_file(path, save_bake(asset));
-}
-
 Result<BakeSummary> describe_bake(std::span<const std::uint8_t> bytes, std::string_view name) {
     Result<BakeContents> contents = parse_bake(bytes, name);
     if (!contents) return contents.status();
@@ -414,21 +329,6 @@ Result<CharacterAsset> load_bake_file(const std::filesystem::path& path,
     Result<std::vector<std::uint8_t>> bytes = read_file(path, max_bake_bytes, "bake");
     if (!bytes) return bytes.status();
     return load_bake(*bytes, path.string(), std::move(model));
-}
-
-Result<CharacterAsset> load_or_build(std::shared_ptr<const anim::Model> model,
-                                     const CharacterOptions& options,
-                                     const std::filesystem::path& bake, const LogSink& log) {
-    std::error_code error;
-    if (std::filesystem::exists(bake, error)) {
-        Result<CharacterAsset> loaded = load_bake_file(bake, model);
-        if (loaded && !loaded->lattice_given() && same_options(loaded->options(), options)) {
-            return loaded;
-        }
-        log.warn(loaded ? format("%s: made with other options; rebuilding", bake.string().c_str())
-                        : loaded.status().message() + "; rebuilding");
-    }
-    return CharacterAsset::build(std::move(model), options, log);
 }
 
 }  // namespace latticeskin::character

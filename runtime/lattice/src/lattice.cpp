@@ -119,21 +119,6 @@ std::vector<glm::vec3> Lattice::rest_points_float() const {
     return std::vector<glm::vec3>(rest_points_.begin(), rest_points_.end());
 }
 
-Result<Lattice> Lattice::create(LatticeDims dims, std::vector<glm::dvec3> rest_points,
-                                const LttOptions& ltt_options) {
-    Lattice lattice;
-    LATTICESKIN_RETURN_IF_ERROR(
-        detail::LatticeAccess::init_geometry(lattice, dims, std::move(rest_points)));
-    if (!(ltt_options.cubes_per_cell > 0.0) || ltt_options.max_cubes == 0) {
-        return invalid_argument("LttOptions: cubes_per_cell and max_cubes must be positive");
-    }
-    Ltt& table = lattice.ltt_;
-    detail::LatticeAccess::choose_ltt_grid(lattice, ltt_options, table);
-    LATTICESKIN_RETURN_IF_ERROR(detail::LatticeAccess::fill_ltt_candidates(lattice, table));
-    detail::LatticeAccess::sweep_ltt(lattice, table);
-    return lattice;
-}
-
 namespace detail {
 
 Status LatticeAccess::init_geometry(Lattice& lattice, const LatticeDims& dims,

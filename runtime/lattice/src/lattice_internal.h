@@ -2,7 +2,9 @@
 // kernel, access to Lattice's private parts, and the embedding steps the LTT build reuses.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -17,6 +19,9 @@
 namespace latticeskin::lattice::detail {
 
 inline constexpr std::size_t max_ltt_candidates = std::size_t(1) << 26;
+// Cell bounds grow by this fraction of the cell size when listing LTT candidates (and when the
+// LTT build asks whether a point can lie in a cell).
+inline constexpr double ltt_candidate_padding = 1e-6;
 
 // Eq. 1 in one cell with the tensor product factored: per (m,n) row, the sum over l with Bs
 // (and dBs), then weighted by Bt*Bu. jacobian may be null.
@@ -109,6 +114,32 @@ struct LatticeAccess {
     }
     static std::vector<std::uint32_t>& candidates(Ltt& table) { return table.candidates_; }
 };
+
+// An LTT's grid of cubes, for building and checking its cells and candidates.
+struct LttGrid {
+    glm::uvec3 dims;
+    glm::dvec3 origin;
+    double edge;
+
+    std::uint32_t index(const glm::uvec3& c) const { return c.x + dims.x * (c.y + dims.y * c.z); }
+    glm::uvec3 coords(std::uint32_t cube) const {
+        return {cube % dims.x, (cube / dims.x) % dims.y, cube / (dims.x * dims.y)};
+    }
+    // The cube coordinate of x along one axis, clamped to the grid.
+    std::uint32_t clamped(double x, int axis) const {
+        const double g = std::floor((x - origin[axis]) / edge);
+        if (!(g > 0.0)) return 0;
+        return static_cast<std::uint32_t>(std::min(g, double(dims[axis] - 1)));
+    }
+    glm::dvec3 point(const glm::uvec3& c, const glm::dvec3& offset) const {
+        return origin + (glm::dvec3(c) + offset) * edge;
+    }
+};
+
+inline LttGrid grid_of(Ltt& table) {
+    return {LatticeAccess::dims(table), LatticeAccess::origin(table),
+            LatticeAccess::cube_edge(table)};
+}
 
 // The cells the walk has visited, so that extrapolation never cycles. Extrapolation steps are
 // capped below its capacity.

@@ -16,9 +16,11 @@
 #include <vector>
 
 #include "latticeskin/character/character.h"
+#include "latticeskin/common/binary_file.h"
 
 namespace latticeskin::character {
 
+inline constexpr FileMagic bake_file_magic = {'L', 'S', 'K', 'B', 'A', 'K', 'E', '\0'};
 inline constexpr std::uint32_t bake_file_version = 2;
 
 // A checksum of everything in a model that the set-up reads.

@@ -76,6 +76,9 @@ struct CharacterOptions {
     double refine_budget_factor = 4.0;
 };
 
+// cell_size positive and margin >= 0, both finite (fit_box_lattice checks the rest).
+Status validate(const LatticeFitOptions& options);
+
 // Every number in range (finite, positive where it must be; at most 4096 samples per clip),
 // refine options included. CharacterAsset::build and load_bake check it.
 Status validate(const CharacterOptions& options);

@@ -1,6 +1,7 @@
-// Building the Lattice Translation Table (§4.2).
+// Building a lattice and its Lattice Translation Table (§4.2).
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <glm/matrix.hpp>
 
@@ -13,36 +14,8 @@ namespace {
 // The grid extends this fraction of the region's size beyond it, so that points on the
 // region's boundary fall inside the grid.
 constexpr double grid_padding = 1e-7;
-// Cell bounds grow by this fraction of the cell size when listing candidates.
-constexpr double candidate_padding = 1e-6;
-
-struct Grid {
-    glm::uvec3 dims;
-    glm::dvec3 origin;
-    double edge;
-
-    std::uint32_t index(const glm::uvec3& c) const { return c.x + dims.x * (c.y + dims.y * c.z); }
-    glm::uvec3 coords(std::uint32_t cube) const {
-        return {cube % dims.x, (cube / dims.x) % dims.y, cube / (dims.x * dims.y)};
-    }
-    // The cube coordinate of x along one axis, clamped to the grid.
-    std::uint32_t clamped(double x, int axis) const {
-        const double g = std::floor((x - origin[axis]) / edge);
-        if (!(g > 0.0)) return 0;
-        return static_cast<std::uint32_t>(std::min(g, double(dims[axis] - 1)));
-    }
-    glm::dvec3 point(const glm::uvec3& c, const glm::dvec3& offset) const {
-        return origin + (glm::dvec3(c) + offset) * edge;
-    }
-};
-
-Grid grid_of(Ltt& table) {
-    return {LatticeAccess::dims(table), LatticeAccess::origin(table),
-            LatticeAccess::cube_edge(table)};
-}
-
 // The cube's test points, centre first: the first one that embeds gives the cube its cell.
-std::uint32_t test_cube(const Lattice& lattice, const Grid& grid,
+std::uint32_t test_cube(const Lattice& lattice, const LttGrid& grid,
                         std::span<const std::uint32_t> candidates, std::uint32_t cube,
                         std::uint32_t start_cell) {
     static constexpr double offsets[9][3] = {{0.5, 0.5, 0.5}, {0, 0, 0}, {1, 0, 0},
@@ -56,7 +29,7 @@ std::uint32_t test_cube(const Lattice& lattice, const Grid& grid,
         const bool reachable =
             std::any_of(candidates.begin(), candidates.end(), [&](std::uint32_t cell) {
                 const Aabb& box = lattice.cell_bounds(cell);
-                const double pad = candidate_padding * lattice.cell_size(cell);
+                const double pad = ltt_candidate_padding * lattice.cell_size(cell);
                 return glm::all(glm::greaterThanEqual(x, box.min - pad)) &&
                        glm::all(glm::lessThanEqual(x, box.max + pad));
             });
@@ -106,61 +79,8 @@ void LatticeAccess::choose_ltt_grid(const Lattice& lattice, const LttOptions& op
     table.cube_edge_ = edge;
 }
 
-Status LatticeAccess::fill_ltt_candidates(const Lattice& lattice, Ltt& table) {
-    const Grid grid = grid_of(table);
-    const std::uint32_t cube_count = table.cube_count();
-    const std::uint32_t cell_count = lattice.cell_count();
-    auto cube_range = [&](std::uint32_t cell, glm::uvec3& lo, glm::uvec3& hi) {
-        const Aabb& box = lattice.cell_bounds(cell);
-        const double pad = candidate_padding * lattice.cell_size(cell);
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = grid.clamped(box.min[a] - pad, a);
-            hi[a] = grid.clamped(box.max[a] + pad, a);
-        }
-    };
-    glm::uvec3 lo, hi;
-    std::size_t total = 0;
-    for (std::uint32_t cell = 0; cell < cell_count; ++cell) {
-        cube_range(cell, lo, hi);
-        total += std::size_t(hi.x - lo.x + 1) * (hi.y - lo.y + 1) * (hi.z - lo.z + 1);
-    }
-    if (total > max_ltt_candidates) {
-        return Status(StatusCode::out_of_memory,
-                      format("the LTT would list %zu candidate cells (limit %zu): its cubes are "
-                             "far smaller than the cells",
-                             total, max_ltt_candidates));
-    }
-    std::vector<std::uint32_t>& offsets = table.candidate_offsets_;
-    offsets.assign(std::size_t(cube_count) + 1, 0);
-    for (std::uint32_t cell = 0; cell < cell_count; ++cell) {
-        cube_range(cell, lo, hi);
-        for (std::uint32_t z = lo.z; z <= hi.z; ++z) {
-            for (std::uint32_t y = lo.y; y <= hi.y; ++y) {
-                for (std::uint32_t x = lo.x; x <= hi.x; ++x)
-                    ++offsets[grid.index({x, y, z}) + 1];
-            }
-        }
-    }
-    for (std::uint32_t cube = 0; cube < cube_count; ++cube)
-        offsets[cube + 1] += offsets[cube];
-    std::vector<std::uint32_t>& candidates = table.candidates_;
-    candidates.assign(offsets[cube_count], 0);
-    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (std::uint32_t cell = 0; cell < cell_count; ++cell) {
-        cube_range(cell, lo, hi);
-        for (std::uint32_t z = lo.z; z <= hi.z; ++z) {
-            for (std::uint32_t y = lo.y; y <= hi.y; ++y) {
-                for (std::uint32_t x = lo.x; x <= hi.x; ++x) {
-                    candidates[fill[grid.index({x, y, z})]++] = cell;
-                }
-            }
-        }
-    }
-    return {};
-}
-
 void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
-    const Grid grid = grid_of(table);
+    const LttGrid grid = grid_of(table);
     const std::uint32_t cube_count = table.cube_count();
     table.cells_.assign(cube_count, outside_cell);
 
@@ -218,3 +138,22 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
 }
 
 }  // namespace latticeskin::lattice::detail
+
+namespace latticeskin::lattice {
+
+Result<Lattice> Lattice::create(LatticeDims dims, std::vector<glm::dvec3> rest_points,
+                                const LttOptions& ltt_options) {
+    Lattice lattice;
+    LATTICESKIN_RETURN_IF_ERROR(
+        detail::LatticeAccess::init_geometry(lattice, dims, std::move(rest_points)));
+    if (!(ltt_options.cubes_per_cell > 0.0) || ltt_options.max_cubes == 0) {
+        return invalid_argument("LttOptions: cubes_per_cell and max_cubes must be positive");
+    }
+    Ltt& table = lattice.ltt_;
+    detail::LatticeAccess::choose_ltt_grid(lattice, ltt_options, table);
+    LATTICESKIN_RETURN_IF_ERROR(detail::LatticeAccess::fill_ltt_candidates(lattice, table));
+    detail::LatticeAccess::sweep_ltt(lattice, table);
+    return lattice;
+}
+
+}  // namespace latticeskin::lattice
