@@ -1,11 +1,18 @@
 // Writing bakes, and load_or_build: the offline side of latticeskin/character/bake.h.
-#include <filesystem>
+#include "latticeskin/offline/bake_writer.h"
 
 #include "latticeskin/character/bake.h"
 #include "latticeskin/common/binary_file.h"
 #include "latticeskin/lattice/lattice_file.h"
+#include "latticeskin/offline/character_builder.h"
 
-namespace latticeskin::character {
+namespace latticeskin::offline {
+
+using character::CharacterAsset;
+using character::CharacterOptions;
+using character::LatticeFitOptions;
+using character::LatticePrimitive;
+using character::SkinLattice;
 
 namespace {
 
@@ -57,7 +64,7 @@ bool same_options(const CharacterOptions& a, const CharacterOptions& b) {
 
 std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
     ByteWriter out;
-    out.u64(model_fingerprint(asset.model()));
+    out.u64(character::model_fingerprint(asset.model()));
     write_options(out, asset.options(), asset.lattice_given());
     out.u32(static_cast<std::uint32_t>(asset.skin_lattices().size()));
     for (const SkinLattice& sl : asset.skin_lattices()) {
@@ -88,7 +95,7 @@ std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
             out.f32(lp.direct_weight[v]);
         }
     }
-    return frame_file(bake_file_magic, bake_file_version, out.data());
+    return frame_file(character::bake_file_magic, character::bake_file_version, out.data());
 }
 
 Status save_bake_file(const CharacterAsset& asset, const std::filesystem::path& path) {
@@ -100,14 +107,14 @@ Result<CharacterAsset> load_or_build(std::shared_ptr<const anim::Model> model,
                                      const std::filesystem::path& bake, const LogSink& log) {
     std::error_code error;
     if (std::filesystem::exists(bake, error)) {
-        Result<CharacterAsset> loaded = load_bake_file(bake, model);
+        Result<CharacterAsset> loaded = character::load_bake_file(bake, model);
         if (loaded && !loaded->lattice_given() && same_options(loaded->options(), options)) {
             return loaded;
         }
         log.warn(loaded ? format("%s: made with other options; rebuilding", bake.string().c_str())
                         : loaded.status().message() + "; rebuilding");
     }
-    return CharacterAsset::build(std::move(model), options, log);
+    return build_character(std::move(model), options, log);
 }
 
-}  // namespace latticeskin::character
+}  // namespace latticeskin::offline

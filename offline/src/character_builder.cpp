@@ -1,15 +1,24 @@
 // Offline set-up of a CharacterAsset: lattice fit, embedding, coefficients, vertex classes.
+#include "latticeskin/offline/character_builder.h"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "character_internal.h"
 #include "latticeskin/anim/skinning.h"
-#include "latticeskin/character/character.h"
 #include "latticeskin/lattice/embed.h"
-#include "latticeskin/lattice/generators.h"
+#include "latticeskin/offline/generators.h"
+#include "latticeskin/offline/skeletal_fit.h"
 
-namespace latticeskin::character {
+namespace latticeskin::offline {
+
+using character::CharacterAsset;
+using character::CharacterAssetAccess;
+using character::CharacterOptions;
+using character::LatticeFitOptions;
+using character::SkinLattice;
+using character::StoredPrimitive;
 
 Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
                                          const LatticeFitOptions& options) {
@@ -18,7 +27,7 @@ Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
     if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
         return invalid_argument("lattice fit: the vertices' bounds have no extent");
     }
-    LATTICESKIN_RETURN_IF_ERROR(validate(options));
+    LATTICESKIN_RETURN_IF_ERROR(character::validate(options));
     // A flat mesh (e.g. a plane) still needs a region of positive depth: every axis spans at
     // least one target cell.
     lattice::Aabb region = bounds;
@@ -29,7 +38,7 @@ Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
         region.min[axis] -= grow;
         region.max[axis] += grow;
     }
-    if (options.resolution) return lattice::make_box_lattice(region, *options.resolution);
+    if (options.resolution) return make_box_lattice(region, *options.resolution);
 
     if (options.max_control_points < 64) {
         return invalid_argument("lattice fit: max_control_points must be at least 64 (4x4x4)");
@@ -45,7 +54,7 @@ Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
         if (dims.point_count() <= options.max_control_points) break;
         cell *= 1.05;
     }
-    return lattice::make_box_lattice(region, dims);
+    return make_box_lattice(region, dims);
 }
 
 namespace {
@@ -106,17 +115,17 @@ std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
     return poses;
 }
 
-}  // namespace
-
-Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::Model> model,
-                                                   const lattice::Lattice* shared_lattice,
-                                                   const CharacterOptions& options,
-                                                   const LogSink& log) {
+// The set-up behind build_character and build_character_with_lattice (shared_lattice null: fit
+// a box per skin).
+Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
+                             const lattice::Lattice* shared_lattice,
+                             const CharacterOptions& options, const LogSink& log) {
     if (!model) return invalid_argument("character: no model");
     LATTICESKIN_RETURN_IF_ERROR(model->validate());
-    LATTICESKIN_RETURN_IF_ERROR(validate(options));
+    LATTICESKIN_RETURN_IF_ERROR(character::validate(options));
 
-    CharacterAsset asset = blank(model, options, shared_lattice != nullptr);
+    CharacterAsset asset = CharacterAssetAccess::blank(model, options, shared_lattice != nullptr);
+    std::vector<SkinLattice>& skin_lattices = CharacterAssetAccess::skin_lattices(asset);
     const std::vector<BoundMesh> bound = skinned_meshes(*model);
 
     // One lattice per skin, around the bind-space positions of every drawn primitive it skins.
@@ -139,8 +148,8 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
             Status status = lattice.status();
             return status.with_context(format("skins[%u]: ", s));
         }
-        lattice_of_skin[s] = static_cast<std::int32_t>(asset.skin_lattices_.size());
-        asset.skin_lattices_.push_back(
+        lattice_of_skin[s] = static_cast<std::int32_t>(skin_lattices.size());
+        skin_lattices.push_back(
             SkinLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent()), {}});
     }
 
@@ -152,7 +161,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         std::vector<float> weights;
         std::uint32_t per_vertex = 0;
     };
-    std::vector<FitInput> fit_inputs(asset.skin_lattices_.size());
+    std::vector<FitInput> fit_inputs(skin_lattices.size());
     // A LatticePrimitive before its classification (which needs the fitted coefficients).
     struct Pending {
         std::uint32_t mesh, primitive, skin_lattice;
@@ -170,7 +179,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
     for (const BoundMesh& b : bound) {
         if (lattice_of_skin[b.skin] < 0) continue;
         const auto sl = static_cast<std::uint32_t>(lattice_of_skin[b.skin]);
-        const lattice::Lattice& lattice = asset.skin_lattices_[sl].lattice;
+        const lattice::Lattice& lattice = skin_lattices[sl].lattice;
         const anim::Mesh& mesh = model->meshes[b.mesh];
         for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
             const anim::Primitive& primitive = mesh.primitives[p];
@@ -212,11 +221,11 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         }
     }
 
-    for (std::uint32_t sl = 0; sl < asset.skin_lattices_.size(); ++sl) {
-        SkinLattice& skin_lattice = asset.skin_lattices_[sl];
+    for (std::uint32_t sl = 0; sl < skin_lattices.size(); ++sl) {
+        SkinLattice& skin_lattice = skin_lattices[sl];
         const FitInput& input = fit_inputs[sl];
         const std::uint32_t joint_count = model->skins[skin_lattice.skin].joint_count();
-        Result<control::SkeletalLatticeWeights> weights = control::fit_skeletal_lattice(
+        Result<control::SkeletalLatticeWeights> weights = fit_skeletal_lattice(
             skin_lattice.lattice, input.positions, input.embeddings,
             {input.per_vertex, input.joints, input.weights}, joint_count, options.skeletal);
         if (!weights) {
@@ -231,7 +240,7 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
     std::vector<StoredPrimitive> stored;
     for (Pending& lp : pending) {
         const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
-        const SkinLattice& skin_lattice = asset.skin_lattices_[lp.skin_lattice];
+        const SkinLattice& skin_lattice = skin_lattices[lp.skin_lattice];
         const std::uint32_t n = primitive.vertex_count();
         Result<lattice::CellGroupedEmbeddings> all = lattice::CellGroupedEmbeddings::create(
             skin_lattice.lattice.dims(), lp.embeddings, primitive.positions);
@@ -268,20 +277,22 @@ Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::M
         }
         out.embeddings = std::move(lp.embeddings);
     }
-    LATTICESKIN_RETURN_IF_ERROR(finish(asset, std::move(stored)));
+    LATTICESKIN_RETURN_IF_ERROR(CharacterAssetAccess::finish(asset, std::move(stored)));
     return asset;
 }
 
-Result<CharacterAsset> CharacterAsset::build(std::shared_ptr<const anim::Model> model,
-                                             const CharacterOptions& options, const LogSink& log) {
-    return CharacterAssetAccess::build(std::move(model), nullptr, options, log);
+}  // namespace
+
+Result<CharacterAsset> build_character(std::shared_ptr<const anim::Model> model,
+                                       const CharacterOptions& options, const LogSink& log) {
+    return build(std::move(model), nullptr, options, log);
 }
 
-Result<CharacterAsset> CharacterAsset::build_with_lattice(std::shared_ptr<const anim::Model> model,
-                                                          const lattice::Lattice& lattice,
-                                                          const CharacterOptions& options,
-                                                          const LogSink& log) {
-    return CharacterAssetAccess::build(std::move(model), &lattice, options, log);
+Result<CharacterAsset> build_character_with_lattice(std::shared_ptr<const anim::Model> model,
+                                                    const lattice::Lattice& lattice,
+                                                    const CharacterOptions& options,
+                                                    const LogSink& log) {
+    return build(std::move(model), &lattice, options, log);
 }
 
-}  // namespace latticeskin::character
+}  // namespace latticeskin::offline

@@ -7,10 +7,20 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
-#include "latticeskin/control/dmffd.h"
 #include "latticeskin/lattice/bspline.h"
+#include "latticeskin/offline/dmffd_builder.h"
 
-namespace latticeskin::control {
+namespace latticeskin {
+
+// The solver's private parts; DmffdSolver befriends this struct, defined here only.
+struct control::detail::DmffdSolverAccess {
+    template <class Embed>
+    static Result<control::DmffdSolver> build(const lattice::LatticeDims& dims,
+                                              std::span<const Embed> points,
+                                              const offline::DmffdOptions& options);
+};
+
+namespace offline {
 
 namespace {
 
@@ -44,10 +54,16 @@ Status check_embedding(const lattice::LatticeDims& dims, const Embed& e, std::si
 
 }  // namespace
 
+}  // namespace offline
+
 template <class Embed>
-Result<DmffdSolver> DmffdSolver::create_impl(const lattice::LatticeDims& dims,
-                                             std::span<const Embed> points,
-                                             const DmffdOptions& options) {
+Result<control::DmffdSolver> control::detail::DmffdSolverAccess::build(
+    const lattice::LatticeDims& dims, std::span<const Embed> points,
+    const offline::DmffdOptions& options) {
+    using offline::check_embedding;
+    using offline::max_points;
+    using offline::max_regularization;
+    constexpr std::size_t weights_per_point = control::DmffdSolver::weights_per_point;
     LATTICESKIN_RETURN_IF_ERROR(lattice::validate_dims(dims));
     if (points.empty()) return invalid_argument("DMFFD: no points to steer");
     if (points.size() > max_points) {
@@ -61,7 +77,7 @@ Result<DmffdSolver> DmffdSolver::create_impl(const lattice::LatticeDims& dims,
     for (std::size_t i = 0; i < points.size(); ++i)
         LATTICESKIN_RETURN_IF_ERROR(check_embedding(dims, points[i], i));
 
-    DmffdSolver solver;
+    control::DmffdSolver solver;
     solver.dims_ = dims;
     solver.rows_ = points.size();
     const std::size_t m = points.size();
@@ -153,16 +169,16 @@ Result<DmffdSolver> DmffdSolver::create_impl(const lattice::LatticeDims& dims,
     return solver;
 }
 
-Result<DmffdSolver> DmffdSolver::create(const lattice::LatticeDims& dims,
-                                        std::span<const lattice::Embedding> points,
-                                        const DmffdOptions& options) {
-    return create_impl(dims, points, options);
+Result<control::DmffdSolver> offline::build_dmffd_solver(const lattice::LatticeDims& dims,
+                                                         std::span<const lattice::Embedding> points,
+                                                         const DmffdOptions& options) {
+    return control::detail::DmffdSolverAccess::build(dims, points, options);
 }
 
-Result<DmffdSolver> DmffdSolver::create(const lattice::LatticeDims& dims,
-                                        std::span<const lattice::EmbeddingD> points,
-                                        const DmffdOptions& options) {
-    return create_impl(dims, points, options);
+Result<control::DmffdSolver> offline::build_dmffd_solver(
+    const lattice::LatticeDims& dims, std::span<const lattice::EmbeddingD> points,
+    const DmffdOptions& options) {
+    return control::detail::DmffdSolverAccess::build(dims, points, options);
 }
 
-}  // namespace latticeskin::control
+}  // namespace latticeskin

@@ -1,10 +1,14 @@
-#include "latticeskin/lattice/generators.h"
+#include "latticeskin/offline/generators.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-namespace latticeskin::lattice {
+namespace latticeskin::offline {
+
+using lattice::Aabb;
+using lattice::Lattice;
+using lattice::LatticeDims;
 
 namespace {
 
@@ -13,7 +17,7 @@ constexpr double pi = 3.14159265358979323846;
 // Control points g(a,b,c) for grid coordinates (a,b,c) = (i,j,k) / (n-1).
 template <class Morph>
 Result<Lattice> morph_grid(const LatticeDims& dims, const LttOptions& ltt_options, Morph morph) {
-    LATTICESKIN_RETURN_IF_ERROR(validate_dims(dims));
+    LATTICESKIN_RETURN_IF_ERROR(lattice::validate_dims(dims));
     std::vector<glm::dvec3> points(dims.point_count());
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
         for (std::uint32_t j = 0; j < dims.ny; ++j) {
@@ -24,7 +28,7 @@ Result<Lattice> morph_grid(const LatticeDims& dims, const LttOptions& ltt_option
             }
         }
     }
-    return Lattice::create(dims, std::move(points), ltt_options);
+    return build_lattice(dims, std::move(points), ltt_options);
 }
 
 bool finite_positive(double x) {
@@ -35,7 +39,7 @@ bool finite_positive(double x) {
 
 Result<Lattice> make_box_lattice(const Aabb& region, const LatticeDims& dims,
                                  const LttOptions& ltt_options) {
-    LATTICESKIN_RETURN_IF_ERROR(validate_dims(dims));
+    LATTICESKIN_RETURN_IF_ERROR(lattice::validate_dims(dims));
     const glm::dvec3 extent = region.extent();
     for (int a = 0; a < 3; ++a) {
         if (!finite_positive(extent[a]) || !std::isfinite(region.min[a])) {
@@ -138,4 +142,4 @@ Result<Lattice> make_star_lattice(const LatticeDims& dims, const StarShape& shap
     });
 }
 
-}  // namespace latticeskin::lattice
+}  // namespace latticeskin::offline

@@ -1,4 +1,6 @@
 // Building a lattice and its Lattice Translation Table (§4.2).
+#include "latticeskin/offline/lattice_builder.h"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -7,13 +9,24 @@
 
 #include "lattice_internal.h"
 
-namespace latticeskin::lattice::detail {
+namespace latticeskin::offline {
 
 namespace {
+
+using lattice::Aabb;
+using lattice::EmbedOptions;
+using lattice::EmbedResult;
+using lattice::Lattice;
+using lattice::LatticeDims;
+using lattice::Ltt;
+using lattice::outside_cell;
+using lattice::detail::LatticeAccess;
+using lattice::detail::LttGrid;
 
 // The grid extends this fraction of the region's size beyond it, so that points on the
 // region's boundary fall inside the grid.
 constexpr double grid_padding = 1e-7;
+
 // The cube's test points, centre first: the first one that embeds gives the cube its cell.
 std::uint32_t test_cube(const Lattice& lattice, const LttGrid& grid,
                         std::span<const std::uint32_t> candidates, std::uint32_t cube,
@@ -29,31 +42,31 @@ std::uint32_t test_cube(const Lattice& lattice, const LttGrid& grid,
         const bool reachable =
             std::any_of(candidates.begin(), candidates.end(), [&](std::uint32_t cell) {
                 const Aabb& box = lattice.cell_bounds(cell);
-                const double pad = ltt_candidate_padding * lattice.cell_size(cell);
+                const double pad = lattice::detail::ltt_candidate_padding * lattice.cell_size(cell);
                 return glm::all(glm::greaterThanEqual(x, box.min - pad)) &&
                        glm::all(glm::lessThanEqual(x, box.max + pad));
             });
         if (!reachable) continue;
-        VisitedCells visited;
+        lattice::detail::VisitedCells visited;
         EmbedResult result;
-        if (walk(lattice, LatticeAccess::to_local(lattice, x), start_cell, glm::dvec3(0.5), options,
-                 visited, result)) {
+        if (lattice::detail::walk(lattice, LatticeAccess::to_local(lattice, x), start_cell,
+                                  glm::dvec3(0.5), options, visited, result)) {
             return result.embedding.cell;
         }
     }
     return outside_cell;
 }
 
-}  // namespace
-
-void LatticeAccess::choose_ltt_grid(const Lattice& lattice, const LttOptions& options, Ltt& table) {
+// The LTT grid (dims, origin, edge) for this lattice.
+void choose_ltt_grid(const Lattice& lattice, const LttOptions& options, Ltt& table) {
     const LatticeDims& dims = lattice.dims();
     const std::uint32_t cell_count = dims.cell_count();
-    const double scale = lattice.local_scale_;
+    const double scale = LatticeAccess::local_scale(lattice);
+    const glm::dvec3* points = LatticeAccess::local_points(lattice).data();
     double volume = 0.0;
     for (std::uint32_t cell = 0; cell < cell_count; ++cell) {
         glm::dmat3 jacobian;
-        ffd_cell(dims, lattice.local_points_.data(), cell, glm::dvec3(0.5), &jacobian);
+        lattice::detail::ffd_cell(dims, points, cell, glm::dvec3(0.5), &jacobian);
         volume += std::abs(glm::determinant(jacobian)) * scale * scale * scale;
     }
     const Aabb& region = lattice.region_bounds();
@@ -74,15 +87,17 @@ void LatticeAccess::choose_ltt_grid(const Lattice& lattice, const LttOptions& op
         if (total <= double(options.max_cubes)) break;
         edge *= 1.1;
     }
-    table.dims_ = grid_dims;
-    table.origin_ = region.min - pad;
-    table.cube_edge_ = edge;
+    LatticeAccess::dims(table) = grid_dims;
+    LatticeAccess::origin(table) = region.min - pad;
+    LatticeAccess::cube_edge(table) = edge;
 }
 
-void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
-    const LttGrid grid = grid_of(table);
+// Raster sweep and growing pass over table's grid (candidates already filled).
+void sweep_ltt(const Lattice& lattice, Ltt& table) {
+    const LttGrid grid = lattice::detail::grid_of(table);
     const std::uint32_t cube_count = table.cube_count();
-    table.cells_.assign(cube_count, outside_cell);
+    std::vector<std::uint32_t>& cells = LatticeAccess::cells(table);
+    cells.assign(cube_count, outside_cell);
 
     // Raster sweep from the cube holding control point (0,0,0), each cube's search starting
     // from the last cell found.
@@ -96,7 +111,7 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
         if (candidates.empty()) continue;
         const std::uint32_t found = test_cube(lattice, grid, candidates, cube, guess);
         if (found == outside_cell) continue;
-        table.cells_[cube] = found;
+        cells[cube] = found;
         guess = found;
     }
 
@@ -104,12 +119,12 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
     // which reaches the parts of concave lattices the sweep's extrapolation could not.
     std::vector<std::uint32_t> queue;
     for (std::uint32_t cube = 0; cube < cube_count; ++cube) {
-        if (table.cells_[cube] != outside_cell) queue.push_back(cube);
+        if (cells[cube] != outside_cell) queue.push_back(cube);
     }
     std::vector<std::uint32_t> tried_from(cube_count, outside_cell);
     for (std::size_t head = 0; head < queue.size(); ++head) {
         const std::uint32_t cube = queue[head];
-        const std::uint32_t cell = table.cells_[cube];
+        const std::uint32_t cell = cells[cube];
         const glm::ivec3 c(grid.coords(cube));
         for (int dz = -1; dz <= 1; ++dz) {
             for (int dy = -1; dy <= 1; ++dy) {
@@ -120,7 +135,7 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
                         continue;
                     }
                     const std::uint32_t neighbour = grid.index(glm::uvec3(n));
-                    if (table.cells_[neighbour] != outside_cell || tried_from[neighbour] == cell) {
+                    if (cells[neighbour] != outside_cell || tried_from[neighbour] == cell) {
                         continue;
                     }
                     const std::span<const std::uint32_t> candidates = table.candidates(neighbour);
@@ -129,7 +144,7 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
                     const std::uint32_t found =
                         test_cube(lattice, grid, candidates, neighbour, cell);
                     if (found == outside_cell) continue;
-                    table.cells_[neighbour] = found;
+                    cells[neighbour] = found;
                     queue.push_back(neighbour);
                 }
             }
@@ -137,23 +152,21 @@ void LatticeAccess::sweep_ltt(const Lattice& lattice, Ltt& table) {
     }
 }
 
-}  // namespace latticeskin::lattice::detail
+}  // namespace
 
-namespace latticeskin::lattice {
-
-Result<Lattice> Lattice::create(LatticeDims dims, std::vector<glm::dvec3> rest_points,
-                                const LttOptions& ltt_options) {
-    Lattice lattice;
+Result<Lattice> build_lattice(LatticeDims dims, std::vector<glm::dvec3> rest_points,
+                              const LttOptions& ltt_options) {
+    Lattice lattice = LatticeAccess::blank();
     LATTICESKIN_RETURN_IF_ERROR(
-        detail::LatticeAccess::init_geometry(lattice, dims, std::move(rest_points)));
+        LatticeAccess::init_geometry(lattice, dims, std::move(rest_points)));
     if (!(ltt_options.cubes_per_cell > 0.0) || ltt_options.max_cubes == 0) {
         return invalid_argument("LttOptions: cubes_per_cell and max_cubes must be positive");
     }
-    Ltt& table = lattice.ltt_;
-    detail::LatticeAccess::choose_ltt_grid(lattice, ltt_options, table);
-    LATTICESKIN_RETURN_IF_ERROR(detail::LatticeAccess::fill_ltt_candidates(lattice, table));
-    detail::LatticeAccess::sweep_ltt(lattice, table);
+    Ltt& table = LatticeAccess::ltt(lattice);
+    choose_ltt_grid(lattice, ltt_options, table);
+    LATTICESKIN_RETURN_IF_ERROR(LatticeAccess::fill_ltt_candidates(lattice, table));
+    sweep_ltt(lattice, table);
     return lattice;
 }
 
-}  // namespace latticeskin::lattice
+}  // namespace latticeskin::offline

@@ -5,9 +5,16 @@
 
 #include <Eigen/Dense>
 
-#include "latticeskin/control/rbf.h"
+#include "latticeskin/offline/rbf_builder.h"
 
-namespace latticeskin::control {
+namespace latticeskin {
+
+// The interpolation's private parts; RbfInterpolation befriends this struct, defined here only.
+struct control::detail::RbfInterpolationAccess {
+    static Result<control::RbfInterpolation> build(
+        const lattice::Lattice& lattice, std::span<const std::uint32_t> interpolation_points,
+        const offline::RbfOptions& options);
+};
 
 namespace {
 
@@ -21,9 +28,9 @@ constexpr std::size_t max_weights = std::size_t(1) << 26;
 
 }  // namespace
 
-Result<RbfInterpolation> RbfInterpolation::create(
+Result<control::RbfInterpolation> control::detail::RbfInterpolationAccess::build(
     const lattice::Lattice& lattice, std::span<const std::uint32_t> interpolation_points,
-    const RbfOptions& options) {
+    const offline::RbfOptions& options) {
     const lattice::LatticeDims& dims = lattice.dims();
     RbfInterpolation rbf;
     rbf.dims_ = dims;
@@ -118,4 +125,10 @@ Result<RbfInterpolation> RbfInterpolation::create(
     return rbf;
 }
 
-}  // namespace latticeskin::control
+Result<control::RbfInterpolation> offline::build_rbf_interpolation(
+    const lattice::Lattice& lattice, std::span<const std::uint32_t> interpolation_points,
+    const RbfOptions& options) {
+    return control::detail::RbfInterpolationAccess::build(lattice, interpolation_points, options);
+}
+
+}  // namespace latticeskin

@@ -1,5 +1,5 @@
 // The offline half of the skeletal lattice: the least-squares fit of the coefficients.
-#include "latticeskin/control/skeletal.h"
+#include "latticeskin/offline/skeletal_fit.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,10 @@
 
 #include "latticeskin/lattice/bspline.h"
 
-namespace latticeskin::control {
+namespace latticeskin::offline {
+
+using control::SkeletalFitOptions;
+using control::SkeletalLatticeWeights;
 
 namespace {
 
@@ -319,4 +322,4 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& latt
     return result;
 }
 
-}  // namespace latticeskin::control
+}  // namespace latticeskin::offline

@@ -8,6 +8,8 @@
 
 #include <latticeskin/character/bake.h>
 #include <latticeskin/common/binary_file.h>
+#include <latticeskin/offline/bake_writer.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 using namespace latticeskin;
@@ -63,13 +65,12 @@ struct Warnings {
 
 TEST_CASE("bake: a saved and loaded bake gives the same character, bit for bit") {
     const auto model = walker_model();
-    Result<character::CharacterAsset> built =
-        character::CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
     REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = character::save_bake(*built);
+    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
     Result<character::CharacterAsset> loaded = character::load_bake(bytes, "walker.bake", model);
     REQUIRE_MESSAGE(loaded.ok(), loaded.status().message());
-    CHECK(character::save_bake(*loaded) == bytes);
+    CHECK(offline::save_bake(*loaded) == bytes);
     const auto a = std::make_shared<const character::CharacterAsset>(std::move(built).value());
     const auto b = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
     CHECK(a->lattice_vertex_fraction() == b->lattice_vertex_fraction());
@@ -90,10 +91,9 @@ TEST_CASE("bake: a saved and loaded bake gives the same character, bit for bit")
 
 TEST_CASE("bake: corrupt, truncated, foreign and stale bakes each get their own message") {
     const auto model = walker_model();
-    Result<character::CharacterAsset> built =
-        character::CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
     REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = character::save_bake(*built);
+    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
 
     std::vector<std::uint8_t> flipped = bytes;
     flipped[bytes.size() / 2] ^= 0x10;
@@ -131,29 +131,28 @@ TEST_CASE("bake: load_or_build uses a matching bake and rebuilds, with a warning
         std::filesystem::temp_directory_path() / "latticeskin-test-bake";
     std::filesystem::create_directories(folder);
     const std::filesystem::path path = folder / "walker.bake";
-    Result<character::CharacterAsset> built =
-        character::CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
     REQUIRE(built.ok());
-    REQUIRE(character::save_bake_file(*built, path).ok());
+    REQUIRE(offline::save_bake_file(*built, path).ok());
 
     Warnings quiet;
     Result<character::CharacterAsset> loaded =
-        character::load_or_build(model, small_options(), path, quiet.sink());
+        offline::load_or_build(model, small_options(), path, quiet.sink());
     REQUIRE(loaded.ok());
     CHECK(quiet.messages.empty());
 
     Warnings other_options;
     Result<character::CharacterAsset> rebuilt =
-        character::load_or_build(model, {}, path, other_options.sink());
+        offline::load_or_build(model, {}, path, other_options.sink());
     REQUIRE(rebuilt.ok());
     REQUIRE(other_options.messages.size() == 1);
     CHECK(other_options.messages[0] == path.string() + ": made with other options; rebuilding");
 
-    std::vector<std::uint8_t> corrupt = character::save_bake(*built);
+    std::vector<std::uint8_t> corrupt = offline::save_bake(*built);
     corrupt.back() ^= 1;
     REQUIRE(write_file(path, corrupt).ok());
     Warnings damaged;
-    REQUIRE(character::load_or_build(model, small_options(), path, damaged.sink()).ok());
+    REQUIRE(offline::load_or_build(model, small_options(), path, damaged.sink()).ok());
     REQUIRE(damaged.messages.size() == 1);
     CHECK(damaged.messages[0].find("checksum mismatch") != std::string::npos);
     CHECK(damaged.messages[0].ends_with("; rebuilding"));
@@ -169,10 +168,10 @@ TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved on
     options.refine.boundary = refine::BoundaryPolicy::resubdivide;
     options.refine.use_bounds = false;
     options.refine_budget_factor = 2.5;
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(model, options);
+    Result<character::CharacterAsset> built = offline::build_character(model, options);
     REQUIRE(built.ok());
     Result<character::CharacterAsset> loaded =
-        character::load_bake(character::save_bake(*built), "b", model);
+        character::load_bake(offline::save_bake(*built), "b", model);
     REQUIRE(loaded.ok());
     const character::CharacterOptions& kept = loaded->options();
     CHECK(kept.skeletal.rigid_prior == 3e-2);
@@ -191,22 +190,21 @@ TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved on
         std::filesystem::temp_directory_path() / "latticeskin-test-bake-options";
     std::filesystem::create_directories(folder);
     const std::filesystem::path path = folder / "walker.bake";
-    REQUIRE(character::save_bake_file(*built, path).ok());
+    REQUIRE(offline::save_bake_file(*built, path).ok());
     Warnings same, other;
-    REQUIRE(character::load_or_build(model, options, path, same.sink()).ok());
+    REQUIRE(offline::load_or_build(model, options, path, same.sink()).ok());
     CHECK(same.messages.empty());
     options.refine.threshold = 4e-3;
-    REQUIRE(character::load_or_build(model, options, path, other.sink()).ok());
+    REQUIRE(offline::load_or_build(model, options, path, other.sink()).ok());
     CHECK(other.messages.size() == 1);
     std::filesystem::remove_all(folder);
 }
 
 TEST_CASE("bake: out-of-range option bytes are refused, so a loaded bake saves to its own bytes") {
     const auto model = walker_model();
-    Result<character::CharacterAsset> built =
-        character::CharacterAsset::build(model, small_options());
+    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
     REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = character::save_bake(*built);
+    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
     // Payload: fingerprint (8 bytes), then the resolution flag (found by a fuzzer: 38 was
     // read as true and saved back as 1).
     const std::size_t resolution_flag = 8;

@@ -11,6 +11,7 @@
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/gltf/import.h>
 #include <latticeskin/gltf/writer.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
@@ -33,8 +34,7 @@ std::shared_ptr<const anim::Model> imported_tube() {
 
 std::shared_ptr<const character::CharacterAsset> build_asset(
     std::shared_ptr<const anim::Model> model, const character::CharacterOptions& options = {}) {
-    Result<character::CharacterAsset> asset =
-        character::CharacterAsset::build(std::move(model), options);
+    Result<character::CharacterAsset> asset = offline::build_character(std::move(model), options);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }
@@ -278,7 +278,7 @@ TEST_CASE("character: the fitted lattice covers the vertices and respects the si
     bounds.extend({-1.0, 0.0, -0.2});
     bounds.extend({1.0, 3.0, 0.2});
     character::LatticeFitOptions options;
-    const Result<lattice::Lattice> lattice = character::fit_box_lattice(bounds, options);
+    const Result<lattice::Lattice> lattice = offline::fit_box_lattice(bounds, options);
     REQUIRE(lattice.ok());
     CHECK(lattice->dims().point_count() <= 4096);
     const lattice::Aabb& region = lattice->region_bounds();
@@ -288,7 +288,7 @@ TEST_CASE("character: the fitted lattice covers the vertices and respects the si
         CHECK(region.max[axis] >= bounds.max[axis] + margin - 1e-9);
     }
     options.max_control_points = 200;
-    const Result<lattice::Lattice> capped = character::fit_box_lattice(bounds, options);
+    const Result<lattice::Lattice> capped = offline::fit_box_lattice(bounds, options);
     REQUIRE(capped.ok());
     CHECK(capped->dims().point_count() <= 200);
 
@@ -296,12 +296,12 @@ TEST_CASE("character: the fitted lattice covers the vertices and respects the si
     lattice::Aabb flat;
     flat.extend({0.0, 0.0, 0.0});
     flat.extend({1.0, 1.0, 0.0});
-    const Result<lattice::Lattice> thin = character::fit_box_lattice(flat, {});
+    const Result<lattice::Lattice> thin = offline::fit_box_lattice(flat, {});
     REQUIRE(thin.ok());
     CHECK(thin->region_bounds().extent().z > 0.0);
 
     options.resolution = lattice::LatticeDims{5, 6, 7};
-    const Result<lattice::Lattice> given = character::fit_box_lattice(bounds, options);
+    const Result<lattice::Lattice> given = offline::fit_box_lattice(bounds, options);
     REQUIRE(given.ok());
     CHECK(given->dims() == lattice::LatticeDims{5, 6, 7});
 }
@@ -324,8 +324,8 @@ TEST_CASE("character: the refinement budget stays within what a refiner accepts"
           "character: smoothness and rigid_prior must be positive and finite");
     Result<anim::Model> walker = procedural::build_creature(procedural::walker());
     REQUIRE(walker.ok());
-    CHECK(character::CharacterAsset::build(
-              std::make_shared<const anim::Model>(std::move(walker).value()), options)
+    CHECK(offline::build_character(std::make_shared<const anim::Model>(std::move(walker).value()),
+                                   options)
               .status()
               .message() == "character: smoothness and rigid_prior must be positive and finite");
 }

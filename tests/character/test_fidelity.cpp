@@ -9,6 +9,7 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/offline/character_builder.h>
 
 #include "reference.h"
 #include "test_support.h"
@@ -32,7 +33,7 @@ TEST_CASE(
         REQUIRE_MESSAGE(imported.ok(), imported.status().message());
         if (imported->skins.empty()) continue;  // node-animated and morph-only models
         const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
-        Result<character::CharacterAsset> built = character::CharacterAsset::build(model);
+        Result<character::CharacterAsset> built = offline::build_character(model);
         REQUIRE_MESSAGE(built.ok(), built.status().message());
         const auto asset =
             std::make_shared<const character::CharacterAsset>(std::move(built).value());

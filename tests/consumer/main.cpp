@@ -10,6 +10,7 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/common/version.h>
+#include <latticeskin/offline/character_builder.h>
 
 namespace {
 
@@ -60,7 +61,7 @@ int main() {
     anim::Model model = strip();
     if (!model.validate().ok()) return fail("the model does not validate");
     Result<character::CharacterAsset> built =
-        character::CharacterAsset::build(std::make_shared<const anim::Model>(std::move(model)));
+        offline::build_character(std::make_shared<const anim::Model>(std::move(model)));
     if (!built) return fail(built.status().message().c_str());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
     character::CharacterInstance instance(asset);

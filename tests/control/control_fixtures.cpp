@@ -9,17 +9,18 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <latticeskin/lattice/bspline.h>
+#include <latticeskin/offline/generators.h>
 
 namespace latticeskin::test {
 
 lattice::Lattice box_lattice(const lattice::Aabb& region, const lattice::LatticeDims& dims) {
-    Result<lattice::Lattice> made = lattice::make_box_lattice(region, dims);
+    Result<lattice::Lattice> made = offline::make_box_lattice(region, dims);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
 
 lattice::Lattice twisted_lattice(const lattice::LatticeDims& dims) {
-    Result<lattice::Lattice> made = lattice::make_twisted_lattice(dims);
+    Result<lattice::Lattice> made = offline::make_twisted_lattice(dims);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }

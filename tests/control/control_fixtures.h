@@ -9,8 +9,8 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice.h>
+#include <latticeskin/offline/generators.h>
 
 namespace latticeskin::test {
 

@@ -13,6 +13,7 @@
 
 #include <latticeskin/control/dmffd.h>
 #include <latticeskin/lattice/evaluate.h>
+#include <latticeskin/offline/dmffd_builder.h>
 
 #include "control_fixtures.h"
 
@@ -33,8 +34,8 @@ std::vector<lattice::EmbeddingD> random_points(std::mt19937_64& rng,
 
 control::DmffdSolver make_solver(const lattice::LatticeDims& dims,
                                  std::span<const lattice::EmbeddingD> points,
-                                 const control::DmffdOptions& options = {}) {
-    Result<control::DmffdSolver> made = control::DmffdSolver::create(dims, points, options);
+                                 const offline::DmffdOptions& options = {}) {
+    Result<control::DmffdSolver> made = offline::build_dmffd_solver(dims, points, options);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
@@ -298,7 +299,7 @@ TEST_CASE("thousands of copies of a few points: each goes to the mean of its req
     }
     // A^T A has rank 3 and its rounding (3000 equal rows) exceeds the default regularization:
     // the solver raised it until the factorisation existed, and says so.
-    CHECK(solver.regularization() > control::DmffdOptions().regularization);
+    CHECK(solver.regularization() > offline::DmffdOptions().regularization);
     CHECK(solver.regularization() <= 1e-6);
 }
 
@@ -318,7 +319,7 @@ TEST_CASE("retargeting fits the lattice to a mesh-space result") {
     for (const lattice::Embedding& e : vertices)
         as_double.push_back({e.cell, glm::dvec3(e.stu)});
     Result<control::DmffdSolver> made =
-        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(vertices));
+        offline::build_dmffd_solver(d, std::span<const lattice::Embedding>(vertices));
     REQUIRE(made.ok());
     const control::DmffdSolver& solver = *made;
     CHECK(solver.overdetermined());
@@ -354,7 +355,7 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
     for (const lattice::EmbeddingD& e : handles)
         handles_f.push_back(lattice::to_float(e));
     Result<control::DmffdSolver> made =
-        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(handles_f));
+        offline::build_dmffd_solver(d, std::span<const lattice::Embedding>(handles_f));
     REQUIRE(made.ok());
     auto solver = std::make_shared<const control::DmffdSolver>(std::move(made).value());
 
@@ -392,22 +393,22 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
     const lattice::LatticeDims& d = lattice.dims();
-    CHECK(control::DmffdSolver::create(d, std::span<const lattice::EmbeddingD>())
-              .status()
-              .message() == "DMFFD: no points to steer");
+    CHECK(
+        offline::build_dmffd_solver(d, std::span<const lattice::EmbeddingD>()).status().message() ==
+        "DMFFD: no points to steer");
     const lattice::EmbeddingD outside[] = {{0, {0.5, 0.5, 0.5}}, {}};
-    CHECK(control::DmffdSolver::create(d, outside).status().message() ==
+    CHECK(offline::build_dmffd_solver(d, outside).status().message() ==
           "DMFFD: points[1] is outside the lattice, no control point moves it");
     const lattice::EmbeddingD bad_cell[] = {{1, {0.5, 0.5, 0.5}}};
-    CHECK(!control::DmffdSolver::create(d, bad_cell).ok());
+    CHECK(!offline::build_dmffd_solver(d, bad_cell).ok());
     const lattice::EmbeddingD bad_stu[] = {{0, {0.5, std::nan(""), 0.5}}};
-    CHECK(!control::DmffdSolver::create(d, bad_stu).ok());
+    CHECK(!offline::build_dmffd_solver(d, bad_stu).ok());
     const std::vector<lattice::EmbeddingD> too_many((std::size_t(1) << 18) + 1,
                                                     {0, {0.5, 0.5, 0.5}});
-    CHECK(control::DmffdSolver::create(d, too_many).status().message() ==
+    CHECK(offline::build_dmffd_solver(d, too_many).status().message() ==
           "DMFFD: 262145 points, at most 262144 per solver");
     const lattice::EmbeddingD good[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.0, 1.0, 0.25}}};
-    CHECK(!control::DmffdSolver::create(d, good, {-1.0}).ok());
+    CHECK(!offline::build_dmffd_solver(d, good, {-1.0}).ok());
 
     const control::DmffdSolver solver = make_solver(d, good);
     control::DmffdWorkspace ws(solver);
@@ -432,7 +433,7 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
               .message() == "DMFFD: the workspace was made for another solver");
     // Without regularization a well-posed request is solved exactly; the same point twice
     // (a singular A A^T) needs the default.
-    CHECK(control::DmffdSolver::create(d, good, {0.0}).ok());
+    CHECK(offline::build_dmffd_solver(d, good, {0.0}).ok());
     const lattice::EmbeddingD twice[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.5, 0.5, 0.5}}};
-    CHECK(control::DmffdSolver::create(d, twice).ok());
+    CHECK(offline::build_dmffd_solver(d, twice).ok());
 }

@@ -12,6 +12,8 @@
 #include <latticeskin/control/dmffd.h>
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/control/rbf.h>
+#include <latticeskin/offline/dmffd_builder.h>
+#include <latticeskin/offline/rbf_builder.h>
 
 #include "allocation_counter.h"
 #include "control_fixtures.h"
@@ -32,7 +34,7 @@ TEST_CASE("steady-state frames of a driven lattice + jiggle + RBF + DMFFD stack 
     control::ControllerStack stack(lattice);
     control::MassSpringController* jiggle_ptr = test::push_driven_jiggle(stack, lattice);
 
-    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(lattice);
+    Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(lattice);
     REQUIRE(rbf.ok());
     auto bend = std::make_unique<control::RbfController>(
         std::make_shared<const control::RbfInterpolation>(std::move(rbf).value()),
@@ -44,7 +46,7 @@ TEST_CASE("steady-state frames of a driven lattice + jiggle + RBF + DMFFD stack 
     for (std::uint32_t i = 0; i < 20; ++i)
         handles.push_back({i * 7 % d.cell_count(), {0.25f, 0.5f, 0.75f}});
     Result<control::DmffdSolver> solver =
-        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(handles));
+        offline::build_dmffd_solver(d, std::span<const lattice::Embedding>(handles));
     REQUIRE(solver.ok());
     auto drag = std::make_unique<control::DmffdController>(
         std::make_shared<const control::DmffdSolver>(std::move(solver).value()),

@@ -9,6 +9,8 @@
 #include <doctest/doctest.h>
 
 #include <latticeskin/control/rbf.h>
+#include <latticeskin/offline/lattice_builder.h>
+#include <latticeskin/offline/rbf_builder.h>
 
 #include "control_fixtures.h"
 
@@ -19,7 +21,7 @@ namespace {
 control::RbfInterpolation make_rbf(const lattice::Lattice& lattice,
                                    std::span<const std::uint32_t> points, bool affine) {
     Result<control::RbfInterpolation> made =
-        control::RbfInterpolation::create(lattice, points, {affine});
+        offline::build_rbf_interpolation(lattice, points, {affine});
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
@@ -301,7 +303,7 @@ TEST_CASE("an RBF bend of a box lattice moves its corners onto the bend and stay
         previous = dx;
     }
     std::vector<glm::dvec3> bent(points.begin(), points.end());
-    const Result<lattice::Lattice> bent_lattice = lattice::Lattice::create(d, bent);
+    const Result<lattice::Lattice> bent_lattice = offline::build_lattice(d, bent);
     CHECK_MESSAGE(bent_lattice.ok(), bent_lattice.status().message());
 }
 
@@ -329,29 +331,29 @@ TEST_CASE("degenerate RBF choices are errors") {
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
     const lattice::LatticeDims& d = lattice.dims();
     const std::uint32_t repeated[] = {0, 5, 0, 63};
-    CHECK(control::RbfInterpolation::create(lattice, repeated).status().message() ==
+    CHECK(offline::build_rbf_interpolation(lattice, repeated).status().message() ==
           "RBF: interpolation point 0 given twice");
     const std::uint32_t outside[] = {0, 64};
-    CHECK(control::RbfInterpolation::create(lattice, outside).status().code() ==
+    CHECK(offline::build_rbf_interpolation(lattice, outside).status().code() ==
           StatusCode::invalid_argument);
     const std::uint32_t three[] = {0, 3, 12};
-    CHECK(!control::RbfInterpolation::create(lattice, three).ok());
-    CHECK(control::RbfInterpolation::create(lattice, three, {false}).ok());
+    CHECK(!offline::build_rbf_interpolation(lattice, three).ok());
+    CHECK(offline::build_rbf_interpolation(lattice, three, {false}).ok());
     // The 4 corners of the bottom face are coplanar: the affine term is undetermined.
     const std::uint32_t coplanar[] = {0, 3, static_cast<std::uint32_t>(d.point_index(0, 0, 3)),
                                       static_cast<std::uint32_t>(d.point_index(3, 0, 3))};
     const Result<control::RbfInterpolation> flat =
-        control::RbfInterpolation::create(lattice, coplanar);
+        offline::build_rbf_interpolation(lattice, coplanar);
     CHECK(flat.status().code() == StatusCode::invalid_data);
     CHECK(flat.status().message().find("coplanar") != std::string::npos);
-    CHECK(control::RbfInterpolation::create(lattice, coplanar, {false}).ok());
+    CHECK(offline::build_rbf_interpolation(lattice, coplanar, {false}).ok());
 
     std::vector<std::uint32_t> too_many(2049);
     for (std::uint32_t i = 0; i < too_many.size(); ++i)
         too_many[i] = i;
     const lattice::Lattice big =
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {16, 16, 16});
-    CHECK(control::RbfInterpolation::create(big, too_many).status().message() ==
+    CHECK(offline::build_rbf_interpolation(big, too_many).status().message() ==
           "RBF: 2049 interpolation points for 4096 control points; at most 2048, and at most "
           "67108864 weights");
 

@@ -9,7 +9,8 @@
 #include <latticeskin/control/skeletal.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/skeletal_fit.h>
 
 using namespace latticeskin;
 
@@ -22,7 +23,7 @@ struct Tube {
     std::vector<std::uint16_t> joints;  // two influences per vertex
     std::vector<float> weights;
 
-    control::InfluenceView influences() const { return {2, joints, weights}; }
+    offline::InfluenceView influences() const { return {2, joints, weights}; }
 };
 
 Tube make_tube(double blend) {
@@ -47,7 +48,7 @@ lattice::Lattice fitted_box(const std::vector<glm::dvec3>& points, lattice::Latt
     const glm::dvec3 margin(0.05 * glm::length(bounds.extent()));
     bounds.min -= margin;
     bounds.max += margin;
-    Result<lattice::Lattice> lattice = lattice::make_box_lattice(bounds, dims);
+    Result<lattice::Lattice> lattice = offline::make_box_lattice(bounds, dims);
     REQUIRE(lattice.ok());
     return std::move(lattice).value();
 }
@@ -89,7 +90,7 @@ TEST_CASE(
     for (const std::uint32_t bones : {1u, 2u}) {
         control::SkeletalFitOptions options;
         options.bones_per_point = bones;
-        const Result<control::SkeletalLatticeWeights> weights = control::fit_skeletal_lattice(
+        const Result<control::SkeletalLatticeWeights> weights = offline::fit_skeletal_lattice(
             lattice, tube.positions, embeddings, tube.influences(), 2, options);
         REQUIRE(weights.ok());
         const double size = glm::length(lattice.control_bounds().extent());
@@ -124,7 +125,7 @@ TEST_CASE("skeletal fit: a bent two-bone tube follows its linear blend skinning"
     const lattice::Lattice lattice = fitted_box(tube.positions, {7, 7, 12});
     const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
     const Result<control::SkeletalLatticeWeights> weights =
-        control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
+        offline::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
     REQUIRE(weights.ok());
     CHECK(weights->bones_per_point == 2);
 
@@ -161,7 +162,7 @@ TEST_CASE("skeletal fit: one bone is reproduced exactly, whatever its motion") {
     const lattice::Lattice lattice = fitted_box(tube.positions, {5, 5, 7});
     const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
     const Result<control::SkeletalLatticeWeights> weights =
-        control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 3);
+        offline::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 3);
     REQUIRE(weights.ok());
     const glm::mat4 motion = glm::translate(glm::mat4(1.0f), glm::vec3(1, 2, 3)) *
                              glm::rotate(glm::mat4(1.0f), 2.0f, glm::vec3(0, 1, 0));
@@ -182,7 +183,7 @@ TEST_CASE("skeletal fit: bad input is refused with a message") {
     const lattice::Lattice lattice = fitted_box(tube.positions, {5, 5, 6});
     const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
     const Result<control::SkeletalLatticeWeights> too_few_joints =
-        control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 1);
+        offline::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 1);
     REQUIRE_FALSE(too_few_joints.ok());
     // Ring 11 (z = 0.55) is the first whose joint-1 weight is not zero padding: vertex 11 * 16.
     CHECK(too_few_joints.status().message() ==
@@ -190,13 +191,13 @@ TEST_CASE("skeletal fit: bad input is refused with a message") {
 
     const std::span<const lattice::Embedding> short_embeddings(embeddings.data(),
                                                                embeddings.size() - 1);
-    const Result<control::SkeletalLatticeWeights> mismatch = control::fit_skeletal_lattice(
+    const Result<control::SkeletalLatticeWeights> mismatch = offline::fit_skeletal_lattice(
         lattice, tube.positions, short_embeddings, tube.influences(), 2);
     REQUIRE_FALSE(mismatch.ok());
     CHECK(mismatch.status().code() == StatusCode::invalid_argument);
 
     control::SkeletalLatticeWeights corrupt =
-        *control::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
+        *offline::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
     corrupt.joints[5] = 7;
     CHECK(corrupt.validate().message() ==
           "skeletal weights: control point 2: joint 7 beyond the skin's 2 joints");

@@ -12,6 +12,7 @@
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/control/rbf.h>
 #include <latticeskin/lattice/evaluate.h>
+#include <latticeskin/offline/dmffd_builder.h>
 
 #include "control_fixtures.h"
 
@@ -89,7 +90,7 @@ TEST_CASE("a driven lattice with jiggle and direct manipulation on top") {
         handles.push_back(
             {static_cast<std::uint32_t>(rng() % d.cell_count()), {unit(rng), unit(rng), 1.0f}});
     Result<control::DmffdSolver> solver =
-        control::DmffdSolver::create(d, std::span<const lattice::Embedding>(handles));
+        offline::build_dmffd_solver(d, std::span<const lattice::Embedding>(handles));
     REQUIRE(solver.ok());
     auto drag = std::make_unique<control::DmffdController>(
         std::make_shared<const control::DmffdSolver>(std::move(solver).value()),

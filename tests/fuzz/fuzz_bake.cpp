@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <latticeskin/character/bake.h>
+#include <latticeskin/offline/bake_writer.h>
 
 #include "fuzz_support.h"
 
@@ -21,7 +22,7 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
         fuzz::check_refusal(loaded.status(), "fuzz.bake");
         return;
     }
-    if (character::save_bake(*loaded) != std::vector<std::uint8_t>(bytes.begin(), bytes.end())) {
+    if (offline::save_bake(*loaded) != std::vector<std::uint8_t>(bytes.begin(), bytes.end())) {
         fuzz::finding("a loaded bake does not save back to its own bytes");
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());

@@ -1,6 +1,8 @@
 // Seeds of the bake target: bakes of fuzz::bake_model() with a coarse lattice (some vertices
 // blended or skinned directly), a fine one, and one bone per control point.
 #include <latticeskin/character/bake.h>
+#include <latticeskin/offline/bake_writer.h>
+#include <latticeskin/offline/character_builder.h>
 
 #include "fuzz_support.h"
 #include "seed_support.h"
@@ -13,8 +15,8 @@ std::vector<fuzz::Seed> bake_seeds(const std::optional<std::filesystem::path>&) 
     std::vector<fuzz::Seed> seeds;
     const auto add = [&](const char* name, character::CharacterOptions options) {
         Result<character::CharacterAsset> asset =
-            character::CharacterAsset::build(fuzz::bake_model(), options);
-        if (asset) seeds.push_back({name, character::save_bake(*asset)});
+            offline::build_character(fuzz::bake_model(), options);
+        if (asset) seeds.push_back({name, offline::save_bake(*asset)});
     };
     character::CharacterOptions coarse;
     coarse.lattice.resolution = lattice::LatticeDims{4, 6, 4};

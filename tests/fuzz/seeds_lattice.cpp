@@ -1,8 +1,9 @@
 // Seeds of the lattice target: small lattices of every generator saved with their LTTs, at
 // the default cube size and at a coarse one (cubes overlapping several cells), and one with
 // the minimum of 4 control points per axis.
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice_file.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/lattice_builder.h>
 
 #include "seed_support.h"
 
@@ -11,17 +12,17 @@ namespace {
 using namespace latticeskin;
 
 std::vector<fuzz::Seed> lattice_seeds(const std::optional<std::filesystem::path>&) {
-    lattice::LttOptions coarse;
+    offline::LttOptions coarse;
     coarse.cubes_per_cell = 0.25;
     const std::pair<const char*, Result<lattice::Lattice>> lattices[] = {
-        {"box-4x4x4", lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4})},
+        {"box-4x4x4", offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4})},
         {"box-6x5x4",
-         lattice::make_box_lattice(lattice::Aabb{{-1, 0.5, 2}, {1.5, 2, 3}}, {6, 5, 4})},
-        {"bent-6x6x4", lattice::make_bent_lattice({6, 6, 4})},
-        {"bulged-5x5x5", lattice::make_bulged_lattice({5, 5, 5})},
-        {"twisted-4x4x7", lattice::make_twisted_lattice({4, 4, 7})},
-        {"twisted-coarse-5x5x6", lattice::make_twisted_lattice({5, 5, 6}, {}, coarse)},
-        {"star-9x9x4", lattice::make_star_lattice({9, 9, 4})},
+         offline::make_box_lattice(lattice::Aabb{{-1, 0.5, 2}, {1.5, 2, 3}}, {6, 5, 4})},
+        {"bent-6x6x4", offline::make_bent_lattice({6, 6, 4})},
+        {"bulged-5x5x5", offline::make_bulged_lattice({5, 5, 5})},
+        {"twisted-4x4x7", offline::make_twisted_lattice({4, 4, 7})},
+        {"twisted-coarse-5x5x6", offline::make_twisted_lattice({5, 5, 6}, {}, coarse)},
+        {"star-9x9x4", offline::make_star_lattice({9, 9, 4})},
     };
     std::vector<fuzz::Seed> seeds;
     for (const auto& [name, lattice] : lattices) {

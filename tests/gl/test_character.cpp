@@ -11,6 +11,7 @@
 #include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "gl_test_support.h"
@@ -24,7 +25,7 @@ namespace {
 std::shared_ptr<const character::CharacterAsset> build(Result<anim::Model> model,
                                                        const character::CharacterOptions& options) {
     REQUIRE_MESSAGE(model.ok(), model.status().message());
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
+    Result<character::CharacterAsset> asset = offline::build_character(
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());

@@ -19,11 +19,11 @@ void add(std::vector<NamedLattice>& out, const char* name, Result<lattice::Latti
 std::vector<NamedLattice> generator_lattices() {
     std::vector<NamedLattice> out;
     add(out, "box",
-        lattice::make_box_lattice(lattice::Aabb{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}}, {7, 6, 5}));
-    add(out, "bent", lattice::make_bent_lattice({7, 8, 5}));
-    add(out, "bulged", lattice::make_bulged_lattice({7, 7, 7}));
-    add(out, "twisted", lattice::make_twisted_lattice({6, 6, 9}));
-    add(out, "star", lattice::make_star_lattice({12, 12, 5}));
+        offline::make_box_lattice(lattice::Aabb{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}}, {7, 6, 5}));
+    add(out, "bent", offline::make_bent_lattice({7, 8, 5}));
+    add(out, "bulged", offline::make_bulged_lattice({7, 7, 7}));
+    add(out, "twisted", offline::make_twisted_lattice({6, 6, 9}));
+    add(out, "star", offline::make_star_lattice({12, 12, 5}));
     return out;
 }
 

@@ -8,8 +8,8 @@
 
 #include <glm/mat3x3.hpp>
 
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice.h>
+#include <latticeskin/offline/generators.h>
 
 namespace latticeskin::test {
 

@@ -10,7 +10,8 @@
 
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/lattice_builder.h>
 
 #include "lattice_fixtures.h"
 
@@ -121,7 +122,7 @@ TEST_CASE(
 TEST_CASE("the box lattice's embedding is its affine closed form") {
     const lattice::Aabb region{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}};
     const lattice::LatticeDims dims{7, 6, 5};
-    const Result<lattice::Lattice> box = lattice::make_box_lattice(region, dims);
+    const Result<lattice::Lattice> box = offline::make_box_lattice(region, dims);
     REQUIRE(box.ok());
     const glm::dvec3 cells(dims.cells());
     const glm::dvec3 spacing = region.extent() / cells;
@@ -200,7 +201,7 @@ TEST_CASE("embedding is invariant under affine maps of lattice and points") {
         for (const glm::dmat3& a : {rotation, shear}) {
             INFO(name);
             const Result<lattice::Lattice> moved =
-                lattice::Lattice::create(lattice.dims(), test::transformed(lattice, a, offset));
+                offline::build_lattice(lattice.dims(), test::transformed(lattice, a, offset));
             REQUIRE(moved.ok());
             double worst = 0.0;
             int mismatched = 0;
@@ -233,9 +234,9 @@ TEST_CASE("embedding is invariant under affine maps of lattice and points") {
 TEST_CASE(
     "extrapolation: a coarse LTT holds the wrong cell, the walk still lands in the right one") {
     // Cubes about two cells wide overlap up to 27 cells; each holds one of them.
-    lattice::LttOptions coarse;
+    offline::LttOptions coarse;
     coarse.cubes_per_cell = 1.0 / 8.0;
-    const Result<lattice::Lattice> made = lattice::make_twisted_lattice({8, 8, 8}, {}, coarse);
+    const Result<lattice::Lattice> made = offline::make_twisted_lattice({8, 8, 8}, {}, coarse);
     REQUIRE(made.ok());
     const lattice::Lattice& lattice = *made;
     std::mt19937_64 rng(25);
@@ -267,13 +268,13 @@ TEST_CASE(
 }
 
 TEST_CASE("tiny and huge lattices embed to the same relative tolerance") {
-    const Result<lattice::Lattice> unit = lattice::make_twisted_lattice({6, 6, 7});
+    const Result<lattice::Lattice> unit = offline::make_twisted_lattice({6, 6, 7});
     REQUIRE(unit.ok());
     std::mt19937_64 rng(26);
     for (const double scale : {1e-4, 1e4}) {
         INFO("scale " << scale);
         const glm::dvec3 offset = glm::dvec3(3.0, -2.0, 1.0) * scale * 10.0;
-        const Result<lattice::Lattice> scaled = lattice::Lattice::create(
+        const Result<lattice::Lattice> scaled = offline::build_lattice(
             unit->dims(), test::transformed(*unit, glm::dmat3(scale), offset));
         REQUIRE(scaled.ok());
         double worst_residual = 0.0, worst_parameter = 0.0;
@@ -300,7 +301,7 @@ TEST_CASE("tiny and huge lattices embed to the same relative tolerance") {
 }
 
 TEST_CASE("a Newton that cannot converge is reported, not accepted") {
-    const Result<lattice::Lattice> bent = lattice::make_bent_lattice({7, 8, 5});
+    const Result<lattice::Lattice> bent = offline::make_bent_lattice({7, 8, 5});
     REQUIRE(bent.ok());
     lattice::EmbedOptions starved;
     starved.max_newton_iterations = 1;
@@ -342,7 +343,7 @@ TEST_CASE("a Newton that cannot converge is reported, not accepted") {
 }
 
 TEST_CASE("a warm start from a neighbour's embedding gives the same result in fewer steps") {
-    const Result<lattice::Lattice> made = lattice::make_twisted_lattice({7, 7, 7});
+    const Result<lattice::Lattice> made = offline::make_twisted_lattice({7, 7, 7});
     REQUIRE(made.ok());
     const lattice::Lattice& lattice = *made;
     std::mt19937_64 rng(28);
@@ -399,7 +400,7 @@ TEST_CASE("a warm start from a neighbour's embedding gives the same result in fe
 }
 
 TEST_CASE("embed_points stores float embeddings and counts outside points") {
-    const Result<lattice::Lattice> made = lattice::make_bulged_lattice({6, 6, 6});
+    const Result<lattice::Lattice> made = offline::make_bulged_lattice({6, 6, 6});
     REQUIRE(made.ok());
     std::mt19937_64 rng(29);
     std::vector<glm::vec3> points;

@@ -1,4 +1,4 @@
-// Lattice::create's validation, the generators, the bounds and the LTT's coverage.
+// offline::build_lattice's validation, the generators, the bounds and the LTT's coverage.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,8 +8,9 @@
 
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/lattice_builder.h>
 
 #include "lattice_fixtures.h"
 
@@ -32,24 +33,22 @@ std::vector<glm::dvec3> unit_grid(const lattice::LatticeDims& dims) {
 }  // namespace
 
 TEST_CASE("create rejects too few control points, a wrong count and non-finite points") {
-    const Result<lattice::Lattice> small =
-        lattice::Lattice::create({3, 4, 4}, unit_grid({3, 4, 4}));
+    const Result<lattice::Lattice> small = offline::build_lattice({3, 4, 4}, unit_grid({3, 4, 4}));
     REQUIRE_FALSE(small.ok());
     CHECK(small.status().code() == StatusCode::invalid_argument);
     CHECK(small.status().message() == "lattice 3x4x4: every axis needs at least 4 control points");
 
-    const Result<lattice::Lattice> count =
-        lattice::Lattice::create({4, 4, 4}, unit_grid({4, 4, 5}));
+    const Result<lattice::Lattice> count = offline::build_lattice({4, 4, 4}, unit_grid({4, 4, 5}));
     REQUIRE_FALSE(count.ok());
     CHECK(count.status().message() == "lattice 4x4x4 needs 64 control points, got 80");
 
     std::vector<glm::dvec3> points = unit_grid({5, 4, 4});
     points[lattice::LatticeDims{5, 4, 4}.point_index(2, 1, 2)].y = NAN;
-    const Result<lattice::Lattice> nan = lattice::Lattice::create({5, 4, 4}, points);
+    const Result<lattice::Lattice> nan = offline::build_lattice({5, 4, 4}, points);
     REQUIRE_FALSE(nan.ok());
     CHECK(nan.status().message() == "control point 47 (2,1,2) is not finite");
 
-    const Result<lattice::Lattice> huge = lattice::Lattice::create({1024, 1024, 1024}, {});
+    const Result<lattice::Lattice> huge = offline::build_lattice({1024, 1024, 1024}, {});
     REQUIRE_FALSE(huge.ok());
     CHECK(huge.status().code() == StatusCode::out_of_memory);
 }
@@ -66,7 +65,7 @@ TEST_CASE("a folding lattice is rejected with a message naming the folding cell"
             std::swap(points[dims.point_index(5, j, k)].x, points[dims.point_index(6, j, k)].x);
         }
     }
-    const Result<lattice::Lattice> folded = lattice::Lattice::create(dims, points);
+    const Result<lattice::Lattice> folded = offline::build_lattice(dims, points);
     REQUIRE_FALSE(folded.ok());
     CHECK(folded.status().message().find("cell 4 (4,0,0): the lattice folds: Jacobian determinant "
                                          "changes sign") == 0);
@@ -75,7 +74,7 @@ TEST_CASE("a folding lattice is rejected with a message naming the folding cell"
     std::vector<glm::dvec3> flat = unit_grid(dims);
     for (glm::dvec3& p : flat)
         p.z = 0.0;
-    const Result<lattice::Lattice> degenerate = lattice::Lattice::create(dims, flat);
+    const Result<lattice::Lattice> degenerate = offline::build_lattice(dims, flat);
     REQUIRE_FALSE(degenerate.ok());
     CHECK(degenerate.status().message().find("cell 0 (0,0,0): the lattice is degenerate") == 0);
 }
@@ -83,31 +82,31 @@ TEST_CASE("a folding lattice is rejected with a message naming the folding cell"
 TEST_CASE("a mirrored lattice is valid and reports its orientation") {
     const lattice::LatticeDims dims{5, 5, 5};
     std::vector<glm::dvec3> points = unit_grid(dims);
-    const Result<lattice::Lattice> right = lattice::Lattice::create(dims, points);
+    const Result<lattice::Lattice> right = offline::build_lattice(dims, points);
     REQUIRE(right.ok());
     CHECK(right->orientation() == 1);
     for (glm::dvec3& p : points)
         p.x = -p.x;
-    const Result<lattice::Lattice> mirrored = lattice::Lattice::create(dims, points);
+    const Result<lattice::Lattice> mirrored = offline::build_lattice(dims, points);
     REQUIRE(mirrored.ok());
     CHECK(mirrored->orientation() == -1);
 }
 
 TEST_CASE("generators reject nonsense shapes") {
     CHECK_FALSE(
-        lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 0, 1}}, {5, 5, 5}).ok());  // flat
-    CHECK_FALSE(lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {5, 3, 5}).ok());
-    CHECK_FALSE(lattice::make_bent_lattice({5, 5, 5}, lattice::BentShape{2.0, 1.0, 1.0}).ok());
+        offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 0, 1}}, {5, 5, 5}).ok());  // flat
+    CHECK_FALSE(offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {5, 3, 5}).ok());
+    CHECK_FALSE(offline::make_bent_lattice({5, 5, 5}, offline::BentShape{2.0, 1.0, 1.0}).ok());
     CHECK_FALSE(
-        lattice::make_bulged_lattice({5, 5, 5}, lattice::BulgedShape{glm::dvec3(1.0), 1.5}).ok());
+        offline::make_bulged_lattice({5, 5, 5}, offline::BulgedShape{glm::dvec3(1.0), 1.5}).ok());
     CHECK_FALSE(
-        lattice::make_twisted_lattice({5, 5, 5}, lattice::TwistedShape{glm::dvec3(1.0), NAN}).ok());
-    CHECK_FALSE(lattice::make_star_lattice({5, 5, 5}, lattice::StarShape{1, 1.0, 0.5, 1.0}).ok());
+        offline::make_twisted_lattice({5, 5, 5}, offline::TwistedShape{glm::dvec3(1.0), NAN}).ok());
+    CHECK_FALSE(offline::make_star_lattice({5, 5, 5}, offline::StarShape{1, 1.0, 0.5, 1.0}).ok());
 }
 
 TEST_CASE("the box lattice's region and cells are exactly the requested box") {
     const lattice::Aabb region{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}};
-    const Result<lattice::Lattice> box = lattice::make_box_lattice(region, {7, 6, 5});
+    const Result<lattice::Lattice> box = offline::make_box_lattice(region, {7, 6, 5});
     REQUIRE(box.ok());
     CHECK(box->cell_count() == 4 * 3 * 2);
     for (int a = 0; a < 3; ++a) {

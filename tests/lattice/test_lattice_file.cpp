@@ -9,8 +9,8 @@
 
 #include <doctest/doctest.h>
 
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice_file.h>
+#include <latticeskin/offline/generators.h>
 
 #include "lattice_fixtures.h"
 
@@ -21,7 +21,7 @@ namespace {
 constexpr std::size_t header_size = 32;
 
 lattice::Lattice sample_lattice() {
-    return std::move(lattice::make_twisted_lattice({6, 7, 8})).value();
+    return std::move(offline::make_twisted_lattice({6, 7, 8})).value();
 }
 
 }  // namespace

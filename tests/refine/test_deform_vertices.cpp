@@ -7,7 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/refine/refine_vertex.h>
 
 #include "refine_checks.h"
@@ -17,7 +17,7 @@ using namespace latticeskin;
 TEST_CASE("at rest vertices keep their rest positions and normals, in any rest lattice") {
     const scenarios::TriangleMesh sphere = scenarios::make_uv_sphere(0.4, 12, 6);
     Result<lattice::Lattice> lattice =
-        lattice::make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
+        offline::make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh =
         refine::RefineMesh::create(*lattice, sphere.input(), "sphere");

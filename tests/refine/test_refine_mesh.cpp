@@ -8,7 +8,7 @@
 
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/refine/refine_mesh.h>
 
 #include "refine_checks.h"
@@ -24,7 +24,7 @@ bool contains(const std::string& text, const char* part) {
 
 lattice::Lattice unit_lattice() {
     Result<lattice::Lattice> lattice =
-        lattice::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {5, 5, 5});
+        offline::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {5, 5, 5});
     REQUIRE(lattice.ok());
     return std::move(*lattice);
 }
@@ -78,7 +78,7 @@ TEST_CASE("a cube with per-face corners welds to 8 vertices and 18 edges, 12 of 
 TEST_CASE("root centroids are embedded: Eq. 1 at the rest control points gives the centroid") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(0.3, 12, 6);
     Result<lattice::Lattice> lattice =
-        lattice::make_twisted_lattice({6, 6, 6}, {glm::dvec3(1.2, 1.2, 1.2), 0.8});
+        offline::make_twisted_lattice({6, 6, 6}, {glm::dvec3(1.2, 1.2, 1.2), 0.8});
     REQUIRE(lattice.ok());
     TriangleMesh moved = sphere;
     for (glm::vec3& p : moved.positions)

@@ -14,7 +14,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/refine/refine_instance.h>
 #include <latticeskin/scenarios/bend.h>
 
@@ -372,7 +372,7 @@ TEST_CASE("triangles marked not refinable stay whole but for their neighbours' m
 TEST_CASE("corners outside the lattice stay at rest and their triangles never refine") {
     const TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 16, 16);
     // A lattice over the middle half of the tube only.
-    Result<lattice::Lattice> lattice = lattice::make_box_lattice(
+    Result<lattice::Lattice> lattice = offline::make_box_lattice(
         {glm::dvec3(-0.7, -1.05, -0.7), glm::dvec3(0.7, 1.05, 0.7)}, {5, 8, 5});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, tube.input(), "tube");
@@ -406,7 +406,7 @@ TEST_CASE("corners outside the lattice stay at rest and their triangles never re
 TEST_CASE("degenerate triangles give defined results") {
     const TriangleMesh m = test::mixed_mesh();
     Result<lattice::Lattice> lattice =
-        lattice::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {6, 6, 6});
+        offline::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {6, 6, 6});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, m.input(), "mixed");
     REQUIRE(mesh.ok());

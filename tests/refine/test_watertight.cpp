@@ -7,7 +7,7 @@
 
 #include <doctest/doctest.h>
 
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/refine/refine_instance.h>
 
 #include "refine_checks.h"
@@ -114,7 +114,7 @@ TEST_CASE("closed meshes stay watertight under 50 random smooth deformations, bo
 TEST_CASE("watertight in a lattice that is not a box (criterion evaluated exactly everywhere)") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(0.5, 16, 8);
     Result<lattice::Lattice> lattice =
-        lattice::make_bulged_lattice({7, 7, 7}, {glm::dvec3(1.0), 0.6});
+        offline::make_bulged_lattice({7, 7, 7}, {glm::dvec3(1.0), 0.6});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh =
         refine::RefineMesh::create(*lattice, sphere.input(), "sphere");

@@ -9,8 +9,8 @@
 #include <limits>
 #include <set>
 
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice_file.h>
+#include <latticeskin/offline/generators.h>
 
 #include "catalogue.h"
 #include "peak_memory.h"
@@ -678,8 +678,8 @@ double f64_at(const std::vector<std::uint8_t>& bytes, std::size_t at) {
 std::vector<BadInput> lattice_inputs() {
     // A 4x4x4 box over [0,1]^3 (one cell), and a twisted 6x7x8 lattice.
     const Result<lattice::Lattice> box =
-        lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
-    const Result<lattice::Lattice> twisted = lattice::make_twisted_lattice({6, 7, 8});
+        offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
+    const Result<lattice::Lattice> twisted = offline::make_twisted_lattice({6, 7, 8});
     REQUIRE(box.ok());
     REQUIRE(twisted.ok());
     const std::vector<std::uint8_t> cube = lattice::save_lattice(*box);
@@ -874,8 +874,8 @@ TEST_CASE("the files the catalogue breaks load when intact") {
         }
     }
     const Result<lattice::Lattice> box =
-        lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
-    const Result<lattice::Lattice> twisted = lattice::make_twisted_lattice({6, 7, 8});
+        offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {4, 4, 4});
+    const Result<lattice::Lattice> twisted = offline::make_twisted_lattice({6, 7, 8});
     REQUIRE(box.ok());
     REQUIRE(twisted.ok());
     CHECK(lattice::load_lattice(lattice::save_lattice(*box), "good").ok());

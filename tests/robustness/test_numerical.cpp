@@ -16,7 +16,7 @@
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 
 #include "models.h"
 #include "raw_gltf.h"
@@ -115,7 +115,7 @@ TEST_CASE("a lattice around an imported model at 1e-4 and 1e4 units follows its 
         const anim::Primitive& primitive = model->meshes[0].primitives[0];
         const glm::dvec3 pad(0.5 * scale);
         const Result<lattice::Lattice> lattice =
-            lattice::make_box_lattice(lattice::Aabb{glm::dvec3(primitive.bounds_min) - pad,
+            offline::make_box_lattice(lattice::Aabb{glm::dvec3(primitive.bounds_min) - pad,
                                                     glm::dvec3(primitive.bounds_max) + pad},
                                       {5, 5, 5});
         REQUIRE(lattice.ok());
@@ -141,7 +141,7 @@ TEST_CASE("a lattice around an imported model at 1e-4 and 1e4 units follows its 
 }
 
 TEST_CASE("points exactly on a face, edge or corner shared by cells deform to one position") {
-    const Result<lattice::Lattice> lattice = lattice::make_twisted_lattice({6, 6, 7});
+    const Result<lattice::Lattice> lattice = offline::make_twisted_lattice({6, 6, 7});
     REQUIRE(lattice.ok());
     const lattice::LatticeDims& dims = lattice->dims();
     // Deformed control points: the rest ones pushed around smoothly but unevenly.
@@ -195,7 +195,7 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
 }
 
 TEST_CASE("the region's corners in float, NaN, infinite and far points: defined results") {
-    const Result<lattice::Lattice> lattice = lattice::make_bulged_lattice({6, 6, 6});
+    const Result<lattice::Lattice> lattice = offline::make_bulged_lattice({6, 6, 6});
     REQUIRE(lattice.ok());
     const lattice::Aabb& region = lattice->region_bounds();
     std::vector<glm::vec3> points;

@@ -22,7 +22,8 @@
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "models.h"
@@ -124,7 +125,7 @@ TEST_CASE("instances of a shared sample character update in parallel exactly as 
 }
 
 TEST_CASE("one lattice shared by threads that embed and deform on their own") {
-    const Result<lattice::Lattice> made = lattice::make_twisted_lattice({7, 7, 8});
+    const Result<lattice::Lattice> made = offline::make_twisted_lattice({7, 7, 8});
     REQUIRE(made.ok());
     const lattice::Lattice& lattice = *made;
     std::mt19937_64 rng(9);
@@ -181,7 +182,7 @@ TEST_CASE("characters of one shared asset update in parallel exactly as in seque
     REQUIRE(walker.ok());
     character::CharacterOptions options;
     options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(
+    Result<character::CharacterAsset> built = offline::build_character(
         std::make_shared<const anim::Model>(std::move(walker).value()), options);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());

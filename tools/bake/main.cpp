@@ -1,7 +1,7 @@
 // latticeskin-bake MODEL [lattice options] -o FILE     computes the offline part of a character
 // latticeskin-bake --info FILE                        describes a bake
 //
-// The bake holds everything CharacterAsset::build computes (lattices, LTTs, embeddings,
+// The bake holds everything offline::build_character computes (lattices, LTTs, embeddings,
 // control-point coefficients, the per-vertex choice), with the model's fingerprint, so the
 // runtime (load_or_build) loads it instead of recomputing. Exit status 0, 1 with a one-line
 // error for a file it refuses, 2 for a bad command line.
@@ -13,6 +13,7 @@
 #include "latticeskin/character/bake.h"
 #include "latticeskin/common/binary_file.h"
 #include "latticeskin/gltf/import.h"
+#include "latticeskin/offline/bake_writer.h"
 
 namespace {
 
@@ -119,7 +120,7 @@ int main(int argc, char** argv) {
                     ": no skinned mesh to bake (node-animated and morph-only models "
                     "play through the reference path)");
     }
-    if (Status status = character::save_bake_file(*asset, output); !status.ok()) {
+    if (Status status = offline::save_bake_file(*asset, output); !status.ok()) {
         return fail(status.message());
     }
     std::printf("%s: %zu skin lattice(s), %.1f%% of vertices on the lattice\n", output.c_str(),

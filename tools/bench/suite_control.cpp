@@ -14,7 +14,9 @@
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/control/rbf.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/dmffd_builder.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/rbf_builder.h>
 
 #include "bench.h"
 
@@ -37,9 +39,9 @@ double median_us(int repeats, int batch, F&& fn) {
 
 void run_control_suite(Json& out) {
     Result<lattice::Lattice> made =
-        lattice::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {10, 10, 10});
+        offline::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {10, 10, 10});
     Result<lattice::Lattice> large =
-        lattice::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {16, 16, 16});
+        offline::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {16, 16, 16});
     if (!made || !large) {
         out["skipped"] = (made ? large.status() : made.status()).message();
         return;
@@ -51,7 +53,7 @@ void run_control_suite(Json& out) {
     bool ok = true;
 
     // RBF: bend the corners, let the other 992 control points follow.
-    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(lattice);
+    Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(lattice);
     if (!rbf) {
         out["skipped"] = rbf.status().message();
         return;
@@ -80,7 +82,7 @@ void run_control_suite(Json& out) {
                           0.05f * glm::vec3(unit(rng), unit(rng), unit(rng)));
     const double solve_us = median_us(7, 3, [&] {
         Result<control::DmffdSolver> solver =
-            control::DmffdSolver::create(dims, std::span<const lattice::Embedding>(handles));
+            offline::build_dmffd_solver(dims, std::span<const lattice::Embedding>(handles));
         ok = ok && solver.ok();
         if (!solver) return;
         control::DmffdWorkspace ws(*solver);
@@ -92,7 +94,7 @@ void run_control_suite(Json& out) {
         do_not_optimize(points[500]);
     });
     Result<control::DmffdSolver> cached =
-        control::DmffdSolver::create(dims, std::span<const lattice::Embedding>(handles));
+        offline::build_dmffd_solver(dims, std::span<const lattice::Embedding>(handles));
     if (!cached) {
         out["skipped"] = cached.status().message();
         return;

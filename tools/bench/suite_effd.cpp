@@ -7,7 +7,7 @@
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 
 #include "bench.h"
 
@@ -39,7 +39,7 @@ bool embed_bruteforce(const lattice::Lattice& lattice, const glm::dvec3& x,
 }  // namespace
 
 void run_effd_suite(Json& out) {
-    Result<lattice::Lattice> made = lattice::make_twisted_lattice({12, 12, 12});
+    Result<lattice::Lattice> made = offline::make_twisted_lattice({12, 12, 12});
     if (!made) {
         out["skipped"] = made.status().message();
         return;

@@ -17,6 +17,7 @@
 #include "bench.h"
 #include "latticeskin/character/character.h"
 #include "latticeskin/gltf/import.h"
+#include "latticeskin/offline/character_builder.h"
 #include "latticeskin/procedural/creature.h"
 #include "reference.h"
 
@@ -119,7 +120,7 @@ void measure_frame_costs(const std::shared_ptr<const anim::Model>& model,
     out["refinement_per_frame"] = refinement_per_frame(asset, frames);
     character::CharacterOptions options = asset->options();
     options.refinement = false;
-    Result<character::CharacterAsset> plain = character::CharacterAsset::build(model, options);
+    Result<character::CharacterAsset> plain = offline::build_character(model, options);
     if (!plain) return;
     const FrameCosts without =
         measure_frames(std::make_shared<const character::CharacterAsset>(std::move(plain).value()),
@@ -175,7 +176,7 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
         return;
     }
     const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(model);
+    Result<character::CharacterAsset> built = offline::build_character(model);
     if (!built) {
         out["skipped"] = built.status().message();
         return;
@@ -204,8 +205,7 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
             character::CharacterOptions options;
             options.lattice.cell_size = cell_size;
             if (lattice_only) options.direct_threshold = 1e30;
-            Result<character::CharacterAsset> built_step =
-                character::CharacterAsset::build(model, options);
+            Result<character::CharacterAsset> built_step = offline::build_character(model, options);
             if (!built_step) break;
             const std::size_t points = control_point_count(*built_step);
             character::CharacterInstance step_instance(
@@ -242,7 +242,7 @@ void run_skin_suite(Json& out) {
         return;
     }
     const auto model = std::make_shared<const anim::Model>(std::move(generated).value());
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(model);
+    Result<character::CharacterAsset> built = offline::build_character(model);
     if (!built) {
         out["skipped"] = built.status().message();
         return;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "latticeskin/lattice/lattice_file.h"
+#include "latticeskin/offline/character_builder.h"
 
 namespace latticeskin::tools {
 
@@ -61,12 +62,12 @@ Result<character::CharacterAsset> build_character(std::shared_ptr<const anim::Mo
                                                   const LatticeArguments& arguments,
                                                   const LogSink& log) {
     if (arguments.lattice_file.empty()) {
-        return character::CharacterAsset::build(std::move(model), arguments.options, log);
+        return offline::build_character(std::move(model), arguments.options, log);
     }
     Result<lattice::Lattice> lattice = lattice::load_lattice_file(arguments.lattice_file);
     if (!lattice) return lattice.status();
-    return character::CharacterAsset::build_with_lattice(std::move(model), *lattice,
-                                                         arguments.options, log);
+    return offline::build_character_with_lattice(std::move(model), *lattice, arguments.options,
+                                                 log);
 }
 
 }  // namespace latticeskin::tools

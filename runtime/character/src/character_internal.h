@@ -1,4 +1,5 @@
-// What the character's source files share beyond the public header.
+// What the character's source files and the character builder (offline/src/character_builder.cpp)
+// share beyond the public header.
 #pragma once
 
 #include "latticeskin/character/character.h"
@@ -15,6 +16,7 @@ struct StoredPrimitive {
     std::vector<float> direct_weight;
 };
 
+// The private parts of CharacterAsset, for the set-up (offline::build_character) and load_bake.
 struct CharacterAssetAccess {
     static CharacterAsset blank(std::shared_ptr<const anim::Model> model,
                                 const CharacterOptions& options, bool lattice_given) {
@@ -30,11 +32,6 @@ struct CharacterAssetAccess {
     // Derives every LatticePrimitive from the stored data, and the reference-path bounds and
     // instance map; the data must be consistent with the model (checked by the caller).
     static Status finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored);
-    // The set-up behind CharacterAsset::build and build_with_lattice (shared_lattice may be
-    // null: fit a box per skin).
-    static Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
-                                        const lattice::Lattice* shared_lattice,
-                                        const CharacterOptions& options, const LogSink& log);
 };
 
 }  // namespace latticeskin::character

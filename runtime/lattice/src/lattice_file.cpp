@@ -26,8 +26,9 @@ Status file_error(StatusCode code, std::string_view name, const std::string& mes
     return Status(code, std::string(name) + ": " + message);
 }
 
-// A failure of the checks shared with Lattice::create, where the caller's points are arguments:
-// here they come from the file, so the file is at fault (invalid_data; out_of_memory stays).
+// A failure of the checks shared with offline::build_lattice, where the caller's points are
+// arguments: here they come from the file, so the file is at fault (invalid_data; out_of_memory
+// stays).
 Status file_status(const Status& status, std::string_view name) {
     const StatusCode code =
         status.code() == StatusCode::invalid_argument ? StatusCode::invalid_data : status.code();

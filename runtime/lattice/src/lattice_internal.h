@@ -1,5 +1,6 @@
-// What the lattice sources share and the public headers do not show: the templated Eq. 1
-// kernel, access to Lattice's private parts, and the embedding steps the LTT build reuses.
+// What the lattice sources and the lattice builder (offline/src/lattice_builder.cpp) share and
+// the public headers do not show: the templated Eq. 1 kernel, access to Lattice's private parts,
+// and the embedding steps the LTT build reuses.
 #pragma once
 
 #include <algorithm>
@@ -80,7 +81,8 @@ struct BezierPatch {
 void bezier_points(const LatticeDims& dims, const glm::dvec3* points, std::uint32_t cell,
                    BezierPatch& patch);
 
-// The private parts of Lattice and Ltt, for create, load and embed.
+// The private parts of Lattice and Ltt, for building (offline::build_lattice), loading and
+// embedding.
 struct LatticeAccess {
     static Lattice blank() { return Lattice(); }
     static Ltt& ltt(Lattice& lattice) { return lattice.ltt_; }
@@ -93,17 +95,13 @@ struct LatticeAccess {
     static double local_scale(const Lattice& lattice) { return lattice.local_scale_; }
 
     // Validates dims and points and computes everything but the LTT (frame, bounds, cell data,
-    // orientation): the part Lattice::create and load_lattice share.
+    // orientation): the part offline::build_lattice and load_lattice share.
     static Status init_geometry(Lattice& lattice, const LatticeDims& dims,
                                 std::vector<glm::dvec3> rest_points);
 
-    // The LTT grid (dims, origin, edge) for this lattice.
-    static void choose_ltt_grid(const Lattice& lattice, const LttOptions& options, Ltt& table);
-    // Fills the candidates of table's grid from the cell bounds; fails when they would exceed
-    // max_ltt_candidates (cubes far smaller than the cells).
+    // Fills the candidates of table's grid (dims, origin and edge set) from the cell bounds;
+    // fails when they would exceed max_ltt_candidates (cubes far smaller than the cells).
     static Status fill_ltt_candidates(const Lattice& lattice, Ltt& table);
-    // Raster sweep and growing pass over table's grid (candidates already filled).
-    static void sweep_ltt(const Lattice& lattice, Ltt& table);
 
     static glm::uvec3& dims(Ltt& table) { return table.dims_; }
     static glm::dvec3& origin(Ltt& table) { return table.origin_; }

@@ -4,7 +4,7 @@
 
 #include <glm/geometric.hpp>
 
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 
 namespace latticeskin::scenarios {
 
@@ -34,7 +34,7 @@ Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
     lattice::Aabb region = bounds;
     region.min -= glm::dvec3(margin);
     region.max += glm::dvec3(margin);
-    return lattice::make_box_lattice(region, dims);
+    return offline::make_box_lattice(region, dims);
 }
 
 }  // namespace latticeskin::scenarios

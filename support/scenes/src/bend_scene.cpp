@@ -14,6 +14,7 @@
 #include "latticeskin/control/rbf.h"
 #include "latticeskin/demo/lattice_mesh.h"
 #include "latticeskin/demo/scene.h"
+#include "latticeskin/offline/rbf_builder.h"
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_mesh.h"
 #include "latticeskin/scenarios/bend.h"
@@ -76,7 +77,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
     Result<refine::RefineInstance> refinement =
         refine::RefineInstance::create(*owned_mesh, options);
     if (!refinement) return refinement.status();
-    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(*owned_lattice);
+    Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(*owned_lattice);
     if (!rbf) return rbf.status();
     auto stack = std::make_unique<control::ControllerStack>(*owned_lattice);
     auto controller = std::make_unique<control::RbfController>(

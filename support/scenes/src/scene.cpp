@@ -1,4 +1,5 @@
 #include "latticeskin/demo/scene.h"
+#include "latticeskin/offline/character_builder.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -71,7 +72,7 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
         if (!found) return found.status();
         clip = *found;
     }
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
+    Result<character::CharacterAsset> asset = offline::build_character(
         std::make_shared<const anim::Model>(std::move(model).value()), {}, options.log);
     if (!asset) {
         Status status = asset.status();

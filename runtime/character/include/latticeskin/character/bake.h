@@ -1,11 +1,12 @@
-// Bake files: everything CharacterAsset::build computes offline (per skin its lattice with its
-// LTT and the control points' bone coefficients; per primitive the vertex embeddings, the
+// Bake files: everything the set-up (offline::build_character) computes (per skin its lattice with
+// its LTT and the control points' bone coefficients; per primitive the vertex embeddings, the
 // lattice/direct choice and the lattice normals), so a runtime loads it instead of recomputing.
 //
 // Format: the framing of latticeskin/common/binary_file.h (magic "LSKBAKE\0", version 2, size,
 // FNV-1a checksum), then a payload that records the model's fingerprint (a checksum of the
 // glTF's decoded content: geometry, skins, hierarchy, clips) and every CharacterOptions field.
-// A bake is stale when either differs from what the caller has; load_or_build then rebuilds.
+// A bake is stale when either differs from what the caller has; offline::load_or_build then
+// rebuilds. Bakes are written offline (latticeskin/offline/bake_writer.h).
 #pragma once
 
 #include <cstdint>
@@ -25,9 +26,6 @@ inline constexpr std::uint32_t bake_file_version = 2;
 
 // A checksum of everything in a model that the set-up reads.
 std::uint64_t model_fingerprint(const anim::Model& model);
-
-std::vector<std::uint8_t> save_bake(const CharacterAsset& asset);
-Status save_bake_file(const CharacterAsset& asset, const std::filesystem::path& path);
 
 // What a bake holds, read without its model (latticeskin-bake --info).
 struct BakeSummary {
@@ -60,11 +58,5 @@ Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::strin
                                  std::shared_ptr<const anim::Model> model);
 Result<CharacterAsset> load_bake_file(const std::filesystem::path& path,
                                       std::shared_ptr<const anim::Model> model);
-
-// The runtime's entry point: loads `bake` when it exists, is intact and matches the model and
-// options; otherwise builds the asset, after a warning through `log` saying why.
-Result<CharacterAsset> load_or_build(std::shared_ptr<const anim::Model> model,
-                                     const CharacterOptions& options,
-                                     const std::filesystem::path& bake, const LogSink& log = {});
 
 }  // namespace latticeskin::character

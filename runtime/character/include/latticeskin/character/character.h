@@ -1,7 +1,8 @@
 // A skinned glTF character on the layered deformation system (paper §6.2–6.3): its skins move
 // the control points of an EFFD lattice through per-bone coefficients, and the lattice deforms
-// the mesh. CharacterAsset is everything computed offline — built from a Model, or loaded from
-// a bake file — and is immutable and shared; CharacterInstance is one animated character.
+// the mesh. CharacterAsset is everything computed offline — built from a Model
+// (latticeskin/offline/character_builder.h), or loaded from a bake file (bake.h) — and is
+// immutable and shared; CharacterInstance is one animated character.
 //
 // Per vertex the set-up decides, from the error the fitted lattice leaves against the glTF's
 // own linear blend skinning over sampled poses of every clip, how the vertex moves:
@@ -33,7 +34,7 @@
 
 namespace latticeskin::character {
 
-// How the lattice around a skin's bind-pose vertices is chosen.
+// How the lattice around a skin's bind-pose vertices is chosen (offline::fit_box_lattice).
 struct LatticeFitOptions {
     // Control points per axis; when absent they follow from cell_size.
     std::optional<lattice::LatticeDims> resolution;
@@ -80,16 +81,12 @@ struct CharacterOptions {
 Status validate(const LatticeFitOptions& options);
 
 // Every number in range (finite, positive where it must be; at most 4096 samples per clip),
-// refine options included. CharacterAsset::build and load_bake check it.
+// refine options included. The set-up (offline::build_character) and load_bake check it.
 Status validate(const CharacterOptions& options);
 
 // The triangle budget of a primitive's refinement with `triangles` triangles: refine's own
 // budget, or refine_budget_factor times the triangles, within [triangles, max_refine_budget].
 std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint32_t triangles);
-
-// The box lattice fitted around `bounds` (bind-space vertex bounds) by `options`.
-Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
-                                         const LatticeFitOptions& options);
 
 // One skin's lattice and the coefficients its joints drive the control points with.
 struct SkinLattice {
@@ -140,22 +137,10 @@ public:
     CharacterAsset(const CharacterAsset&) = delete;
     CharacterAsset& operator=(const CharacterAsset&) = delete;
 
-    // Offline set-up: fits a lattice per skin, embeds every vertex, fits the coefficients and
-    // classifies vertices. Skins none of whose primitives is drawn get no lattice.
-    static Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
-                                        const CharacterOptions& options = {},
-                                        const LogSink& log = {});
-    // As build, but every skin uses `lattice` (e.g. loaded from a lattice file prepared
-    // offline); its frame is the skins' bind space.
-    static Result<CharacterAsset> build_with_lattice(std::shared_ptr<const anim::Model> model,
-                                                     const lattice::Lattice& lattice,
-                                                     const CharacterOptions& options = {},
-                                                     const LogSink& log = {});
-
     const anim::Model& model() const { return *model_; }
     const std::shared_ptr<const anim::Model>& shared_model() const { return model_; }
     const CharacterOptions& options() const { return options_; }
-    // Built with a given lattice (build_with_lattice) rather than a fitted box.
+    // Built with a given lattice (offline::build_character_with_lattice) rather than a fitted box.
     bool lattice_given() const { return lattice_given_; }
     std::span<const SkinLattice> skin_lattices() const { return skin_lattices_; }
     std::span<const LatticePrimitive> primitives() const { return primitives_; }

@@ -13,9 +13,10 @@
 // null-space components as the rounding of A^T r over lambda allows (~5e-5 relative for a flat
 // mesh of 20,000 points; thousands of exactly repeated points do worse, their fit stays exact).
 //
-// The factorisation is cached per point set: the Gram matrix G of the smaller side (A A^T with
-// m points <= n influencing control points, else A^T A), plus lambda on its diagonal, is sparse
-// and positive definite; its Cholesky factor (fill-reducing order) is computed once, in double.
+// The factorisation is computed offline, once per point set (latticeskin/offline/dmffd_builder.h):
+// the Gram matrix G of the smaller side (A A^T with m points <= n influencing control points,
+// else A^T A), plus lambda on its diagonal, is sparse and positive definite; its Cholesky factor
+// (fill-reducing order) is computed once, in double.
 // (lambda follows G's scale, so it grows with the number of points once they outnumber the
 // control points, like the data term it balances; it is raised where it does not clear G's
 // rounding, see regularization().)
@@ -37,16 +38,10 @@
 
 namespace latticeskin::control {
 
-struct DmffdOptions {
-    // lambda relative to the mean diagonal of G. Tiny by default, so that solves are the
-    // least-squares / least-norm ones (residuals and reachable targets to ~1e-9). A is often
-    // ill-conditioned (a control point near a lattice corner barely moves any point), and an
-    // exact least-squares fit may then move such control points far for a tiny gain; a larger
-    // value (e.g. 1e-8) damps them, trading a little accuracy for smaller, smoother changes.
-    double regularization = 1e-12;
-};
-
 class DmffdSolver;
+namespace detail {
+struct DmffdSolverAccess;
+}
 
 // Per-instance scratch for one solver's solves (allocated once, reused every frame).
 class DmffdWorkspace {
@@ -60,18 +55,9 @@ private:
     std::vector<glm::dvec3> change_;    // one per influencing control point
 };
 
-// Immutable, shared by instances.
+// Immutable, shared by instances; built offline (offline::build_dmffd_solver).
 class DmffdSolver {
 public:
-    // points: the embeddings of the points to steer (at least one, every one inside the lattice
-    // with (s,t,u) in [0,1]^3).
-    static Result<DmffdSolver> create(const lattice::LatticeDims& dims,
-                                      std::span<const lattice::Embedding> points,
-                                      const DmffdOptions& options = {});
-    static Result<DmffdSolver> create(const lattice::LatticeDims& dims,
-                                      std::span<const lattice::EmbeddingD> points,
-                                      const DmffdOptions& options = {});
-
     const lattice::LatticeDims& dims() const { return dims_; }
     std::size_t point_count() const { return rows_; }
     // Control points with a non-zero weight at some point: the only ones a solve changes.
@@ -96,13 +82,10 @@ public:
 
 private:
     friend class DmffdWorkspace;
+    friend struct detail::DmffdSolverAccess;
     template <class Vec>
     Status solve(std::span<const Vec> request, bool request_is_target,
                  std::span<Vec> control_points, DmffdWorkspace& ws) const;
-    template <class Embed>
-    static Result<DmffdSolver> create_impl(const lattice::LatticeDims& dims,
-                                           std::span<const Embed> points,
-                                           const DmffdOptions& options);
     DmffdSolver() = default;
 
     static constexpr std::size_t weights_per_point = 64;

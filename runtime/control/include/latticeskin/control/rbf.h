@@ -10,10 +10,10 @@
 // even while every interpolation point stays where it is (Eq. 3 without polynomial part does
 // not reproduce constants).
 //
-// The system matrix (H, or [H P; P^T 0]) is factorised once per choice of points, in double,
-// and immediately turned into cardinal weights: control point k moves by sum_i W_ki d_i, so
-// one factorisation serves the three coordinates and every frame, and an update is a small
-// dense product.
+// The system matrix (H, or [H P; P^T 0]) is factorised offline once per choice of points, in
+// double (latticeskin/offline/rbf_builder.h), and immediately turned into cardinal weights: control
+// point k moves by sum_i W_ki d_i, so one factorisation serves the three coordinates and every
+// frame, and an update is a small dense product.
 #pragma once
 
 #include <cstddef>
@@ -30,24 +30,17 @@
 
 namespace latticeskin::control {
 
-struct RbfOptions {
-    bool affine = true;  // add d_0 + d . x (needs interpolation points that are not coplanar)
-};
-
 // The 8 corner control points of a lattice, in the order (i,j,k) = (0|nx-1, 0|ny-1, 0|nz-1)
 // with i fastest.
 std::vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims);
 
-// Immutable, shared by instances.
+namespace detail {
+struct RbfInterpolationAccess;
+}
+
+// Immutable, shared by instances; built offline (offline::build_rbf_interpolation).
 class RbfInterpolation {
 public:
-    // interpolation_points: distinct control point indices (empty: the lattice's corners).
-    // Fails on an out-of-range or repeated index, on fewer than 4 points with the affine term,
-    // or on a singular system (e.g. coplanar points with the affine term).
-    static Result<RbfInterpolation> create(const lattice::Lattice& lattice,
-                                           std::span<const std::uint32_t> interpolation_points = {},
-                                           const RbfOptions& options = {});
-
     const lattice::LatticeDims& dims() const { return dims_; }
     std::span<const std::uint32_t> interpolation_points() const { return points_; }
     // Rest positions of the interpolation points.
@@ -63,6 +56,7 @@ public:
                     std::span<glm::vec3> control_points) const;
 
 private:
+    friend struct detail::RbfInterpolationAccess;
     RbfInterpolation() = default;
 
     lattice::LatticeDims dims_;

@@ -11,7 +11,7 @@
 // once, offline, into a_{c,j} = sum_i (B+)_{ci} w_ij (v_i, 1). The runtime then costs
 // control points x K matrix-vector products, independent of the vertex count.
 //
-// The fit (fit_skeletal_lattice):
+// The fit (offline::fit_skeletal_lattice, latticeskin/offline/skeletal_fit.h):
 //  1. B is the vertices' Eq. 1 weights (vertices outside the lattice are left out);
 //     a smoothness term lambda * |L a|^2 (second differences of the coefficient field along the
 //     three lattice axes, lambda relative to B's scale) keeps each bone's field smooth and local,
@@ -45,16 +45,7 @@
 
 namespace latticeskin::control {
 
-// Vertex -> bone influences, `per_vertex` (joint, weight) pairs per vertex (the layout of
-// anim::SkinInfluences): zero weights are padding; a vertex's weights need not sum to one.
-struct InfluenceView {
-    std::uint32_t per_vertex = 0;
-    std::span<const std::uint16_t> joints;  // vertex_count * per_vertex
-    std::span<const float> weights;         // vertex_count * per_vertex
-
-    std::size_t vertex_count() const { return per_vertex == 0 ? 0 : joints.size() / per_vertex; }
-};
-
+// The fit's options (offline; a character asset records the ones it was built with).
 struct SkeletalFitOptions {
     std::uint32_t bones_per_point = 8;  // K
     double smoothness = 1e-2;           // lambda, relative to trace(B^T B) / trace(L^T L)
@@ -74,15 +65,6 @@ struct SkeletalLatticeWeights {
     // Checks sizes, joint indices < joint_count and finite coefficients (e.g. after loading).
     Status validate() const;
 };
-
-// Offline: fits the coefficients. rest_positions and embeddings are the skinned vertices in
-// bind space (the space the inverse bind matrices map from) and their embeddings in `lattice`.
-Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& lattice,
-                                                    std::span<const glm::dvec3> rest_positions,
-                                                    std::span<const lattice::Embedding> embeddings,
-                                                    const InfluenceView& influences,
-                                                    std::uint32_t joint_count,
-                                                    const SkeletalFitOptions& options = {});
 
 // Per frame: control points from the skinning matrices (joint world x inverse bind), one per
 // joint of the skin. Sizes are the caller's contract (asserted): skinning_matrices.size() ==

@@ -1,7 +1,8 @@
 // The Extended FFD lattice asset (paper §4): an nx×ny×nz grid of rest control points that is a
 // non-folding morph of a box, the per-cell data embedding needs, and its Lattice Translation
-// Table. Immutable once created and shared by every instance; an instance deforms its own copy
-// of the control points (see evaluate.h and deform.h).
+// Table. Built offline (latticeskin/offline/lattice_builder.h) or loaded (lattice_file.h, or
+// inside a bake); immutable and shared by every instance, which deforms its own copy of the
+// control points (see evaluate.h and deform.h).
 //
 // Conventions shared by every layer:
 //  - control point (i,j,k) is rest_points()[i + nx*(j + ny*k)];
@@ -103,17 +104,11 @@ inline Embedding to_float(const EmbeddingD& e) {
     return {e.cell, glm::vec3(e.stu)};
 }
 
-struct LttOptions {
-    // Cube edge chosen so that an average cell spans about this many cubes (by volume).
-    double cubes_per_cell = 8.0;
-    // Upper bound on the table size; the cube edge grows until the table fits.
-    std::uint32_t max_cubes = 1u << 21;
-};
-
 // The Lattice Translation Table (§4.2): an axis-aligned grid of equal cubes over the bounds of
-// the deformable region. Each cube stores one cell found inside it by the raster sweep and the
-// growing pass (outside_cell where none was found) and, from the convex-hull property, every
-// cell whose image can reach the cube (the candidates the embedding falls back to).
+// the deformable region (its cube size chosen by offline::LttOptions). Each cube stores one cell
+// found inside it by the raster sweep and the growing pass (outside_cell where none was found) and,
+// from the convex-hull property, every cell whose image can reach the cube (the candidates the
+// embedding falls back to).
 class Ltt {
 public:
     const glm::uvec3& dims() const { return dims_; }
@@ -148,13 +143,6 @@ private:
 
 class Lattice {
 public:
-    // Validates and builds a lattice: dims (validate_dims), points.size() == dims.point_count(),
-    // every coordinate finite, and no folding: the Jacobian determinant of Eq. 1, sampled on a
-    // 5x5x5 grid in every cell, must keep one sign (the same in every cell) and stay away from
-    // zero. Then builds the LTT.
-    static Result<Lattice> create(LatticeDims dims, std::vector<glm::dvec3> rest_points,
-                                  const LttOptions& ltt_options = {});
-
     const LatticeDims& dims() const { return dims_; }
     std::uint32_t cell_count() const { return dims_.cell_count(); }
     std::span<const glm::dvec3> rest_points() const { return rest_points_; }

@@ -9,7 +9,7 @@
 // The file keeps what is costly to compute (the raster sweep's cells); the candidate lists and
 // the per-cell data are derived from the points again on loading, so they cannot disagree.
 // Loading checks every size against the bytes present before allocating, verifies the
-// checksum, then validates the lattice exactly as Lattice::create does (finite, non-folding)
+// checksum, then validates the lattice exactly as offline::build_lattice does (finite, non-folding)
 // and the table's consistency (grid covers the region, each cube's cell can reach the cube), so
 // a truncated, corrupted or mismatched file is an error whose message starts with its name.
 #pragma once
