@@ -1,6 +1,7 @@
 # What is computed once, apart from the runtime (as ozz-animation keeps its offline builders):
 # lattice building (LTT raster sweep, generators), the skeletal least-squares fit and the DMFFD
-# and RBF factorisations (Eigen), the character set-up and bake writing. A game that loads bakes links the runtime
+# and RBF factorisations (Eigen), refinement-mesh building (welding, adjacency, centroid
+# embedding), the character set-up and bake writing. A game that loads bakes links the runtime
 # (latticeskin::core) alone. The builders reach the runtime types' private parts through the
 # access structs of runtime/*/src (latticeskin_builder_access), never installed.
 latticeskin_library(offline GL_FREE
@@ -11,6 +12,7 @@ latticeskin_library(offline GL_FREE
         src/generators.cpp
         src/lattice_builder.cpp
         src/rbf_builder.cpp
+        src/refine_mesh_builder.cpp
         src/skeletal_fit.cpp
     PUBLIC_DEPS latticeskin::core
     PRIVATE_DEPS $<BUILD_INTERFACE:Eigen3::Eigen> $<BUILD_INTERFACE:latticeskin_builder_access>)

@@ -17,7 +17,8 @@ set_property(GLOBAL APPEND PROPERTY LATTICESKIN_INSTALL_TARGETS latticeskin_core
 # (e.g. CharacterAssetAccess) in the layers' internal headers. Build tree only, never installed.
 add_library(latticeskin_builder_access INTERFACE)
 target_include_directories(latticeskin_builder_access INTERFACE
-    ${CMAKE_CURRENT_SOURCE_DIR}/lattice/src ${CMAKE_CURRENT_SOURCE_DIR}/character/src)
+    ${CMAKE_CURRENT_SOURCE_DIR}/lattice/src ${CMAKE_CURRENT_SOURCE_DIR}/refine/src
+    ${CMAKE_CURRENT_SOURCE_DIR}/character/src)
 
 if(LATTICESKIN_BUILD_GL)
     add_subdirectory(gl)

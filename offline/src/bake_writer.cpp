@@ -1,6 +1,10 @@
-// Writing bakes, and load_or_build: the offline side of latticeskin/character/bake.h.
+// Writing bakes (format: latticeskin/character/bake.h), and load_or_build. Every field is
+// written in the order the runtime's reader (runtime/character/src/bake.cpp) reads it.
 #include "latticeskin/offline/bake_writer.h"
 
+#include <system_error>
+
+#include "bake_format.h"
 #include "latticeskin/character/bake.h"
 #include "latticeskin/common/binary_file.h"
 #include "latticeskin/lattice/lattice_file.h"
@@ -13,8 +17,22 @@ using character::CharacterOptions;
 using character::LatticeFitOptions;
 using character::LatticePrimitive;
 using character::SkinLattice;
+using character::bake_format::as_scalars;
 
 namespace {
+
+template <class T>
+void write_array(ByteWriter& out, std::span<const T> values) {
+    out.u32(static_cast<std::uint32_t>(values.size()));
+    out.scalars(as_scalars(values));
+}
+template <class T>
+void write_array(ByteWriter& out, const std::vector<T>& values) {
+    write_array(out, std::span<const T>(values));
+}
+void write_i32(ByteWriter& out, std::int32_t value) {
+    out.u32(static_cast<std::uint32_t>(value));
+}
 
 // Every option, so that a loaded asset behaves as the one that was saved (refinement included)
 // and load_or_build can tell whether the caller asks for the same.
@@ -60,41 +78,178 @@ bool same_options(const CharacterOptions& a, const CharacterOptions& b) {
            ra.use_bounds == rb.use_bounds && a.refine_budget_factor == b.refine_budget_factor;
 }
 
+void write_primitive(ByteWriter& out, const anim::Primitive& p) {
+    out.u8(static_cast<std::uint8_t>(p.topology));
+    write_i32(out, p.material);
+    out.scalars(std::span<const float>(&p.bounds_min.x, 3));
+    out.scalars(std::span<const float>(&p.bounds_max.x, 3));
+    write_array(out, p.positions);
+    write_array(out, p.normals);
+    write_array(out, p.tangents);
+    write_array(out, p.uv0);
+    write_array(out, p.uv1);
+    write_array(out, p.colors);
+    write_array(out, p.indices);
+    out.u32(static_cast<std::uint32_t>(p.morph_targets.size()));
+    for (const anim::MorphTarget& target : p.morph_targets) {
+        write_array(out, target.positions);
+        write_array(out, target.normals);
+    }
+    out.u32(p.influences.per_vertex);
+    write_array(out, p.influences.joints);
+    write_array(out, p.influences.weights);
+}
+
+void write_model(ByteWriter& out, const anim::Model& model) {
+    const anim::Skeleton& skeleton = model.skeleton;
+    out.u32(static_cast<std::uint32_t>(skeleton.names.size()));
+    for (const std::string& name : skeleton.names)
+        out.string(name);
+    write_array(out, skeleton.parents);
+    std::vector<float> rest;
+    for (const anim::Transform& t : skeleton.rest) {
+        rest.insert(rest.end(),
+                    {t.translation.x, t.translation.y, t.translation.z, t.rotation.x, t.rotation.y,
+                     t.rotation.z, t.rotation.w, t.scale.x, t.scale.y, t.scale.z});
+    }
+    write_array(out, rest);
+    write_array(out, skeleton.source_nodes);
+    write_array(out, skeleton.joint_of_node);
+
+    out.u32(static_cast<std::uint32_t>(model.meshes.size()));
+    for (const anim::Mesh& mesh : model.meshes) {
+        out.string(mesh.name);
+        write_array(out, mesh.default_weights);
+        out.u32(static_cast<std::uint32_t>(mesh.primitives.size()));
+        for (const anim::Primitive& primitive : mesh.primitives)
+            write_primitive(out, primitive);
+    }
+    out.u32(static_cast<std::uint32_t>(model.skins.size()));
+    for (const anim::Skin& skin : model.skins) {
+        out.string(skin.name);
+        write_array(out, skin.joints);
+        write_array(out, skin.inverse_bind_matrices);
+        write_i32(out, skin.skeleton_root);
+    }
+    out.u32(static_cast<std::uint32_t>(model.clips.size()));
+    for (const anim::AnimationClip& clip : model.clips) {
+        out.string(clip.name);
+        out.f32(clip.duration);
+        out.u32(static_cast<std::uint32_t>(clip.tracks.size()));
+        for (const anim::Track& track : clip.tracks) {
+            out.u8(static_cast<std::uint8_t>(track.path));
+            out.u8(static_cast<std::uint8_t>(track.interpolation));
+            out.u32(track.target);
+            out.u32(track.width);
+            out.u32(track.key_count);
+            out.u32(track.first_time);
+            out.u32(track.first_value);
+        }
+        write_array(out, clip.times);
+        write_array(out, clip.values);
+    }
+    out.u32(static_cast<std::uint32_t>(model.mesh_instances.size()));
+    for (const anim::MeshInstance& instance : model.mesh_instances) {
+        out.u32(instance.joint);
+        out.u32(instance.mesh);
+        write_i32(out, instance.skin);
+        out.u32(instance.first_morph_weight);
+    }
+    write_array(out, model.rest_morph_weights);
+    out.u32(static_cast<std::uint32_t>(model.materials.size()));
+    for (const anim::Material& material : model.materials) {
+        out.string(material.name);
+        out.scalars(std::span<const float>(&material.base_color_factor.x, 4));
+        write_i32(out, material.base_color_texture);
+        out.u32(material.base_color_texcoord);
+    }
+    out.u32(static_cast<std::uint32_t>(model.textures.size()));
+    for (const anim::Texture& texture : model.textures) {
+        write_i32(out, texture.image);
+        const std::uint16_t fields[4] = {
+            std::uint16_t(texture.wrap_s), std::uint16_t(texture.wrap_t),
+            std::uint16_t(texture.mag_filter), std::uint16_t(texture.min_filter)};
+        out.scalars(std::span<const std::uint16_t>(fields));
+    }
+    out.u32(static_cast<std::uint32_t>(model.images.size()));
+    for (const anim::Image& image : model.images) {
+        out.string(image.name);
+        out.string(image.mime_type);
+        out.string(image.uri);
+        out.u32(image.width);
+        out.u32(image.height);
+        out.u32(image.channels);
+        write_array(out, image.encoded);
+    }
+    out.u32(static_cast<std::uint32_t>(model.scenes.size()));
+    for (const anim::Scene& scene : model.scenes) {
+        out.string(scene.name);
+        write_array(out, scene.roots);
+    }
+    write_i32(out, model.default_scene);
+}
+
+void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
+    out.u32(lp.mesh);
+    out.u32(lp.primitive);
+    out.u32(lp.skin_lattice);
+    std::vector<std::uint32_t> cells;
+    std::vector<glm::vec3> stu;
+    for (const lattice::Embedding& e : lp.embeddings) {
+        cells.push_back(e.cell);
+        stu.push_back(e.stu);
+    }
+    write_array(out, cells);
+    write_array(out, stu);
+    write_array(out, lp.direct_weight);
+
+    const refine::RefineMesh& mesh = lp.refine_mesh;
+    write_array(out, mesh.welded_ids());
+    std::vector<std::uint32_t> neighbours, centroid_cells;
+    std::vector<std::uint8_t> neighbour_edges, states;
+    std::vector<glm::vec3> centroid_stu;
+    for (const refine::RootTriangle& root : mesh.roots()) {
+        neighbours.insert(neighbours.end(), root.neighbours.begin(), root.neighbours.end());
+        neighbour_edges.insert(neighbour_edges.end(), root.neighbour_edges.begin(),
+                               root.neighbour_edges.end());
+        states.push_back(static_cast<std::uint8_t>(root.state));
+        centroid_cells.push_back(root.centroid.cell);
+        centroid_stu.push_back(root.centroid.stu);
+    }
+    write_array(out, neighbours);
+    write_array(out, neighbour_edges);
+    write_array(out, states);
+    write_array(out, centroid_cells);
+    write_array(out, centroid_stu);
+    out.u32(mesh.stats().boundary_edges);
+    out.u32(mesh.stats().non_manifold_edges);
+}
+
+std::vector<std::uint8_t> model_bytes(const anim::Model& model) {
+    ByteWriter out;
+    write_model(out, model);
+    return out.take();
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
     ByteWriter out;
-    out.u64(character::model_fingerprint(asset.model()));
     write_options(out, asset.options(), asset.lattice_given());
+    write_model(out, asset.model());
     out.u32(static_cast<std::uint32_t>(asset.skin_lattices().size()));
     for (const SkinLattice& sl : asset.skin_lattices()) {
         out.u32(sl.skin);
         out.f64(sl.diagonal);
-        const std::vector<std::uint8_t> lattice = lattice::save_lattice(sl.lattice);
-        out.u64(lattice.size());
-        out.bytes(lattice);
+        write_array(out, lattice::save_lattice(sl.lattice));
         out.u32(sl.weights.bones_per_point);
         out.u32(sl.weights.joint_count);
-        out.u64(sl.weights.joints.size());
-        for (std::size_t s = 0; s < sl.weights.joints.size(); ++s) {
-            out.u32(sl.weights.joints[s]);
-            for (int c = 0; c < 4; ++c)
-                out.f32(sl.weights.coefficients[s][c]);
-        }
+        write_array(out, sl.weights.joints);
+        write_array(out, sl.weights.coefficients);
     }
     out.u32(static_cast<std::uint32_t>(asset.primitives().size()));
-    for (const LatticePrimitive& lp : asset.primitives()) {
-        out.u32(lp.mesh);
-        out.u32(lp.primitive);
-        out.u32(lp.skin_lattice);
-        out.u32(static_cast<std::uint32_t>(lp.embeddings.size()));
-        for (std::size_t v = 0; v < lp.embeddings.size(); ++v) {
-            out.u32(lp.embeddings[v].cell);
-            for (int a = 0; a < 3; ++a)
-                out.f32(lp.embeddings[v].stu[a]);
-            out.f32(lp.direct_weight[v]);
-        }
-    }
+    for (const LatticePrimitive& lp : asset.primitives())
+        write_primitive_data(out, lp);
     return frame_file(character::bake_file_magic, character::bake_file_version, out.data());
 }
 
@@ -104,17 +259,35 @@ Status save_bake_file(const CharacterAsset& asset, const std::filesystem::path& 
 
 Result<CharacterAsset> load_or_build(std::shared_ptr<const anim::Model> model,
                                      const CharacterOptions& options,
-                                     const std::filesystem::path& bake, const LogSink& log) {
+                                     const std::filesystem::path& bake, BakeWrite write,
+                                     const LogSink& log) {
+    if (!model) return invalid_argument("load_or_build: no model");
     std::error_code error;
     if (std::filesystem::exists(bake, error)) {
-        Result<CharacterAsset> loaded = character::load_bake_file(bake, model);
-        if (loaded && !loaded->lattice_given() && same_options(loaded->options(), options)) {
-            return loaded;
+        Result<CharacterAsset> loaded = character::load_bake_file(bake);
+        const char* stale = nullptr;
+        if (!loaded) {
+            stale = "";
+        } else if (model_bytes(loaded->model()) != model_bytes(*model)) {
+            stale = "made from another model";
+        } else if (loaded->lattice_given()) {
+            stale = "made with a lattice file";
+        } else if (!same_options(loaded->options(), options)) {
+            stale = "made with other options";
         }
-        log.warn(loaded ? format("%s: made with other options; rebuilding", bake.string().c_str())
+        if (stale == nullptr) return loaded;
+        log.warn(loaded ? format("%s: %s; rebuilding", bake.string().c_str(), stale)
                         : loaded.status().message() + "; rebuilding");
     }
-    return build_character(std::move(model), options, log);
+    Result<CharacterAsset> built = build_character(std::move(model), options, log);
+    if (built && write == BakeWrite::when_rebuilt) {
+        if (Status status = save_bake_file(*built, bake); !status.ok()) {
+            log.warn(status.message() + "; the asset was built but its bake not written");
+        } else {
+            log(LogLevel::info, format("%s: written", bake.string().c_str()));
+        }
+    }
+    return built;
 }
 
 }  // namespace latticeskin::offline

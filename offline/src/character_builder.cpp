@@ -9,6 +9,7 @@
 #include "latticeskin/anim/skinning.h"
 #include "latticeskin/lattice/embed.h"
 #include "latticeskin/offline/generators.h"
+#include "latticeskin/offline/refine_mesh_builder.h"
 #include "latticeskin/offline/skeletal_fit.h"
 
 namespace latticeskin::offline {
@@ -276,6 +277,13 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
                 forced ? 1.0f : float(std::clamp((error[v] - 0.5 * full) / (0.5 * full), 0.0, 1.0));
         }
         out.embeddings = std::move(lp.embeddings);
+        out.normals = CharacterAssetAccess::lattice_normals(primitive);
+        std::vector<std::uint8_t> refinable;
+        Result<refine::RefineMesh> refine_mesh = build_refine_mesh(
+            skin_lattice.lattice, CharacterAssetAccess::refine_input(primitive, out, refinable),
+            format("meshes[%u].primitives[%u]", out.mesh, out.primitive));
+        if (!refine_mesh) return refine_mesh.status();
+        out.refine_mesh = std::move(refine_mesh).value();
     }
     LATTICESKIN_RETURN_IF_ERROR(CharacterAssetAccess::finish(asset, std::move(stored)));
     return asset;

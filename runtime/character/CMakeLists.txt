@@ -7,3 +7,5 @@ latticeskin_library(character GL_FREE
         src/bake.cpp
         src/instance.cpp
     PUBLIC_DEPS latticeskin::anim latticeskin::control latticeskin::lattice latticeskin::refine)
+# Bake loading assembles refinement meshes through refine's access struct.
+target_include_directories(latticeskin_character PRIVATE ${PROJECT_SOURCE_DIR}/runtime/refine/src)

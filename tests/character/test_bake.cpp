@@ -1,5 +1,6 @@
-// Bake files: a round trip gives the same character, and every way a bake can be wrong is
-// refused with its own message (and load_or_build falls back to building).
+// Bake files: a round trip gives the same character (model included, refined output included)
+// without the model beside it, every way a bake can be wrong is refused with its own message,
+// and load_or_build uses, rebuilds and (when asked) rewrites bakes.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -28,6 +29,11 @@ character::CharacterOptions small_options() {
     return options;
 }
 
+std::shared_ptr<const character::CharacterAsset> shared(Result<character::CharacterAsset> asset) {
+    REQUIRE_MESSAGE(asset.ok(), asset.status().message());
+    return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
+}
+
 std::vector<glm::vec3> deformed(const std::shared_ptr<const character::CharacterAsset>& asset,
                                 float time) {
     character::CharacterInstance instance(asset);
@@ -54,113 +60,242 @@ std::vector<std::uint8_t> resealed(const std::vector<std::uint8_t>& bytes, std::
 struct Warnings {
     std::vector<std::string> messages;
     LogSink sink() {
-        return {[](void* user, LogLevel, std::string_view message) {
-                    static_cast<Warnings*>(user)->messages.emplace_back(message);
+        return {[](void* user, LogLevel level, std::string_view message) {
+                    if (level == LogLevel::warning)
+                        static_cast<Warnings*>(user)->messages.emplace_back(message);
                 },
                 this};
     }
 };
 
-}  // namespace
-
-TEST_CASE("bake: a saved and loaded bake gives the same character, bit for bit") {
-    const auto model = walker_model();
-    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
-    REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
-    Result<character::CharacterAsset> loaded = character::load_bake(bytes, "walker.bake", model);
-    REQUIRE_MESSAGE(loaded.ok(), loaded.status().message());
-    CHECK(offline::save_bake(*loaded) == bytes);
-    const auto a = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    const auto b = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
-    CHECK(a->lattice_vertex_fraction() == b->lattice_vertex_fraction());
-    CHECK(a->lattice_vertex_fraction() < 1.0);
-    for (const float t : {0.0f, 0.4f, 0.9f})
-        CHECK(deformed(a, t) == deformed(b, t));
-
-    Result<character::BakeSummary> summary = character::describe_bake(bytes, "walker.bake");
-    REQUIRE(summary.ok());
-    CHECK(summary->model_fingerprint == character::model_fingerprint(*model));
-    REQUIRE(summary->skin_lattices.size() == 1);
-    CHECK(summary->skin_lattices[0].dims == lattice::LatticeDims{6, 9, 5});
-    REQUIRE(summary->primitives.size() == 1);
-    const character::BakeSummary::PrimitiveSummary& p = summary->primitives[0];
-    CHECK(p.on_lattice + p.blended + p.direct == p.vertices);
-    CHECK(p.on_lattice == a->primitives()[0].lattice_vertex_count);
+std::filesystem::path fresh_folder(const char* name) {
+    const std::filesystem::path folder = std::filesystem::temp_directory_path() / name;
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder);
+    return folder;
 }
 
-TEST_CASE("bake: corrupt, truncated, foreign and stale bakes each get their own message") {
+}  // namespace
+
+TEST_CASE("bake: a loaded bake is the character that was saved, model included, bit for bit") {
     const auto model = walker_model();
-    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
-    REQUIRE(built.ok());
+    const auto built = shared(offline::build_character(model, small_options()));
+    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
+    const auto loaded = shared(character::load_bake(bytes, "walker.bake"));
+    CHECK(offline::save_bake(*loaded) == bytes);
+    CHECK(loaded->shared_model() != model);  // its own model, read from the bake
+
+    const anim::Model& a = *model;
+    const anim::Model& b = loaded->model();
+    CHECK(b.skeleton.names == a.skeleton.names);
+    CHECK(b.skeleton.parents == a.skeleton.parents);
+    REQUIRE(b.meshes.size() == a.meshes.size());
+    CHECK(b.meshes[0].primitives[0].positions == a.meshes[0].primitives[0].positions);
+    CHECK(b.meshes[0].primitives[0].influences.weights ==
+          a.meshes[0].primitives[0].influences.weights);
+    REQUIRE(b.clips.size() == a.clips.size());
+    CHECK(b.clips[0].name == a.clips[0].name);
+    CHECK(b.clips[0].values == a.clips[0].values);
+    CHECK(b.skins[0].inverse_bind_matrices == a.skins[0].inverse_bind_matrices);
+
+    CHECK(loaded->lattice_vertex_fraction() == built->lattice_vertex_fraction());
+    CHECK(built->lattice_vertex_fraction() < 1.0);
+    for (const float t : {0.0f, 0.4f, 0.9f})
+        CHECK(deformed(built, t) == deformed(loaded, t));
+}
+
+TEST_CASE("bake: with refinement on, a loaded bake refines exactly as the built asset does") {
+    character::CharacterOptions options = small_options();
+    options.refine.threshold = 2e-4;  // fine enough that the walk refines
+    const auto built = shared(offline::build_character(walker_model(), options));
+    const auto loaded = shared(character::load_bake(offline::save_bake(*built), "walker.bake"));
+    const refine::RefineMesh& a = built->primitives()[0].refine_mesh;
+    const refine::RefineMesh& b = loaded->primitives()[0].refine_mesh;
+    CHECK(b.welded_ids().size() == a.welded_ids().size());
+    CHECK(b.stats().seam_edges == a.stats().seam_edges);
+    CHECK(b.stats().roots_by_state == a.stats().roots_by_state);
+    CHECK(b.rest_affine() == a.rest_affine());
+
+    character::CharacterInstance x(built), y(loaded);
+    REQUIRE(x.animation().animator().play(0).ok());
+    REQUIRE(y.animation().animator().play(0).ok());
+    std::uint32_t most = 0;
+    std::vector<glm::vec3> px, nx, py, ny;
+    for (int frame = 0; frame < 24; ++frame) {
+        REQUIRE(x.update(0.05f).ok());
+        REQUIRE(y.update(0.05f).ok());
+        const refine::RefineInstance* rx = x.refinement(0);
+        const refine::RefineInstance* ry = y.refinement(0);
+        REQUIRE(rx != nullptr);
+        REQUIRE(ry != nullptr);
+        most = std::max(most, rx->triangle_count());
+        REQUIRE(rx->triangle_count() == ry->triangle_count());
+        REQUIRE(std::equal(rx->indices().begin(), rx->indices().end(), ry->indices().begin(),
+                           ry->indices().end()));
+        px.resize(rx->vertices().size()), nx.resize(px.size());
+        py.resize(ry->vertices().size()), ny.resize(py.size());
+        REQUIRE(x.deform_refined(0, 0, px, nx).ok());
+        REQUIRE(y.deform_refined(0, 0, py, ny).ok());
+        REQUIRE(px == py);
+        REQUIRE(nx == ny);
+    }
+    CHECK(most > a.triangle_count());  // the comparison covered refined triangles
+}
+
+TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get their own message") {
+    const auto built = shared(offline::build_character(walker_model(), small_options()));
     const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
 
     std::vector<std::uint8_t> flipped = bytes;
     flipped[bytes.size() / 2] ^= 0x10;
-    CHECK(character::load_bake(flipped, "b", model)
-              .status()
-              .message()
-              .starts_with("b: checksum mismatch"));
+    CHECK(
+        character::load_bake(flipped, "b").status().message().starts_with("b: checksum mismatch"));
 
     const std::vector<std::uint8_t> truncated(bytes.begin(), bytes.begin() + 100);
-    CHECK(character::load_bake(truncated, "b", model).status().message() ==
+    CHECK(character::load_bake(truncated, "b").status().message() ==
           format("b: truncated: the header declares %zu payload bytes, 68 present",
                  bytes.size() - 32));
 
     std::vector<std::uint8_t> version = bytes;
     version[8] = 7;
-    CHECK(character::load_bake(version, "b", model).status().message() ==
-          "b: unsupported bake file version 7 (this build reads version 2)");
+    CHECK(character::load_bake(version, "b").status().message() ==
+          "b: unsupported bake file version 7 (this build reads version 3)");
 
     const std::vector<std::uint8_t> lattice_file = {'L', 'S', 'K', 'L', 'A', 'T', 'T', 0, 1, 0, 0,
                                                     0,   0,   0,   0,   0,   0,   0,   0, 0, 0, 0,
                                                     0,   0,   0,   0,   0,   0,   0,   0, 0, 0};
-    CHECK(character::load_bake(lattice_file, "b", model).status().message() ==
+    CHECK(character::load_bake(lattice_file, "b").status().message() ==
           "b: not a latticeskin bake file (bad magic)");
 
-    Result<anim::Model> other = procedural::build_creature(procedural::bending_tube());
-    REQUIRE(other.ok());
-    const Result<character::CharacterAsset> stale = character::load_bake(
-        bytes, "b", std::make_shared<const anim::Model>(std::move(other).value()));
-    CHECK(stale.status().message().starts_with("b: stale: made from another model"));
+    // A payload cut short (and resealed) is truncated at the element where it stops.
+    std::vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
+    payload.resize(payload.size() - 10);
+    const Status short_payload =
+        character::load_bake(frame_file(character::bake_file_magic, 3, payload), "b").status();
+    CHECK(short_payload.code() == StatusCode::invalid_data);
+    CHECK(short_payload.message().starts_with(
+        "b: primitive 0: centroid parameters: 2380 elements do not fit in the "));
+
+    // The model inside is validated like an imported one. After the options (101 bytes) come
+    // the joint names (a count, then each name's length and bytes) and the parents (a count,
+    // then one i32 each): the root's parent -1 with its top byte cleared becomes 0x00FFFFFF.
+    const anim::Model& model = built->model();
+    std::size_t first_parent = 101 + 4 + 4;
+    for (const std::string& name : model.skeleton.names)
+        first_parent += 4 + name.size();
+    CHECK(character::load_bake(resealed(bytes, first_parent + 3, 0x00), "b").status().message() ==
+          "b: model: skeleton: joint 0 has parent 16777215, which does not come before it");
+}
+
+TEST_CASE("bake: out-of-range option bytes are refused, so a loaded bake saves to its own bytes") {
+    const auto built = shared(offline::build_character(walker_model(), small_options()));
+    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
+    // The payload starts with the options: the resolution flag first (found by a fuzzer: 38 was
+    // read as true and saved back as 1).
+    const std::size_t resolution_flag = 0;
+    REQUIRE(character::load_bake(resealed(bytes, resolution_flag, 1), "b").ok());
+    CHECK(character::load_bake(resealed(bytes, resolution_flag, 38), "b").status().message() ==
+          "b: options: resolution flag: 38 is out of range");
+    // Without a resolution the dims that follow must be zero.
+    CHECK(character::load_bake(resealed(bytes, resolution_flag, 0), "b").status().message() ==
+          "b: options: no resolution, but its dims are not zero");
+    // direct_threshold: after the flag, dims (12), cell size (8), max points (4), margin (8),
+    // bones per point (4), smoothness (8) and rigid prior (8); 0xFF in its top byte makes NaN.
+    const std::size_t direct_threshold_top = 1 + 12 + 8 + 4 + 8 + 4 + 8 + 8 + 7;
+    CHECK(
+        character::load_bake(resealed(bytes, direct_threshold_top, 0xFF), "b").status().message() ==
+        "b: options: character: direct_threshold must be positive and finite");
 }
 
 TEST_CASE("bake: load_or_build uses a matching bake and rebuilds, with a warning, otherwise") {
     const auto model = walker_model();
-    const std::filesystem::path folder =
-        std::filesystem::temp_directory_path() / "latticeskin-test-bake";
-    std::filesystem::create_directories(folder);
+    const std::filesystem::path folder = fresh_folder("latticeskin-test-bake");
     const std::filesystem::path path = folder / "walker.bake";
-    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
-    REQUIRE(built.ok());
+    const auto built = shared(offline::build_character(model, small_options()));
     REQUIRE(offline::save_bake_file(*built, path).ok());
+    const auto written = std::filesystem::last_write_time(path);
 
     Warnings quiet;
-    Result<character::CharacterAsset> loaded =
-        offline::load_or_build(model, small_options(), path, quiet.sink());
+    Result<character::CharacterAsset> loaded = offline::load_or_build(
+        model, small_options(), path, offline::BakeWrite::when_rebuilt, quiet.sink());
     REQUIRE(loaded.ok());
     CHECK(quiet.messages.empty());
+    CHECK(offline::save_bake(*loaded) == offline::save_bake(*built));
+    CHECK(std::filesystem::last_write_time(path) == written);  // used, not rewritten
 
     Warnings other_options;
-    Result<character::CharacterAsset> rebuilt =
-        offline::load_or_build(model, {}, path, other_options.sink());
-    REQUIRE(rebuilt.ok());
+    REQUIRE(offline::load_or_build(model, {}, path, offline::BakeWrite::never, other_options.sink())
+                .ok());
     REQUIRE(other_options.messages.size() == 1);
     CHECK(other_options.messages[0] == path.string() + ": made with other options; rebuilding");
+
+    Result<anim::Model> tube = procedural::build_creature(procedural::bending_tube());
+    REQUIRE(tube.ok());
+    const auto other_model = std::make_shared<const anim::Model>(std::move(tube).value());
+    Warnings other_model_warnings;
+    REQUIRE(offline::load_or_build(other_model, small_options(), path, offline::BakeWrite::never,
+                                   other_model_warnings.sink())
+                .ok());
+    REQUIRE(other_model_warnings.messages.size() == 1);
+    CHECK(other_model_warnings.messages[0] ==
+          path.string() + ": made from another model; rebuilding");
 
     std::vector<std::uint8_t> corrupt = offline::save_bake(*built);
     corrupt.back() ^= 1;
     REQUIRE(write_file(path, corrupt).ok());
     Warnings damaged;
-    REQUIRE(offline::load_or_build(model, small_options(), path, damaged.sink()).ok());
+    REQUIRE(offline::load_or_build(model, small_options(), path, offline::BakeWrite::never,
+                                   damaged.sink())
+                .ok());
     REQUIRE(damaged.messages.size() == 1);
     CHECK(damaged.messages[0].find("checksum mismatch") != std::string::npos);
     CHECK(damaged.messages[0].ends_with("; rebuilding"));
+    CHECK(character::load_bake_file(path).status().message().find("checksum mismatch") !=
+          std::string::npos);  // never: the file is left as it was
+    std::filesystem::remove_all(folder);
+}
+
+TEST_CASE("bake: load_or_build writes the bake when asked: a missing or stale one, then uses it") {
+    const auto model = walker_model();
+    const std::filesystem::path folder = fresh_folder("latticeskin-test-bake-write");
+    const std::filesystem::path path = folder / "walker.bake";
+
+    Warnings first;
+    Result<character::CharacterAsset> made = offline::load_or_build(
+        model, small_options(), path, offline::BakeWrite::when_rebuilt, first.sink());
+    REQUIRE(made.ok());
+    CHECK(first.messages.empty());  // no file yet is not worth a warning
+    REQUIRE(std::filesystem::exists(path));
+    Result<character::CharacterAsset> from_file = character::load_bake_file(path);
+    REQUIRE(from_file.ok());
+    CHECK(offline::save_bake(*from_file) == offline::save_bake(*made));
+
+    // Stale (other options): rebuilt and refreshed, so the next call loads it quietly.
+    character::CharacterOptions finer = small_options();
+    finer.lattice.resolution = lattice::LatticeDims{7, 10, 6};
+    Warnings stale, after;
+    REQUIRE(
+        offline::load_or_build(model, finer, path, offline::BakeWrite::when_rebuilt, stale.sink())
+            .ok());
+    CHECK(stale.messages.size() == 1);
+    Result<character::CharacterAsset> refreshed =
+        offline::load_or_build(model, finer, path, offline::BakeWrite::when_rebuilt, after.sink());
+    REQUIRE(refreshed.ok());
+    CHECK(after.messages.empty());
+    CHECK(refreshed->skin_lattices()[0].lattice.dims() == lattice::LatticeDims{7, 10, 6});
+
+    // A folder that cannot take the file: a warning, and the built asset all the same.
+    Warnings unwritable;
+    const std::filesystem::path nowhere = folder / "missing-folder" / "walker.bake";
+    REQUIRE(offline::load_or_build(model, small_options(), nowhere,
+                                   offline::BakeWrite::when_rebuilt, unwritable.sink())
+                .ok());
+    REQUIRE(unwritable.messages.size() == 1);
+    CHECK(unwritable.messages[0].ends_with("the asset was built but its bake not written"));
     std::filesystem::remove_all(folder);
 }
 
 TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved one did") {
-    const auto model = walker_model();
     character::CharacterOptions options = small_options();
     options.skeletal.rigid_prior = 3e-2;
     options.refinement = false;
@@ -168,10 +303,10 @@ TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved on
     options.refine.boundary = refine::BoundaryPolicy::resubdivide;
     options.refine.use_bounds = false;
     options.refine_budget_factor = 2.5;
-    Result<character::CharacterAsset> built = offline::build_character(model, options);
-    REQUIRE(built.ok());
+    const auto model = walker_model();
+    const auto built = shared(offline::build_character(model, options));
     Result<character::CharacterAsset> loaded =
-        character::load_bake(offline::save_bake(*built), "b", model);
+        character::load_bake(offline::save_bake(*built), "b");
     REQUIRE(loaded.ok());
     const character::CharacterOptions& kept = loaded->options();
     CHECK(kept.skeletal.rigid_prior == 3e-2);
@@ -186,40 +321,28 @@ TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved on
     CHECK(instance.refinement(0) == nullptr);
 
     // load_or_build compares the refinement options too.
-    const std::filesystem::path folder =
-        std::filesystem::temp_directory_path() / "latticeskin-test-bake-options";
-    std::filesystem::create_directories(folder);
+    const std::filesystem::path folder = fresh_folder("latticeskin-test-bake-options");
     const std::filesystem::path path = folder / "walker.bake";
     REQUIRE(offline::save_bake_file(*built, path).ok());
     Warnings same, other;
-    REQUIRE(offline::load_or_build(model, options, path, same.sink()).ok());
+    REQUIRE(
+        offline::load_or_build(model, options, path, offline::BakeWrite::never, same.sink()).ok());
     CHECK(same.messages.empty());
     options.refine.threshold = 4e-3;
-    REQUIRE(offline::load_or_build(model, options, path, other.sink()).ok());
+    REQUIRE(
+        offline::load_or_build(model, options, path, offline::BakeWrite::never, other.sink()).ok());
     CHECK(other.messages.size() == 1);
     std::filesystem::remove_all(folder);
 }
 
-TEST_CASE("bake: out-of-range option bytes are refused, so a loaded bake saves to its own bytes") {
-    const auto model = walker_model();
-    Result<character::CharacterAsset> built = offline::build_character(model, small_options());
-    REQUIRE(built.ok());
-    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
-    // Payload: fingerprint (8 bytes), then the resolution flag (found by a fuzzer: 38 was
-    // read as true and saved back as 1).
-    const std::size_t resolution_flag = 8;
-    REQUIRE(character::load_bake(resealed(bytes, resolution_flag, 1), "b", model).ok());
-    CHECK(
-        character::load_bake(resealed(bytes, resolution_flag, 38), "b", model).status().message() ==
-        "b: options: a flag or the boundary policy is out of range");
-    // Without a resolution the dims that follow must be zero.
-    CHECK(
-        character::load_bake(resealed(bytes, resolution_flag, 0), "b", model).status().message() ==
-        "b: options: a flag or the boundary policy is out of range");
-    // direct_threshold: after the flag, dims (12), cell size (8), max points (4), margin (8),
-    // bones per point (4), smoothness (8) and rigid prior (8); 0xFF in its top byte makes NaN.
-    const std::size_t direct_threshold_top = 8 + 1 + 12 + 8 + 4 + 8 + 4 + 8 + 8 + 7;
-    CHECK(character::load_bake(resealed(bytes, direct_threshold_top, 0xFF), "b", model)
-              .status()
-              .message() == "b: options: character: direct_threshold must be positive and finite");
+TEST_CASE("bake: is_bake_file tells bakes from other files") {
+    const std::filesystem::path folder = fresh_folder("latticeskin-test-bake-kind");
+    const auto built = shared(offline::build_character(walker_model(), small_options()));
+    REQUIRE(offline::save_bake_file(*built, folder / "a.bake").ok());
+    const std::vector<std::uint8_t> text = {'{', '"', 'a', 's', 's', 'e', 't', '"', ':', '{', '}'};
+    REQUIRE(write_file(folder / "a.gltf", text).ok());
+    CHECK(character::is_bake_file(folder / "a.bake"));
+    CHECK_FALSE(character::is_bake_file(folder / "a.gltf"));
+    CHECK_FALSE(character::is_bake_file(folder / "missing.bake"));
+    std::filesystem::remove_all(folder);
 }

@@ -1,8 +1,9 @@
-// libFuzzer target: bake files through load_bake for the model they were made from (framing,
-// checksum, sizes, every index and embedding, the lattice inside), then what loaded is used: a
-// character instance plays a frame and deforms, and saving gives back the same bytes. As for
-// lattice files, each input is also loaded with its checksum made right, to reach the checks
-// behind it.
+// libFuzzer target: bake files through load_bake, alone (framing, checksum, sizes, the model
+// inside, every index and embedding, the lattice inside, the refinement meshes' topology), then
+// what loaded is used: saving gives back the same bytes, and a character instance plays a frame
+// and deforms every drawn primitive, refined ones included, to finite positions. As for lattice
+// files, each input is also loaded with its checksum made right, to reach the checks behind it.
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -15,9 +16,15 @@ namespace {
 
 using namespace latticeskin;
 
+bool finite(std::span<const glm::vec3> points) {
+    for (const glm::vec3& p : points) {
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return false;
+    }
+    return true;
+}
+
 void load_and_exercise(std::span<const std::uint8_t> bytes) {
-    Result<character::CharacterAsset> loaded =
-        character::load_bake(bytes, "fuzz.bake", fuzz::bake_model());
+    Result<character::CharacterAsset> loaded = character::load_bake(bytes, "fuzz.bake");
     if (!loaded) {
         fuzz::check_refusal(loaded.status(), "fuzz.bake");
         return;
@@ -26,15 +33,33 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
         fuzz::finding("a loaded bake does not save back to its own bytes");
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
+    const anim::Model& model = asset->model();
     character::CharacterInstance instance(asset);
-    if (!asset->model().clips.empty() && !instance.animation().animator().play(0).ok()) {
+    if (!model.clips.empty() && !instance.animation().animator().play(0).ok()) {
         fuzz::finding("the bake model's clip does not play");
     }
     if (!instance.update(0.25f).ok()) fuzz::finding("a loaded bake's instance fails to update");
-    const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
-    std::vector<glm::vec3> positions(primitive.vertex_count()), normals(positions.size());
-    if (!instance.deform(0, 0, positions, normals).ok()) {
-        fuzz::finding("a loaded bake's instance fails to deform");
+    std::vector<glm::vec3> positions, normals;
+    for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
+        const anim::Mesh& mesh = model.meshes[model.mesh_instances[mi].mesh];
+        for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
+            if (!mesh.primitives[p].drawn()) continue;
+            positions.resize(mesh.primitives[p].vertex_count());
+            normals.resize(positions.size());
+            if (!instance.deform(mi, p, positions, normals).ok()) {
+                fuzz::finding("a loaded bake's instance fails to deform");
+            }
+            if (!finite(positions)) fuzz::finding("a loaded bake deforms to non-finite positions");
+            const std::int32_t lp = asset->lattice_primitive(mi, p);
+            const refine::RefineInstance* refined =
+                lp < 0 ? nullptr : instance.refinement(std::uint32_t(lp));
+            if (refined == nullptr) continue;
+            positions.resize(refined->vertices().size());
+            normals.resize(positions.size());
+            if (!instance.deform_refined(mi, std::uint32_t(lp), positions, normals).ok()) {
+                fuzz::finding("a loaded bake's instance fails to deform its refinement");
+            }
+        }
     }
 }
 

@@ -46,7 +46,7 @@ void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint
 void load_as_is_and_sealed(std::span<const std::uint8_t> bytes,
                            void (*load)(std::span<const std::uint8_t> bytes));
 
-// The model the bake target's inputs are made from: the project's bending tube (two bones, one
+// The model the bake target's seeds are made from: the project's bending tube (two bones, one
 // clip), built once.
 std::shared_ptr<const anim::Model> bake_model();
 

@@ -1,6 +1,6 @@
-// Seeds of the bake target: bakes of fuzz::bake_model() with a coarse lattice (some vertices
-// blended or skinned directly), a fine one, and one bone per control point.
-#include <latticeskin/character/bake.h>
+// Seeds of the bake target: bakes of fuzz::bake_model() (the model goes into the bake) with a
+// coarse lattice (some vertices blended or skinned directly), a fine one, and one bone per
+// control point.
 #include <latticeskin/offline/bake_writer.h>
 #include <latticeskin/offline/character_builder.h>
 

@@ -10,6 +10,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/scenarios/bend.h>
 
 namespace latticeskin::test {
@@ -174,7 +175,7 @@ std::unique_ptr<Rig> make_rig(const scenarios::TriangleMesh& mesh, const lattice
         std::abort();
     }
     auto rig = std::unique_ptr<Rig>(new Rig{std::move(*lattice), std::nullopt});
-    Result<refine::RefineMesh> refine = refine::RefineMesh::create(rig->lattice, mesh.input());
+    Result<refine::RefineMesh> refine = offline::build_refine_mesh(rig->lattice, mesh.input());
     if (!refine) {
         std::fprintf(stderr, "make_rig: %s\n", refine.status().message().c_str());
         std::abort();

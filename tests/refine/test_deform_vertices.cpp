@@ -8,6 +8,7 @@
 #include <glm/matrix.hpp>
 
 #include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_vertex.h>
 
 #include "refine_checks.h"
@@ -20,7 +21,7 @@ TEST_CASE("at rest vertices keep their rest positions and normals, in any rest l
         offline::make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh =
-        refine::RefineMesh::create(*lattice, sphere.input(), "sphere");
+        offline::build_refine_mesh(*lattice, sphere.input(), "sphere");
     REQUIRE(mesh.ok());
     const auto corners = mesh->corners();
     std::vector<glm::vec3> positions(corners.size()), normals(corners.size());

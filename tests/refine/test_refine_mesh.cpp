@@ -1,4 +1,5 @@
-// The shared refine mesh: welding, adjacency, root states, centroid embeddings, validation.
+// The shared refine mesh: welding, adjacency, root states, centroid embeddings, validation, and
+// the checks a loaded mesh passes (RefineMeshAccess::assemble, what bake loading relies on).
 #include <cmath>
 #include <string>
 
@@ -9,9 +10,11 @@
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
 #include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_mesh.h>
 
 #include "refine_checks.h"
+#include "refine_mesh_access.h"
 
 using namespace latticeskin;
 using latticeskin::scenarios::TriangleMesh;
@@ -35,7 +38,7 @@ TEST_CASE("a cube with per-face corners welds to 8 vertices and 18 edges, 12 of 
     const TriangleMesh cube = scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0));
     REQUIRE(cube.positions.size() == 24);
     const lattice::Lattice lattice = unit_lattice();
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, cube.input(), "cube");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(lattice, cube.input(), "cube");
     REQUIRE(mesh.ok());
     const refine::RefineMeshStats& stats = mesh->stats();
     CHECK(stats.triangles == 12);
@@ -83,7 +86,7 @@ TEST_CASE("root centroids are embedded: Eq. 1 at the rest control points gives t
     TriangleMesh moved = sphere;
     for (glm::vec3& p : moved.positions)
         p += glm::vec3(0.0f, 0.0f, 0.6f);  // into the twisted box (z from 0 to 1.2)
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, moved.input(), "sphere");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(*lattice, moved.input(), "sphere");
     REQUIRE(mesh.ok());
     CHECK_FALSE(mesh->rest_affine());
     for (const refine::RootTriangle& root : mesh->roots()) {
@@ -104,7 +107,7 @@ TEST_CASE("an open tube has its rims as boundary edges") {
     TriangleMesh moved = tube;
     for (glm::vec3& p : moved.positions)
         p += glm::vec3(0.5f);
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, moved.input(), "tube");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(lattice, moved.input(), "tube");
     REQUIRE(mesh.ok());
     CHECK(mesh->stats().boundary_edges == 24);
     CHECK(mesh->stats().seam_edges == 4);  // the UV seam along the tube
@@ -118,7 +121,7 @@ TEST_CASE("degenerate, non-manifold, outside and disabled triangles are never re
     const lattice::Lattice lattice = unit_lattice();
     refine::RefineMeshInput in = m.input();
     in.refinable = refinable;
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, in, "mixed");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(lattice, in, "mixed");
     REQUIRE(mesh.ok());
     const auto roots = mesh->roots();
     REQUIRE(roots.size() == 9);
@@ -153,7 +156,7 @@ TEST_CASE("invalid input is reported with the mesh name and the element") {
         TriangleMesh bad = cube;
         bad.positions[3].y = std::nanf("");
         Result<refine::RefineMesh> mesh =
-            refine::RefineMesh::create(lattice, bad.input(), "cube.gltf");
+            offline::build_refine_mesh(lattice, bad.input(), "cube.gltf");
         REQUIRE_FALSE(mesh.ok());
         CHECK(contains(mesh.status().message(), "cube.gltf: positions[3] is not finite"));
     }
@@ -161,18 +164,18 @@ TEST_CASE("invalid input is reported with the mesh name and the element") {
         TriangleMesh bad = cube;
         bad.indices[5] = 24;
         Result<refine::RefineMesh> mesh =
-            refine::RefineMesh::create(lattice, bad.input(), "cube.gltf");
+            offline::build_refine_mesh(lattice, bad.input(), "cube.gltf");
         REQUIRE_FALSE(mesh.ok());
         CHECK(contains(mesh.status().message(), "indices[5] = 24 out of range (24 corners)"));
     }
     {
         TriangleMesh bad = cube;
         bad.indices.pop_back();
-        CHECK(contains(refine::RefineMesh::create(lattice, bad.input(), "m").status().message(),
+        CHECK(contains(offline::build_refine_mesh(lattice, bad.input(), "m").status().message(),
                        "not a multiple of 3"));
         bad = cube;
         bad.normals.pop_back();
-        CHECK(contains(refine::RefineMesh::create(lattice, bad.input(), "m").status().message(),
+        CHECK(contains(offline::build_refine_mesh(lattice, bad.input(), "m").status().message(),
                        "23 normals, expected 24"));
     }
     {
@@ -182,18 +185,99 @@ TEST_CASE("invalid input is reported with the mesh name and the element") {
         embeddings[7].stu.x = std::min(1.0f, embeddings[7].stu.x + 0.25f);
         refine::RefineMeshInput in = cube.input();
         in.embeddings = embeddings;
-        Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, in, "m");
+        Result<refine::RefineMesh> mesh = offline::build_refine_mesh(lattice, in, "m");
         REQUIRE_FALSE(mesh.ok());
         CHECK(contains(mesh.status().message(), "m: embeddings[7] maps to a point"));
         embeddings[7].cell = 1000;
-        CHECK(contains(refine::RefineMesh::create(lattice, in, "m").status().message(),
+        CHECK(contains(offline::build_refine_mesh(lattice, in, "m").status().message(),
                        "embeddings[7]: cell 1000"));
     }
     {
         refine::RefineMeshInput in = cube.input();
         const std::uint8_t flags[3] = {1, 1, 1};
         in.refinable = flags;
-        CHECK(contains(refine::RefineMesh::create(lattice, in, "m").status().message(),
+        CHECK(contains(offline::build_refine_mesh(lattice, in, "m").status().message(),
                        "3 refinable flags, expected 12"));
+    }
+}
+
+TEST_CASE("assemble rebuilds a built mesh from its topology and refuses any it could not build") {
+    const TriangleMesh m = test::mixed_mesh();
+    std::vector<std::uint8_t> refinable(m.triangle_count(), 1);
+    refinable[2] = 0;
+    const lattice::Lattice lattice = unit_lattice();
+    std::vector<lattice::Embedding> embeddings(m.positions.size());
+    REQUIRE(lattice::embed_points(lattice, m.positions, embeddings).ok());
+    refine::RefineMeshInput in = m.input();
+    in.refinable = refinable;
+    in.embeddings = embeddings;
+    Result<refine::RefineMesh> built = offline::build_refine_mesh(lattice, in, "mixed");
+    REQUIRE(built.ok());
+    const std::vector<std::uint32_t> ids(built->welded_ids().begin(), built->welded_ids().end());
+    const std::vector<refine::RootTriangle> roots(built->roots().begin(), built->roots().end());
+    const refine::RefineMeshStats& stats = built->stats();
+    using refine::detail::RefineMeshAccess;
+    const auto assemble = [&](std::vector<std::uint32_t> w, std::vector<refine::RootTriangle> r) {
+        return RefineMeshAccess::assemble(lattice, in, std::move(w), std::move(r),
+                                          stats.boundary_edges, stats.non_manifold_edges, "m");
+    };
+
+    // What the build decided is all it takes: the same mesh, derived data included.
+    Result<refine::RefineMesh> again = assemble(ids, roots);
+    REQUIRE_MESSAGE(again.ok(), again.status().message());
+    CHECK(again->stats().interior_edges == stats.interior_edges);
+    CHECK(again->stats().seam_edges == stats.seam_edges);
+    CHECK(again->stats().roots_by_state == stats.roots_by_state);
+    CHECK(again->stats().outside_corners == stats.outside_corners);
+    CHECK(again->diagonal() == built->diagonal());
+    for (std::size_t t = 0; t < roots.size(); ++t) {
+        CHECK(again->roots()[t].spread == roots[t].spread);
+        CHECK(again->roots()[t].neighbours == roots[t].neighbours);
+    }
+    for (std::size_t c = 0; c < ids.size(); ++c) {
+        CHECK(again->corners()[c].lattice_normal == built->corners()[c].lattice_normal);
+    }
+
+    const auto refused = [&](std::vector<std::uint32_t> w, std::vector<refine::RootTriangle> r) {
+        Result<refine::RefineMesh> mesh = assemble(std::move(w), std::move(r));
+        REQUIRE_FALSE(mesh.ok());
+        CHECK(mesh.status().code() == StatusCode::invalid_data);
+        return mesh.status().message();
+    };
+    {
+        std::vector<std::uint32_t> w = ids;
+        w[0] = w[1] == w[0] ? w[2] : w[1];  // another vertex, at another position
+        CHECK(contains(refused(w, roots), "m: corner "));
+    }
+    {
+        std::vector<refine::RootTriangle> r = roots;
+        r[1].neighbours[0] = refine::no_neighbour;  // its neighbour still names it
+        r[1].neighbour_edges[0] = 0;
+        CHECK(contains(refused(ids, r), "does not link back"));
+        r = roots;
+        r[1].neighbour_edges[0] = (r[1].neighbour_edges[0] + 1) % 3;
+        CHECK(contains(refused(ids, r), "does not link back"));
+    }
+    {
+        std::vector<refine::RootTriangle> r = roots;
+        r[1].state = refine::RootState::degenerate;
+        r[1].centroid = {};
+        CHECK(refused(ids, r) == "m: roots[1] is degenerate, but its corners make it refinable");
+        r = roots;
+        r[2].state = refine::RootState::refinable;  // disabled by the caller's flags
+        CHECK(contains(refused(ids, r),
+                       "m: roots[2] is refinable, but its corners make it "
+                       "disabled"));
+    }
+    {
+        std::vector<refine::RootTriangle> r = roots;
+        r[1].centroid.stu = glm::vec3(1.0f) - r[1].centroid.stu;  // elsewhere in its cell
+        CHECK(contains(refused(ids, r), "m: roots[1]: the centroid embedding"));
+        r = roots;
+        r[2].centroid = r[1].centroid;  // a disabled triangle has none
+        CHECK(refused(ids, r) == "m: roots[2] is disabled but has a centroid embedding");
+        r = roots;
+        r[4].neighbour_edges[0] = 1;  // no neighbour there
+        CHECK(contains(refused(ids, r), "m: roots[4]: edge 0 has no neighbour"));
     }
 }

@@ -15,6 +15,7 @@
 
 #include <latticeskin/lattice/evaluate.h>
 #include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_instance.h>
 #include <latticeskin/scenarios/bend.h>
 
@@ -344,7 +345,7 @@ TEST_CASE("triangles marked not refinable stay whole but for their neighbours' m
     REQUIRE(marked == 4 * 24);
     refine::RefineMeshInput in = tube.input();
     in.refinable = refinable;
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, in, "tube");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(*lattice, in, "tube");
     REQUIRE(mesh.ok());
     refine::RefineOptions options;
     options.threshold = 1e-4;
@@ -375,7 +376,7 @@ TEST_CASE("corners outside the lattice stay at rest and their triangles never re
     Result<lattice::Lattice> lattice = offline::make_box_lattice(
         {glm::dvec3(-0.7, -1.05, -0.7), glm::dvec3(0.7, 1.05, 0.7)}, {5, 8, 5});
     REQUIRE(lattice.ok());
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, tube.input(), "tube");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(*lattice, tube.input(), "tube");
     REQUIRE(mesh.ok());
     const std::uint32_t outside = mesh->stats().outside_corners;
     CHECK(outside == 8 * 17);  // the 8 rings at |y| >= 1.25, 17 corners each
@@ -408,7 +409,7 @@ TEST_CASE("degenerate triangles give defined results") {
     Result<lattice::Lattice> lattice =
         offline::make_box_lattice({glm::dvec3(-0.5), glm::dvec3(1.5)}, {6, 6, 6});
     REQUIRE(lattice.ok());
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, m.input(), "mixed");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(*lattice, m.input(), "mixed");
     REQUIRE(mesh.ok());
     for (const refine::BoundaryPolicy policy :
          {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {

@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_instance.h>
 
 #include "refine_checks.h"
@@ -117,7 +118,7 @@ TEST_CASE("watertight in a lattice that is not a box (criterion evaluated exactl
         offline::make_bulged_lattice({7, 7, 7}, {glm::dvec3(1.0), 0.6});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh =
-        refine::RefineMesh::create(*lattice, sphere.input(), "sphere");
+        offline::build_refine_mesh(*lattice, sphere.input(), "sphere");
     REQUIRE(mesh.ok());
     REQUIRE_FALSE(mesh->rest_affine());
     CHECK(mesh->stats().outside_corners == 0);

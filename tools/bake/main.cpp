@@ -1,10 +1,11 @@
 // latticeskin-bake MODEL [lattice options] -o FILE     computes the offline part of a character
 // latticeskin-bake --info FILE                        describes a bake
 //
-// The bake holds everything offline::build_character computes (lattices, LTTs, embeddings,
-// control-point coefficients, the per-vertex choice), with the model's fingerprint, so the
-// runtime (load_or_build) loads it instead of recomputing. Exit status 0, 1 with a one-line
-// error for a file it refuses, 2 for a bad command line.
+// The bake holds the model and everything offline::build_character computes (lattices, LTTs,
+// embeddings, control-point coefficients, the per-vertex choice, refinement meshes), so a
+// runtime loads it (character::load_bake) without the glTF and without recomputing. Exit status 0,
+// 1 with a one-line error for a file it refuses, 2 for a bad command line.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -37,16 +38,18 @@ void print_warning(void*, LogLevel, std::string_view message) {
 }
 
 int info(const std::string& path) {
-    Result<std::vector<std::uint8_t>> bytes = read_file(path, std::uint64_t(1) << 31, "bake");
+    Result<std::vector<std::uint8_t>> bytes = read_file(path, character::max_bake_bytes, "bake");
     if (!bytes) return fail(bytes.status().message());
-    Result<character::BakeSummary> summary = character::describe_bake(*bytes, path);
-    if (!summary) return fail(summary.status().message());
-    const character::CharacterOptions& o = summary->options;
+    Result<character::CharacterAsset> asset = character::load_bake(*bytes, path);
+    if (!asset) return fail(asset.status().message());
+    const character::CharacterOptions& o = asset->options();
+    const anim::Model& model = asset->model();
     std::printf("%s: latticeskin bake version %u, %zu bytes\n", path.c_str(),
                 character::bake_file_version, bytes->size());
-    std::printf("model fingerprint %016llx\n",
-                static_cast<unsigned long long>(summary->model_fingerprint));
-    if (summary->lattice_given) {
+    std::printf("model: %u joints, %zu meshes, %zu skins, %zu clips, %zu images\n",
+                model.skeleton.joint_count(), model.meshes.size(), model.skins.size(),
+                model.clips.size(), model.images.size());
+    if (asset->lattice_given()) {
         std::printf("lattice: from a lattice file\n");
     } else if (o.lattice.resolution) {
         std::printf("lattice: fitted box, %ux%ux%u control points\n", o.lattice.resolution->nx,
@@ -60,19 +63,25 @@ int info(const std::string& path) {
         "bones per control point %u, smoothness %g, direct threshold %g, %u samples per "
         "clip\n",
         o.skeletal.bones_per_point, o.skeletal.smoothness, o.direct_threshold, o.samples_per_clip);
-    for (const character::BakeSummary::SkinLatticeSummary& sl : summary->skin_lattices) {
+    for (const character::SkinLattice& sl : asset->skin_lattices()) {
+        const lattice::LatticeDims& dims = sl.lattice.dims();
         std::printf(
             "skins[%u]: %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
             "diagonal %g\n",
-            sl.skin, sl.dims.nx, sl.dims.ny, sl.dims.nz, sl.dims.point_count(), sl.bones_per_point,
+            sl.skin, dims.nx, dims.ny, dims.nz, dims.point_count(), sl.weights.bones_per_point,
             sl.diagonal);
     }
-    for (const character::BakeSummary::PrimitiveSummary& p : summary->primitives) {
+    for (const character::LatticePrimitive& lp : asset->primitives()) {
+        const std::size_t vertices = lp.direct_weight.size();
+        const std::size_t direct = static_cast<std::size_t>(
+            std::count(lp.direct_weight.begin(), lp.direct_weight.end(), 1.0f));
         std::printf(
-            "meshes[%u].primitives[%u]: %u vertices: %u on the lattice (%.1f%%), %u "
-            "blended, %u skinned directly\n",
-            p.mesh, p.primitive, p.vertices, p.on_lattice,
-            p.vertices ? 100.0 * p.on_lattice / p.vertices : 0.0, p.blended, p.direct);
+            "meshes[%u].primitives[%u]: %zu vertices: %u on the lattice (%.1f%%), %zu "
+            "blended, %zu skinned directly; %u triangles, %u refinable\n",
+            lp.mesh, lp.primitive, vertices, lp.lattice_vertex_count,
+            vertices ? 100.0 * lp.lattice_vertex_count / vertices : 0.0,
+            vertices - lp.lattice_vertex_count - direct, direct, lp.refine_mesh.triangle_count(),
+            lp.refine_mesh.stats().roots_by_state[0]);
     }
     return 0;
 }

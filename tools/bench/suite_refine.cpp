@@ -18,6 +18,7 @@
 #include <glm/geometric.hpp>
 
 #include <latticeskin/lattice/evaluate.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_instance.h>
 #include <latticeskin/scenarios/bend.h>
 #include <latticeskin/scenarios/shapes.h>
@@ -138,7 +139,7 @@ void run_refine_suite(Json& out) {
         out["skipped"] = lattice.status().message();
         return;
     }
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, tube.input(), "tube");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(*lattice, tube.input(), "tube");
     if (!mesh) {
         out["skipped"] = mesh.status().message();
         return;

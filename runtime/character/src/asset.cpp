@@ -114,6 +114,30 @@ std::vector<glm::vec3> face_normals(const anim::Primitive& primitive) {
 
 }  // namespace
 
+std::vector<glm::vec3> CharacterAssetAccess::lattice_normals(const anim::Primitive& primitive) {
+    return primitive.normals.empty() ? face_normals(primitive) : primitive.normals;
+}
+
+refine::RefineMeshInput CharacterAssetAccess::refine_input(const anim::Primitive& primitive,
+                                                           const StoredPrimitive& stored,
+                                                           std::vector<std::uint8_t>& refinable) {
+    // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
+    refinable.assign(primitive.indices.size() / 3, 1);
+    for (std::size_t t = 0; t < refinable.size(); ++t) {
+        for (int c = 0; c < 3; ++c) {
+            if (stored.direct_weight[primitive.indices[3 * t + c]] > 0.0f) refinable[t] = 0;
+        }
+    }
+    refine::RefineMeshInput input;
+    input.positions = primitive.positions;
+    input.normals = stored.normals;
+    input.uvs = primitive.uv0;
+    input.embeddings = stored.embeddings;
+    input.indices = primitive.indices;
+    input.refinable = refinable;
+    return input;
+}
+
 Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored) {
     const anim::Model& model = *asset.model_;
     for (SkinLattice& skin_lattice : asset.skin_lattices_) {
@@ -145,32 +169,12 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
                     primitive, v);
             }
         }
-        std::vector<glm::vec3> normals =
-            primitive.normals.empty() ? face_normals(primitive) : primitive.normals;
-        anim::Primitive direct_part = select_vertices(primitive, normals, direct_vertices);
-        // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
-        std::vector<std::uint8_t> refinable(primitive.indices.size() / 3, 1);
-        for (std::size_t t = 0; t < refinable.size(); ++t) {
-            for (int c = 0; c < 3; ++c) {
-                if (sp.direct_weight[primitive.indices[3 * t + c]] > 0.0f) refinable[t] = 0;
-            }
-        }
-        refine::RefineMeshInput input;
-        input.positions = primitive.positions;
-        input.normals = normals;
-        input.uvs = primitive.uv0;
-        input.embeddings = sp.embeddings;
-        input.indices = primitive.indices;
-        input.refinable = refinable;
-        Result<refine::RefineMesh> refine_mesh =
-            refine::RefineMesh::create(skin_lattice.lattice, input,
-                                       format("meshes[%u].primitives[%u]", sp.mesh, sp.primitive));
-        if (!refine_mesh) return refine_mesh.status();
+        anim::Primitive direct_part = select_vertices(primitive, sp.normals, direct_vertices);
         asset.primitives_.push_back(LatticePrimitive{
             sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
-            std::move(sp.direct_weight), std::move(normals), std::move(direct_vertices),
+            std::move(sp.direct_weight), std::move(sp.normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
-            std::move(refine_mesh).value()});
+            std::move(*sp.refine_mesh)});
     }
 
     // Drawn primitives of unskinned mesh instances stay on the reference path.

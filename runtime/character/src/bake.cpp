@@ -1,60 +1,94 @@
+// Loading bakes (format: latticeskin/character/bake.h): every count is checked against the bytes
+// left before anything is allocated, every value the runtime relies on is validated, and the
+// asset is completed by the same code that completes a freshly built one.
 #include "latticeskin/character/bake.h"
 
+#include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <utility>
 
+#include "bake_format.h"
 #include "character_internal.h"
-#include "latticeskin/common/binary_file.h"
 #include "latticeskin/lattice/lattice_file.h"
+#include "refine_mesh_access.h"
 
 namespace latticeskin::character {
 
 namespace {
 
-// A bake holds at most a few lattices of max_lattice_points plus per-vertex data: anything
-// larger is not a bake.
-constexpr std::uint64_t max_bake_bytes = std::uint64_t(1) << 31;
+using bake_format::as_scalars;
+using bake_format::Scalars;
 
-// FNV-1a over the bytes of plain values and arrays, in a fixed order.
-class Fingerprint {
+// The payload with the first error it met. Reads past a failure return zeros and empty
+// arrays, so a section reads on and checks ok() once; the first message wins.
+class BakeReader {
 public:
-    template <class T>
-    void add(const T& value) {
-        add_bytes(&value, sizeof value);
+    BakeReader(std::span<const std::uint8_t> payload, std::string_view name)
+        : in_(payload), name_(name) {}
+
+    ByteReader& in() { return in_; }
+    bool ok() const { return status_.ok() && !in_.overrun(); }
+    // The first error, or "truncated" at `where` when the bytes ran out.
+    Status status(const std::string& where) const {
+        if (!status_.ok()) return status_;
+        if (in_.overrun()) return error(where + ": truncated");
+        return {};
+    }
+    Status error(const std::string& message) const { return invalid_data(name_ + ": " + message); }
+    void fail(const std::string& message) {
+        if (status_.ok()) status_ = error(message);
+    }
+
+    // A u32 count of elements of at least `bytes_each` bytes, refused when they cannot fit.
+    std::uint32_t count(std::size_t bytes_each, const std::string& what) {
+        const std::uint32_t n = in_.u32();
+        if (ok() && n > in_.remaining() / bytes_each) {
+            fail(format("%s: %u elements do not fit in the %zu bytes left", what.c_str(), n,
+                        in_.remaining()));
+        }
+        return ok() ? n : 0;
     }
     template <class T>
-    void add(const std::vector<T>& values) {
-        add(values.size());
-        if (!values.empty()) add_bytes(values.data(), values.size() * sizeof(T));
+    std::vector<T> array(const std::string& what) {
+        std::vector<T> values(count(sizeof(T), what));
+        in_.scalars(as_scalars(std::span<T>(values)));
+        return values;
     }
-    std::uint64_t value() const { return hash_; }
+    std::string string(const std::string& what) {
+        const std::uint32_t size = count(1, what);
+        std::string text(size, '\0');
+        in_.scalars(std::span<char>(text.data(), size));
+        return text;
+    }
+    std::int32_t i32() { return static_cast<std::int32_t>(in_.u32()); }
+    // A byte that must not exceed `last` (an enum's last value, or 1 for a flag), so that a
+    // loaded bake saves back to the same bytes.
+    std::uint8_t enumerator(std::uint8_t last, const std::string& what) {
+        const std::uint8_t value = in_.u8();
+        if (ok() && value > last) fail(format("%s: %u is out of range", what.c_str(), value));
+        return value;
+    }
+    bool flag(const std::string& what) { return enumerator(1, what) == 1; }
 
 private:
-    void add_bytes(const void* data, std::size_t size) {
-        const auto* bytes = static_cast<const std::uint8_t*>(data);
-        for (std::size_t i = 0; i < size; ++i) {
-            hash_ ^= bytes[i];
-            hash_ *= 1099511628211ull;
-        }
-    }
-    std::uint64_t hash_ = 14695981039346656037ull;
+    ByteReader in_;
+    std::string name_;
+    Status status_;
 };
 
-Status bake_error(std::string_view name, const std::string& message) {
-    return invalid_data(std::string(name) + ": " + message);
+std::string indexed(const char* what, std::size_t i) {
+    return format("%s[%zu]", what, i);
 }
 
-// A flag byte is 0 or 1, so that a loaded bake saves back to the same bytes.
-bool read_flag(ByteReader& in, bool& ok) {
-    const std::uint8_t byte = in.u8();
-    ok = ok && byte <= 1;
-    return byte == 1;
-}
+// ---- options -------------------------------------------------------------------------------
 
-Result<CharacterOptions> read_options(ByteReader& in, std::string_view name, bool& lattice_given) {
+Result<CharacterOptions> read_options(BakeReader& r, bool& lattice_given) {
+    ByteReader& in = r.in();
     CharacterOptions options;
-    bool flags_ok = true;
-    const bool has_resolution = read_flag(in, flags_ok);
+    const bool has_resolution = r.flag("options: resolution flag");
     lattice::LatticeDims dims;
     dims.nx = in.u32();
     dims.ny = in.u32();
@@ -68,267 +102,422 @@ Result<CharacterOptions> read_options(ByteReader& in, std::string_view name, boo
     options.skeletal.rigid_prior = in.f64();
     options.direct_threshold = in.f64();
     options.samples_per_clip = in.u32();
-    options.refinement = read_flag(in, flags_ok);
+    options.refinement = r.flag("options: refinement flag");
     options.refine.threshold = in.f64();
     options.refine.hysteresis = in.f64();
     options.refine.max_depth = in.u32();
     options.refine.triangle_budget = in.u32();
-    const std::uint8_t boundary = in.u8();
-    options.refine.boundary = static_cast<refine::BoundaryPolicy>(boundary);
-    options.refine.use_bounds = read_flag(in, flags_ok);
+    options.refine.boundary = static_cast<refine::BoundaryPolicy>(r.enumerator(
+        std::uint8_t(refine::BoundaryPolicy::resubdivide), "options: boundary policy"));
+    options.refine.use_bounds = r.flag("options: use_bounds flag");
     options.refine_budget_factor = in.f64();
-    lattice_given = read_flag(in, flags_ok);
-    if (in.overrun()) return bake_error(name, "truncated options");
-    if (!flags_ok || boundary > std::uint8_t(refine::BoundaryPolicy::resubdivide) ||
-        (!has_resolution && dims.point_count() != 0)) {
-        return bake_error(name, "options: a flag or the boundary policy is out of range");
+    lattice_given = r.flag("options: lattice-given flag");
+    LATTICESKIN_RETURN_IF_ERROR(r.status("options"));
+    if (!has_resolution && dims.point_count() != 0) {
+        return r.error("options: no resolution, but its dims are not zero");
     }
     if (Status status = validate(options); !status.ok()) {
-        return status.with_context(std::string(name) + ": options: ");
+        return r.error("options: " + status.message());
     }
     return options;
 }
 
-// Everything a bake stores, before it meets its model.
-struct BakeContents {
-    std::uint64_t fingerprint = 0;
-    CharacterOptions options;
-    bool lattice_given = false;
-    std::vector<SkinLattice> skin_lattices;
-    std::vector<StoredPrimitive> primitives;
-};
+// ---- model ---------------------------------------------------------------------------------
 
-Result<BakeContents> parse_bake(std::span<const std::uint8_t> bytes, std::string_view name) {
-    Result<std::span<const std::uint8_t>> payload =
-        unframe_file(bytes, name, bake_file_magic, bake_file_version, "bake");
-    if (!payload) return payload.status();
-    ByteReader in(*payload);
-    BakeContents contents;
-    contents.fingerprint = in.u64();
-    Result<CharacterOptions> options = read_options(in, name, contents.lattice_given);
-    if (!options) return options.status();
-    contents.options = *options;
-    const std::uint32_t lattice_count = in.u32();
-    if (in.overrun()) return bake_error(name, "truncated header fields");
-    // Each lattice needs at least its fixed fields (a framed lattice file and counts).
-    if (lattice_count > in.remaining() / (file_header_size + 32)) {
-        return bake_error(name, format("declares %u skin lattices, more than its %zu bytes hold",
-                                       lattice_count, in.remaining()));
+Status read_skeleton(BakeReader& r, anim::Skeleton& skeleton) {
+    const std::uint32_t joints = r.count(4, "model: skeleton names");
+    for (std::uint32_t j = 0; j < joints && r.ok(); ++j)
+        skeleton.names.push_back(r.string(indexed("model: skeleton names", j)));
+    skeleton.parents = r.array<std::int32_t>("model: skeleton parents");
+    const std::vector<float> rest = r.array<float>("model: skeleton rest transforms");
+    if (r.ok() && rest.size() % bake_format::transform_floats != 0) {
+        r.fail(format("model: skeleton rest transforms: %zu floats are not whole transforms",
+                      rest.size()));
     }
-    for (std::uint32_t l = 0; l < lattice_count; ++l) {
-        const std::string where = format("skin lattice %u: ", l);
+    for (std::size_t at = 0; at + bake_format::transform_floats <= rest.size() && r.ok();
+         at += bake_format::transform_floats) {
+        anim::Transform& t = skeleton.rest.emplace_back();
+        t.translation = {rest[at], rest[at + 1], rest[at + 2]};
+        t.rotation = glm::quat(rest[at + 6], rest[at + 3], rest[at + 4], rest[at + 5]);
+        t.scale = {rest[at + 7], rest[at + 8], rest[at + 9]};
+    }
+    skeleton.source_nodes = r.array<std::uint32_t>("model: skeleton source nodes");
+    skeleton.joint_of_node = r.array<std::uint32_t>("model: skeleton joint of node");
+    return r.status("model: skeleton");
+}
+
+Status read_primitive(BakeReader& r, anim::Primitive& p, const std::string& where) {
+    ByteReader& in = r.in();
+    p.topology = static_cast<anim::Topology>(
+        r.enumerator(std::uint8_t(anim::Topology::points), where + ": topology"));
+    p.material = r.i32();
+    in.scalars(std::span<float>(&p.bounds_min.x, 3));
+    in.scalars(std::span<float>(&p.bounds_max.x, 3));
+    p.positions = r.array<glm::vec3>(where + ": positions");
+    p.normals = r.array<glm::vec3>(where + ": normals");
+    p.tangents = r.array<glm::vec4>(where + ": tangents");
+    p.uv0 = r.array<glm::vec2>(where + ": uv0");
+    p.uv1 = r.array<glm::vec2>(where + ": uv1");
+    p.colors = r.array<glm::vec4>(where + ": colors");
+    p.indices = r.array<std::uint32_t>(where + ": indices");
+    const std::uint32_t targets = r.count(8, where + ": morph targets");
+    for (std::uint32_t t = 0; t < targets && r.ok(); ++t) {
+        anim::MorphTarget& target = p.morph_targets.emplace_back();
+        const std::string at = where + ": " + indexed("morph targets", t);
+        target.positions = r.array<glm::vec3>(at + ": positions");
+        target.normals = r.array<glm::vec3>(at + ": normals");
+    }
+    p.influences.per_vertex = in.u32();
+    p.influences.joints = r.array<std::uint16_t>(where + ": influence joints");
+    p.influences.weights = r.array<float>(where + ": influence weights");
+    const bool bounds_finite = std::isfinite(p.bounds_min.x) && std::isfinite(p.bounds_min.y) &&
+                               std::isfinite(p.bounds_min.z) && std::isfinite(p.bounds_max.x) &&
+                               std::isfinite(p.bounds_max.y) && std::isfinite(p.bounds_max.z);
+    if (r.ok() && !bounds_finite) r.fail(where + ": bounds are not finite");
+    return r.status(where);
+}
+
+Status read_model(BakeReader& r, anim::Model& model) {
+    ByteReader& in = r.in();
+    LATTICESKIN_RETURN_IF_ERROR(read_skeleton(r, model.skeleton));
+
+    const std::uint32_t meshes = r.count(12, "model: meshes");
+    for (std::uint32_t m = 0; m < meshes && r.ok(); ++m) {
+        anim::Mesh& mesh = model.meshes.emplace_back();
+        const std::string where = "model: " + indexed("meshes", m);
+        mesh.name = r.string(where + ": name");
+        mesh.default_weights = r.array<float>(where + ": default weights");
+        const std::uint32_t primitives = r.count(40, where + ": primitives");
+        for (std::uint32_t p = 0; p < primitives && r.ok(); ++p) {
+            LATTICESKIN_RETURN_IF_ERROR(read_primitive(r, mesh.primitives.emplace_back(),
+                                                       where + "." + indexed("primitives", p)));
+        }
+    }
+
+    const std::uint32_t skins = r.count(16, "model: skins");
+    for (std::uint32_t s = 0; s < skins && r.ok(); ++s) {
+        anim::Skin& skin = model.skins.emplace_back();
+        const std::string where = "model: " + indexed("skins", s);
+        skin.name = r.string(where + ": name");
+        skin.joints = r.array<std::uint32_t>(where + ": joints");
+        skin.inverse_bind_matrices = r.array<glm::mat4>(where + ": inverse bind matrices");
+        skin.skeleton_root = r.i32();
+    }
+
+    const std::uint32_t clips = r.count(20, "model: clips");
+    for (std::uint32_t c = 0; c < clips && r.ok(); ++c) {
+        anim::AnimationClip& clip = model.clips.emplace_back();
+        const std::string where = "model: " + indexed("clips", c);
+        clip.name = r.string(where + ": name");
+        clip.duration = in.f32();
+        const std::uint32_t tracks = r.count(22, where + ": tracks");
+        for (std::uint32_t t = 0; t < tracks && r.ok(); ++t) {
+            anim::Track& track = clip.tracks.emplace_back();
+            const std::string at = where + "." + indexed("tracks", t);
+            track.path = static_cast<anim::TrackPath>(
+                r.enumerator(std::uint8_t(anim::TrackPath::weights), at + ": path"));
+            track.interpolation = static_cast<anim::Interpolation>(r.enumerator(
+                std::uint8_t(anim::Interpolation::cubic_spline), at + ": interpolation"));
+            track.target = in.u32();
+            track.width = in.u32();
+            track.key_count = in.u32();
+            track.first_time = in.u32();
+            track.first_value = in.u32();
+        }
+        clip.times = r.array<float>(where + ": times");
+        clip.values = r.array<float>(where + ": values");
+    }
+
+    const std::uint32_t instances = r.count(16, "model: mesh instances");
+    for (std::uint32_t i = 0; i < instances && r.ok(); ++i) {
+        anim::MeshInstance& instance = model.mesh_instances.emplace_back();
+        instance.joint = in.u32();
+        instance.mesh = in.u32();
+        instance.skin = r.i32();
+        instance.first_morph_weight = in.u32();
+    }
+    model.rest_morph_weights = r.array<float>("model: rest morph weights");
+
+    const std::uint32_t materials = r.count(28, "model: materials");
+    for (std::uint32_t m = 0; m < materials && r.ok(); ++m) {
+        anim::Material& material = model.materials.emplace_back();
+        material.name = r.string("model: " + indexed("materials", m) + ": name");
+        in.scalars(std::span<float>(&material.base_color_factor.x, 4));
+        material.base_color_texture = r.i32();
+        material.base_color_texcoord = in.u32();
+    }
+    const std::uint32_t textures = r.count(12, "model: textures");
+    for (std::uint32_t t = 0; t < textures && r.ok(); ++t) {
+        anim::Texture& texture = model.textures.emplace_back();
+        const std::string where = "model: " + indexed("textures", t);
+        texture.image = r.i32();
+        std::uint16_t fields[4];
+        in.scalars(std::span<std::uint16_t>(fields));
+        const auto wrap = [&](std::uint16_t value, const char* what) {
+            if (r.ok() && value > std::uint16_t(anim::TextureWrap::mirrored_repeat))
+                r.fail(format("%s: %s %u is out of range", where.c_str(), what, value));
+            return static_cast<anim::TextureWrap>(value);
+        };
+        const auto filter = [&](std::uint16_t value, const char* what) {
+            if (r.ok() && value > std::uint16_t(anim::TextureFilter::linear_mipmap_linear))
+                r.fail(format("%s: %s %u is out of range", where.c_str(), what, value));
+            return static_cast<anim::TextureFilter>(value);
+        };
+        texture.wrap_s = wrap(fields[0], "wrap_s");
+        texture.wrap_t = wrap(fields[1], "wrap_t");
+        texture.mag_filter = filter(fields[2], "mag_filter");
+        texture.min_filter = filter(fields[3], "min_filter");
+    }
+    const std::uint32_t images = r.count(28, "model: images");
+    for (std::uint32_t i = 0; i < images && r.ok(); ++i) {
+        anim::Image& image = model.images.emplace_back();
+        const std::string where = "model: " + indexed("images", i);
+        image.name = r.string(where + ": name");
+        image.mime_type = r.string(where + ": mime type");
+        image.uri = r.string(where + ": uri");
+        image.width = in.u32();
+        image.height = in.u32();
+        image.channels = in.u32();
+        image.encoded = r.array<std::uint8_t>(where + ": encoded bytes");
+    }
+    const std::uint32_t scenes = r.count(8, "model: scenes");
+    for (std::uint32_t s = 0; s < scenes && r.ok(); ++s) {
+        anim::Scene& scene = model.scenes.emplace_back();
+        const std::string where = "model: " + indexed("scenes", s);
+        scene.name = r.string(where + ": name");
+        scene.roots = r.array<std::uint32_t>(where + ": roots");
+    }
+    model.default_scene = r.i32();
+    LATTICESKIN_RETURN_IF_ERROR(r.status("model"));
+    if (Status status = model.validate(); !status.ok()) {
+        return r.error("model: " + status.message());
+    }
+    return {};
+}
+
+// ---- skin lattices and primitives ----------------------------------------------------------
+
+Status read_skin_lattices(BakeReader& r, const anim::Model& model,
+                          std::vector<SkinLattice>& skin_lattices) {
+    ByteReader& in = r.in();
+    // Each lattice needs at least its fixed fields (a framed lattice file and counts).
+    const std::uint32_t count = r.count(file_header_size + 32, "skin lattices");
+    for (std::uint32_t l = 0; l < count && r.ok(); ++l) {
+        const std::string where = format("skin lattice %u", l);
         const std::uint32_t skin = in.u32();
         const double diagonal = in.f64();
-        const std::uint64_t lattice_bytes = in.u64();
-        if (in.overrun() || lattice_bytes > in.remaining()) {
-            return bake_error(name, where + "truncated lattice");
+        const std::vector<std::uint8_t> file = r.array<std::uint8_t>(where + ": lattice");
+        LATTICESKIN_RETURN_IF_ERROR(r.status(where));
+        if (skin >= model.skins.size() || (l > 0 && skin <= skin_lattices.back().skin)) {
+            return r.error(format("%s: skin %u: not one of the model's %zu skins, or out of order",
+                                  where.c_str(), skin, model.skins.size()));
         }
-        std::vector<std::uint8_t> blob(lattice_bytes);
-        for (std::uint8_t& b : blob)
-            b = in.u8();
-        Result<lattice::Lattice> lattice =
-            lattice::load_lattice(blob, std::string(name) + ": " + where + "lattice");
+        if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
+            return r.error(format("%s: diagonal %g is not positive", where.c_str(), diagonal));
+        }
+        Result<lattice::Lattice> lattice = lattice::load_lattice(file, r.error(where).message());
         if (!lattice) return lattice.status();
         control::SkeletalLatticeWeights weights;
         weights.dims = lattice->dims();
         weights.bones_per_point = in.u32();
         weights.joint_count = in.u32();
-        const std::uint64_t slots = in.u64();
-        if (in.overrun() ||
-            slots != weights.point_count() * std::uint64_t(weights.bones_per_point) ||
-            slots > in.remaining() / 20) {
-            return bake_error(name, where + format("%llu coefficient slots do not fit %zu control "
-                                                   "points x %u bones in the bytes left",
-                                                   static_cast<unsigned long long>(slots),
-                                                   weights.point_count(), weights.bones_per_point));
-        }
-        weights.joints.resize(slots);
-        weights.coefficients.resize(slots);
-        for (std::uint64_t s = 0; s < slots; ++s) {
-            weights.joints[s] = in.u32();
-            for (int c = 0; c < 4; ++c)
-                weights.coefficients[s][c] = in.f32();
-        }
+        weights.joints = r.array<std::uint32_t>(where + ": coefficient joints");
+        weights.coefficients = r.array<glm::vec4>(where + ": coefficients");
+        LATTICESKIN_RETURN_IF_ERROR(r.status(where));
         if (Status status = weights.validate(); !status.ok()) {
-            return status.with_context(std::string(name) + ": " + where);
+            return r.error(where + ": " + status.message());
         }
-        if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
-            return bake_error(name, where + format("diagonal %g is not positive", diagonal));
+        if (weights.joint_count != model.skins[skin].joint_count()) {
+            return r.error(format("%s: coefficients for %u joints, skins[%u] has %u", where.c_str(),
+                                  weights.joint_count, skin, model.skins[skin].joint_count()));
         }
-        contents.skin_lattices.push_back(
+        skin_lattices.push_back(
             SkinLattice{skin, std::move(lattice).value(), std::move(weights), diagonal, {}});
     }
-    const std::uint32_t primitive_count = in.u32();
-    if (in.overrun() || primitive_count > in.remaining() / 16) {
-        return bake_error(
-            name, format("declares %u primitives, more than its bytes hold", primitive_count));
+    return r.status("skin lattices");
+}
+
+bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
+    for (const anim::MorphTarget& target : primitive.morph_targets) {
+        if (!target.positions.empty() && target.positions[v] != glm::vec3(0.0f)) return true;
+        if (!target.normals.empty() && target.normals[v] != glm::vec3(0.0f)) return true;
     }
-    for (std::uint32_t p = 0; p < primitive_count; ++p) {
-        const std::string where = format("primitive %u: ", p);
-        StoredPrimitive& sp = contents.primitives.emplace_back();
+    return false;
+}
+
+// Where a primitive may come in the list: the set-up lists the drawn primitives of each skinned
+// (mesh, skin) pair, pairs in mesh-instance order and each once, primitives in order.
+Status check_primitive_place(BakeReader& r, const anim::Model& model,
+                             std::span<const SkinLattice> skin_lattices,
+                             std::span<const StoredPrimitive> earlier, const StoredPrimitive& sp,
+                             const std::string& where) {
+    if (sp.skin_lattice >= skin_lattices.size()) {
+        return r.error(format("%s: skin lattice %u of %zu", where.c_str(), sp.skin_lattice,
+                              skin_lattices.size()));
+    }
+    const std::uint32_t skin = skin_lattices[sp.skin_lattice].skin;
+    const bool bound = std::any_of(model.mesh_instances.begin(), model.mesh_instances.end(),
+                                   [&](const anim::MeshInstance& i) {
+                                       return i.mesh == sp.mesh && i.skin == std::int32_t(skin);
+                                   });
+    if (sp.mesh >= model.meshes.size() || sp.primitive >= model.meshes[sp.mesh].primitives.size() ||
+        !bound || !model.meshes[sp.mesh].primitives[sp.primitive].drawn()) {
+        return r.error(
+            format("%s: meshes[%u].primitives[%u] is not a drawn primitive that skins[%u] "
+                   "skins",
+                   where.c_str(), sp.mesh, sp.primitive, skin));
+    }
+    if (!earlier.empty()) {
+        const StoredPrimitive& last = earlier.back();
+        const bool same_pair = last.mesh == sp.mesh && last.skin_lattice == sp.skin_lattice;
+        const bool pair_seen = std::any_of(earlier.begin(), earlier.end(), [&](const auto& e) {
+            return e.mesh == sp.mesh && e.skin_lattice == sp.skin_lattice;
+        });
+        if (same_pair ? sp.primitive <= last.primitive : pair_seen) {
+            return r.error(format("%s: meshes[%u].primitives[%u] is out of order or repeated",
+                                  where.c_str(), sp.mesh, sp.primitive));
+        }
+    }
+    return {};
+}
+
+Status read_primitives(BakeReader& r, const anim::Model& model,
+                       std::span<const SkinLattice> skin_lattices,
+                       std::vector<StoredPrimitive>& stored) {
+    ByteReader& in = r.in();
+    const std::uint32_t count = r.count(36, "primitives");
+    for (std::uint32_t p = 0; p < count && r.ok(); ++p) {
+        const std::string where = format("primitive %u", p);
+        StoredPrimitive sp;
         sp.mesh = in.u32();
         sp.primitive = in.u32();
         sp.skin_lattice = in.u32();
-        const std::uint32_t vertices = in.u32();
-        const std::size_t per_vertex = 20;
-        if (in.overrun() || vertices > in.remaining() / per_vertex) {
-            return bake_error(name,
-                              where + format("%u vertices do not fit in the bytes left", vertices));
+        LATTICESKIN_RETURN_IF_ERROR(r.status(where));
+        LATTICESKIN_RETURN_IF_ERROR(
+            check_primitive_place(r, model, skin_lattices, stored, sp, where));
+        const anim::Primitive& primitive = model.meshes[sp.mesh].primitives[sp.primitive];
+        const lattice::Lattice& lattice = skin_lattices[sp.skin_lattice].lattice;
+
+        const std::vector<std::uint32_t> cells = r.array<std::uint32_t>(where + ": cells");
+        const std::vector<glm::vec3> stu = r.array<glm::vec3>(where + ": parameters");
+        sp.direct_weight = r.array<float>(where + ": direct weights");
+        LATTICESKIN_RETURN_IF_ERROR(r.status(where));
+        const std::uint32_t n = primitive.vertex_count();
+        if (cells.size() != n || stu.size() != n || sp.direct_weight.size() != n) {
+            return r.error(
+                format("%s: %zu cells, %zu parameters and %zu weights for the %u "
+                       "vertices of meshes[%u].primitives[%u]",
+                       where.c_str(), cells.size(), stu.size(), sp.direct_weight.size(), n, sp.mesh,
+                       sp.primitive));
         }
-        if (sp.skin_lattice >= contents.skin_lattices.size()) {
-            return bake_error(name, where + format("skin lattice %u of %zu", sp.skin_lattice,
-                                                   contents.skin_lattices.size()));
-        }
-        const lattice::LatticeDims& dims = contents.skin_lattices[sp.skin_lattice].lattice.dims();
-        sp.embeddings.resize(vertices);
-        sp.direct_weight.resize(vertices);
-        for (std::uint32_t v = 0; v < vertices; ++v) {
+        sp.embeddings.resize(n);
+        for (std::uint32_t v = 0; v < n; ++v) {
             lattice::Embedding& e = sp.embeddings[v];
-            e.cell = in.u32();
-            for (int a = 0; a < 3; ++a)
-                e.stu[a] = in.f32();
-            const float w = in.f32();
-            sp.direct_weight[v] = w;
-            const bool stu_ok = e.stu.x >= 0.0f && e.stu.x <= 1.0f && e.stu.y >= 0.0f &&
-                                e.stu.y <= 1.0f && e.stu.z >= 0.0f && e.stu.z <= 1.0f;
-            if ((e.inside() && (e.cell >= dims.cell_count() || !stu_ok)) ||
-                !(w >= 0.0f && w <= 1.0f) || (!e.inside() && w != 1.0f)) {
-                return bake_error(name,
-                                  where + format("vertex %u: invalid embedding or weight", v));
+            e = {cells[v], stu[v]};
+            const float w = sp.direct_weight[v];
+            const bool stu_ok = glm::all(glm::greaterThanEqual(e.stu, glm::vec3(0.0f))) &&
+                                glm::all(glm::lessThanEqual(e.stu, glm::vec3(1.0f)));
+            const bool forced = !e.inside() || has_morph_delta(primitive, v);
+            if ((e.inside() && (e.cell >= lattice.cell_count() || !stu_ok)) ||
+                !(w >= 0.0f && w <= 1.0f) || (forced && w != 1.0f)) {
+                return r.error(where + format(": vertex %u: invalid embedding or weight", v));
             }
         }
+
+        // The refinement mesh: what its build decided, checked and completed by assemble().
+        std::vector<std::uint32_t> welded_ids = r.array<std::uint32_t>(where + ": welded ids");
+        const std::vector<std::uint32_t> neighbours =
+            r.array<std::uint32_t>(where + ": root neighbours");
+        const std::vector<std::uint8_t> neighbour_edges =
+            r.array<std::uint8_t>(where + ": root neighbour edges");
+        const std::vector<std::uint8_t> states = r.array<std::uint8_t>(where + ": root states");
+        const std::vector<std::uint32_t> centroid_cells =
+            r.array<std::uint32_t>(where + ": centroid cells");
+        const std::vector<glm::vec3> centroid_stu =
+            r.array<glm::vec3>(where + ": centroid parameters");
+        const std::uint32_t boundary_edges = in.u32();
+        const std::uint32_t non_manifold_edges = in.u32();
+        LATTICESKIN_RETURN_IF_ERROR(r.status(where));
+        const std::size_t roots = primitive.indices.size() / 3;
+        if (neighbours.size() != 3 * roots || neighbour_edges.size() != 3 * roots ||
+            states.size() != roots || centroid_cells.size() != roots ||
+            centroid_stu.size() != roots) {
+            return r.error(
+                format("%s: refinement roots do not match the primitive's %zu "
+                       "triangles",
+                       where.c_str(), roots));
+        }
+        std::vector<refine::RootTriangle> root_data(roots);
+        for (std::size_t t = 0; t < roots; ++t) {
+            refine::RootTriangle& root = root_data[t];
+            for (int e = 0; e < 3; ++e) {
+                root.neighbours[e] = neighbours[3 * t + e];
+                root.neighbour_edges[e] = neighbour_edges[3 * t + e];
+            }
+            if (states[t] > std::uint8_t(refine::RootState::non_manifold)) {
+                return r.error(format("%s: roots[%zu]: state %u is out of range", where.c_str(), t,
+                                      states[t]));
+            }
+            root.state = static_cast<refine::RootState>(states[t]);
+            root.centroid = {centroid_cells[t], centroid_stu[t]};
+        }
+        sp.normals = CharacterAssetAccess::lattice_normals(primitive);
+        std::vector<std::uint8_t> refinable;
+        Result<refine::RefineMesh> mesh = refine::detail::RefineMeshAccess::assemble(
+            lattice, CharacterAssetAccess::refine_input(primitive, sp, refinable),
+            std::move(welded_ids), std::move(root_data), boundary_edges, non_manifold_edges,
+            r.error(where + ": refinement").message());
+        if (!mesh) {
+            // The loaded data is at fault, even where the builder's input would be.
+            return Status(StatusCode::invalid_data, mesh.status().message());
+        }
+        sp.refine_mesh = std::move(mesh).value();
+        stored.push_back(std::move(sp));
     }
-    if (in.overrun()) return bake_error(name, "truncated payload");
-    if (in.remaining() != 0) {
-        return bake_error(name,
-                          format("%zu unexpected bytes at the end of the payload", in.remaining()));
-    }
-    return contents;
+    return r.status("primitives");
 }
 
 }  // namespace
 
-std::uint64_t model_fingerprint(const anim::Model& model) {
-    Fingerprint f;
-    f.add(model.skeleton.parents);
-    for (const anim::Transform& t : model.skeleton.rest)
-        f.add(t);
-    for (const anim::Skin& skin : model.skins) {
-        f.add(skin.joints);
-        f.add(skin.inverse_bind_matrices);
-    }
-    for (const anim::Mesh& mesh : model.meshes) {
-        f.add(mesh.primitives.size());
-        for (const anim::Primitive& p : mesh.primitives) {
-            f.add(p.topology);
-            f.add(p.positions);
-            f.add(p.normals);
-            f.add(p.indices);
-            f.add(p.influences.per_vertex);
-            f.add(p.influences.joints);
-            f.add(p.influences.weights);
-            for (const anim::MorphTarget& target : p.morph_targets) {
-                f.add(target.positions);
-                f.add(target.normals);
-            }
-        }
-    }
-    for (const anim::MeshInstance& instance : model.mesh_instances) {
-        f.add(instance.joint);
-        f.add(instance.mesh);
-        f.add(instance.skin);
-    }
-    for (const anim::AnimationClip& clip : model.clips) {
-        for (const anim::Track& track : clip.tracks) {  // field by field: Track has padding
-            f.add(track.path);
-            f.add(track.interpolation);
-            f.add(track.target);
-            f.add(track.width);
-            f.add(track.key_count);
-            f.add(track.first_time);
-            f.add(track.first_value);
-        }
-        f.add(clip.times);
-        f.add(clip.values);
-    }
-    return f.value();
-}
+Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::string_view name) {
+    Result<std::span<const std::uint8_t>> payload =
+        unframe_file(bytes, name, bake_file_magic, bake_file_version, "bake");
+    if (!payload) return payload.status();
+    BakeReader r(*payload, name);
+    bool lattice_given = false;
+    Result<CharacterOptions> options = read_options(r, lattice_given);
+    if (!options) return options.status();
+    auto model = std::make_shared<anim::Model>();
+    LATTICESKIN_RETURN_IF_ERROR(read_model(r, *model));
 
-Result<BakeSummary> describe_bake(std::span<const std::uint8_t> bytes, std::string_view name) {
-    Result<BakeContents> contents = parse_bake(bytes, name);
-    if (!contents) return contents.status();
-    BakeSummary summary;
-    summary.model_fingerprint = contents->fingerprint;
-    summary.options = contents->options;
-    summary.lattice_given = contents->lattice_given;
-    for (const SkinLattice& sl : contents->skin_lattices) {
-        summary.skin_lattices.push_back(
-            {sl.skin, sl.lattice.dims(), sl.weights.bones_per_point, sl.diagonal});
+    CharacterAsset asset = CharacterAssetAccess::blank(model, *options, lattice_given);
+    // The lattices first, and never moved after: the refinement meshes point to them.
+    std::vector<SkinLattice>& skin_lattices = CharacterAssetAccess::skin_lattices(asset);
+    LATTICESKIN_RETURN_IF_ERROR(read_skin_lattices(r, *model, skin_lattices));
+    std::vector<StoredPrimitive> stored;
+    LATTICESKIN_RETURN_IF_ERROR(read_primitives(r, *model, skin_lattices, stored));
+    if (r.in().remaining() != 0) {
+        return r.error(
+            format("%zu unexpected bytes at the end of the payload", r.in().remaining()));
     }
-    for (const StoredPrimitive& sp : contents->primitives) {
-        BakeSummary::PrimitiveSummary p;
-        p.mesh = sp.mesh;
-        p.primitive = sp.primitive;
-        p.vertices = static_cast<std::uint32_t>(sp.direct_weight.size());
-        for (const float w : sp.direct_weight) {
-            if (w == 0.0f)
-                ++p.on_lattice;
-            else if (w == 1.0f)
-                ++p.direct;
-            else
-                ++p.blended;
-        }
-        summary.primitives.push_back(p);
-    }
-    return summary;
-}
-
-Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::string_view name,
-                                 std::shared_ptr<const anim::Model> model) {
-    if (!model) return invalid_argument("load_bake: no model");
-    Result<BakeContents> contents = parse_bake(bytes, name);
-    if (!contents) return contents.status();
-    if (contents->fingerprint != model_fingerprint(*model)) {
-        return Status(StatusCode::invalid_argument,
-                      format("%s: stale: made from another model (fingerprint %016llx, the model's "
-                             "is %016llx)",
-                             std::string(name).c_str(),
-                             static_cast<unsigned long long>(contents->fingerprint),
-                             static_cast<unsigned long long>(model_fingerprint(*model))));
-    }
-    // The fingerprint matches, so the model is the one the bake was made from; still check the
-    // indices, since a file can be crafted.
-    for (const SkinLattice& sl : contents->skin_lattices) {
-        if (sl.skin >= model->skins.size() ||
-            sl.weights.joint_count != model->skins[sl.skin].joint_count()) {
-            return bake_error(name, format("skin %u does not match the model's skins", sl.skin));
-        }
-    }
-    for (const StoredPrimitive& sp : contents->primitives) {
-        const bool exists = sp.mesh < model->meshes.size() &&
-                            sp.primitive < model->meshes[sp.mesh].primitives.size();
-        if (!exists || model->meshes[sp.mesh].primitives[sp.primitive].vertex_count() !=
-                           sp.embeddings.size()) {
-            return bake_error(name, format("meshes[%u].primitives[%u] does not match the model",
-                                           sp.mesh, sp.primitive));
-        }
-    }
-    CharacterAsset asset =
-        CharacterAssetAccess::blank(std::move(model), contents->options, contents->lattice_given);
-    CharacterAssetAccess::skin_lattices(asset) = std::move(contents->skin_lattices);
-    // finish() also checks what a checksum cannot: every embedding must map to its vertex.
-    if (Status status = CharacterAssetAccess::finish(asset, std::move(contents->primitives));
-        !status.ok()) {
-        return status.with_context(std::string(name) + ": ");
+    if (Status status = CharacterAssetAccess::finish(asset, std::move(stored)); !status.ok()) {
+        return r.error(status.message());
     }
     return asset;
 }
 
-Result<CharacterAsset> load_bake_file(const std::filesystem::path& path,
-                                      std::shared_ptr<const anim::Model> model) {
+Result<CharacterAsset> load_bake_file(const std::filesystem::path& path) {
     Result<std::vector<std::uint8_t>> bytes = read_file(path, max_bake_bytes, "bake");
     if (!bytes) return bytes.status();
-    return load_bake(*bytes, path.string(), std::move(model));
+    return load_bake(*bytes, path.string());
+}
+
+bool is_bake_file(const std::filesystem::path& path) {
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                         std::fclose);
+    FileMagic magic{};
+    return file && std::fread(magic.data(), 1, magic.size(), file.get()) == magic.size() &&
+           magic == bake_file_magic;
 }
 
 }  // namespace latticeskin::character

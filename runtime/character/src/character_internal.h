@@ -1,6 +1,9 @@
-// What the character's source files and the character builder (offline/src/character_builder.cpp)
-// share beyond the public header.
+// What the character's source files and its builders (offline/src/character_builder.cpp,
+// bake_writer.cpp) share beyond the public header.
 #pragma once
+
+#include <optional>
+#include <vector>
 
 #include "latticeskin/character/character.h"
 
@@ -14,6 +17,9 @@ struct StoredPrimitive {
     std::uint32_t skin_lattice = 0;
     std::vector<lattice::Embedding> embeddings;
     std::vector<float> direct_weight;
+    std::vector<glm::vec3> normals;  // lattice_normals() of the primitive
+    // Built (offline) or assembled (bake) from refine_input(); always set before finish().
+    std::optional<refine::RefineMesh> refine_mesh;
 };
 
 // The private parts of CharacterAsset, for the set-up (offline::build_character) and load_bake.
@@ -29,6 +35,15 @@ struct CharacterAssetAccess {
     static std::vector<SkinLattice>& skin_lattices(CharacterAsset& asset) {
         return asset.skin_lattices_;
     }
+    // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
+    static std::vector<glm::vec3> lattice_normals(const anim::Primitive& primitive);
+    // What a stored primitive's refinement mesh is made of: the primitive's rest positions, UVs
+    // and indices, the stored embeddings and normals, and `refinable` (filled here: no triangle
+    // touching a vertex with a direct weight above zero refines). Views: primitive, stored and
+    // refinable must outlive the input.
+    static refine::RefineMeshInput refine_input(const anim::Primitive& primitive,
+                                                const StoredPrimitive& stored,
+                                                std::vector<std::uint8_t>& refinable);
     // Derives every LatticePrimitive from the stored data, and the reference-path bounds and
     // instance map; the data must be consistent with the model (checked by the caller).
     static Status finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored);

@@ -33,6 +33,19 @@ void ByteWriter::f64(double v) {
     u64(std::bit_cast<std::uint64_t>(v));
 }
 
+void ByteWriter::string(std::string_view text) {
+    u32(static_cast<std::uint32_t>(text.size()));
+    bytes_.insert(bytes_.end(), text.begin(), text.end());
+}
+
+std::string ByteReader::string() {
+    const std::uint32_t size = u32();
+    if (!take(size)) return {};
+    std::string text(reinterpret_cast<const char*>(bytes_.data() + at_), size);
+    at_ += size;
+    return text;
+}
+
 bool ByteReader::take(std::size_t n) {
     if (overrun_ || bytes_.size() - at_ < n) {
         overrun_ = true;

@@ -1,14 +1,15 @@
+// The runtime side of RefineMesh: checking and completing what its build decided (welding,
+// adjacency, states, centroid embeddings), for the build itself and for bake loading.
 #include "latticeskin/refine/refine_mesh.h"
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <string>
 
 #include <glm/geometric.hpp>
 
-#include "latticeskin/lattice/embed.h"
 #include "latticeskin/lattice/evaluate.h"
+#include "refine_mesh_access.h"
 
 namespace latticeskin::refine {
 
@@ -22,12 +23,9 @@ bool finite(const glm::vec2& v) {
     return std::isfinite(v.x) && std::isfinite(v.y);
 }
 
-// A mapped corner must land within this fraction of its cell's size of its position (float
-// parameters are good to about 1e-7 of a cell).
+// A mapped corner (or centroid) must land within this fraction of its cell's size of its
+// position (float parameters are good to about 1e-7 of a cell).
 constexpr double embedding_tolerance = 1e-4;
-// A triangle is degenerate when twice its area is at most this fraction of its longest edge
-// squared.
-constexpr double degenerate_area = 1e-9;
 // The rest lattice counts as affine when no second or mixed difference of its points exceeds
 // this fraction of the control points' extent.
 constexpr double affine_tolerance = 1e-9;
@@ -64,11 +62,29 @@ bool rest_lattice_affine(const lattice::Lattice& lattice) {
     return true;
 }
 
-struct EdgeRecord {
-    std::uint32_t low, high;  // welded ends, low < high
-    std::uint32_t triangle;
-    std::uint8_t edge;
-};
+// Whether `e` is outside, or inside with a cell of the lattice and parameters in [0,1]^3.
+bool valid_embedding(const lattice::Lattice& lattice, const lattice::Embedding& e) {
+    return !e.inside() || (e.cell < lattice.cell_count() && finite(e.stu) &&
+                           glm::all(glm::greaterThanEqual(e.stu, glm::vec3(0.0f))) &&
+                           glm::all(glm::lessThanEqual(e.stu, glm::vec3(1.0f))));
+}
+
+// How far the rest lattice maps `e` from `x`, relative to e's cell size.
+double embedding_miss(const lattice::Lattice& lattice, const lattice::Embedding& e,
+                      const glm::dvec3& x) {
+    const lattice::EmbeddingD ed{e.cell, glm::dvec3(e.stu)};
+    return glm::length(lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), ed) - x) /
+           lattice.cell_size(e.cell);
+}
+
+// May the build turn a triangle whose corners say `from` into `to`?
+bool state_follows(RootState from, RootState to) {
+    if (to == from) return true;
+    if (to == RootState::non_manifold) {
+        return from == RootState::refinable || from == RootState::disabled;
+    }
+    return from == RootState::refinable && to == RootState::outside;
+}
 
 }  // namespace
 
@@ -83,12 +99,13 @@ const char* to_string(RootState state) {
     return "unknown";
 }
 
-Result<RefineMesh> RefineMesh::create(const lattice::Lattice& lattice, const RefineMeshInput& in,
-                                      std::string_view name_view) {
+namespace detail {
+
+Status RefineMeshAccess::validate_input(const lattice::Lattice& lattice, const RefineMeshInput& in,
+                                        std::string_view name_view) {
     const std::string name(name_view);
     const std::size_t corner_count = in.positions.size();
     const std::size_t index_count = in.indices.size();
-    const std::uint32_t cell_count = lattice.cell_count();
     if (corner_count == 0 || index_count == 0) {
         return invalid_argument(format("%s: no corners or no triangles", name.c_str()));
     }
@@ -129,40 +146,66 @@ Result<RefineMesh> RefineMesh::create(const lattice::Lattice& lattice, const Ref
                                            name.c_str(), i, in.indices[i], corner_count));
         }
     }
+    for (std::size_t i = 0; i < in.embeddings.size(); ++i) {
+        const lattice::Embedding& e = in.embeddings[i];
+        if (!valid_embedding(lattice, e)) {
+            return invalid_argument(
+                format("%s: embeddings[%zu]: cell %u, (%g, %g, %g) is not a valid embedding "
+                       "(%u cells, parameters in [0,1])",
+                       name.c_str(), i, e.cell, e.stu.x, e.stu.y, e.stu.z, lattice.cell_count()));
+        }
+        if (!e.inside()) continue;
+        const double miss = embedding_miss(lattice, e, glm::dvec3(in.positions[i]));
+        if (!(miss <= embedding_tolerance)) {
+            return invalid_argument(format(
+                "%s: embeddings[%zu] maps to a point %g away from positions[%zu] "
+                "(cell size %g)",
+                name.c_str(), i, miss * lattice.cell_size(e.cell), i, lattice.cell_size(e.cell)));
+        }
+    }
+    return {};
+}
 
-    // Embeddings: given (and checked against the positions) or computed here.
-    std::vector<lattice::Embedding> embeddings(corner_count);
+RootState RefineMeshAccess::corner_state(const RefineMeshInput& input,
+                                         std::span<const std::uint32_t> welded_ids,
+                                         std::span<const lattice::Embedding> welded_embeddings,
+                                         std::size_t t) {
+    std::uint32_t w[3];
+    glm::dvec3 x[3];
+    bool inside = true;
+    for (int k = 0; k < 3; ++k) {
+        const std::uint32_t corner = input.indices[3 * t + k];
+        w[k] = welded_ids[corner];
+        x[k] = glm::dvec3(input.positions[corner]);
+        inside = inside && welded_embeddings[w[k]].inside();
+    }
+    const bool welded_apart = w[0] != w[1] && w[1] != w[2] && w[2] != w[0];
+    const double longest =
+        std::max({glm::dot(x[1] - x[0], x[1] - x[0]), glm::dot(x[2] - x[1], x[2] - x[1]),
+                  glm::dot(x[0] - x[2], x[0] - x[2])});
+    const double area2 = glm::length(glm::cross(x[1] - x[0], x[2] - x[0]));
+    if (!welded_apart || area2 <= degenerate_area * longest) return RootState::degenerate;
+    if (!inside) return RootState::outside;
+    if (!input.refinable.empty() && input.refinable[t] == 0) return RootState::disabled;
+    return RootState::refinable;
+}
+
+Result<RefineMesh> RefineMeshAccess::assemble(
+    const lattice::Lattice& lattice, const RefineMeshInput& in,
+    std::vector<std::uint32_t> welded_ids, std::vector<RootTriangle> roots,
+    std::uint32_t boundary_edges, std::uint32_t non_manifold_edges, std::string_view name_view) {
+    LATTICESKIN_RETURN_IF_ERROR(validate_input(lattice, in, name_view));
+    const std::string name(name_view);
+    const std::size_t corner_count = in.positions.size();
+    const std::size_t triangle_count = in.indices.size() / 3;
     if (in.embeddings.empty()) {
-        Result<lattice::EmbedStats> embedded =
-            lattice::embed_points(lattice, in.positions, embeddings);
-        if (!embedded) {
-            Status status = embedded.status();
-            return status.with_context(name + ": positions");
-        }
-    } else {
-        for (std::size_t i = 0; i < corner_count; ++i) {
-            const lattice::Embedding& e = in.embeddings[i];
-            embeddings[i] = e;
-            if (!e.inside()) continue;
-            if (e.cell >= cell_count || !finite(e.stu) ||
-                !glm::all(glm::greaterThanEqual(e.stu, glm::vec3(0.0f))) ||
-                !glm::all(glm::lessThanEqual(e.stu, glm::vec3(1.0f)))) {
-                return invalid_argument(
-                    format("%s: embeddings[%zu]: cell %u, (%g, %g, %g) is not a valid embedding "
-                           "(%u cells, parameters in [0,1])",
-                           name.c_str(), i, e.cell, e.stu.x, e.stu.y, e.stu.z, cell_count));
-            }
-            const lattice::EmbeddingD ed{e.cell, glm::dvec3(e.stu)};
-            const double miss =
-                glm::length(lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), ed) -
-                            glm::dvec3(in.positions[i]));
-            if (!(miss <= embedding_tolerance * lattice.cell_size(e.cell))) {
-                return invalid_argument(
-                    format("%s: embeddings[%zu] maps to a point %g away from positions[%zu] "
-                           "(cell size %g)",
-                           name.c_str(), i, miss, i, lattice.cell_size(e.cell)));
-            }
-        }
+        return invalid_argument(format("%s: no embeddings to assemble with", name.c_str()));
+    }
+    if (welded_ids.size() != corner_count || roots.size() != triangle_count) {
+        return invalid_data(
+            format("%s: %zu welded ids and %zu roots for %zu corners and %zu "
+                   "triangles",
+                   name.c_str(), welded_ids.size(), roots.size(), corner_count, triangle_count));
     }
 
     RefineMesh mesh;
@@ -171,29 +214,42 @@ Result<RefineMesh> RefineMesh::create(const lattice::Lattice& lattice, const Ref
     RefineMeshStats& stats = mesh.stats_;
     stats.triangles = static_cast<std::uint32_t>(triangle_count);
     stats.corners = static_cast<std::uint32_t>(corner_count);
-
-    // Weld: sort the corners by position; equal positions become one vertex, whose embedding is
-    // that of its first corner.
-    std::vector<std::uint32_t> order(corner_count);
-    std::iota(order.begin(), order.end(), 0u);
-    auto less = [&](std::uint32_t a, std::uint32_t b) {
-        const glm::vec3 &p = in.positions[a], &q = in.positions[b];
-        if (p.x != q.x) return p.x < q.x;
-        if (p.y != q.y) return p.y < q.y;
-        if (p.z != q.z) return p.z < q.z;
-        return a < b;
-    };
-    std::sort(order.begin(), order.end(), less);
-    mesh.welded_ids_.resize(corner_count);
-    for (std::size_t r = 0; r < corner_count; ++r) {
-        const std::uint32_t c = order[r];
-        if (r == 0 || in.positions[c] != in.positions[order[r - 1]]) {
-            mesh.welded_rest_.push_back(in.positions[c]);
-            mesh.welded_embeddings_.push_back(embeddings[c]);  // the group's smallest index
-        }
-        mesh.welded_ids_[c] = static_cast<std::uint32_t>(mesh.welded_rest_.size() - 1);
+    stats.boundary_edges = boundary_edges;
+    stats.non_manifold_edges = non_manifold_edges;
+    if (std::uint64_t(boundary_edges) + non_manifold_edges > 3 * std::uint64_t(triangle_count)) {
+        return invalid_data(format("%s: %u boundary and %u non-manifold edges for %zu triangles",
+                                   name.c_str(), boundary_edges, non_manifold_edges,
+                                   triangle_count));
     }
-    stats.welded_vertices = static_cast<std::uint32_t>(mesh.welded_rest_.size());
+
+    // Welded vertices: each takes the position and embedding of its first corner; every corner
+    // of it must be at that position.
+    const std::uint32_t welded_count =
+        *std::max_element(welded_ids.begin(), welded_ids.end()) + std::uint32_t(1);
+    if (welded_count == 0 || welded_count > corner_count) {
+        return invalid_data(format("%s: welded vertex ids reach %u for %zu corners", name.c_str(),
+                                   welded_count - 1, corner_count));
+    }
+    std::vector<std::uint8_t> seen(welded_count, 0);
+    mesh.welded_rest_.resize(welded_count);
+    mesh.welded_embeddings_.resize(welded_count);
+    for (std::size_t c = 0; c < corner_count; ++c) {
+        const std::uint32_t w = welded_ids[c];
+        if (!seen[w]) {
+            seen[w] = 1;
+            mesh.welded_rest_[w] = in.positions[c];
+            mesh.welded_embeddings_[w] = in.embeddings[c];
+        } else if (in.positions[c] != mesh.welded_rest_[w]) {
+            return invalid_data(format("%s: corner %zu is welded to vertex %u at another position",
+                                       name.c_str(), c, w));
+        }
+    }
+    if (std::find(seen.begin(), seen.end(), std::uint8_t(0)) != seen.end()) {
+        return invalid_data(
+            format("%s: a welded vertex id below %u has no corner", name.c_str(), welded_count));
+    }
+    mesh.welded_ids_ = std::move(welded_ids);
+    stats.welded_vertices = welded_count;
 
     mesh.corners_.resize(corner_count);
     lattice::Aabb bounds;
@@ -208,101 +264,100 @@ Result<RefineMesh> RefineMesh::create(const lattice::Lattice& lattice, const Ref
     }
     mesh.diagonal_ = glm::length(bounds.extent());
 
-    // Roots, their states, and the welded edges of the triangles that take part in adjacency.
-    mesh.roots_.resize(triangle_count);
-    std::vector<EdgeRecord> edges;
-    edges.reserve(index_count);
-    for (std::size_t t = 0; t < triangle_count; ++t) {
-        RootTriangle& root = mesh.roots_[t];
-        std::uint32_t w[3];
-        glm::dvec3 x[3];
-        bool inside = true;
-        for (int k = 0; k < 3; ++k) {
-            root.corners[k] = in.indices[3 * t + k];
-            w[k] = mesh.welded_ids_[root.corners[k]];
-            x[k] = glm::dvec3(in.positions[root.corners[k]]);
-            inside = inside && mesh.corners_[root.corners[k]].embedding.inside();
-        }
-        const bool welded_apart = w[0] != w[1] && w[1] != w[2] && w[2] != w[0];
-        const double longest =
-            std::max({glm::dot(x[1] - x[0], x[1] - x[0]), glm::dot(x[2] - x[1], x[2] - x[1]),
-                      glm::dot(x[0] - x[2], x[0] - x[2])});
-        const double area2 = glm::length(glm::cross(x[1] - x[0], x[2] - x[0]));
-        if (!welded_apart || area2 <= degenerate_area * longest) {
-            root.state = RootState::degenerate;
-        } else if (!inside) {
-            root.state = RootState::outside;
-        } else if (!in.refinable.empty() && in.refinable[t] == 0) {
-            root.state = RootState::disabled;
-        }
-        if (!welded_apart) continue;
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t a = w[k], b = w[(k + 1) % 3];
-            edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t),
-                             static_cast<std::uint8_t>(k)});
-        }
-    }
-    std::sort(edges.begin(), edges.end(), [](const EdgeRecord& a, const EdgeRecord& b) {
-        if (a.low != b.low) return a.low < b.low;
-        if (a.high != b.high) return a.high < b.high;
-        return a.triangle < b.triangle;
-    });
-    for (std::size_t first = 0; first < edges.size();) {
-        std::size_t last = first + 1;
-        while (last < edges.size() && edges[last].low == edges[first].low &&
-               edges[last].high == edges[first].high)
-            ++last;
-        const std::size_t count = last - first;
-        if (count == 1) {
-            ++stats.boundary_edges;
-        } else if (count == 2) {
-            const EdgeRecord &p = edges[first], &q = edges[first + 1];
-            RootTriangle &a = mesh.roots_[p.triangle], &b = mesh.roots_[q.triangle];
-            a.neighbours[p.edge] = q.triangle;
-            a.neighbour_edges[p.edge] = q.edge;
-            b.neighbours[q.edge] = p.triangle;
-            b.neighbour_edges[q.edge] = p.edge;
-            ++stats.interior_edges;
-            const std::uint32_t a0 = a.corners[p.edge], a1 = a.corners[(p.edge + 1) % 3];
-            const std::uint32_t b0 = b.corners[q.edge], b1 = b.corners[(q.edge + 1) % 3];
-            if (!((a0 == b1 && a1 == b0) || (a0 == b0 && a1 == b1))) ++stats.seam_edges;
-        } else {
-            // Refining any triangle here would leave a T-junction on the others: none of them
-            // refines, so no midpoint ever appears on this edge.
-            ++stats.non_manifold_edges;
-            for (std::size_t r = first; r < last; ++r) {
-                RootTriangle& root = mesh.roots_[edges[r].triangle];
-                if (root.state == RootState::refinable || root.state == RootState::disabled)
-                    root.state = RootState::non_manifold;
-            }
-        }
-        first = last;
-    }
-
-    // Rest centroids, embedded once (§5.3), and spreads, for the triangles that may refine.
     const lattice::LatticeDims& dims = lattice.dims();
-    for (RootTriangle& root : mesh.roots_) {
-        if (root.state != RootState::refinable) continue;
+    const auto welded_edge = [&](const RootTriangle& root, int e) {
+        const std::uint32_t a = mesh.welded_ids_[root.corners[e]];
+        const std::uint32_t b = mesh.welded_ids_[root.corners[(e + 1) % 3]];
+        return std::pair(std::min(a, b), std::max(a, b));
+    };
+    const auto welded_apart = [&](const RootTriangle& root) {
+        const std::uint32_t a = mesh.welded_ids_[root.corners[0]];
+        const std::uint32_t b = mesh.welded_ids_[root.corners[1]];
+        const std::uint32_t c = mesh.welded_ids_[root.corners[2]];
+        return a != b && b != c && c != a;
+    };
+    for (std::size_t t = 0; t < triangle_count; ++t) {
+        RootTriangle& root = roots[t];
+        for (int k = 0; k < 3; ++k)
+            root.corners[k] = in.indices[3 * t + k];
+        root.spread = 0.0f;
+        const auto state_index = static_cast<std::size_t>(root.state);
+        if (state_index >= stats.roots_by_state.size()) {
+            return invalid_data(
+                format("%s: roots[%zu]: state %zu out of range", name.c_str(), t, state_index));
+        }
+        ++stats.roots_by_state[state_index];
+        const RootState from = corner_state(in, mesh.welded_ids_, mesh.welded_embeddings_, t);
+        if (!state_follows(from, root.state)) {
+            return invalid_data(format("%s: roots[%zu] is %s, but its corners make it %s",
+                                       name.c_str(), t, to_string(root.state), to_string(from)));
+        }
+        for (int e = 0; e < 3; ++e) {
+            const std::uint32_t n = root.neighbours[e];
+            if (n == no_neighbour) {
+                if (root.neighbour_edges[e] != 0) {
+                    return invalid_data(
+                        format("%s: roots[%zu]: edge %d has no neighbour but "
+                               "names its edge %u",
+                               name.c_str(), t, e, root.neighbour_edges[e]));
+                }
+                continue;
+            }
+            const std::uint8_t ne = root.neighbour_edges[e];
+            // Only triangles with three distinct welded corners take part in adjacency.
+            if (n >= triangle_count || n == t || ne > 2 || !welded_apart(root) ||
+                roots[n].neighbours[ne] != t || roots[n].neighbour_edges[ne] != e) {
+                return invalid_data(
+                    format("%s: roots[%zu]: edge %d's neighbour %u (its edge %u) "
+                           "does not link back",
+                           name.c_str(), t, e, n, ne));
+            }
+            if (n < t) continue;  // the pair was checked from its lower triangle
+            RootTriangle other = roots[n];
+            for (int k = 0; k < 3; ++k)
+                other.corners[k] = in.indices[3 * n + k];
+            if (welded_edge(root, e) != welded_edge(other, ne)) {
+                return invalid_data(
+                    format("%s: roots[%zu] and roots[%u] are linked across "
+                           "different edges",
+                           name.c_str(), t, n));
+            }
+            ++stats.interior_edges;
+            const std::uint32_t a0 = root.corners[e], a1 = root.corners[(e + 1) % 3];
+            const std::uint32_t b0 = other.corners[ne], b1 = other.corners[(ne + 1) % 3];
+            if (!((a0 == b1 && a1 == b0) || (a0 == b0 && a1 == b1))) ++stats.seam_edges;
+        }
+        if (root.state != RootState::refinable) {
+            if (root.centroid.cell != lattice::outside_cell ||
+                root.centroid.stu != glm::vec3(0.0f)) {
+                return invalid_data(format("%s: roots[%zu] is %s but has a centroid embedding",
+                                           name.c_str(), t, to_string(root.state)));
+            }
+            continue;
+        }
+        // Rest centroid: embedded by the build, and it must map there.
         glm::dvec3 centroid(0.0), p[3], mean(0.0);
         for (int k = 0; k < 3; ++k) {
             centroid += glm::dvec3(in.positions[root.corners[k]]) / 3.0;
             p[k] = global_parameter(dims, mesh.corners_[root.corners[k]].embedding);
             mean += p[k] / 3.0;
         }
-        const lattice::EmbedResult embedded = lattice::embed_point(lattice, centroid);
-        if (embedded.outcome != lattice::EmbedOutcome::inside) {
-            root.state = RootState::outside;
-            continue;
+        if (!root.centroid.inside() || !valid_embedding(lattice, root.centroid) ||
+            !(embedding_miss(lattice, root.centroid, centroid) <= embedding_tolerance)) {
+            return invalid_data(
+                format("%s: roots[%zu]: the centroid embedding (cell %u) is "
+                       "invalid or does not map to the rest centroid",
+                       name.c_str(), t, root.centroid.cell));
         }
-        root.centroid = lattice::to_float(embedded.embedding);
         double spread = 0.0;
         for (const glm::dvec3& q : p)
             spread += glm::dot(q - mean, q - mean);
         root.spread = static_cast<float>(spread);
     }
-    for (const RootTriangle& root : mesh.roots_)
-        ++stats.roots_by_state[static_cast<std::size_t>(root.state)];
+    mesh.roots_ = std::move(roots);
     return mesh;
 }
+
+}  // namespace detail
 
 }  // namespace latticeskin::refine

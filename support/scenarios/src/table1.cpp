@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "latticeskin/offline/refine_mesh_builder.h"
 #include "latticeskin/scenarios/bend.h"
 #include "latticeskin/scenarios/shapes.h"
 
@@ -29,7 +30,7 @@ Result<std::vector<Table1Row>> run_table1(const refine::RefineOptions& options) 
         Result<lattice::Lattice> lattice = fit_box_lattice(model.mesh.bounds(), {5, 8, 5}, 0.02);
         if (!lattice) return lattice.status();
         Result<refine::RefineMesh> mesh =
-            refine::RefineMesh::create(*lattice, model.mesh.input(), model.name);
+            offline::build_refine_mesh(*lattice, model.mesh.input(), model.name);
         if (!mesh) return mesh.status();
         refine::RefineOptions model_options = options;
         if (model_options.triangle_budget == 0)

@@ -15,6 +15,7 @@
 #include "latticeskin/demo/lattice_mesh.h"
 #include "latticeskin/demo/scene.h"
 #include "latticeskin/offline/rbf_builder.h"
+#include "latticeskin/offline/refine_mesh_builder.h"
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_mesh.h"
 #include "latticeskin/scenarios/bend.h"
@@ -69,7 +70,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
     if (!lattice) return lattice.status();
     auto owned_lattice = std::make_unique<lattice::Lattice>(std::move(lattice).value());
     Result<refine::RefineMesh> mesh =
-        refine::RefineMesh::create(*owned_lattice, source.input(), name);
+        offline::build_refine_mesh(*owned_lattice, source.input(), name);
     if (!mesh) return mesh.status();
     auto owned_mesh = std::make_unique<refine::RefineMesh>(std::move(mesh).value());
     refine::RefineOptions options = scenarios::table1_options();

@@ -1,20 +1,40 @@
-// Bake files: everything the set-up (offline::build_character) computes (per skin its lattice with
-// its LTT and the control points' bone coefficients; per primitive the vertex embeddings, the
-// lattice/direct choice and the lattice normals), so a runtime loads it instead of recomputing.
+// Bake files: a character asset, whole — the model it plays (skeleton, clips, meshes with their
+// rest data, influences and morph targets, skins, materials and images) and everything the
+// set-up (offline::build_character) computed: per skin its lattice with its LTT and the control
+// points' bone coefficients; per primitive the vertex embeddings, the lattice/direct choice and
+// the refinement mesh's welding, adjacency and centroid embeddings. A game loads a bake with
+// load_bake alone: no glTF, no JSON, no Eigen. Bakes are written offline
+// (latticeskin/offline/bake_writer.h), which is also where load_or_build lives.
 //
-// Format: the framing of latticeskin/common/binary_file.h (magic "LSKBAKE\0", version 2, size,
-// FNV-1a checksum), then a payload that records the model's fingerprint (a checksum of the
-// glTF's decoded content: geometry, skins, hierarchy, clips) and every CharacterOptions field.
-// A bake is stale when either differs from what the caller has; offline::load_or_build then
-// rebuilds. Bakes are written offline (latticeskin/offline/bake_writer.h).
+// Format (version 3): the framing of latticeskin/common/binary_file.h (magic "LSKBAKE\0",
+// version, payload size, FNV-1a checksum), then the payload, little-endian; an array is a u32
+// count and its elements back to back, a string a u32 byte count and its bytes:
+//   options    every CharacterOptions field and whether the lattice was given (not fitted)
+//   model      skeleton (names, parents, rest transforms as 10 floats, source nodes, joint of
+//              node), meshes (name, default weights, primitives: topology, material, bounds,
+//              positions, normals, tangents, uv0, uv1, colors, indices, morph targets,
+//              influences), skins, clips (name, duration, tracks, key pools), mesh instances,
+//              rest morph weights, materials, textures, images (with their encoded bytes),
+//              scenes, default scene — every field of anim::Model, in its declaration order
+//   lattices   per skin lattice: skin, bind-pose diagonal, a lattice file (lattice_file.h),
+//              bones per point, joint count, (joint, vec4 coefficient) per slot
+//   primitives per lattice primitive: mesh, primitive, skin lattice, per vertex the embedding
+//              (cells, then (s,t,u)) and direct weight; its refinement mesh's welded vertex per
+//              corner, per root the neighbours and their edges, the state and the centroid's
+//              embedding, and the boundary and non-manifold edge counts
+// What the runtime derives from these (compacted direct parts, cell-grouped embeddings, lattice
+// normals, refinement corners and statistics, bounds) is not stored, so loading cannot meet a
+// copy that disagrees, and a loaded bake saves back to the bytes it was loaded from.
+//
+// Loading copies: the asset's arrays are std::vectors, so every array is copied out of the
+// bytes (one memcpy per array on a little-endian machine) rather than viewed in place, and the
+// bytes need not outlive the asset or be aligned.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
-#include <memory>
 #include <span>
 #include <string_view>
-#include <vector>
 
 #include "latticeskin/character/character.h"
 #include "latticeskin/common/binary_file.h"
@@ -22,41 +42,23 @@
 namespace latticeskin::character {
 
 inline constexpr FileMagic bake_file_magic = {'L', 'S', 'K', 'B', 'A', 'K', 'E', '\0'};
-inline constexpr std::uint32_t bake_file_version = 2;
+inline constexpr std::uint32_t bake_file_version = 3;
+// Largest bake load_bake_file reads; anything larger is not a bake.
+inline constexpr std::uint64_t max_bake_bytes = std::uint64_t(1) << 31;
 
-// A checksum of everything in a model that the set-up reads.
-std::uint64_t model_fingerprint(const anim::Model& model);
+// The asset in `bytes` (read only; not referenced afterwards). Refuses, with a message starting
+// with `name` and naming the element (e.g. "hero.bake: model: meshes[0].primitives[1]: ...",
+// "hero.bake: primitive 2: vertex 17: invalid embedding or weight"), a file that is truncated,
+// corrupt, of another version or kind, or whose parts disagree: the model must pass
+// anim::Model::validate, every index and count must fit the model and lattice, every embedding
+// must map to its vertex, and the refinement mesh must be one its build could have made.
+// Allocates the asset (about the size of the bytes); no threads.
+Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::string_view name);
+// load_bake of a file's bytes; `path` names it in messages. I/O errors are io_error.
+Result<CharacterAsset> load_bake_file(const std::filesystem::path& path);
 
-// What a bake holds, read without its model (latticeskin-bake --info).
-struct BakeSummary {
-    std::uint64_t model_fingerprint = 0;
-    CharacterOptions options;
-    bool lattice_given = false;  // built with a lattice file rather than a fitted box
-    struct SkinLatticeSummary {
-        std::uint32_t skin = 0;
-        lattice::LatticeDims dims;
-        std::uint32_t bones_per_point = 0;
-        double diagonal = 0.0;
-    };
-    struct PrimitiveSummary {
-        std::uint32_t mesh = 0;
-        std::uint32_t primitive = 0;
-        std::uint32_t vertices = 0;
-        std::uint32_t on_lattice = 0;  // direct weight 0
-        std::uint32_t blended = 0;     // between 0 and 1
-        std::uint32_t direct = 0;      // direct weight 1
-    };
-    std::vector<SkinLatticeSummary> skin_lattices;
-    std::vector<PrimitiveSummary> primitives;
-};
-Result<BakeSummary> describe_bake(std::span<const std::uint8_t> bytes, std::string_view name);
-
-// Loads a bake for `model`. Refuses, with a message starting with `name`, a corrupt or
-// truncated file, one whose data does not fit the model (indices, counts), and a stale one
-// (made from another model).
-Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::string_view name,
-                                 std::shared_ptr<const anim::Model> model);
-Result<CharacterAsset> load_bake_file(const std::filesystem::path& path,
-                                      std::shared_ptr<const anim::Model> model);
+// Whether the file at `path` starts with a bake's magic: what programs that take "a glTF, GLB
+// or bake file" use to tell them apart. False when it cannot be read.
+bool is_bake_file(const std::filesystem::path& path);
 
 }  // namespace latticeskin::character

@@ -7,11 +7,16 @@
 // with one set of messages, each starting with the file's name.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <span>
+#include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "latticeskin/common/status.h"
@@ -30,6 +35,12 @@ public:
     void bytes(std::span<const std::uint8_t> data) {
         bytes_.insert(bytes_.end(), data.begin(), data.end());
     }
+    // Little-endian 1-, 2-, 4- or 8-byte scalars (integers or floats), back to back: one copy on a
+    // little-endian machine.
+    template <class T>
+    void scalars(std::span<const T> values);
+    // u32 byte count, then the bytes.
+    void string(std::string_view text);
     const std::vector<std::uint8_t>& data() const { return bytes_; }
     std::vector<std::uint8_t> take() { return std::move(bytes_); }
 
@@ -47,6 +58,12 @@ public:
     std::uint64_t u64();
     float f32();
     double f64();
+    // Fills `out` with little-endian scalars (as ByteWriter::scalars wrote them); zeros and
+    // overrun() when fewer bytes remain.
+    template <class T>
+    void scalars(std::span<T> out);
+    // A string as ByteWriter::string wrote it; empty and overrun() when its bytes are missing.
+    std::string string();
     std::size_t remaining() const { return overrun_ ? 0 : bytes_.size() - at_; }
     bool overrun() const { return overrun_; }
 
@@ -56,6 +73,45 @@ private:
     std::size_t at_ = 0;
     bool overrun_ = false;
 };
+
+template <class T>
+void ByteWriter::scalars(std::span<const T> values) {
+    static_assert(std::is_arithmetic_v<T> &&
+                  (sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8));
+    const std::size_t at = bytes_.size();
+    bytes_.resize(at + values.size_bytes());
+    if constexpr (std::endian::native == std::endian::little) {
+        if (!values.empty()) std::memcpy(bytes_.data() + at, values.data(), values.size_bytes());
+    } else {
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            std::array<std::uint8_t, sizeof(T)> b;
+            std::memcpy(b.data(), &values[i], sizeof(T));
+            for (std::size_t k = 0; k < sizeof(T); ++k)
+                bytes_[at + i * sizeof(T) + k] = b[sizeof(T) - 1 - k];
+        }
+    }
+}
+
+template <class T>
+void ByteReader::scalars(std::span<T> out) {
+    static_assert(std::is_arithmetic_v<T> &&
+                  (sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8));
+    if (!take(out.size_bytes())) {
+        std::fill(out.begin(), out.end(), T(0));
+        return;
+    }
+    if constexpr (std::endian::native == std::endian::little) {
+        if (!out.empty()) std::memcpy(out.data(), bytes_.data() + at_, out.size_bytes());
+    } else {
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            std::array<std::uint8_t, sizeof(T)> b;
+            for (std::size_t k = 0; k < sizeof(T); ++k)
+                b[k] = bytes_[at_ + i * sizeof(T) + sizeof(T) - 1 - k];
+            std::memcpy(&out[i], b.data(), sizeof(T));
+        }
+    }
+    at_ += out.size_bytes();
+}
 
 using FileMagic = std::array<char, 8>;
 inline constexpr std::size_t file_header_size = 32;

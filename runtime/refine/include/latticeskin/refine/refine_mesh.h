@@ -1,5 +1,6 @@
 // The shared, immutable side of adaptive refinement (paper §5): a triangle mesh embedded in a
-// lattice, with what every instance needs and nobody changes, built once offline:
+// lattice, with what every instance needs and nobody changes, built once offline
+// (latticeskin/offline/refine_mesh_builder.h) or loaded with a bake:
 //  - welded topology: corners with equal rest positions are one vertex for adjacency, while
 //    normals, UVs and embeddings stay per corner (a UV or normal seam keeps both sides' values;
 //    welded corners get one common embedding, so their deformed positions are bitwise equal);
@@ -15,7 +16,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <string_view>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -31,12 +31,13 @@ namespace latticeskin::refine {
 // 32-bit links with room for its sentinels.
 inline constexpr std::size_t max_refine_elements = std::size_t(1) << 28;
 
+// A mesh's corners and triangles, what a RefineMesh is built from. Views: the caller owns them.
 struct RefineMeshInput {
     std::span<const glm::vec3> positions;  // per corner, rest, lattice coordinates
     std::span<const glm::vec3> normals;    // per corner
     std::span<const glm::vec2> uvs;        // per corner, or empty (zero UVs)
-    std::span<const lattice::Embedding>
-        embeddings;                          // per corner, or empty: embedded with embed_points
+    // Per corner, or empty: the build embeds the corners (lattice::embed_points).
+    std::span<const lattice::Embedding> embeddings;
     std::span<const std::uint32_t> indices;  // three per triangle
     // Per triangle, or empty (all may be refined). 0 marks a triangle that is never refined
     // (the hook for vertices the skeletal layer skins directly: mark every triangle touching
@@ -85,14 +86,12 @@ struct RefineMeshStats {
     std::array<std::uint32_t, 5> roots_by_state{};  // indexed by RootState
 };
 
+namespace detail {
+struct RefineMeshAccess;
+}
+
 class RefineMesh {
 public:
-    // Validates the input (sizes, finite values, indices in range, embeddings that map to their
-    // positions), embeds the corners if no embeddings are given, welds, builds the adjacency and
-    // embeds every triangle's rest centroid. `name` starts every error message.
-    static Result<RefineMesh> create(const lattice::Lattice& lattice, const RefineMeshInput& input,
-                                     std::string_view name = "mesh");
-
     const lattice::Lattice& lattice() const { return *lattice_; }
     std::uint32_t triangle_count() const { return static_cast<std::uint32_t>(roots_.size()); }
     std::uint32_t corner_count() const { return static_cast<std::uint32_t>(corners_.size()); }
@@ -115,6 +114,7 @@ public:
     const RefineMeshStats& stats() const { return stats_; }
 
 private:
+    friend struct detail::RefineMeshAccess;
     RefineMesh() = default;
 
     const lattice::Lattice* lattice_ = nullptr;

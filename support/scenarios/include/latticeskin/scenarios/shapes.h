@@ -23,7 +23,7 @@ struct TriangleMesh {
 
     std::uint32_t triangle_count() const { return static_cast<std::uint32_t>(indices.size() / 3); }
     lattice::Aabb bounds() const;
-    // The mesh as RefineMesh input (the corners are embedded by RefineMesh::create).
+    // The mesh as RefineMesh input (the corners are embedded by offline::build_refine_mesh).
     refine::RefineMeshInput input() const;
     void append(const TriangleMesh& other);
 };
