@@ -24,7 +24,7 @@ using namespace latticeskin;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: latticeskin-turntable [MODEL.gltf|.glb] [--anim NAME|INDEX] [--frames N (36)]\n"
+    "usage: latticeskin-turntable [MODEL.gltf|.glb|.bake] [--anim NAME|INDEX] [--frames N (36)]\n"
     "                             [--size WxH (512x512)] [--out DIR (out/turntable)]\n"
     "                             [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
     "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle]\n"

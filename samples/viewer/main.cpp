@@ -26,7 +26,7 @@ using namespace latticeskin;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: latticeskin-viewer [MODEL.gltf|.glb] [--anim NAME|INDEX]\n"
+    "usage: latticeskin-viewer [MODEL.gltf|.glb|.bake] [--anim NAME|INDEX]\n"
     "                          [--controller rbf-bend|jiggle] [--size WxH (960x720)]\n"
     "                          [--ffd-path uniform|texture|buffer]\n"
     "                          [--frames N --screenshot FILE]\n"

@@ -16,6 +16,10 @@
 #define STB_IMAGE_STATIC
 #include <stb_image.h>
 
+#include <latticeskin/offline/bake_writer.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/procedural/creature.h>
+
 #include "test_support.h"
 
 namespace {
@@ -130,6 +134,47 @@ TEST_CASE("the turntable renders Table 1's cube and bookcase bent by the RBF con
 TEST_CASE("the turntable plays the walker with a mass-spring jiggle on its skeleton") {
     const std::string output = check_turntable("--controller jiggle", 3, 2);
     CHECK(output.find("skeleton + mass-spring jiggle") != std::string::npos);
+}
+
+TEST_CASE("the turntable plays a bake without its model, frame for frame as the model itself") {
+    const fs::path folder =
+        fs::temp_directory_path() / ("latticeskin-turntable-" + std::to_string(getpid()) + "-bake");
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    // The default asset's bake: the walker with default options, as the turntable builds it.
+    latticeskin::Result<latticeskin::anim::Model> walker =
+        latticeskin::procedural::build_creature(latticeskin::procedural::walker());
+    REQUIRE(walker.ok());
+    latticeskin::Result<latticeskin::character::CharacterAsset> asset =
+        latticeskin::offline::build_character(
+            std::make_shared<const latticeskin::anim::Model>(std::move(walker).value()));
+    REQUIRE(asset.ok());
+    const fs::path bake = folder / "walker.bake";
+    REQUIRE(latticeskin::offline::save_bake_file(*asset, bake).ok());
+
+    std::string from_model, from_bake;
+    const std::string common = " --frames 3 --size 64x48 --backend osmesa --out ";
+    REQUIRE(run_turntable(common + (folder / "model").string(), from_model) == 0);
+    INFO(from_bake);
+    REQUIRE(run_turntable(bake.string() + common + (folder / "bake").string(), from_bake) == 0);
+    CHECK(from_bake.find("scene: walker.bake") != std::string::npos);
+    CHECK(from_bake.find("animation: walk") != std::string::npos);
+    const auto bytes = [](const fs::path& path) {
+        std::string content;
+        if (FILE* file = std::fopen(path.c_str(), "rb")) {
+            char buffer[4096];
+            for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, file)) > 0;)
+                content.append(buffer, n);
+            std::fclose(file);
+        }
+        return content;
+    };
+    for (const char* frame : {"frame-0000.png", "frame-0001.png", "frame-0002.png"}) {
+        const std::string a = bytes(folder / "model" / frame), b = bytes(folder / "bake" / frame);
+        CHECK(!a.empty());
+        CHECK(a == b);
+    }
+    fs::remove_all(folder);
 }
 
 TEST_CASE("the turntable refuses bad arguments and models clearly") {

@@ -13,9 +13,11 @@ latticeskin_test(gltf
         test_writer.cpp
         test_shared_models.cpp
         test_inspect.cpp
-    LIBS latticeskin_test_gltf)
-target_compile_definitions(test-gltf PRIVATE LATTICESKIN_INSPECT="$<TARGET_FILE:latticeskin-inspect>")
-add_dependencies(test-gltf latticeskin-inspect)
+    LIBS latticeskin_test_gltf latticeskin::character)
+target_compile_definitions(test-gltf PRIVATE
+    LATTICESKIN_INSPECT="$<TARGET_FILE:latticeskin-inspect>"
+    LATTICESKIN_BAKE="$<TARGET_FILE:latticeskin-bake>")
+add_dependencies(test-gltf latticeskin-inspect latticeskin-bake)
 
 # The shared sample models against the independent reference outputs (three.js).
 latticeskin_test(gltf_conformance

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <latticeskin/character/bake.h>
 #include <latticeskin/gltf/writer.h>
 
 #include "models.h"
@@ -22,10 +23,11 @@ struct Run {
     std::string err;
 };
 
-Run run_inspect(const std::string& arguments, const test::TemporaryFolder& folder) {
+Run run_tool(const char* program, const std::string& arguments,
+             const test::TemporaryFolder& folder) {
     const std::filesystem::path err_file = folder.path / "stderr.txt";
-    const std::string command = std::string("'") + LATTICESKIN_INSPECT + "' " + arguments + " 2>'" +
-                                err_file.string() + "'";
+    const std::string command =
+        std::string("'") + program + "' " + arguments + " 2>'" + err_file.string() + "'";
     Run run;
     FILE* pipe = popen(command.c_str(), "r");
     REQUIRE(pipe != nullptr);
@@ -38,6 +40,10 @@ Run run_inspect(const std::string& arguments, const test::TemporaryFolder& folde
     std::ifstream err(err_file);
     run.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
     return run;
+}
+
+Run run_inspect(const std::string& arguments, const test::TemporaryFolder& folder) {
+    return run_tool(LATTICESKIN_INSPECT, arguments, folder);
 }
 
 }  // namespace
@@ -133,4 +139,57 @@ TEST_CASE("latticeskin-inspect refuses bad input with one line and status 1") {
     CHECK(missing_lattice.status == 1);
     CHECK(missing_lattice.err.starts_with("latticeskin-inspect: nowhere.lat: cannot read: "));
     CHECK(run_inspect("'" + arm + "' --times 1,x", folder).status == 2);
+}
+
+TEST_CASE("latticeskin-bake takes every asset option, and inspect reads its bake like the model") {
+    test::TemporaryFolder folder;
+    const std::string arm = (folder.path / "arm.glb").string();
+    const std::string bake = (folder.path / "arm.bake").string();
+    REQUIRE(gltf::write_model_file(test::bending_arm(), arm).ok());
+    // Every CharacterOptions field away from its default.
+    const std::string options =
+        " --cell-size 0.3 --max-control-points 2000 --margin 0.05 --bones 2 --smoothness 0.02 "
+        "--rigid-prior 0.03 --direct-threshold 0.05 --samples-per-clip 10 --no-refinement "
+        "--refine-threshold 0.004 --refine-hysteresis 0.25 --refine-depth 3 --refine-budget 100 "
+        "--refine-budget-factor 2 --refine-boundary resubdivide --refine-exact";
+    const Run baked =
+        run_tool(LATTICESKIN_BAKE, "'" + arm + "'" + options + " -o '" + bake + "'", folder);
+    REQUIRE_MESSAGE(baked.status == 0, baked.err);
+    Result<character::CharacterAsset> asset = character::load_bake_file(bake);
+    REQUIRE_MESSAGE(asset.ok(), asset.status().message());
+    const character::CharacterOptions& o = asset->options();
+    CHECK_FALSE(o.lattice.resolution.has_value());
+    CHECK(o.lattice.cell_size == 0.3);
+    CHECK(o.lattice.max_control_points == 2000);
+    CHECK(o.lattice.margin == 0.05);
+    CHECK(o.skeletal.bones_per_point == 2);
+    CHECK(o.skeletal.smoothness == 0.02);
+    CHECK(o.skeletal.rigid_prior == 0.03);
+    CHECK(o.direct_threshold == 0.05);
+    CHECK(o.samples_per_clip == 10);
+    CHECK_FALSE(o.refinement);
+    CHECK(o.refine.threshold == 0.004);
+    CHECK(o.refine.hysteresis == 0.25);
+    CHECK(o.refine.max_depth == 3);
+    CHECK(o.refine.triangle_budget == 100);
+    CHECK(o.refine_budget_factor == 2.0);
+    CHECK(o.refine.boundary == refine::BoundaryPolicy::resubdivide);
+    CHECK_FALSE(o.refine.use_bounds);
+    CHECK(asset->model().clips[0].name == "bend");  // the model travels with it
+
+    // The bake's lattice path is the one inspect builds from the model with the same options.
+    const std::string request = " --anim bend --times 0.5,1 --mode lattice";
+    const Run from_model = run_inspect("'" + arm + "'" + request + options, folder);
+    const Run from_bake = run_inspect("'" + bake + "'" + request, folder);
+    REQUIRE_MESSAGE(from_model.status == 0, from_model.err);
+    REQUIRE_MESSAGE(from_bake.status == 0, from_bake.err);
+    CHECK(nlohmann::json::parse(from_bake.out)["times"] ==
+          nlohmann::json::parse(from_model.out)["times"]);
+    const Run summary = run_inspect("'" + bake + "'", folder);
+    CHECK(summary.status == 0);
+    CHECK(summary.out.find("animation 0 \"bend\"") != std::string::npos);
+    // A bake brings its own character: asset options with it are a usage error.
+    CHECK(run_inspect("'" + bake + "' --bones 3", folder).status == 2);
+    CHECK(run_tool(LATTICESKIN_BAKE, "'" + arm + "' --refine-boundary sideways -o x", folder)
+              .status == 2);
 }

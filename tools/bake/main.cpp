@@ -1,10 +1,11 @@
-// latticeskin-bake MODEL [lattice options] -o FILE     computes the offline part of a character
+// latticeskin-bake MODEL [asset options] -o FILE       computes the offline part of a character
 // latticeskin-bake --info FILE                        describes a bake
 //
 // The bake holds the model and everything offline::build_character computes (lattices, LTTs,
 // embeddings, control-point coefficients, the per-vertex choice, refinement meshes), so a
-// runtime loads it (character::load_bake) without the glTF and without recomputing. Exit status 0,
-// 1 with a one-line error for a file it refuses, 2 for a bad command line.
+// runtime loads it (character::load_bake) without the glTF and without recomputing. The asset
+// options (every CharacterOptions field) are listed in tools/common/lattice_arguments.h. Exit
+// status 0, 1 with a one-line error for a file it refuses, 2 for a bad command line.
 #include <algorithm>
 #include <cstdio>
 #include <memory>

@@ -40,11 +40,13 @@ const char* deformer_modes() {
     return "lbs|lattice";
 }
 
-Result<std::unique_ptr<Deformer>> make_deformer(std::string_view mode,
-                                                std::shared_ptr<const anim::Model> model,
-                                                const tools::LatticeArguments& lattice) {
+Result<std::unique_ptr<Deformer>> make_deformer(
+    std::string_view mode, std::shared_ptr<const anim::Model> model,
+    const tools::LatticeArguments& lattice,
+    std::shared_ptr<const character::CharacterAsset> baked) {
     if (mode == "lbs") return std::unique_ptr<Deformer>(std::make_unique<LinearBlendSkinning>());
     if (mode == "lattice") {
+        if (baked) return std::unique_ptr<Deformer>(std::make_unique<SkeletalLattice>(baked));
         Result<character::CharacterAsset> asset = tools::build_character(model, lattice);
         if (!asset) return asset.status();
         return std::unique_ptr<Deformer>(std::make_unique<SkeletalLattice>(

@@ -27,9 +27,11 @@ public:
 // The modes --mode accepts, for the usage line.
 const char* deformer_modes();
 
-// The deformer for `mode` ("lbs" or "lattice"), prepared for `model`.
-Result<std::unique_ptr<Deformer>> make_deformer(std::string_view mode,
-                                                std::shared_ptr<const anim::Model> model,
-                                                const tools::LatticeArguments& lattice);
+// The deformer for `mode` ("lbs" or "lattice"), prepared for `model`: "lattice" uses `baked`
+// when given (a bake's asset, whose model is `model`), else builds the asset `lattice` asks for.
+Result<std::unique_ptr<Deformer>> make_deformer(
+    std::string_view mode, std::shared_ptr<const anim::Model> model,
+    const tools::LatticeArguments& lattice,
+    std::shared_ptr<const character::CharacterAsset> baked = nullptr);
 
 }  // namespace latticeskin::inspect

@@ -1,6 +1,8 @@
 // latticeskin-inspect MODEL [--anim NAME|INDEX] [--times t1,t2,...] [--mode lbs|lattice]
 //                     [lattice options, see tools/common/lattice_arguments.h] [--json]
 //
+// MODEL is a glTF or GLB file, or a bake (latticeskin-bake), whose model and character are
+// used as they are (no asset options then).
 // Without --times: a summary of the model (as JSON with --json). With --times: JSON on stdout
 // with the world-space deformed positions of every mesh primitive and the world matrices of
 // every joint and node at those times, in the format of ../shared/assets/reference/, so that
@@ -18,6 +20,7 @@
 
 #include "deformer.h"
 #include "dump.h"
+#include "latticeskin/character/bake.h"
 #include "latticeskin/gltf/import.h"
 #include "summary.h"
 
@@ -41,10 +44,11 @@ int fail(const std::string& message) {
 }
 
 int usage(const std::string& message) {
-    std::fprintf(stderr,
-                 "latticeskin-inspect: %s (usage: latticeskin-inspect MODEL [--anim NAME|INDEX] "
-                 "[--times t1,t2,...] [--mode %s] %s [--json])\n",
-                 message.c_str(), inspect::deformer_modes(), tools::lattice_usage);
+    std::fprintf(
+        stderr,
+        "latticeskin-inspect: %s (usage: latticeskin-inspect MODEL|BAKE [--anim NAME|INDEX] "
+        "[--times t1,t2,...] [--mode %s] %s [--json])\n",
+        message.c_str(), inspect::deformer_modes(), tools::lattice_usage);
     return 2;
 }
 
@@ -122,11 +126,23 @@ int main(int argc, char** argv) {
 
     try {
         std::vector<std::string> warnings;
-        gltf::ImportOptions options;
-        options.log = LogSink{collect_warning, &warnings};
-        Result<anim::Model> imported = gltf::import_file(arguments.model, options);
-        if (!imported) return fail(imported.status().message());
-        const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
+        std::shared_ptr<const anim::Model> model;
+        std::shared_ptr<const character::CharacterAsset> baked;  // MODEL is a bake
+        if (character::is_bake_file(arguments.model)) {
+            if (arguments.lattice.given) {
+                return usage("a bake holds its own character: no asset options with it");
+            }
+            Result<character::CharacterAsset> loaded = character::load_bake_file(arguments.model);
+            if (!loaded) return fail(loaded.status().message());
+            baked = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
+            model = baked->shared_model();
+        } else {
+            gltf::ImportOptions options;
+            options.log = LogSink{collect_warning, &warnings};
+            Result<anim::Model> imported = gltf::import_file(arguments.model, options);
+            if (!imported) return fail(imported.status().message());
+            model = std::make_shared<const anim::Model>(std::move(imported).value());
+        }
 
         std::int32_t clip = -1;
         if (!arguments.anim.empty()) {
@@ -135,7 +151,7 @@ int main(int argc, char** argv) {
             clip = *found;
         }
         Result<std::unique_ptr<inspect::Deformer>> deformer =
-            inspect::make_deformer(arguments.mode, model, arguments.lattice);
+            inspect::make_deformer(arguments.mode, model, arguments.lattice, baked);
         if (!deformer) return fail(deformer.status().message());
 
         if (!arguments.has_times) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "latticeskin/character/bake.h"
 #include "latticeskin/character/character.h"
 #include "latticeskin/demo/character_scene.h"
 #include "latticeskin/gltf/import.h"
@@ -54,33 +55,47 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
         return create_bend_scene(renderer);
     }
     std::string name;
-    Result<anim::Model> model = Status(StatusCode::invalid_argument, "no model");
-    if (options.model) {
-        gltf::ImportOptions import;
-        import.log = options.log;
-        model = gltf::import_file(*options.model, import);
-        name = options.model->filename().string();
-    } else {
-        model = procedural::build_creature(procedural::walker());
-        name = "walker (the built-in default asset)";
-        if (model) LATTICESKIN_RETURN_IF_ERROR(model->validate());
-    }
-    if (!model) return model.status();
+    std::shared_ptr<const character::CharacterAsset> asset;
     std::uint32_t clip = 0;
-    if (options.animation) {
-        Result<std::uint32_t> found = find_animation(*model, *options.animation);
-        if (!found) return found.status();
-        clip = *found;
+    if (options.model && character::is_bake_file(*options.model)) {
+        // A bake holds the model and its set-up: nothing to import or build.
+        Result<character::CharacterAsset> loaded = character::load_bake_file(*options.model);
+        if (!loaded) return loaded.status();
+        asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
+        name = options.model->filename().string();
+        if (options.animation) {
+            Result<std::uint32_t> found = find_animation(asset->model(), *options.animation);
+            if (!found) return found.status();
+            clip = *found;
+        }
+    } else {
+        Result<anim::Model> model = Status(StatusCode::invalid_argument, "no model");
+        if (options.model) {
+            gltf::ImportOptions import;
+            import.log = options.log;
+            model = gltf::import_file(*options.model, import);
+            name = options.model->filename().string();
+        } else {
+            model = procedural::build_creature(procedural::walker());
+            name = "walker (the built-in default asset)";
+            if (model) LATTICESKIN_RETURN_IF_ERROR(model->validate());
+        }
+        if (!model) return model.status();
+        if (options.animation) {
+            Result<std::uint32_t> found = find_animation(*model, *options.animation);
+            if (!found) return found.status();
+            clip = *found;
+        }
+        Result<character::CharacterAsset> built = offline::build_character(
+            std::make_shared<const anim::Model>(std::move(model).value()), {}, options.log);
+        if (!built) {
+            Status status = built.status();
+            return status.with_context(name + ": character set-up: ");
+        }
+        asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
     }
-    Result<character::CharacterAsset> asset = offline::build_character(
-        std::make_shared<const anim::Model>(std::move(model).value()), {}, options.log);
-    if (!asset) {
-        Status status = asset.status();
-        return status.with_context(name + ": character set-up: ");
-    }
-    Result<std::unique_ptr<CharacterScene>> scene = CharacterScene::create(
-        renderer, std::make_shared<const character::CharacterAsset>(std::move(asset).value()), name,
-        options.log);
+    Result<std::unique_ptr<CharacterScene>> scene =
+        CharacterScene::create(renderer, std::move(asset), name, options.log);
     if (!scene) return scene.status();
     if (options.controller == SceneController::jiggle)
         LATTICESKIN_RETURN_IF_ERROR((*scene)->add_jiggle());

@@ -1,5 +1,5 @@
 // What the turntable and the viewer animate and draw, on the GPU path: a character (a glTF
-// model, or the embedded default asset) through the character layer, optionally with a
+// model, a bake, or the embedded default asset) through the character layer, optionally with a
 // mass-spring jiggle on its skeleton, or the RBF bend of the refinement experiment's Table 1.
 // A scene owns GL objects: create, update and destroy it with its context current, before the
 // Renderer.
@@ -79,14 +79,16 @@ const char* to_string(SceneController controller);
 std::optional<SceneController> parse_controller(std::string_view name);  // "rbf-bend", "jiggle"
 
 struct SceneOptions {
-    std::optional<std::filesystem::path> model;  // none: the embedded default asset (walker)
-    std::optional<std::string> animation;        // a clip's name or index; none: the first
+    // A glTF or GLB file, or a bake (character/bake.h; told apart by its magic); none: the
+    // embedded default asset (walker).
+    std::optional<std::filesystem::path> model;
+    std::optional<std::string> animation;  // a clip's name or index; none: the first
     SceneController controller = SceneController::skeleton;
     LogSink log;  // importer and set-up warnings
 };
 
-// Imports (or builds) the model, sets up its character and GPU buffers and selects the
-// animation; errors carry the importer's or set-up's message.
+// Imports (or builds) the model and sets up its character, or loads the bake, then its GPU
+// buffers, and selects the animation; errors carry the importer's, set-up's or loader's message.
 Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneOptions& options);
 
 // The RBF bend scene alone (what create_scene gives for SceneController::rbf_bend).
