@@ -56,8 +56,11 @@ if(LATTICESKIN_BUILD_GL)
     add_subdirectory(gl)
 endif()
 
-# The installed package must work for another CMake project (tests/consumer).
-add_test(NAME "consumer: find_package(latticeskin) from an installed tree"
+# The installed package must work for another CMake project (tests/consumer), which plays a
+# bake with the runtime alone. consumer-strip writes the glTF that latticeskin-bake bakes for it.
+latticeskin_program(consumer-strip SOURCES consumer/write_strip.cpp LIBS latticeskin::gltf)
+set(consumer_test "consumer: find_package(latticeskin) from an installed tree plays a bake")
+add_test(NAME ${consumer_test}
     COMMAND ${CMAKE_COMMAND}
         -DBUILD_DIR=${PROJECT_BINARY_DIR}
         -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
@@ -65,6 +68,7 @@ add_test(NAME "consumer: find_package(latticeskin) from an installed tree"
         -DGENERATOR=${CMAKE_GENERATOR}
         -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
         -DSANITIZE=${LATTICESKIN_SANITIZE}
+        -DSTRIP_WRITER=$<TARGET_FILE:consumer-strip>
+        -DBAKE_TOOL=$<TARGET_FILE:latticeskin-bake>
         -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-set_tests_properties("consumer: find_package(latticeskin) from an installed tree"
-    PROPERTIES LABELS consumer RUN_SERIAL TRUE)
+set_tests_properties(${consumer_test} PROPERTIES LABELS consumer RUN_SERIAL TRUE)

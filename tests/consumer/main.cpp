@@ -1,82 +1,71 @@
-// Uses the installed latticeskin::core the way an embedding engine would, built with
-// -fno-exceptions: a two-joint model made in code becomes a character (lattice fitted, vertices
-// embedded, control points skinned by the joints), one instance is posed, and its lattice path
-// follows the closed form.
+// Plays a bake with the installed latticeskin::core alone, the way an embedding engine would:
+// no glTF, no JSON parser, no Eigen in the link line (run.cmake checks it), built with
+// -fno-exceptions. The bake is made by the build (consumer-strip writes a glTF, latticeskin-bake
+// bakes it); what it holds is known here only by its closed form: the clip "bend" turns the
+// elbow at (0, 1, 0) a quarter turn about z in one second, carrying the strip's top vertex
+// (0.2, 2, 0) along.
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
-#include <glm/gtc/quaternion.hpp>
-
-#include <latticeskin/character/character.h>
+#include <latticeskin/character/bake.h>
 #include <latticeskin/common/version.h>
-#include <latticeskin/offline/character_builder.h>
 
 namespace {
 
 using namespace latticeskin;
 
-// A quad strip up the y axis (0..2), its lower half on joint 0, its upper half on joint 1.
-anim::Model strip() {
-    anim::Model model;
-    model.skeleton.add_joint("root", -1, anim::Transform{});
-    anim::Transform elbow;
-    elbow.translation = {0.0f, 1.0f, 0.0f};
-    model.skeleton.add_joint("elbow", 0, elbow);
-    anim::Primitive primitive;
-    primitive.influences.per_vertex = 1;
-    for (int row = 0; row <= 8; ++row) {
-        for (const float x : {-0.2f, 0.2f}) {
-            const float y = 0.25f * float(row);
-            primitive.positions.push_back({x, y, 0.0f});
-            primitive.normals.push_back({0.0f, 0.0f, 1.0f});
-            primitive.influences.joints.push_back(y < 1.0f ? 0 : 1);
-            primitive.influences.weights.push_back(1.0f);
-        }
-        if (row > 0) {
-            const auto a = std::uint32_t(2 * row - 2);
-            primitive.indices.insert(primitive.indices.end(), {a, a + 1, a + 3, a, a + 3, a + 2});
-        }
-    }
-    primitive.bounds_min = {-0.2f, 0.0f, 0.0f};
-    primitive.bounds_max = {0.2f, 2.0f, 0.0f};
-    model.meshes.push_back({"strip", {primitive}, {}});
-    anim::Skin skin;
-    skin.joints = {0, 1};
-    skin.inverse_bind_matrices = {glm::mat4(1.0f), glm::mat4(1.0f)};
-    skin.inverse_bind_matrices[1][3][1] = -1.0f;  // the elbow's bind pose is one unit up
-    model.skins.push_back(skin);
-    model.add_mesh_instance(model.skeleton.add_joint("mesh", -1, anim::Transform{}), 0, 0);
-    return model;
+int fail(const std::string& what) {
+    std::fprintf(stderr, "consumer: %s\n", what.c_str());
+    return 1;
 }
 
-int fail(const char* what) {
-    std::fprintf(stderr, "consumer: %s\n", what);
-    return 1;
+glm::vec3 top_vertex_at(float t) {
+    const float angle = 1.5707963f * std::fmin(t, 1.0f);
+    const glm::vec3 arm(0.2f, 1.0f, 0.0f);  // top vertex from the elbow, at rest
+    return glm::vec3(0.0f, 1.0f, 0.0f) +
+           glm::vec3(arm.x * std::cos(angle) - arm.y * std::sin(angle),
+                     arm.x * std::sin(angle) + arm.y * std::cos(angle), 0.0f);
 }
 
 }  // namespace
 
-int main() {
-    anim::Model model = strip();
-    if (!model.validate().ok()) return fail("the model does not validate");
-    Result<character::CharacterAsset> built =
-        offline::build_character(std::make_shared<const anim::Model>(std::move(model)));
-    if (!built) return fail(built.status().message().c_str());
-    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+int main(int argc, char** argv) {
+    if (argc != 2) return fail("usage: consumer STRIP.bake");
+    Result<character::CharacterAsset> loaded = character::load_bake_file(argv[1]);
+    if (!loaded) return fail(loaded.status().message());
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
+    const std::optional<std::uint32_t> bend = asset->model().find_clip("bend");
+    if (!bend || asset->primitives().empty()) return fail("the bake has no bend or no lattice");
     character::CharacterInstance instance(asset);
+    if (!instance.animation().animator().play(*bend, anim::WrapMode::clamp).ok()) {
+        return fail("the clip does not play");
+    }
 
-    // Bend the elbow a quarter turn about z: the top vertex (0.2, 2, 0) goes to (-1, 1.2, 0).
-    instance.animation().pose().locals[1].rotation =
-        glm::angleAxis(1.5707963f, glm::vec3(0.0f, 0.0f, 1.0f));
-    instance.animation().update_matrices();
-    if (!instance.update_from_matrices().ok()) return fail("the controller stack failed");
-    std::vector<glm::vec3> positions(18);
-    if (!instance.deform(0, 0, positions).ok()) return fail("deform failed");
-    const float miss = glm::length(positions[17] - glm::vec3(-1.0f, 1.2f, 0.0f));
-    if (!(miss < 0.02f)) return fail("the lattice path does not follow the bend");
-    std::printf("consumer: latticeskin %s, %zu control points, top vertex within %.4f\n",
-                LATTICESKIN_VERSION_STRING, asset->skin_lattices()[0].lattice.dims().point_count(),
-                double(miss));
+    // One second at 60 frames per second, checked against the closed form half way and at the
+    // end; every deformed vertex inside the instance's bounds throughout.
+    std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
+    float worst = 0.0f;
+    for (int frame = 1; frame <= 60; ++frame) {
+        if (!instance.update(1.0f / 60.0f).ok()) return fail("update failed");
+        if (!instance.deform(0, 0, positions).ok()) return fail("deform failed");
+        const lattice::AabbF bounds = instance.bounds();
+        for (const glm::vec3& p : positions) {
+            if (!bounds.contains(p)) return fail("a vertex lies outside the instance's bounds");
+        }
+        if (frame == 30 || frame == 60) {
+            const float t = float(frame) / 60.0f;
+            worst = std::fmax(worst, glm::length(positions.back() - top_vertex_at(t)));
+        }
+    }
+    if (!(worst < 0.02f)) return fail("the lattice path does not follow the bend");
+    std::printf(
+        "consumer: latticeskin %s played %s without its model: %zu control points, top "
+        "vertex within %.2g of the closed form\n",
+        LATTICESKIN_VERSION_STRING, argv[1], asset->skin_lattices()[0].lattice.dims().point_count(),
+        double(worst));
     return 0;
 }
