@@ -269,12 +269,14 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         out.mesh = lp.mesh;
         out.primitive = lp.primitive;
         out.skin_lattice = lp.skin_lattice;
-        const double full = options.direct_threshold * skin_lattice.diagonal;
+        // (error - half) / half, written so that a threshold too large for a double (half
+        // infinite) puts every vertex on the lattice instead of giving NaN weights.
+        const double half = 0.5 * options.direct_threshold * skin_lattice.diagonal;
         out.direct_weight.resize(n);
         for (std::uint32_t v = 0; v < n; ++v) {
             const bool forced = !lp.embeddings[v].inside() || has_morph_delta(primitive, v);
             out.direct_weight[v] =
-                forced ? 1.0f : float(std::clamp((error[v] - 0.5 * full) / (0.5 * full), 0.0, 1.0));
+                forced ? 1.0f : float(std::clamp(error[v] / half - 1.0, 0.0, 1.0));
         }
         out.embeddings = std::move(lp.embeddings);
         out.normals = CharacterAssetAccess::lattice_normals(primitive);

@@ -107,12 +107,13 @@ void Deviation::add(const Deviation& other) {
 
 Result<Deviation> compare_positions(const File& file, const anim::Model& model,
                                     const PoseFunction& pose, const DeformFunction& deform,
-                                    bool skinned_only) {
+                                    bool skinned_only, const FrameFilter& frames) {
     const double diagonal = file.diagonal();
     if (!(diagonal > 0.0)) return invalid_data(format("%s: no extent", file.path.c_str()));
     Deviation deviation;
     std::vector<glm::vec3> positions;
     for (const Frame& frame : file.frames) {
+        if (frames && !frames(file, frame)) continue;
         pose(file.anim, frame.time);
         for (const MeshPositions& mesh : frame.meshes) {
             if (skinned_only && !mesh.skinned) continue;
@@ -136,7 +137,7 @@ Result<Deviation> compare_positions(const File& file, const anim::Model& model,
 }
 
 Result<Deviation> lattice_fidelity(character::CharacterInstance& character,
-                                   const std::filesystem::path& folder) {
+                                   const std::filesystem::path& folder, const FrameFilter& frames) {
     const std::vector<std::filesystem::path> files = files_in(folder);
     if (files.empty()) return invalid_argument(format("%s: no reference files", folder.c_str()));
     anim::Animator& animator = character.animation().animator();
@@ -161,7 +162,7 @@ Result<Deviation> lattice_fidelity(character::CharacterInstance& character,
         Result<File> file = load(path);
         if (!file) return file.status();
         Result<Deviation> d =
-            compare_positions(*file, character.asset().model(), pose, deform, true);
+            compare_positions(*file, character.asset().model(), pose, deform, true, frames);
         if (!d) return d.status();
         total.add(*d);
     }

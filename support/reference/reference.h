@@ -67,19 +67,22 @@ struct Deviation {
     void add(const Deviation& other);
 };
 
-// For every frame of `file`: pose(clip, time) sets the pose, then deform(mesh instance,
-// primitive, positions) fills each referenced primitive's positions; returns the deviation over
-// the primitives `include` accepts (e.g. skinned ones only).
+// For every frame of `file` that `frames` accepts (empty: all): pose(clip, time) sets the pose,
+// then deform(mesh instance, primitive, positions) fills each referenced primitive's
+// positions; returns the deviation over those primitives (skinned ones only, or all).
 using PoseFunction = std::function<void(int clip, double time)>;
 using DeformFunction = std::function<Status(std::uint32_t mesh_instance, std::uint32_t primitive,
                                             std::span<glm::vec3> positions)>;
+using FrameFilter = std::function<bool(const File& file, const Frame& frame)>;
 Result<Deviation> compare_positions(const File& file, const anim::Model& model,
                                     const PoseFunction& pose, const DeformFunction& deform,
-                                    bool skinned_only);
+                                    bool skinned_only, const FrameFilter& frames = {});
 
-// The lattice path of `character` (no refinement) against every reference file in `folder`,
-// skinned primitives only: the fidelity figures of the skeletal lattice.
+// The lattice path of `character` (no refinement) against every reference file in `folder`
+// (the frames `frames` accepts), skinned primitives only: the fidelity figures of the skeletal
+// lattice.
 Result<Deviation> lattice_fidelity(character::CharacterInstance& character,
-                                   const std::filesystem::path& folder);
+                                   const std::filesystem::path& folder,
+                                   const FrameFilter& frames = {});
 
 }  // namespace latticeskin::reference

@@ -306,6 +306,21 @@ TEST_CASE("character: the fitted lattice covers the vertices and respects the si
     CHECK(given->dims() == lattice::LatticeDims{5, 6, 7});
 }
 
+TEST_CASE("character: a direct threshold beyond any error puts every vertex on the lattice") {
+    // The coarse lattice leaves some vertices blended or direct at the default threshold.
+    character::CharacterOptions options;
+    options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
+    CHECK(walker_asset(options)->lattice_vertex_fraction() < 1.0);
+    // Even the largest double (threshold * diagonal overflows): weights 0, never NaN.
+    for (const double threshold : {1e6, std::numeric_limits<double>::max()}) {
+        options.direct_threshold = threshold;
+        const auto asset = walker_asset(options);
+        CHECK(asset->lattice_vertex_fraction() == 1.0);
+        for (const float w : asset->primitives()[0].direct_weight)
+            REQUIRE(w == 0.0f);
+    }
+}
+
 TEST_CASE("character: the refinement budget stays within what a refiner accepts") {
     character::CharacterOptions options;
     CHECK(character::refine_triangle_budget(options, 1000) == 4000);  // refine_budget_factor 4
