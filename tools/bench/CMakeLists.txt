@@ -1,6 +1,6 @@
 latticeskin_program(latticeskin-bench INSTALL
     SOURCES main.cpp bench.cpp suite_machine.cpp suite_effd.cpp suite_refine.cpp suite_anim.cpp
-        suite_control.cpp suite_skin.cpp
+        suite_control.cpp suite_skin.cpp suite_bake.cpp
     LIBS latticeskin::offline latticeskin::gltf latticeskin::procedural latticeskin_reference
         latticeskin_scenarios nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(latticeskin-bench PRIVATE

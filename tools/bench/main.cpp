@@ -21,6 +21,7 @@ void run_gpu_suite(Json& out) {
 void run_anim_suite(Json& out);
 void run_control_suite(Json& out);
 void run_skin_suite(Json& out);
+void run_bake_suite(Json& out);
 
 const std::vector<Suite>& suites() {
     static const std::vector<Suite> all = {
@@ -33,6 +34,9 @@ const std::vector<Suite>& suites() {
         {"control", "RBF update, DMFFD solve vs cached solve, mass-spring step", run_control_suite},
         {"skin", "skeletal lattice: CPU cost per frame vs CPU skinning, fidelity on shared models",
          run_skin_suite},
+        {"bake",
+         "bake size and load time vs importing and building, default asset and shared models",
+         run_bake_suite},
         {"gpu", "FFD vertex shader paths vs linear blend skinning, 100k vertices, offscreen GL",
          run_gpu_suite},
     };
