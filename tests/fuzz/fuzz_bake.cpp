@@ -3,6 +3,7 @@
 // what loaded is used: saving gives back the same bytes, and a character instance plays a frame
 // and deforms every drawn primitive, refined ones included, to finite positions. As for lattice
 // files, each input is also loaded with its checksum made right, to reach the checks behind it.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -16,11 +17,14 @@ namespace {
 
 using namespace latticeskin;
 
+bool finite(std::span<const float> values) {
+    return std::all_of(values.begin(), values.end(), [](float v) { return std::isfinite(v); });
+}
 bool finite(std::span<const glm::vec3> points) {
-    for (const glm::vec3& p : points) {
-        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return false;
-    }
-    return true;
+    return finite(std::span<const float>(&points.data()->x, 3 * points.size()));
+}
+bool finite(std::span<const glm::mat4> matrices) {
+    return finite(std::span<const float>(&matrices.data()->operator[](0).x, 16 * matrices.size()));
 }
 
 void load_and_exercise(std::span<const std::uint8_t> bytes) {
@@ -38,7 +42,18 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
     if (!model.clips.empty() && !instance.animation().animator().play(0).ok()) {
         fuzz::finding("the bake model's clip does not play");
     }
-    if (!instance.update(0.25f).ok()) fuzz::finding("a loaded bake's instance fails to update");
+    const Status updated = instance.update(0.25f);
+    // Finite values near the float range (say a rest translation of -3e38) pass every load
+    // check, as they pass the importer's, yet a pose's products overflow: the refinement then
+    // refuses the frame, naming the control point. Only a frame whose joint matrices and
+    // control points are finite must play, and deform to finite positions.
+    for (std::uint32_t s = 0; s < model.skins.size(); ++s) {
+        if (!finite(instance.animation().skinning_matrices(s))) return;
+    }
+    for (std::uint32_t sl = 0; sl < asset->skin_lattices().size(); ++sl) {
+        if (!finite(instance.control_points(sl))) return;
+    }
+    if (!updated.ok()) fuzz::finding("a loaded bake's instance fails to update");
     std::vector<glm::vec3> positions, normals;
     for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
         const anim::Mesh& mesh = model.meshes[model.mesh_instances[mi].mesh];
