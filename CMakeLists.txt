@@ -46,7 +46,7 @@ endif()
 
 include(cmake/LatticeskinTargets.cmake)
 # The components of the installed package (cmake/latticeskinConfig.cmake.in).
-set(LATTICESKIN_PACKAGE_COMPONENTS core)
+set(LATTICESKIN_PACKAGE_COMPONENTS core offline)
 if(LATTICESKIN_BUILD_GLTF)
     list(APPEND LATTICESKIN_PACKAGE_COMPONENTS gltf)
 endif()
@@ -74,6 +74,7 @@ if(LATTICESKIN_BUILD_GL)
 endif()
 
 add_subdirectory(runtime)
+add_subdirectory(offline)
 add_subdirectory(importers)
 add_subdirectory(support)
 if(LATTICESKIN_BUILD_GLTF)
@@ -87,8 +88,10 @@ if(LATTICESKIN_BUILD_TESTS)
     add_subdirectory(tests)
 endif()
 
-# The installable package: find_package(latticeskin [COMPONENTS core gltf gl]), see
-# cmake/latticeskinConfig.cmake.in.
+# The installable package: find_package(latticeskin [COMPONENTS core offline gltf gl]), see
+# cmake/latticeskinConfig.cmake.in: latticeskin::core (the GL-free runtime layers),
+# latticeskin::offline (builders and bake writing), latticeskin::gltf (importer) and
+# latticeskin::gl (renderer), plus one target per layer.
 include(CMakePackageConfigHelpers)
 latticeskin_install_components(${LATTICESKIN_PACKAGE_COMPONENTS})
 set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/latticeskin)

@@ -1,6 +1,7 @@
 # Controlling mechanisms (paper §6): the controller stack, the skeletal lattice (glTF skins
-# drive the control points), RBF, DMFFD retargeting, mass-spring, the co-rotational FEM (its
-# voxel builder in src/fem_builder.cpp).
+# drive the control points), RBF, DMFFD retargeting, mass-spring, the co-rotational FEM. Their
+# fits and factorisations are built offline (offline/; the FEM's voxel builder in
+# src/fem_builder.cpp); this layer applies them per frame.
 latticeskin_library(control GL_FREE
     SOURCES
         src/controller.cpp
@@ -10,5 +11,4 @@ latticeskin_library(control GL_FREE
         src/mass_spring.cpp
         src/rbf.cpp
         src/skeletal.cpp
-    PUBLIC_DEPS latticeskin::lattice
-    PRIVATE_DEPS $<BUILD_INTERFACE:Eigen3::Eigen>)
+    PUBLIC_DEPS latticeskin::lattice)

@@ -22,6 +22,7 @@
 #include <latticeskin/gl/renderer.h>
 #include <latticeskin/gl/shader_contract.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/offscreen/context.h>
 #include <latticeskin/procedural/creature.h>
 #include <glm/gtc/matrix_transform.hpp>
@@ -210,8 +211,8 @@ int main(int argc, char** argv) {
     Result<anim::Model> model = options.model ? gltf::import_file(*options.model)
                                               : procedural::build_creature(procedural::walker());
     if (!model) return fail(model.status().message());
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(
-        std::make_shared<const anim::Model>(std::move(model).value()));
+    Result<character::CharacterAsset> built =
+        offline::build_character(std::make_shared<const anim::Model>(std::move(model).value()));
     if (!built) return fail(built.status().message());
     character::CharacterInstance instance(
         std::make_shared<const character::CharacterAsset>(std::move(built).value()));

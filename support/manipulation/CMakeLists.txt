@@ -4,5 +4,5 @@
 add_library(latticeskin_manipulation STATIC src/surface_drag.cpp)
 target_include_directories(latticeskin_manipulation PUBLIC include)
 target_link_libraries(latticeskin_manipulation
-    PUBLIC latticeskin::character latticeskin::control latticeskin::lattice)
+    PUBLIC latticeskin::character latticeskin::control latticeskin::lattice latticeskin::offline)
 latticeskin_compile_defaults(latticeskin_manipulation)

@@ -5,5 +5,5 @@
 add_library(latticeskin_scenarios STATIC src/shapes.cpp src/bend.cpp src/table1.cpp src/twist.cpp)
 target_include_directories(latticeskin_scenarios PUBLIC include)
 target_link_libraries(latticeskin_scenarios
-    PUBLIC latticeskin::refine latticeskin::lattice PRIVATE latticeskin::control latticeskin::character)
+    PUBLIC latticeskin::offline PRIVATE latticeskin::control latticeskin::character)
 latticeskin_compile_defaults(latticeskin_scenarios)

@@ -1,13 +1,13 @@
 latticeskin_test(character
     SOURCES test_character.cpp test_character_animation.cpp test_bake.cpp test_fem_body.cpp
         test_bounds.cpp test_refinement.cpp ../refine/refine_checks.cpp
-    LIBS latticeskin::character latticeskin::gltf latticeskin::procedural latticeskin_scenarios
+    LIBS latticeskin::offline latticeskin::gltf latticeskin::procedural latticeskin_scenarios
         latticeskin_allocation_counter)
 target_include_directories(test-character PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../refine)
 
 latticeskin_test(character_conformance
     SOURCES test_fidelity.cpp
-    LIBS latticeskin::character latticeskin::gltf latticeskin_reference
+    LIBS latticeskin::offline latticeskin::gltf latticeskin_reference
     LABELS conformance)
 
 # Direct manipulation through the viewer's code (support/manipulation): it counts allocations.

@@ -13,7 +13,8 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/gltf/import.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "test_support.h"
@@ -94,8 +95,8 @@ BoundsReport check_model(std::shared_ptr<const anim::Model> model,
                          const character::CharacterOptions& options = {},
                          const lattice::Lattice* given = nullptr) {
     Result<character::CharacterAsset> built =
-        given != nullptr ? character::CharacterAsset::build_with_lattice(model, *given, options)
-                         : character::CharacterAsset::build(model, options);
+        given != nullptr ? offline::build_character_with_lattice(model, *given, options)
+                         : offline::build_character(model, options);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     character::CharacterInstance instance(
         std::make_shared<const character::CharacterAsset>(std::move(built).value()));
@@ -152,10 +153,10 @@ TEST_CASE("bounds hold the midpoints of a coarse lattice that refines, and of a 
     lattice::Aabb rest;
     for (const glm::vec3& p : model->meshes[0].primitives[0].positions)
         rest.extend(glm::dvec3(p));
-    lattice::BulgedShape shape;
+    offline::BulgedShape shape;
     shape.half_size = 1.6 * glm::max(glm::abs(rest.min), glm::abs(rest.max));
     shape.bulge = 0.3;
-    Result<lattice::Lattice> bulged = lattice::make_bulged_lattice({9, 9, 9}, shape);
+    Result<lattice::Lattice> bulged = offline::make_bulged_lattice({9, 9, 9}, shape);
     REQUIRE(bulged.ok());
     const BoundsReport curved = check_model(model, coarse, &*bulged);
     check_report(curved, "walker, bulged lattice", false);

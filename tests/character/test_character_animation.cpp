@@ -9,6 +9,7 @@
 #include <latticeskin/anim/ik.h>
 #include <latticeskin/character/character.h>
 #include <latticeskin/control/skeletal.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
@@ -53,7 +54,7 @@ std::shared_ptr<const anim::Model> arm_model() {
 
 std::shared_ptr<const character::CharacterAsset> asset_of(
     std::shared_ptr<const anim::Model> model) {
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(std::move(model));
+    Result<character::CharacterAsset> asset = offline::build_character(std::move(model));
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }

@@ -8,8 +8,9 @@
 #include <glm/geometric.hpp>
 
 #include <latticeskin/character/character.h>
-#include <latticeskin/character/fem_body.h>
 #include <latticeskin/lattice/deform.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/fem_body_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 using namespace latticeskin;
@@ -19,8 +20,8 @@ namespace {
 std::shared_ptr<const character::CharacterAsset> tube_asset() {
     Result<anim::Model> built = procedural::build_creature(procedural::bending_tube());
     REQUIRE(built.ok());
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
-        std::make_shared<const anim::Model>(std::move(built).value()));
+    Result<character::CharacterAsset> asset =
+        offline::build_character(std::make_shared<const anim::Model>(std::move(built).value()));
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }
@@ -30,9 +31,9 @@ std::shared_ptr<const character::CharacterAsset> tube_asset() {
 TEST_CASE("FEM body: the nodes along the tube's bones are pinned, the outer layer is free") {
     // The tube: radius 0.25 along +y from 0 to 2, bones from y = 0 to 1 and on from 1.
     const auto asset = tube_asset();
-    character::CharacterFemOptions options;
+    offline::CharacterFemOptions options;
     options.pin_radius = 0.05;  // of the diagonal: about 0.1 around the axis
-    Result<control::FemBody> body = character::build_fem_body(*asset, 0, options);
+    Result<control::FemBody> body = offline::build_character_fem_body(*asset, 0, options);
     REQUIRE_MESSAGE(body.ok(), body.status().message());
     const double radius = options.pin_radius * asset->skin_lattices()[0].diagonal;
     std::size_t free_nodes = 0;
@@ -48,13 +49,13 @@ TEST_CASE("FEM body: the nodes along the tube's bones are pinned, the outer laye
     }
     CHECK(free_nodes > body->node_count() / 2);
     CHECK(body->pinned_count() > 10);
-    CHECK(character::build_fem_body(*asset, 1).status().message() ==
+    CHECK(offline::build_character_fem_body(*asset, 1).status().message() ==
           "FEM body: skin lattice 1, the character has 1");
 }
 
 TEST_CASE("FEM body: on the skeleton, the free layer sags under gravity and settles") {
     const auto asset = tube_asset();
-    Result<control::FemBody> made = character::build_fem_body(*asset, 0);
+    Result<control::FemBody> made = offline::build_character_fem_body(*asset, 0);
     REQUIRE(made.ok());
     const auto body = std::make_shared<const control::FemBody>(std::move(made).value());
     character::CharacterInstance instance(asset);

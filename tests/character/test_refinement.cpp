@@ -11,6 +11,7 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
@@ -27,7 +28,7 @@ std::shared_ptr<const character::CharacterAsset> tube_asset() {
     character::CharacterOptions options;
     options.refine.threshold = 2e-4;  // the finest level of detail instances may ask for
     options.refine_budget_factor = 16.0;
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
+    Result<character::CharacterAsset> asset = offline::build_character(
         std::make_shared<const anim::Model>(std::move(built).value()), options);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
@@ -222,7 +223,7 @@ TEST_CASE("CesiumMan: after a still pose converges, every leaf meets the criteri
     REQUIRE(model.ok());
     character::CharacterOptions options;
     options.refine.threshold = 1e-3;
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(
+    Result<character::CharacterAsset> built = offline::build_character(
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     REQUIRE(built.ok());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());

@@ -17,8 +17,9 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/lattice/bspline.h>
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/manipulation/surface_drag.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
@@ -30,8 +31,8 @@ namespace {
 std::shared_ptr<const character::CharacterAsset> walker() {
     Result<anim::Model> model = procedural::build_creature(procedural::walker());
     REQUIRE(model.ok());
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
-        std::make_shared<const anim::Model>(std::move(model).value()));
+    Result<character::CharacterAsset> asset =
+        offline::build_character(std::make_shared<const anim::Model>(std::move(model).value()));
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }
@@ -182,9 +183,9 @@ TEST_CASE("a drag across the seam of a wrapping lattice: the walker in a cylinde
     Result<anim::Model> model = procedural::build_creature(procedural::walker());
     REQUIRE(model.ok());
     Result<lattice::Lattice> cylinder =
-        lattice::make_cylinder_lattice({5, 12, 8}, {{0.0, -0.2, 0.0}, {0.0, 2.2, 0.0}, 0.4, 1.2});
+        offline::make_cylinder_lattice({5, 12, 8}, {{0.0, -0.2, 0.0}, {0.0, 2.2, 0.0}, 0.4, 1.2});
     REQUIRE_MESSAGE(cylinder.ok(), cylinder.status().message());
-    Result<character::CharacterAsset> built = character::CharacterAsset::build_with_lattice(
+    Result<character::CharacterAsset> built = offline::build_character_with_lattice(
         std::make_shared<const anim::Model>(std::move(model).value()), *cylinder);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());

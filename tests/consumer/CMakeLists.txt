@@ -1,8 +1,9 @@
 # A project outside latticeskin's build, as an engine would write it: it finds the installed
-# package with the components CONSUMER_COMPONENTS names (comma-separated) and links them. Built
-# with -fno-exceptions, as many engines are. Each component must pull in only what it needs:
-# the configuration fails if a target of a component not asked for, or of a dependency the
-# components do not need, exists after find_package.
+# package with the components CONSUMER_COMPONENTS names (comma-separated), links them and plays
+# a bake with the runtime (latticeskin::core) alone. Built with -fno-exceptions, as many engines
+# are. Each component must pull in only what it needs: the configuration fails if a target of a
+# component not asked for, or of a dependency the components do not need, exists after
+# find_package.
 cmake_minimum_required(VERSION 3.25)
 project(latticeskin_consumer LANGUAGES CXX)
 
@@ -23,6 +24,9 @@ if(NOT "gltf" IN_LIST components OR CONSUMER_SHARED)
 endif()
 if(NOT "gl" IN_LIST components)
     list(APPEND unexpected latticeskin::gl)
+endif()
+if(NOT "offline" IN_LIST components)
+    list(APPEND unexpected latticeskin::offline)
 endif()
 foreach(target IN LISTS unexpected)
     if(TARGET ${target})

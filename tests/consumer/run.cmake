@@ -1,8 +1,10 @@
-# ctest driver: install the build tree into a fresh prefix, then configure, build and run the
-# consumer project against it, once with the core component alone and once with every component
-# the package has (COMPONENTS, comma-separated), and check that asking for a component the
-# package lacks fails. Arguments: BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER
-# COMPONENTS SHARED SOVERSION and optionally SANITIZE.
+# ctest driver: install the build tree into a fresh prefix; make the bake the consumer plays
+# (consumer-strip writes a glTF, latticeskin-bake bakes it); configure, build and run the
+# consumer project against the prefix, once with the core component alone (whose link line and
+# symbols must hold no glTF, JSON or Eigen code) and once with every component the package has
+# (COMPONENTS, comma-separated); check that asking for a component the package lacks fails.
+# Arguments: BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER COMPONENTS SHARED SOVERSION
+# STRIP_WRITER BAKE_TOOL and optionally SANITIZE.
 file(REMOVE_RECURSE ${WORK_DIR})
 
 function(run_step what)
@@ -13,6 +15,10 @@ function(run_step what)
     message(STATUS "consumer: ${what}: ok")
     set(step_output "${out}" PARENT_SCOPE)
 endfunction()
+
+# What must not reach a runtime-only program: the importer and its parsers, the offline
+# builders and their solver.
+set(offline_only "tinygltf|nlohmann|Eigen|eigen|latticeskin_gltf|latticeskin_offline|libstb")
 
 run_step("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
 if(SHARED)
@@ -25,6 +31,9 @@ if(SHARED)
     endif()
     message(STATUS "consumer: ${soname_link}: ok")
 endif()
+
+run_step("write the strip model" ${STRIP_WRITER} ${WORK_DIR}/strip.gltf)
+run_step("bake it" ${BAKE_TOOL} ${WORK_DIR}/strip.gltf -o ${WORK_DIR}/strip.bake)
 
 set(flags "")
 if(SANITIZE)
@@ -46,10 +55,29 @@ foreach(components IN LISTS configurations)
     string(MAKE_C_IDENTIFIER "${components}" name)
     configure_consumer(${name} ${components})
     run_step("build (${components})" ${CMAKE_COMMAND} --build ${WORK_DIR}/build-${name})
-    run_step("run (${components})" ${WORK_DIR}/build-${name}/consumer)
+    run_step("run (${components})" ${WORK_DIR}/build-${name}/consumer ${WORK_DIR}/strip.bake)
     message(STATUS "${step_output}")
 endforeach()
 
+# The runtime alone holds nothing of the offline side (a static build: shared libraries keep
+# their dependencies to themselves).
+if(GENERATOR STREQUAL "Ninja" AND NOT SHARED)
+    run_step("link line" ${CMAKE_COMMAND} --build ${WORK_DIR}/build-core -- -t commands consumer)
+    string(REGEX MATCH "[^\n]*-o consumer[^\n]*" link_line "${step_output}")
+    if(NOT link_line)
+        message(FATAL_ERROR "consumer: no link command for consumer in\n${step_output}")
+    endif()
+    if(link_line MATCHES "(${offline_only})")
+        message(FATAL_ERROR "consumer: the link line holds ${CMAKE_MATCH_1}:\n${link_line}")
+    endif()
+    message(STATUS "consumer: link line: ${link_line}")
+endif()
+run_step("symbols" nm -C ${WORK_DIR}/build-core/consumer)
+string(REGEX MATCH "[^\n]*(tinygltf|nlohmann|Eigen::|latticeskin::offline|latticeskin::gltf)[^\n]*"
+    symbol "${step_output}")
+if(symbol)
+    message(FATAL_ERROR "consumer: the program holds offline code: ${symbol}")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build-missing
         -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
         -DCONSUMER_COMPONENTS=core,no_such_component

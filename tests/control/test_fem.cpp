@@ -15,6 +15,7 @@
 #include <latticeskin/control/fem.h>
 #include <latticeskin/control/fem_builder.h>
 #include <latticeskin/lattice/evaluate.h>
+#include <latticeskin/offline/fem_body_builder.h>
 #include <latticeskin/scenarios/shapes.h>
 
 #include "control_fixtures.h"
@@ -57,8 +58,8 @@ std::shared_ptr<const control::FemBody> make_body(
     const lattice::Lattice& lattice, const control::TetMesh& mesh,
     std::span<const std::uint32_t> pinned, const control::FemParams& params,
     double regularization = control::fem_retarget_regularization) {
-    Result<control::FemBody> body = control::FemBody::create(lattice, mesh.nodes, mesh.tetrahedra,
-                                                             pinned, params, {regularization});
+    Result<control::FemBody> body = offline::build_fem_body(lattice, mesh.nodes, mesh.tetrahedra,
+                                                            pinned, params, {regularization});
     REQUIRE_MESSAGE(body.ok(), body.status().message());
     return std::make_shared<const control::FemBody>(std::move(body).value());
 }
@@ -406,13 +407,12 @@ TEST_CASE("FEM: bad bodies and inputs are refused, naming the element") {
         voxelise(scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0)), 0.3);
     const lattice::Lattice lattice = lattice_around(mesh, {5, 5, 5});
     const std::vector<std::uint32_t> none;
-    const auto create = [&](std::span<const glm::dvec3> nodes,
-                            std::span<const control::Tetrahedron> tets,
-                            std::span<const std::uint32_t> pinned,
-                            const control::FemParams& params = {}) {
-        return control::FemBody::create(lattice, nodes, tets, pinned, params).status().message();
-    };
-    REQUIRE(control::FemBody::create(lattice, mesh.nodes, mesh.tetrahedra, none).ok());
+    const auto create =
+        [&](std::span<const glm::dvec3> nodes, std::span<const control::Tetrahedron> tets,
+            std::span<const std::uint32_t> pinned, const control::FemParams& params = {}) {
+            return offline::build_fem_body(lattice, nodes, tets, pinned, params).status().message();
+        };
+    REQUIRE(offline::build_fem_body(lattice, mesh.nodes, mesh.tetrahedra, none).ok());
     std::vector<control::Tetrahedron> tets = mesh.tetrahedra;
     tets[3][1] = 999;
     CHECK(create(mesh.nodes, tets, none) ==

@@ -14,7 +14,8 @@
 #include <latticeskin/gl/character_buffers.h>
 #include <latticeskin/gltf/import.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
@@ -29,7 +30,7 @@ namespace {
 std::shared_ptr<const character::CharacterAsset> build(Result<anim::Model> model,
                                                        const character::CharacterOptions& options) {
     REQUIRE_MESSAGE(model.ok(), model.status().message());
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build(
+    Result<character::CharacterAsset> asset = offline::build_character(
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
@@ -498,9 +499,9 @@ TEST_CASE("a character on a wrapping lattice is refused by the GPU scene, not dr
     Result<anim::Model> model = procedural::build_creature(procedural::walker());
     REQUIRE(model.ok());
     Result<lattice::Lattice> cylinder =
-        lattice::make_cylinder_lattice({5, 12, 8}, {{0.0, -0.2, 0.0}, {0.0, 2.2, 0.0}, 0.4, 1.2});
+        offline::make_cylinder_lattice({5, 12, 8}, {{0.0, -0.2, 0.0}, {0.0, 2.2, 0.0}, 0.4, 1.2});
     REQUIRE_MESSAGE(cylinder.ok(), cylinder.status().message());
-    Result<character::CharacterAsset> asset = character::CharacterAsset::build_with_lattice(
+    Result<character::CharacterAsset> asset = offline::build_character_with_lattice(
         std::make_shared<const anim::Model>(std::move(model).value()), *cylinder);
     REQUIRE_MESSAGE(asset.ok(), asset.status().message());
     GlFixture f = make_fixture(gl::FfdPath::uniform);

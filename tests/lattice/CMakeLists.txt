@@ -8,4 +8,4 @@ latticeskin_test(lattice
         test_twist.cpp
         test_wrapping.cpp
         lattice_fixtures.cpp
-    LIBS latticeskin::lattice latticeskin_scenarios)
+    LIBS latticeskin::offline latticeskin_scenarios)

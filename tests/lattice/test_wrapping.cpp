@@ -20,8 +20,9 @@
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
 #include <latticeskin/lattice/lattice_file.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/lattice_builder.h>
 
 #include "lattice_fixtures.h"
 
@@ -31,20 +32,20 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-const lattice::CylinderShape tilted_cylinder{{0.2, -0.3, 0.1}, {1.2, 0.4, 2.0}, 0.6, 1.2};
-const lattice::SphereShape tilted_sphere{{1.0, 2.0, 3.0}, {0.3, 1.0, -0.2}, 0.8, 1.4, 0.6};
+const offline::CylinderShape tilted_cylinder{{0.2, -0.3, 0.1}, {1.2, 0.4, 2.0}, 0.6, 1.2};
+const offline::SphereShape tilted_sphere{{1.0, 2.0, 3.0}, {0.3, 1.0, -0.2}, 0.8, 1.4, 0.6};
 
 lattice::Lattice cylinder(const lattice::LatticeDims& dims,
-                          const lattice::CylinderShape& shape = tilted_cylinder,
-                          const lattice::LttOptions& ltt = {}) {
-    Result<lattice::Lattice> made = lattice::make_cylinder_lattice(dims, shape, ltt);
+                          const offline::CylinderShape& shape = tilted_cylinder,
+                          const offline::LttOptions& ltt = {}) {
+    Result<lattice::Lattice> made = offline::make_cylinder_lattice(dims, shape, ltt);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
 
 lattice::Lattice sphere(const lattice::LatticeDims& dims,
-                        const lattice::SphereShape& shape = tilted_sphere) {
-    Result<lattice::Lattice> made = lattice::make_sphere_lattice(dims, shape);
+                        const offline::SphereShape& shape = tilted_sphere) {
+    Result<lattice::Lattice> made = offline::make_sphere_lattice(dims, shape);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
@@ -109,7 +110,7 @@ TEST_CASE("cylinder: knots on the analytic tube, the ripple between them within 
         CHECK(lattice.dims().periodic == 2);
         CHECK(lattice.cell_count() == 2 * ny * 3);
         CHECK(lattice.orientation() == 1);
-        const lattice::CylinderShape& shape = tilted_cylinder;
+        const offline::CylinderShape& shape = tilted_cylinder;
         const Frame f = frame_around(shape.top - shape.base);
         const double height = glm::length(shape.top - shape.base);
         const double radial = (shape.outer_radius - shape.inner_radius) / 2.0;
@@ -160,7 +161,7 @@ TEST_CASE("cylinder: knots on the analytic tube, the ripple between them within 
 
 TEST_CASE("sphere: knots of both angles on the analytic shell, the caps left out") {
     const lattice::Lattice lattice = sphere({5, 10, 8});
-    const lattice::SphereShape& shape = tilted_sphere;
+    const offline::SphereShape& shape = tilted_sphere;
     const Frame f = frame_around(shape.polar_axis);
     const double latitude_spacing = (pi - 2.0 * shape.polar_cap) / 5.0;
     const double radial = (shape.outer_radius - shape.inner_radius) / 2.0;
@@ -201,35 +202,35 @@ TEST_CASE("sphere: knots of both angles on the analytic shell, the caps left out
 TEST_CASE("wrapping generators refuse what would fold, and periodic axes are validated") {
     // The ring one spacing inside the inner radius would reach the axis.
     const Result<lattice::Lattice> thick =
-        lattice::make_cylinder_lattice({4, 8, 4}, {{0, 0, 0}, {0, 0, 1}, 0.5, 1.0});
+        offline::make_cylinder_lattice({4, 8, 4}, {{0, 0, 0}, {0, 0, 1}, 0.5, 1.0});
     REQUIRE_FALSE(thick.ok());
     CHECK(thick.status().message().find("would reach the axis") != std::string::npos);
     // Latitudes one spacing beyond a cap of 0.1 rad would cross the pole.
     const Result<lattice::Lattice> narrow_cap =
-        lattice::make_sphere_lattice({5, 8, 6}, {{0, 0, 0}, {0, 0, 1}, 0.8, 1.2, 0.1});
+        offline::make_sphere_lattice({5, 8, 6}, {{0, 0, 0}, {0, 0, 1}, 0.8, 1.2, 0.1});
     REQUIRE_FALSE(narrow_cap.ok());
     CHECK(narrow_cap.status().message().find("cross a pole") != std::string::npos);
     // Only the angle wraps.
     lattice::LatticeDims x_periodic{5, 8, 5};
     x_periodic.periodic = 1;
-    const Result<lattice::Lattice> wrong_axis = lattice::make_cylinder_lattice(x_periodic);
+    const Result<lattice::Lattice> wrong_axis = offline::make_cylinder_lattice(x_periodic);
     REQUIRE_FALSE(wrong_axis.ok());
     CHECK(wrong_axis.status().message() ==
           "cylinder lattice 5x8x5: only the angle axis (y) wraps, not periodic 0x1");
     // The box and the morphing generators make no periodic axis.
-    CHECK_FALSE(lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, x_periodic).ok());
-    CHECK_FALSE(lattice::make_twisted_lattice(x_periodic).ok());
+    CHECK_FALSE(offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, x_periodic).ok());
+    CHECK_FALSE(offline::make_twisted_lattice(x_periodic).ok());
     lattice::LatticeDims beyond{4, 4, 4};
     beyond.periodic = 8;
     const Status status = lattice::validate_dims(beyond);
     CHECK(status.message() == "lattice 4x4x4: periodic axes 0x8 name an axis beyond z");
     // A box's points declared periodic fold where the last layer meets the first.
     const Result<lattice::Lattice> box =
-        lattice::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {5, 6, 5});
+        offline::make_box_lattice(lattice::Aabb{{0, 0, 0}, {1, 1, 1}}, {5, 6, 5});
     REQUIRE(box.ok());
     lattice::LatticeDims wrapped_box = box->dims();
     wrapped_box.periodic = 2;
-    const Result<lattice::Lattice> folded = lattice::Lattice::create(
+    const Result<lattice::Lattice> folded = offline::build_lattice(
         wrapped_box, std::vector<glm::dvec3>(box->rest_points().begin(), box->rest_points().end()));
     REQUIRE_FALSE(folded.ok());
     CHECK(folded.status().message().find("folds") != std::string::npos);
@@ -397,7 +398,7 @@ TEST_CASE(
     const double ripple = 6.0 / std::pow(double(ny), 4.0);  // generators.h
 
     const lattice::Lattice tube = cylinder({5, ny, 6});
-    const lattice::CylinderShape& c = tilted_cylinder;
+    const offline::CylinderShape& c = tilted_cylinder;
     const Frame f = frame_around(c.top - c.base);
     const double height = glm::length(c.top - c.base);
     const auto tube_point = [&](double r, double angle, double along) {
@@ -434,7 +435,7 @@ TEST_CASE(
     CHECK(outside == 4000);
 
     const lattice::Lattice shell = sphere({5, ny, 8});
-    const lattice::SphereShape& s = tilted_sphere;
+    const offline::SphereShape& s = tilted_sphere;
     const Frame g = frame_around(s.polar_axis);
     const double top = 0.5 * pi - s.polar_cap;
     const auto shell_point = [&](double r, double longitude, double latitude) {
@@ -536,7 +537,7 @@ TEST_CASE("lattice files: a wrapping lattice is version 2 and round-trips; versi
     // A version-1 file, written here field by field as version 1 laid them out (no periodic
     // field): it loads as the same, non-periodic, lattice.
     const Result<lattice::Lattice> box =
-        lattice::make_box_lattice(lattice::Aabb{{-1, 0, 0}, {1, 1, 2}}, {5, 4, 6});
+        offline::make_box_lattice(lattice::Aabb{{-1, 0, 0}, {1, 1, 2}}, {5, 4, 6});
     REQUIRE(box.ok());
     ByteWriter v1;
     for (const std::uint32_t n : {box->dims().nx, box->dims().ny, box->dims().nz})

@@ -8,13 +8,13 @@ latticeskin_test(refine
         test_refine_update.cpp
         test_table1.cpp
         test_watertight.cpp test_budget.cpp
-    LIBS latticeskin::refine latticeskin_scenarios)
+    LIBS latticeskin::offline latticeskin_scenarios)
 # test_cell_bounds.cpp tests an internal header of the refinement.
 target_include_directories(test-refine PRIVATE ${PROJECT_SOURCE_DIR}/runtime/refine/src)
 
 # Its own program: it counts every allocation (tests/support/allocation_counter.cpp).
 latticeskin_test(refine_allocation SOURCES test_no_allocation.cpp refine_checks.cpp
-    LIBS latticeskin::refine latticeskin_scenarios latticeskin_allocation_counter)
+    LIBS latticeskin::offline latticeskin_scenarios latticeskin_allocation_counter)
 
 # latticeskin-table1 end to end, on a mesh the test writes with the glTF writer.
 latticeskin_test(table1_tool SOURCES test_table1_tool.cpp

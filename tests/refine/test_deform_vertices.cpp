@@ -7,7 +7,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_vertex.h>
 
 #include "refine_checks.h"
@@ -17,10 +18,10 @@ using namespace latticeskin;
 TEST_CASE("at rest vertices keep their rest positions and normals, in any rest lattice") {
     const scenarios::TriangleMesh sphere = scenarios::make_uv_sphere(0.4, 12, 6);
     Result<lattice::Lattice> lattice =
-        lattice::make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
+        offline::make_bulged_lattice({6, 6, 6}, {glm::dvec3(1.0), 0.5});
     REQUIRE(lattice.ok());
     Result<refine::RefineMesh> mesh =
-        refine::RefineMesh::create(*lattice, sphere.input(), "sphere");
+        offline::build_refine_mesh(*lattice, sphere.input(), "sphere");
     REQUIRE(mesh.ok());
     const auto corners = mesh->corners();
     std::vector<glm::vec3> positions(corners.size()), normals(corners.size());

@@ -12,7 +12,8 @@
 
 #include <doctest/doctest.h>
 
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_instance.h>
 
 #include "refine_checks.h"
@@ -24,7 +25,7 @@ namespace {
 // 12 angular cells, the seam along +x (the world axis least aligned with z).
 lattice::Lattice cylinder() {
     Result<lattice::Lattice> made =
-        lattice::make_cylinder_lattice({5, 12, 5}, {{0.0, 0.0, -0.3}, {0.0, 0.0, 0.3}, 0.7, 1.3});
+        offline::make_cylinder_lattice({5, 12, 5}, {{0.0, 0.0, -0.3}, {0.0, 0.0, 0.3}, 0.7, 1.3});
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     return std::move(made).value();
 }
@@ -61,7 +62,7 @@ std::multiset<Triangle> triangles_of(const refine::RefineInstance& instance) {
 TEST_CASE("a torus across the seam of a cylinder lattice stays watertight, both policies") {
     const lattice::Lattice lattice = cylinder();
     const scenarios::TriangleMesh torus = scenarios::make_torus(1.0, 0.2, 24, 8);
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, torus.input(), "torus");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(lattice, torus.input(), "torus");
     REQUIRE_MESSAGE(mesh.ok(), mesh.status().message());
     CHECK_FALSE(mesh->rest_affine());
     CHECK(mesh->stats().outside_corners == 0);
@@ -99,7 +100,7 @@ TEST_CASE("moving only the control points at the seam refines both sides like a 
     const lattice::Lattice lattice = cylinder();
     const lattice::LatticeDims& dims = lattice.dims();
     const scenarios::TriangleMesh torus = scenarios::make_torus(1.0, 0.2, 24, 8);
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(lattice, torus.input(), "torus");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(lattice, torus.input(), "torus");
     REQUIRE(mesh.ok());
     const refine::RefineOptions options = options_for(*mesh, refine::BoundaryPolicy::split);
 

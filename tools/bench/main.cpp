@@ -22,6 +22,7 @@ void run_gpu_suite(Json& out) {
 void run_anim_suite(Json& out);
 void run_control_suite(Json& out);
 void run_skin_suite(Json& out);
+void run_bake_suite(Json& out);
 void run_crowd_suite(Json& out);
 
 const std::vector<Suite>& suites() {
@@ -35,6 +36,9 @@ const std::vector<Suite>& suites() {
         {"control", "RBF update, DMFFD solve vs cached solve, mass-spring step", run_control_suite},
         {"skin", "skeletal lattice: CPU cost per frame vs CPU skinning, fidelity on shared models",
          run_skin_suite},
+        {"bake",
+         "bake size and load time vs importing and building, default asset and shared models",
+         run_bake_suite},
         {"crowd",
          "100 characters seen by a moving camera: refinement per instance vs none, CPU "
          "skinning, heap, lag",

@@ -16,14 +16,17 @@
 #include <vector>
 
 #include <latticeskin/character/character.h>
-#include <latticeskin/character/fem_body.h>
 #include <latticeskin/control/dmffd.h>
 #include <latticeskin/control/fem.h>
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/control/rbf.h>
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/dmffd_builder.h>
+#include <latticeskin/offline/fem_body_builder.h>
+#include <latticeskin/offline/generators.h>
+#include <latticeskin/offline/rbf_builder.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "bench.h"
@@ -51,14 +54,14 @@ bool run_fem(Json& out) {
         out["fem_skipped"] = model.status().message();
         return true;
     }
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(
-        std::make_shared<const anim::Model>(std::move(model).value()));
+    Result<character::CharacterAsset> built =
+        offline::build_character(std::make_shared<const anim::Model>(std::move(model).value()));
     if (!built) {
         out["fem_skipped"] = built.status().message();
         return true;
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    Result<control::FemBody> made = character::build_fem_body(*asset, 0);
+    Result<control::FemBody> made = offline::build_character_fem_body(*asset, 0);
     if (!made) {
         out["fem_skipped"] = made.status().message();
         return true;
@@ -110,9 +113,9 @@ bool run_fem(Json& out) {
 
 void run_control_suite(Json& out) {
     Result<lattice::Lattice> made =
-        lattice::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {10, 10, 10});
+        offline::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {10, 10, 10});
     Result<lattice::Lattice> large =
-        lattice::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {16, 16, 16});
+        offline::make_box_lattice({{0.0, 0.0, 0.0}, {1.0, 2.0, 1.0}}, {16, 16, 16});
     if (!made || !large) {
         out["skipped"] = (made ? large.status() : made.status()).message();
         return;
@@ -124,7 +127,7 @@ void run_control_suite(Json& out) {
     bool ok = true;
 
     // RBF: bend the corners, let the other 992 control points follow.
-    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(lattice);
+    Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(lattice);
     if (!rbf) {
         out["skipped"] = rbf.status().message();
         return;
@@ -153,7 +156,7 @@ void run_control_suite(Json& out) {
                           0.05f * glm::vec3(unit(rng), unit(rng), unit(rng)));
     const double solve_us = median_us(7, 3, [&] {
         Result<control::DmffdSolver> solver =
-            control::DmffdSolver::create(dims, std::span<const lattice::Embedding>(handles));
+            offline::build_dmffd_solver(dims, std::span<const lattice::Embedding>(handles));
         ok = ok && solver.ok();
         if (!solver) return;
         control::DmffdWorkspace ws(*solver);
@@ -165,7 +168,7 @@ void run_control_suite(Json& out) {
         do_not_optimize(points[500]);
     });
     Result<control::DmffdSolver> cached =
-        control::DmffdSolver::create(dims, std::span<const lattice::Embedding>(handles));
+        offline::build_dmffd_solver(dims, std::span<const lattice::Embedding>(handles));
     if (!cached) {
         out["skipped"] = cached.status().message();
         return;

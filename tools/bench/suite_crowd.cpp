@@ -29,6 +29,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <latticeskin/offline/character_builder.h>
 #include "bench.h"
 #include "latticeskin/character/character.h"
 #include "latticeskin/gltf/import.h"
@@ -160,7 +161,7 @@ struct LagTracker {
 
 void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
     character::CharacterOptions options;
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(model, options);
+    Result<character::CharacterAsset> built = offline::build_character(model, options);
     if (!built) {
         out["skipped"] = built.status().message();
         return;

@@ -13,7 +13,7 @@
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/generators.h>
 #include <latticeskin/scenarios/twist.h>
 
 #include "bench.h"
@@ -136,7 +136,7 @@ Json twist_experiment() {
     Result<lattice::Lattice> aligned_cylinder =
         scenarios::tube_cylinder_lattice(aligned, cylinder_dims);
     const double half = 1.25 * aligned.radius;
-    Result<lattice::Lattice> aligned_box = lattice::make_box_lattice(
+    Result<lattice::Lattice> aligned_box = offline::make_box_lattice(
         lattice::Aabb{{-half, -half, 0.0}, {half, half, aligned.length}}, {4, 4, cylinder_dims.nz});
     if (!aligned_cylinder || !aligned_box) return out;
     const Result<scenarios::TwistFit> a = scenarios::measure_twist(*aligned_cylinder, aligned);
@@ -151,7 +151,7 @@ Json twist_experiment() {
 }  // namespace
 
 void run_effd_suite(Json& out) {
-    Result<lattice::Lattice> made = lattice::make_twisted_lattice({12, 12, 12});
+    Result<lattice::Lattice> made = offline::make_twisted_lattice({12, 12, 12});
     if (!made) {
         out["skipped"] = made.status().message();
         return;
@@ -203,7 +203,7 @@ void run_effd_suite(Json& out) {
 
     // A cylinder lattice with the twisted one's point count (12 x 12 x 12, 12 angular cells, a
     // quarter of them across the seam), the same number of points.
-    Result<lattice::Lattice> cylinder = lattice::make_cylinder_lattice({12, 12, 12});
+    Result<lattice::Lattice> cylinder = offline::make_cylinder_lattice({12, 12, 12});
     if (cylinder) {
         std::vector<lattice::Embedding> cylinder_embeddings;
         std::vector<glm::dvec3> cylinder_points;

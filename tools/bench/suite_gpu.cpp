@@ -32,6 +32,7 @@
 #include <latticeskin/gl/functions.h>
 #include <latticeskin/gl/renderer.h>
 #include <latticeskin/gltf/import.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/offscreen/context.h>
 #include <latticeskin/procedural/creature.h>
 #include <glm/glm.hpp>
@@ -60,7 +61,7 @@ void measure_instancing(gl::Renderer& renderer, Json& out) {
     character::CharacterOptions options;
     options.refinement = false;
     Result<character::CharacterAsset> built =
-        model ? character::CharacterAsset::build(
+        model ? offline::build_character(
                     std::make_shared<const anim::Model>(std::move(model).value()), options)
               : Result<character::CharacterAsset>(model.status());
     if (!built) {
@@ -175,7 +176,7 @@ Json draw_calls_per_frame(gl::Renderer& renderer, Json& detail) {
     Json calls = Json::object();
     for (auto& [name, model] : models) {
         Result<character::CharacterAsset> built =
-            model ? character::CharacterAsset::build(
+            model ? offline::build_character(
                         std::make_shared<const anim::Model>(std::move(model).value()))
                   : Result<character::CharacterAsset>(model.status());
         if (!built) continue;

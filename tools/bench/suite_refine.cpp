@@ -30,6 +30,8 @@
 #include <latticeskin/character/character.h>
 #include <latticeskin/gltf/import.h>
 #include <latticeskin/lattice/evaluate.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/offline/refine_mesh_builder.h>
 #include <latticeskin/refine/refine_instance.h>
 #include <latticeskin/scenarios/bend.h>
 #include <latticeskin/scenarios/shapes.h>
@@ -242,7 +244,7 @@ Json cesium_man_policy(refine::BoundaryPolicy policy) {
     if (!model) return Json{{"skipped", model.status().message()}};
     character::CharacterOptions options;
     options.refine.boundary = policy;
-    Result<character::CharacterAsset> built = character::CharacterAsset::build(
+    Result<character::CharacterAsset> built = offline::build_character(
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     if (!built) return Json{{"skipped", built.status().message()}};
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
@@ -287,7 +289,7 @@ void run_refine_suite(Json& out) {
         out["skipped"] = lattice.status().message();
         return;
     }
-    Result<refine::RefineMesh> mesh = refine::RefineMesh::create(*lattice, tube.input(), "tube");
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(*lattice, tube.input(), "tube");
     if (!mesh) {
         out["skipped"] = mesh.status().message();
         return;

@@ -91,7 +91,7 @@ double sum_of_dots(std::span<const glm::dvec3> a, std::span<const glm::dvec3> b)
 Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const glm::dvec3> nodes,
                                 std::span<const Tetrahedron> tetrahedra,
                                 std::span<const std::uint32_t> pinned, const FemParams& params,
-                                const DmffdOptions& dmffd_options) {
+                                DmffdSolver retarget) {
     LATTICESKIN_RETURN_IF_ERROR(check_params(params));
     const std::size_t n = nodes.size(), m = tetrahedra.size();
     if (n < 4 || m == 0) {
@@ -168,11 +168,15 @@ Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const
     Result<lattice::CellGroupedEmbeddings> groups =
         lattice::CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest_float);
     if (!groups) return Status(groups.status()).with_context("FEM: ");
-    Result<DmffdSolver> solver = DmffdSolver::create(
-        lattice.dims(), std::span<const lattice::Embedding>(embeddings), dmffd_options);
-    if (!solver) return Status(solver.status()).with_context("FEM: retargeting the nodes: ");
+    if (retarget.dims() != lattice.dims() || retarget.point_count() != n) {
+        return invalid_argument(
+            format("FEM: the retargeting solver has %zu points on a %ux%ux%u lattice, the body %zu "
+                   "nodes on a %ux%ux%u one",
+                   retarget.point_count(), retarget.dims().nx, retarget.dims().ny,
+                   retarget.dims().nz, n, lattice.dims().nx, lattice.dims().ny, lattice.dims().nz));
+    }
 
-    FemBody body(std::move(groups).value(), std::move(solver).value());
+    FemBody body(std::move(groups).value(), std::move(retarget));
     body.dims_ = lattice.dims();
     body.params_ = params;
     const double e_modulus = params.youngs_modulus, nu = params.poisson_ratio;

@@ -1,8 +1,11 @@
-// What the lattice sources share and the public headers do not show: the templated Eq. 1
-// kernel, access to Lattice's private parts, and the embedding steps the LTT build reuses.
+// What the lattice sources and the lattice builder (offline/src/lattice_builder.cpp) share and
+// the public headers do not show: the templated Eq. 1 kernel, access to Lattice's private parts,
+// and the embedding steps the LTT build reuses.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -17,6 +20,9 @@
 namespace latticeskin::lattice::detail {
 
 inline constexpr std::size_t max_ltt_candidates = std::size_t(1) << 26;
+// Cell bounds grow by this fraction of the cell size when listing LTT candidates (and when the
+// LTT build asks whether a point can lie in a cell).
+inline constexpr double ltt_candidate_padding = 1e-6;
 
 // Eq. 1 in one cell with the tensor product factored: per (m,n) row, the sum over l with Bs
 // (and dBs), then weighted by Bt*Bu. The block's columns and rows are looked up through dims,
@@ -84,7 +90,8 @@ struct BezierPatch {
 void bezier_points(const LatticeDims& dims, const glm::dvec3* points, std::uint32_t cell,
                    BezierPatch& patch);
 
-// The private parts of Lattice and Ltt, for create, load and embed.
+// The private parts of Lattice and Ltt, for building (offline::build_lattice), loading and
+// embedding.
 struct LatticeAccess {
     static Lattice blank() { return Lattice(); }
     static Ltt& ltt(Lattice& lattice) { return lattice.ltt_; }
@@ -97,17 +104,13 @@ struct LatticeAccess {
     static double local_scale(const Lattice& lattice) { return lattice.local_scale_; }
 
     // Validates dims and points and computes everything but the LTT (frame, bounds, cell data,
-    // orientation): the part Lattice::create and load_lattice share.
+    // orientation): the part offline::build_lattice and load_lattice share.
     static Status init_geometry(Lattice& lattice, const LatticeDims& dims,
                                 std::vector<glm::dvec3> rest_points);
 
-    // The LTT grid (dims, origin, edge) for this lattice.
-    static void choose_ltt_grid(const Lattice& lattice, const LttOptions& options, Ltt& table);
-    // Fills the candidates of table's grid from the cell bounds; fails when they would exceed
-    // max_ltt_candidates (cubes far smaller than the cells).
+    // Fills the candidates of table's grid (dims, origin and edge set) from the cell bounds;
+    // fails when they would exceed max_ltt_candidates (cubes far smaller than the cells).
     static Status fill_ltt_candidates(const Lattice& lattice, Ltt& table);
-    // Raster sweep and growing pass over table's grid (candidates already filled).
-    static void sweep_ltt(const Lattice& lattice, Ltt& table);
 
     static glm::uvec3& dims(Ltt& table) { return table.dims_; }
     static glm::dvec3& origin(Ltt& table) { return table.origin_; }
@@ -118,6 +121,32 @@ struct LatticeAccess {
     }
     static std::vector<std::uint32_t>& candidates(Ltt& table) { return table.candidates_; }
 };
+
+// An LTT's grid of cubes, for building and checking its cells and candidates.
+struct LttGrid {
+    glm::uvec3 dims;
+    glm::dvec3 origin;
+    double edge;
+
+    std::uint32_t index(const glm::uvec3& c) const { return c.x + dims.x * (c.y + dims.y * c.z); }
+    glm::uvec3 coords(std::uint32_t cube) const {
+        return {cube % dims.x, (cube / dims.x) % dims.y, cube / (dims.x * dims.y)};
+    }
+    // The cube coordinate of x along one axis, clamped to the grid.
+    std::uint32_t clamped(double x, int axis) const {
+        const double g = std::floor((x - origin[axis]) / edge);
+        if (!(g > 0.0)) return 0;
+        return static_cast<std::uint32_t>(std::min(g, double(dims[axis] - 1)));
+    }
+    glm::dvec3 point(const glm::uvec3& c, const glm::dvec3& offset) const {
+        return origin + (glm::dvec3(c) + offset) * edge;
+    }
+};
+
+inline LttGrid grid_of(Ltt& table) {
+    return {LatticeAccess::dims(table), LatticeAccess::origin(table),
+            LatticeAccess::cube_edge(table)};
+}
 
 // The cells the walk has visited, so that extrapolation never cycles. Extrapolation steps are
 // capped below its capacity.

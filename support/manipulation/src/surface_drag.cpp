@@ -8,6 +8,7 @@
 
 #include <latticeskin/lattice/bspline.h>
 #include <latticeskin/lattice/embed.h>
+#include <latticeskin/offline/dmffd_builder.h>
 
 namespace latticeskin::manipulation {
 
@@ -124,7 +125,7 @@ DragController::DragController(const lattice::LatticeDims& dims)
 Status DragController::grab(const lattice::Embedding& embedding) {
     release();
     Result<control::DmffdSolver> solver =
-        control::DmffdSolver::create(dims_, std::span<const lattice::Embedding>(&embedding, 1));
+        offline::build_dmffd_solver(dims_, std::span<const lattice::Embedding>(&embedding, 1));
     if (!solver) return solver.status();
     solver_.emplace(std::move(solver).value());
     workspace_.emplace(*solver_);

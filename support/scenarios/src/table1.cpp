@@ -5,6 +5,8 @@
 
 #include <latticeskin/control/rbf.h>
 
+#include <latticeskin/offline/rbf_builder.h>
+#include "latticeskin/offline/refine_mesh_builder.h"
 #include "latticeskin/scenarios/bend.h"
 
 namespace latticeskin::scenarios {
@@ -51,7 +53,7 @@ Result<Table1Bend> bend_table1_model(const std::string& name, const TriangleMesh
     if (!lattice) return Status(lattice.status()).with_context(name + ": ");
     bend.lattice = std::make_unique<lattice::Lattice>(std::move(lattice).value());
     Result<refine::RefineMesh> refine_mesh =
-        refine::RefineMesh::create(*bend.lattice, mesh.input(), name);
+        offline::build_refine_mesh(*bend.lattice, mesh.input(), name);
     if (!refine_mesh) return refine_mesh.status();
     bend.mesh = std::make_unique<refine::RefineMesh>(std::move(refine_mesh).value());
     refine::RefineOptions model_options = options;
@@ -69,7 +71,7 @@ Result<Table1Bend> bend_table1_model(const std::string& name, const TriangleMesh
         centroid_histogram(*bend.refinement, bounds.min.y, bounds.max.y);
 
     // The RBF on the corners: each corner moves by its bend, the rest follow Eq. 3.
-    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(*bend.lattice);
+    Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(*bend.lattice);
     if (!rbf) return Status(rbf.status()).with_context(name + ": ");
     std::vector<glm::dvec3> motion(rbf->interpolation_points().size());
     LATTICESKIN_RETURN_IF_ERROR(

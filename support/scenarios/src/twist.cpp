@@ -10,7 +10,8 @@
 #include <latticeskin/control/dmffd.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
-#include <latticeskin/lattice/generators.h>
+#include <latticeskin/offline/dmffd_builder.h>
+#include <latticeskin/offline/generators.h>
 
 namespace latticeskin::scenarios {
 
@@ -88,7 +89,7 @@ std::vector<glm::dvec3> tube_surface(const TwistedTube& tube, std::size_t around
 
 Result<lattice::Lattice> tube_cylinder_lattice(const TwistedTube& tube,
                                                const lattice::LatticeDims& dims) {
-    return lattice::make_cylinder_lattice(
+    return offline::make_cylinder_lattice(
         dims, {glm::dvec3(0.0), tube.length * tube.axis, 0.75 * tube.radius, 1.25 * tube.radius});
 }
 
@@ -108,7 +109,7 @@ Result<lattice::Lattice> tube_box_lattice(const TwistedTube& tube, std::size_t m
     for (std::uint32_t nx = 4; 16 * nx <= max_control_points; ++nx) {
         for (std::uint32_t ny = 4; 4 * nx * ny <= max_control_points; ++ny) {
             for (std::uint32_t nz = 4; nx * ny * nz <= max_control_points; ++nz) {
-                Result<lattice::Lattice> box = lattice::make_box_lattice(region, {nx, ny, nz});
+                Result<lattice::Lattice> box = offline::make_box_lattice(region, {nx, ny, nz});
                 if (!box) return box.status();
                 Result<double> d = pointwise_deviation(*box, tube, samples);
                 if (!d) return d.status();
@@ -153,7 +154,7 @@ Result<TwistFit> measure_twist(const lattice::Lattice& lattice, const TwistedTub
     fit.roundness = pointwise.roundness;
 
     Result<control::DmffdSolver> solver =
-        control::DmffdSolver::create(dims, std::span<const lattice::EmbeddingD>(embeddings));
+        offline::build_dmffd_solver(dims, std::span<const lattice::EmbeddingD>(embeddings));
     if (!solver) return solver.status();
     control::DmffdWorkspace workspace(*solver);
     points.assign(lattice.rest_points().begin(), lattice.rest_points().end());

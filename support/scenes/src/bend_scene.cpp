@@ -14,6 +14,8 @@
 #include "latticeskin/control/rbf.h"
 #include "latticeskin/demo/scene.h"
 #include "latticeskin/gl/lattice_mesh.h"
+#include "latticeskin/offline/rbf_builder.h"
+#include "latticeskin/offline/refine_mesh_builder.h"
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_mesh.h"
 #include "latticeskin/scenarios/bend.h"
@@ -68,7 +70,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
     if (!lattice) return lattice.status();
     auto owned_lattice = std::make_unique<lattice::Lattice>(std::move(lattice).value());
     Result<refine::RefineMesh> mesh =
-        refine::RefineMesh::create(*owned_lattice, source.input(), name);
+        offline::build_refine_mesh(*owned_lattice, source.input(), name);
     if (!mesh) return mesh.status();
     auto owned_mesh = std::make_unique<refine::RefineMesh>(std::move(mesh).value());
     refine::RefineOptions options = scenarios::table1_options();
@@ -76,7 +78,7 @@ Result<std::unique_ptr<BendObject>> make_object(gl::Renderer& renderer, const ch
     Result<refine::RefineInstance> refinement =
         refine::RefineInstance::create(*owned_mesh, options);
     if (!refinement) return refinement.status();
-    Result<control::RbfInterpolation> rbf = control::RbfInterpolation::create(*owned_lattice);
+    Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(*owned_lattice);
     if (!rbf) return rbf.status();
     auto stack = std::make_unique<control::ControllerStack>(*owned_lattice);
     auto controller = std::make_unique<control::RbfController>(

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 
-#include "latticeskin/character/fem_body.h"
 #include "latticeskin/control/mass_spring.h"
 #include "latticeskin/gltf/image_decode.h"
+#include "latticeskin/offline/fem_body_builder.h"
 
 namespace latticeskin::demo {
 
@@ -110,7 +110,7 @@ Status CharacterScene::add_jiggle() {
 
 Status CharacterScene::add_fem() {
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        Result<control::FemBody> body = character::build_fem_body(*asset_, sl);
+        Result<control::FemBody> body = offline::build_character_fem_body(*asset_, sl);
         if (!body) return body.status();
         fem_ += format("%s%zu nodes, %zu tetrahedra", fem_.empty() ? "" : "; ", body->node_count(),
                        body->tetrahedron_count());

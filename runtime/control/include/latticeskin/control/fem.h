@@ -95,13 +95,14 @@ public:
     // nodes: rest positions in lattice coordinates, every one inside the lattice and in some
     // tetrahedron; tetrahedra: valid, distinct node indices, rest volume above 1e-12 of the
     // cube of the mesh's bounding-box diagonal; pinned: node indices that follow the layer
-    // below (repeats allowed). Errors name the element. The DMFFD solver over the nodes uses
-    // dmffd_options.
-    static Result<FemBody> create(
-        const lattice::Lattice& lattice, std::span<const glm::dvec3> nodes,
-        std::span<const Tetrahedron> tetrahedra, std::span<const std::uint32_t> pinned,
-        const FemParams& params = {},
-        const DmffdOptions& dmffd_options = {fem_retarget_regularization});
+    // below (repeats allowed); retarget: the DMFFD solver over the nodes' embeddings in this
+    // lattice, in node order (built offline: offline::build_fem_body makes both). Errors name
+    // the element.
+    static Result<FemBody> create(const lattice::Lattice& lattice,
+                                  std::span<const glm::dvec3> nodes,
+                                  std::span<const Tetrahedron> tetrahedra,
+                                  std::span<const std::uint32_t> pinned, const FemParams& params,
+                                  DmffdSolver retarget);
 
     const lattice::LatticeDims& dims() const { return dims_; }
     const FemParams& params() const { return params_; }

@@ -42,8 +42,8 @@ public:
 
     // A mass-spring (the soft preset) on top of every skin lattice's stack.
     Status add_jiggle();
-    // An FEM body (character::build_fem_body, default options) on top of every skin lattice's
-    // stack.
+    // An FEM body (offline::build_character_fem_body, default options) on top of every skin
+    // lattice's stack.
     Status add_fem();
 
     std::string description() const override;

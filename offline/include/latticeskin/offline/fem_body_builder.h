@@ -1,4 +1,5 @@
-// Offline: the FEM body (control/fem.h, paper §6.5) of a character's skin lattice, to push on
+// The FEM body (control/fem.h, paper §6.5) of a lattice's nodes and tetrahedra, with the DMFFD
+// solver that retargets them; and that of a character's skin lattice, to push on
 // top of its skeletal controller (CharacterInstance::controllers): the volume inside the skin's
 // bind-pose surface, voxelised into tetrahedra; the nodes near its bones follow the skeleton
 // (through the skeletal lattice below the FEM), the rest is elastic, with gravity and damping.
@@ -8,10 +9,20 @@
 
 #include "latticeskin/character/character.h"
 #include "latticeskin/common/status.h"
+#include "latticeskin/control/dmffd.h"
 #include "latticeskin/control/fem.h"
 #include "latticeskin/control/fem_builder.h"
+#include "latticeskin/offline/dmffd_builder.h"
 
-namespace latticeskin::character {
+namespace latticeskin::offline {
+
+// control::FemBody::create over `nodes` (in lattice coordinates), with the DMFFD solver over
+// their embeddings built with dmffd_options.
+Result<control::FemBody> build_fem_body(
+    const lattice::Lattice& lattice, std::span<const glm::dvec3> nodes,
+    std::span<const control::Tetrahedron> tetrahedra, std::span<const std::uint32_t> pinned,
+    const control::FemParams& params = {},
+    const DmffdOptions& dmffd_options = {control::fem_retarget_regularization});
 
 struct CharacterFemOptions {
     control::FemParams params;  // the material, gravity (model space) and the step
@@ -34,7 +45,8 @@ struct CharacterFemOptions {
 // (control::anchor_free_parts) pinned whole. Fails when the skin lattice does not exist, on a
 // surface the voxelisation refuses, or on a node outside the skin's lattice (a lattice given
 // to build_with_lattice may not cover the surface).
-Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32_t skin_lattice,
-                                        const CharacterFemOptions& options = {});
+Result<control::FemBody> build_character_fem_body(const character::CharacterAsset& asset,
+                                                  std::uint32_t skin_lattice,
+                                                  const CharacterFemOptions& options = {});
 
-}  // namespace latticeskin::character
+}  // namespace latticeskin::offline

@@ -1,13 +1,11 @@
-// Offline set-up of a CharacterAsset: lattice fit, embedding, coefficients, vertex classes.
+// The runtime side of CharacterAsset: the options' checks, and everything a LatticePrimitive
+// derives from what the set-up computed (CharacterAssetAccess::finish).
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "character_internal.h"
-#include "latticeskin/anim/skinning.h"
 #include "latticeskin/character/character.h"
-#include "latticeskin/lattice/embed.h"
-#include "latticeskin/lattice/generators.h"
 
 namespace latticeskin::character {
 
@@ -17,17 +15,17 @@ bool positive(double x) {
     return x > 0.0 && std::isfinite(x);
 }
 
-Status validate_fit(const LatticeFitOptions& options) {
+}  // namespace
+
+Status validate(const LatticeFitOptions& options) {
     if (!positive(options.cell_size) || !(options.margin >= 0.0 && std::isfinite(options.margin))) {
         return invalid_argument("lattice fit: margin must be >= 0 and cell_size > 0, both finite");
     }
     return {};
 }
 
-}  // namespace
-
 Status validate(const CharacterOptions& options) {
-    LATTICESKIN_RETURN_IF_ERROR(validate_fit(options.lattice));
+    LATTICESKIN_RETURN_IF_ERROR(validate(options.lattice));
     if (!positive(options.direct_threshold)) {
         return invalid_argument("character: direct_threshold must be positive and finite");
     }
@@ -57,71 +55,7 @@ std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint3
         budget, double(triangles), double(std::max(triangles, refine::max_refine_budget))));
 }
 
-Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
-                                         const LatticeFitOptions& options) {
-    if (bounds.empty()) return invalid_argument("lattice fit: no vertices to fit around");
-    const double diagonal = glm::length(bounds.extent());
-    if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
-        return invalid_argument("lattice fit: the vertices' bounds have no extent");
-    }
-    LATTICESKIN_RETURN_IF_ERROR(validate_fit(options));
-    // A flat mesh (e.g. a plane) still needs a region of positive depth: every axis spans at
-    // least one target cell.
-    lattice::Aabb region = bounds;
-    const double margin = options.margin * diagonal;
-    for (int axis = 0; axis < 3; ++axis) {
-        const double grow =
-            std::max(margin, 0.5 * (options.cell_size * diagonal - bounds.extent()[axis]));
-        region.min[axis] -= grow;
-        region.max[axis] += grow;
-    }
-    if (options.resolution) return lattice::make_box_lattice(region, *options.resolution);
-
-    if (options.max_control_points < 64) {
-        return invalid_argument("lattice fit: max_control_points must be at least 64 (4x4x4)");
-    }
-    double cell = options.cell_size * diagonal;
-    lattice::LatticeDims dims;
-    for (;;) {
-        const glm::dvec3 extent = region.extent();
-        const auto points_on = [&](int axis) {
-            return static_cast<std::uint32_t>(std::max(1.0, std::ceil(extent[axis] / cell))) + 3;
-        };
-        dims = {points_on(0), points_on(1), points_on(2)};
-        if (dims.point_count() <= options.max_control_points) break;
-        cell *= 1.05;
-    }
-    return lattice::make_box_lattice(region, dims);
-}
-
 namespace {
-
-// Which (mesh, skin) pairs are drawn, in mesh instance order, and which primitives of them.
-struct BoundMesh {
-    std::uint32_t mesh;
-    std::uint32_t skin;
-};
-
-std::vector<BoundMesh> skinned_meshes(const anim::Model& model) {
-    std::vector<BoundMesh> result;
-    for (const anim::MeshInstance& instance : model.mesh_instances) {
-        if (instance.skin < 0) continue;
-        const BoundMesh bound{instance.mesh, std::uint32_t(instance.skin)};
-        const bool seen = std::any_of(result.begin(), result.end(), [&](const BoundMesh& b) {
-            return b.mesh == bound.mesh && b.skin == bound.skin;
-        });
-        if (!seen) result.push_back(bound);
-    }
-    return result;
-}
-
-bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
-    for (const anim::MorphTarget& target : primitive.morph_targets) {
-        if (!target.positions.empty() && target.positions[v] != glm::vec3(0.0f)) return true;
-        if (!target.normals.empty() && target.normals[v] != glm::vec3(0.0f)) return true;
-    }
-    return false;
-}
 
 // The primitive's vertices selected by `vertices`, with everything skinning them needs.
 anim::Primitive select_vertices(const anim::Primitive& source, std::span<const glm::vec3> normals,
@@ -147,35 +81,6 @@ anim::Primitive select_vertices(const anim::Primitive& source, std::span<const g
         part.indices.push_back(static_cast<std::uint32_t>(part.indices.size()));
     }
     return part;
-}
-
-// Skinning matrices of every skin at every sampled pose: the rest pose, then
-// samples_per_clip evenly spaced times of each clip (clamped at both ends).
-std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
-    const std::shared_ptr<const anim::Model>& model, std::uint32_t samples_per_clip) {
-    anim::ModelInstance probe(model, 1);
-    std::vector<std::vector<std::vector<glm::mat4>>> poses;  // [pose][skin][joint]
-    const auto record = [&] {
-        probe.evaluate();
-        std::vector<std::vector<glm::mat4>>& pose = poses.emplace_back();
-        for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
-            const std::span<const glm::mat4> m = probe.skinning_matrices(s);
-            pose.emplace_back(m.begin(), m.end());
-        }
-    };
-    probe.animator().stop();
-    record();
-    for (std::uint32_t clip = 0; clip < model->clips.size(); ++clip) {
-        (void)probe.animator().play(clip, anim::WrapMode::clamp);
-        const float duration = model->clips[clip].duration;
-        for (std::uint32_t n = 0; n < samples_per_clip; ++n) {
-            const float t =
-                samples_per_clip > 1 ? duration * float(n) / float(samples_per_clip - 1) : 0.0f;
-            probe.animator().set_time(t);
-            record();
-        }
-    }
-    return poses;
 }
 
 // Bounds of skinned or moved vertices are kept per group of consecutive vertices, at most this
@@ -342,168 +247,28 @@ std::vector<CellPatch> bound_patches(const lattice::Lattice& lattice,
 
 }  // namespace
 
-Result<CharacterAsset> CharacterAssetAccess::build(std::shared_ptr<const anim::Model> model,
-                                                   const lattice::Lattice* shared_lattice,
-                                                   const CharacterOptions& options,
-                                                   const LogSink& log) {
-    if (!model) return invalid_argument("character: no model");
-    LATTICESKIN_RETURN_IF_ERROR(model->validate());
-    LATTICESKIN_RETURN_IF_ERROR(validate(options));
+std::vector<glm::vec3> CharacterAssetAccess::lattice_normals(const anim::Primitive& primitive) {
+    return primitive.normals.empty() ? face_normals(primitive) : primitive.normals;
+}
 
-    CharacterAsset asset = blank(model, options, shared_lattice != nullptr);
-    const std::vector<BoundMesh> bound = skinned_meshes(*model);
-
-    // One lattice per skin, around the bind-space positions of every drawn primitive it skins.
-    std::vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
-    for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
-        lattice::Aabb bounds;
-        for (const BoundMesh& b : bound) {
-            if (b.skin != s) continue;
-            for (const anim::Primitive& primitive : model->meshes[b.mesh].primitives) {
-                if (!primitive.drawn()) continue;
-                for (const glm::vec3& p : primitive.positions)
-                    bounds.extend(glm::dvec3(p));
-            }
-        }
-        if (bounds.empty()) continue;
-        Result<lattice::Lattice> lattice = shared_lattice
-                                               ? Result<lattice::Lattice>(*shared_lattice)
-                                               : fit_box_lattice(bounds, options.lattice);
-        if (!lattice) {
-            Status status = lattice.status();
-            return status.with_context(format("skins[%u]: ", s));
-        }
-        lattice_of_skin[s] = static_cast<std::int32_t>(asset.skin_lattices_.size());
-        asset.skin_lattices_.push_back(
-            SkinLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent())});
-    }
-
-    // Embed every vertex; gather each skin's vertices and influences for the fit.
-    struct FitInput {
-        std::vector<glm::dvec3> positions;
-        std::vector<lattice::Embedding> embeddings;
-        std::vector<std::uint16_t> joints;
-        std::vector<float> weights;
-        std::uint32_t per_vertex = 0;
-    };
-    std::vector<FitInput> fit_inputs(asset.skin_lattices_.size());
-    // A LatticePrimitive before its classification (which needs the fitted coefficients).
-    struct Pending {
-        std::uint32_t mesh, primitive, skin_lattice;
-        std::vector<lattice::Embedding> embeddings;
-    };
-    std::vector<Pending> pending;
-    // A skin's primitives may differ in influences per vertex: the fit takes the widest.
-    for (const BoundMesh& b : bound) {
-        if (lattice_of_skin[b.skin] < 0) continue;
-        std::uint32_t& per_vertex = fit_inputs[std::size_t(lattice_of_skin[b.skin])].per_vertex;
-        for (const anim::Primitive& p : model->meshes[b.mesh].primitives) {
-            per_vertex = std::max(per_vertex, p.influences.per_vertex);
+refine::RefineMeshInput CharacterAssetAccess::refine_input(const anim::Primitive& primitive,
+                                                           const StoredPrimitive& stored,
+                                                           std::vector<std::uint8_t>& refinable) {
+    // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
+    refinable.assign(primitive.indices.size() / 3, 1);
+    for (std::size_t t = 0; t < refinable.size(); ++t) {
+        for (int c = 0; c < 3; ++c) {
+            if (stored.direct_weight[primitive.indices[3 * t + c]] > 0.0f) refinable[t] = 0;
         }
     }
-    for (const BoundMesh& b : bound) {
-        if (lattice_of_skin[b.skin] < 0) continue;
-        const auto sl = static_cast<std::uint32_t>(lattice_of_skin[b.skin]);
-        const lattice::Lattice& lattice = asset.skin_lattices_[sl].lattice;
-        const anim::Mesh& mesh = model->meshes[b.mesh];
-        for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
-            const anim::Primitive& primitive = mesh.primitives[p];
-            if (!primitive.drawn()) continue;
-            if (primitive.influences.empty()) {
-                return invalid_data(
-                    format("meshes[%u].primitives[%u]: skinned by skins[%u] but "
-                           "has no joint influences",
-                           b.mesh, p, b.skin));
-            }
-            Pending& lp = pending.emplace_back(Pending{b.mesh, p, sl, {}});
-            lp.embeddings.resize(primitive.vertex_count());
-            Result<lattice::EmbedStats> stats =
-                lattice::embed_points(lattice, primitive.positions, lp.embeddings);
-            if (!stats) {
-                Status status = stats.status();
-                return status.with_context(format("meshes[%u].primitives[%u]: ", b.mesh, p));
-            }
-            if (stats->outside > 0) {
-                log.warn(
-                    format("meshes[%u].primitives[%u]: %zu of %zu vertices lie outside the "
-                           "lattice and follow their bones directly",
-                           b.mesh, p, stats->outside, stats->points));
-            }
-            FitInput& input = fit_inputs[sl];
-            const std::uint32_t per_vertex = primitive.influences.per_vertex;
-            for (std::uint32_t v = 0; v < primitive.vertex_count(); ++v) {
-                if (!lp.embeddings[v].inside() || has_morph_delta(primitive, v)) continue;
-                input.positions.push_back(glm::dvec3(primitive.positions[v]));
-                input.embeddings.push_back(lp.embeddings[v]);
-                for (std::uint32_t k = 0; k < input.per_vertex; ++k) {
-                    const bool real = k < per_vertex;
-                    input.joints.push_back(real ? primitive.influences.joints[v * per_vertex + k]
-                                                : 0);
-                    input.weights.push_back(real ? primitive.influences.weights[v * per_vertex + k]
-                                                 : 0.0f);
-                }
-            }
-        }
-    }
-
-    for (std::uint32_t sl = 0; sl < asset.skin_lattices_.size(); ++sl) {
-        SkinLattice& skin_lattice = asset.skin_lattices_[sl];
-        const FitInput& input = fit_inputs[sl];
-        const std::uint32_t joint_count = model->skins[skin_lattice.skin].joint_count();
-        Result<control::SkeletalLatticeWeights> weights = control::fit_skeletal_lattice(
-            skin_lattice.lattice, input.positions, input.embeddings,
-            {input.per_vertex, input.joints, input.weights}, joint_count, options.skeletal);
-        if (!weights) {
-            Status status = weights.status();
-            return status.with_context(format("skins[%u]: ", skin_lattice.skin));
-        }
-        skin_lattice.weights = std::move(weights).value();
-    }
-
-    // Classify every vertex by the error the fit leaves over the sampled poses.
-    const auto poses = sample_poses(model, options.samples_per_clip);
-    std::vector<StoredPrimitive> stored;
-    for (Pending& lp : pending) {
-        const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
-        const SkinLattice& skin_lattice = asset.skin_lattices_[lp.skin_lattice];
-        const std::uint32_t n = primitive.vertex_count();
-        Result<lattice::CellGroupedEmbeddings> all = lattice::CellGroupedEmbeddings::create(
-            skin_lattice.lattice.dims(), lp.embeddings, primitive.positions);
-        if (!all) return all.status();
-        std::vector<double> error(n, 0.0);
-        std::vector<glm::vec3> control_points(skin_lattice.lattice.dims().point_count());
-        std::vector<glm::vec3> by_lattice(n), by_bones(n);
-        for (const auto& pose : poses) {
-            const std::vector<glm::mat4>& matrices = pose[skin_lattice.skin];
-            control::skin_control_points(skin_lattice.weights, matrices, control_points);
-            LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(*all, control_points, by_lattice));
-            anim::SkinningJob skinning;
-            skinning.skinning_matrices = matrices;
-            skinning.influences_per_vertex = primitive.influences.per_vertex;
-            skinning.joints = primitive.influences.joints;
-            skinning.weights = primitive.influences.weights;
-            skinning.positions = primitive.positions;
-            skinning.out_positions = by_bones;
-            skinning.run();
-            for (std::uint32_t v = 0; v < n; ++v) {
-                error[v] = std::max(error[v], double(glm::length(by_lattice[v] - by_bones[v])));
-            }
-        }
-        StoredPrimitive& out = stored.emplace_back();
-        out.mesh = lp.mesh;
-        out.primitive = lp.primitive;
-        out.skin_lattice = lp.skin_lattice;
-        const double full = options.direct_threshold * skin_lattice.diagonal;
-        out.direct_weight.resize(n);
-        for (std::uint32_t v = 0; v < n; ++v) {
-            const bool forced = !lp.embeddings[v].inside() || has_morph_delta(primitive, v);
-            out.direct_weight[v] =
-                forced ? 1.0f : float(std::clamp((error[v] - 0.5 * full) / (0.5 * full), 0.0, 1.0));
-        }
-        out.embeddings = std::move(lp.embeddings);
-    }
-    LATTICESKIN_RETURN_IF_ERROR(finish(asset, std::move(stored)));
-    return asset;
+    refine::RefineMeshInput input;
+    input.positions = primitive.positions;
+    input.normals = stored.normals;
+    input.uvs = primitive.uv0;
+    input.embeddings = stored.embeddings;
+    input.indices = primitive.indices;
+    input.refinable = refinable;
+    return input;
 }
 
 Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored) {
@@ -546,38 +311,22 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
                 }
             }
         }
-        std::vector<glm::vec3> normals =
-            primitive.normals.empty() ? face_normals(primitive) : primitive.normals;
-        anim::Primitive direct_part = select_vertices(primitive, normals, direct_vertices);
+        anim::Primitive direct_part = select_vertices(primitive, sp.normals, direct_vertices);
         // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
-        std::vector<std::uint8_t> refinable(primitive.indices.size() / 3, 1);
-        for (std::size_t t = 0; t < refinable.size(); ++t) {
-            for (int c = 0; c < 3; ++c) {
-                if (sp.direct_weight[primitive.indices[3 * t + c]] > 0.0f) refinable[t] = 0;
-            }
-        }
-        refine::RefineMeshInput input;
-        input.positions = primitive.positions;
-        input.normals = normals;
-        input.uvs = primitive.uv0;
-        input.embeddings = sp.embeddings;
-        input.indices = primitive.indices;
-        input.refinable = refinable;
-        Result<refine::RefineMesh> refine_mesh =
-            refine::RefineMesh::create(skin_lattice.lattice, input,
-                                       format("meshes[%u].primitives[%u]", sp.mesh, sp.primitive));
-        if (!refine_mesh) return refine_mesh.status();
+        std::vector<std::uint8_t> refinable;
+        (void)refine_input(primitive, sp, refinable);
+        const refine::RefineMesh& refine_mesh = *sp.refine_mesh;
         refine::RefineOptions refine_options = asset.options_.refine;
         refine_options.triangle_budget =
-            refine_triangle_budget(asset.options_, refine_mesh->triangle_count());
+            refine_triangle_budget(asset.options_, refine_mesh.triangle_count());
         std::vector<CellPatch> patches =
             bound_patches(skin_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
-                          refinable, asset.options_.refinement, refine_mesh->rest_affine());
+                          refinable, asset.options_.refinement, refine_mesh.rest_affine());
         asset.primitives_.push_back(LatticePrimitive{
             sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
-            std::move(sp.direct_weight), std::move(normals), std::move(direct_vertices),
+            std::move(sp.direct_weight), std::move(sp.normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
-            std::move(refine_mesh).value(), refine_options, std::move(patches),
+            std::move(*sp.refine_mesh), refine_options, std::move(patches),
             std::move(direct_bounds)});
     }
 
@@ -626,18 +375,6 @@ lattice::Aabb MorphableBounds::morphed(std::span<const float> weights) const {
         box.max += glm::max(a, b);
     }
     return box;
-}
-
-Result<CharacterAsset> CharacterAsset::build(std::shared_ptr<const anim::Model> model,
-                                             const CharacterOptions& options, const LogSink& log) {
-    return CharacterAssetAccess::build(std::move(model), nullptr, options, log);
-}
-
-Result<CharacterAsset> CharacterAsset::build_with_lattice(std::shared_ptr<const anim::Model> model,
-                                                          const lattice::Lattice& lattice,
-                                                          const CharacterOptions& options,
-                                                          const LogSink& log) {
-    return CharacterAssetAccess::build(std::move(model), &lattice, options, log);
 }
 
 std::int32_t CharacterAsset::lattice_primitive(std::uint32_t mesh_instance,

@@ -1,4 +1,4 @@
-#include "latticeskin/character/fem_body.h"
+#include "latticeskin/offline/fem_body_builder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,42 @@
 
 #include <glm/matrix.hpp>
 
-namespace latticeskin::character {
+#include "latticeskin/lattice/embed.h"
+#include "latticeskin/offline/dmffd_builder.h"
 
-Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32_t skin_lattice,
-                                        const CharacterFemOptions& options) {
+namespace latticeskin::offline {
+
+Result<control::FemBody> build_fem_body(const lattice::Lattice& lattice,
+                                        std::span<const glm::dvec3> nodes,
+                                        std::span<const control::Tetrahedron> tetrahedra,
+                                        std::span<const std::uint32_t> pinned,
+                                        const control::FemParams& params,
+                                        const DmffdOptions& dmffd_options) {
+    // FemBody::create checks everything else (and embeds the nodes again for itself); the
+    // solver needs finite nodes inside the lattice.
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        if (!std::isfinite(nodes[i].x) || !std::isfinite(nodes[i].y) || !std::isfinite(nodes[i].z))
+            return invalid_argument(format("FEM: node %zu is not finite", i));
+    }
+    std::vector<lattice::Embedding> embeddings(nodes.size());
+    Result<lattice::EmbedStats> embedded = lattice::embed_points(lattice, nodes, embeddings);
+    if (!embedded) return Status(embedded.status()).with_context("FEM: ");
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        if (!embeddings[i].inside()) {
+            return invalid_argument(format("FEM: node %zu at (%g, %g, %g) is outside the lattice",
+                                           i, nodes[i].x, nodes[i].y, nodes[i].z));
+        }
+    }
+    Result<control::DmffdSolver> solver = build_dmffd_solver(
+        lattice.dims(), std::span<const lattice::Embedding>(embeddings), dmffd_options);
+    if (!solver) return Status(solver.status()).with_context("FEM: retargeting the nodes: ");
+    return control::FemBody::create(lattice, nodes, tetrahedra, pinned, params,
+                                    std::move(solver).value());
+}
+
+Result<control::FemBody> build_character_fem_body(const character::CharacterAsset& asset,
+                                                  std::uint32_t skin_lattice,
+                                                  const CharacterFemOptions& options) {
     if (skin_lattice >= asset.skin_lattices().size()) {
         return invalid_argument(format("FEM body: skin lattice %u, the character has %zu",
                                        skin_lattice, asset.skin_lattices().size()));
@@ -21,13 +53,13 @@ Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32
                    "and > 0",
                    options.pin_radius, options.cubes_per_cell));
     }
-    const SkinLattice& sl = asset.skin_lattices()[skin_lattice];
+    const character::SkinLattice& sl = asset.skin_lattices()[skin_lattice];
     const anim::Model& model = asset.model();
 
     // The skin's surface in bind space: every drawn primitive on this lattice.
     std::vector<glm::vec3> positions;
     std::vector<std::uint32_t> indices;
-    for (const LatticePrimitive& lp : asset.primitives()) {
+    for (const character::LatticePrimitive& lp : asset.primitives()) {
         if (lp.skin_lattice != skin_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
         const auto base = static_cast<std::uint32_t>(positions.size());
@@ -59,7 +91,7 @@ Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32
     };
     std::vector<glm::dvec3> dominated_sum(skin.joint_count(), glm::dvec3(0.0));
     std::vector<std::size_t> dominated(skin.joint_count(), 0);
-    for (const LatticePrimitive& lp : asset.primitives()) {
+    for (const character::LatticePrimitive& lp : asset.primitives()) {
         if (lp.skin_lattice != skin_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
         const anim::SkinInfluences& influences = primitive.influences;
@@ -89,9 +121,9 @@ Result<control::FemBody> build_fem_body(const CharacterAsset& asset, std::uint32
         control::nodes_near_segments(mesh->nodes, bones, options.pin_radius * sl.diagonal);
     const std::vector<std::uint32_t> pinned = control::anchor_free_parts(*mesh, near);
     Result<control::FemBody> body =
-        control::FemBody::create(sl.lattice, mesh->nodes, mesh->tetrahedra, pinned, options.params);
+        build_fem_body(sl.lattice, mesh->nodes, mesh->tetrahedra, pinned, options.params);
     if (!body) return Status(body.status()).with_context(format("skins[%u]: ", sl.skin));
     return body;
 }
 
-}  // namespace latticeskin::character
+}  // namespace latticeskin::offline

@@ -1,0 +1,308 @@
+// Offline set-up of a CharacterAsset: lattice fit, embedding, coefficients, vertex classes.
+#include "latticeskin/offline/character_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "character_internal.h"
+#include "latticeskin/anim/skinning.h"
+#include "latticeskin/lattice/embed.h"
+#include "latticeskin/offline/generators.h"
+#include "latticeskin/offline/refine_mesh_builder.h"
+#include "latticeskin/offline/skeletal_fit.h"
+
+namespace latticeskin::offline {
+
+using character::CharacterAsset;
+using character::CharacterAssetAccess;
+using character::CharacterOptions;
+using character::LatticeFitOptions;
+using character::SkinLattice;
+using character::StoredPrimitive;
+
+Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
+                                         const LatticeFitOptions& options) {
+    if (bounds.empty()) return invalid_argument("lattice fit: no vertices to fit around");
+    const double diagonal = glm::length(bounds.extent());
+    if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
+        return invalid_argument("lattice fit: the vertices' bounds have no extent");
+    }
+    LATTICESKIN_RETURN_IF_ERROR(character::validate(options));
+    // A flat mesh (e.g. a plane) still needs a region of positive depth: every axis spans at
+    // least one target cell.
+    lattice::Aabb region = bounds;
+    const double margin = options.margin * diagonal;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double grow =
+            std::max(margin, 0.5 * (options.cell_size * diagonal - bounds.extent()[axis]));
+        region.min[axis] -= grow;
+        region.max[axis] += grow;
+    }
+    if (options.resolution) return make_box_lattice(region, *options.resolution);
+
+    if (options.max_control_points < 64) {
+        return invalid_argument("lattice fit: max_control_points must be at least 64 (4x4x4)");
+    }
+    double cell = options.cell_size * diagonal;
+    lattice::LatticeDims dims;
+    for (;;) {
+        const glm::dvec3 extent = region.extent();
+        const auto points_on = [&](int axis) {
+            return static_cast<std::uint32_t>(std::max(1.0, std::ceil(extent[axis] / cell))) + 3;
+        };
+        dims = {points_on(0), points_on(1), points_on(2)};
+        if (dims.point_count() <= options.max_control_points) break;
+        cell *= 1.05;
+    }
+    return make_box_lattice(region, dims);
+}
+
+namespace {
+
+// Which (mesh, skin) pairs are drawn, in mesh instance order, and which primitives of them.
+struct BoundMesh {
+    std::uint32_t mesh;
+    std::uint32_t skin;
+};
+
+std::vector<BoundMesh> skinned_meshes(const anim::Model& model) {
+    std::vector<BoundMesh> result;
+    for (const anim::MeshInstance& instance : model.mesh_instances) {
+        if (instance.skin < 0) continue;
+        const BoundMesh bound{instance.mesh, std::uint32_t(instance.skin)};
+        const bool seen = std::any_of(result.begin(), result.end(), [&](const BoundMesh& b) {
+            return b.mesh == bound.mesh && b.skin == bound.skin;
+        });
+        if (!seen) result.push_back(bound);
+    }
+    return result;
+}
+
+bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
+    for (const anim::MorphTarget& target : primitive.morph_targets) {
+        if (!target.positions.empty() && target.positions[v] != glm::vec3(0.0f)) return true;
+        if (!target.normals.empty() && target.normals[v] != glm::vec3(0.0f)) return true;
+    }
+    return false;
+}
+
+// Skinning matrices of every skin at every sampled pose: the rest pose, then
+// samples_per_clip evenly spaced times of each clip (clamped at both ends).
+std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
+    const std::shared_ptr<const anim::Model>& model, std::uint32_t samples_per_clip) {
+    anim::ModelInstance probe(model, 1);
+    std::vector<std::vector<std::vector<glm::mat4>>> poses;  // [pose][skin][joint]
+    const auto record = [&] {
+        probe.evaluate();
+        std::vector<std::vector<glm::mat4>>& pose = poses.emplace_back();
+        for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
+            const std::span<const glm::mat4> m = probe.skinning_matrices(s);
+            pose.emplace_back(m.begin(), m.end());
+        }
+    };
+    probe.animator().stop();
+    record();
+    for (std::uint32_t clip = 0; clip < model->clips.size(); ++clip) {
+        (void)probe.animator().play(clip, anim::WrapMode::clamp);
+        const float duration = model->clips[clip].duration;
+        for (std::uint32_t n = 0; n < samples_per_clip; ++n) {
+            const float t =
+                samples_per_clip > 1 ? duration * float(n) / float(samples_per_clip - 1) : 0.0f;
+            probe.animator().set_time(t);
+            record();
+        }
+    }
+    return poses;
+}
+
+// The set-up behind build_character and build_character_with_lattice (shared_lattice null: fit
+// a box per skin).
+Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
+                             const lattice::Lattice* shared_lattice,
+                             const CharacterOptions& options, const LogSink& log) {
+    if (!model) return invalid_argument("character: no model");
+    LATTICESKIN_RETURN_IF_ERROR(model->validate());
+    LATTICESKIN_RETURN_IF_ERROR(character::validate(options));
+
+    CharacterAsset asset = CharacterAssetAccess::blank(model, options, shared_lattice != nullptr);
+    std::vector<SkinLattice>& skin_lattices = CharacterAssetAccess::skin_lattices(asset);
+    const std::vector<BoundMesh> bound = skinned_meshes(*model);
+
+    // One lattice per skin, around the bind-space positions of every drawn primitive it skins.
+    std::vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
+    for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
+        lattice::Aabb bounds;
+        for (const BoundMesh& b : bound) {
+            if (b.skin != s) continue;
+            for (const anim::Primitive& primitive : model->meshes[b.mesh].primitives) {
+                if (!primitive.drawn()) continue;
+                for (const glm::vec3& p : primitive.positions)
+                    bounds.extend(glm::dvec3(p));
+            }
+        }
+        if (bounds.empty()) continue;
+        Result<lattice::Lattice> lattice = shared_lattice
+                                               ? Result<lattice::Lattice>(*shared_lattice)
+                                               : fit_box_lattice(bounds, options.lattice);
+        if (!lattice) {
+            Status status = lattice.status();
+            return status.with_context(format("skins[%u]: ", s));
+        }
+        lattice_of_skin[s] = static_cast<std::int32_t>(skin_lattices.size());
+        skin_lattices.push_back(
+            SkinLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent())});
+    }
+
+    // Embed every vertex; gather each skin's vertices and influences for the fit.
+    struct FitInput {
+        std::vector<glm::dvec3> positions;
+        std::vector<lattice::Embedding> embeddings;
+        std::vector<std::uint16_t> joints;
+        std::vector<float> weights;
+        std::uint32_t per_vertex = 0;
+    };
+    std::vector<FitInput> fit_inputs(skin_lattices.size());
+    // A LatticePrimitive before its classification (which needs the fitted coefficients).
+    struct Pending {
+        std::uint32_t mesh, primitive, skin_lattice;
+        std::vector<lattice::Embedding> embeddings;
+    };
+    std::vector<Pending> pending;
+    // A skin's primitives may differ in influences per vertex: the fit takes the widest.
+    for (const BoundMesh& b : bound) {
+        if (lattice_of_skin[b.skin] < 0) continue;
+        std::uint32_t& per_vertex = fit_inputs[std::size_t(lattice_of_skin[b.skin])].per_vertex;
+        for (const anim::Primitive& p : model->meshes[b.mesh].primitives) {
+            per_vertex = std::max(per_vertex, p.influences.per_vertex);
+        }
+    }
+    for (const BoundMesh& b : bound) {
+        if (lattice_of_skin[b.skin] < 0) continue;
+        const auto sl = static_cast<std::uint32_t>(lattice_of_skin[b.skin]);
+        const lattice::Lattice& lattice = skin_lattices[sl].lattice;
+        const anim::Mesh& mesh = model->meshes[b.mesh];
+        for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
+            const anim::Primitive& primitive = mesh.primitives[p];
+            if (!primitive.drawn()) continue;
+            if (primitive.influences.empty()) {
+                return invalid_data(
+                    format("meshes[%u].primitives[%u]: skinned by skins[%u] but "
+                           "has no joint influences",
+                           b.mesh, p, b.skin));
+            }
+            Pending& lp = pending.emplace_back(Pending{b.mesh, p, sl, {}});
+            lp.embeddings.resize(primitive.vertex_count());
+            Result<lattice::EmbedStats> stats =
+                lattice::embed_points(lattice, primitive.positions, lp.embeddings);
+            if (!stats) {
+                Status status = stats.status();
+                return status.with_context(format("meshes[%u].primitives[%u]: ", b.mesh, p));
+            }
+            if (stats->outside > 0) {
+                log.warn(
+                    format("meshes[%u].primitives[%u]: %zu of %zu vertices lie outside the "
+                           "lattice and follow their bones directly",
+                           b.mesh, p, stats->outside, stats->points));
+            }
+            FitInput& input = fit_inputs[sl];
+            const std::uint32_t per_vertex = primitive.influences.per_vertex;
+            for (std::uint32_t v = 0; v < primitive.vertex_count(); ++v) {
+                if (!lp.embeddings[v].inside() || has_morph_delta(primitive, v)) continue;
+                input.positions.push_back(glm::dvec3(primitive.positions[v]));
+                input.embeddings.push_back(lp.embeddings[v]);
+                for (std::uint32_t k = 0; k < input.per_vertex; ++k) {
+                    const bool real = k < per_vertex;
+                    input.joints.push_back(real ? primitive.influences.joints[v * per_vertex + k]
+                                                : 0);
+                    input.weights.push_back(real ? primitive.influences.weights[v * per_vertex + k]
+                                                 : 0.0f);
+                }
+            }
+        }
+    }
+
+    for (std::uint32_t sl = 0; sl < skin_lattices.size(); ++sl) {
+        SkinLattice& skin_lattice = skin_lattices[sl];
+        const FitInput& input = fit_inputs[sl];
+        const std::uint32_t joint_count = model->skins[skin_lattice.skin].joint_count();
+        Result<control::SkeletalLatticeWeights> weights = fit_skeletal_lattice(
+            skin_lattice.lattice, input.positions, input.embeddings,
+            {input.per_vertex, input.joints, input.weights}, joint_count, options.skeletal);
+        if (!weights) {
+            Status status = weights.status();
+            return status.with_context(format("skins[%u]: ", skin_lattice.skin));
+        }
+        skin_lattice.weights = std::move(weights).value();
+    }
+
+    // Classify every vertex by the error the fit leaves over the sampled poses.
+    const auto poses = sample_poses(model, options.samples_per_clip);
+    std::vector<StoredPrimitive> stored;
+    for (Pending& lp : pending) {
+        const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
+        const SkinLattice& skin_lattice = skin_lattices[lp.skin_lattice];
+        const std::uint32_t n = primitive.vertex_count();
+        Result<lattice::CellGroupedEmbeddings> all = lattice::CellGroupedEmbeddings::create(
+            skin_lattice.lattice.dims(), lp.embeddings, primitive.positions);
+        if (!all) return all.status();
+        std::vector<double> error(n, 0.0);
+        std::vector<glm::vec3> control_points(skin_lattice.lattice.dims().point_count());
+        std::vector<glm::vec3> by_lattice(n), by_bones(n);
+        for (const auto& pose : poses) {
+            const std::vector<glm::mat4>& matrices = pose[skin_lattice.skin];
+            control::skin_control_points(skin_lattice.weights, matrices, control_points);
+            LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(*all, control_points, by_lattice));
+            anim::SkinningJob skinning;
+            skinning.skinning_matrices = matrices;
+            skinning.influences_per_vertex = primitive.influences.per_vertex;
+            skinning.joints = primitive.influences.joints;
+            skinning.weights = primitive.influences.weights;
+            skinning.positions = primitive.positions;
+            skinning.out_positions = by_bones;
+            skinning.run();
+            for (std::uint32_t v = 0; v < n; ++v) {
+                error[v] = std::max(error[v], double(glm::length(by_lattice[v] - by_bones[v])));
+            }
+        }
+        StoredPrimitive& out = stored.emplace_back();
+        out.mesh = lp.mesh;
+        out.primitive = lp.primitive;
+        out.skin_lattice = lp.skin_lattice;
+        // (error - half) / half, written so that a threshold too large for a double (half
+        // infinite) puts every vertex on the lattice instead of giving NaN weights.
+        const double half = 0.5 * options.direct_threshold * skin_lattice.diagonal;
+        out.direct_weight.resize(n);
+        for (std::uint32_t v = 0; v < n; ++v) {
+            const bool forced = !lp.embeddings[v].inside() || has_morph_delta(primitive, v);
+            out.direct_weight[v] =
+                forced ? 1.0f : float(std::clamp(error[v] / half - 1.0, 0.0, 1.0));
+        }
+        out.embeddings = std::move(lp.embeddings);
+        out.normals = CharacterAssetAccess::lattice_normals(primitive);
+        std::vector<std::uint8_t> refinable;
+        Result<refine::RefineMesh> refine_mesh = build_refine_mesh(
+            skin_lattice.lattice, CharacterAssetAccess::refine_input(primitive, out, refinable),
+            format("meshes[%u].primitives[%u]", out.mesh, out.primitive));
+        if (!refine_mesh) return refine_mesh.status();
+        out.refine_mesh = std::move(refine_mesh).value();
+    }
+    LATTICESKIN_RETURN_IF_ERROR(CharacterAssetAccess::finish(asset, std::move(stored)));
+    return asset;
+}
+
+}  // namespace
+
+Result<CharacterAsset> build_character(std::shared_ptr<const anim::Model> model,
+                                       const CharacterOptions& options, const LogSink& log) {
+    return build(std::move(model), nullptr, options, log);
+}
+
+Result<CharacterAsset> build_character_with_lattice(std::shared_ptr<const anim::Model> model,
+                                                    const lattice::Lattice& lattice,
+                                                    const CharacterOptions& options,
+                                                    const LogSink& log) {
+    return build(std::move(model), &lattice, options, log);
+}
+
+}  // namespace latticeskin::offline
