@@ -588,9 +588,12 @@ TEST_CASE("the bounds change no decision: same output as evaluating Eq. 1 everyw
     for (const Case& c : cases) {
         const TriangleMesh& m = c.mesh;
         const auto rig = test::make_rig(m, {6, 9, 6});
-        for (const auto& [policy, period] : {std::pair{refine::BoundaryPolicy::split, 1u},
-                                             std::pair{refine::BoundaryPolicy::resubdivide, 1u},
-                                             std::pair{refine::BoundaryPolicy::split, 3u}}) {
+        for (const auto& variant : {std::pair{refine::BoundaryPolicy::split, 1u},
+                                    std::pair{refine::BoundaryPolicy::resubdivide, 1u},
+                                    std::pair{refine::BoundaryPolicy::split, 3u}}) {
+            // Named copies: clang 14 cannot capture structured bindings (CAPTURE does).
+            const refine::BoundaryPolicy policy = variant.first;
+            const std::uint32_t period = variant.second;
             CAPTURE(period);
             refine::RefineOptions options;
             options.threshold = 2e-4;
