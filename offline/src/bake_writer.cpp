@@ -228,6 +228,10 @@ void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
     write_array(out, centroid_stu);
     out.u32(mesh.stats().boundary_edges);
     out.u32(mesh.stats().non_manifold_edges);
+    out.u32(lp.refine_peaks.triangles);
+    out.u32(lp.refine_peaks.splits);
+    out.u32(lp.refine_peaks.touched_roots);
+    out.u32(lp.refine_peaks.vertices);
 }
 
 std::vector<std::uint8_t> model_bytes(const anim::Model& model) {

@@ -11,6 +11,7 @@
 #include "latticeskin/offline/generators.h"
 #include "latticeskin/offline/refine_mesh_builder.h"
 #include "latticeskin/offline/skeletal_fit.h"
+#include "latticeskin/refine/refine_instance.h"
 
 namespace latticeskin::offline {
 
@@ -18,6 +19,7 @@ using character::CharacterAsset;
 using character::CharacterAssetAccess;
 using character::CharacterOptions;
 using character::LatticeFitOptions;
+using character::RefinementPeaks;
 using character::SkinLattice;
 using character::StoredPrimitive;
 
@@ -87,10 +89,13 @@ bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
     return false;
 }
 
+// Skinning matrices of every skin at one pose.
+using SampledPose = std::vector<std::vector<glm::mat4>>;
+
 // Skinning matrices of every skin at every sampled pose: the rest pose, then
 // samples_per_clip evenly spaced times of each clip (clamped at both ends).
-std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
-    const std::shared_ptr<const anim::Model>& model, std::uint32_t samples_per_clip) {
+std::vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& model,
+                                      std::uint32_t samples_per_clip) {
     anim::ModelInstance probe(model, 1);
     std::vector<std::vector<std::vector<glm::mat4>>> poses;  // [pose][skin][joint]
     const auto record = [&] {
@@ -114,6 +119,37 @@ std::vector<std::vector<std::vector<glm::mat4>>> sample_poses(
         }
     }
     return poses;
+}
+
+// What the refinement of `mesh` needs over `poses` at the options' finest settings, each pose
+// updated until its decisions settle (the deepest cascade of splits settles within
+// converge_frames_bound() updates), with the options' largest triangle budget.
+Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
+                                                const SkinLattice& skin_lattice,
+                                                const std::vector<SampledPose>& poses,
+                                                const CharacterOptions& options) {
+    refine::RefineOptions recording = options.refine;
+    recording.triangle_budget = refine_triangle_budget(options, mesh.triangle_count());
+    recording.split_budget = recording.touched_budget = recording.vertex_budget = 0;
+    recording.evaluation_budget = 0;
+    recording.sweep_period = 1;
+    Result<refine::RefineInstance> refiner = refine::RefineInstance::create(mesh, recording);
+    if (!refiner) return refiner.status();
+    std::vector<glm::vec3> control_points(skin_lattice.lattice.dims().point_count());
+    RefinementPeaks peaks;
+    for (const SampledPose& pose : poses) {
+        control::skin_control_points(skin_lattice.weights, pose[skin_lattice.skin], control_points);
+        for (std::uint32_t update = 0; update < refiner->converge_frames_bound(); ++update) {
+            LATTICESKIN_RETURN_IF_ERROR(refiner->update(control_points));
+            const refine::RefineStats& stats = refiner->stats();
+            peaks.triangles = std::max(peaks.triangles, stats.triangles);
+            peaks.splits = std::max(peaks.splits, stats.live_splits);
+            peaks.touched_roots = std::max(peaks.touched_roots, stats.touched_roots);
+            peaks.vertices = std::max(peaks.vertices, stats.added_vertices);
+            if (stats.splits == 0 && stats.merges == 0) break;
+        }
+    }
+    return peaks;
 }
 
 // The set-up behind build_character and build_character_with_lattice (shared_lattice null: fit
@@ -286,6 +322,16 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
             format("meshes[%u].primitives[%u]", out.mesh, out.primitive));
         if (!refine_mesh) return refine_mesh.status();
         out.refine_mesh = std::move(refine_mesh).value();
+        if (options.refinement) {
+            Result<RefinementPeaks> peaks =
+                record_refinement_peaks(*out.refine_mesh, skin_lattice, poses, options);
+            if (!peaks) {
+                return Status(peaks.status())
+                    .with_context(format("meshes[%u].primitives[%u]: recording the refinement: ",
+                                         out.mesh, out.primitive));
+            }
+            out.refine_peaks = *peaks;
+        }
     }
     LATTICESKIN_RETURN_IF_ERROR(CharacterAssetAccess::finish(asset, std::move(stored)));
     return asset;

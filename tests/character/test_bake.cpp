@@ -167,9 +167,10 @@ TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get the
     CHECK(character::load_bake(lattice_file, "b").status().message() ==
           "b: not a latticeskin bake file (bad magic)");
 
-    // A payload cut short (and resealed) is truncated at the element where it stops.
+    // A payload cut short (and resealed) is truncated at the element where it stops: 2 bytes
+    // into the last array before the edge counts (8 bytes) and refinement peaks (16).
     std::vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
-    payload.resize(payload.size() - 10);
+    payload.resize(payload.size() - 26);
     const Status short_payload =
         character::load_bake(frame_file(character::bake_file_magic, 3, payload), "b").status();
     CHECK(short_payload.code() == StatusCode::invalid_data);

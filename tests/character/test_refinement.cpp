@@ -258,3 +258,67 @@ TEST_CASE("CesiumMan: after a still pose converges, every leaf meets the criteri
                                        << " above the threshold at a named limit");
     }
 }
+
+TEST_CASE(
+    "refinement budgets: the recorded peaks with a margin, capped, unless a budget is given") {
+    character::CharacterOptions options;  // refine_budget_factor 4
+    const character::RefinementPeaks peaks{1400, 100, 300, 250};
+    refine::RefineOptions r = character::refinement_budgets(options, 1000, peaks);
+    CHECK(r.triangle_budget == 1000 + 500 + 64);  // 1.25 x the growth of 400, and 64
+    CHECK(r.split_budget == 125 + 16);
+    CHECK(r.touched_budget == 375 + 48);
+    CHECK(r.vertex_budget == 313 + 48);  // 1.25 x 250 rounded up
+    CHECK(r.threshold == options.refine.threshold);
+    // Never beyond the factor's budget.
+    CHECK(character::refinement_budgets(options, 1000, {5000, 1, 1, 1}).triangle_budget == 4000);
+    // Nothing recorded: the factor's budget, worst-case pools.
+    r = character::refinement_budgets(options, 1000, {});
+    CHECK(r.triangle_budget == 4000);
+    CHECK(r.split_budget + r.touched_budget + r.vertex_budget == 0);
+    // A budget given: that one, as given.
+    options.refine.triangle_budget = 2000;
+    r = character::refinement_budgets(options, 1000, peaks);
+    CHECK(r.triangle_budget == 2000);
+    CHECK(r.split_budget + r.touched_budget + r.vertex_budget == 0);
+}
+
+TEST_CASE("memory by demand: instances sized by the set-up's peaks refine every frame unrefused") {
+    const auto asset = tube_asset();
+    const character::LatticePrimitive& lp = asset->primitives()[0];
+    const std::uint32_t base = lp.refine_mesh.triangle_count();
+    const character::RefinementPeaks& peaks = lp.refine_peaks;
+    MESSAGE("peaks: " << peaks.triangles << " triangles of " << base << ", " << peaks.splits
+                      << " splits, " << peaks.touched_roots << " touched roots, " << peaks.vertices
+                      << " vertices");
+    REQUIRE(peaks.triangles > base);  // the tube bends: the recording refined
+    CHECK(lp.refine_options.triangle_budget >= peaks.triangles);
+    CHECK(lp.refine_options.split_budget >= peaks.splits);
+    // Sized by demand, far below the factor's worst case.
+    const refine::RefineCapacity demand = refine::plan_capacity(lp.refine_mesh, lp.refine_options);
+    const refine::RefineCapacity worst = refine::plan_capacity(
+        lp.refine_mesh, character::refinement_budgets(asset->options(), base, {}));
+    MESSAGE("nodes " << demand.nodes << " vs " << worst.nodes << ", vertices " << demand.vertices
+                     << " vs " << worst.vertices);
+    CHECK(demand.nodes < worst.nodes);
+    CHECK(demand.vertices < worst.vertices);
+
+    // Played at the finest level of detail, at times the set-up did not sample (37 updates per
+    // loop, two loops), the refinement never meets a full pool.
+    character::CharacterInstance instance(asset);
+    character::RefinementLod finest;
+    finest.threshold = asset->options().refine.threshold;
+    finest.max_depth = asset->options().refine.max_depth;
+    REQUIRE(instance.set_refinement_lod(finest).ok());
+    REQUIRE(instance.animation().animator().play(0).ok());
+    const float dt = asset->model().clips[0].duration / 37.0f;
+    std::uint32_t most = 0;
+    for (int frame = 0; frame < 74; ++frame) {
+        REQUIRE(instance.update(dt).ok());
+        const refine::RefineInstance* r = instance.refinement(0);
+        REQUIRE(r != nullptr);
+        CHECK(r->stats().refused_budget == 0);
+        most = std::max(most, r->triangle_count());
+    }
+    MESSAGE("most triangles while playing: " << most);
+    CHECK(most > base);
+}

@@ -55,6 +55,24 @@ std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint3
         budget, double(triangles), double(std::max(triangles, refine::max_refine_budget))));
 }
 
+refine::RefineOptions refinement_budgets(const CharacterOptions& options, std::uint32_t triangles,
+                                         const RefinementPeaks& peaks) {
+    refine::RefineOptions refine = options.refine;
+    const std::uint32_t cap = refine_triangle_budget(options, triangles);
+    refine.triangle_budget = cap;
+    if (options.refine.triangle_budget != 0 || peaks.triangles == 0) return refine;
+    const auto with_margin = [](std::uint32_t peak, std::uint32_t slack) {
+        return static_cast<std::uint32_t>(std::min<std::uint64_t>(
+            refine::max_refine_budget, (std::uint64_t(peak) * 5 + 3) / 4 + slack));
+    };
+    const std::uint32_t growth = peaks.triangles > triangles ? peaks.triangles - triangles : 0;
+    refine.triangle_budget = std::min(cap, triangles + with_margin(growth, 64));
+    refine.split_budget = with_margin(peaks.splits, 16);
+    refine.touched_budget = with_margin(peaks.touched_roots, 48);
+    refine.vertex_budget = with_margin(peaks.vertices, 48);
+    return refine;
+}
+
 namespace {
 
 // The primitive's vertices selected by `vertices`, with everything skinning them needs.
@@ -316,9 +334,8 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         std::vector<std::uint8_t> refinable;
         (void)refine_input(primitive, sp, refinable);
         const refine::RefineMesh& refine_mesh = *sp.refine_mesh;
-        refine::RefineOptions refine_options = asset.options_.refine;
-        refine_options.triangle_budget =
-            refine_triangle_budget(asset.options_, refine_mesh.triangle_count());
+        const refine::RefineOptions refine_options =
+            refinement_budgets(asset.options_, refine_mesh.triangle_count(), sp.refine_peaks);
         std::vector<CellPatch> patches =
             bound_patches(skin_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
                           refinable, asset.options_.refinement, refine_mesh.rest_affine());
@@ -326,7 +343,7 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
             sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
             std::move(sp.direct_weight), std::move(sp.normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
-            std::move(*sp.refine_mesh), refine_options, std::move(patches),
+            std::move(*sp.refine_mesh), sp.refine_peaks, refine_options, std::move(patches),
             std::move(direct_bounds)});
     }
 

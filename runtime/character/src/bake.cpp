@@ -466,7 +466,24 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
             r.array<glm::vec3>(where + ": centroid parameters");
         const std::uint32_t boundary_edges = in.u32();
         const std::uint32_t non_manifold_edges = in.u32();
+        RefinementPeaks& peaks = sp.refine_peaks;
+        peaks.triangles = in.u32();
+        peaks.splits = in.u32();
+        peaks.touched_roots = in.u32();
+        peaks.vertices = in.u32();
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
+        const auto triangle_count = static_cast<std::uint32_t>(primitive.indices.size() / 3);
+        const bool recorded = peaks.triangles != 0;
+        if ((recorded && peaks.triangles < triangle_count) ||
+            (!recorded && (peaks.splits | peaks.touched_roots | peaks.vertices) != 0) ||
+            std::max({peaks.triangles, peaks.splits, peaks.touched_roots, peaks.vertices}) >
+                refine::max_refine_budget) {
+            return r.error(
+                format("%s: refinement peaks %u triangles, %u splits, %u touched roots, "
+                       "%u vertices are out of range for %u triangles",
+                       where.c_str(), peaks.triangles, peaks.splits, peaks.touched_roots,
+                       peaks.vertices, triangle_count));
+        }
         const std::size_t roots = primitive.indices.size() / 3;
         if (neighbours.size() != 3 * roots || neighbour_edges.size() != 3 * roots ||
             states.size() != roots || centroid_cells.size() != roots ||

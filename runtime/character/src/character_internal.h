@@ -20,6 +20,7 @@ struct StoredPrimitive {
     std::vector<glm::vec3> normals;  // lattice_normals() of the primitive
     // Built (offline) or assembled (bake) from refine_input(); always set before finish().
     std::optional<refine::RefineMesh> refine_mesh;
+    RefinementPeaks refine_peaks;  // recorded by the set-up, stored in bakes
 };
 
 // The private parts of CharacterAsset, for the set-up (offline::build_character) and load_bake.

@@ -71,9 +71,12 @@ struct Node {
     std::array<std::uint8_t, 3> nbr_edge;
     std::uint8_t level;
     std::uint8_t tri_count;
-    std::uint16_t flags;
     std::uint8_t waits;  // children only: updates its decision was left for the budget
+    std::uint16_t flags;
 };
+// 112 bytes: the small fields fill the 8 after reference_motion (a node is what a refining
+// instance pays per split, four per split plus one per touched root).
+static_assert(sizeof(Node) <= 112);
 
 // A decision the sweep could not make from the bounds, or a split it found necessary.
 struct Candidate {

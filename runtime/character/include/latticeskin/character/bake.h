@@ -2,9 +2,9 @@
 // rest data, influences and morph targets, skins, materials and images) and everything the
 // set-up (offline::build_character) computed: per skin its lattice with its LTT and the control
 // points' bone coefficients; per primitive the vertex embeddings, the lattice/direct choice and
-// the refinement mesh's welding, adjacency and centroid embeddings. A game loads a bake with
-// load_bake alone: no glTF, no JSON, no Eigen. Bakes are written offline
-// (latticeskin/offline/bake_writer.h), which is also where load_or_build lives.
+// the refinement mesh's welding, adjacency and centroid embeddings, and its refinement's peaks.
+// A game loads a bake with load_bake alone: no glTF, no JSON, no Eigen. Bakes are written
+// offline (latticeskin/offline/bake_writer.h), which is also where load_or_build lives.
 //
 // Format (version 3): the framing of latticeskin/common/binary_file.h (magic "LSKBAKE\0",
 // version, payload size, FNV-1a checksum), then the payload, little-endian; an array is a u32
@@ -13,15 +13,16 @@
 //   model      skeleton (names, parents, rest transforms as 10 floats, source nodes, joint of
 //              node), meshes (name, default weights, primitives: topology, material, bounds,
 //              positions, normals, tangents, uv0, uv1, colors, indices, morph targets,
-//              influences), skins, clips (name, duration, tracks, key pools), mesh instances,
-//              rest morph weights, materials, textures, images (with their encoded bytes),
-//              scenes, default scene — every field of anim::Model, in its declaration order
+//              influences), skins, clips (name, duration, tracks, key pools, markers), mesh
+//              instances, rest morph weights, materials, textures, images (with their encoded
+//              bytes), scenes, default scene — every field of anim::Model, in its declaration order
 //   lattices   per skin lattice: skin, bind-pose diagonal, a lattice file (lattice_file.h),
 //              bones per point, joint count, (joint, vec4 coefficient) per slot
 //   primitives per lattice primitive: mesh, primitive, skin lattice, per vertex the embedding
 //              (cells, then (s,t,u)) and direct weight; its refinement mesh's welded vertex per
 //              corner, per root the neighbours and their edges, the state and the centroid's
-//              embedding, and the boundary and non-manifold edge counts
+//              embedding, the boundary and non-manifold edge counts, and the refinement
+//              peaks the set-up recorded (RefinementPeaks: what instances are sized by)
 // What the runtime derives from these (compacted direct parts, cell-grouped embeddings, lattice
 // normals, refinement corners and statistics, bounds) is not stored, so loading cannot meet a
 // copy that disagrees, and a loaded bake saves back to the bytes it was loaded from.

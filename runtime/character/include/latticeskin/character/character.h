@@ -77,10 +77,33 @@ struct CharacterOptions {
     // per-frame work on most of the mesh (see the skin suite of latticeskin-bench).
     bool refinement = true;
     refine::RefineOptions refine = character_refine_defaults();
-    // The triangle budget of a primitive's refinement, as a multiple of its triangles (unless
-    // refine.triangle_budget is set). A budgeted triangle costs about 300 bytes per instance.
+    // The set-up records what each primitive's refinement needs over the sampled poses at these
+    // finest settings (RefinementPeaks, with a triangle budget of refine_budget_factor times
+    // its triangles), and instances are sized by those peaks with a margin (refinement_budgets),
+    // never beyond that budget. refine.triangle_budget set: that budget (and refine's other
+    // budgets, 0 = the worst case) instead.
     double refine_budget_factor = 4.0;
 };
+
+// The most a primitive's refinement needed over the set-up's sampled poses (every clip, the
+// rest pose too), each pose updated until its decisions settle, at CharacterOptions::refine's
+// settings: output triangles, live splits, touched roots and added vertices. All zero when not
+// recorded (refinement off).
+struct RefinementPeaks {
+    std::uint32_t triangles = 0;
+    std::uint32_t splits = 0;
+    std::uint32_t touched_roots = 0;
+    std::uint32_t vertices = 0;
+    bool operator==(const RefinementPeaks&) const = default;
+};
+
+// The refine options instances of a primitive with `triangles` triangles are made with: the
+// options' refine settings, and budgets of 1.25 times the peaks' growth over the input plus a
+// little slack (the animation plays poses between the sampled ones, and level-of-detail changes
+// merge a few updates late), capped at refine_triangle_budget; refine.triangle_budget set, or
+// no peaks recorded: refine's budgets as given (and refine_triangle_budget).
+refine::RefineOptions refinement_budgets(const CharacterOptions& options, std::uint32_t triangles,
+                                         const RefinementPeaks& peaks);
 
 // cell_size positive and margin >= 0, both finite (fit_box_lattice checks the rest).
 Status validate(const LatticeFitOptions& options);
@@ -157,8 +180,11 @@ struct LatticePrimitive {
     // The refinement forest's shared data; its corners() are the primitive's vertices, in
     // order, with their normals carried into the lattice (RefineVertex::lattice_normal).
     refine::RefineMesh refine_mesh;
-    // What each instance's refinement of it is made with (budgets, boundary policy, the
-    // finest settings instances may ask for); refine::plan_capacity tells a renderer the sizes.
+    // What the set-up measured its refinement to need (memory by demand).
+    RefinementPeaks refine_peaks;
+    // What each instance's refinement of it is made with (refinement_budgets: budgets from the
+    // peaks, boundary policy, the finest settings instances may ask for); refine::plan_capacity
+    // tells a renderer the sizes.
     refine::RefineOptions refine_options;
     // The cells its vertices with a direct weight below 1, and (with refinement) every point
     // its refinable triangles can gain, lie in, with the parts they occupy (bounds()).
