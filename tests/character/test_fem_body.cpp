@@ -1,4 +1,4 @@
-// The FEM body of a character (character/fem_body.h) on top of its skeleton: which nodes follow
+// The FEM body of a character (offline/fem_body_builder.h) on top of its skeleton: which nodes follow
 // the bones, and what gravity does to the rest.
 #include <doctest/doctest.h>
 
