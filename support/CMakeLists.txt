@@ -4,7 +4,7 @@
 #   cli        exit statuses, usage errors and progress output of the command-line programs
 #   scenarios  procedural meshes, a procedural bend of control points, the Table 1 experiment
 #   reference  the reader of the independent reference results in ../shared
-#   image      PNG writing and contact sheets
+#   image      PNG writing and reading, contact sheets (labelled ones), a 5x7 bitmap font
 #   offscreen  GL 3.3 core contexts through OSMesa or EGL, without a display
 #   scenes     what the turntable and the viewer draw (and the benchmark times): a character on
 #              the GPU path, the RBF bend of Table 1, the stage, the bending cylinder

@@ -105,6 +105,16 @@ void Deviation::add(const Deviation& other) {
     count += other.count;
 }
 
+void Deviation::add(std::span<const glm::vec3> positions, std::span<const glm::dvec3> reference,
+                    double diagonal) {
+    for (std::size_t v = 0; v < positions.size() && v < reference.size(); ++v) {
+        const double d = glm::length(glm::dvec3(positions[v]) - reference[v]) / diagonal;
+        max = std::max(max, d);
+        sum_sq += d * d;
+        ++count;
+    }
+}
+
 Result<Deviation> compare_positions(const File& file, const anim::Model& model,
                                     const PoseFunction& pose, const DeformFunction& deform,
                                     bool skinned_only, const FrameFilter& frames) {
@@ -124,13 +134,7 @@ Result<Deviation> compare_positions(const File& file, const anim::Model& model,
             }
             positions.resize(mesh.positions.size());
             LATTICESKIN_RETURN_IF_ERROR(deform(std::uint32_t(instance), mesh.primitive, positions));
-            for (std::size_t v = 0; v < positions.size(); ++v) {
-                const double d =
-                    glm::length(glm::dvec3(positions[v]) - mesh.positions[v]) / diagonal;
-                deviation.max = std::max(deviation.max, d);
-                deviation.sum_sq += d * d;
-                ++deviation.count;
-            }
+            deviation.add(positions, mesh.positions, diagonal);
         }
     }
     return deviation;

@@ -65,6 +65,9 @@ struct Deviation {
 
     double rms() const;
     void add(const Deviation& other);
+    // Adds the distances of `positions` from `reference` (the same count), over `diagonal`.
+    void add(std::span<const glm::vec3> positions, std::span<const glm::dvec3> reference,
+             double diagonal);
 };
 
 // For every frame of `file` that `frames` accepts (empty: all): pose(clip, time) sets the pose,

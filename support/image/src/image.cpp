@@ -1,6 +1,7 @@
 #include "latticeskin/demo/image.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 
 // The one definition of stb_image_write in latticeskin, static so it cannot clash with the copy
@@ -8,6 +9,13 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_STATIC
 #include <stb_image_write.h>
+// Likewise stb_image, for reading PNGs back (comparisons).
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#define STBI_ONLY_PNG
+#include <stb_image.h>
+
+#include "latticeskin/demo/font.h"
 
 namespace latticeskin::demo {
 
@@ -39,6 +47,21 @@ Status write_png(const std::filesystem::path& path, const Image& image) {
         return io_error(format("%s: cannot be written", path.c_str()));
     }
     return {};
+}
+
+Result<Image> read_png(const std::filesystem::path& path) {
+    int width = 0, height = 0, channels = 0;
+    stbi_uc* pixels = stbi_load(path.c_str(), &width, &height, &channels, 4);
+    if (pixels == nullptr)
+        return io_error(
+            format("%s: cannot be read as a PNG (%s)", path.c_str(), stbi_failure_reason()));
+    Image image;
+    image.width = width;
+    image.height = height;
+    image.rgba.assign(
+        pixels, pixels + static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4u);
+    stbi_image_free(pixels);
+    return image;
 }
 
 Result<Image> contact_sheet(std::span<const Image> frames, int columns, int tile_width) {
@@ -99,6 +122,60 @@ Result<Image> contact_sheet(std::span<const Image> frames, int columns, int tile
         }
     }
     return sheet;
+}
+
+Result<Image> labelled_sheet(std::span<const LabelledRow> rows, int tile_width) {
+    constexpr int kScale = 2;
+    constexpr int kStrip = (kGlyphHeight + 4) * kScale;  // the caption and its margins
+    std::vector<Image> sheets;
+    int width = 0, height = 0;
+    for (const LabelledRow& row : rows) {
+        Result<Image> sheet =
+            contact_sheet(row.frames, static_cast<int>(row.frames.size()), tile_width);
+        if (!sheet) return Status(sheet.status()).with_context(row.label + ": ");
+        width = std::max(width, sheet->width);
+        height += kStrip + sheet->height;
+        sheets.push_back(std::move(sheet).value());
+    }
+    if (sheets.empty()) return invalid_argument("labelled sheet: no rows");
+    Image out;
+    out.width = width;
+    out.height = height;
+    out.rgba.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4u);
+    for (std::size_t i = 0; i < out.rgba.size(); i += 4) {
+        out.rgba[i] = out.rgba[i + 1] = out.rgba[i + 2] = 32;
+        out.rgba[i + 3] = 255;
+    }
+    int top = 0;
+    for (std::size_t r = 0; r < sheets.size(); ++r) {
+        draw_text(out, kScale * 2, top + kScale * 2, rows[r].label, kScale, {220, 220, 220, 255});
+        top += kStrip;
+        const Image& sheet = sheets[r];
+        const std::size_t row_bytes = static_cast<std::size_t>(sheet.width) * 4u;
+        for (int y = 0; y < sheet.height; ++y) {
+            std::memcpy(
+                out.rgba.data() +
+                    (static_cast<std::size_t>(top + y) * static_cast<std::size_t>(width)) * 4u,
+                sheet.rgba.data() + static_cast<std::size_t>(y) * row_bytes, row_bytes);
+        }
+        top += sheet.height;
+    }
+    return out;
+}
+
+Result<std::size_t> changed_pixels(const Image& a, const Image& b, int tolerance) {
+    if (a.width != b.width || a.height != b.height || a.rgba.size() != b.rgba.size()) {
+        return invalid_argument(
+            format("a %dx%d image against a %dx%d one", a.width, a.height, b.width, b.height));
+    }
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); i += 4) {
+        bool differs = false;
+        for (std::size_t c = 0; c < 4; ++c)
+            differs |= std::abs(int(a.rgba[i + c]) - int(b.rgba[i + c])) > tolerance;
+        changed += differs;
+    }
+    return changed;
 }
 
 }  // namespace latticeskin::demo

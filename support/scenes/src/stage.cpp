@@ -99,13 +99,16 @@ Result<Stage> Stage::create(gl::Renderer& renderer) {
 }
 
 Status Stage::draw(gl::Renderer& renderer, Scene& scene, const lattice::AabbF& framing,
-                   const Orbit& orbit, float aspect, const SceneDraw& options) {
+                   const Orbit& orbit, float aspect, const SceneDraw& options,
+                   const Backdrop& backdrop) {
     const gl::GlFunctions& gl = renderer.gl();
-    gl.ClearColor(0.13f, 0.14f, 0.17f, 1.0f);
+    const glm::vec4& background = backdrop.background;
+    gl.ClearColor(background.r, background.g, background.b, background.a);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     const gl::Camera camera = orbit_camera(framing, orbit, aspect);
     SceneDraw lit = options;
     lit.light_direction = key_light(orbit);
+    if (!backdrop.ground) return scene.draw(renderer, camera, lit);
     const glm::vec3 extent = framing.max - framing.min;
     const float radius = 0.6f * std::max(extent.x, extent.z);
     const glm::vec3 center = 0.5f * (framing.min + framing.max);

@@ -23,15 +23,23 @@ gl::Camera orbit_camera(const lattice::AabbF& bounds, const Orbit& orbit, float 
 // the viewer whatever the yaw.
 glm::vec3 key_light(const Orbit& orbit);
 
+// What the stage draws around the scene.
+struct Backdrop {
+    glm::vec4 background{0.13f, 0.14f, 0.17f, 1.0f};  // the clear colour; alpha 0: transparent
+    bool ground = true;                               // the floor disc under the framing
+};
+
 // Made with the context current; destroy it with the context current, before the Renderer.
 class Stage {
 public:
     static Result<Stage> create(gl::Renderer& renderer);
 
-    // Clears the bound framebuffer (the caller sets the viewport), then draws the floor under
-    // `framing` and the scene, seen from the orbit.
+    // Clears the bound framebuffer to the backdrop's background (the caller sets the
+    // viewport), then draws the floor under `framing` (unless the backdrop has none) and the
+    // scene, seen from the orbit.
     Status draw(gl::Renderer& renderer, Scene& scene, const lattice::AabbF& framing,
-                const Orbit& orbit, float aspect, const SceneDraw& options);
+                const Orbit& orbit, float aspect, const SceneDraw& options,
+                const Backdrop& backdrop = {});
 
 private:
     explicit Stage(gl::MeshBuffers floor) : floor_(std::move(floor)) {}
