@@ -1,11 +1,7 @@
-// latticeskin-turntable: renders a scene offscreen (no display) while the camera orbits it once
-// and its animation plays one loop; writes frame-NNNN.png and contact-sheet.png into the output
-// folder (an empty one, or one an earlier run wrote, whose frames it removes first). With no
-// MODEL it renders the embedded default asset (the procedural walker).
-#include <unistd.h>
-
-#include <algorithm>
-#include <chrono>
+// latticeskin-turntable: renders models offscreen (no display) while the camera orbits each
+// once and its animation plays one loop (or every animation, --anim all); writes the frames, a
+// contact sheet per clip and report.json into the output folder, one folder per model in a
+// batch. With no MODEL it renders the embedded default asset (the procedural walker).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,41 +11,52 @@
 #include <vector>
 
 #include <latticeskin/cli/cli.h>
-#include <latticeskin/demo/image.h>
-#include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/renderer.h>
 #include <latticeskin/offscreen/context.h>
+
+#include "inputs.h"
+#include "render.h"
 
 using namespace latticeskin;
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: latticeskin-turntable [MODEL.gltf|.glb|.bake] [--anim NAME|INDEX] [--frames N (36)]\n"
-    "                             [--size WxH (512x512)] [--out DIR (out/turntable)]\n"
+    "usage: latticeskin-turntable [MODEL|FOLDER ...] [--list FILE] [--anim NAME|INDEX|all]\n"
+    "                             [--frames N (36)] [--size WxH (512x512)] [--out DIR "
+    "(out/turntable)]\n"
+    "                             [--camera orbit|fixed] [--elevation DEG (12.6)]\n"
+    "                             [--background R,G,B[,A]|transparent] [--no-ground]\n"
+    "                             [--compare DIR [--tolerance N (0)] [--max-changed-pixels N "
+    "(0)]]\n"
     "                             [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
     "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
-    "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
-    "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
-    "model's skeleton, fem a finite-element body retargeted to its lattice. The output folder\n"
-    "must be empty, or hold an earlier run's output (marked by its .latticeskin-turntable file),\n"
-    "whose frames and contact sheet are removed first.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
-
-// In the output folder: marks it as written by the turntable, so that a later run may remove
-// the frames it finds there.
-constexpr const char* kMarker = ".latticeskin-turntable";
+    "MODEL: a .gltf, .glb or .bake file; a FOLDER contributes its .gltf, .glb and .bake files\n"
+    "(sorted); --list FILE one path per line. One MODEL writes into --out itself; a batch (more\n"
+    "than one model, a folder or a list) writes OUT/<file stem>/ per model (a stem already taken\n"
+    "gets -2, -3, ...), goes on past a model that fails and names every failed one at the end.\n"
+    "Each folder gets frame-NNNN.png, contact-sheet.png and report.json; with --anim all every\n"
+    "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png, <clip>-contact-\n"
+    "sheet.png) and contact-sheet.png shows every clip under its name. With no MODEL: the\n"
+    "built-in default asset (a procedural walker). --controller rbf-bend renders Table 1's\n"
+    "bending cube and bookcase instead; jiggle layers a mass-spring on the model's skeleton, fem\n"
+    "a finite-element body retargeted to its lattice. --camera fixed keeps the camera still.\n"
+    "--compare DIR compares every frame with the file of the same name in DIR (an earlier run's\n"
+    "output, matching --out), counting pixels with a channel differing by more than --tolerance;\n"
+    "exit status 1 when a frame has more than --max-changed-pixels. An output folder must be\n"
+    "empty or hold an earlier run's output (marked by its .latticeskin-turntable file), whose\n"
+    "PNGs and report.json are removed first.\n"
+    "A model that fails, or a frame with more changed pixels than --max-changed-pixels, is a\n"
+    "failure.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
 
 struct Options {
-    demo::SceneOptions scene;
-    int frames = 36;
-    int width = 512;
-    int height = 512;
+    turntable::RenderOptions render;
+    std::vector<std::string> models;
+    std::optional<std::filesystem::path> list;
     std::filesystem::path out = "out/turntable";
     offscreen::Backend backend = offscreen::Backend::automatic;
     std::optional<gl::FfdPath> ffd_path;
-    bool cage = false;
-    bool wireframe = false;
 };
 
 int usage_error(const std::string& message) {
@@ -61,13 +68,29 @@ int fail(const std::string& message) {
     return cli::exit_failure;
 }
 
-void print_warning(void*, LogLevel level, std::string_view message) {
-    std::fprintf(stderr, "latticeskin-turntable: %s: %.*s\n", to_string(level),
-                 static_cast<int>(message.size()), message.data());
+std::optional<long> parse_integer(const std::string& text, long low, long high) {
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || value < low || value > high) return std::nullopt;
+    return value;
+}
+
+// "R,G,B" or "R,G,B,A" (0..255 each) or "transparent".
+std::optional<glm::vec4> parse_background(const std::string& text) {
+    if (text == "transparent") return glm::vec4(0.0f);
+    int c[4] = {0, 0, 0, 255};
+    char tail = 0;
+    const int n = std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &c[0], &c[1], &c[2], &c[3], &tail);
+    if (n != 3 && n != 4) return std::nullopt;
+    for (const int v : c) {
+        if (v < 0 || v > 255) return std::nullopt;
+    }
+    return glm::vec4(c[0], c[1], c[2], c[3]) / 255.0f;
 }
 
 // Returns an exit code when the arguments say to stop (error or --help).
 std::optional<int> parse(int argc, char** argv, Options& options) {
+    turntable::RenderOptions& render = options.render;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         const auto value = [&]() -> std::optional<std::string> {
@@ -78,19 +101,22 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             std::printf("%s", kUsage);
             return 0;
         } else if (arg == "--cage") {
-            options.cage = true;
+            render.cage = true;
         } else if (arg == "--wireframe") {
-            options.wireframe = true;
+            render.wireframe = true;
+        } else if (arg == "--no-ground") {
+            render.backdrop.ground = false;
         } else if (arg == "--frames" || arg == "--size" || arg == "--out" || arg == "--backend" ||
-                   arg == "--ffd-path" || arg == "--anim" || arg == "--controller") {
+                   arg == "--ffd-path" || arg == "--anim" || arg == "--controller" ||
+                   arg == "--list" || arg == "--camera" || arg == "--elevation" ||
+                   arg == "--background" || arg == "--compare" || arg == "--tolerance" ||
+                   arg == "--max-changed-pixels") {
             const std::optional<std::string> v = value();
             if (!v) return usage_error(arg + " needs a value");
             if (arg == "--frames") {
-                char* end = nullptr;
-                const long frames = std::strtol(v->c_str(), &end, 10);
-                if (*end != '\0' || frames < 1 || frames > 10000)
-                    return usage_error("--frames: '" + *v + "' is not 1..10000");
-                options.frames = static_cast<int>(frames);
+                const std::optional<long> frames = parse_integer(*v, 1, 10000);
+                if (!frames) return usage_error("--frames: '" + *v + "' is not 1..10000");
+                render.frames = static_cast<int>(*frames);
             } else if (arg == "--size") {
                 int w = 0, h = 0;
                 char tail = 0;
@@ -98,10 +124,12 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                     w > 8192 || h > 8192) {
                     return usage_error("--size: '" + *v + "' is not WxH with 16..8192 each");
                 }
-                options.width = w;
-                options.height = h;
+                render.width = w;
+                render.height = h;
             } else if (arg == "--out") {
                 options.out = *v;
+            } else if (arg == "--list") {
+                options.list = *v;
             } else if (arg == "--backend") {
                 const std::optional<offscreen::Backend> backend = offscreen::parse_backend(*v);
                 if (!backend)
@@ -113,94 +141,93 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                     return usage_error("--ffd-path: '" + *v +
                                        "' is not uniform, texture or buffer");
             } else if (arg == "--anim") {
-                options.scene.animation = *v;
+                render.all_clips = *v == "all";
+                render.scene.animation = render.all_clips ? std::nullopt : std::optional(*v);
+            } else if (arg == "--camera") {
+                if (*v != "orbit" && *v != "fixed")
+                    return usage_error("--camera: '" + *v + "' is not orbit or fixed");
+                render.camera =
+                    *v == "orbit" ? turntable::CameraMotion::orbit : turntable::CameraMotion::fixed;
+            } else if (arg == "--elevation") {
+                char* end = nullptr;
+                const double degrees = std::strtod(v->c_str(), &end);
+                if (v->empty() || *end != '\0' || !(degrees >= -89.0 && degrees <= 89.0))
+                    return usage_error("--elevation: '" + *v + "' is not -89..89 degrees");
+                render.elevation = static_cast<float>(degrees * 3.14159265358979 / 180.0);
+            } else if (arg == "--background") {
+                const std::optional<glm::vec4> background = parse_background(*v);
+                if (!background) {
+                    return usage_error("--background: '" + *v +
+                                       "' is not R,G,B[,A] (0..255 each) or transparent");
+                }
+                render.backdrop.background = *background;
+            } else if (arg == "--compare") {
+                render.compare = *v;
+            } else if (arg == "--tolerance") {
+                const std::optional<long> tolerance = parse_integer(*v, 0, 255);
+                if (!tolerance) return usage_error("--tolerance: '" + *v + "' is not 0..255");
+                render.tolerance = static_cast<int>(*tolerance);
+            } else if (arg == "--max-changed-pixels") {
+                const std::optional<long> most = parse_integer(*v, 0, 1L << 40);
+                if (!most) return usage_error("--max-changed-pixels: '" + *v + "' is not >= 0");
+                render.max_changed_pixels = static_cast<std::uint64_t>(*most);
             } else {
                 const std::optional<demo::SceneController> controller = demo::parse_controller(*v);
                 if (!controller)
                     return usage_error("--controller: '" + *v + "' is not rbf-bend, jiggle or fem");
-                options.scene.controller = *controller;
+                render.scene.controller = *controller;
             }
-        } else if (!arg.empty() && arg[0] != '-' && !options.scene.model) {
-            options.scene.model = arg;
+        } else if (!arg.empty() && arg[0] != '-') {
+            options.models.push_back(arg);
         } else {
             return usage_error("unknown argument '" + arg + "'");
         }
     }
+    if (render.compare) {
+        std::error_code error;
+        if (std::filesystem::equivalent(*render.compare, options.out, error))
+            return usage_error("--compare: '" + render.compare->string() +
+                               "' is the output folder: compare against an earlier run's");
+    }
     return std::nullopt;
 }
 
-std::string frame_name(int frame) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame-%04d.png", frame);
-    return name;
-}
-
-// frame-NNNN.png or contact-sheet.png: what a run writes besides the marker.
-bool is_output_file(const std::string& name) {
-    if (name == "contact-sheet.png") return true;
-    return name.size() == 14 && name.starts_with("frame-") && name.ends_with(".png") &&
-           std::all_of(name.begin() + 6, name.begin() + 10,
-                       [](char c) { return c >= '0' && c <= '9'; });
-}
-
-// Creates the output folder, or empties what an earlier run wrote into it, or refuses a
-// non-empty folder the turntable did not write; marks it as the turntable's. Returns what it
-// removed, for the log (empty when nothing).
-Result<std::string> prepare_output_folder(const std::filesystem::path& out) {
-    std::error_code error;
-    std::filesystem::create_directories(out, error);
-    if (error)
-        return io_error(out.string() + ": cannot create the output folder: " + error.message());
-    if (access(out.c_str(), W_OK) != 0)
-        return io_error(out.string() + ": the output folder is not writable");
-    std::vector<std::filesystem::path> ours;
-    bool empty = true;
-    for (const std::filesystem::directory_entry& entry :
-         std::filesystem::directory_iterator(out, error)) {
-        empty = false;
-        if (is_output_file(entry.path().filename().string())) ours.push_back(entry.path());
-    }
-    if (error)
-        return io_error(out.string() + ": cannot list the output folder: " + error.message());
-    if (!empty && !std::filesystem::exists(out / kMarker)) {
-        return io_error(out.string() +
-                        ": the output folder is not empty and was not written by "
-                        "latticeskin-turntable (it has no " +
-                        kMarker + "): choose another --out or empty it");
-    }
-    for (const std::filesystem::path& path : ours) {
-        if (!std::filesystem::remove(path, error))
-            return io_error(path.string() +
-                            ": cannot remove an earlier run's file: " + error.message());
-    }
-    if (FILE* marker = std::fopen((out / kMarker).c_str(), "w")) {
-        std::fputs("frames and the contact sheet of latticeskin-turntable\n", marker);
-        std::fclose(marker);
-    } else {
-        return io_error((out / kMarker).string() + ": cannot write");
-    }
-    if (ours.empty()) return std::string();
-    return format("removed %zu files of an earlier run (frame-NNNN.png, contact-sheet.png) from %s",
-                  ours.size(), out.c_str());
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+// One model's output folder: --out itself for a single model, --out/<stem> in a batch.
+struct Job {
+    std::optional<std::filesystem::path> model;  // none: the default asset
+    std::filesystem::path out;
+    std::optional<std::filesystem::path> compare;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
     Options options;
     if (const std::optional<int> code = parse(argc, argv, options)) return *code;
-    options.scene.log = LogSink{print_warning, nullptr};
 
-    const Result<std::string> removed = prepare_output_folder(options.out);
-    if (!removed) return fail(removed.status().message());
-    if (!removed->empty()) std::printf("output: %s\n", removed->c_str());
+    // A batch: more than one model, or any folder or list (even of one model).
+    bool batch = options.list.has_value() || options.models.size() > 1;
+    for (const std::string& model : options.models) {
+        std::error_code error;
+        batch |= std::filesystem::is_directory(model, error);
+    }
+    std::vector<Job> jobs;
+    if (options.models.empty() && !options.list) {
+        jobs.push_back({std::nullopt, options.out, options.render.compare});
+    } else {
+        Result<std::vector<turntable::Input>> inputs =
+            turntable::expand_inputs(options.models, options.list);
+        if (!inputs) return fail(inputs.status().message());
+        for (const turntable::Input& input : *inputs) {
+            Job job{input.model, batch ? options.out / input.stem : options.out,
+                    options.render.compare};
+            if (batch && job.compare) *job.compare /= input.stem;
+            jobs.push_back(std::move(job));
+        }
+    }
 
     Result<offscreen::Context> context =
-        offscreen::Context::create(options.backend, options.width, options.height);
+        offscreen::Context::create(options.backend, options.render.width, options.render.height);
     if (!context) return fail(context.status().message());
     gl::RendererOptions renderer_options;
     renderer_options.ffd_path = options.ffd_path;
@@ -210,76 +237,38 @@ int main(int argc, char** argv) {
     // Destroyed before the renderer and the context (GL objects need their context).
     Result<demo::Stage> stage = demo::Stage::create(*renderer);
     if (!stage) return fail(stage.status().message());
-    const auto setup_start = std::chrono::steady_clock::now();
-    Result<std::unique_ptr<demo::Scene>> created = demo::create_scene(*renderer, options.scene);
-    if (!created) return fail(created.status().message());
-    demo::Scene& scene = **created;
-    const double setup_seconds = seconds_since(setup_start);
-    Result<lattice::AabbF> framing =
-        demo::animation_bounds(scene, static_cast<std::uint32_t>(options.frames));
-    if (!framing) return fail(framing.status().message());
+    turntable::Gpu gpu{*context, *renderer, *stage, options.ffd_path};
 
-    const float aspect = static_cast<float>(options.width) / static_cast<float>(options.height);
-    const double step = scene.duration() / options.frames;
-    demo::SceneDraw draw;
-    draw.cage = options.cage;
-    draw.wireframe = options.wireframe;
-    const gl::GlFunctions& gl = context->gl();
-    std::vector<demo::Image> frames;
-    double update_seconds = 0, render_seconds = 0;
-    std::uint32_t most_triangles = 0;
-    demo::SceneStats last;
-    cli::Progress progress("latticeskin-turntable: frames", options.frames);
-    const auto started = std::chrono::steady_clock::now();
-    for (int f = 0; f < options.frames; ++f) {
-        demo::Orbit orbit;
-        orbit.yaw += 6.2831853f * static_cast<float>(f) / static_cast<float>(options.frames);
-        const auto update_start = std::chrono::steady_clock::now();
-        Status status = scene.update(f * step, f == 0 ? 0.0 : step);
-        update_seconds += seconds_since(update_start);
-        const auto render_start = std::chrono::steady_clock::now();
-        context->bind_framebuffer();
-        if (status) status = stage->draw(*renderer, scene, *framing, orbit, aspect, draw);
-        if (!status) return fail(status.message());
-        gl.Finish();
-        render_seconds += seconds_since(render_start);
-        last = scene.stats();
-        most_triangles = std::max(most_triangles, last.triangles());
-        frames.push_back(context->read_pixels());
-        status = demo::write_png(options.out / frame_name(f), frames.back());
-        if (!status) return fail(status.message());
-        progress.update(f + 1);
+    std::vector<std::string> failed;
+    std::size_t differing = 0;
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+        const Job& job = jobs[j];
+        const std::string name = job.model ? job.model->string() : "the default asset";
+        if (batch)
+            std::printf("model %zu/%zu: %s -> %s\n", j + 1, jobs.size(), name.c_str(),
+                        job.out.c_str());
+        turntable::RenderOptions render = options.render;
+        render.compare = job.compare;
+        const turntable::ModelOutcome outcome =
+            turntable::render_model(job.model, job.out, render, gpu);
+        if (outcome.failed) {
+            std::fprintf(stderr, "latticeskin-turntable: %s%s\n",
+                         batch ? (name + ": failed: ").c_str() : "", outcome.error.c_str());
+            failed.push_back(name + " (" + outcome.error + ")");
+        } else if (outcome.past_tolerance > 0) {
+            std::fprintf(stderr,
+                         "latticeskin-turntable: %s: %llu frames differ from %s by more than "
+                         "--max-changed-pixels\n",
+                         name.c_str(), static_cast<unsigned long long>(outcome.past_tolerance),
+                         job.compare->c_str());
+            ++differing;
+        }
     }
-    const double total_seconds = seconds_since(started);
-    const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(options.frames))));
-    Result<demo::Image> sheet = demo::contact_sheet(frames, columns, std::min(options.width, 256));
-    if (!sheet) return fail(sheet.status().message());
-    const std::filesystem::path sheet_path = options.out / "contact-sheet.png";
-    Status status = demo::write_png(sheet_path, *sheet);
-    if (!status) return fail(status.message());
-
-    std::printf("scene: %s\n", scene.description().c_str());
-    std::printf("animation: %s (%.2f s, one loop over %d frames)\n",
-                scene.animation_name(scene.animation()).c_str(), scene.duration(), options.frames);
-    std::printf(
-        "last frame: %u vertices, %u triangles: %u FFD, %u blend, %u LBS, %u rigid "
-        "(%u draw calls); at most %u triangles in a frame\n",
-        last.vertices, last.triangles(), last.lattice_triangles, last.blend_triangles,
-        last.direct_triangles, last.rigid_triangles, last.draw_calls, most_triangles);
-    std::printf("GL: %s\n", context->description().c_str());
-    std::printf(
-        "FFD path: %s (%s)\n", gl::to_string(renderer->ffd_path()),
-        options.ffd_path ? "--ffd-path" : "the fastest path matching the uniform reference");
-    std::printf("frames: %s ... %s (%d)\n", (options.out / frame_name(0)).c_str(),
-                (options.out / frame_name(options.frames - 1)).c_str(), options.frames);
-    std::printf("contact sheet: %s\n", sheet_path.c_str());
-    std::printf("set-up: %.0f ms (import or build, character set-up, GPU buffers)\n",
-                setup_seconds * 1e3);
-    std::printf(
-        "average frame time: %.1f ms (%.1f ms animation, controllers, refinement and upload; "
-        "%.1f ms to render %dx%d), %.1f ms with readback and PNG writing\n",
-        (update_seconds + render_seconds) * 1e3 / options.frames,
-        update_seconds * 1e3 / options.frames, render_seconds * 1e3 / options.frames, options.width,
-        options.height, total_seconds * 1e3 / options.frames);
-    return 0;
+    if (batch) {
+        std::printf("batch: %zu models, %zu rendered, %zu failed\n", jobs.size(),
+                    jobs.size() - failed.size(), failed.size());
+        for (const std::string& f : failed)
+            std::fprintf(stderr, "latticeskin-turntable: failed: %s\n", f.c_str());
+    }
+    return failed.empty() && differing == 0 ? cli::exit_success : cli::exit_failure;
 }

@@ -1,0 +1,61 @@
+// One model of latticeskin-turntable: its frames, contact sheets and report.json in its output
+// folder, with the GL objects every model of a batch shares.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <latticeskin/demo/scene.h>
+#include <latticeskin/demo/stage.h>
+#include <latticeskin/gl/renderer.h>
+#include <latticeskin/offscreen/context.h>
+
+namespace latticeskin::turntable {
+
+using Json = nlohmann::ordered_json;
+
+enum class CameraMotion : std::uint8_t { orbit, fixed };
+
+struct RenderOptions {
+    demo::SceneOptions scene;  // model and log are set per model
+    bool all_clips = false;    // --anim all
+    int frames = 36;           // per clip
+    int width = 512;
+    int height = 512;
+    bool cage = false;
+    bool wireframe = false;
+    CameraMotion camera = CameraMotion::orbit;
+    float elevation = 0.22f;  // radians above the horizon
+    demo::Backdrop backdrop;
+    // --compare: the earlier output folder matching this model's (its frames by the same name).
+    std::optional<std::filesystem::path> compare;
+    int tolerance = 0;                     // per channel, 0..255
+    std::uint64_t max_changed_pixels = 0;  // per frame
+};
+
+// What every model of a run draws with: the offscreen context, the renderer, the stage.
+struct Gpu {
+    offscreen::Context& context;
+    gl::Renderer& renderer;
+    demo::Stage& stage;
+    std::optional<gl::FfdPath> forced_path;  // --ffd-path, for the log
+};
+
+struct ModelOutcome {
+    bool failed = false;
+    std::string error;                 // when failed
+    std::uint64_t past_tolerance = 0;  // frames over --max-changed-pixels (with --compare)
+};
+
+// Prepares `out` (created, or emptied of an earlier run's output; refused when it holds files
+// the turntable did not write), renders `model` (none: the default asset) into it and writes
+// out/report.json, the failed ones included whenever the folder could be prepared. Prints the
+// scene summary on stdout, warnings and progress on stderr.
+ModelOutcome render_model(const std::optional<std::filesystem::path>& model,
+                          const std::filesystem::path& out, const RenderOptions& options, Gpu& gpu);
+
+}  // namespace latticeskin::turntable

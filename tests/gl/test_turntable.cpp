@@ -1,0 +1,326 @@
+// latticeskin-turntable for asset pipelines: batches (files, folders, a list; one folder per
+// model, past a broken one, exit status 1 naming it), --anim all (every clip's frames and sheet,
+// one labelled sheet), report.json (its keys, a deviation that is 0 where every vertex follows
+// its bones and the lattice fraction is 0), the backdrop options, and --compare (0 changed
+// pixels against its own output, the exact count of pixels edited in a reference frame).
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <latticeskin/demo/image.h>
+#include <latticeskin/offline/bake_writer.h>
+#include <latticeskin/offline/character_builder.h>
+#include <latticeskin/procedural/creature.h>
+
+#include "test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using latticeskin::demo::Image;
+using Json = nlohmann::json;
+
+int run_turntable(const std::string& arguments, std::string& output) {
+    const fs::path log = fs::temp_directory_path() /
+                         ("latticeskin-turntable-test-" + std::to_string(getpid()) + ".log");
+    const std::string command =
+        std::string(LATTICESKIN_TURNTABLE) + " " + arguments + " > " + log.string() + " 2>&1";
+    const int status = std::system(command.c_str());
+    output.clear();
+    std::ifstream file(log);
+    output.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+    fs::remove(log);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A fresh folder for one test.
+fs::path scratch(const std::string& name) {
+    const fs::path folder = fs::temp_directory_path() /
+                            ("latticeskin-turntable-" + std::to_string(getpid()) + "-" + name);
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    return folder;
+}
+
+Json read_json(const fs::path& path) {
+    std::ifstream file(path);
+    REQUIRE_MESSAGE(file.good(), path.string());
+    return Json::parse(file);
+}
+
+Image read(const fs::path& path) {
+    latticeskin::Result<Image> image = latticeskin::demo::read_png(path);
+    REQUIRE_MESSAGE(image.ok(), path.string());
+    return std::move(image).value();
+}
+
+// The walker (the default asset) as a bake, with `extra` more copies of its walk named
+// "<name> 2", "<name> 3", ..., built with `options`.
+void write_walker_bake(const fs::path& path, int extra = 0,
+                       const latticeskin::character::CharacterOptions& options = {}) {
+    latticeskin::Result<latticeskin::anim::Model> walker =
+        latticeskin::procedural::build_creature(latticeskin::procedural::walker());
+    REQUIRE(walker.ok());
+    for (int k = 0; k < extra; ++k) {
+        latticeskin::anim::AnimationClip copy = walker->clips[0];
+        copy.name.append(" ").append(std::to_string(k + 2));
+        walker->clips.push_back(std::move(copy));
+    }
+    latticeskin::Result<latticeskin::character::CharacterAsset> asset =
+        latticeskin::offline::build_character(
+            std::make_shared<const latticeskin::anim::Model>(std::move(walker).value()), options);
+    REQUIRE(asset.ok());
+    REQUIRE(latticeskin::offline::save_bake_file(*asset, path).ok());
+}
+
+void write_broken_gltf(const fs::path& path) {
+    std::ofstream file(path);
+    file << R"({"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":)"
+            R"({"POSITION":7}}]}]})";
+}
+
+constexpr const char* kSmall = " --frames 2 --size 64x48 --backend osmesa";
+
+// The keys every report has, and those of a rendered model's.
+void check_rendered_report(const Json& report, int frames, std::size_t clips) {
+    INFO(report.dump(2));
+    CHECK(report["failed"] == false);
+    CHECK(report["frames"] == frames * int(clips));
+    REQUIRE(report["clips"].size() == clips);
+    CHECK(report["triangles"]["min"].get<int>() > 0);
+    CHECK(report["triangles"]["max"].get<int>() >= report["triangles"]["min"].get<int>());
+    CHECK(report["warnings"].is_array());
+    for (const Json& clip : report["clips"]) {
+        CHECK(clip["frames"] == frames);
+        CHECK(clip["triangles"]["min"].get<int>() > 0);
+        CHECK(clip["frame_ms"].get<double>() > 0.0);
+        CHECK(clip.contains("refinement"));
+    }
+}
+
+}  // namespace
+
+TEST_CASE("a turntable batch renders every model into its own folder, past a broken one") {
+    const fs::path folder = scratch("batch");
+    const fs::path models = folder / "models", more = folder / "more", out = folder / "out";
+    fs::create_directories(models);
+    fs::create_directories(more);
+    write_walker_bake(models / "alpha.bake");
+    write_broken_gltf(models / "broken.gltf");
+    write_walker_bake(more / "alpha.bake");  // the same stem as the folder's first
+    {
+        std::ofstream ignored(models / "notes.txt");  // not a model: the folder skips it
+        ignored << "not a model\n";
+    }
+    std::string output;
+    const int code = run_turntable(
+        models.string() + " " + (more / "alpha.bake").string() + kSmall + " --out " + out.string(),
+        output);
+    INFO(output);
+    CHECK(code == 1);
+    CHECK(output.find("batch: 3 models, 2 rendered, 1 failed") != std::string::npos);
+    CHECK(output.find("failed: " + (models / "broken.gltf").string() + " (") != std::string::npos);
+    for (const char* stem : {"alpha", "alpha-2"}) {
+        for (const char* file : {"frame-0000.png", "frame-0001.png", "contact-sheet.png"}) {
+            const Image image = read(out / stem / file);
+            CHECK(image.width == (std::string(file) == "contact-sheet.png" ? 128 : 64));
+        }
+        const Json report = read_json(out / stem / "report.json");
+        check_rendered_report(report, 2, 1);
+        CHECK(report["clips"][0]["name"] == "walk");
+        CHECK(report["lattice_vertex_fraction"].get<double>() > 0.5);
+        // The lattice only approximates the skin: a small deviation, not none.
+        CHECK(report["deviation_rms"].get<double>() > 1e-6);
+        CHECK(report["deviation_max"].get<double>() >= report["deviation_rms"].get<double>());
+        CHECK(report["deviation_max"].get<double>() < 0.1);  // of the diagonal
+    }
+    const Json broken = read_json(out / "broken" / "report.json");
+    CHECK(broken["failed"] == true);
+    CHECK(broken["error"].get<std::string>().find("broken.gltf: meshes[0].primitives[0]") !=
+          std::string::npos);
+    CHECK(broken["frames"] == 0);
+    CHECK_FALSE(fs::exists(out / "notes"));
+
+    // --list: the same models, one path a line; a second run replaces the first's output.
+    {
+        std::ofstream list(folder / "list.txt");
+        list << "# models\n" << (models / "alpha.bake").string() << "\n\n";
+    }
+    CHECK(run_turntable(
+              "--list " + (folder / "list.txt").string() + kSmall + " --out " + out.string(),
+              output) == 0);
+    CHECK(output.find("batch: 1 models, 1 rendered, 0 failed") != std::string::npos);
+    CHECK(read_json(out / "alpha" / "report.json")["failed"] == false);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("the turntable's deviation is 0 where every vertex follows its bones directly") {
+    const fs::path folder = scratch("direct");
+    latticeskin::character::CharacterOptions direct;
+    direct.direct_threshold = 1e-12;  // any fitted error: the vertex follows its bones
+    write_walker_bake(folder / "direct.bake", 0, direct);
+    std::string output;
+    REQUIRE(run_turntable(
+                (folder / "direct.bake").string() + kSmall + " --out " + (folder / "out").string(),
+                output) == 0);
+    const Json report = read_json(folder / "out" / "report.json");
+    INFO(report.dump(2));
+    CHECK(report["lattice_vertex_fraction"].get<double>() < 0.05);
+    CHECK(report["deviation_max"].get<double>() < 1e-5);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--anim all renders every clip with its own frames and sheet, and a labelled sheet") {
+    const fs::path folder = scratch("clips");
+    write_walker_bake(folder / "walker.bake", 2);  // walk, walk 2, walk 3
+    const fs::path out = folder / "out";
+    std::string output;
+    REQUIRE(run_turntable((folder / "walker.bake").string() + " --anim all" + kSmall + " --out " +
+                              out.string(),
+                          output) == 0);
+    INFO(output);
+    for (const char* prefix : {"walk-", "walk_2-", "walk_3-"}) {
+        CHECK(read(out / (std::string(prefix) + "frame-0000.png")).width == 64);
+        CHECK(read(out / (std::string(prefix) + "frame-0001.png")).height == 48);
+        CHECK(read(out / (std::string(prefix) + "contact-sheet.png")).width == 128);
+    }
+    CHECK_FALSE(fs::exists(out / "frame-0000.png"));
+    const Json report = read_json(out / "report.json");
+    check_rendered_report(report, 2, 3);
+    CHECK(report["clips"][1]["name"] == "walk 2");
+    CHECK(report["clips"][2]["first_frame"] == "walk_3-frame-0000.png");
+    // Three rows of two 64x48 tiles, each under a caption strip of (7 + 4) * 2 pixels whose
+    // text is light grey on the sheet's dark grey.
+    const Image sheet = read(out / "contact-sheet.png");
+    CHECK(sheet.width == 128);
+    CHECK(sheet.height == 3 * (22 + 48));
+    for (int row = 0; row < 3; ++row) {
+        int lit = 0;
+        for (int y = row * 70; y < row * 70 + 22; ++y) {
+            for (int x = 0; x < sheet.width; ++x)
+                lit += sheet.rgba[std::size_t(y * sheet.width + x) * 4] > 150;
+        }
+        CHECK(lit > 40);  // "WALK" at scale 2 lights well over 40 pixels
+    }
+    fs::remove_all(folder);
+}
+
+TEST_CASE("the turntable's backdrop: a background colour, transparency, no ground") {
+    const fs::path folder = scratch("backdrop");
+    std::string output;
+    REQUIRE(run_turntable(std::string(kSmall) + " --background 255,0,0 --camera fixed --out " +
+                              (folder / "red").string(),
+                          output) == 0);
+    const Image red = read(folder / "red" / "frame-0000.png");
+    CHECK(red.rgba[0] == 255);
+    CHECK(red.rgba[1] == 0);
+    CHECK(red.rgba[2] == 0);
+    REQUIRE(run_turntable(std::string(kSmall) + " --background transparent --no-ground --out " +
+                              (folder / "clear").string(),
+                          output) == 0);
+    const Image clear = read(folder / "clear" / "frame-0000.png");
+    int opaque = 0, transparent = 0;
+    for (std::size_t i = 3; i < clear.rgba.size(); i += 4) {
+        opaque += clear.rgba[i] == 255;
+        transparent += clear.rgba[i] == 0;
+    }
+    CHECK(clear.rgba[3] == 0);
+    CHECK(opaque > 64 * 48 / 20);      // the walker
+    CHECK(transparent > 64 * 48 / 2);  // no floor disc: most of the frame is clear
+    CHECK(run_turntable("--background 1,2", output) == 2);
+    CHECK(run_turntable("--camera spin", output) == 2);
+    CHECK(run_turntable("--elevation 120", output) == 2);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--compare reports 0 changed pixels against its own output, the count edited") {
+    const fs::path folder = scratch("compare");
+    const std::string first = (folder / "first").string();
+    std::string output;
+    REQUIRE(run_turntable(std::string(kSmall) + " --out " + first, output) == 0);
+    CHECK(run_turntable(
+              std::string(kSmall) + " --compare " + first + " --out " + (folder / "again").string(),
+              output) == 0);
+    INFO(output);
+    Json report = read_json(folder / "again" / "report.json");
+    CHECK(report["clips"][0]["changed_pixels"] == Json::array({0, 0}));
+
+    // 37 pixels of the reference's second frame, their red channel moved by 10.
+    Image edited = read(folder / "first" / "frame-0001.png");
+    for (int p = 0; p < 37; ++p) {
+        std::uint8_t& r = edited.rgba[std::size_t(p * 53) * 4];
+        r = r <= 245 ? std::uint8_t(r + 10) : std::uint8_t(r - 10);
+    }
+    REQUIRE(latticeskin::demo::write_png(folder / "first" / "frame-0001.png", edited).ok());
+    CHECK(run_turntable(
+              std::string(kSmall) + " --compare " + first + " --out " + (folder / "again").string(),
+              output) == 1);
+    CHECK(output.find("1 frames differ from " + first) != std::string::npos);
+    report = read_json(folder / "again" / "report.json");
+    CHECK(report["clips"][0]["changed_pixels"] == Json::array({0, 37}));
+    CHECK(report["compare"]["frames_past_max_changed_pixels"] == 1);
+    // Within the tolerance, or within the allowed count: success.
+    CHECK(run_turntable(std::string(kSmall) + " --compare " + first + " --tolerance 10 --out " +
+                            (folder / "again").string(),
+                        output) == 0);
+    CHECK(read_json(folder / "again" / "report.json")["clips"][0]["changed_pixels"] ==
+          Json::array({0, 0}));
+    CHECK(run_turntable(std::string(kSmall) + " --compare " + first +
+                            " --max-changed-pixels 37 --out " + (folder / "again").string(),
+                        output) == 0);
+    // A different size cannot be compared: the model fails, naming the reference frame.
+    CHECK(run_turntable(" --frames 2 --size 32x32 --backend osmesa --compare " + first + " --out " +
+                            (folder / "small").string(),
+                        output) == 1);
+    CHECK(output.find("frame-0000.png: a 32x32 image against a 64x48 one") != std::string::npos);
+    CHECK(run_turntable(std::string(kSmall) + " --compare " + first + " --out " + first, output) ==
+          2);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("a turntable batch over the shared models, one broken, gives every sheet and report") {
+    LATTICESKIN_REQUIRE_SHARED(shared_root);
+    const fs::path shared = shared_root / "assets/gltf";
+    const fs::path folder = scratch("shared");
+    write_broken_gltf(folder / "Broken.gltf");
+    std::vector<std::string> stems;
+    {
+        std::ofstream list(folder / "list.txt");
+        for (const fs::directory_entry& entry : fs::directory_iterator(shared)) {
+            const fs::path gltf =
+                entry.path() / "glTF" / (entry.path().filename().string() + ".gltf");
+            if (!fs::exists(gltf)) continue;
+            list << gltf.string() << "\n";
+            stems.push_back(entry.path().filename().string());
+        }
+        list << (folder / "Broken.gltf").string() << "\n";
+    }
+    REQUIRE(stems.size() >= 5);
+    std::string output;
+    const fs::path out = folder / "out";
+    CHECK(run_turntable(
+              "--list " + (folder / "list.txt").string() + kSmall + " --out " + out.string(),
+              output) == 1);
+    INFO(output);
+    for (const std::string& stem : stems) {
+        INFO(stem);
+        CHECK(read(out / stem / "contact-sheet.png").width > 0);
+        check_rendered_report(read_json(out / stem / "report.json"), 2, 1);
+    }
+    const Json broken = read_json(out / "Broken" / "report.json");
+    CHECK(broken["failed"] == true);
+    CHECK(broken["error"].get<std::string>().find("Broken.gltf") != std::string::npos);
+    CHECK(output.find("batch: " + std::to_string(stems.size() + 1) + " models, " +
+                      std::to_string(stems.size()) + " rendered, 1 failed") != std::string::npos);
+    fs::remove_all(folder);
+}
