@@ -69,6 +69,8 @@ if(LATTICESKIN_BUILD_GL)
     find_package(PkgConfig REQUIRED)
     pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
     pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+    # The turntable's animated WebP (support/image).
+    pkg_check_modules(WEBPMUX REQUIRED IMPORTED_TARGET libwebpmux)
     find_package(glfw3 3.3 CONFIG REQUIRED)
     find_package(OpenGL REQUIRED)
 endif()

@@ -23,30 +23,28 @@ using namespace latticeskin;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: latticeskin-turntable [MODEL|FOLDER ...] [--list FILE] [--anim NAME|INDEX|all]\n"
-    "                             [--frames N (36)] [--size WxH (512x512)] [--out DIR "
-    "(out/turntable)]\n"
-    "                             [--camera orbit|fixed] [--elevation DEG (12.6)]\n"
-    "                             [--background R,G,B[,A]|transparent] [--no-ground]\n"
-    "                             [--compare DIR [--tolerance N (0)] [--max-changed-pixels N "
-    "(0)]]\n"
-    "                             [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
-    "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
+    "usage: latticeskin-turntable [MODEL|FOLDER ...] [--list FILE] [--out DIR (out/turntable)]\n"
+    "         [--anim NAME|INDEX|all] [--frames N (36)] [--size WxH (512x512)] [--animated webp]\n"
+    "         [--camera orbit|fixed] [--elevation DEG (12.6)] [--no-ground]\n"
+    "         [--background R,G,B[,A]|transparent]\n"
+    "         [--compare DIR [--tolerance N (0)] [--max-changed-pixels N (0)]]\n"
+    "         [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
+    "         [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
     "MODEL: a .gltf, .glb or .bake file; a FOLDER contributes its .gltf, .glb and .bake files\n"
     "(sorted); --list FILE one path per line. One MODEL writes into --out itself; a batch (more\n"
     "than one model, a folder or a list) writes OUT/<file stem>/ per model (a stem already taken\n"
     "gets -2, -3, ...), goes on past a model that fails and names every failed one at the end.\n"
     "Each folder gets frame-NNNN.png, contact-sheet.png and report.json; with --anim all every\n"
-    "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png, <clip>-contact-\n"
-    "sheet.png) and contact-sheet.png shows every clip under its name. With no MODEL: the\n"
-    "built-in default asset (a procedural walker). --controller rbf-bend renders Table 1's\n"
-    "bending cube and bookcase instead; jiggle layers a mass-spring on the model's skeleton, fem\n"
-    "a finite-element body retargeted to its lattice. --camera fixed keeps the camera still.\n"
-    "--compare DIR compares every frame with the file of the same name in DIR (an earlier run's\n"
-    "output, matching --out), counting pixels with a channel differing by more than --tolerance;\n"
-    "exit status 1 when a frame has more than --max-changed-pixels. An output folder must be\n"
-    "empty or hold an earlier run's output (marked by its .latticeskin-turntable file), whose\n"
-    "PNGs and report.json are removed first.\n"
+    "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png,\n"
+    "<clip>-contact-sheet.png) and contact-sheet.png shows every clip under its name.\n"
+    "--animated webp also writes each clip's frames as animation.webp (looping, real time).\n"
+    "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
+    "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
+    "model's skeleton, fem a finite-element body retargeted to its lattice. --camera fixed keeps\n"
+    "the camera still. --compare DIR compares every frame with the file of the same name in DIR\n"
+    "(an earlier run's --out), counting pixels with a channel differing by more than\n"
+    "--tolerance. An output folder must be empty or hold an earlier run's output (marked by its\n"
+    ".latticeskin-turntable file), whose frames, sheets, animations and report.json go first.\n"
     "A model that fails, or a frame with more changed pixels than --max-changed-pixels, is a\n"
     "failure.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
 
@@ -110,7 +108,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                    arg == "--ffd-path" || arg == "--anim" || arg == "--controller" ||
                    arg == "--list" || arg == "--camera" || arg == "--elevation" ||
                    arg == "--background" || arg == "--compare" || arg == "--tolerance" ||
-                   arg == "--max-changed-pixels") {
+                   arg == "--max-changed-pixels" || arg == "--animated") {
             const std::optional<std::string> v = value();
             if (!v) return usage_error(arg + " needs a value");
             if (arg == "--frames") {
@@ -161,6 +159,9 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                                        "' is not R,G,B[,A] (0..255 each) or transparent");
                 }
                 render.backdrop.background = *background;
+            } else if (arg == "--animated") {
+                if (*v != "webp") return usage_error("--animated: '" + *v + "' is not webp");
+                render.animated_webp = true;
             } else if (arg == "--compare") {
                 render.compare = *v;
             } else if (arg == "--tolerance") {

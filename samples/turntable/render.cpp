@@ -30,13 +30,15 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// What a run writes besides the marker: report.json, frame-NNNN.png and contact-sheet.png,
-// the last two also after a clip's prefix (clip_prefix) with --anim all.
+// What a run writes besides the marker: report.json, frame-NNNN.png, contact-sheet.png and
+// animation.webp, the last three also after a clip's prefix (clip_prefix) with --anim all.
 bool is_output_file(const std::string& name) {
     if (name == "report.json") return true;
     std::size_t stem = 0;
     if (name.ends_with("contact-sheet.png")) {
         stem = name.size() - 17;
+    } else if (name.ends_with("animation.webp")) {
+        stem = name.size() - 14;
     } else if (name.size() >= 14 && name.ends_with(".png") &&
                name.compare(name.size() - 14, 6, "frame-") == 0 &&
                std::all_of(name.end() - 8, name.end() - 4,
@@ -91,8 +93,8 @@ Result<std::string> prepare_output_folder(const std::filesystem::path& out) {
     }
     if (ours.empty()) return std::string();
     return format(
-        "removed %zu files of an earlier run (frame-NNNN.png, contact-sheet.png, report.json) "
-        "from %s",
+        "removed %zu files of an earlier run (frame-NNNN.png, contact-sheet.png, report.json, "
+        "animation.webp) from %s",
         ours.size(), out.c_str());
 }
 
@@ -359,6 +361,16 @@ private:
         const std::string sheet_name = prefix + "contact-sheet.png";
         LATTICESKIN_RETURN_IF_ERROR(demo::write_png(out_ / sheet_name, *sheet));
 
+        std::string animated;
+        if (options_.animated_webp) {
+            // Real time: the loop's duration over the frames (a still model: 10 per second).
+            const double duration = scene.duration() > 0.0 ? scene.duration() : 0.1 * count;
+            const int frame_ms = std::max(1, static_cast<int>(std::lround(duration * 1e3 / count)));
+            animated = prefix + "animation.webp";
+            LATTICESKIN_RETURN_IF_ERROR(
+                demo::write_animated_webp(out_ / animated, frames, frame_ms));
+        }
+
         std::printf("animation: %s (%.2f s, one loop over %d frames)\n", name.c_str(),
                     scene.duration(), count);
         std::printf(
@@ -369,6 +381,7 @@ private:
         std::printf("frames: %s ... %s (%d)\n", (out_ / frame_name(prefix, 0)).c_str(),
                     (out_ / frame_name(prefix, count - 1)).c_str(), count);
         std::printf("contact sheet: %s\n", (out_ / sheet_name).c_str());
+        if (!animated.empty()) std::printf("animated: %s\n", (out_ / animated).c_str());
         std::printf(
             "average frame time: %.1f ms (%.1f ms animation, controllers, refinement and upload; "
             "%.1f ms to render %dx%d), %.1f ms with readback, PNG writing and measurements\n",
@@ -390,6 +403,7 @@ private:
         clip["frames"] = count;
         clip["first_frame"] = frame_name(prefix, 0);
         clip["contact_sheet"] = sheet_name;
+        if (!animated.empty()) clip["animated"] = animated;
         clip["triangles"] = triangle_range(fewest, most);
         clip["refinement"] = work.json();
         clip["frame_ms"] = (update_seconds + render_seconds) * 1e3 / count;

@@ -31,6 +31,7 @@ struct RenderOptions {
     CameraMotion camera = CameraMotion::orbit;
     float elevation = 0.22f;  // radians above the horizon
     demo::Backdrop backdrop;
+    bool animated_webp = false;  // --animated webp: each clip's frames as one animated WebP
     // --compare: the earlier output folder matching this model's (its frames by the same name).
     std::optional<std::filesystem::path> compare;
     int tolerance = 0;                     // per channel, 0..255

@@ -8,6 +8,9 @@ latticeskin_compile_defaults(latticeskin_gl_test_support)
 # The shader contract's SPIR-V check needs glslangValidator (glslang-tools, scripts/install-deps):
 # the test fails, saying so, where it is missing.
 find_program(LATTICESKIN_GLSLANG_VALIDATOR glslangValidator)
+# The turntable's animated WebP is read back by webpmux (the webp package, scripts/install-deps):
+# the test fails, saying so, where it is missing.
+find_program(LATTICESKIN_WEBPMUX webpmux)
 latticeskin_test(gl
     SOURCES test_deform.cpp test_render.cpp test_errors.cpp test_backends.cpp test_character.cpp
         test_samples.cpp test_turntable.cpp test_contract.cpp
@@ -18,7 +21,8 @@ target_compile_definitions(test-gl PRIVATE
     LATTICESKIN_TURNTABLE="$<TARGET_FILE:latticeskin-turntable>"
     LATTICESKIN_VIEWER="$<TARGET_FILE:latticeskin-viewer>"
     LATTICESKIN_ENGINE_DRAW="$<TARGET_FILE:latticeskin-engine-draw>"
-    LATTICESKIN_GLSLANG_VALIDATOR="$<$<BOOL:${LATTICESKIN_GLSLANG_VALIDATOR}>:${LATTICESKIN_GLSLANG_VALIDATOR}>")
+    LATTICESKIN_GLSLANG_VALIDATOR="$<$<BOOL:${LATTICESKIN_GLSLANG_VALIDATOR}>:${LATTICESKIN_GLSLANG_VALIDATOR}>"
+    LATTICESKIN_WEBPMUX="$<$<BOOL:${LATTICESKIN_WEBPMUX}>:${LATTICESKIN_WEBPMUX}>")
 add_dependencies(test-gl latticeskin-turntable latticeskin-viewer latticeskin-engine-draw)
 # Under LeakSanitizer the viewer runs with Mesa's GLX driver preloaded: XCloseDisplay (in
 # glfwTerminate) unloads the driver it dlopened, and memory the driver still holds in its globals

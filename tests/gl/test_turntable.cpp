@@ -2,7 +2,8 @@
 // model, past a broken one, exit status 1 naming it), --anim all (every clip's frames and sheet,
 // one labelled sheet), report.json (its keys, a deviation that is 0 where every vertex follows
 // its bones and the lattice fraction is 0), the backdrop options, and --compare (0 changed
-// pixels against its own output, the exact count of pixels edited in a reference frame).
+// pixels against its own output, the exact count of pixels edited in a reference frame), and
+// --animated webp (read by webpmux, an independent reader: the frame count and canvas size).
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
@@ -322,5 +323,35 @@ TEST_CASE("a turntable batch over the shared models, one broken, gives every she
     CHECK(broken["error"].get<std::string>().find("Broken.gltf") != std::string::npos);
     CHECK(output.find("batch: " + std::to_string(stems.size() + 1) + " models, " +
                       std::to_string(stems.size()) + " rendered, 1 failed") != std::string::npos);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--animated webp writes each clip as an animated WebP that webpmux reads") {
+    const std::string webpmux = LATTICESKIN_WEBPMUX;
+    REQUIRE_MESSAGE(!webpmux.empty(), "webpmux not found (the webp package, scripts/install-deps)");
+    const fs::path folder = scratch("webp");
+    write_walker_bake(folder / "walker.bake", 1);  // walk, walk 2
+    const fs::path out = folder / "out";
+    std::string output;
+    REQUIRE(run_turntable((folder / "walker.bake").string() +
+                              " --anim all --animated webp --frames 3 --size 64x48 "
+                              "--backend osmesa --out " +
+                              out.string(),
+                          output) == 0);
+    INFO(output);
+    const Json report = read_json(out / "report.json");
+    for (const char* clip : {"walk-animation.webp", "walk_2-animation.webp"}) {
+        const fs::path info = folder / "info.txt";
+        const std::string command =
+            webpmux + " -info " + (out / clip).string() + " > " + info.string() + " 2>&1";
+        REQUIRE(std::system(command.c_str()) == 0);
+        std::ifstream file(info);
+        const std::string text((std::istreambuf_iterator<char>(file)),
+                               std::istreambuf_iterator<char>());
+        INFO(text);
+        CHECK(text.find("Canvas size: 64 x 48") != std::string::npos);
+        CHECK(text.find("Number of frames: 3") != std::string::npos);
+    }
+    CHECK(report["clips"][1]["animated"] == "walk_2-animation.webp");
     fs::remove_all(folder);
 }

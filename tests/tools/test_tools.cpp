@@ -245,7 +245,7 @@ TEST_CASE("the turntable removes its own earlier frames and refuses a folder it 
     const Run second = run(LATTICESKIN_TURNTABLE, "--frames 2" + common);
     REQUIRE(second.status == 0);
     CHECK(second.out.find("output: removed 6 files of an earlier run (frame-NNNN.png, "
-                          "contact-sheet.png, report.json) from " +
+                          "contact-sheet.png, report.json, animation.webp) from " +
                           frames.string()) != std::string::npos);
     CHECK(fs::exists(frames / "frame-0000.png"));
     CHECK(fs::exists(frames / "frame-0001.png"));

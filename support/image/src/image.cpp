@@ -1,8 +1,10 @@
 #include "latticeskin/demo/image.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 
 // The one definition of stb_image_write in latticeskin, static so it cannot clash with the copy
 // inside Debian's libstb that other libraries (tinygltf) link.
@@ -14,6 +16,9 @@
 #define STB_IMAGE_STATIC
 #define STBI_ONLY_PNG
 #include <stb_image.h>
+
+#include <webp/encode.h>
+#include <webp/mux.h>
 
 #include "latticeskin/demo/font.h"
 
@@ -46,6 +51,63 @@ Status write_png(const std::filesystem::path& path, const Image& image) {
                        image.width * 4) == 0) {
         return io_error(format("%s: cannot be written", path.c_str()));
     }
+    return {};
+}
+
+Status write_animated_webp(const std::filesystem::path& path, std::span<const Image> frames,
+                           int frame_ms, float quality) {
+    if (frames.empty() || frame_ms < 1 || !(quality >= 0.0f && quality <= 100.0f)) {
+        return invalid_argument(format("%s: %zu frames of %d ms at quality %g", path.c_str(),
+                                       frames.size(), frame_ms, double(quality)));
+    }
+    const int width = frames[0].width, height = frames[0].height;
+    WebPAnimEncoderOptions options;
+    WebPConfig config;
+    if (!WebPAnimEncoderOptionsInit(&options) || !WebPConfigInit(&config))
+        return io_error(format("%s: libwebp's version does not match its headers", path.c_str()));
+    options.anim_params.loop_count = 0;  // forever
+    config.quality = quality;
+    config.method = 4;
+    // Owned here, released on every path out.
+    const std::unique_ptr<WebPAnimEncoder, void (*)(WebPAnimEncoder*)> encoder(
+        WebPAnimEncoderNew(width, height, &options), WebPAnimEncoderDelete);
+    if (!encoder)
+        return invalid_argument(format("%s: a %dx%d animation", path.c_str(), width, height));
+    int timestamp = 0;
+    for (const Image& frame : frames) {
+        if (frame.width != width || frame.height != height ||
+            frame.rgba.size() != std::size_t(width) * std::size_t(height) * 4u) {
+            return invalid_argument(format("%s: a %dx%d frame among %dx%d ones", path.c_str(),
+                                           frame.width, frame.height, width, height));
+        }
+        WebPPicture picture;
+        if (!WebPPictureInit(&picture)) return io_error(path.string() + ": libwebp failed");
+        picture.use_argb = 1;
+        picture.width = width;
+        picture.height = height;
+        const bool added = WebPPictureImportRGBA(&picture, frame.rgba.data(), width * 4) &&
+                           WebPAnimEncoderAdd(encoder.get(), &picture, timestamp, &config);
+        WebPPictureFree(&picture);
+        if (!added) {
+            return io_error(format("%s: cannot encode a frame: %s", path.c_str(),
+                                   WebPAnimEncoderGetError(encoder.get())));
+        }
+        timestamp += frame_ms;
+    }
+    WebPData data;
+    WebPDataInit(&data);
+    if (!WebPAnimEncoderAdd(encoder.get(), nullptr, timestamp, nullptr) ||
+        !WebPAnimEncoderAssemble(encoder.get(), &data)) {
+        return io_error(format("%s: cannot assemble the animation: %s", path.c_str(),
+                               WebPAnimEncoderGetError(encoder.get())));
+    }
+    bool written = false;
+    if (FILE* file = std::fopen(path.c_str(), "wb")) {
+        written = std::fwrite(data.bytes, 1, data.size, file) == data.size;
+        written = std::fclose(file) == 0 && written;
+    }
+    WebPDataClear(&data);
+    if (!written) return io_error(format("%s: cannot be written", path.c_str()));
     return {};
 }
 

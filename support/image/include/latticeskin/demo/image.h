@@ -28,6 +28,13 @@ Image read_pixels(const gl::GlFunctions& gl, int width, int height);
 // io_error naming the file when it cannot be written.
 Status write_png(const std::filesystem::path& path, const Image& image);
 
+// The frames (all the same size, at least one) as an animated WebP that loops forever, each
+// shown `frame_ms` milliseconds (>= 1), lossy at `quality` (0..100) with alpha kept.
+// invalid_argument for frames it cannot take, io_error naming the file when it cannot be
+// written.
+Status write_animated_webp(const std::filesystem::path& path, std::span<const Image> frames,
+                           int frame_ms, float quality = 85.0f);
+
 // The PNG at `path` as RGBA8; io_error naming the file when it cannot be read or decoded.
 Result<Image> read_png(const std::filesystem::path& path);
 
