@@ -18,6 +18,8 @@
 // (deform_once_method), against the vertex-stage FFD per pass; break_even_passes: the passes
 // from which deforming once costs less. Instancing and draw calls: see below. On this machine
 // (Mesa llvmpipe) every figure is llvmpipe's: the vertex stage runs on the CPU, one thread.
+// turntable_frame_ms_cesiumman_512 and turntable_anim_all_ms: latticeskin-turntable's work on
+// the shared models (see measure_turntable).
 #include <algorithm>
 #include <filesystem>
 #include <optional>
@@ -200,6 +202,93 @@ Json draw_calls_per_frame(gl::Renderer& renderer, Json& detail) {
                         {"bound", 3 * lattice + (buffers->primitives().size() - lattice)}};
     }
     return calls;
+}
+
+// A turntable run of `file` as latticeskin-turntable renders it (defaults: 36 frames a clip,
+// 512x512, the orbit): per clip the framing over the loop (demo::animation_bounds), then per
+// frame the update, the stage's draw, glFinish and the read-back; PNG writing excluded.
+struct TurntableRun {
+    std::vector<double> frame_ms;  // every frame of every clip
+    double total_ms = 0.0;         // import and set-up excluded
+    std::uint32_t clips = 0;
+};
+
+Result<TurntableRun> run_turntable(offscreen::Context& context, gl::Renderer& renderer,
+                                   demo::Stage& stage, const std::filesystem::path& file,
+                                   bool all_clips) {
+    constexpr int kTurntableFrames = 36;
+    demo::SceneOptions options;
+    options.model = file;
+    Result<std::unique_ptr<demo::Scene>> created = demo::create_scene(renderer, options);
+    if (!created) return created.status();
+    demo::Scene& scene = **created;
+    TurntableRun run;
+    run.clips = all_clips ? scene.animation_count() : 1;
+    const double start = now_seconds();
+    for (std::uint32_t clip = 0; clip < run.clips; ++clip) {
+        LATTICESKIN_RETURN_IF_ERROR(scene.select_animation(clip));
+        Result<lattice::AabbF> framing = demo::animation_bounds(scene, kTurntableFrames);
+        if (!framing) return framing.status();
+        const double step = scene.duration() / kTurntableFrames;
+        for (int frame = 0; frame < kTurntableFrames; ++frame) {
+            const double frame_start = now_seconds();
+            LATTICESKIN_RETURN_IF_ERROR(scene.update(frame * step, frame > 0 ? step : 0.0));
+            demo::Orbit orbit;
+            orbit.yaw += 6.2831853f * static_cast<float>(frame) / kTurntableFrames;
+            context.bind_framebuffer();
+            LATTICESKIN_RETURN_IF_ERROR(stage.draw(renderer, scene, *framing, orbit, 1.0f, {}));
+            do_not_optimize(context.read_pixels().rgba[0]);  // waits for the frame
+            run.frame_ms.push_back((now_seconds() - frame_start) * 1e3);
+        }
+    }
+    run.total_ms = (now_seconds() - start) * 1e3;
+    return run;
+}
+
+// turntable_frame_ms_cesiumman_512: the median frame of CesiumMan's turntable (its first
+// clip); turntable_anim_all_ms: every clip of the shared model with the most clips (first by
+// name on a tie), all its frames and framings. Both need ../shared.
+void measure_turntable(offscreen::Context& context, gl::Renderer& renderer, demo::Stage& stage,
+                       Json& out) {
+    const std::optional<std::filesystem::path> shared = shared_dir();
+    if (!shared) {
+        out["turntable_skipped"] = "../shared not found";
+        return;
+    }
+    const std::filesystem::path gltf = *shared / "assets/gltf";
+    Result<TurntableRun> cesium =
+        run_turntable(context, renderer, stage, gltf / "CesiumMan/glTF/CesiumMan.gltf", false);
+    if (cesium) {
+        out["turntable_frame_ms_cesiumman_512"] = median(cesium->frame_ms);
+    } else {
+        out["turntable_skipped"] = "CesiumMan: " + cesium.status().message();
+    }
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(gltf)) {
+        const std::filesystem::path file =
+            entry.path() / "glTF" / (entry.path().filename().string() + ".gltf");
+        if (std::filesystem::exists(file)) files.push_back(file);
+    }
+    std::sort(files.begin(), files.end());
+    std::filesystem::path most;
+    std::size_t most_clips = 0;
+    for (const std::filesystem::path& file : files) {
+        Result<anim::Model> model = gltf::import_file(file);
+        if (model && model->clips.size() > most_clips) {
+            most_clips = model->clips.size();
+            most = file;
+        }
+    }
+    if (most_clips == 0) return;
+    Result<TurntableRun> all = run_turntable(context, renderer, stage, most, true);
+    if (!all) {
+        out["turntable_skipped"] = most.stem().string() + ": " + all.status().message();
+        return;
+    }
+    out["turntable_anim_all_ms"] = all->total_ms;
+    out["turntable_anim_all_model"] = most.stem().string();
+    out["turntable_anim_all_clips"] = all->clips;
+    out["turntable_anim_all_frames"] = all->frame_ms.size();
 }
 
 }  // namespace
@@ -427,6 +516,7 @@ void run_gpu_suite(Json& out) {
     Json detail = Json::object();
     out["draw_calls_per_frame"] = draw_calls_per_frame(renderer, detail);
     out["draw_calls_detail"] = std::move(detail);
+    if (stage) measure_turntable(*context, renderer, *stage, out);
     out["texture_position_error"] = check.texture_position_error;
     out["texture_normal_error"] = check.texture_normal_error;
     out["buffer_position_error"] = check.buffer_position_error;
