@@ -24,6 +24,12 @@ target_compile_definitions(test-gl PRIVATE
     LATTICESKIN_GLSLANG_VALIDATOR="$<$<BOOL:${LATTICESKIN_GLSLANG_VALIDATOR}>:${LATTICESKIN_GLSLANG_VALIDATOR}>"
     LATTICESKIN_WEBPMUX="$<$<BOOL:${LATTICESKIN_WEBPMUX}>:${LATTICESKIN_WEBPMUX}>")
 add_dependencies(test-gl latticeskin-turntable latticeskin-viewer latticeskin-engine-draw)
+# The turntable's report is checked against latticeskin-inspect's dumps where the tools are built.
+if(TARGET latticeskin-inspect)
+    target_compile_definitions(test-gl PRIVATE
+        LATTICESKIN_INSPECT="$<TARGET_FILE:latticeskin-inspect>")
+    add_dependencies(test-gl latticeskin-inspect)
+endif()
 # Under LeakSanitizer the viewer runs with Mesa's GLX driver preloaded: XCloseDisplay (in
 # glfwTerminate) unloads the driver it dlopened, and memory the driver still holds in its globals
 # then looks leaked, from a module LSan can no longer name (so no suppression can match it).

@@ -3,13 +3,17 @@
 // one labelled sheet), report.json (its keys, a deviation that is 0 where every vertex follows
 // its bones and the lattice fraction is 0), the backdrop options, and --compare (0 changed
 // pixels against its own output, the exact count of pixels edited in a reference frame), and
-// --animated webp (read by webpmux, an independent reader: the frame count and canvas size).
+// --animated webp (read by webpmux, an independent reader: the frame count and canvas size);
+// on a shared model, the report's deviation is what latticeskin-inspect's dumps of the lattice
+// path and of linear blend skinning at the rendered times give.
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -355,3 +359,68 @@ TEST_CASE("--animated webp writes each clip as an animated WebP that webpmux rea
     CHECK(report["clips"][1]["animated"] == "walk_2-animation.webp");
     fs::remove_all(folder);
 }
+
+#ifdef LATTICESKIN_INSPECT
+TEST_CASE("the turntable's deviation is latticeskin-inspect's, lattice against lbs, on CesiumMan") {
+    LATTICESKIN_REQUIRE_SHARED(shared);
+    const fs::path model = shared / "assets/gltf/CesiumMan/glTF/CesiumMan.gltf";
+    const fs::path folder = scratch("inspect");
+    std::string output;
+    REQUIRE(run_turntable(model.string() + " --frames 4 --size 64x48 --backend osmesa --out " +
+                              (folder / "out").string(),
+                          output) == 0);
+    const Json report = read_json(folder / "out" / "report.json");
+    const double duration = report["clips"][0]["duration_s"].get<double>();
+    std::string times;
+    for (int f = 0; f < 4; ++f) {
+        char time[32];
+        std::snprintf(time, sizeof time, "%s%.17g", f == 0 ? "" : ",", f * (duration / 4));
+        times += time;
+    }
+    const auto dump = [&](const char* mode) {
+        const fs::path file = folder / (std::string(mode) + ".json");
+        const std::string command = std::string(LATTICESKIN_INSPECT) + " " + model.string() +
+                                    " --anim 0 --times " + times + " --mode " + mode + " > " +
+                                    file.string();
+        REQUIRE(std::system(command.c_str()) == 0);
+        return read_json(file);
+    };
+    const Json lbs = dump("lbs"), lattice = dump("lattice");
+    // Positions of the skinned meshes at time t, flattened.
+    const auto positions = [](const Json& times, std::size_t t) {
+        std::vector<double> out;
+        for (const Json& mesh : times["times"][t]["meshes"]) {
+            if (!mesh["skinned"].get<bool>()) continue;
+            for (const Json& value : mesh["positions"])
+                out.push_back(value.get<double>());
+        }
+        return out;
+    };
+    const std::vector<double> first = positions(lbs, 0);
+    REQUIRE(first.size() % 3 == 0);
+    double low[3] = {1e300, 1e300, 1e300}, high[3] = {-1e300, -1e300, -1e300};
+    for (std::size_t i = 0; i < first.size(); ++i) {
+        low[i % 3] = std::min(low[i % 3], first[i]);
+        high[i % 3] = std::max(high[i % 3], first[i]);
+    }
+    const double diagonal = std::hypot(high[0] - low[0], high[1] - low[1], high[2] - low[2]);
+    double largest = 0.0, sum_sq = 0.0;
+    std::size_t count = 0;
+    for (std::size_t t = 0; t < 4; ++t) {
+        const std::vector<double> a = positions(lbs, t), b = positions(lattice, t);
+        REQUIRE(a.size() == b.size());
+        for (std::size_t v = 0; v < a.size(); v += 3) {
+            const double d =
+                std::hypot(a[v] - b[v], a[v + 1] - b[v + 1], a[v + 2] - b[v + 2]) / diagonal;
+            largest = std::max(largest, d);
+            sum_sq += d * d;
+            ++count;
+        }
+    }
+    INFO(report.dump(2));
+    CHECK(report["deviation_max"].get<double>() == doctest::Approx(largest).epsilon(1e-6));
+    CHECK(report["deviation_rms"].get<double>() ==
+          doctest::Approx(std::sqrt(sum_sq / double(count))).epsilon(1e-6));
+    fs::remove_all(folder);
+}
+#endif
