@@ -225,7 +225,8 @@ Json triangle_range(std::uint32_t low, std::uint32_t high) {
 
 Status write_report(const std::filesystem::path& path, const Json& report) {
     std::ofstream file(path);
-    file << report.dump(2) << '\n';
+    // Names from the file (clips, warnings) may not be UTF-8: replaced, not thrown over.
+    file << report.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
     file.close();
     if (!file) return io_error(path.string() + ": cannot be written");
     return {};

@@ -72,10 +72,12 @@ Image read(const fs::path& path) {
 // The walker (the default asset) as a bake, with `extra` more copies of its walk named
 // "<name> 2", "<name> 3", ..., built with `options`.
 void write_walker_bake(const fs::path& path, int extra = 0,
-                       const latticeskin::character::CharacterOptions& options = {}) {
+                       const latticeskin::character::CharacterOptions& options = {},
+                       const std::string& clip_name = "walk") {
     latticeskin::Result<latticeskin::anim::Model> walker =
         latticeskin::procedural::build_creature(latticeskin::procedural::walker());
     REQUIRE(walker.ok());
+    walker->clips[0].name = clip_name;
     for (int k = 0; k < extra; ++k) {
         latticeskin::anim::AnimationClip copy = walker->clips[0];
         copy.name.append(" ").append(std::to_string(k + 2));
@@ -217,6 +219,19 @@ TEST_CASE("--anim all renders every clip with its own frames and sheet, and a la
         }
         CHECK(lit > 40);  // "WALK" at scale 2 lights well over 40 pixels
     }
+    fs::remove_all(folder);
+}
+
+TEST_CASE("a clip name that is not UTF-8 reaches report.json replaced, not as a crash") {
+    const fs::path folder = scratch("utf8");
+    write_walker_bake(folder / "walker.bake", 0, {}, "walk\xff");
+    std::string output;
+    REQUIRE(run_turntable((folder / "walker.bake").string() + " --anim all" + kSmall + " --out " +
+                              (folder / "out").string(),
+                          output) == 0);
+    const Json report = read_json(folder / "out" / "report.json");
+    CHECK(report["clips"][0]["name"] == "walk\xEF\xBF\xBD");  // U+FFFD
+    CHECK(fs::exists(folder / "out" / "walk_-frame-0000.png"));
     fs::remove_all(folder);
 }
 
