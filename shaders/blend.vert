@@ -10,6 +10,8 @@ layout(location = 5) in vec3 a_stu;
 layout(location = 6) in uvec4 a_joints;
 layout(location = 7) in vec4 a_weights;
 layout(location = 8) in float a_blend;
+layout(location = 9) in vec4 a_color;  // COLOR_0 (read where the mesh has it)
+layout(location = 10) in vec2 a_uv1;
 
 uniform mat4 u_model_view_projection;
 
@@ -17,6 +19,8 @@ out vec3 v_position;
 #ifdef WITH_NORMALS
 out vec3 v_normal;
 out vec2 v_uv;
+out vec2 v_uv1;
+out vec4 v_color;
 #endif
 
 void main() {
@@ -27,6 +31,8 @@ void main() {
     v_position = ls_blend(a_cell, a_stu, a_position, a_lattice_normal, a_normal, a_joints,
                           a_weights, a_blend, v_normal);
     v_uv = a_uv;
+    v_uv1 = a_uv1;
+    v_color = a_color;
 #else
     v_position = ls_blend_position(a_cell, a_stu, a_position, a_joints, a_weights, a_blend);
 #endif

@@ -6,6 +6,8 @@ layout(location = 2) in vec3 a_lattice_normal;
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in uint a_cell;
 layout(location = 5) in vec3 a_stu;
+layout(location = 9) in vec4 a_color;  // COLOR_0 (read where the mesh has it)
+layout(location = 10) in vec2 a_uv1;
 
 uniform mat4 u_model_view_projection;
 
@@ -13,6 +15,8 @@ out vec3 v_position;
 #ifdef WITH_NORMALS
 out vec3 v_normal;
 out vec2 v_uv;
+out vec2 v_uv1;
+out vec4 v_color;
 #endif
 
 void main() {
@@ -22,6 +26,8 @@ void main() {
 #ifdef WITH_NORMALS
     v_position = ls_ffd(a_cell, a_stu, a_position, a_lattice_normal, v_normal);
     v_uv = a_uv;
+    v_uv1 = a_uv1;
+    v_color = a_color;
 #else
     v_position = ls_ffd_position(a_cell, a_stu, a_position);
 #endif

@@ -5,6 +5,8 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 3) in vec2 a_uv;
 layout(location = 6) in uvec4 a_joints;
 layout(location = 7) in vec4 a_weights;
+layout(location = 9) in vec4 a_color;  // COLOR_0 (read where the mesh has it)
+layout(location = 10) in vec2 a_uv1;
 
 uniform mat4 u_model_view_projection;
 
@@ -12,6 +14,8 @@ out vec3 v_position;
 #ifdef WITH_NORMALS
 out vec3 v_normal;
 out vec2 v_uv;
+out vec2 v_uv1;
+out vec4 v_color;
 #endif
 
 void main() {
@@ -21,6 +25,8 @@ void main() {
 #ifdef WITH_NORMALS
     v_position = ls_skin(a_joints, a_weights, a_position, a_normal, v_normal);
     v_uv = a_uv;
+    v_uv1 = a_uv1;
+    v_color = a_color;
 #else
     v_position = ls_skin_position(a_joints, a_weights, a_position);
 #endif

@@ -25,6 +25,6 @@ latticeskin_library(gl GL_FREE COMPONENT gl
 set(contract_files instances.glsl lattice.glsl ffd_uniform.glsl ffd_buffer.glsl ffd_texture.glsl
     ffd_packed.glsl ffd_exact.glsl ffd.glsl skin.glsl skin_packed.glsl blend.glsl)
 latticeskin_embed_shaders(latticeskin_gl ${PROJECT_SOURCE_DIR}/shaders ${contract_files}
-    ffd.vert lbs.vert blend.vert passthrough.vert cage.vert deform.comp lit.frag flat.frag)
+    ffd.vert lbs.vert blend.vert passthrough.vert cage.vert deform.comp srgb.glsl lit.frag flat.frag)
 list(TRANSFORM contract_files PREPEND ${PROJECT_SOURCE_DIR}/shaders/)
 install(FILES ${contract_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/latticeskin/shaders)

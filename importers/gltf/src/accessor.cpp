@@ -107,6 +107,14 @@ Status layout_of(const tinygltf::Accessor& accessor, const AccessorUse& use,
         return invalid_data(format("%s: %s must have float components, not componentType %d",
                                    where.c_str(), use.semantic, accessor.componentType));
     }
+    if (use.components == ComponentRule::color && !is_float &&
+        !(accessor.normalized &&
+          (accessor.componentType == kUnsignedByte || accessor.componentType == kUnsignedShort))) {
+        return invalid_data(format(
+            "%s: %s must be float, or unsigned byte or short normalized, not componentType %d%s",
+            where.c_str(), use.semantic, accessor.componentType,
+            accessor.normalized ? " normalized" : ""));
+    }
     const bool integers_wanted =
         use.components == ComponentRule::unsigned_integer || std::is_integral_v<T>;
     if (integers_wanted && (!is_unsigned || accessor.normalized)) {

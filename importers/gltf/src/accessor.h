@@ -27,6 +27,7 @@ enum class ComponentRule : std::uint8_t {
     any,               // any glTF component type, `normalized` applied
     unsigned_integer,  // unsigned byte, short or int, not normalized (indices, joints)
     floating,          // float only (times, inverse bind matrices)
+    color,             // float, or unsigned byte or short normalized (COLOR_n)
 };
 
 struct AccessorUse {

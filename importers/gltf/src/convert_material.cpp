@@ -31,6 +31,49 @@ anim::TextureFilter filter_of(int filter) {
     }
 }
 
+// A colour factor of `size` finite values (left at its default when absent).
+Status read_factor(const std::vector<double>& source, std::size_t material, const char* name,
+                   float* out, std::size_t size) {
+    if (source.empty()) return {};
+    if (source.size() != size) {
+        return invalid_data(format("materials[%zu]: %s has %zu values, not %zu", material, name,
+                                   source.size(), size));
+    }
+    for (std::size_t c = 0; c < size; ++c) {
+        if (!std::isfinite(source[c])) {
+            return invalid_data(format("materials[%zu]: %s is not finite", material, name));
+        }
+        out[c] = float(source[c]);
+    }
+    return {};
+}
+
+// A texture reference: an index into the textures (or none) and the TEXCOORD_n it reads. Only
+// TEXCOORD_0 and TEXCOORD_1 are drawn; a higher set is warned about and read as TEXCOORD_0.
+template <class Info>
+Status read_texture(const Context& context, const Info& info, std::size_t material,
+                    const char* name, std::int32_t& texture, std::uint32_t& texcoord) {
+    if (info.index < 0) return {};
+    if (std::size_t(info.index) >= context.gltf.textures.size()) {
+        return invalid_data(format("materials[%zu]: %s %d does not exist (%zu textures)", material,
+                                   name, info.index, context.gltf.textures.size()));
+    }
+    texture = info.index;
+    if (info.texCoord < 0) {
+        return invalid_data(
+            format("materials[%zu]: %s.texCoord %d is negative", material, name, info.texCoord));
+    }
+    if (info.texCoord > 1) {
+        context.warn(
+            format("materials[%zu]: %s reads TEXCOORD_%d; only TEXCOORD_0 and "
+                   "TEXCOORD_1 are drawn, TEXCOORD_0 is used",
+                   material, name, info.texCoord));
+        return {};
+    }
+    texcoord = std::uint32_t(info.texCoord);
+    return {};
+}
+
 }  // namespace
 
 Status convert_materials(const Context& context, anim::Model& model) {
@@ -91,29 +134,33 @@ Status convert_materials(const Context& context, anim::Model& model) {
         const tinygltf::PbrMetallicRoughness& pbr = source.pbrMetallicRoughness;
         anim::Material material;
         material.name = source.name;
-        if (!pbr.baseColorFactor.empty()) {
-            if (pbr.baseColorFactor.size() != 4) {
-                return invalid_data(format("materials[%zu]: baseColorFactor has %zu values, not 4",
-                                           i, pbr.baseColorFactor.size()));
-            }
-            for (int c = 0; c < 4; ++c) {
-                if (!std::isfinite(pbr.baseColorFactor[std::size_t(c)])) {
-                    return invalid_data(format("materials[%zu]: baseColorFactor is not finite", i));
-                }
-                material.base_color_factor[c] = float(pbr.baseColorFactor[std::size_t(c)]);
-            }
+        LATTICESKIN_RETURN_IF_ERROR(read_factor(pbr.baseColorFactor, i, "baseColorFactor",
+                                                &material.base_color_factor.x, 4));
+        LATTICESKIN_RETURN_IF_ERROR(read_factor(source.emissiveFactor, i, "emissiveFactor",
+                                                &material.emissive_factor.x, 3));
+        LATTICESKIN_RETURN_IF_ERROR(read_texture(context, pbr.baseColorTexture, i,
+                                                 "baseColorTexture", material.base_color_texture,
+                                                 material.base_color_texcoord));
+        LATTICESKIN_RETURN_IF_ERROR(read_texture(context, source.emissiveTexture, i,
+                                                 "emissiveTexture", material.emissive_texture,
+                                                 material.emissive_texcoord));
+        if (source.alphaMode.empty() || source.alphaMode == "OPAQUE") {
+            material.alpha_mode = anim::AlphaMode::opaque;
+        } else if (source.alphaMode == "MASK") {
+            material.alpha_mode = anim::AlphaMode::mask;
+        } else if (source.alphaMode == "BLEND") {
+            material.alpha_mode = anim::AlphaMode::blend;
+        } else {
+            return invalid_data(
+                format("materials[%zu]: alphaMode \"%s\" is not OPAQUE, MASK or BLEND", i,
+                       source.alphaMode.c_str()));
         }
-        const int texture = pbr.baseColorTexture.index;
-        if (texture >= 0) {
-            if (std::size_t(texture) >= gltf.textures.size()) {
-                return invalid_data(
-                    format("materials[%zu]: baseColorTexture %d does not exist (%zu textures)", i,
-                           texture, gltf.textures.size()));
-            }
-            material.base_color_texture = texture;
-            material.base_color_texcoord =
-                std::uint32_t(std::max(pbr.baseColorTexture.texCoord, 0));
+        if (!std::isfinite(source.alphaCutoff) || source.alphaCutoff < 0.0) {
+            return invalid_data(format("materials[%zu]: alphaCutoff %g is not a number >= 0", i,
+                                       source.alphaCutoff));
         }
+        material.alpha_cutoff = float(source.alphaCutoff);
+        material.double_sided = source.doubleSided;
         model.materials.push_back(std::move(material));
     }
     return {};

@@ -257,7 +257,8 @@ Status convert_primitive(const Context& context, const tinygltf::Primitive& sour
                 read_attribute(context, accessor, AccessorUse{"TEXCOORD_1", kVec2}, n, out.uv1));
         } else if (name == "COLOR_0") {
             LATTICESKIN_RETURN_IF_ERROR(read_attribute(
-                context, accessor, AccessorUse{"COLOR_0", kVec3 | kVec4}, n, out.colors));
+                context, accessor, AccessorUse{"COLOR_0", kVec3 | kVec4, ComponentRule::color}, n,
+                out.colors));
         } else if (const int set = set_index(name, "JOINTS_"); set >= 0) {
             influence_sets.joints[set] = accessor;
         } else if (const int weight_set = set_index(name, "WEIGHTS_"); weight_set >= 0) {

@@ -325,6 +325,15 @@ Result<Json> document(const anim::Model& model, BinaryBuilder& binary) {
                                        {"texCoord", material.base_color_texcoord}};
         }
         Json json = {{"pbrMetallicRoughness", std::move(pbr)}};
+        json["emissiveFactor"] = vec_json(&material.emissive_factor.x, 3);
+        if (material.emissive_texture >= 0) {
+            json["emissiveTexture"] = {{"index", material.emissive_texture},
+                                       {"texCoord", material.emissive_texcoord}};
+        }
+        json["alphaMode"] = anim::to_string(material.alpha_mode);
+        if (material.alpha_mode == anim::AlphaMode::mask)
+            json["alphaCutoff"] = material.alpha_cutoff;
+        json["doubleSided"] = material.double_sided;
         if (!material.name.empty()) json["name"] = material.name;
         materials.push_back(std::move(json));
     }

@@ -24,6 +24,15 @@ const char* to_string(TrackPath path) {
     return "unknown";
 }
 
+const char* to_string(AlphaMode mode) {
+    switch (mode) {
+        case AlphaMode::opaque: return "OPAQUE";
+        case AlphaMode::mask: return "MASK";
+        case AlphaMode::blend: return "BLEND";
+    }
+    return "?";
+}
+
 const char* to_string(Topology topology) {
     switch (topology) {
         case Topology::triangles: return "triangles";
@@ -325,12 +334,19 @@ Status Model::validate() const {
 
     for (std::size_t i = 0; i < materials.size(); ++i) {
         const Material& material = materials[i];
-        if (material.base_color_texture < -1 ||
-            material.base_color_texture >= std::int64_t(textures.size()) ||
-            !finite(material.base_color_factor)) {
-            return invalid_data(
-                format("materials[%zu]: texture %d out of range or factor not finite", i,
-                       material.base_color_texture));
+        for (const std::int32_t texture :
+             {material.base_color_texture, material.emissive_texture}) {
+            if (texture < -1 || texture >= std::int64_t(textures.size())) {
+                return invalid_data(format("materials[%zu]: texture %d out of range (%zu textures)",
+                                           i, texture, textures.size()));
+            }
+        }
+        if (!finite(material.base_color_factor) || !finite(material.emissive_factor)) {
+            return invalid_data(format("materials[%zu]: a colour factor is not finite", i));
+        }
+        if (!(material.alpha_cutoff >= 0.0f) || !finite(material.alpha_cutoff)) {
+            return invalid_data(format("materials[%zu]: alpha cutoff %g is not a finite value >= 0",
+                                       i, double(material.alpha_cutoff)));
         }
     }
     for (std::size_t i = 0; i < textures.size(); ++i) {

@@ -155,6 +155,8 @@ Status CharacterBuffers::Impl::update(RigidDraw& draw,
     streams.positions = draw.positions;
     streams.normals = draw.normals;
     streams.uvs = draw.uvs;
+    streams.uv1 = primitive.uv1;
+    streams.colors = primitive.colors;
     const VertexRange all{0, primitive.vertex_count()};
     LATTICESKIN_RETURN_IF_ERROR(draw.mesh.upload_vertices(streams, std::span(&all, 1)));
     if (!draw.uploaded) {
@@ -209,6 +211,8 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
                 }
                 MeshLayout layout;
                 layout.uvs = true;
+                layout.uv1 = !primitive.uv1.empty();
+                layout.colors = !primitive.colors.empty();
                 Result<MeshBuffers> buffers = renderer.create_mesh(layout);
                 if (!buffers) return buffers.status();
                 impl->lattice_draw_of.push_back(-1);

@@ -90,10 +90,13 @@ Result<DeformedVertices> Renderer::create_deformed(const MeshBuffers& mesh) {
                            reinterpret_cast<const void*>(std::uintptr_t{12}));
     gl.EnableVertexAttribArray(kAttributePosition);
     gl.EnableVertexAttribArray(kAttributeNormal);
-    if (m.layout.uvs) {
-        gl.BindBuffer(GL_ARRAY_BUFFER, m.streams[kAttributeUv].id());
-        gl.VertexAttribPointer(kAttributeUv, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
-        gl.EnableVertexAttribArray(kAttributeUv);
+    // The mesh's own streams for what deformation leaves alone.
+    for (const VertexAttribute attribute : {kAttributeUv, kAttributeUv1, kAttributeColor}) {
+        if (m.streams[attribute].id() == 0) continue;
+        const StreamFormat format = stream_format(attribute);
+        gl.BindBuffer(GL_ARRAY_BUFFER, m.streams[attribute].id());
+        gl.VertexAttribPointer(attribute, format.components, format.type, GL_FALSE, 0, nullptr);
+        gl.EnableVertexAttribArray(attribute);
     }
     return Access::make<DeformedVertices>(std::move(impl));
 }

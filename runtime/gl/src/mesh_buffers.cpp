@@ -28,6 +28,8 @@ std::array<bool, kAttributeCount> layout_streams(const MeshLayout& layout) {
     present[kAttributeLatticeNormal] = present[kAttributeCell] = present[kAttributeStu] = embedded;
     present[kAttributeJoints] = present[kAttributeWeights] = layout.joint_count > 0;
     present[kAttributeBlend] = layout.blend;
+    present[kAttributeColor] = layout.colors;
+    present[kAttributeUv1] = layout.uv1;
     return present;
 }
 
@@ -42,6 +44,8 @@ std::size_t stream_size(const VertexStreams& streams, VertexAttribute attribute)
         case kAttributeJoints: return streams.joints.size();
         case kAttributeWeights: return streams.weights.size();
         case kAttributeBlend: return streams.blend.size();
+        case kAttributeColor: return streams.colors.size();
+        case kAttributeUv1: return streams.uv1.size();
     }
     return 0;
 }
@@ -57,6 +61,8 @@ const char* stream_name(VertexAttribute attribute) {
         case kAttributeJoints: return "joints";
         case kAttributeWeights: return "weights";
         case kAttributeBlend: return "blend";
+        case kAttributeColor: return "colors";
+        case kAttributeUv1: return "uv1";
     }
     return "?";
 }
@@ -68,6 +74,8 @@ Status validate_vertex(const MeshLayout& layout, const VertexStreams& s, std::ui
     if (!finite(s.positions[v])) return bad("position is not finite");
     if (!finite(s.normals[v])) return bad("normal is not finite");
     if (!s.uvs.empty() && !finite(s.uvs[v])) return bad("uv is not finite");
+    if (!s.uv1.empty() && !finite(s.uv1[v])) return bad("uv1 is not finite");
+    if (!s.colors.empty() && !finite(s.colors[v])) return bad("colour is not finite");
     if (!s.cells.empty() && s.cells[v] != kOutsideLattice) {
         const std::uint32_t cells = layout.lattice.cell_count();
         if (s.cells[v] >= cells) {
@@ -112,6 +120,8 @@ const void* stream_data(const MeshBuffers::Impl& impl, const VertexStreams& s,
         case kAttributeJoints: return s.joints.data();
         case kAttributeWeights: return s.weights.data();
         case kAttributeBlend: return s.blend.data();
+        case kAttributeColor: return s.colors.data();
+        case kAttributeUv1: return s.uv1.data();
     }
     return nullptr;
 }
@@ -138,7 +148,9 @@ Status check_ranges(const char* what, std::uint32_t size, std::span<const Vertex
 
 StreamFormat stream_format(VertexAttribute attribute) {
     switch (attribute) {
-        case kAttributeUv: return {2, GL_FLOAT, false, 8};
+        case kAttributeUv:
+        case kAttributeUv1: return {2, GL_FLOAT, false, 8};
+        case kAttributeColor: return {4, GL_FLOAT, false, 16};
         case kAttributeCell: return {1, GL_UNSIGNED_INT, true, 4};
         case kAttributeJoints: return {4, GL_UNSIGNED_SHORT, true, 8};
         case kAttributeWeights: return {4, GL_FLOAT, false, 16};

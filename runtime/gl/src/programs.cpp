@@ -72,6 +72,7 @@ Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& k
     vertex.push_back(main_piece(key.stage));
     const ShaderSource fragment[] = {
         {"header", "#version 330 core\n"},
+        {"srgb.glsl", src::srgb_glsl},
         lit ? ShaderSource{"lit.frag", src::lit_frag} : ShaderSource{"flat.frag", src::flat_frag}};
     const char* const lit_varyings[] = {"v_position", "v_normal"};
     const char* const position_varyings[] = {"v_position"};
@@ -93,6 +94,11 @@ Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& k
     program.light_direction = program.program.uniform("u_light_direction");
     program.base_color = program.program.uniform("u_base_color");
     program.color = program.program.uniform("u_color");
+    program.base_color_texcoord = program.program.uniform("u_base_color_texcoord");
+    program.vertex_colors = program.program.uniform("u_vertex_colors");
+    program.emissive = program.program.uniform("u_emissive");
+    program.alpha_mode = program.program.uniform("u_alpha_mode");
+    program.alpha_cutoff = program.program.uniform("u_alpha_cutoff");
     bind_contract_resources(gl, program.program.id(), bindings);
     const GLint base_texture = program.program.uniform("u_base_color_texture");
     if (base_texture >= 0) gl.Uniform1i(base_texture, static_cast<GLint>(base_color_unit));

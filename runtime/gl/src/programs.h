@@ -47,6 +47,11 @@ struct RendererProgram {
     GLint light_direction = -1;
     GLint base_color = -1;
     GLint color = -1;
+    GLint base_color_texcoord = -1;
+    GLint vertex_colors = -1;
+    GLint emissive = -1;
+    GLint alpha_mode = -1;
+    GLint alpha_cutoff = -1;
 };
 
 // Builds a variant from the shader contract (shader_contract.h) and the renderer's own main()

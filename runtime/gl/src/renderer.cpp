@@ -417,7 +417,7 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
     }
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
     gl.BindTexture(GL_TEXTURE_2D, impl->texture.id());
-    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
                   rgba.data());
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -429,6 +429,15 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
 Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Camera& camera,
                             const DrawOptions& options) {
     const MeshBuffers::Impl& m = source.mesh;
+    if (options.base_color_texcoord > 1 || (options.base_color_texcoord == 1 && !m.layout.uv1)) {
+        return invalid_argument(
+            format("GL: %s: base_color_texcoord %u needs a mesh with that uv set (uv1: %s)", what,
+                   options.base_color_texcoord, m.layout.uv1 ? "yes" : "no"));
+    }
+    if (options.alpha_mode == AlphaMode::mask && !(options.alpha_cutoff >= 0.0f)) {
+        return invalid_argument(format("GL: %s: alpha cutoff %g is not >= 0", what,
+                                       static_cast<double>(options.alpha_cutoff)));
+    }
     for (int k = 0; k < kDeformationCount; ++k) {
         const auto deformation = static_cast<Deformation>(k);
         const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
@@ -467,7 +476,15 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
     StateGuard guard(gl, this->options.first_uniform_binding, this->options.first_texture_unit);
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
-    gl.DepthMask(GL_TRUE);
+    const bool blended = options.alpha_mode == AlphaMode::blend;
+    gl.DepthMask(blended ? GL_FALSE : GL_TRUE);
+    if (blended) {
+        gl.Enable(GL_BLEND);
+        gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+        gl.BlendEquationSeparate(GL_FUNC_ADD, GL_FUNC_ADD);
+    } else {
+        gl.Disable(GL_BLEND);
+    }
     gl.Disable(GL_RASTERIZER_DISCARD);
     gl.Disable(GL_POLYGON_OFFSET_FILL);
     gl.Disable(GL_POLYGON_OFFSET_LINE);
@@ -523,6 +540,13 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
                 gl.Uniform3f(p.light_direction, light.x, light.y, light.z);
                 gl.Uniform4f(p.base_color, options.base_color.r, options.base_color.g,
                              options.base_color.b, options.base_color.a);
+                gl.Uniform1i(p.base_color_texcoord,
+                             static_cast<GLint>(options.base_color_texcoord));
+                gl.Uniform1i(p.vertex_colors, m.layout.colors ? 1 : 0);
+                gl.Uniform3f(p.emissive, options.emissive.r, options.emissive.g,
+                             options.emissive.b);
+                gl.Uniform1i(p.alpha_mode, static_cast<GLint>(options.alpha_mode));
+                gl.Uniform1f(p.alpha_cutoff, options.alpha_cutoff);
             } else {
                 gl.Uniform4f(p.color, options.wireframe_color.r, options.wireframe_color.g,
                              options.wireframe_color.b, options.wireframe_color.a);

@@ -4,8 +4,12 @@ namespace latticeskin::gl {
 
 namespace {
 
-constexpr std::array<GLenum, 5> kCapabilities = {GL_DEPTH_TEST, GL_CULL_FACE, GL_RASTERIZER_DISCARD,
-                                                 GL_POLYGON_OFFSET_FILL, GL_POLYGON_OFFSET_LINE};
+constexpr std::array<GLenum, 6> kCapabilities = {GL_DEPTH_TEST,          GL_CULL_FACE,
+                                                 GL_RASTERIZER_DISCARD,  GL_POLYGON_OFFSET_FILL,
+                                                 GL_POLYGON_OFFSET_LINE, GL_BLEND};
+constexpr std::array<GLenum, 6> kBlendParameters = {GL_BLEND_SRC_RGB,      GL_BLEND_DST_RGB,
+                                                    GL_BLEND_SRC_ALPHA,    GL_BLEND_DST_ALPHA,
+                                                    GL_BLEND_EQUATION_RGB, GL_BLEND_EQUATION_ALPHA};
 constexpr std::array<GLenum, 8> kUnpackParameters = {
     GL_UNPACK_SWAP_BYTES, GL_UNPACK_LSB_FIRST,   GL_UNPACK_ROW_LENGTH,  GL_UNPACK_IMAGE_HEIGHT,
     GL_UNPACK_SKIP_ROWS,  GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SKIP_IMAGES, GL_UNPACK_ALIGNMENT};
@@ -39,6 +43,8 @@ StateGuard::StateGuard(const GlFunctions& gl, GLuint first_uniform_binding,
     }
     for (std::size_t i = 0; i < kCapabilities.size(); ++i)
         enabled_[i] = gl.IsEnabled(kCapabilities[i]);
+    for (std::size_t i = 0; i < kBlendParameters.size(); ++i)
+        gl.GetIntegerv(kBlendParameters[i], &blend_[i]);
     for (GLuint i = 0; i < uniform_bindings_.size(); ++i) {
         IndexedBuffer& binding = uniform_bindings_[i];
         gl.GetIntegeri_v(GL_UNIFORM_BUFFER_BINDING, first_uniform_binding + i, &binding.buffer);
@@ -104,6 +110,9 @@ StateGuard::~StateGuard() {
             gl.Disable(kCapabilities[i]);
         }
     }
+    gl.BlendFuncSeparate(static_cast<GLenum>(blend_[0]), static_cast<GLenum>(blend_[1]),
+                         static_cast<GLenum>(blend_[2]), static_cast<GLenum>(blend_[3]));
+    gl.BlendEquationSeparate(static_cast<GLenum>(blend_[4]), static_cast<GLenum>(blend_[5]));
     gl.DepthFunc(static_cast<GLenum>(depth_func_));
     gl.DepthMask(depth_mask_ != 0 ? GL_TRUE : GL_FALSE);
     gl.FrontFace(static_cast<GLenum>(front_face_));

@@ -50,7 +50,8 @@ private:
     GLfloat polygon_offset_factor_ = 0;
     GLfloat polygon_offset_units_ = 0;
     std::array<GLint, 8> unpack_{};
-    std::array<GLboolean, 5> enabled_{};
+    std::array<GLboolean, 6> enabled_{};
+    std::array<GLint, 6> blend_{};  // functions and equations
     std::array<IndexedBuffer, 2> uniform_bindings_{};
     IndexedBuffer feedback_binding_{};
     int unit_count_ = 0;

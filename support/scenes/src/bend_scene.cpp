@@ -126,12 +126,12 @@ public:
         // corner at the origin); both bend toward +x, so the cube leans toward the bookcase.
         Result<std::unique_ptr<BendObject>> cube =
             make_object(renderer, "cube", scenarios::make_box(glm::dvec3(-1.0), glm::dvec3(1.0)),
-                        glm::vec3(-2.1f, 1.0f, 0.0f), glm::vec4(1.0f, 0.62f, 0.45f, 1.0f));
+                        glm::vec3(-2.1f, 1.0f, 0.0f), glm::vec4(1.0f, 0.3424f, 0.1706f, 1.0f));
         if (!cube) return cube.status();
         scene->objects_.push_back(std::move(cube).value());
         Result<std::unique_ptr<BendObject>> bookcase =
             make_object(renderer, "bookcase", scenarios::make_bookcase(),
-                        glm::vec3(0.9f, 0.0f, -0.175f), glm::vec4(0.85f, 0.66f, 0.45f, 1.0f));
+                        glm::vec3(0.9f, 0.0f, -0.175f), glm::vec4(0.6921f, 0.3931f, 0.1706f, 1.0f));
         if (!bookcase) return bookcase.status();
         scene->objects_.push_back(std::move(bookcase).value());
         LATTICESKIN_RETURN_IF_ERROR(scene->update(0.0, 0.0));
@@ -219,8 +219,8 @@ public:
             LATTICESKIN_RETURN_IF_ERROR(
                 renderer.draw(o->gpu.buffers(), &o->deformer, camera, draw));
             if (options.cage) {
-                LATTICESKIN_RETURN_IF_ERROR(renderer.draw_cage(o->deformer, camera, o->model,
-                                                               glm::vec4(0.35f, 0.8f, 1.0f, 1.0f)));
+                LATTICESKIN_RETURN_IF_ERROR(renderer.draw_cage(
+                    o->deformer, camera, o->model, glm::vec4(0.1005f, 0.6038f, 1.0f, 1.0f)));
             }
         }
         return {};

@@ -34,6 +34,16 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
         if (primitive.material < 0) return material;
         const anim::Material& m = model.materials[static_cast<std::size_t>(primitive.material)];
         material.base_color = m.base_color_factor;
+        material.emissive = m.emissive_factor;
+        material.alpha_mode = m.alpha_mode == anim::AlphaMode::mask    ? gl::AlphaMode::mask
+                              : m.alpha_mode == anim::AlphaMode::blend ? gl::AlphaMode::blend
+                                                                       : gl::AlphaMode::opaque;
+        material.alpha_cutoff = m.alpha_cutoff;
+        material.double_sided = m.double_sided;
+        if (m.emissive_texture >= 0) {
+            log.warn(format("materials[%d]: its emissive texture is not drawn (the factor is)",
+                            primitive.material));
+        }
         if (m.base_color_texture < 0) return material;
         const std::int32_t image =
             model.textures[static_cast<std::size_t>(m.base_color_texture)].image;
@@ -56,10 +66,7 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
             }
         }
         if (texture >= 0) material.texture = texture;
-        if (m.base_color_texcoord != 0) {
-            log.warn(format("materials[%d] reads TEXCOORD_%u; the samples draw TEXCOORD_0",
-                            primitive.material, m.base_color_texcoord));
-        }
+        material.texcoord = m.base_color_texcoord;
         return material;
     };
 
@@ -68,8 +75,27 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
     scene->buffers_.emplace(std::move(buffers).value());
     for (const gl::CharacterPrimitive& p : scene->buffers_->primitives()) {
         const anim::Mesh& mesh = model.meshes[model.mesh_instances[p.mesh_instance].mesh];
-        scene->materials_.push_back(material_of(mesh.primitives[p.primitive]));
+        const anim::Primitive& primitive = mesh.primitives[p.primitive];
+        SurfaceMaterial material = material_of(primitive);
+        const gl::MeshLayout& layout = p.mesh->layout();
+        const std::string where = format("meshes[%u].primitives[%u]",
+                                         model.mesh_instances[p.mesh_instance].mesh, p.primitive);
+        if (!primitive.colors.empty() && !layout.colors) {
+            log.warn(where +
+                     ": COLOR_0 is not drawn on the lattice path (refined vertices carry "
+                     "one uv set and no colour)");
+        }
+        if (material.texcoord == 1 && !layout.uv1) {
+            log.warn(where + (primitive.uv1.empty()
+                                  ? ": its material reads TEXCOORD_1, which it lacks; TEXCOORD_0 "
+                                    "is drawn"
+                                  : ": TEXCOORD_1 is not drawn on the lattice path; TEXCOORD_0 "
+                                    "is drawn"));
+            material.texcoord = 0;
+        }
+        scene->materials_.push_back(material);
     }
+    scene->blended_.reserve(scene->materials_.size());
     if (!model.clips.empty()) LATTICESKIN_RETURN_IF_ERROR(scene->select_animation(0));
     LATTICESKIN_RETURN_IF_ERROR(scene->update(0.0, 0.0));
     return scene;
@@ -210,29 +236,56 @@ SceneStats CharacterScene::stats() const {
     return stats;
 }
 
+Status CharacterScene::draw_primitive(gl::Renderer& renderer, std::uint32_t primitive,
+                                      const gl::Camera& camera, const SceneDraw& options) {
+    const gl::CharacterPrimitive& p = buffers_->primitives()[primitive];
+    const SurfaceMaterial& material = materials_[primitive];
+    gl::DrawOptions o;
+    o.model = p.node_matrix;
+    o.base_color = material.base_color;
+    o.base_color_texture =
+        material.texture >= 0 ? &textures_[static_cast<std::size_t>(material.texture)] : nullptr;
+    o.base_color_texcoord = material.texcoord;
+    o.emissive = material.emissive;
+    o.alpha_mode = material.alpha_mode;
+    o.alpha_cutoff = material.alpha_cutoff;
+    o.cull_back_faces = !material.double_sided;
+    o.light_direction = options.light_direction;
+    o.wireframe = options.wireframe;
+    gl::DeformerBuffers* deformer =
+        p.skin_lattice >= 0 ? &buffers_->deformer(static_cast<std::uint32_t>(p.skin_lattice))
+                            : nullptr;
+    return renderer.draw(*p.mesh, deformer, camera, o);
+}
+
 Status CharacterScene::draw(gl::Renderer& renderer, const gl::Camera& camera,
                             const SceneDraw& options) {
+    // Opaque and masked primitives first; then the blended ones, farthest (rest-bounds centre
+    // under this frame's node matrix) first.
+    const anim::Model& model = asset_->model();
+    const glm::vec3 eye = glm::vec3(glm::inverse(camera.view)[3]);
+    blended_.clear();
     for (std::uint32_t i = 0; i < buffers_->primitives().size(); ++i) {
+        if (materials_[i].alpha_mode != gl::AlphaMode::blend) {
+            LATTICESKIN_RETURN_IF_ERROR(draw_primitive(renderer, i, camera, options));
+            continue;
+        }
         const gl::CharacterPrimitive& p = buffers_->primitives()[i];
-        const SurfaceMaterial& material = materials_[i];
-        gl::DrawOptions o;
-        o.model = p.node_matrix;
-        o.base_color = material.base_color;
-        o.base_color_texture = material.texture >= 0
-                                   ? &textures_[static_cast<std::size_t>(material.texture)]
-                                   : nullptr;
-        o.light_direction = options.light_direction;
-        o.wireframe = options.wireframe;
-        gl::DeformerBuffers* deformer =
-            p.skin_lattice >= 0 ? &buffers_->deformer(static_cast<std::uint32_t>(p.skin_lattice))
-                                : nullptr;
-        LATTICESKIN_RETURN_IF_ERROR(renderer.draw(*p.mesh, deformer, camera, o));
+        const anim::Primitive& primitive =
+            model.meshes[model.mesh_instances[p.mesh_instance].mesh].primitives[p.primitive];
+        const glm::vec3 centre = glm::vec3(
+            p.node_matrix * glm::vec4(0.5f * (primitive.bounds_min + primitive.bounds_max), 1.0f));
+        blended_.emplace_back(glm::length(centre - eye), i);
     }
+    std::sort(blended_.begin(), blended_.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [distance, i] : blended_)
+        LATTICESKIN_RETURN_IF_ERROR(draw_primitive(renderer, i, camera, options));
     if (options.cage) {
         for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-            LATTICESKIN_RETURN_IF_ERROR(renderer.draw_cage(buffers_->deformer(sl), camera,
-                                                           glm::mat4(1.0f),
-                                                           glm::vec4(0.35f, 0.8f, 1.0f, 1.0f)));
+            LATTICESKIN_RETURN_IF_ERROR(
+                renderer.draw_cage(buffers_->deformer(sl), camera, glm::mat4(1.0f),
+                                   glm::vec4(0.1005f, 0.6038f, 1.0f, 1.0f)));
         }
     }
     return {};

@@ -115,7 +115,7 @@ Status Stage::draw(gl::Renderer& renderer, Scene& scene, const lattice::AabbF& f
         glm::scale(glm::translate(glm::mat4(1.0f),
                                   glm::vec3(center.x, framing.min.y - 0.002f * radius, center.z)),
                    glm::vec3(radius, 1.0f, radius));
-    floor.base_color = glm::vec4(0.34f, 0.36f, 0.40f, 1.0f);
+    floor.base_color = glm::vec4(0.0946f, 0.1065f, 0.1329f, 1.0f);  // sRGB (0.34, 0.36, 0.40)
     floor.light_direction = lit.light_direction;
     LATTICESKIN_RETURN_IF_ERROR(renderer.draw(floor_, nullptr, gl::Camera(camera), floor));
     return scene.draw(renderer, camera, lit);

@@ -66,11 +66,25 @@ struct Mesh {
     }
 };
 
+// glTF's alphaMode: OPAQUE ignores alpha, MASK keeps fragments whose alpha is at least the
+// cutoff (opaque), BLEND composites them over what lies behind.
+enum class AlphaMode : std::uint8_t { opaque, mask, blend };
+const char* to_string(AlphaMode mode);
+
+// What a viewer shows of a glTF metallic-roughness material: colours are linear (the sRGB
+// colour textures are decoded by the renderer). Texture coordinates name TEXCOORD_n (0 or 1 are
+// drawn).
 struct Material {
     std::string name;
     glm::vec4 base_color_factor{1.0f};
     std::int32_t base_color_texture = -1;   // into Model::textures, or -1
     std::uint32_t base_color_texcoord = 0;  // which UV set the texture reads
+    glm::vec3 emissive_factor{0.0f};
+    std::int32_t emissive_texture = -1;  // into Model::textures, or -1
+    std::uint32_t emissive_texcoord = 0;
+    AlphaMode alpha_mode = AlphaMode::opaque;
+    float alpha_cutoff = 0.5f;  // MASK only; finite and >= 0
+    bool double_sided = false;  // false: back faces are culled
 };
 
 enum class TextureWrap : std::uint16_t { repeat, clamp_to_edge, mirrored_repeat };

@@ -38,7 +38,8 @@ inline constexpr std::uint32_t kOutsideLattice = 0xFFFFFFFFu;
 // The vertex streams of a mesh, by the attribute location the contract's pieces read them at
 // (and MeshBuffers' vertex array binds them to). Formats as uploaded:
 //   position, normal, lattice_normal, stu   3 x GL_FLOAT
-//   uv                                     2 x GL_FLOAT
+//   uv, uv1                                2 x GL_FLOAT
+//   color                                  4 x GL_FLOAT (linear RGBA)
 //   cell                                   1 x GL_UNSIGNED_INT (integer attribute: packed cell)
 //   joints                                 4 x GL_UNSIGNED_SHORT (integer attribute)
 //   weights                                4 x GL_FLOAT
@@ -54,8 +55,10 @@ enum VertexAttribute : std::uint32_t {
     kAttributeJoints = 6,
     kAttributeWeights = 7,
     kAttributeBlend = 8,
+    kAttributeColor = 9,
+    kAttributeUv1 = 10,
 };
-inline constexpr int kAttributeCount = 9;
+inline constexpr int kAttributeCount = 11;
 
 struct StreamFormat {
     std::int32_t components = 0;
@@ -80,7 +83,9 @@ struct IndexRange {
 struct VertexStreams {
     std::span<const glm::vec3> positions;  // rest positions (always)
     std::span<const glm::vec3> normals;    // rest normals (always)
-    std::span<const glm::vec2> uvs;        // MeshLayout::uvs
+    std::span<const glm::vec2> uvs;        // MeshLayout::uvs (TEXCOORD_0)
+    std::span<const glm::vec2> uv1;        // MeshLayout::uv1 (TEXCOORD_1)
+    std::span<const glm::vec4> colors;     // MeshLayout::colors (COLOR_0, linear RGBA)
     // The embedding (MeshLayout::lattice): cell index or kOutsideLattice, (s,t,u) in [0,1]^3,
     // and the rest normal as a covector of lattice parameter space, J0^T n, where
     // J0 = d(rest position)/d(s,t,u) at the embedding (the rest lattice's Jacobian, which the
@@ -98,7 +103,9 @@ struct MeshLayout {
     LatticeShape lattice;           // the lattice the embeddings refer to; zero: no embedding
     std::uint32_t joint_count = 0;  // joints the skin streams refer to; 0: no skin streams
     bool uvs = false;
-    bool blend = false;  // a blend stream (needs both the embedding and the skin)
+    bool uv1 = false;
+    bool colors = false;  // the lit programs multiply the base colour by it
+    bool blend = false;   // a blend stream (needs both the embedding and the skin)
 };
 
 // Made by Renderer::create_mesh; owns GL objects, so destroy it with its context current and

@@ -12,9 +12,11 @@
 // GL_UNIFORM_BUFFER bindings (generic, and indexed at first_uniform_binding and the next), the
 // active texture unit and the 2-D, 3-D and buffer texture bindings of first_texture_unit and
 // the next three, the pixel unpack parameters, depth test/function/mask, face culling (enable,
-// mode, front face), polygon mode and offset (fill and line) and GL_RASTERIZER_DISCARD. It draws
-// into the caller's framebuffer and viewport with the caller's blending, stencil, scissor and
-// colour mask, which it never touches. Draws enable the depth test (GL_LESS, depth writes on).
+// mode, front face), polygon mode and offset (fill and line), GL_RASTERIZER_DISCARD and
+// blending (enable, functions and equations). It draws into the caller's framebuffer and
+// viewport with the caller's stencil, scissor and colour mask, which it never touches. Draws
+// enable the depth test (GL_LESS, depth writes on, off for AlphaMode::blend) and set blending
+// as DrawOptions::alpha_mode says (off but for blend).
 #pragma once
 
 #include <cstdint>
@@ -96,14 +98,28 @@ struct Camera {
     glm::mat4 projection{1.0f};
 };
 
+// How a draw's alpha counts (glTF's alphaMode): opaque writes alpha 1; mask discards fragments
+// whose alpha is below alpha_cutoff and writes the rest opaque; blend composites
+// (source alpha, one minus source alpha) over the framebuffer with depth writes off, so draw
+// blended meshes after the opaque ones, farthest first.
+enum class AlphaMode : std::uint8_t { opaque, mask, blend };
+
+// Colours are linear; the lit and flat programs write them sRGB-encoded (the closed form of
+// IEC 61966-2-1) into the caller's framebuffer, which must be a plain (UNORM) one without
+// GL_FRAMEBUFFER_SRGB. The lit colour is base * (0.25 + 0.75 max(n.l, 0)) + emissive, with
+// base = base_color * texture(uv set) * vertex colour (where the mesh has COLOR_0).
 struct DrawOptions {
     glm::mat4 model{1.0f};
     glm::vec4 base_color{1.0f};
-    const Texture2D* base_color_texture = nullptr;  // sampled at the uv stream
-    glm::vec3 light_direction{0.35f, 0.8f, 0.5f};   // world space, towards the light
-    bool cull_back_faces = false;                   // counter-clockwise triangles are front faces
+    const Texture2D* base_color_texture = nullptr;  // sRGB texels (create_texture)
+    std::uint32_t base_color_texcoord = 0;  // 0: the uv stream, 1: uv1 (needs MeshLayout::uv1)
+    glm::vec3 emissive{0.0f};
+    AlphaMode alpha_mode = AlphaMode::opaque;
+    float alpha_cutoff = 0.5f;                     // AlphaMode::mask
+    glm::vec3 light_direction{0.35f, 0.8f, 0.5f};  // world space, towards the light
+    bool cull_back_faces = false;                  // counter-clockwise triangles are front faces
     bool wireframe = false;  // overlay the triangle edges (deformed like the surface)
-    glm::vec4 wireframe_color{0.05f, 0.05f, 0.05f, 1.0f};
+    glm::vec4 wireframe_color{0.0039f, 0.0039f, 0.0039f, 1.0f};  // sRGB 0.05
 };
 
 class Renderer {
@@ -144,6 +160,8 @@ public:
                                        std::uint32_t capacity);
     Result<DeformerBuffers> create_deformer(const LatticeShape& lattice,
                                             std::uint32_t joint_capacity);
+    // RGBA8 texels, sRGB-encoded colour (as glTF's colour textures are), row by row from the
+    // texture's v = 0 row; sampled as GL_SRGB8_ALPHA8, so the shaders read linear colour.
     Result<Texture2D> create_texture(int width, int height, std::span<const std::uint8_t> rgba);
 
     // Draws every non-empty range of the mesh with its program (lit). `deformer` may be null

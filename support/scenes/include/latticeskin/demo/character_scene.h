@@ -4,7 +4,9 @@
 // dirty ranges, morphed rest data, node matrices) and each primitive is drawn with the
 // renderer's programs: lattice-bound ones with the FFD, blend and LBS programs (one draw range
 // each at most), rigid ones with the pass-through program and their node matrix.
-// Materials: base colour factor times the base colour texture (decoded once).
+// Materials: what gl::DrawOptions takes of a glTF material (base colour factor, texture and its
+// uv set, COLOR_0, emissive factor, alpha mode and cutoff, double-sided), textures decoded once;
+// blended primitives are drawn after the others, farthest centre first.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "latticeskin/character/character.h"
@@ -23,6 +26,11 @@ namespace latticeskin::demo {
 struct SurfaceMaterial {
     glm::vec4 base_color{1.0f};
     std::int32_t texture = -1;  // into the scene's decoded textures, or -1
+    std::uint32_t texcoord = 0;
+    glm::vec3 emissive{0.0f};
+    gl::AlphaMode alpha_mode = gl::AlphaMode::opaque;
+    float alpha_cutoff = 0.5f;
+    bool double_sided = false;
 };
 
 class CharacterScene final : public Scene {
@@ -64,6 +72,8 @@ public:
 
 private:
     CharacterScene(std::shared_ptr<const character::CharacterAsset> asset, std::string name);
+    Status draw_primitive(gl::Renderer& renderer, std::uint32_t primitive, const gl::Camera& camera,
+                          const SceneDraw& options);
 
     std::shared_ptr<const character::CharacterAsset> asset_;
     std::string name_;
@@ -74,6 +84,7 @@ private:
     std::optional<gl::CharacterBuffers> buffers_;
     std::vector<SurfaceMaterial> materials_;
     std::vector<gl::Texture2D> textures_;
+    std::vector<std::pair<float, std::uint32_t>> blended_;  // draw()'s sort: distance, primitive
 };
 
 }  // namespace latticeskin::demo
