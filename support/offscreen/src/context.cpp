@@ -4,6 +4,7 @@
 #include <EGL/eglext.h>
 #include <GL/osmesa.h>
 
+#include <algorithm>
 #include <cstring>
 #include <utility>
 #include <vector>
@@ -40,8 +41,11 @@ struct Context::Impl {
     gl::GlFunctions gl;
     int width = 0;
     int height = 0;
-    GLuint framebuffer = 0;
+    int samples = 1;
+    GLuint framebuffer = 0;  // drawn into
     GLuint renderbuffers[2] = {};
+    GLuint resolved = 0;  // multisampled only: what read_pixels resolves into
+    GLuint resolved_colour = 0;
     // OSMesa
     OSMesaContext osmesa = nullptr;
     std::uint32_t osmesa_pixel = 0;  // OSMesa needs a buffer to be current; we draw to the FBO
@@ -67,6 +71,10 @@ struct Context::Impl {
         if (make_current().ok() && framebuffer != 0) {
             gl.DeleteFramebuffers(1, &framebuffer);
             gl.DeleteRenderbuffers(2, renderbuffers);
+            if (resolved != 0) {
+                gl.DeleteFramebuffers(1, &resolved);
+                gl.DeleteRenderbuffers(1, &resolved_colour);
+            }
         }
         if (osmesa != nullptr) {
             OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
@@ -192,30 +200,55 @@ Status create_egl(Context::Impl& c) {
     return c.make_current();
 }
 
-Status create_framebuffer(Context::Impl& c) {
+Status create_framebuffer(Context::Impl& c, int samples) {
     const gl::GlFunctions& gl = c.gl;
+    GLint max_samples = 1;
+    gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    c.samples = std::max(1, std::min(samples, static_cast<int>(max_samples)));
+    const auto storage = [&](GLenum format) {
+        if (c.samples > 1) {
+            gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, c.samples, format, c.width,
+                                              c.height);
+        } else {
+            gl.RenderbufferStorage(GL_RENDERBUFFER, format, c.width, c.height);
+        }
+    };
+    const auto complete = [&](const char* what) -> Status {
+        const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+        if (status == GL_FRAMEBUFFER_COMPLETE) return {};
+        return unavailable(format("%s: a %dx%d %s framebuffer (%d samples) is incomplete (0x%x)",
+                                  to_string(c.backend), c.width, c.height, what, c.samples,
+                                  status));
+    };
+    if (c.samples > 1) {
+        gl.GenFramebuffers(1, &c.resolved);
+        gl.GenRenderbuffers(1, &c.resolved_colour);
+        gl.BindFramebuffer(GL_FRAMEBUFFER, c.resolved);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, c.resolved_colour);
+        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, c.width, c.height);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                   c.resolved_colour);
+        LATTICESKIN_RETURN_IF_ERROR(complete("RGBA8 resolve"));
+    }
     gl.GenFramebuffers(1, &c.framebuffer);
     gl.GenRenderbuffers(2, c.renderbuffers);
     gl.BindFramebuffer(GL_FRAMEBUFFER, c.framebuffer);
     gl.BindRenderbuffer(GL_RENDERBUFFER, c.renderbuffers[0]);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, c.width, c.height);
+    storage(GL_RGBA8);
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
                                c.renderbuffers[0]);
     gl.BindRenderbuffer(GL_RENDERBUFFER, c.renderbuffers[1]);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, c.width, c.height);
+    storage(GL_DEPTH_COMPONENT24);
     gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
                                c.renderbuffers[1]);
     gl.BindRenderbuffer(GL_RENDERBUFFER, 0);
-    const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (status != GL_FRAMEBUFFER_COMPLETE) {
-        return unavailable(format("%s: a %dx%d RGBA8 + depth framebuffer is incomplete (0x%x)",
-                                  to_string(c.backend), c.width, c.height, status));
-    }
+    LATTICESKIN_RETURN_IF_ERROR(complete("RGBA8 + depth"));
     gl.Viewport(0, 0, c.width, c.height);
     return {};
 }
 
-Result<std::unique_ptr<Context::Impl>> create_impl(Backend backend, int width, int height) {
+Result<std::unique_ptr<Context::Impl>> create_impl(Backend backend, int width, int height,
+                                                   int samples) {
     auto c = std::make_unique<Context::Impl>();
     c->width = width;
     c->height = height;
@@ -230,7 +263,7 @@ Result<std::unique_ptr<Context::Impl>> create_impl(Backend backend, int width, i
     c->gl = *functions;
     c->description = format("%s: %s", c->description.empty() ? "OSMesa" : c->description.c_str(),
                             version.description.c_str());
-    LATTICESKIN_RETURN_IF_ERROR(create_framebuffer(*c));
+    LATTICESKIN_RETURN_IF_ERROR(create_framebuffer(*c, samples));
     return c;
 }
 
@@ -252,18 +285,21 @@ std::optional<Backend> parse_backend(std::string_view name) {
     return std::nullopt;
 }
 
-Result<Context> Context::create(Backend backend, int width, int height) {
+Result<Context> Context::create(Backend backend, int width, int height, int samples) {
     if (width < 1 || height < 1 || width > 16384 || height > 16384) {
         return invalid_argument(format("offscreen: a %dx%d framebuffer", width, height));
     }
+    if (samples < 0 || samples > 64) {
+        return invalid_argument(format("offscreen: %d samples per pixel (0..64)", samples));
+    }
     if (backend != Backend::automatic) {
-        Result<std::unique_ptr<Impl>> impl = create_impl(backend, width, height);
+        Result<std::unique_ptr<Impl>> impl = create_impl(backend, width, height, samples);
         if (!impl) return impl.status();
         return Context(std::move(impl).value());
     }
-    Result<std::unique_ptr<Impl>> egl = create_impl(Backend::egl, width, height);
+    Result<std::unique_ptr<Impl>> egl = create_impl(Backend::egl, width, height, samples);
     if (egl) return Context(std::move(egl).value());
-    Result<std::unique_ptr<Impl>> osmesa = create_impl(Backend::osmesa, width, height);
+    Result<std::unique_ptr<Impl>> osmesa = create_impl(Backend::osmesa, width, height, samples);
     if (osmesa) return Context(std::move(osmesa).value());
     return unavailable(format("offscreen: no backend works: %s; %s", egl.status().message().c_str(),
                               osmesa.status().message().c_str()));
@@ -301,9 +337,25 @@ void Context::bind_framebuffer() {
     impl_->gl.Viewport(0, 0, impl_->width, impl_->height);
 }
 
+int Context::samples() const {
+    return impl_->samples;
+}
+
 demo::Image Context::read_pixels() {
-    impl_->gl.BindFramebuffer(GL_FRAMEBUFFER, impl_->framebuffer);
-    return demo::read_pixels(impl_->gl, impl_->width, impl_->height);
+    const Impl& c = *impl_;
+    const gl::GlFunctions& gl = c.gl;
+    if (c.resolved == 0) {
+        gl.BindFramebuffer(GL_FRAMEBUFFER, c.framebuffer);
+        return demo::read_pixels(gl, c.width, c.height);
+    }
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, c.framebuffer);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, c.resolved);
+    gl.BlitFramebuffer(0, 0, c.width, c.height, 0, 0, c.width, c.height, GL_COLOR_BUFFER_BIT,
+                       GL_NEAREST);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, c.resolved);
+    demo::Image image = demo::read_pixels(gl, c.width, c.height);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, c.framebuffer);
+    return image;
 }
 
 }  // namespace latticeskin::offscreen

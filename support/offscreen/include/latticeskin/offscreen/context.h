@@ -24,11 +24,19 @@ enum class Backend : std::uint8_t {
 const char* to_string(Backend backend);
 std::optional<Backend> parse_backend(std::string_view name);  // "osmesa", "egl", "auto"
 
+// Samples per pixel of the framebuffer unless asked otherwise: 4x MSAA, so edges do not
+// shimmer between a turntable's frames.
+inline constexpr int kDefaultSamples = 4;
+
 class Context {
 public:
     // A 3.3 core context made current on this thread, with its width x height RGBA8 + depth24
-    // framebuffer bound and the viewport set to it. Errors name the backend and what failed.
-    static Result<Context> create(Backend backend, int width, int height);
+    // framebuffer bound and the viewport set to it. `samples` > 1: the framebuffer is
+    // multisampled with min(samples, GL_MAX_SAMPLES) samples (samples() says how many) and
+    // resolved into a single-sampled one by read_pixels(); 0 or 1: single-sampled. Errors name
+    // the backend and what failed (also a negative `samples`).
+    static Result<Context> create(Backend backend, int width, int height,
+                                  int samples = kDefaultSamples);
 
     Context(Context&&) noexcept;
     Context& operator=(Context&&) noexcept;
@@ -40,10 +48,13 @@ public:
     const gl::GlFunctions& gl() const;
     int width() const;
     int height() const;
+    int samples() const;  // 1 when single-sampled
 
     Status make_current();
-    void bind_framebuffer();    // the context's framebuffer and viewport
-    demo::Image read_pixels();  // the framebuffer's colour, top row first
+    void bind_framebuffer();  // the context's framebuffer (the one drawn into) and viewport
+    // The framebuffer's colour, top row first (resolved first when multisampled); leaves the
+    // framebuffer bound.
+    demo::Image read_pixels();
 
     struct Impl;
 
