@@ -8,6 +8,7 @@ latticeskin_compile_defaults(latticeskin_test_gltf)
 latticeskin_test(gltf
     SOURCES
         test_accessors.cpp
+        test_materials.cpp
         test_warnings.cpp
         test_closed_form.cpp
         test_writer.cpp

@@ -113,6 +113,11 @@ anim::Model everything_model() {
     material.base_color_factor = {0.5f, 0.25f, 1.0f, 0.75f};
     material.base_color_texture = 0;
     material.base_color_texcoord = 1;
+    material.emissive_factor = {0.25f, 0.5f, 0.125f};
+    material.emissive_texture = 0;
+    material.alpha_mode = anim::AlphaMode::mask;
+    material.alpha_cutoff = 0.375f;
+    material.double_sided = true;
     model.materials.push_back(material);
 
     anim::Mesh body;

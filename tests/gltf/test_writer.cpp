@@ -100,6 +100,11 @@ void check_same(const anim::Model& a, const anim::Model& b) {
     CHECK(a.materials[0].base_color_factor == b.materials[0].base_color_factor);
     CHECK(a.materials[0].base_color_texture == b.materials[0].base_color_texture);
     CHECK(a.materials[0].base_color_texcoord == b.materials[0].base_color_texcoord);
+    CHECK(a.materials[0].emissive_factor == b.materials[0].emissive_factor);
+    CHECK(a.materials[0].emissive_texture == b.materials[0].emissive_texture);
+    CHECK(a.materials[0].alpha_mode == b.materials[0].alpha_mode);
+    CHECK(a.materials[0].alpha_cutoff == b.materials[0].alpha_cutoff);
+    CHECK(a.materials[0].double_sided == b.materials[0].double_sided);
     REQUIRE(a.textures.size() == b.textures.size());
     CHECK(a.textures[0].image == b.textures[0].image);
     CHECK(a.textures[0].wrap_s == b.textures[0].wrap_s);
