@@ -10,7 +10,7 @@ latticeskin_compile_defaults(latticeskin_gl_test_support)
 find_program(LATTICESKIN_GLSLANG_VALIDATOR glslangValidator)
 latticeskin_test(gl
     SOURCES test_deform.cpp test_render.cpp test_errors.cpp test_backends.cpp test_character.cpp
-        test_samples.cpp test_contract.cpp
+        test_samples.cpp test_contract.cpp test_materials.cpp
     LIBS latticeskin_gl_test_support latticeskin::gltf latticeskin::procedural
         latticeskin_allocation_counter)
 target_include_directories(test-gl SYSTEM PRIVATE ${STB_INCLUDE_DIRS})

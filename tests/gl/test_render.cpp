@@ -222,6 +222,9 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
     gl.DepthMask(GL_FALSE);
     gl.PolygonOffset(2.0f, 3.0f);
     gl.Enable(GL_POLYGON_OFFSET_FILL);
+    gl.Enable(GL_BLEND);
+    gl.BlendFuncSeparate(GL_ONE, GL_ZERO, GL_DST_ALPHA, GL_ONE);
+    gl.BlendEquationSeparate(GL_FUNC_SUBTRACT, GL_MAX);
     const auto integer = [&](GLenum name) {
         GLint value = 0;
         gl.GetIntegerv(name, &value);
@@ -229,16 +232,31 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
     };
     const auto snapshot = [&] {
         std::vector<GLint> state;
-        for (const GLenum name :
-             {GL_CURRENT_PROGRAM, GL_VERTEX_ARRAY_BINDING, GL_ARRAY_BUFFER_BINDING,
-              GL_COPY_WRITE_BUFFER_BINDING, GL_UNIFORM_BUFFER_BINDING,
-              GL_TRANSFORM_FEEDBACK_BUFFER_BINDING, GL_PIXEL_UNPACK_BUFFER_BINDING,
-              GL_ACTIVE_TEXTURE, GL_UNPACK_ALIGNMENT, GL_UNPACK_ROW_LENGTH, GL_CULL_FACE_MODE,
-              GL_FRONT_FACE, GL_DEPTH_FUNC, GL_DEPTH_WRITEMASK, GL_POLYGON_MODE}) {
+        for (const GLenum name : {GL_CURRENT_PROGRAM,
+                                  GL_VERTEX_ARRAY_BINDING,
+                                  GL_ARRAY_BUFFER_BINDING,
+                                  GL_COPY_WRITE_BUFFER_BINDING,
+                                  GL_UNIFORM_BUFFER_BINDING,
+                                  GL_TRANSFORM_FEEDBACK_BUFFER_BINDING,
+                                  GL_PIXEL_UNPACK_BUFFER_BINDING,
+                                  GL_ACTIVE_TEXTURE,
+                                  GL_UNPACK_ALIGNMENT,
+                                  GL_UNPACK_ROW_LENGTH,
+                                  GL_CULL_FACE_MODE,
+                                  GL_FRONT_FACE,
+                                  GL_DEPTH_FUNC,
+                                  GL_DEPTH_WRITEMASK,
+                                  GL_POLYGON_MODE,
+                                  GL_BLEND_SRC_RGB,
+                                  GL_BLEND_DST_RGB,
+                                  GL_BLEND_SRC_ALPHA,
+                                  GL_BLEND_DST_ALPHA,
+                                  GL_BLEND_EQUATION_RGB,
+                                  GL_BLEND_EQUATION_ALPHA}) {
             state.push_back(integer(name));
         }
         for (const GLenum capability : {GL_DEPTH_TEST, GL_CULL_FACE, GL_RASTERIZER_DISCARD,
-                                        GL_POLYGON_OFFSET_FILL, GL_POLYGON_OFFSET_LINE}) {
+                                        GL_POLYGON_OFFSET_FILL, GL_POLYGON_OFFSET_LINE, GL_BLEND}) {
             state.push_back(gl.IsEnabled(capability));
         }
         for (GLuint index = 0; index < 2; ++index) {
@@ -297,6 +315,10 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
         options.cull_back_faces = true;
         REQUIRE(f.renderer.draw(mesh, &*deformer, camera, options).ok());
         CHECK(same());
+        options.alpha_mode = gl::AlphaMode::blend;
+        REQUIRE(f.renderer.draw(mesh, &*deformer, camera, options).ok());
+        CHECK(same());
+        options.alpha_mode = gl::AlphaMode::mask;
         REQUIRE(f.renderer.draw_cage(*deformer, camera, glm::mat4(1.0f), glm::vec4(1.0f)).ok());
         CHECK(same());
         std::vector<glm::vec3> positions(mesh.vertex_count());
