@@ -16,8 +16,10 @@
 // variant_paths: the storage each variant's pass actually read (a lattice a path cannot hold
 // would be drawn by another). deform_once_ms: the same mesh deformed once into a vertex buffer
 // (deform_once_method), against the vertex-stage FFD per pass; break_even_passes: the passes
-// from which deforming once costs less. Instancing and draw calls: see below. On this machine
-// (Mesa llvmpipe) every figure is llvmpipe's: the vertex stage runs on the CPU, one thread.
+// from which deforming once costs less. Instancing, draw calls and MSAA: see below. On this
+// machine (Mesa llvmpipe) every figure is llvmpipe's: the vertex stage runs on the CPU, one
+// thread. The suite's context is single-sampled, so these figures measure what they measured
+// before the turntable's default became 4x MSAA; the MSAA figures (below) compare both.
 #include <algorithm>
 #include <filesystem>
 #include <optional>
@@ -26,6 +28,7 @@
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/demo/bending_cylinder.h>
+#include <latticeskin/demo/image.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/character_buffers.h>
@@ -202,11 +205,111 @@ Json draw_calls_per_frame(gl::Renderer& renderer, Json& detail) {
     return calls;
 }
 
+// One context's turntable: its renderer, stage and scene (destroyed with the context current).
+struct TurntableTarget {
+    std::optional<offscreen::Context> context;
+    std::optional<gl::Renderer> renderer;
+    std::optional<demo::Stage> stage;
+    std::unique_ptr<demo::Scene> scene;
+    lattice::AabbF framing;
+    std::vector<double> frames;
+
+    ~TurntableTarget() {
+        if (context && context->make_current().ok()) {
+            scene.reset();
+            stage.reset();
+            renderer.reset();
+        }
+    }
+};
+
+// turntable_frame_ms_msaa / _no_msaa: a whole 512x512 frame of CesiumMan (the default asset when
+// ../shared is missing: turntable_msaa_model says which) as samples/turntable makes it: the
+// scene's update, the stage's draw and the read-back (which resolves the multisampled
+// framebuffer), in a context with the default samples and in a single-sampled one. Each context
+// has its own renderer (on `path`) and scene; frames alternate between the two over one loop of
+// the first animation (36 frames), and msaa_cost_ratio is the median of the frames' ratios.
+void measure_msaa(gl::FfdPath path, Json& out) {
+    demo::SceneOptions options;
+    out["turntable_msaa_model"] = "default asset";
+    if (const std::optional<std::filesystem::path> shared = shared_dir()) {
+        const std::filesystem::path file =
+            *shared / "assets/gltf/CesiumMan/glTF-Binary/CesiumMan.glb";
+        if (std::filesystem::exists(file)) {
+            options.model = file;
+            out["turntable_msaa_model"] = "CesiumMan";
+        }
+    }
+    TurntableTarget targets[2];
+    const int samples[2] = {offscreen::kDefaultSamples, 0};
+    for (int t = 0; t < 2; ++t) {
+        TurntableTarget& target = targets[t];
+        Result<offscreen::Context> context = offscreen::Context::create(
+            offscreen::Backend::automatic, kFrameSize, kFrameSize, samples[t]);
+        if (!context) {
+            out["turntable_msaa_skipped"] = context.status().message();
+            return;
+        }
+        target.context.emplace(std::move(context).value());
+        gl::RendererOptions renderer_options;
+        renderer_options.ffd_path = path;
+        Result<gl::Renderer> renderer =
+            gl::Renderer::create(target.context->get_proc_address(), renderer_options);
+        Result<demo::Stage> stage =
+            renderer ? demo::Stage::create(*renderer) : Result<demo::Stage>(renderer.status());
+        Result<std::unique_ptr<demo::Scene>> scene =
+            stage ? demo::create_scene(*renderer, options)
+                  : Result<std::unique_ptr<demo::Scene>>(stage.status());
+        Result<lattice::AabbF> framing =
+            scene ? demo::animation_bounds(**scene, 36) : Result<lattice::AabbF>(scene.status());
+        if (!framing) {
+            out["turntable_msaa_skipped"] = framing.status().message();
+            return;
+        }
+        target.renderer.emplace(std::move(renderer).value());
+        target.stage.emplace(std::move(stage).value());
+        target.scene = std::move(scene).value();
+        target.framing = *framing;
+    }
+    out["turntable_msaa_samples"] = targets[0].context->samples();
+    constexpr int kFrames = 36;
+    const double step = targets[0].scene->duration() / kFrames;
+    for (int frame = -1; frame < kFrames; ++frame) {
+        for (int k = 0; k < 2; ++k) {
+            TurntableTarget& target = targets[(frame + k + 2) % 2];  // alternate who goes first
+            if (!target.context->make_current().ok()) {
+                out["turntable_msaa_skipped"] = "make_current failed";
+                return;
+            }
+            const double start = now_seconds();
+            Status status = target.scene->update(std::max(frame, 0) * step, frame > 0 ? step : 0.0);
+            demo::Orbit orbit;
+            orbit.yaw += 6.2831853f * static_cast<float>(std::max(frame, 0)) / kFrames;
+            target.context->bind_framebuffer();
+            if (status)
+                status = target.stage->draw(*target.renderer, *target.scene, target.framing, orbit,
+                                            1.0f, {});
+            const demo::Image image = target.context->read_pixels();
+            if (!status || image.rgba.empty()) {
+                out["turntable_msaa_skipped"] = "frame: " + status.message();
+                return;
+            }
+            if (frame >= 0) target.frames.push_back((now_seconds() - start) * 1e3);
+        }
+    }
+    std::vector<double> ratios;
+    for (int f = 0; f < kFrames; ++f)
+        ratios.push_back(targets[0].frames[f] / targets[1].frames[f]);
+    out["turntable_frame_ms_msaa"] = median(targets[0].frames);
+    out["turntable_frame_ms_no_msaa"] = median(targets[1].frames);
+    out["msaa_cost_ratio"] = median(ratios);
+}
+
 }  // namespace
 
 void run_gpu_suite(Json& out) {
     Result<offscreen::Context> context =
-        offscreen::Context::create(offscreen::Backend::automatic, kFrameSize, kFrameSize);
+        offscreen::Context::create(offscreen::Backend::automatic, kFrameSize, kFrameSize, 0);
     if (!context) {
         out["skipped"] = "no GL context: " + context.status().message();
         return;
@@ -435,6 +538,8 @@ void run_gpu_suite(Json& out) {
                             {"texture", check.milliseconds[1]},
                             {"buffer", check.milliseconds[2]},
                             {"total_with_compiles", check_seconds * 1e3}};
+    measure_msaa(default_path, out);
+    (void)context->make_current();  // for the renderer's and the context's destruction
 }
 
 }  // namespace latticeskin::bench
