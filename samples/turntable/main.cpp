@@ -30,6 +30,7 @@ constexpr const char* kUsage =
     "                             [--size WxH (512x512)] [--out DIR (out/turntable)]\n"
     "                             [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
     "                             [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
+    "                             [--msaa N (4; 0 or 1: off)]\n"
     "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
     "model's skeleton, fem a finite-element body retargeted to its lattice. The output folder\n"
@@ -50,6 +51,7 @@ struct Options {
     std::optional<gl::FfdPath> ffd_path;
     bool cage = false;
     bool wireframe = false;
+    int samples = offscreen::kDefaultSamples;
 };
 
 int usage_error(const std::string& message) {
@@ -82,7 +84,8 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
         } else if (arg == "--wireframe") {
             options.wireframe = true;
         } else if (arg == "--frames" || arg == "--size" || arg == "--out" || arg == "--backend" ||
-                   arg == "--ffd-path" || arg == "--anim" || arg == "--controller") {
+                   arg == "--ffd-path" || arg == "--anim" || arg == "--controller" ||
+                   arg == "--msaa") {
             const std::optional<std::string> v = value();
             if (!v) return usage_error(arg + " needs a value");
             if (arg == "--frames") {
@@ -112,6 +115,12 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                 if (!options.ffd_path)
                     return usage_error("--ffd-path: '" + *v +
                                        "' is not uniform, texture or buffer");
+            } else if (arg == "--msaa") {
+                char* end = nullptr;
+                const long samples = std::strtol(v->c_str(), &end, 10);
+                if (*end != '\0' || samples < 0 || samples > 64)
+                    return usage_error("--msaa: '" + *v + "' is not 0..64");
+                options.samples = static_cast<int>(samples);
             } else if (arg == "--anim") {
                 options.scene.animation = *v;
             } else {
@@ -200,7 +209,7 @@ int main(int argc, char** argv) {
     if (!removed->empty()) std::printf("output: %s\n", removed->c_str());
 
     Result<offscreen::Context> context =
-        offscreen::Context::create(options.backend, options.width, options.height);
+        offscreen::Context::create(options.backend, options.width, options.height, options.samples);
     if (!context) return fail(context.status().message());
     gl::RendererOptions renderer_options;
     renderer_options.ffd_path = options.ffd_path;
