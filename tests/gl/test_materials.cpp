@@ -226,6 +226,75 @@ TEST_CASE("blended quads composite over the opaque ones, the farther first, what
     CHECK(glm::length(wrong - both) > 10.0);
 }
 
+TEST_CASE("a texture whose texCoord is 1 is sampled at TEXCOORD_1") {
+    // Left half of the texture red, right half green; TEXCOORD_0 spans it, TEXCOORD_1 holds
+    // every vertex at u = 0.875 (green).
+    std::vector<std::uint8_t> texels;
+    for (int x = 0; x < 8; ++x) {
+        texels.insert(texels.end(),
+                      {std::uint8_t(x < 4 ? 255 : 0), std::uint8_t(x < 4 ? 0 : 255), 0, 255});
+    }
+    Folder folder;
+    for (const std::uint32_t texcoord : {0u, 1u}) {
+        CAPTURE(texcoord);
+        anim::Primitive p = quad(-1, 1, 0, 0);
+        p.uv1.assign(4, glm::vec2(0.875f, 0.5f));
+        anim::Model model = model_of({p}, {material(glm::vec4(1.0f))});
+        model.materials[0].base_color_texture = 0;
+        model.materials[0].base_color_texcoord = texcoord;
+        model.textures.push_back(anim::Texture{0});
+        model.images.push_back(png_image(folder.path, 8, texels));
+        const demo::Image image = render(model, folder);
+        const Pixel left = at(image, kLeft, kRow), right = at(image, kRight, kRow);
+        CHECK_MESSAGE(near(left, texcoord == 1 ? glm::dvec3(0, 255, 0) : glm::dvec3(255, 0, 0)),
+                      left.r, " ", left.g, " ", left.b);
+        CHECK(near(right, glm::dvec3(0, 255, 0)));
+    }
+}
+
+TEST_CASE("non-finite colours or uv1 and draw options a mesh cannot honour are refused") {
+    GlFixture f = make_fixture(gl::FfdPath::uniform, 8, 8);
+    gl::MeshLayout layout;
+    layout.colors = true;
+    layout.uv1 = true;
+    Result<gl::MeshBuffers> mesh = f.renderer.create_mesh(layout);
+    REQUIRE(mesh.ok());
+    const std::vector<glm::vec3> positions(3, glm::vec3(0.0f)), normals(3, glm::vec3(0, 0, 1));
+    std::vector<glm::vec4> colours(3, glm::vec4(1.0f));
+    std::vector<glm::vec2> uv1(3, glm::vec2(0.0f));
+    gl::VertexStreams streams;
+    streams.positions = positions;
+    streams.normals = normals;
+    streams.colors = colours;
+    streams.uv1 = uv1;
+    const gl::VertexRange all{0, 3};
+    CHECK(mesh->upload_vertices(streams, std::span(&all, 1)).ok());
+    colours[1].g = std::nanf("");
+    CHECK(mesh->upload_vertices(streams, std::span(&all, 1)).message() ==
+          "GL: upload_vertices: vertex 1: colour is not finite");
+    colours[1].g = 1.0f;
+    uv1[2].x = INFINITY;
+    CHECK(mesh->upload_vertices(streams, std::span(&all, 1)).message() ==
+          "GL: upload_vertices: vertex 2: uv1 is not finite");
+    streams.colors = {};
+    CHECK(mesh->upload_vertices(streams, std::span(&all, 1)).message() ==
+          "GL: upload_vertices: stream colors has 0 elements, the mesh's layout needs 3");
+
+    // Draw options a mesh cannot honour.
+    Result<gl::MeshBuffers> plain = f.renderer.create_mesh({});
+    REQUIRE(plain.ok());
+    gl::DrawOptions options;
+    options.base_color_texcoord = 1;
+    CHECK(f.renderer.draw(*plain, nullptr, gl::Camera{}, options).message() ==
+          "GL: draw: base_color_texcoord 1 needs a mesh with that uv set (uv1: no)");
+    options.base_color_texcoord = 0;
+    options.alpha_mode = gl::AlphaMode::mask;
+    options.alpha_cutoff = -0.25f;
+    CHECK(f.renderer.draw(*plain, nullptr, gl::Camera{}, options).message() ==
+          "GL: draw: alpha cutoff -0.25 is not >= 0");
+    CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
+}
+
 TEST_CASE("a single-sided material culls the back face, a double-sided one shows it lit") {
     Folder folder;
     for (const bool double_sided : {false, true}) {
