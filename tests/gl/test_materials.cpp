@@ -295,7 +295,7 @@ TEST_CASE("non-finite colours or uv1 and draw options a mesh cannot honour are r
     CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
 }
 
-TEST_CASE("a single-sided material culls the back face, a double-sided one shows it lit") {
+TEST_CASE("a single-sided material culls the back face (a mirroring node turns the winding)") {
     Folder folder;
     for (const bool double_sided : {false, true}) {
         CAPTURE(double_sided);
@@ -306,6 +306,15 @@ TEST_CASE("a single-sided material culls the back face, a double-sided one shows
         CHECK_MESSAGE(near(p, double_sided ? encoded({0.6f, 0.3f, 0.1f}) : kBackgroundBytes), p.r,
                       " ", p.g, " ", p.b);
     }
+    // A node that mirrors (scale x by -1) turns the winding (glTF): its facing quad stays
+    // front-facing, drawn and lit, though single-sided.
+    anim::Model mirrored = model_of({quad(-1, 1, 0, 0)}, {material({0.6f, 0.3f, 0.1f, 1.0f})});
+    anim::Transform mirror;
+    mirror.scale = {-1.0f, 1.0f, 1.0f};
+    mirrored.skeleton = anim::Skeleton{};
+    mirrored.skeleton.add_joint("mirror", -1, mirror);
+    const Pixel p = at(render(mirrored, folder), kLeft, kRow);
+    CHECK_MESSAGE(near(p, encoded({0.6f, 0.3f, 0.1f})), p.r, " ", p.g, " ", p.b);
 }
 
 TEST_CASE("the emissive factor adds to the lit colour") {

@@ -489,7 +489,8 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
     gl.Disable(GL_POLYGON_OFFSET_FILL);
     gl.Disable(GL_POLYGON_OFFSET_LINE);
     gl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-    gl.FrontFace(GL_CCW);
+    // glTF: a mirroring transform (negative determinant) turns the winding of front faces.
+    gl.FrontFace(glm::determinant(glm::mat3(options.model)) < 0.0f ? GL_CW : GL_CCW);
     gl.CullFace(GL_BACK);
     if (options.cull_back_faces) {
         gl.Enable(GL_CULL_FACE);

@@ -117,7 +117,8 @@ struct DrawOptions {
     AlphaMode alpha_mode = AlphaMode::opaque;
     float alpha_cutoff = 0.5f;                     // AlphaMode::mask
     glm::vec3 light_direction{0.35f, 0.8f, 0.5f};  // world space, towards the light
-    bool cull_back_faces = false;                  // counter-clockwise triangles are front faces
+    // Front faces are counter-clockwise, clockwise where `model` mirrors (negative determinant).
+    bool cull_back_faces = false;
     bool wireframe = false;  // overlay the triangle edges (deformed like the surface)
     glm::vec4 wireframe_color{0.0039f, 0.0039f, 0.0039f, 1.0f};  // sRGB 0.05
 };
