@@ -31,8 +31,8 @@ RawGltf coloured_triangle(const void* data, std::size_t size, int component_type
 // The triangle with material 0 = `material` and one texture (without an image: none is needed).
 RawGltf material_triangle(const nlohmann::json& material) {
     RawGltf raw = test::triangle();
-    raw.json["textures"] = {nlohmann::json::object()};
-    raw.json["materials"] = {material};
+    raw.json["textures"] = nlohmann::json::array({nlohmann::json::object()});
+    raw.json["materials"] = nlohmann::json::array({material});
     raw.json["meshes"][0]["primitives"][0]["material"] = 0;
     return raw;
 }
