@@ -30,6 +30,7 @@ constexpr const char* kUsage =
     "         [--compare DIR [--tolerance N (0)] [--max-changed-pixels N (0)]]\n"
     "         [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
     "         [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
+    "         [--msaa N (4; 0 or 1: off)]\n"
     "MODEL: a .gltf, .glb or .bake file; a FOLDER contributes its .gltf, .glb and .bake files\n"
     "(sorted); --list FILE one path per line. One MODEL writes into --out itself; a batch (more\n"
     "than one model, a folder or a list) writes OUT/<file stem>/ per model (a stem already taken\n"
@@ -55,6 +56,7 @@ struct Options {
     std::filesystem::path out = "out/turntable";
     offscreen::Backend backend = offscreen::Backend::automatic;
     std::optional<gl::FfdPath> ffd_path;
+    int samples = offscreen::kDefaultSamples;  // MSAA samples per pixel (0 or 1: off)
 };
 
 int usage_error(const std::string& message) {
@@ -108,7 +110,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                    arg == "--ffd-path" || arg == "--anim" || arg == "--controller" ||
                    arg == "--list" || arg == "--camera" || arg == "--elevation" ||
                    arg == "--background" || arg == "--compare" || arg == "--tolerance" ||
-                   arg == "--max-changed-pixels" || arg == "--animated") {
+                   arg == "--max-changed-pixels" || arg == "--animated" || arg == "--msaa") {
             const std::optional<std::string> v = value();
             if (!v) return usage_error(arg + " needs a value");
             if (arg == "--frames") {
@@ -138,6 +140,12 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                 if (!options.ffd_path)
                     return usage_error("--ffd-path: '" + *v +
                                        "' is not uniform, texture or buffer");
+            } else if (arg == "--msaa") {
+                char* end = nullptr;
+                const long samples = std::strtol(v->c_str(), &end, 10);
+                if (*end != '\0' || samples < 0 || samples > 64)
+                    return usage_error("--msaa: '" + *v + "' is not 0..64");
+                options.samples = static_cast<int>(samples);
             } else if (arg == "--anim") {
                 render.all_clips = *v == "all";
                 render.scene.animation = render.all_clips ? std::nullopt : std::optional(*v);
@@ -228,7 +236,8 @@ int main(int argc, char** argv) {
     }
 
     Result<offscreen::Context> context =
-        offscreen::Context::create(options.backend, options.render.width, options.render.height);
+        offscreen::Context::create(options.backend, options.render.width, options.render.height,
+                                   options.samples);
     if (!context) return fail(context.status().message());
     gl::RendererOptions renderer_options;
     renderer_options.ffd_path = options.ffd_path;

@@ -13,7 +13,7 @@ find_program(LATTICESKIN_GLSLANG_VALIDATOR glslangValidator)
 find_program(LATTICESKIN_WEBPMUX webpmux)
 latticeskin_test(gl
     SOURCES test_deform.cpp test_render.cpp test_errors.cpp test_backends.cpp test_character.cpp
-        test_samples.cpp test_turntable.cpp test_contract.cpp
+        test_samples.cpp test_turntable.cpp test_contract.cpp test_materials.cpp
     LIBS latticeskin_gl_test_support latticeskin::gltf latticeskin::procedural
         latticeskin_allocation_counter nlohmann_json::nlohmann_json)
 target_include_directories(test-gl SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
