@@ -167,6 +167,12 @@ void write_model(ByteWriter& out, const anim::Model& model) {
         out.scalars(std::span<const float>(&material.base_color_factor.x, 4));
         write_i32(out, material.base_color_texture);
         out.u32(material.base_color_texcoord);
+        out.scalars(std::span<const float>(&material.emissive_factor.x, 3));
+        write_i32(out, material.emissive_texture);
+        out.u32(material.emissive_texcoord);
+        out.u8(static_cast<std::uint8_t>(material.alpha_mode));
+        out.f32(material.alpha_cutoff);
+        out.u8(material.double_sided ? 1 : 0);
     }
     out.u32(static_cast<std::uint32_t>(model.textures.size()));
     for (const anim::Texture& texture : model.textures) {

@@ -78,7 +78,19 @@ std::filesystem::path fresh_folder(const char* name) {
 }  // namespace
 
 TEST_CASE("bake: a loaded bake is the character that was saved, model included, bit for bit") {
-    const auto model = walker_model();
+    // A material with every field away from its default, and a clip marker: both must survive.
+    Result<anim::Model> made = procedural::build_creature(procedural::walker());
+    REQUIRE(made.ok());
+    anim::Material material;
+    material.name = "skin";
+    material.base_color_factor = {0.8f, 0.5f, 0.4f, 0.6f};
+    material.emissive_factor = {0.1f, 0.2f, 0.3f};
+    material.alpha_mode = anim::AlphaMode::blend;
+    material.alpha_cutoff = 0.25f;
+    material.double_sided = true;
+    made->materials.push_back(material);
+    made->clips[0].add_marker(0.5f * made->clips[0].duration, "step");
+    const auto model = std::make_shared<const anim::Model>(std::move(made).value());
     const auto built = shared(offline::build_character(model, small_options()));
     const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
     const auto loaded = shared(character::load_bake(bytes, "walker.bake"));
@@ -95,6 +107,15 @@ TEST_CASE("bake: a loaded bake is the character that was saved, model included, 
           a.meshes[0].primitives[0].influences.weights);
     REQUIRE(b.clips.size() == a.clips.size());
     CHECK(b.clips[0].name == a.clips[0].name);
+    REQUIRE(b.clips[0].markers.size() == a.clips[0].markers.size());
+    CHECK(b.clips[0].markers.back().name == "step");
+    REQUIRE(b.materials.size() == a.materials.size());
+    const anim::Material& m = b.materials.back();
+    CHECK(m.base_color_factor == material.base_color_factor);
+    CHECK(m.emissive_factor == material.emissive_factor);
+    CHECK(m.alpha_mode == anim::AlphaMode::blend);
+    CHECK(m.alpha_cutoff == 0.25f);
+    CHECK(m.double_sided);
     CHECK(b.clips[0].values == a.clips[0].values);
     CHECK(b.skins[0].inverse_bind_matrices == a.skins[0].inverse_bind_matrices);
 

@@ -292,6 +292,7 @@ void measure_turntable(offscreen::Context& context, gl::Renderer& renderer, demo
     out["turntable_anim_all_model"] = most.stem().string();
     out["turntable_anim_all_clips"] = all->clips;
     out["turntable_anim_all_frames"] = all->frame_ms.size();
+}
 
 // One context's turntable: its renderer, stage and scene (destroyed with the context current).
 struct TurntableTarget {

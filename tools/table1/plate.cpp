@@ -110,7 +110,7 @@ Result<std::vector<std::filesystem::path>> write_plate(const std::filesystem::pa
         gl.ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
         gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         gl::DrawOptions draw;
-        draw.base_color = glm::vec4(0.82f, 0.78f, 0.70f, 1.0f);
+        draw.base_color = glm::vec4(0.6383f, 0.5705f, 0.448f, 1.0f);  // sRGB (0.82, 0.78, 0.70)
         draw.light_direction = glm::normalize(kEye + glm::vec3(-0.3f, 0.8f, 0.0f));
         draw.wireframe = true;
         LATTICESKIN_RETURN_IF_ERROR(renderer->draw(*rest_mesh, nullptr, camera, draw));

@@ -267,13 +267,21 @@ Status read_model(BakeReader& r, anim::Model& model) {
     }
     model.rest_morph_weights = r.array<float>("model: rest morph weights");
 
-    const std::uint32_t materials = r.count(28, "model: materials");
+    const std::uint32_t materials = r.count(54, "model: materials");
     for (std::uint32_t m = 0; m < materials && r.ok(); ++m) {
         anim::Material& material = model.materials.emplace_back();
-        material.name = r.string("model: " + indexed("materials", m) + ": name");
+        const std::string where = "model: " + indexed("materials", m);
+        material.name = r.string(where + ": name");
         in.scalars(std::span<float>(&material.base_color_factor.x, 4));
         material.base_color_texture = r.i32();
         material.base_color_texcoord = in.u32();
+        in.scalars(std::span<float>(&material.emissive_factor.x, 3));
+        material.emissive_texture = r.i32();
+        material.emissive_texcoord = in.u32();
+        material.alpha_mode = static_cast<anim::AlphaMode>(
+            r.enumerator(std::uint8_t(anim::AlphaMode::blend), where + ": alpha mode"));
+        material.alpha_cutoff = in.f32();
+        material.double_sided = r.flag(where + ": double-sided flag");
     }
     const std::uint32_t textures = r.count(12, "model: textures");
     for (std::uint32_t t = 0; t < textures && r.ok(); ++t) {

@@ -14,8 +14,9 @@
 //              node), meshes (name, default weights, primitives: topology, material, bounds,
 //              positions, normals, tangents, uv0, uv1, colors, indices, morph targets,
 //              influences), skins, clips (name, duration, tracks, key pools, markers), mesh
-//              instances, rest morph weights, materials, textures, images (with their encoded
-//              bytes), scenes, default scene — every field of anim::Model, in its declaration order
+//              instances, rest morph weights, materials (base colour, emissive, alpha mode and
+//              cutoff, double-sided), textures, images (with their encoded bytes), scenes,
+//              default scene — every field of anim::Model, in its declaration order
 //   lattices   per skin lattice: skin, bind-pose diagonal, a lattice file (lattice_file.h),
 //              bones per point, joint count, (joint, vec4 coefficient) per slot
 //   primitives per lattice primitive: mesh, primitive, skin lattice, per vertex the embedding
