@@ -56,3 +56,5 @@ latticeskin_fuzz_target(glb)
 latticeskin_fuzz_target(lattice)
 # Its seeds are bakes of fuzz::bake_model(), which lives with the fuzz support.
 latticeskin_fuzz_target(bake LIBS latticeskin_fuzz_support)
+# A character's API driven by random call sequences (property fuzzing).
+latticeskin_fuzz_target(instance)
