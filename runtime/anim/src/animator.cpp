@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
@@ -195,8 +196,11 @@ LayerHandle Animator::insert(const ClipLayer& layer, float fade_in) {
     state.wrap = layer.wrap;
     state.mode = layer.mode;
     state.target_weight = layer.weight;
-    state.weight = fade_in > 0.0f ? 0.0f : layer.weight;
-    state.fade_rate = fade_in > 0.0f ? layer.weight / fade_in : 0.0f;
+    // A fade so short that its rate overflows (a denormal duration) happens at once.
+    const float rate = fade_in > 0.0f ? layer.weight / fade_in : 0.0f;
+    const bool fades = rate != 0.0f && std::isfinite(rate);
+    state.weight = fades ? 0.0f : layer.weight;
+    state.fade_rate = fades ? rate : 0.0f;
     if (root_motion_on_) slot.frame = root_frame(layer.clip, state.time);
     if (layer.mode == LayerMode::additive) sample_reference(slot, layer.clip, 0.0f);
     layers_.push_back(state);
@@ -251,6 +255,10 @@ Status Animator::cross_fade(std::uint32_t clip, float duration, WrapMode wrap, f
         state.fading_out = true;
         state.target_weight = 0.0f;
         state.fade_rate = -state.weight / duration;
+        if (!std::isfinite(state.fade_rate)) {  // too short a fade for float: at once
+            state.weight = 0.0f;
+            state.fade_rate = 0.0f;
+        }
     }
     insert(layer, duration);
     return {};
@@ -288,13 +296,14 @@ Status Animator::stop(LayerHandle handle, float fade_out) {
         return invalid_argument(
             format("stop: fade-out %g is not finite and >= 0", double(fade_out)));
     }
-    if (fade_out == 0.0f) {
+    const float rate = -state->weight / fade_out;
+    if (fade_out == 0.0f || !std::isfinite(rate)) {  // at once (also a fade too short for float)
         remove_at(std::size_t(state - layers_.data()));
         return {};
     }
     state->fading_out = true;
     state->target_weight = 0.0f;
-    state->fade_rate = -state->weight / fade_out;
+    state->fade_rate = rate;
     return {};
 }
 
@@ -318,11 +327,12 @@ Status Animator::set_weight(LayerHandle handle, float weight, float fade) {
     }
     state->fading_out = false;
     state->target_weight = weight;
-    if (fade == 0.0f) {
+    const float rate = fade > 0.0f ? (weight - state->weight) / fade : 0.0f;
+    if (fade == 0.0f || !std::isfinite(rate)) {  // at once (also a fade too short for float)
         state->weight = weight;
         state->fade_rate = 0.0f;
     } else {
-        state->fade_rate = (weight - state->weight) / fade;
+        state->fade_rate = rate;
     }
     return {};
 }
@@ -601,7 +611,11 @@ void Animator::emit_markers(const LayerState& state, float from, float to, bool 
 
 void Animator::advance_time(LayerState& state, float dt, PlanarFrame& motion_out) {
     const float duration = model_->clips[state.clip].duration;
-    const float delta = state.speed * dt * (state.reversed ? -1.0f : 1.0f);
+    // Finite speed times finite dt can still overflow: the largest float is as many cycles as
+    // anything beyond it (whole cycles are skipped below).
+    const float delta = std::clamp(state.speed * dt * (state.reversed ? -1.0f : 1.0f),
+                                   -std::numeric_limits<float>::max(),
+                                   std::numeric_limits<float>::max());
     Frame motion;
     if (delta == 0.0f) {
         motion_out = PlanarFrame{};
