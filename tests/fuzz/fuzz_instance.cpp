@@ -3,8 +3,9 @@
 // weights and thresholds take every float, NaN, infinities and negatives included, and indices
 // and layer handles any value). After every call: a refused call changed nothing (the
 // animator's layers, the level of detail, the control points, the refinement's output); after
-// every accepted update the control points, the CPU-deformed vertices (refined ones too) are
-// finite and inside bounds(). The asset is the bending tube of fuzz::bake_model(), refining.
+// every accepted call the layers' times, speeds and weights are finite, and after every
+// accepted frame the control points and the CPU-deformed vertices (refined ones too) are finite
+// and inside bounds(). The asset is the bending tube of fuzz::bake_model(), refining.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -59,13 +60,25 @@ bool finite(std::span<const glm::vec3> points) {
     });
 }
 
+// Bitwise, so that a NaN (itself a finding, see finite_layers) compares equal to itself.
+bool same_float(float a, float b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+bool finite_layers(std::span<const anim::LayerState> layers) {
+    return std::all_of(layers.begin(), layers.end(), [](const anim::LayerState& l) {
+        return std::isfinite(l.time) && std::isfinite(l.speed) && std::isfinite(l.weight) &&
+               std::isfinite(l.target_weight) && std::isfinite(l.fade_rate);
+    });
+}
+
 bool same_layers(std::span<const anim::LayerState> a, std::span<const anim::LayerState> b) {
     const auto same = [](const anim::LayerState& x, const anim::LayerState& y) {
-        return x.handle == y.handle && x.clip == y.clip && x.time == y.time && x.speed == y.speed &&
-               x.wrap == y.wrap && x.mode == y.mode && x.weight == y.weight &&
-               x.target_weight == y.target_weight && x.fade_rate == y.fade_rate &&
-               x.fading_out == y.fading_out && x.reversed == y.reversed &&
-               x.finished == y.finished && x.masked == y.masked;
+        return x.handle == y.handle && x.clip == y.clip && same_float(x.time, y.time) &&
+               same_float(x.speed, y.speed) && x.wrap == y.wrap && x.mode == y.mode &&
+               same_float(x.weight, y.weight) && same_float(x.target_weight, y.target_weight) &&
+               same_float(x.fade_rate, y.fade_rate) && x.fading_out == y.fading_out &&
+               x.reversed == y.reversed && x.finished == y.finished && x.masked == y.masked;
     };
     return std::equal(a.begin(), a.end(), b.begin(), b.end(), same);
 }
@@ -251,6 +264,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             }
             continue;
         }
+        if (!finite_layers(animator.layers()))
+            fuzz::finding("an accepted call (op " + std::to_string(op) +
+                          ") left a layer non-finite");
         if (frame) check_frame(instance);
     }
     return 0;
