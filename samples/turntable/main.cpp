@@ -235,9 +235,8 @@ int main(int argc, char** argv) {
         }
     }
 
-    Result<offscreen::Context> context =
-        offscreen::Context::create(options.backend, options.render.width, options.render.height,
-                                   options.samples);
+    Result<offscreen::Context> context = offscreen::Context::create(
+        options.backend, options.render.width, options.render.height, options.samples);
     if (!context) return fail(context.status().message());
     gl::RendererOptions renderer_options;
     renderer_options.ffd_path = options.ffd_path;

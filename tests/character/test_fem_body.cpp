@@ -1,5 +1,5 @@
-// The FEM body of a character (offline/fem_body_builder.h) on top of its skeleton: which nodes follow
-// the bones, and what gravity does to the rest.
+// The FEM body of a character (offline/fem_body_builder.h) on top of its skeleton: which nodes
+// follow the bones, and what gravity does to the rest.
 #include <doctest/doctest.h>
 
 #include <cmath>

@@ -613,9 +613,9 @@ void Animator::advance_time(LayerState& state, float dt, PlanarFrame& motion_out
     const float duration = model_->clips[state.clip].duration;
     // Finite speed times finite dt can still overflow: the largest float is as many cycles as
     // anything beyond it (whole cycles are skipped below).
-    const float delta = std::clamp(state.speed * dt * (state.reversed ? -1.0f : 1.0f),
-                                   -std::numeric_limits<float>::max(),
-                                   std::numeric_limits<float>::max());
+    const float delta =
+        std::clamp(state.speed * dt * (state.reversed ? -1.0f : 1.0f),
+                   -std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
     Frame motion;
     if (delta == 0.0f) {
         motion_out = PlanarFrame{};
