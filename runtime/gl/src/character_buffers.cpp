@@ -10,7 +10,7 @@ namespace latticeskin::gl {
 namespace {
 
 // The GPU programs index a cell's 4x4x4 block without wrapping, so a lattice with a periodic
-// axis (a cylinder or sphere, lattice/generators.h) is refused rather than drawn wrong.
+// axis (a cylinder or sphere, offline/generators.h) is refused rather than drawn wrong.
 Result<LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skin) {
     if (dims.periodic != 0) {
         return unsupported(

@@ -10,7 +10,7 @@
 //    and has linear index ci + cells().x*(cj + cells().y*ck);
 //  - a point's embedding is its cell plus (s,t,u) in [0,1]^3, or outside_cell.
 //
-// Periodic axes (§4.1's cylinders and spheres, see generators.h): along an axis marked
+// Periodic axes (§4.1's cylinders and spheres, see offline/generators.h): along an axis marked
 // periodic the lattice wraps onto itself. Its n control points give n cells, not n-3, and cell c
 // uses points c, c+1, c+2, c+3 modulo n, so Eq. 1 runs across the seam between points n-1 and 0
 // as anywhere else: position and derivatives are continuous there, and the deformable region

@@ -2,7 +2,7 @@
 // tube of the proportions of a forearm, its axis tilted from the world axes as a limb in a bind
 // pose is, twisted about that axis by an angle growing linearly along it. Two lattices with the
 // same control-point budget follow it:
-//  - a cylinder lattice around the tube (lattice/generators.h), its layers across the tube's
+//  - a cylinder lattice around the tube (offline/generators.h), its layers across the tube's
 //    axis, radius 0.75..1.25 of the tube's;
 //  - the best box lattice within that budget: around the tube's bounds with the character
 //    layer's margin, the resolution (every one with at most as many control points) that
