@@ -61,27 +61,23 @@ if(LATTICESKIN_BUILD_GL)
     add_subdirectory(gl)
 endif()
 
-if(LATTICESKIN_BUILD_GLTF)
-    # The installed package must work for another CMake project (tests/consumer), component by
-    # component, playing a bake with the runtime alone. consumer-strip writes the glTF that
-    # latticeskin-bake bakes for it (so it needs the importer).
-    string(REPLACE ";" "," consumer_components "${LATTICESKIN_PACKAGE_COMPONENTS}")
-    latticeskin_program(consumer-strip SOURCES consumer/write_strip.cpp LIBS latticeskin::gltf)
-    set(consumer_test "consumer: find_package(latticeskin) from an installed tree plays a bake")
-    add_test(NAME ${consumer_test}
-        COMMAND ${CMAKE_COMMAND}
-            -DBUILD_DIR=${PROJECT_BINARY_DIR}
-            -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
-            -DGENERATOR=${CMAKE_GENERATOR}
-            -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
-            -DCOMPONENTS=${consumer_components}
-            -DSHARED=${BUILD_SHARED_LIBS}
-            -DSOVERSION=${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-            -DCMAKE_LIBRARY_ARCHITECTURE=${CMAKE_LIBRARY_ARCHITECTURE}
-            -DSANITIZE=${LATTICESKIN_SANITIZE}
-            -DSTRIP_WRITER=$<TARGET_FILE:consumer-strip>
-            -DBAKE_TOOL=$<TARGET_FILE:latticeskin-bake>
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-    set_tests_properties(${consumer_test} PROPERTIES LABELS consumer RUN_SERIAL TRUE)
-endif()
+# The installed package must work for another CMake project (tests/consumer), component by
+# component, playing a bake with the runtime alone; consumer-strip makes the bake.
+string(REPLACE ";" "," consumer_components "${LATTICESKIN_PACKAGE_COMPONENTS}")
+latticeskin_program(consumer-strip SOURCES consumer/write_strip.cpp LIBS latticeskin::offline)
+set(consumer_test "consumer: find_package(latticeskin) from an installed tree plays a bake")
+add_test(NAME ${consumer_test}
+    COMMAND ${CMAKE_COMMAND}
+        -DBUILD_DIR=${PROJECT_BINARY_DIR}
+        -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+        -DGENERATOR=${CMAKE_GENERATOR}
+        -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+        -DCOMPONENTS=${consumer_components}
+        -DSHARED=${BUILD_SHARED_LIBS}
+        -DSOVERSION=${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+        -DCMAKE_LIBRARY_ARCHITECTURE=${CMAKE_LIBRARY_ARCHITECTURE}
+        -DSANITIZE=${LATTICESKIN_SANITIZE}
+        -DSTRIP_BAKER=$<TARGET_FILE:consumer-strip>
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(${consumer_test} PROPERTIES LABELS consumer RUN_SERIAL TRUE)

@@ -1,8 +1,8 @@
 // Plays a bake with the installed latticeskin::core alone, the way an embedding engine would:
 // no glTF, no JSON parser, no Eigen in the link line of the core configuration (run.cmake
 // checks it), built with -fno-exceptions; the library it runs with has the version of the
-// headers it was compiled with. The bake is made by the build (consumer-strip writes a glTF,
-// latticeskin-bake bakes it); what it holds is known here only by its closed form: the clip
+// headers it was compiled with. The bake is made by the build (consumer-strip builds and bakes
+// it with latticeskin::offline); what it holds is known here only by its closed form: the clip
 // "bend" turns the elbow at (0, 1, 0) a quarter turn about z in one second, carrying the strip's
 // top vertex (0.2, 2, 0) along. With the gltf component (CONSUMER_GLTF) the bake's model also
 // goes through a GLB and back; with gl (CONSUMER_GL) the renderer's library links.

@@ -1,10 +1,10 @@
 # ctest driver: install the build tree into a fresh prefix; make the bake the consumer plays
-# (consumer-strip writes a glTF, latticeskin-bake bakes it); configure, build and run the
+# (consumer-strip builds and bakes it with latticeskin::offline); configure, build and run the
 # consumer project against the prefix, once with the core component alone (whose link line and
 # symbols must hold no glTF, JSON or Eigen code) and once with every component the package has
 # (COMPONENTS, comma-separated); check that asking for a component the package lacks fails.
 # Arguments: BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER COMPONENTS SHARED SOVERSION
-# STRIP_WRITER BAKE_TOOL and optionally SANITIZE.
+# STRIP_BAKER and optionally SANITIZE.
 file(REMOVE_RECURSE ${WORK_DIR})
 
 function(run_step what)
@@ -32,8 +32,7 @@ if(SHARED)
     message(STATUS "consumer: ${soname_link}: ok")
 endif()
 
-run_step("write the strip model" ${STRIP_WRITER} ${WORK_DIR}/strip.gltf)
-run_step("bake it" ${BAKE_TOOL} ${WORK_DIR}/strip.gltf -o ${WORK_DIR}/strip.bake)
+run_step("bake the strip model" ${STRIP_BAKER} ${WORK_DIR}/strip.bake)
 
 set(flags "")
 if(SANITIZE)

@@ -1,21 +1,24 @@
-// consumer-strip FILE.gltf: writes the model the consumer test plays (built by the main build,
-// not by the consumer project): a quad strip up the y axis (0..2), its lower half on joint
+// consumer-strip FILE.bake: bakes the model the consumer test plays (built by the main build
+// with latticeskin::offline, not by the consumer project, and without the importer, so the test
+// also runs in core-only builds): a quad strip up the y axis (0..2), its lower half on joint
 // "root", its upper half on joint "elbow" (bind pose one unit up), and a clip "bend" turning
 // the elbow a quarter turn about z in one second. The consumer knows only the closed form:
 // at time t the top vertex (0.2, 2, 0) is at (0, 1, 0) + R_z(90° t) (0.2, 1, 0).
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
 
 #include <latticeskin/anim/model.h>
-#include <latticeskin/gltf/writer.h>
+#include <latticeskin/offline/bake_writer.h>
+#include <latticeskin/offline/character_builder.h>
 
 using namespace latticeskin;
 
 int main(int argc, char** argv) {
     if (argc != 2) {
-        std::fprintf(stderr, "usage: consumer-strip FILE.gltf\n");
+        std::fprintf(stderr, "usage: consumer-strip FILE.bake\n");
         return 2;
     }
     anim::Model model;
@@ -54,7 +57,10 @@ int main(int argc, char** argv) {
     const float rotations[] = {0.0f, 0.0f, 0.0f, 1.0f, bent.x, bent.y, bent.z, bent.w};
     clip.add_track(anim::TrackPath::rotation, anim::Interpolation::linear, 1, 4, times, rotations);
     model.clips.push_back(clip);
-    if (Status status = gltf::write_model_file(model, argv[1]); !status.ok()) {
+    Result<character::CharacterAsset> asset =
+        offline::build_character(std::make_shared<const anim::Model>(std::move(model)));
+    const Status status = asset ? offline::save_bake_file(*asset, argv[1]) : Status(asset.status());
+    if (!status.ok()) {
         std::fprintf(stderr, "consumer-strip: %s\n", status.message().c_str());
         return 1;
     }

@@ -16,10 +16,14 @@ target_include_directories(test-refine PRIVATE ${PROJECT_SOURCE_DIR}/runtime/ref
 latticeskin_test(refine_allocation SOURCES test_no_allocation.cpp refine_checks.cpp
     LIBS latticeskin::offline latticeskin_scenarios latticeskin_allocation_counter)
 
-# latticeskin-table1 end to end, on a mesh the test writes with the glTF writer.
-latticeskin_test(table1_tool SOURCES test_table1_tool.cpp
-    LIBS latticeskin::gltf latticeskin_scenarios latticeskin_test_gltf nlohmann_json::nlohmann_json)
-target_compile_definitions(test-table1_tool PRIVATE
-    LATTICESKIN_TABLE1="$<TARGET_FILE:latticeskin-table1>"
-    $<$<BOOL:${LATTICESKIN_BUILD_GL}>:LATTICESKIN_TABLE1_IMAGES>)
-add_dependencies(test-table1_tool latticeskin-table1)
+# latticeskin-table1 end to end, on a mesh the test writes with the glTF writer (so not in
+# core-only builds).
+if(LATTICESKIN_BUILD_GLTF)
+    latticeskin_test(table1_tool SOURCES test_table1_tool.cpp
+        LIBS latticeskin::gltf latticeskin_scenarios latticeskin_test_gltf
+            nlohmann_json::nlohmann_json)
+    target_compile_definitions(test-table1_tool PRIVATE
+        LATTICESKIN_TABLE1="$<TARGET_FILE:latticeskin-table1>"
+        $<$<BOOL:${LATTICESKIN_BUILD_GL}>:LATTICESKIN_TABLE1_IMAGES>)
+    add_dependencies(test-table1_tool latticeskin-table1)
+endif()

@@ -46,7 +46,7 @@ namespace {
 // Keys of a sampled animation are close, so the short series is the usual one. The cosine is
 // |a.b| (rounding may push it a few ulps past 1, which the series tolerates) and b takes the
 // sign of a.b (the shorter arc). Four slerps at once in SSE registers: no trigonometry, and no
-// branch but the choice of series.
+// branch but the choice of series (one at a time, in plain C++, where there is no SSE).
 constexpr float kFourTermsFrom = 0.9f;
 constexpr float kEightTermsFrom = 0.7f;
 constexpr float kSixteenthTermScale = 1.92f;
@@ -60,6 +60,7 @@ constexpr float slerp_v(int i) {
     return (kTerms == 16 && i == 16 ? kSixteenthTermScale : 1.0f) * float(i) / float(2 * i + 1);
 }
 
+#if defined(__SSE2__)
 using detail::multiply_add;
 
 // Four quaternions, component by component.
@@ -132,6 +133,37 @@ glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float t) {
     return glm::quat(_mm_cvtss_f32(q.w), _mm_cvtss_f32(q.x), _mm_cvtss_f32(q.y),
                      _mm_cvtss_f32(q.z));
 }
+
+#else
+
+// The same series, one slerp at a time (targets without SSE).
+template <int kTerms>
+glm::quat slerp_series(const glm::quat& a, const glm::quat& b, float cosine, float t) {
+    const float x_minus_1 = cosine - 1.0f;
+    const float d = 1.0f - t;
+    float series_t = 1.0f, series_d = 1.0f;
+    for (int i = kTerms; i >= 1; --i) {
+        const float u = slerp_u<kTerms>(i), v = slerp_v<kTerms>(i);
+        series_t = (u * t * t - v) * x_minus_1 * series_t + 1.0f;
+        series_d = (u * d * d - v) * x_minus_1 * series_d + 1.0f;
+    }
+    const float ca = d * series_d, cb = t * series_t;
+    return glm::quat(ca * a.w + cb * b.w, ca * a.x + cb * b.x, ca * a.y + cb * b.y,
+                     ca * a.z + cb * b.z);
+}
+
+}  // namespace
+
+glm::quat slerp_shortest(const glm::quat& a, const glm::quat& b, float t) {
+    const float dot = a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+    const glm::quat shorter = dot < 0.0f ? -b : b;
+    const float cosine = std::abs(dot);
+    if (cosine >= kFourTermsFrom) return slerp_series<4>(a, shorter, cosine, t);
+    if (cosine >= kEightTermsFrom) return slerp_series<8>(a, shorter, cosine, t);
+    return slerp_series<16>(a, shorter, cosine, t);
+}
+
+#endif
 
 namespace {
 
@@ -233,6 +265,7 @@ void for_each_run(std::span<const TrackRef> refs, const Segments& segments, Run&
     }
 }
 
+#if defined(__SSE2__)
 // x, y, z (w = 0) from three floats, and back, touching no fourth float.
 inline __m128 load3(const float* p) {
     const __m128 xy = _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p)));
@@ -285,6 +318,40 @@ void sample_linear_rotations(const AnimationClip& clip, std::span<const TrackRef
         }
     });
 }
+
+#else
+
+// LINEAR vec3 tracks (translations or scales, by `field`) lerped straight into the pose.
+void sample_linear_vec3(const AnimationClip& clip, std::span<const TrackRef> refs,
+                        const Segments& segments, glm::vec3 Transform::*field, Transform* locals) {
+    const float* values = clip.values.data();
+    for_each_run(refs, segments, [&](std::size_t first, std::size_t end, const Segment& segment) {
+        const std::size_t key = std::size_t(segment.key) * 3;
+        const std::size_t next = std::size_t(segment.next) * 3;
+        for (std::size_t r = first; r < end; ++r) {
+            const float* a = values + refs[r].first_value + key;
+            const glm::vec3 from = load_vec3(a), to = load_vec3(a + next);
+            locals[refs[r].target].*field = from + segment.s * (to - from);
+        }
+    });
+}
+
+// LINEAR rotations, one track at a time.
+void sample_linear_rotations(const AnimationClip& clip, std::span<const TrackRef> refs,
+                             const Segments& segments, Transform* locals) {
+    const float* values = clip.values.data();
+    for_each_run(refs, segments, [&](std::size_t first, std::size_t end, const Segment& segment) {
+        const std::size_t key = std::size_t(segment.key) * 4;
+        const std::size_t next = std::size_t(segment.next) * 4;
+        for (std::size_t r = first; r < end; ++r) {
+            const float* a = values + refs[r].first_value + key;
+            locals[refs[r].target].rotation =
+                slerp_shortest(load_quat(a), load_quat(a + next), segment.s);
+        }
+    });
+}
+
+#endif
 
 // One STEP, CUBICSPLINE or weights track of width `width` at `segment`, into out.
 void evaluate_track(const Track& track, const float* values, const Segment& segment, float* out) {
