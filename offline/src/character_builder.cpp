@@ -138,7 +138,9 @@ Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
     std::vector<glm::vec3> control_points(skin_lattice.lattice.dims().point_count());
     RefinementPeaks peaks;
     for (const SampledPose& pose : poses) {
-        control::skin_control_points(skin_lattice.weights, pose[skin_lattice.skin], control_points);
+        const control::ControlPointSkinningJob skinning{&skin_lattice.weights,
+                                                        pose[skin_lattice.skin], control_points};
+        if (!skinning.run()) return skinning.validate();
         for (std::uint32_t update = 0; update < refiner->converge_frames_bound(); ++update) {
             LATTICESKIN_RETURN_IF_ERROR(refiner->update(control_points));
             const refine::RefineStats& stats = refiner->stats();
@@ -287,8 +289,11 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         std::vector<glm::vec3> by_lattice(n), by_bones(n);
         for (const auto& pose : poses) {
             const std::vector<glm::mat4>& matrices = pose[skin_lattice.skin];
-            control::skin_control_points(skin_lattice.weights, matrices, control_points);
-            LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(*all, control_points, by_lattice));
+            const control::ControlPointSkinningJob control_skinning{&skin_lattice.weights, matrices,
+                                                                    control_points};
+            if (!control_skinning.run()) return control_skinning.validate();
+            const lattice::FfdDeformJob deform{&*all, control_points, by_lattice};
+            if (!deform.run()) return deform.validate();
             anim::SkinningJob skinning;
             skinning.skinning_matrices = matrices;
             skinning.influences_per_vertex = primitive.influences.per_vertex;

@@ -214,8 +214,10 @@ int main(int argc, char** argv) {
     Result<character::CharacterAsset> built =
         offline::build_character(std::make_shared<const anim::Model>(std::move(model).value()));
     if (!built) return fail(built.status().message());
-    character::CharacterInstance instance(
+    Result<character::CharacterInstance> created = character::CharacterInstance::create(
         std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+    if (!created) return fail(created.status().message());
+    character::CharacterInstance& instance = *created;
     if (!instance.asset().model().clips.empty()) {
         if (Status played = instance.animation().animator().play(0); !played)
             return fail(played.message());

@@ -7,11 +7,15 @@
 #include <memory>
 #include <string>
 
+#include <unistd.h>
+
 #include <latticeskin/character/bake.h>
 #include <latticeskin/common/binary_file.h>
 #include <latticeskin/offline/bake_writer.h>
 #include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
+
+#include "require_ok.h"
 
 using namespace latticeskin;
 
@@ -36,7 +40,7 @@ std::shared_ptr<const character::CharacterAsset> shared(Result<character::Charac
 
 std::vector<glm::vec3> deformed(const std::shared_ptr<const character::CharacterAsset>& asset,
                                 float time) {
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::loop, 1.0f, time).ok());
     REQUIRE(instance.evaluate().ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
@@ -69,7 +73,11 @@ struct Warnings {
 };
 
 std::filesystem::path fresh_folder(const char* name) {
-    const std::filesystem::path folder = std::filesystem::temp_directory_path() / name;
+    // Per process: test programs of other build trees may run at the same time.
+    std::string unique = name;
+    unique += '-';
+    unique += std::to_string(::getpid());
+    const std::filesystem::path folder = std::filesystem::temp_directory_path() / unique;
     std::filesystem::remove_all(folder);
     std::filesystem::create_directories(folder);
     return folder;
@@ -137,7 +145,8 @@ TEST_CASE("bake: with refinement on, a loaded bake refines exactly as the built 
     CHECK(b.stats().roots_by_state == a.stats().roots_by_state);
     CHECK(b.rest_affine() == a.rest_affine());
 
-    character::CharacterInstance x(built), y(loaded);
+    auto x = test::require_ok(character::CharacterInstance::create(built));
+    auto y = test::require_ok(character::CharacterInstance::create(loaded));
     REQUIRE(x.animation().animator().play(0).ok());
     REQUIRE(y.animation().animator().play(0).ok());
     std::uint32_t most = 0;
@@ -338,8 +347,8 @@ TEST_CASE("bake: every option is kept, so a loaded asset refines as the saved on
     CHECK_FALSE(kept.refine.use_bounds);
     CHECK(kept.refine_budget_factor == 2.5);
     CHECK(kept.lattice.resolution == lattice::LatticeDims{6, 9, 5});
-    const character::CharacterInstance instance(
-        std::make_shared<const character::CharacterAsset>(std::move(loaded).value()));
+    const auto instance = test::require_ok(character::CharacterInstance::create(
+        std::make_shared<const character::CharacterAsset>(std::move(loaded).value())));
     CHECK(instance.refinement(0) == nullptr);
 
     // load_or_build compares the refinement options too.

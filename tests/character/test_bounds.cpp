@@ -17,6 +17,7 @@
 #include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
 
+#include "require_ok.h"
 #include "test_support.h"
 
 using namespace latticeskin;
@@ -98,8 +99,8 @@ BoundsReport check_model(std::shared_ptr<const anim::Model> model,
         given != nullptr ? offline::build_character_with_lattice(model, *given, options)
                          : offline::build_character(model, options);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
-    character::CharacterInstance instance(
-        std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+    auto instance = test::require_ok(character::CharacterInstance::create(
+        std::make_shared<const character::CharacterAsset>(std::move(built).value())));
     BoundsReport report;
     std::vector<glm::vec3> scratch;
     instance.animation().animator().stop();

@@ -15,6 +15,7 @@
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
+#include "require_ok.h"
 
 using namespace latticeskin;
 
@@ -82,7 +83,7 @@ TEST_CASE(
             build_asset(imported_tube(), use_coarse ? coarse : character::CharacterOptions{});
         REQUIRE(asset->skin_lattices().size() == 1);
         REQUIRE(asset->primitives().size() == 1);
-        character::CharacterInstance instance(asset);
+        auto instance = test::require_ok(character::CharacterInstance::create(asset));
         const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
         const double diagonal = diagonal_of(primitive);
         REQUIRE(instance.animation().animator().play(0, anim::WrapMode::clamp).ok());
@@ -125,7 +126,7 @@ TEST_CASE(
     const auto asset = walker_asset(options);
     REQUIRE(asset->skin_lattices()[0].weights.joint_count > options.skeletal.bones_per_point);
     REQUIRE(asset->lattice_vertex_fraction() < 1.0);
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
     const double diagonal = diagonal_of(primitive);
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::clamp, 1.0f, 0.7f).ok());
@@ -188,7 +189,7 @@ TEST_CASE(
     for (std::size_t v = 0; v < 40; ++v)
         CHECK(lp.direct_weight[v] == 1.0f);
 
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     anim::ModelInstance reference(shared);
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::clamp, 1.0f, 0.8f).ok());
     REQUIRE(reference.animator().play(0, anim::WrapMode::clamp, 1.0f, 0.8f).ok());
@@ -207,7 +208,7 @@ TEST_CASE("character: the instance bounds hold every deformed vertex") {
     coarse.lattice.resolution = lattice::LatticeDims{5, 6, 5};
     const auto asset = walker_asset(coarse);
     CHECK(asset->lattice_vertex_fraction() < 1.0);
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
     for (int frame = 0; frame < 12; ++frame) {
@@ -227,7 +228,7 @@ TEST_CASE("character: the instance bounds stay tight enough to cull with") {
     // of swinging far out: over a walk cycle, the bounds' diagonal stays within 2.5 times the
     // deformed mesh's (the control points of the default lattice reach a cell beyond it).
     const auto asset = walker_asset();
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
     for (int frame = 0; frame < 24; ++frame) {
@@ -242,7 +243,7 @@ TEST_CASE("character: the instance bounds stay tight enough to cull with") {
 
 TEST_CASE("character: a frame allocates nothing") {
     const auto asset = walker_asset();
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
     std::vector<glm::vec3> normals(positions.size());
@@ -353,7 +354,7 @@ TEST_CASE(
     options.refine.threshold = 2e-4;
     const auto asset = walker_asset(options);
     const character::LatticePrimitive& lp = asset->primitives()[0];
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     const refine::RefineInstance* refinement = instance.refinement(0);
     REQUIRE(refinement != nullptr);
@@ -390,9 +391,10 @@ TEST_CASE(
     Result<control::SpringNetwork> network = control::SpringNetwork::create(
         lattice, control::mass_spring_preset(control::MassSpringPreset::medium));
     REQUIRE(network.ok());
-    character::CharacterInstance jiggly(asset), plain(asset);
+    auto jiggly = test::require_ok(character::CharacterInstance::create(asset));
+    auto plain = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(jiggly.controllers(0)
-                .push(std::make_unique<control::MassSpringController>(
+                ->push(std::make_unique<control::MassSpringController>(
                     std::make_shared<const control::SpringNetwork>(std::move(network).value())))
                 .ok());
     for (character::CharacterInstance* instance : {&jiggly, &plain}) {
@@ -421,4 +423,43 @@ TEST_CASE(
     }
     CHECK(test::allocation_count() == before);
     CHECK(largest_gap() < 1e-5);
+}
+
+TEST_CASE("creating an instance, and every index an instance takes, is checked") {
+    const auto asset = build_asset(imported_tube());
+    const auto other = build_asset(imported_tube());
+    const auto refused = [](Result<character::CharacterInstance> made, const char* words) {
+        REQUIRE_FALSE(made.ok());
+        CHECK(made.status().code() == StatusCode::invalid_argument);
+        CHECK_MESSAGE(made.status().message().find(words) != std::string::npos,
+                      made.status().message());
+    };
+    refused(character::CharacterInstance::create(nullptr), "asset is null");
+    refused(character::CharacterInstance::create(asset, {.max_layers = 0}), "max_layers");
+    Result<std::unique_ptr<character::RefinementPool>> pool =
+        character::RefinementPool::create(other, 1);
+    REQUIRE(pool.ok());
+    refused(character::CharacterInstance::create(asset, {.refinement_pool = pool->get()}),
+            "another asset");
+    CHECK((*pool)->leased() == 0);
+
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
+    const auto lattices = static_cast<std::uint32_t>(asset->skin_lattices().size());
+    REQUIRE(lattices == 1);
+    CHECK(instance.controllers(0) != nullptr);
+    CHECK(instance.controllers(lattices) == nullptr);
+    CHECK(instance.control_points(0).size() ==
+          asset->skin_lattices()[0].lattice.dims().point_count());
+    CHECK(instance.control_points(lattices).empty());
+    CHECK(std::as_const(instance).control_points(lattices).empty());
+    const auto primitives = static_cast<std::uint32_t>(asset->primitives().size());
+    CHECK(instance.refinement(0) != nullptr);
+    CHECK(instance.refinement(primitives) == nullptr);
+    CHECK(instance.animation().skinning_matrices(1).empty());
+    CHECK(instance.animation().morph_weights(1).empty());
+    std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
+    CHECK(instance.deform(0, 0, positions).ok());
+    CHECK_FALSE(instance.deform(1, 0, positions).ok());
+    CHECK_FALSE(instance.deform(0, 1, positions).ok());
+    CHECK_FALSE(instance.deform_refined(0, primitives, positions).ok());
 }

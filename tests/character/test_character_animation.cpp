@@ -13,6 +13,7 @@
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
+#include "require_ok.h"
 
 using namespace latticeskin;
 
@@ -97,7 +98,7 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     const anim::Primitive& primitive = model->meshes[0].primitives[0];
     const double diagonal = diagonal_of(primitive);
 
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     Reach hook;
     instance.animation().set_pose_hook(&hook);
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::loop, 1.0f, 0.3f).ok());
@@ -114,8 +115,9 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     reference.evaluate();
     const std::vector<glm::vec3> unposed_points = [&] {
         std::vector<glm::vec3> points(skin_lattice.lattice.dims().point_count());
-        control::skin_control_points(skin_lattice.weights,
-                                     reference.skinning_matrices(skin_lattice.skin), points);
+        REQUIRE(control::ControlPointSkinningJob{
+            &skin_lattice.weights, reference.skinning_matrices(skin_lattice.skin), points}
+                    .run());
         return points;
     }();
     anim::TwoBoneIkJob ik = reach(reference, hook.target);
@@ -123,8 +125,9 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     REQUIRE(ik.run());
     reference.update_matrices();
     std::vector<glm::vec3> expected(skin_lattice.lattice.dims().point_count());
-    control::skin_control_points(skin_lattice.weights,
-                                 reference.skinning_matrices(skin_lattice.skin), expected);
+    REQUIRE(control::ControlPointSkinningJob{
+        &skin_lattice.weights, reference.skinning_matrices(skin_lattice.skin), expected}
+                .run());
     const std::span<const glm::vec3> points = instance.control_points(0);
     REQUIRE(points.size() == expected.size());
     double worst = 0.0;
@@ -155,20 +158,21 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
 
 TEST_CASE("character animation: the layer limit chosen at construction is an error past it") {
     const auto asset = asset_of(arm_model());
-    character::CharacterInstance instance(asset, {.max_layers = 2});
+    auto instance =
+        test::require_ok(character::CharacterInstance::create(asset, {.max_layers = 2}));
     CHECK(instance.animation().animator().max_layers() == 2);
     anim::Animator& animator = instance.animation().animator();
     REQUIRE(animator.play(0).ok());
     REQUIRE(animator.cross_fade(0, 1.0f, anim::WrapMode::loop, 1.0f, 0.5f).ok());
     CHECK_FALSE(animator.cross_fade(0, 1.0f).ok());
     CHECK(animator.layers().size() == 2);
-    character::CharacterInstance roomy(asset, {.max_layers = 6});
+    auto roomy = test::require_ok(character::CharacterInstance::create(asset, {.max_layers = 6}));
     CHECK(roomy.animation().animator().max_layers() == 6);
 }
 
 TEST_CASE("character animation: a refused update changes neither time nor control points") {
     const auto asset = asset_of(arm_model());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     anim::Animator& animator = instance.animation().animator();
     REQUIRE(animator.play(0).ok());
     REQUIRE(instance.update(0.2f).ok());
@@ -191,7 +195,7 @@ TEST_CASE("character animation: a refused update changes neither time nor contro
 
 TEST_CASE("character animation: a frame allocates nothing with IK, events and layers at work") {
     const auto asset = asset_of(arm_model());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     Reach hook;
     instance.animation().set_pose_hook(&hook);
     anim::Animator& animator = instance.animation().animator();

@@ -13,6 +13,8 @@
 #include <latticeskin/offline/fem_body_builder.h>
 #include <latticeskin/procedural/creature.h>
 
+#include "require_ok.h"
+
 using namespace latticeskin;
 
 namespace {
@@ -58,16 +60,16 @@ TEST_CASE("FEM body: on the skeleton, the free layer sags under gravity and sett
     Result<control::FemBody> made = offline::build_character_fem_body(*asset, 0);
     REQUIRE(made.ok());
     const auto body = std::make_shared<const control::FemBody>(std::move(made).value());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     auto fem = std::make_unique<control::FemController>(body);
     control::FemController* fem_ptr = fem.get();
-    REQUIRE(instance.controllers(0).push(std::move(fem)).ok());
+    REQUIRE(instance.controllers(0)->push(std::move(fem)).ok());
     // Rest pose, two seconds: the free layer hangs from the pinned core.
     for (int frame = 0; frame < 120; ++frame)
         REQUIRE(instance.update_from_matrices(1.0f / 60.0f).ok());
     std::vector<glm::vec3> skeletal(body->node_count());
     const std::vector<glm::vec3> rest = asset->skin_lattices()[0].lattice.rest_points_float();
-    REQUIRE(lattice::deform_points(body->node_groups(), rest, skeletal).ok());
+    REQUIRE(lattice::FfdDeformJob{&body->node_groups(), rest, skeletal}.run());
     const std::span<const glm::dvec3> positions = fem_ptr->simulation().positions();
     double sag = 0.0, sideways = 0.0;
     std::size_t free_nodes = 0;

@@ -21,6 +21,7 @@
 #include <latticeskin/offline/character_builder.h>
 
 #include "reference.h"
+#include "require_ok.h"
 #include "test_support.h"
 
 using namespace latticeskin;
@@ -52,7 +53,7 @@ Figures measure(const std::shared_ptr<const anim::Model>& model,
     Result<character::CharacterAsset> built = offline::build_character(model, options);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     Figures figures;
     Result<reference::Deviation> all = reference::lattice_fidelity(instance, folder);
     REQUIRE_MESSAGE(all.ok(), all.status().message());

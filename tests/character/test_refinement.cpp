@@ -16,6 +16,7 @@
 
 #include "allocation_counter.h"
 #include "refine_checks.h"
+#include "require_ok.h"
 #include "test_support.h"
 
 using namespace latticeskin;
@@ -80,7 +81,7 @@ TEST_CASE("pixels_per_unit is the closed form of a perspective camera") {
 
 TEST_CASE("a camera moving away and back: merged back far, the same refinement near, no cracks") {
     const auto asset = tube_asset();
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.set_refinement_lod(pixels_lod(1.0)).ok());
     REQUIRE(instance.animation().animator().play(0).ok());
     const test::Topology input = test::check_topology(
@@ -131,7 +132,8 @@ TEST_CASE("a refinement pool: the instances near enough lease its slots, the oth
     REQUIRE(pool.ok());
     character::InstanceOptions options;
     options.refinement_pool = pool->get();
-    character::CharacterInstance a(asset, options), b(asset, options);
+    auto a = test::require_ok(character::CharacterInstance::create(asset, options));
+    auto b = test::require_ok(character::CharacterInstance::create(asset, options));
     for (character::CharacterInstance* c : {&a, &b}) {
         REQUIRE(c->set_refinement_lod(pixels_lod(1.0)).ok());
         REQUIRE(c->animation().animator().play(0).ok());
@@ -165,7 +167,8 @@ TEST_CASE("no allocation per frame while the level of detail changes and slots a
     REQUIRE(pool.ok());
     character::InstanceOptions options;
     options.refinement_pool = pool->get();
-    character::CharacterInstance pooled(asset, options), owning(asset);
+    auto pooled = test::require_ok(character::CharacterInstance::create(asset, options));
+    auto owning = test::require_ok(character::CharacterInstance::create(asset));
     for (character::CharacterInstance* c : {&pooled, &owning}) {
         REQUIRE(c->set_refinement_lod(pixels_lod(1.0)).ok());
         REQUIRE(c->animation().animator().play(0).ok());
@@ -190,7 +193,7 @@ TEST_CASE("no allocation per frame while the level of detail changes and slots a
 
 TEST_CASE("levels of detail are validated and a refused one changes nothing") {
     const auto asset = tube_asset();
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     const character::RefinementLod before = instance.refinement_lod();
     character::RefinementLod lod;
     lod.threshold = std::nan("");
@@ -227,7 +230,7 @@ TEST_CASE("CesiumMan: after a still pose converges, every leaf meets the criteri
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     REQUIRE(built.ok());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     character::RefinementLod lod;
     lod.threshold = 1e-3;
     lod.evaluation_budget = 64;
@@ -304,7 +307,7 @@ TEST_CASE("memory by demand: instances sized by the set-up's peaks refine every 
 
     // Played at the finest level of detail, at times the set-up did not sample (37 updates per
     // loop, two loops), the refinement never meets a full pool.
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     character::RefinementLod finest;
     finest.threshold = asset->options().refine.threshold;
     finest.max_depth = asset->options().refine.max_depth;

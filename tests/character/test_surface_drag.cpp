@@ -23,6 +23,7 @@
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
+#include "require_ok.h"
 
 using namespace latticeskin;
 
@@ -64,7 +65,8 @@ Stencil stencil_of(const lattice::LatticeDims& dims, const lattice::Embedding& e
 
 TEST_CASE("a scripted drag: the point follows its target, by the least-norm change, locally") {
     const std::shared_ptr<const character::CharacterAsset> asset = walker();
-    character::CharacterInstance instance(asset), twin(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
+    auto twin = test::require_ok(character::CharacterInstance::create(asset));
     for (character::CharacterInstance* i : {&instance, &twin}) {
         REQUIRE(i->animation().animator().play(0).ok());
         REQUIRE(i->update(0.1f).ok());
@@ -189,7 +191,7 @@ TEST_CASE("a drag across the seam of a wrapping lattice: the walker in a cylinde
         std::make_shared<const anim::Model>(std::move(model).value()), *cylinder);
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     REQUIRE(instance.update(0.1f).ok());
     Result<manipulation::SurfaceDrag> attached = manipulation::SurfaceDrag::attach(instance);

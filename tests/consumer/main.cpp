@@ -69,7 +69,9 @@ int main(int argc, char** argv) {
 #ifdef CONSUMER_GL
     if (!gl::parse_ffd_path("texture")) return fail("gl::parse_ffd_path does not know texture");
 #endif
-    character::CharacterInstance instance(asset);
+    Result<character::CharacterInstance> created = character::CharacterInstance::create(asset);
+    if (!created) return fail(created.status().message());
+    character::CharacterInstance& instance = *created;
     if (!instance.animation().animator().play(*bend, anim::WrapMode::clamp).ok()) {
         return fail("the clip does not play");
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -97,7 +98,7 @@ TEST_CASE(
 
         std::vector<glm::vec3> points(lattice.dims().point_count());
         const std::vector<glm::mat4> bind{glm::mat4(1.0f), glm::mat4(1.0f)};
-        control::skin_control_points(*weights, bind, points);
+        REQUIRE(control::ControlPointSkinningJob{&*weights, bind, points}.run());
         double bind_error = 0.0;
         for (std::size_t c = 0; c < points.size(); ++c) {
             bind_error =
@@ -109,7 +110,7 @@ TEST_CASE(
                            glm::rotate(glm::mat4(1.0f), 0.7f, glm::normalize(glm::vec3(1, 2, 3)));
         motion[0][1] += 0.2f;  // and a shear: the property holds for any affine map
         const std::vector<glm::mat4> moved{motion, motion};
-        control::skin_control_points(*weights, moved, points);
+        REQUIRE(control::ControlPointSkinningJob{&*weights, moved, points}.run());
         double motion_error = 0.0;
         for (std::size_t c = 0; c < points.size(); ++c) {
             const glm::dvec3 expected =
@@ -136,7 +137,7 @@ TEST_CASE("skeletal fit: a bent two-bone tube follows its linear blend skinning"
     std::vector<glm::vec3> points(lattice.dims().point_count());
     for (const float angle : {0.4f, 0.9f, 1.4f}) {
         const std::vector<glm::mat4> pose = bent_pose(angle);
-        control::skin_control_points(*weights, pose, points);
+        REQUIRE(control::ControlPointSkinningJob{&*weights, pose, points}.run());
         double sum_sq = 0.0, max_error = 0.0;
         for (std::size_t v = 0; v < tube.positions.size(); ++v) {
             const double error = glm::length(glm::dvec3(lattice::evaluate_ffd(
@@ -168,7 +169,7 @@ TEST_CASE("skeletal fit: one bone is reproduced exactly, whatever its motion") {
                              glm::rotate(glm::mat4(1.0f), 2.0f, glm::vec3(0, 1, 0));
     const std::vector<glm::mat4> pose{glm::mat4(1.0f), motion, glm::mat4(1.0f)};
     std::vector<glm::vec3> points(lattice.dims().point_count());
-    control::skin_control_points(*weights, pose, points);
+    REQUIRE(control::ControlPointSkinningJob{&*weights, pose, points}.run());
     for (std::size_t v = 0; v < tube.positions.size(); ++v) {
         const glm::dvec3 expected =
             glm::dvec3(glm::dmat4(motion) * glm::dvec4(tube.positions[v], 1.0));
@@ -201,4 +202,47 @@ TEST_CASE("skeletal fit: bad input is refused with a message") {
     corrupt.joints[5] = 7;
     CHECK(corrupt.validate().message() ==
           "skeletal weights: control point 2: joint 7 beyond the skin's 2 joints");
+}
+
+TEST_CASE(
+    "control point skinning job: every invalid input is refused, a refused run writes nothing") {
+    const Tube tube = make_tube(0.5);
+    const lattice::Lattice lattice = fitted_box(tube.positions, {4, 4, 6});
+    const std::vector<lattice::Embedding> embeddings = embed_all(lattice, tube.positions);
+    const Result<control::SkeletalLatticeWeights> weights =
+        offline::fit_skeletal_lattice(lattice, tube.positions, embeddings, tube.influences(), 2);
+    REQUIRE(weights.ok());
+    const std::vector<glm::mat4> matrices(2, glm::mat4(1.0f));
+    std::vector<glm::vec3> out(lattice.dims().point_count());
+    const control::ControlPointSkinningJob good{&*weights, matrices, out};
+    CHECK(good.validate().ok());
+    CHECK(good.run());
+
+    const auto refused = [&](const control::ControlPointSkinningJob& job, const char* message) {
+        std::vector<glm::vec3> before(job.out.begin(), job.out.end());
+        CHECK(job.validate().message() == message);
+        if (std::string(message).find("not finite") == std::string::npos &&
+            std::string(message).find("beyond") == std::string::npos) {
+            CHECK_FALSE(job.run());  // O(1) checks catch sizes and a missing input
+            CHECK(std::equal(before.begin(), before.end(), job.out.begin()));
+        }
+    };
+    refused({nullptr, matrices, out}, "control point skinning: no weights");
+    const std::vector<glm::mat4> one(1, glm::mat4(1.0f));
+    refused({&*weights, one, out}, "control point skinning: 1 matrices for 2 joints");
+    std::vector<glm::vec3> short_out(out.size() - 1, glm::vec3(3.0f));
+    refused({&*weights, matrices, short_out},
+            "control point skinning: output holds 95 points, the lattice has 96");
+    std::vector<glm::mat4> not_finite = matrices;
+    not_finite[1][3][0] = std::numeric_limits<float>::infinity();
+    refused({&*weights, not_finite, out}, "control point skinning: matrix 1 is not finite");
+    control::SkeletalLatticeWeights corrupt = *weights;
+    corrupt.joints[0] = 9;
+    refused({&corrupt, matrices, out},
+            "skeletal weights: control point 0: joint 9 beyond the skin's 2 joints");
+    control::SkeletalLatticeWeights truncated = *weights;
+    truncated.coefficients.pop_back();
+    const control::ControlPointSkinningJob short_weights{&truncated, matrices, out};
+    CHECK_FALSE(short_weights.validate().ok());
+    CHECK_FALSE(short_weights.run());  // never reads past the weights' arrays
 }

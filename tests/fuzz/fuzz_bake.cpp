@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <latticeskin/character/bake.h>
+#include <latticeskin/control/skeletal.h>
 #include <latticeskin/offline/bake_writer.h>
 
 #include "fuzz_support.h"
@@ -27,6 +28,24 @@ bool finite(std::span<const glm::mat4> matrices) {
     return finite(std::span<const float>(&matrices.data()->operator[](0).x, 16 * matrices.size()));
 }
 
+// An instance's first frame is the rest pose, so its creation is refused exactly when that frame
+// is: only a rest pose whose products overflow may be (see below).
+bool rest_pose_finite(const character::CharacterAsset& asset) {
+    const anim::ModelInstance rest(asset.shared_model());
+    for (std::uint32_t s = 0; s < asset.model().skins.size(); ++s) {
+        if (!finite(rest.skinning_matrices(s))) return false;
+    }
+    std::vector<glm::vec3> points;
+    for (const character::SkinLattice& skin_lattice : asset.skin_lattices()) {
+        points.resize(skin_lattice.lattice.dims().point_count());
+        const control::ControlPointSkinningJob skinning{
+            &skin_lattice.weights, rest.skinning_matrices(skin_lattice.skin), points};
+        if (!skinning.run()) fuzz::finding("a loaded bake's weights do not skin its lattice");
+        if (!finite(points)) return false;
+    }
+    return true;
+}
+
 void load_and_exercise(std::span<const std::uint8_t> bytes) {
     Result<character::CharacterAsset> loaded = character::load_bake(bytes, "fuzz.bake");
     if (!loaded) {
@@ -38,7 +57,14 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());
     const anim::Model& model = asset->model();
-    character::CharacterInstance instance(asset);
+    Result<character::CharacterInstance> created = character::CharacterInstance::create(asset);
+    if (!created) {
+        if (rest_pose_finite(*asset)) {
+            fuzz::finding("a loaded bake makes no instance: " + created.status().message());
+        }
+        return;
+    }
+    character::CharacterInstance& instance = *created;
     if (!model.clips.empty() && !instance.animation().animator().play(0).ok()) {
         fuzz::finding("the bake model's clip does not play");
     }

@@ -174,7 +174,10 @@ anim::WrapMode wrap(Program& in) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    character::CharacterInstance instance(shared_asset());
+    Result<character::CharacterInstance> created =
+        character::CharacterInstance::create(shared_asset());
+    if (!created) fuzz::finding("the asset makes no instance: " + created.status().message());
+    character::CharacterInstance& instance = *created;
     anim::Animator& animator = instance.animation().animator();
     Program in{{data, size}};
     for (int call = 0; call < 64 && !in.done(); ++call) {

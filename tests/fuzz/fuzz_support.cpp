@@ -176,7 +176,10 @@ void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint
         lattice::CellGroupedEmbeddings::create(dims, embeddings, rest);
     check(groups.status(), "grouping embeddings");
     std::vector<glm::vec3> out(rest.size());
-    check(lattice::deform_points(*groups, lattice.rest_points_float(), out), "deform_points");
+    const std::vector<glm::vec3> control_points = lattice.rest_points_float();
+    const lattice::FfdDeformJob deform{&*groups, control_points, out};
+    check(deform.validate(), "ffd deform");
+    if (!deform.run()) finding("ffd deform: run refuses what validate accepts");
 }
 
 void load_as_is_and_sealed(std::span<const std::uint8_t> bytes,

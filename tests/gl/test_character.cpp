@@ -20,6 +20,7 @@
 
 #include "allocation_counter.h"
 #include "gl_test_support.h"
+#include "require_ok.h"
 #include "test_support.h"
 
 using namespace latticeskin;
@@ -451,7 +452,7 @@ TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once,
     const auto asset =
         build(procedural::build_creature(procedural::walker()), coarse_walker_options());
     GlFixture f = make_fixture(gl::FfdPath::buffer, 32, 32);
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     Result<gl::CharacterBuffers> buffers = gl::CharacterBuffers::create(f.renderer, instance);
     REQUIRE(buffers.ok());

@@ -1,5 +1,5 @@
 // The dispatched kernels (latticeskin/common/cpu.h) against their definitions computed here in
-// double: Eq. 1 as the triple sum over a cell's 64 control points (deform_points,
+// double: Eq. 1 as the triple sum over a cell's 64 control points (FfdDeformJob,
 // evaluate_ffd and its Jacobian), linear blend skinning (SkinningJob) and control-point
 // skinning (skin_control_points). ctest runs this program twice, with the variant this CPU gets
 // and with LATTICESKIN_KERNELS=portable; scripts/test --portable runs it under an emulated CPU
@@ -124,8 +124,7 @@ TEST_CASE("the kernels run the variant this CPU supports, or portable when asked
     CHECK(std::string(to_string(KernelVariant::avx2_fma)) == "avx2_fma");
 }
 
-TEST_CASE(
-    "deform_points is Eq. 1 in every cell, for runs of every length, outside points at rest") {
+TEST_CASE("FfdDeformJob is Eq. 1 in every cell, for runs of every length, outside points at rest") {
     std::mt19937 random(15);
     const RandomLattice grid = random_lattice(random);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -146,7 +145,7 @@ TEST_CASE(
         lattice::CellGroupedEmbeddings::create(grid.dims, embeddings, rest);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(embeddings.size(), glm::vec3(NAN));
-    REQUIRE(lattice::deform_points(*groups, grid.points, out).ok());
+    REQUIRE(lattice::FfdDeformJob{&*groups, grid.points, out}.run());
     double worst = 0.0;
     for (std::size_t i = 0; i < embeddings.size(); ++i) {
         if (!embeddings[i].inside()) {
@@ -272,7 +271,7 @@ TEST_CASE("skin_control_points sums matrix x coefficient over 1 to 9 bones per p
         }
         REQUIRE(weights.validate().ok());
         std::vector<glm::vec3> out(weights.point_count());
-        control::skin_control_points(weights, matrices, out);
+        REQUIRE(control::ControlPointSkinningJob{&weights, matrices, out}.run());
         double worst = 0.0;
         for (std::size_t p = 0; p < out.size(); ++p) {
             glm::dvec4 sum(0.0);

@@ -1,4 +1,5 @@
 // The grouped array path against Eq. 1 evaluated point by point in double.
+#include <limits>
 #include <random>
 
 #include <doctest/doctest.h>
@@ -10,7 +11,7 @@
 
 using namespace latticeskin;
 
-TEST_CASE("deform_points matches Eq. 1 per point, in the caller's order, outside points at rest") {
+TEST_CASE("FfdDeformJob matches Eq. 1 per point, in the caller's order, outside points at rest") {
     std::mt19937_64 rng(31);
     std::uniform_real_distribution<double> jitter(-0.2, 0.2);
     for (const test::NamedLattice& entry : test::generator_lattices()) {
@@ -41,7 +42,7 @@ TEST_CASE("deform_points matches Eq. 1 per point, in the caller's order, outside
         CHECK(groups->outside_count() == (count + 3) / 7);
 
         std::vector<glm::vec3> out(count, glm::vec3(NAN));
-        REQUIRE(lattice::deform_points(*groups, moved_float, out).ok());
+        REQUIRE(lattice::FfdDeformJob{&*groups, moved_float, out}.run());
         double worst = 0.0;
         int outside_moved = 0;
         for (std::size_t i = 0; i < count; ++i) {
@@ -87,8 +88,24 @@ TEST_CASE("grouping and deforming reject inconsistent input") {
         lattice::CellGroupedEmbeddings::create(dims, good, rest);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(2);
-    CHECK(lattice::deform_points(*groups, std::vector<glm::vec3>(124), out).message() ==
-          "deform_points: 124 control points for a 5x5x5 lattice");
+    const std::vector<glm::vec3> too_few(124), enough(125);
+    CHECK_FALSE(lattice::FfdDeformJob{&*groups, too_few, out}.run());
+    CHECK(lattice::FfdDeformJob{&*groups, too_few, out}.validate().message() ==
+          "ffd deform: 124 control points for a 5x5x5 lattice");
     std::vector<glm::vec3> short_out(1);
-    CHECK_FALSE(lattice::deform_points(*groups, std::vector<glm::vec3>(125), short_out).ok());
+    CHECK_FALSE(lattice::FfdDeformJob{&*groups, enough, short_out}.run());
+    CHECK(lattice::FfdDeformJob{&*groups, enough, short_out}.validate().message() ==
+          "ffd deform: output holds 1 points, the embeddings 2");
+    CHECK_FALSE(lattice::FfdDeformJob{nullptr, enough, out}.run());
+    CHECK(lattice::FfdDeformJob{nullptr, enough, out}.validate().message() ==
+          "ffd deform: no embeddings");
+    std::vector<glm::vec3> not_finite(125);
+    not_finite[31].y = std::numeric_limits<float>::quiet_NaN();
+    CHECK(lattice::FfdDeformJob{&*groups, not_finite, out}.validate().message() ==
+          "ffd deform: control point 31 is not finite");
+    CHECK(lattice::FfdDeformJob{&*groups, enough, out}.validate().ok());
+    // Nothing written by a refused run.
+    std::vector<glm::vec3> untouched(2, glm::vec3(7.0f));
+    CHECK_FALSE(lattice::FfdDeformJob{&*groups, too_few, untouched}.run());
+    CHECK(untouched == std::vector<glm::vec3>(2, glm::vec3(7.0f)));
 }

@@ -286,8 +286,8 @@ TEST_CASE("Eq. 1 across the seam is the unrolled lattice's, for deformed control
         REQUIRE(periodic_groups.ok());
         REQUIRE(unrolled_groups.ok());
         std::vector<glm::vec3> out_periodic(rest.size()), out_unrolled(rest.size());
-        REQUIRE(lattice::deform_points(*periodic_groups, float_points, out_periodic).ok());
-        REQUIRE(lattice::deform_points(*unrolled_groups, float_unrolled, out_unrolled).ok());
+        REQUIRE(lattice::FfdDeformJob{&*periodic_groups, float_points, out_periodic}.run());
+        REQUIRE(lattice::FfdDeformJob{&*unrolled_groups, float_unrolled, out_unrolled}.run());
         CHECK(std::memcmp(out_periodic.data(), out_unrolled.data(),
                           out_periodic.size() * sizeof(glm::vec3)) == 0);
     }

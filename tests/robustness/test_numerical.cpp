@@ -132,7 +132,7 @@ TEST_CASE("a lattice around an imported model at 1e-4 and 1e4 units follows its 
         for (glm::vec3& p : control_points)
             p = glm::vec3(elbow * glm::vec4(p, 1.0f));
         std::vector<glm::vec3> out(primitive.vertex_count());
-        REQUIRE(lattice::deform_points(*groups, control_points, out).ok());
+        REQUIRE(lattice::FfdDeformJob{&*groups, control_points, out}.run());
         for (std::size_t v = 0; v < out.size(); ++v) {
             const glm::vec3 expected = glm::vec3(elbow * glm::vec4(primitive.positions[v], 1.0f));
             CHECK(glm::length(out[v] - expected) / scale < 1e-5f);
@@ -185,7 +185,7 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
         lattice::CellGroupedEmbeddings::create(dims, embeddings, rest);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(rest.size());
-    REQUIRE(lattice::deform_points(*groups, control_points, out).ok());
+    REQUIRE(lattice::FfdDeformJob{&*groups, control_points, out}.run());
     double kernel = 0.0;
     for (std::size_t i = 0; i < out.size(); i += 2) {
         kernel = std::max<double>(kernel, glm::length(out[i] - out[i + 1]) / size);
@@ -228,7 +228,7 @@ TEST_CASE("the region's corners in float, NaN, infinite and far points: defined 
         lattice::CellGroupedEmbeddings::create(lattice->dims(), embeddings, points);
     REQUIRE(groups.ok());
     std::vector<glm::vec3> out(points.size());
-    REQUIRE(lattice::deform_points(*groups, lattice->rest_points_float(), out).ok());
+    REQUIRE(lattice::FfdDeformJob{&*groups, lattice->rest_points_float(), out}.run());
     const float size = float(glm::length(region.extent()));
     for (std::size_t i = 0; i < first_bad; ++i)
         CHECK(glm::length(out[i] - points[i]) / size < 1e-5f);

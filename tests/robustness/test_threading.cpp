@@ -27,6 +27,7 @@
 #include <latticeskin/procedural/creature.h>
 
 #include "models.h"
+#include "require_ok.h"
 #include "test_support.h"
 
 using namespace latticeskin;
@@ -167,7 +168,7 @@ TEST_CASE("one lattice shared by threads that embed and deform on their own") {
                 control_points[i] =
                     glm::vec3(turn * glm::vec4(rest_points[i], 1.0f)) + glm::vec3(0, 0, lift);
             }
-            if (!lattice::deform_points(*groups, control_points, out).ok())
+            if (!lattice::FfdDeformJob{&*groups, control_points, out}.run())
                 return std::vector<glm::vec3>{};
             all.insert(all.end(), out.begin(), out.end());
         }
@@ -191,13 +192,13 @@ TEST_CASE("characters of one shared asset update in parallel exactly as in seque
     REQUIRE(springs.ok());
     const auto network = std::make_shared<const control::SpringNetwork>(std::move(springs).value());
     check_parallel_equals_sequential([&](std::uint32_t index) {
-        character::CharacterInstance character(asset);
+        auto character = test::require_ok(character::CharacterInstance::create(asset));
         if (!character.animation()
                  .animator()
                  .play(0, anim::WrapMode::loop, 1.0f, 0.2f * float(index))
                  .ok() ||
             !character.controllers(0)
-                 .push(std::make_unique<control::MassSpringController>(network))
+                 ->push(std::make_unique<control::MassSpringController>(network))
                  .ok())
             return std::vector<glm::vec3>{};
         std::vector<glm::vec3> out, refined;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <memory>
 
+#include <cstdio>
+
 #include "latticeskin/common/cpu.h"
 
 namespace latticeskin::bench {
@@ -87,6 +89,17 @@ std::optional<std::filesystem::path> shared_dir() {
     std::error_code error;
     if (!std::filesystem::is_directory(dir, error)) return std::nullopt;
     return std::filesystem::canonical(dir, error);
+}
+
+character::CharacterInstance make_instance(std::shared_ptr<const character::CharacterAsset> asset,
+                                           const character::InstanceOptions& options) {
+    Result<character::CharacterInstance> instance =
+        character::CharacterInstance::create(std::move(asset), options);
+    if (!instance) {
+        std::fprintf(stderr, "latticeskin-bench: %s\n", instance.status().message().c_str());
+        std::exit(1);
+    }
+    return std::move(instance).value();
 }
 
 }  // namespace latticeskin::bench

@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "latticeskin/character/character.h"
+
 namespace latticeskin::bench {
 
 using Json = nlohmann::ordered_json;
@@ -24,6 +26,11 @@ struct Suite {
 
 // The registered suites, in the order they run by default.
 const std::vector<Suite>& suites();
+
+// An instance of an asset a suite has built or loaded. Failing here is a library bug, not a
+// result: the message is printed and the benchmark exits with status 1.
+character::CharacterInstance make_instance(std::shared_ptr<const character::CharacterAsset> asset,
+                                           const character::InstanceOptions& options = {});
 
 inline double now_seconds() {
     using clock = std::chrono::steady_clock;

@@ -69,7 +69,7 @@ bool run_fem(Json& out) {
     const auto body = std::make_shared<const control::FemBody>(std::move(made).value());
     // The skeleton alone drives the instance's lattice; the FEM runs beside it, as it would on
     // top of it in the stack (FemController::update: advance, then retarget).
-    character::CharacterInstance instance(asset);
+    character::CharacterInstance instance = make_instance(asset);
     if (!instance.animation().animator().play(0).ok()) return false;
     control::FemSimulation simulation(body);
     control::DmffdWorkspace workspace(body->solver());
@@ -93,7 +93,7 @@ bool run_fem(Json& out) {
                                      retargeted, workspace)
                        .ok();
         retarget_times.push_back(now_seconds() - t0);
-        ok = ok && lattice::deform_points(body->node_groups(), retargeted, images).ok();
+        ok = ok && lattice::FfdDeformJob{&body->node_groups(), retargeted, images}.run();
         for (std::size_t i = 0; ok && i < images.size(); ++i) {
             worst =
                 std::max(worst, double(glm::length(images[i] - simulation.positions_float()[i])));

@@ -90,7 +90,8 @@ Result<Crowd> make_crowd(const std::shared_ptr<const character::CharacterAsset>&
     crowd.instances.reserve(grid * grid);
     const std::size_t clips = asset->model().clips.size();
     for (int i = 0; i < grid * grid; ++i) {
-        character::CharacterInstance& c = crowd.instances.emplace_back(asset, options);
+        character::CharacterInstance& c =
+            crowd.instances.emplace_back(make_instance(asset, options));
         character::RefinementLod lod;
         if (refine) {
             lod.mode = character::RefinementLod::Mode::pixels;
@@ -181,7 +182,7 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
     // One instance: heap and construction.
     {
         const std::size_t before = heap_bytes();
-        character::CharacterInstance own(asset);
+        character::CharacterInstance own = make_instance(asset);
         out["instance_heap_kib"] = double(heap_bytes() - before) / 1024.0;
     }
     Result<std::unique_ptr<character::RefinementPool>> lone_pool =
@@ -195,12 +196,13 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
     plain_options.refinement = false;
     {
         const std::size_t before = heap_bytes();
-        character::CharacterInstance plain(asset, plain_options);
+        character::CharacterInstance plain = make_instance(asset, plain_options);
         out["instance_heap_without_refinement_kib"] = double(heap_bytes() - before) / 1024.0;
     }
     out["instance_construct_us"] = median_seconds(21,
                                                   [&] {
-                                                      character::CharacterInstance c(asset, pooled);
+                                                      character::CharacterInstance c =
+                                                          make_instance(asset, pooled);
                                                       do_not_optimize(c);
                                                   }) *
                                    1e6;

@@ -43,7 +43,7 @@ bool embed_bruteforce(const lattice::Lattice& lattice, const glm::dvec3& x,
     return false;
 }
 
-// Points per second of deform_points over these embeddings, stored in cell order (as a mesh
+// Points per second of FfdDeformJob over these embeddings, stored in cell order (as a mesh
 // sorted by cell offline, cell_order) so that the output is written sequentially.
 double eval_points_per_s(const lattice::Lattice& lattice,
                          std::span<const lattice::Embedding> embeddings,
@@ -67,8 +67,7 @@ double eval_points_per_s(const lattice::Lattice& lattice,
     const int passes = 20;
     const double seconds = median_seconds(7, [&] {
         for (int pass = 0; pass < passes; ++pass) {
-            const Status status = lattice::deform_points(*groups, control_points, deformed);
-            do_not_optimize(status.ok());
+            do_not_optimize(lattice::FfdDeformJob{&*groups, control_points, deformed}.run());
             do_not_optimize(deformed[pass]);
         }
     });

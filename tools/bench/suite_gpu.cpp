@@ -73,8 +73,8 @@ void measure_instancing(gl::Renderer& renderer, Json& out) {
         out["instancing_skipped"] = built.status().message();
         return;
     }
-    character::CharacterInstance instance(
-        std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+    character::CharacterInstance instance =
+        make_instance(std::make_shared<const character::CharacterAsset>(std::move(built).value()));
     (void)instance.animation().animator().play(0);
     Result<gl::CharacterBuffers> buffers = gl::CharacterBuffers::create(renderer, instance);
     if (!buffers) {
@@ -185,7 +185,7 @@ Json draw_calls_per_frame(gl::Renderer& renderer, Json& detail) {
                         std::make_shared<const anim::Model>(std::move(model).value()))
                   : Result<character::CharacterAsset>(model.status());
         if (!built) continue;
-        character::CharacterInstance instance(
+        character::CharacterInstance instance = make_instance(
             std::make_shared<const character::CharacterAsset>(std::move(built).value()));
         const bool animated = !instance.asset().model().clips.empty();
         if (animated) (void)instance.animation().animator().play(0);

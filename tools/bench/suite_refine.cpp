@@ -248,7 +248,7 @@ Json cesium_man_policy(refine::BoundaryPolicy policy) {
         std::make_shared<const anim::Model>(std::move(model).value()), options);
     if (!built) return Json{{"skipped", built.status().message()}};
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    character::CharacterInstance instance(asset);
+    character::CharacterInstance instance = make_instance(asset);
     if (!instance.animation().animator().play(0).ok())
         return Json{{"skipped", "CesiumMan's clip does not play"}};
     const double duration = asset->model().clips.empty() ? 0.0 : asset->model().clips[0].duration;

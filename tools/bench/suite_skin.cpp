@@ -35,7 +35,7 @@ struct FrameCosts {
 // Interleaved rounds of `frames` frames each, medians of the per-round means.
 FrameCosts measure_frames(const std::shared_ptr<const character::CharacterAsset>& asset, int frames,
                           int rounds) {
-    character::CharacterInstance character(asset);
+    character::CharacterInstance character = make_instance(asset);
     anim::ModelInstance plain(asset->shared_model());
     const bool animated = !asset->model().clips.empty();
     if (animated) {
@@ -80,7 +80,7 @@ FrameCosts measure_frames(const std::shared_ptr<const character::CharacterAsset>
 // RefineStats), to tell where frame_cpu_us goes.
 Json refinement_per_frame(const std::shared_ptr<const character::CharacterAsset>& asset,
                           int frames) {
-    character::CharacterInstance character(asset);
+    character::CharacterInstance character = make_instance(asset);
     if (!asset->model().clips.empty()) (void)character.animation().animator().play(0);
     refine::RefineStats sum;
     for (int f = 0; f < frames; ++f) {
@@ -133,7 +133,7 @@ void measure_frame_costs(const std::shared_ptr<const anim::Model>& model,
 // every vertex drawn that frame (refinement's output included), each extent taken as at least
 // 1% of that box's diagonal (so that flat models compare by area).
 double bounds_volume_ratio(const std::shared_ptr<const character::CharacterAsset>& asset) {
-    character::CharacterInstance instance(asset);
+    character::CharacterInstance instance = make_instance(asset);
     const anim::Model& model = asset->model();
     std::vector<glm::vec3> positions;
     double worst = 0.0;
@@ -193,7 +193,7 @@ double instances_per_second(const std::shared_ptr<const character::CharacterAsse
     std::atomic<bool> stop{false};
     std::atomic<long> updates{0};
     const auto work = [&] {
-        character::CharacterInstance character(asset);
+        character::CharacterInstance character = make_instance(asset);
         (void)character.animation().animator().play(0);
         long count = 0;
         while (!stop.load(std::memory_order_relaxed)) {
@@ -232,7 +232,7 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
         return;
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    character::CharacterInstance instance(asset);
+    character::CharacterInstance instance = make_instance(asset);
     Result<reference::Deviation> fidelity = reference::lattice_fidelity(instance, folder);
     if (!fidelity) {
         out["skipped"] = fidelity.status().message();
@@ -259,7 +259,7 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
             Result<character::CharacterAsset> built_step = offline::build_character(model, options);
             if (!built_step) break;
             const std::size_t points = control_point_count(*built_step);
-            character::CharacterInstance step_instance(
+            character::CharacterInstance step_instance = make_instance(
                 std::make_shared<const character::CharacterAsset>(std::move(built_step).value()));
             Result<reference::Deviation> d = reference::lattice_fidelity(step_instance, folder);
             if (!d) break;

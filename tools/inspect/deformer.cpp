@@ -19,8 +19,8 @@ public:
 // like the dump's instance.
 class SkeletalLattice final : public Deformer {
 public:
-    explicit SkeletalLattice(std::shared_ptr<const character::CharacterAsset> asset)
-        : character_(std::move(asset)) {}
+    explicit SkeletalLattice(character::CharacterInstance character)
+        : character_(std::move(character)) {}
 
     Status deform(anim::ModelInstance& instance, std::uint32_t mesh_instance,
                   std::uint32_t primitive, std::span<glm::vec3> positions) override {
@@ -50,11 +50,16 @@ Result<std::unique_ptr<Deformer>> make_deformer(
     std::shared_ptr<const character::CharacterAsset> baked) {
     if (mode == "lbs") return std::unique_ptr<Deformer>(std::make_unique<LinearBlendSkinning>());
     if (mode == "lattice") {
-        if (baked) return std::unique_ptr<Deformer>(std::make_unique<SkeletalLattice>(baked));
-        Result<character::CharacterAsset> asset = tools::build_character(model, lattice);
-        if (!asset) return asset.status();
-        return std::unique_ptr<Deformer>(std::make_unique<SkeletalLattice>(
-            std::make_shared<const character::CharacterAsset>(std::move(asset).value())));
+        if (!baked) {
+            Result<character::CharacterAsset> asset = tools::build_character(model, lattice);
+            if (!asset) return asset.status();
+            baked = std::make_shared<const character::CharacterAsset>(std::move(asset).value());
+        }
+        Result<character::CharacterInstance> character =
+            character::CharacterInstance::create(std::move(baked));
+        if (!character) return character.status();
+        return std::unique_ptr<Deformer>(
+            std::make_unique<SkeletalLattice>(std::move(character).value()));
     }
     return invalid_argument(format("--mode %s is not supported (supported: %s)",
                                    std::string(mode).c_str(), deformer_modes()));

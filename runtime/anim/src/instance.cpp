@@ -79,12 +79,13 @@ void ModelInstance::update_skinning_matrices() {
 }
 
 std::span<const glm::mat4> ModelInstance::skinning_matrices(std::uint32_t skin) const {
-    assert(skin < model_->skins.size());
+    if (skin >= model_->skins.size()) return {};
     return {skinning_matrices_.data() + first_skinning_matrix_[skin],
             model_->skins[skin].joint_count()};
 }
 
 std::span<const float> ModelInstance::morph_weights(std::uint32_t mesh_instance) const {
+    if (mesh_instance >= model_->mesh_instances.size()) return {};
     const MeshInstance& instance = model_->mesh_instances[mesh_instance];
     return {pose_.morph_weights.data() + instance.first_morph_weight,
             model_->meshes[instance.mesh].morph_target_count()};

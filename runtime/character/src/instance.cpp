@@ -20,6 +20,32 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
 
 }  // namespace
 
+Result<CharacterInstance> CharacterInstance::create(std::shared_ptr<const CharacterAsset> asset,
+                                                    const InstanceOptions& options) {
+    if (asset == nullptr) return invalid_argument("character instance: the asset is null");
+    if (options.max_layers == 0) {
+        return invalid_argument("character instance: max_layers is 0 (at least one layer)");
+    }
+    if (options.refinement && options.refinement_pool != nullptr &&
+        &options.refinement_pool->asset() != asset.get()) {
+        return invalid_argument("character instance: the refinement pool is another asset's");
+    }
+    CharacterInstance instance(std::move(asset), options);
+    for (std::uint32_t sl = 0; sl < instance.stacks_.size(); ++sl) {
+        const SkinLattice& skin_lattice = instance.asset_->skin_lattices()[sl];
+        LATTICESKIN_RETURN_IF_ERROR(instance.stacks_[sl].push(
+            std::make_unique<control::SkeletalController>(skin_lattice.weights)));
+    }
+    if (instance.refinable_ && instance.pool_ == nullptr) {
+        Result<RefinementSlot> slot = make_refinement_slot(*instance.asset_);
+        if (!slot.ok()) return slot.status();
+        instance.slot_.reset(new RefinementSlot(std::move(slot).value()));
+        instance.active_ = true;  // at the asset's threshold from the first update
+    }
+    LATTICESKIN_RETURN_IF_ERROR(instance.update_from_matrices());
+    return instance;
+}
+
 CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
                                      const InstanceOptions& options)
     : asset_(std::move(asset)), animation_(asset_->shared_model(), options.max_layers) {
@@ -27,11 +53,7 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
         first_control_point_.push_back(total);
         total += static_cast<std::uint32_t>(skin_lattice.lattice.dims().point_count());
-        control::ControllerStack& stack = stacks_.emplace_back(skin_lattice.lattice);
-        const Status pushed =
-            stack.push(std::make_unique<control::SkeletalController>(skin_lattice.weights));
-        assert(pushed.ok());
-        (void)pushed;
+        stacks_.emplace_back(skin_lattice.lattice);
     }
     first_control_point_.push_back(total);
     control_points_.resize(total);
@@ -52,47 +74,14 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     thresholds_.assign(asset_->primitives().size(), lod_.threshold);
     budget_shares_.assign(asset_->primitives().size(), 0);
     pool_ = options.refinement ? options.refinement_pool : nullptr;
-    if (refinable_ && pool_ == nullptr) {
-        // The options were validated when the asset was built or loaded.
-        Result<RefinementSlot> slot = make_refinement_slot(*asset_);
-        assert(slot.ok());
-        own_slot_ = std::make_unique<RefinementSlot>(std::move(slot).value());
-        slot_ = own_slot_.get();
-        active_ = true;  // at the asset's threshold from the first update
+}
+
+void CharacterInstance::SlotReturn::operator()(RefinementSlot* slot) const {
+    if (pool != nullptr) {
+        pool->release(slot);
+    } else {
+        delete slot;
     }
-    (void)update_from_matrices();
-}
-
-CharacterInstance::~CharacterInstance() {
-    if (pool_ != nullptr && slot_ != nullptr) pool_->release(slot_);
-}
-
-CharacterInstance::CharacterInstance(CharacterInstance&& other) noexcept = default;
-
-CharacterInstance& CharacterInstance::operator=(CharacterInstance&& other) noexcept {
-    if (this == &other) return *this;
-    if (pool_ != nullptr && slot_ != nullptr) pool_->release(slot_);
-    asset_ = std::move(other.asset_);
-    animation_ = std::move(other.animation_);
-    control_points_ = std::move(other.control_points_);
-    first_control_point_ = std::move(other.first_control_point_);
-    direct_positions_ = std::move(other.direct_positions_);
-    direct_normals_ = std::move(other.direct_normals_);
-    morphed_positions_ = std::move(other.morphed_positions_);
-    morphed_normals_ = std::move(other.morphed_normals_);
-    stacks_ = std::move(other.stacks_);
-    refinable_ = other.refinable_;
-    lod_ = other.lod_;
-    pixels_per_unit_ = other.pixels_per_unit_;
-    pool_ = other.pool_;
-    own_slot_ = std::move(other.own_slot_);
-    slot_ = std::exchange(other.slot_, nullptr);
-    active_ = std::exchange(other.active_, false);
-    wanted_ = other.wanted_;
-    thresholds_ = std::move(other.thresholds_);
-    budget_shares_ = std::move(other.budget_shares_);
-    starved_ = other.starved_;
-    return *this;
 }
 
 Status CharacterInstance::set_refinement_lod(const RefinementLod& lod) {
@@ -127,10 +116,7 @@ Status CharacterInstance::set_pixels_per_unit(float pixels) {
 // back to its pool).
 void CharacterInstance::stop_refining() {
     active_ = false;
-    if (pool_ != nullptr) {
-        pool_->release(slot_);
-        slot_ = nullptr;
-    }
+    if (pool_ != nullptr) slot_.reset();
 }
 
 bool CharacterInstance::update_refinement() {
@@ -140,7 +126,9 @@ bool CharacterInstance::update_refinement() {
               (lod_.mode == RefinementLod::Mode::pixels && pixels_per_unit_ > 0.0f &&
                screen_diagonal >= lod_.min_screen_diagonal);
     if (wanted_ && !active_) {
-        if (slot_ == nullptr) slot_ = pool_ != nullptr ? pool_->lease() : nullptr;
+        if (slot_ == nullptr && pool_ != nullptr) {
+            slot_ = std::unique_ptr<RefinementSlot, SlotReturn>(pool_->lease(), SlotReturn{pool_});
+        }
         if (slot_ == nullptr) {
             ++starved_;
             return false;
@@ -227,12 +215,14 @@ const refine::RefineInstance* CharacterInstance::refinement(std::uint32_t lattic
 }
 
 std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) const {
+    if (skin_lattice >= stacks_.size()) return {};
     return std::span<const glm::vec3>(control_points_)
         .subspan(first_control_point_[skin_lattice],
                  first_control_point_[skin_lattice + 1] - first_control_point_[skin_lattice]);
 }
 
 std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) {
+    if (skin_lattice >= stacks_.size()) return {};
     return std::span<glm::vec3>(control_points_)
         .subspan(first_control_point_[skin_lattice],
                  first_control_point_[skin_lattice + 1] - first_control_point_[skin_lattice]);
@@ -261,7 +251,8 @@ Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t prim
             normals[v] = refine::deformed_normal(jacobian, corners[v].lattice_normal);
         }
     } else {
-        LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(lp.grouped, points, positions));
+        const lattice::FfdDeformJob deform{&lp.grouped, points, positions};
+        if (!deform.run()) return deform.validate();
     }
     blend_direct_part(lp, mesh_instance, positions, normals);
     return {};

@@ -295,8 +295,8 @@ Status FemSimulation::advance(double dt, std::span<const glm::vec3> driven_contr
         if (!finite(glm::dvec3(driven_control_points[i])))
             return invalid_argument(format("FEM: control point %zu is not finite", i));
     }
-    LATTICESKIN_RETURN_IF_ERROR(
-        lattice::deform_points(body.groups_, driven_control_points, driven_current_));
+    const lattice::FfdDeformJob deform{&body.groups_, driven_control_points, driven_current_};
+    if (!deform.run()) return deform.validate();
     if (!started_) {
         start(driven_current_);
         driven_known_ = false;

@@ -102,15 +102,47 @@ LATTICESKIN_END_AVX2_FMA
 
 }  // namespace
 
-void skin_control_points(const SkeletalLatticeWeights& weights,
-                         std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out) {
-    assert(skinning_matrices.size() == weights.joint_count);
-    assert(out.size() == weights.point_count());
+Status ControlPointSkinningJob::validate() const {
+    if (weights == nullptr) return invalid_argument("control point skinning: no weights");
+    LATTICESKIN_RETURN_IF_ERROR(weights->validate());
+    if (skinning_matrices.size() != weights->joint_count) {
+        return invalid_argument(format("control point skinning: %zu matrices for %u joints",
+                                       skinning_matrices.size(), weights->joint_count));
+    }
+    if (out.size() != weights->point_count()) {
+        return invalid_argument(
+            format("control point skinning: output holds %zu points, the "
+                   "lattice has %zu",
+                   out.size(), weights->point_count()));
+    }
+    for (std::size_t j = 0; j < skinning_matrices.size(); ++j) {
+        for (int c = 0; c < 4; ++c) {
+            const glm::vec4& column = skinning_matrices[j][c];
+            if (!std::isfinite(column.x) || !std::isfinite(column.y) || !std::isfinite(column.z) ||
+                !std::isfinite(column.w)) {
+                return invalid_argument(
+                    format("control point skinning: matrix %zu is not finite", j));
+            }
+        }
+    }
+    return {};
+}
+
+bool ControlPointSkinningJob::run() const {
+    if (weights == nullptr || skinning_matrices.size() != weights->joint_count ||
+        out.size() != weights->point_count()) {
+        return false;
+    }
+    const std::size_t slots = weights->point_count() * weights->bones_per_point;
+    if (weights->joints.size() != slots || weights->coefficients.size() != slots) return false;
 #if LATTICESKIN_X86_KERNELS
-    if (kernel_variant() == KernelVariant::avx2_fma)
-        return avx2_fma::skin_points(weights, skinning_matrices, out);
+    if (kernel_variant() == KernelVariant::avx2_fma) {
+        avx2_fma::skin_points(*weights, skinning_matrices, out);
+        return true;
+    }
 #endif
-    skin_points_portable(weights, skinning_matrices, out);
+    skin_points_portable(*weights, skinning_matrices, out);
+    return true;
 }
 
 Status SkeletalController::update(const ControlFrame& frame, std::span<glm::vec3> control_points) {
@@ -119,8 +151,8 @@ Status SkeletalController::update(const ControlFrame& frame, std::span<glm::vec3
         return invalid_argument(format("skeletal: %zu joint matrices for a skin of %u joints",
                                        frame.skinning_matrices.size(), weights_->joint_count));
     }
-    skin_control_points(*weights_, frame.skinning_matrices, control_points);
-    return {};
+    const ControlPointSkinningJob job{weights_, frame.skinning_matrices, control_points};
+    return job.run() ? Status{} : job.validate();
 }
 
 }  // namespace latticeskin::control

@@ -111,16 +111,32 @@ Result<CellGroupedEmbeddings> CellGroupedEmbeddings::create(
     return groups;
 }
 
-Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::vec3> control_points,
-                     std::span<glm::vec3> out) {
-    const LatticeDims& dims = groups.dims_;
+Status FfdDeformJob::validate() const {
+    if (embeddings == nullptr) return invalid_argument("ffd deform: no embeddings");
+    const LatticeDims& dims = embeddings->dims_;
     if (control_points.size() != dims.point_count()) {
-        return invalid_argument(format("deform_points: %zu control points for a %ux%ux%u lattice",
+        return invalid_argument(format("ffd deform: %zu control points for a %ux%ux%u lattice",
                                        control_points.size(), dims.nx, dims.ny, dims.nz));
     }
-    if (out.size() != groups.point_count_) {
-        return invalid_argument(format("deform_points: output holds %zu points, groups have %zu",
-                                       out.size(), groups.point_count_));
+    if (out.size() != embeddings->point_count_) {
+        return invalid_argument(format("ffd deform: output holds %zu points, the embeddings %zu",
+                                       out.size(), embeddings->point_count_));
+    }
+    for (std::size_t c = 0; c < control_points.size(); ++c) {
+        const glm::vec3& p = control_points[c];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+            return invalid_argument(format("ffd deform: control point %zu is not finite", c));
+        }
+    }
+    return {};
+}
+
+bool FfdDeformJob::run() const {
+    if (embeddings == nullptr) return false;
+    const CellGroupedEmbeddings& groups = *embeddings;
+    const LatticeDims& dims = groups.dims_;
+    if (control_points.size() != dims.point_count() || out.size() != groups.point_count_) {
+        return false;
     }
     for (std::size_t i = 0; i < groups.outside_points_.size(); ++i) {
         out[groups.outside_points_[i]] = groups.outside_rest_[i];
@@ -129,12 +145,12 @@ Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::v
     if (kernel_variant() == KernelVariant::avx2_fma) {
         avx2_fma::deform_runs(dims, groups.runs_, groups.s_.data(), groups.t_.data(),
                               groups.u_.data(), groups.targets_.data(), control_points, out);
-        return {};
+        return true;
     }
 #endif
     portable::deform_runs(dims, groups.runs_, groups.s_.data(), groups.t_.data(), groups.u_.data(),
                           groups.targets_.data(), control_points, out);
-    return {};
+    return true;
 }
 
 }  // namespace latticeskin::lattice

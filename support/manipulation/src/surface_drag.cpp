@@ -177,7 +177,7 @@ Result<SurfaceDrag> SurfaceDrag::attach(character::CharacterInstance& instance) 
         auto controller =
             std::make_unique<DragController>(instance.asset().skin_lattices()[sl].lattice.dims());
         drag.controllers_.push_back(controller.get());
-        LATTICESKIN_RETURN_IF_ERROR(instance.controllers(sl).push(std::move(controller)));
+        LATTICESKIN_RETURN_IF_ERROR(instance.controllers(sl)->push(std::move(controller)));
     }
     return drag;
 }

@@ -14,16 +14,19 @@ constexpr control::MassSpringPreset kJigglePreset = control::MassSpringPreset::s
 
 }  // namespace
 
-CharacterScene::CharacterScene(std::shared_ptr<const character::CharacterAsset> asset,
-                               std::string name)
-    : asset_(std::move(asset)), name_(std::move(name)), instance_(asset_) {}
+CharacterScene::CharacterScene(character::CharacterInstance instance, std::string name)
+    : asset_(instance.shared_asset()), name_(std::move(name)), instance_(std::move(instance)) {}
 
 CharacterScene::~CharacterScene() = default;
 
 Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
     gl::Renderer& renderer, std::shared_ptr<const character::CharacterAsset> asset,
     std::string name, const LogSink& log) {
-    std::unique_ptr<CharacterScene> scene(new CharacterScene(std::move(asset), std::move(name)));
+    Result<character::CharacterInstance> instance =
+        character::CharacterInstance::create(std::move(asset));
+    if (!instance) return instance.status();
+    std::unique_ptr<CharacterScene> scene(
+        new CharacterScene(std::move(instance).value(), std::move(name)));
     const character::CharacterAsset& a = *scene->asset_;
     const anim::Model& model = a.model();
 
@@ -127,7 +130,7 @@ Status CharacterScene::add_jiggle() {
             lattice, control::mass_spring_preset(kJigglePreset), pinned);
         if (!network) return network.status();
         LATTICESKIN_RETURN_IF_ERROR(
-            instance_.controllers(sl).push(std::make_unique<control::MassSpringController>(
+            instance_.controllers(sl)->push(std::make_unique<control::MassSpringController>(
                 std::make_shared<const control::SpringNetwork>(std::move(network).value()))));
     }
     jiggle_ = true;
@@ -141,7 +144,7 @@ Status CharacterScene::add_fem() {
         fem_ += format("%s%zu nodes, %zu tetrahedra", fem_.empty() ? "" : "; ", body->node_count(),
                        body->tetrahedron_count());
         LATTICESKIN_RETURN_IF_ERROR(
-            instance_.controllers(sl).push(std::make_unique<control::FemController>(
+            instance_.controllers(sl)->push(std::make_unique<control::FemController>(
                 std::make_shared<const control::FemBody>(std::move(body).value()))));
     }
     return {};
@@ -212,7 +215,7 @@ Status CharacterScene::advance(double dt) {
 
 void CharacterScene::reset() {
     for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl)
-        instance_.controllers(sl).reset();
+        instance_.controllers(sl)->reset();
 }
 
 lattice::AabbF CharacterScene::bounds() {

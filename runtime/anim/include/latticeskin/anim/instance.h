@@ -63,9 +63,9 @@ public:
 
     // Per joint, in model space.
     std::span<const glm::mat4> model_matrices() const { return model_matrices_; }
-    // Per joint of skins[skin]: model(joint) * inverse bind.
+    // Per joint of skins[skin]: model(joint) * inverse bind; empty when skin is out of range.
     std::span<const glm::mat4> skinning_matrices(std::uint32_t skin) const;
-    // The current morph weights of mesh_instances[mesh_instance].
+    // The current morph weights of mesh_instances[mesh_instance]; empty when out of range.
     std::span<const float> morph_weights(std::uint32_t mesh_instance) const;
 
     // The reference CPU deformation of one primitive of one mesh instance, in model space:

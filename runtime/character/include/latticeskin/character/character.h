@@ -256,15 +256,18 @@ struct InstanceOptions {
 // the final pose.
 class CharacterInstance {
 public:
-    explicit CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
-                               const InstanceOptions& options = {});
-    ~CharacterInstance();
-    CharacterInstance(CharacterInstance&&) noexcept;
-    CharacterInstance& operator=(CharacterInstance&&) noexcept;
+    // An instance of `asset`, at the rest pose with its controller stacks and refinement set
+    // up. Fails, changing nothing, when the asset is null, options.max_layers is 0, the pool
+    // was made for another asset, or the rest pose's update fails.
+    static Result<CharacterInstance> create(std::shared_ptr<const CharacterAsset> asset,
+                                            const InstanceOptions& options = {});
+    CharacterInstance(CharacterInstance&&) noexcept = default;
+    CharacterInstance& operator=(CharacterInstance&&) noexcept = default;
     CharacterInstance(const CharacterInstance&) = delete;
     CharacterInstance& operator=(const CharacterInstance&) = delete;
 
     const CharacterAsset& asset() const { return *asset_; }
+    const std::shared_ptr<const CharacterAsset>& shared_asset() const { return asset_; }
     anim::ModelInstance& animation() { return animation_; }
     const anim::ModelInstance& animation() const { return animation_; }
 
@@ -292,12 +295,14 @@ public:
     std::uint64_t refinement_starved() const { return starved_; }
 
     // A skin lattice's controller stack: a SkeletalController at the bottom; push controllers
-    // on top (mass-spring jiggle, DMFFD, ...) to layer them over the skeleton.
-    control::ControllerStack& controllers(std::uint32_t skin_lattice) {
-        return stacks_[skin_lattice];
+    // on top (mass-spring jiggle, DMFFD, ...) to layer them over the skeleton. Null when
+    // skin_lattice is out of range.
+    control::ControllerStack* controllers(std::uint32_t skin_lattice) {
+        return skin_lattice < stacks_.size() ? &stacks_[skin_lattice] : nullptr;
     }
 
-    // A skin lattice's current control points, in model space.
+    // A skin lattice's current control points, in model space; empty when skin_lattice is out
+    // of range.
     std::span<const glm::vec3> control_points(std::uint32_t skin_lattice) const;
     std::span<glm::vec3> control_points(std::uint32_t skin_lattice);
     // Model-space bounds of everything this instance draws this frame, refined vertices
@@ -325,6 +330,8 @@ public:
                           std::span<glm::vec3> positions, std::span<glm::vec3> normals = {});
 
 private:
+    // Allocates everything; create() then sets up what can fail.
+    CharacterInstance(std::shared_ptr<const CharacterAsset> asset, const InstanceOptions& options);
     std::shared_ptr<const CharacterAsset> asset_;
     anim::ModelInstance animation_;
     // Applies the direct half of a lattice primitive to its first vertices.
@@ -338,7 +345,7 @@ private:
     std::vector<glm::vec3> morphed_positions_;
     std::vector<glm::vec3> morphed_normals_;
     std::vector<control::ControllerStack> stacks_;  // per skin lattice
-    // Refinement: the level of detail, the slot while refining (own_slot_ or leased from
+    // Refinement: the level of detail, the slot while refining (its own, or leased from
     // pool_), each lattice primitive's current threshold (a fraction of its diagonal, moving
     // toward the target by at most a factor 2 per update) and evaluation budget share.
     bool update_refinement();
@@ -348,10 +355,14 @@ private:
     RefinementLod lod_;
     float pixels_per_unit_ = 0.0f;
     RefinementPool* pool_ = nullptr;
-    std::unique_ptr<RefinementSlot> own_slot_;
-    RefinementSlot* slot_ = nullptr;  // held: own_slot_, or leased while active_
-    bool active_ = false;             // refining (refinement() non-null)
-    bool wanted_ = false;             // the level of detail asks for refinement
+    // Gives a leased slot back to its pool, or deletes the instance's own.
+    struct SlotReturn {
+        RefinementPool* pool;  // null: the own slot (value-initialised by unique_ptr)
+        void operator()(RefinementSlot* slot) const;
+    };
+    std::unique_ptr<RefinementSlot, SlotReturn> slot_;  // own, or leased while active_
+    bool active_ = false;                               // refining (refinement() non-null)
+    bool wanted_ = false;                               // the level of detail asks for refinement
     std::vector<double> thresholds_;
     std::vector<std::uint32_t> budget_shares_;
     std::uint64_t starved_ = 0;

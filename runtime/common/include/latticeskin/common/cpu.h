@@ -1,7 +1,7 @@
 // Run-time dispatch of the hot kernels. The default build targets every CPU of its architecture
 // (plain x86-64: SSE2); the kernels that dominate a frame also carry an AVX2+FMA variant, and
 // each call picks one by kernel_variant(). The dispatched kernels are Eq. 1 over arrays
-// (lattice::deform_points) and per point (lattice::evaluate_ffd and its Jacobian), linear blend
+// (lattice::FfdDeformJob) and per point (lattice::evaluate_ffd and its Jacobian), linear blend
 // skinning (anim::SkinningJob::run) and control-point skinning (control::skin_control_points).
 //
 // Writing a dispatched kernel (x86 only: inside #if LATTICESKIN_X86_KERNELS):

@@ -114,7 +114,7 @@ public:
     std::span<const Tetrahedron> tetrahedra() const { return tetrahedra_; }
     std::span<const double> masses() const { return masses_; }  // lumped, kg per node
     std::span<const lattice::Embedding> node_embeddings() const { return embeddings_; }
-    // The nodes grouped by cell, for Eq. 1 at every node (deform_points).
+    // The nodes grouped by cell, for Eq. 1 at every node (FfdDeformJob).
     const lattice::CellGroupedEmbeddings& node_groups() const { return groups_; }
     // Retargets the nodes' positions to the lattice.
     const DmffdSolver& solver() const { return solver_; }

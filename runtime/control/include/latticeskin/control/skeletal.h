@@ -66,15 +66,24 @@ struct SkeletalLatticeWeights {
     Status validate() const;
 };
 
-// Per frame: control points from the skinning matrices (joint world x inverse bind), one per
-// joint of the skin. Sizes are the caller's contract (asserted): skinning_matrices.size() ==
-// joint_count, out.size() == point_count(). No allocation. Dispatched at run time
-// (latticeskin/common/cpu.h): AVX2+FMA where the CPU has it, the build's target otherwise.
-void skin_control_points(const SkeletalLatticeWeights& weights,
-                         std::span<const glm::mat4> skinning_matrices, std::span<glm::vec3> out);
+// Per frame: the control points from the skinning matrices (joint world x inverse bind), one
+// per joint of the skin. Inputs are the caller's (weights: a shared asset's); no allocation,
+// single thread. Dispatched at run time (latticeskin/common/cpu.h): AVX2+FMA where the CPU has
+// it, the build's target otherwise.
+struct ControlPointSkinningJob {
+    const SkeletalLatticeWeights* weights = nullptr;
+    std::span<const glm::mat4> skinning_matrices;  // weights->joint_count
+    std::span<glm::vec3> out;                      // weights->point_count()
+
+    // What run() checks, the weights' own validate() (every slot) and finite matrices.
+    Status validate() const;
+    // False, writing nothing, unless weights is set and every size agrees (O(1) checks); joint
+    // indices are trusted, as validate() found them.
+    bool run() const;
+};
 
 // The skeleton as the bottom of a controller stack: overwrites the control points with
-// skin_control_points() of the frame's joint matrices. Refers to weights it does not own (they
+// ControlPointSkinningJob of the frame's joint matrices. Refers to weights it does not own (they
 // belong to a shared asset that outlives the instance).
 class SkeletalController final : public Controller {
 public:

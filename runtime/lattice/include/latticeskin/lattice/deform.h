@@ -18,7 +18,7 @@
 namespace latticeskin::lattice {
 
 // A stable order of the points by cell, outside points last. A caller that reorders its vertex
-// arrays by it makes deform_points write its output sequentially.
+// arrays by it makes FfdDeformJob write its output sequentially.
 std::vector<std::uint32_t> cell_order(std::span<const Embedding> embeddings);
 
 // Immutable, shared by instances: the embeddings in structure-of-arrays form, one run per
@@ -38,8 +38,7 @@ public:
     std::size_t run_count() const { return runs_.size(); }
 
 private:
-    friend Status deform_points(const CellGroupedEmbeddings&, std::span<const glm::vec3>,
-                                std::span<glm::vec3>);
+    friend struct FfdDeformJob;
     struct Run {
         std::uint32_t cell;
         std::uint32_t begin;  // first slot, a multiple of 8
@@ -56,10 +55,18 @@ private:
     std::vector<glm::vec3> outside_rest_;
 };
 
-// out[i] = Eq. 1 for point i with these control points, or its rest position when outside.
-// Checks control_points.size() == dims.point_count() and out.size() == point_count(); no
-// allocation, no virtual calls, single thread.
-Status deform_points(const CellGroupedEmbeddings& groups, std::span<const glm::vec3> control_points,
-                     std::span<glm::vec3> out);
+// Eq. 1 over arrays: out[i] = the deformation of point i of `embeddings` by these control
+// points, or its rest position when it lies outside the lattice. Inputs are the caller's
+// (embeddings: a shared asset's); no allocation, no virtual calls, single thread.
+struct FfdDeformJob {
+    const CellGroupedEmbeddings* embeddings = nullptr;
+    std::span<const glm::vec3> control_points;  // embeddings->dims().point_count()
+    std::span<glm::vec3> out;                   // embeddings->point_count()
+
+    // What run() checks, and every control point finite.
+    Status validate() const;
+    // False, writing nothing, unless embeddings is set and the sizes agree (O(1) checks).
+    bool run() const;
+};
 
 }  // namespace latticeskin::lattice

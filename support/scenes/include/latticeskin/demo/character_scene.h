@@ -71,7 +71,7 @@ public:
                 const SceneDraw& options) override;
 
 private:
-    CharacterScene(std::shared_ptr<const character::CharacterAsset> asset, std::string name);
+    CharacterScene(character::CharacterInstance instance, std::string name);
     Status draw_primitive(gl::Renderer& renderer, std::uint32_t primitive, const gl::Camera& camera,
                           const SceneDraw& options);
 
