@@ -1,7 +1,7 @@
 // CharacterInstance::bounds() against the vertices it bounds: in every sampled frame of every
-// clip of every shared model (and the built-in walker), every deformed vertex (refinement's
-// output included) lies inside, and the box is at most 1.5 times the volume of the deformed
-// vertices' own box (each extent taken as at least 1% of that box's diagonal, so that flat
+// clip of every shared model (and the built-in walker and default body), every deformed vertex
+// (refinement's output included) lies inside, and the box is at most 1.5 times the volume of the
+// deformed vertices' own box (each extent taken as at least 1% of that box's diagonal, so that flat
 // models compare by area). Refinement midpoints are exercised by a coarse lattice that refines
 // and by a given, curved lattice.
 #include <doctest/doctest.h>
@@ -15,6 +15,7 @@
 #include <latticeskin/gltf/import.h>
 #include <latticeskin/offline/character_builder.h>
 #include <latticeskin/offline/generators.h>
+#include <latticeskin/procedural/body.h>
 #include <latticeskin/procedural/creature.h>
 
 #include "test_support.h"
@@ -134,6 +135,13 @@ TEST_CASE("the walker's bounds hold every deformed vertex tightly in every frame
     REQUIRE(walker.ok());
     check_report(check_model(std::make_shared<const anim::Model>(std::move(walker).value())),
                  "walker");
+}
+
+TEST_CASE("the default body's bounds hold every deformed vertex tightly in every frame") {
+    Result<anim::Model> body = procedural::build_implicit_body(procedural::default_body());
+    REQUIRE(body.ok());
+    check_report(check_model(std::make_shared<const anim::Model>(std::move(body).value())),
+                 "default body");
 }
 
 TEST_CASE("bounds hold the midpoints of a coarse lattice that refines, and of a curved lattice") {

@@ -6,6 +6,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "assemble.h"
+
 namespace latticeskin::procedural {
 
 namespace {
@@ -171,44 +173,8 @@ Result<anim::Model> build_creature(const CreatureDesc& desc) {
         }
     }
 
-    // Weights are stored heaviest first, as the importer leaves them.
-    for (std::size_t n = 0; n + 1 < primitive.influences.weights.size(); n += 2) {
-        if (primitive.influences.weights[n] < primitive.influences.weights[n + 1]) {
-            std::swap(primitive.influences.weights[n], primitive.influences.weights[n + 1]);
-            std::swap(primitive.influences.joints[n], primitive.influences.joints[n + 1]);
-        }
-    }
-    glm::vec3 low(1e30f), high(-1e30f);
-    for (const glm::vec3& p : primitive.positions) {
-        low = glm::min(low, p);
-        high = glm::max(high, p);
-    }
-    primitive.bounds_min = low;
-    primitive.bounds_max = high;
-    primitive.material = 0;
-
-    anim::Material material;
-    material.name = desc.name;
-    material.base_color_factor = desc.color;
-    model.materials.push_back(material);
-    anim::Mesh mesh;
-    mesh.name = desc.name;
-    mesh.primitives.push_back(std::move(primitive));
-    model.meshes.push_back(std::move(mesh));
-    skin.skeleton_root = 0;
-    skin.name = desc.name;
-    model.skins.push_back(std::move(skin));
-    // The mesh hangs from a node of its own, outside the skeleton, as exporters write it.
-    const std::uint32_t mesh_node = model.skeleton.add_joint(desc.name, -1, anim::Transform{});
-    model.add_mesh_instance(mesh_node, 0, 0);
-    if (!clip.tracks.empty()) model.clips.push_back(std::move(clip));
-    std::vector<std::uint32_t> roots;
-    for (std::uint32_t j = 0; j < model.skeleton.joint_count(); ++j) {
-        if (model.skeleton.parents[j] < 0) roots.push_back(j);
-    }
-    model.scenes.push_back(anim::Scene{desc.name, roots});
-    model.default_scene = 0;
-    LATTICESKIN_RETURN_IF_ERROR(model.validate());
+    LATTICESKIN_RETURN_IF_ERROR(assemble_model(model, std::move(primitive), std::move(skin),
+                                               std::move(clip), desc.name, desc.color));
     return model;
 }
 
