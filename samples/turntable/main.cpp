@@ -1,7 +1,7 @@
 // latticeskin-turntable: renders models offscreen (no display) while the camera orbits each
 // once and its animation plays one loop (or every animation, --anim all); writes the frames, a
 // contact sheet per clip and report.json into the output folder, one folder per model in a
-// batch. With no MODEL it renders the embedded default asset (the procedural walker).
+// batch. With no MODEL it renders the embedded default asset (the procedural body).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,7 +39,7 @@ constexpr const char* kUsage =
     "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png,\n"
     "<clip>-contact-sheet.png) and contact-sheet.png shows every clip under its name.\n"
     "--animated webp also writes each clip's frames as animation.webp (looping, real time).\n"
-    "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
+    "With no MODEL: the built-in default asset (a procedural body). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
     "model's skeleton, fem a finite-element body retargeted to its lattice. --camera fixed keeps\n"
     "the camera still. --compare DIR compares every frame with the file of the same name in DIR\n"

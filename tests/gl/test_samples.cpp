@@ -19,7 +19,7 @@
 
 #include <latticeskin/offline/bake_writer.h>
 #include <latticeskin/offline/character_builder.h>
-#include <latticeskin/procedural/creature.h>
+#include <latticeskin/procedural/body.h>
 
 #include "test_support.h"
 
@@ -120,7 +120,7 @@ long number_after(const std::string& output, const std::string& label) {
 
 TEST_CASE("the turntable renders the default asset: frames whose silhouette changes, a sheet") {
     const std::string output = check_turntable("--cage", 3, 2);
-    CHECK(output.find("scene: walker (the built-in default asset)") != std::string::npos);
+    CHECK(output.find("scene: body (the built-in default asset)") != std::string::npos);
     CHECK(output.find("animation: walk") != std::string::npos);
     CHECK(number_after(output, "last frame: ") > 1000);  // vertices
 }
@@ -132,12 +132,12 @@ TEST_CASE("the turntable renders Table 1's cube and bookcase bent by the RBF con
     CHECK(number_after(output, "at most ") > 12 + 108);  // the bend refined them
 }
 
-TEST_CASE("the turntable plays the walker with a mass-spring jiggle on its skeleton") {
+TEST_CASE("the turntable plays the default asset with a mass-spring jiggle on its skeleton") {
     const std::string output = check_turntable("--controller jiggle", 3, 2);
     CHECK(output.find("skeleton + mass-spring jiggle") != std::string::npos);
 }
 
-TEST_CASE("the turntable plays the walker with an FEM body retargeted to its skeletal lattice") {
+TEST_CASE("the turntable plays the default asset with an FEM body retargeted to its lattice") {
     const std::string output = check_turntable("--controller fem", 3, 2);
     CHECK(output.find("skeleton + FEM (") != std::string::npos);
 }
@@ -147,15 +147,15 @@ TEST_CASE("the turntable plays a bake without its model, frame for frame as the 
         fs::temp_directory_path() / ("latticeskin-turntable-" + std::to_string(getpid()) + "-bake");
     fs::remove_all(folder);
     fs::create_directories(folder);
-    // The default asset's bake: the walker with default options, as the turntable builds it.
-    latticeskin::Result<latticeskin::anim::Model> walker =
-        latticeskin::procedural::build_creature(latticeskin::procedural::walker());
-    REQUIRE(walker.ok());
+    // The default asset's bake: the body with default options, as the turntable builds it.
+    latticeskin::Result<latticeskin::anim::Model> body =
+        latticeskin::procedural::build_implicit_body(latticeskin::procedural::default_body());
+    REQUIRE(body.ok());
     latticeskin::Result<latticeskin::character::CharacterAsset> asset =
         latticeskin::offline::build_character(
-            std::make_shared<const latticeskin::anim::Model>(std::move(walker).value()));
+            std::make_shared<const latticeskin::anim::Model>(std::move(body).value()));
     REQUIRE(asset.ok());
-    const fs::path bake = folder / "walker.bake";
+    const fs::path bake = folder / "body.bake";
     REQUIRE(latticeskin::offline::save_bake_file(*asset, bake).ok());
 
     std::string from_model, from_bake;
@@ -163,7 +163,7 @@ TEST_CASE("the turntable plays a bake without its model, frame for frame as the 
     REQUIRE(run_turntable(common + (folder / "model").string(), from_model) == 0);
     INFO(from_bake);
     REQUIRE(run_turntable(bake.string() + common + (folder / "bake").string(), from_bake) == 0);
-    CHECK(from_bake.find("scene: walker.bake") != std::string::npos);
+    CHECK(from_bake.find("scene: body.bake") != std::string::npos);
     CHECK(from_bake.find("animation: walk") != std::string::npos);
     const auto bytes = [](const fs::path& path) {
         std::string content;

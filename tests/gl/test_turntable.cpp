@@ -69,7 +69,7 @@ Image read(const fs::path& path) {
     return std::move(image).value();
 }
 
-// The walker (the default asset) as a bake, with `extra` more copies of its walk named
+// The walker (quick to build) as a bake, with `extra` more copies of its walk named
 // "<name> 2", "<name> 3", ..., built with `options`.
 void write_walker_bake(const fs::path& path, int extra = 0,
                        const latticeskin::character::CharacterOptions& options = {},
@@ -249,13 +249,13 @@ TEST_CASE("the turntable's backdrop: a background colour, transparency, no groun
                               (folder / "clear").string(),
                           output) == 0);
     const Image clear = read(folder / "clear" / "frame-0000.png");
-    int covered = 0, transparent = 0;  // MSAA leaves the walker's edges partly covered
+    int covered = 0, transparent = 0;  // MSAA leaves the body's edges partly covered
     for (std::size_t i = 3; i < clear.rgba.size(); i += 4) {
         covered += clear.rgba[i] != 0;
         transparent += clear.rgba[i] == 0;
     }
     CHECK(clear.rgba[3] == 0);
-    CHECK(covered > 64 * 48 / 20);     // the walker
+    CHECK(covered > 64 * 48 / 20);     // the default body
     CHECK(transparent > 64 * 48 / 2);  // no floor disc: most of the frame is clear
     CHECK(run_turntable("--background 1,2", output) == 2);
     CHECK(run_turntable("--camera spin", output) == 2);

@@ -1,10 +1,11 @@
 // Suite "bake": what a self-contained bake saves at load time, per model (the default asset,
-// and the shared CesiumMan and Fox when ../shared exists), measured in this process:
-//   import_ms      glTF import of the source file (the default asset: built in code)
+// the implicit body of procedural/body.h, under "body"; the walker of procedural/creature.h; and
+// the shared CesiumMan and Fox when ../shared exists), measured in this process:
+//   import_ms      glTF import of the source file (the models built in code: the build)
 //   build_ms       the character set-up, offline::build_character, default options
 //   load_ms        character::load_bake of the bake's bytes in memory (the model included)
 //   load_speedup   (import_ms + build_ms) / load_ms: what a game gains by loading the bake
-//   bake_bytes     the bake's size; source_bytes the glTF file's (0 for the default asset)
+//   bake_bytes     the bake's size; source_bytes the glTF file's (0 for a model built in code)
 //   save_ms        offline::save_bake (for completeness; offline)
 // Medians: 3 builds (each takes seconds), 9 imports, 15 saves and loads.
 #include <filesystem>
@@ -16,18 +17,20 @@
 #include "latticeskin/gltf/import.h"
 #include "latticeskin/offline/bake_writer.h"
 #include "latticeskin/offline/character_builder.h"
+#include "latticeskin/procedural/body.h"
 #include "latticeskin/procedural/creature.h"
 
 namespace latticeskin::bench {
 
 namespace {
 
-void measure(const std::optional<std::filesystem::path>& source, Json& out) {
+// `source`: a glTF file, or none to measure `build` (a model built in code).
+void measure(const std::optional<std::filesystem::path>& source, Result<anim::Model> (*build)(),
+             Json& out) {
     std::optional<anim::Model> model;
     Status failure;
     const double import_s = median_seconds(9, [&] {
-        Result<anim::Model> made =
-            source ? gltf::import_file(*source) : procedural::build_creature(procedural::walker());
+        Result<anim::Model> made = source ? gltf::import_file(*source) : build();
         if (made) {
             model = std::move(made).value();
         } else {
@@ -77,8 +80,14 @@ void measure(const std::optional<std::filesystem::path>& source, Json& out) {
 }  // namespace
 
 void run_bake_suite(Json& out) {
+    Json body = Json::object();
+    measure(
+        std::nullopt, [] { return procedural::build_implicit_body(procedural::default_body()); },
+        body);
+    out["body"] = std::move(body);
     Json walker = Json::object();
-    measure(std::nullopt, walker);
+    measure(
+        std::nullopt, [] { return procedural::build_creature(procedural::walker()); }, walker);
     out["walker"] = std::move(walker);
     const std::optional<std::filesystem::path> shared = shared_dir();
     if (!shared) {
@@ -88,7 +97,7 @@ void run_bake_suite(Json& out) {
     for (const char* name : {"CesiumMan", "Fox"}) {
         Json model = Json::object();
         measure(*shared / "assets/gltf" / name / "glTF-Binary" / (std::string(name) + ".glb"),
-                model);
+                nullptr, model);
         out[name] = std::move(model);
     }
 }

@@ -3,10 +3,10 @@
 // (building and factorising the system, then solving) against a solve with the cached
 // factorisation. Mass-spring: one fixed integration step of a 16x16x16 lattice (default
 // parameters, edges and face diagonals), timed over whole 60 Hz frames and divided by the
-// steps each frame takes. FEM (§6.5): the default asset's (the walker's) body on its skeletal
-// lattice over 120 frames of its walk: one implicit step of 1/120 s (fem_step_us, with the node
-// and tetrahedron counts) and the retargeting of the nodes to the lattice (fem_retarget_us), each
-// timed alone, and how far the retargeted lattice puts the nodes from where the simulation has
+// steps each frame takes. FEM (§6.5): an FEM body of the walker (procedural/creature.h) on its
+// skeletal lattice over 120 frames of its walk: one implicit step of 1/120 s (fem_step_us, with the
+// node and tetrahedron counts) and the retargeting of the nodes to the lattice (fem_retarget_us),
+// each timed alone, and how far the retargeted lattice puts the nodes from where the simulation has
 // them (fem_retarget_error: the largest over nodes and frames, a fraction of the skin's
 // bind-pose diagonal).
 #include <cmath>

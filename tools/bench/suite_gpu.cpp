@@ -12,7 +12,9 @@
 // walker_frame_ms is a whole 512x512 frame of the default asset as the turntable renders it
 // (demo::Scene and Stage): walker_update_ms on the CPU (animation, skeleton controller,
 // refinement, dirty-range uploads) plus walker_draw_ms (clear, floor, the FFD/blend/LBS draws,
-// glFinish), medians over one loop of its walk.
+// glFinish), medians over one loop of its walk. The keys keep the name of the walker, the
+// default asset when they were introduced; the default asset is now the implicit body
+// (procedural/body.h, 4,268 vertices against the walker's 1,400), which default_asset names.
 // variant_paths: the storage each variant's pass actually read (a lattice a path cannot hold
 // would be drawn by another). deform_once_ms: the same mesh deformed once into a vertex buffer
 // (deform_once_method), against the vertex-stage FFD per pass; break_even_passes: the passes
@@ -519,16 +521,16 @@ void run_gpu_suite(Json& out) {
 
     // The default asset, as the turntable draws it.
     Result<demo::Stage> stage = demo::Stage::create(renderer);
-    Result<std::unique_ptr<demo::Scene>> walker =
+    Result<std::unique_ptr<demo::Scene>> default_asset =
         stage ? demo::create_scene(renderer, {})
               : Result<std::unique_ptr<demo::Scene>>(stage.status());
-    Result<lattice::AabbF> framing =
-        walker ? demo::animation_bounds(**walker, 36) : Result<lattice::AabbF>(walker.status());
+    Result<lattice::AabbF> framing = default_asset ? demo::animation_bounds(**default_asset, 36)
+                                                   : Result<lattice::AabbF>(default_asset.status());
     if (!framing) {
-        out["skipped"] = "walker: " + framing.status().message();
+        out["skipped"] = "default asset: " + framing.status().message();
         return;
     }
-    demo::Scene& character = **walker;
+    demo::Scene& character = **default_asset;
     std::vector<double> walker_updates, walker_draws;
     const double step = character.duration() / 36;
     for (int frame = -1; frame < 36; ++frame) {
@@ -541,7 +543,7 @@ void run_gpu_suite(Json& out) {
         if (status) status = stage->draw(renderer, character, *framing, orbit, 1.0f, {});
         gl.Finish();
         if (!status) {
-            out["skipped"] = "walker frame: " + status.message();
+            out["skipped"] = "default asset frame: " + status.message();
             return;
         }
         if (frame >= 0) {
@@ -593,6 +595,7 @@ void run_gpu_suite(Json& out) {
     }
     out["ffd_lbs_pos_ratio"] = round_ratio(std::string(default_key) + "_pos_ms", "lbs_pos_ms");
     out["frame_ms"] = median(frames);
+    out["default_asset"] = character.description();
     out["walker_frame_ms"] = median(walker_frames);
     out["walker_update_ms"] = median(walker_updates);
     out["walker_draw_ms"] = median(walker_draws);

@@ -8,7 +8,7 @@
 #include "latticeskin/character/character.h"
 #include "latticeskin/demo/character_scene.h"
 #include "latticeskin/gltf/import.h"
-#include "latticeskin/procedural/creature.h"
+#include "latticeskin/procedural/body.h"
 
 namespace latticeskin::demo {
 
@@ -78,8 +78,8 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
             model = gltf::import_file(*options.model, import);
             name = options.model->filename().string();
         } else {
-            model = procedural::build_creature(procedural::walker());
-            name = "walker (the built-in default asset)";
+            model = procedural::build_implicit_body(procedural::default_body());
+            name = "body (the built-in default asset)";
             if (model) LATTICESKIN_RETURN_IF_ERROR(model->validate());
         }
         if (!model) return model.status();

@@ -82,7 +82,7 @@ std::optional<SceneController> parse_controller(std::string_view name);
 
 struct SceneOptions {
     // A glTF or GLB file, or a bake (character/bake.h; told apart by its magic); none: the
-    // embedded default asset (walker).
+    // embedded default asset (procedural/body.h's default_body()).
     std::optional<std::filesystem::path> model;
     std::optional<std::string> animation;  // a clip's name or index; none: the first
     SceneController controller = SceneController::skeleton;
