@@ -19,6 +19,8 @@
 #include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/body.h>
 
+#include "refine_checks.h"
+
 using namespace latticeskin;
 
 namespace {
@@ -69,8 +71,8 @@ Topology topology(const anim::Primitive& primitive) {
 
 void check_closed_genus0(const anim::Primitive& primitive, const char* name) {
     const Topology t = topology(primitive);
-    MESSAGE(name, ": ", t.vertices, " vertices, ", t.triangles, " triangles, ", t.edges,
-            " edges, Euler characteristic ", t.euler(), ", ", t.components, " components");
+    MESSAGE(std::string(name), ": ", t.vertices, " vertices, ", t.triangles, " triangles, ",
+            t.edges, " edges, Euler characteristic ", t.euler(), ", ", t.components, " components");
     CHECK(t.unpaired == 0);
     CHECK(t.repeated == 0);
     CHECK(t.degenerate == 0);
@@ -136,15 +138,14 @@ std::uint32_t joint_named(const anim::Model& model, const char* name) {
 
 }  // namespace
 
-TEST_CASE("a one-capsule body is a closed sphere-like mesh on the capsule, normals outward") {
-    const float cell = 0.05f;
-    const anim::Model model = build(capsule(cell));
+// The capsule's closed form: distance to the axis segment minus the radius, and the normal
+// along the direction from the axis; its volume pi r^2 L + 4/3 pi r^3, which the polygon,
+// inscribed in the convex capsule, stays under.
+void check_capsule(const procedural::ImplicitBodyDesc& desc, double tolerance, const char* name) {
+    const anim::Model model = build(desc);
     REQUIRE(model.validate().ok());
     const anim::Primitive& primitive = model.meshes[0].primitives[0];
-    check_closed_genus0(primitive, "capsule");
-
-    // The capsule's closed form: distance to the axis segment minus the radius, and the
-    // normal along the direction from the axis.
+    check_closed_genus0(primitive, name);
     double worst = 0.0, worst_normal = 1.0;
     for (std::size_t v = 0; v < primitive.positions.size(); ++v) {
         const glm::vec3 p = primitive.positions[v];
@@ -153,16 +154,12 @@ TEST_CASE("a one-capsule body is a closed sphere-like mesh on the capsule, norma
         worst_normal = std::min(worst_normal,
                                 double(glm::dot(primitive.normals[v], glm::normalize(p - axis))));
     }
-    MESSAGE("largest distance to the capsule: ", worst, " (cell ", cell,
-            "); smallest normal "
-            "agreement ",
-            worst_normal);
-    CHECK(worst < 0.5 * cell);
-    CHECK(worst_normal > 0.99);
-    // Volume of a capsule: pi r^2 L + 4/3 pi r^3; the polygon lies inside it, within a few %.
     const double exact = M_PI * 0.09 * 1.0 + 4.0 / 3.0 * M_PI * 0.027;
     const double volume = signed_volume(primitive);
-    MESSAGE("volume ", volume, " of ", exact);
+    MESSAGE(std::string(name), ": largest distance to the capsule ", worst, " (cell ", desc.cell,
+            "), smallest normal agreement ", worst_normal, ", volume ", volume, " of ", exact);
+    CHECK(worst < tolerance);
+    CHECK(worst_normal > 0.99);
     CHECK(volume > 0.95 * exact);
     CHECK(volume < 1.001 * exact);
     CHECK(outward_triangle_fraction(primitive.positions, primitive.normals, primitive.indices) ==
@@ -174,14 +171,27 @@ TEST_CASE("a one-capsule body is a closed sphere-like mesh on the capsule, norma
     }
 }
 
+TEST_CASE("marching tetrahedra alone: a capsule's mesh is closed, within half a cell of it") {
+    procedural::ImplicitBodyDesc desc = capsule(0.05f);
+    desc.segments_around = 0.0f;  // no collapses
+    desc.relax_iterations = 0;    // the linear interpolants' crossings as they are
+    check_capsule(desc, 0.5 * desc.cell, "capsule, marching tetrahedra");
+}
+
+TEST_CASE("collapsed and relaxed, a capsule's mesh stays closed, its vertices on the capsule") {
+    const procedural::ImplicitBodyDesc desc = capsule(0.05f);
+    check_capsule(desc, 1e-4, "capsule");
+}
+
 TEST_CASE("the default body is one closed genus-0 manifold on its implicit surface") {
     const procedural::ImplicitBodyDesc desc = procedural::default_body();
     const anim::Model model = build(desc);
     const anim::Primitive& primitive = model.meshes[0].primitives[0];
     check_closed_genus0(primitive, "default body");
-    // A few thousand vertices keep the turntable, the tests and CI fast.
-    CHECK(primitive.positions.size() > 1500);
-    CHECK(primitive.positions.size() < 6000);
+    // About a thousand vertices: coarse enough that the refinement shows where joints bend,
+    // few enough to keep the turntable, the tests and CI fast.
+    CHECK(primitive.positions.size() > 500);
+    CHECK(primitive.positions.size() < 3000);
 
     double worst = 0.0;
     for (const glm::vec3& p : primitive.positions) {
@@ -327,6 +337,63 @@ TEST_CASE("the default body is deterministic and the character layer puts it on 
     const double fraction = asset->lattice_vertex_fraction();
     MESSAGE("lattice vertex fraction: ", fraction);
     CHECK(fraction > 0.9);
+}
+
+TEST_CASE("walking, the default body refines where its joints bend, without cracks") {
+    const procedural::ImplicitBodyDesc desc = procedural::default_body();
+    Result<character::CharacterAsset> built =
+        offline::build_character(std::make_shared<const anim::Model>(build(desc)));
+    REQUIRE_MESSAGE(built.ok(), built.status().message());
+    const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
+    character::CharacterInstance instance(asset);
+    REQUIRE(instance.animation().animator().play(0).ok());
+    const int frames = 24;
+    const float dt = asset->model().clips[0].duration / frames;
+    // The limb joints: where the walk bends the surface (every bone's head but the hips' and
+    // the chest's, which only twist).
+    const float kNear = 0.08f;  // about a limb's thickness
+    std::vector<glm::vec3> joints;
+    for (std::size_t b = 2; b < desc.bones.size(); ++b)
+        joints.push_back(desc.bones[b].head);
+    std::size_t added = 0, near_joint = 0;
+    int refined_frames = 0;
+    for (int f = 0; f < frames; ++f) {
+        REQUIRE(instance.update(f == 0 ? 0.0f : dt).ok());
+        const refine::RefineInstance* refinement = instance.refinement(0);
+        if (refinement == nullptr || refinement->added_vertices().empty()) continue;
+        ++refined_frames;
+        const test::Topology t =
+            test::check_topology(test::output_vertices(*refinement), refinement->indices());
+        CHECK(t.t_junctions == 0);
+        CHECK(t.edges_not_two == 0);
+        CHECK(t.repeated_directed == 0);
+        CHECK(t.euler() == 2);
+        for (const refine::RefineVertex& v : refinement->added_vertices()) {
+            float nearest = 1e30f;
+            for (const glm::vec3& j : joints)
+                nearest = std::min(nearest, glm::length(v.rest_position - j));
+            ++added;
+            near_joint += nearest < kNear;
+        }
+    }
+    // The same fraction of the mesh's own vertices, for comparison: the refinement is drawn to
+    // the joints, well beyond how much of the surface lies near them.
+    std::size_t surface_near = 0;
+    const std::vector<glm::vec3>& positions = asset->model().meshes[0].primitives[0].positions;
+    for (const glm::vec3& p : positions) {
+        float nearest = 1e30f;
+        for (const glm::vec3& j : joints)
+            nearest = std::min(nearest, glm::length(p - j));
+        surface_near += nearest < kNear;
+    }
+    const double fraction = added > 0 ? double(near_joint) / double(added) : 0.0;
+    const double surface_fraction = double(surface_near) / double(positions.size());
+    MESSAGE(refined_frames, " of ", frames, " frames refined, ", added,
+            " midpoints in all, a fraction ", fraction, " within ", kNear,
+            " of a limb joint (of the mesh's vertices: ", surface_fraction, ")");
+    CHECK(refined_frames > frames / 2);
+    CHECK(added > 100);
+    CHECK(fraction > 1.4 * surface_fraction);
 }
 
 TEST_CASE("inconsistent body descriptions are refused, naming the element") {

@@ -14,7 +14,7 @@
 // refinement, dirty-range uploads) plus walker_draw_ms (clear, floor, the FFD/blend/LBS draws,
 // glFinish), medians over one loop of its walk. The keys keep the name of the walker, the
 // default asset when they were introduced; the default asset is now the implicit body
-// (procedural/body.h, 4,268 vertices against the walker's 1,400), which default_asset names.
+// (procedural/body.h, 882 vertices against the walker's 1,400), which default_asset names.
 // variant_paths: the storage each variant's pass actually read (a lattice a path cannot hold
 // would be drawn by another). deform_once_ms: the same mesh deformed once into a vertex buffer
 // (deform_once_method), against the vertex-stage FFD per pass; break_even_passes: the passes

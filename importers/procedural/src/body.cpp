@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
@@ -177,6 +178,169 @@ private:
     std::unordered_map<std::uint64_t, std::uint32_t> vertices_;
 };
 
+// The radius of the part a point lies on (the one whose surface is nearest), at that point.
+float local_radius(std::span<const BodyPart> parts, const glm::vec3& p) {
+    float best = 1e30f, radius = 0.0f;
+    for (const BodyPart& part : parts) {
+        const float s = closest_parameter(part.a, part.b, p);
+        const float r = part.radius_a + s * (part.radius_b - part.radius_a);
+        const float d = glm::length(p - glm::mix(part.a, part.b, s)) - r;
+        if (d < best) {
+            best = d;
+            radius = r;
+        }
+    }
+    return radius;
+}
+
+// Edge collapses, shortest edges (relative to their target length) first, down to about
+// `segments_around` edges around each part: marching tetrahedra leave about four vertices per
+// cell-sized square, far more than a limb's silhouette needs where it does not bend, and the
+// refinement adds them back where it does. A collapse keeps the mesh a closed manifold of the
+// same topology (the link condition: the edge's two ends share exactly the two opposite
+// vertices, each of which keeps at least three neighbours), flips no triangle, makes no edge
+// longer than 1.6 times its target, and puts the merged vertex on the surface.
+class Simplifier {
+public:
+    Simplifier(const ImplicitBodyDesc& desc, anim::Primitive& primitive)
+        : desc_(desc),
+          positions_(primitive.positions),
+          incident_(positions_.size()),
+          alive_vertex_(positions_.size(), 1) {
+        for (std::size_t i = 0; i < primitive.indices.size(); i += 3) {
+            const auto t = static_cast<std::uint32_t>(triangles_.size());
+            triangles_.push_back(
+                {primitive.indices[i], primitive.indices[i + 1], primitive.indices[i + 2]});
+            for (int k = 0; k < 3; ++k)
+                incident_[primitive.indices[i + k]].push_back(t);
+        }
+        alive_triangle_.assign(triangles_.size(), 1);
+    }
+
+    void run(anim::Primitive& primitive) {
+        for (int pass = 0; pass < 30; ++pass) {
+            std::vector<std::pair<float, std::pair<std::uint32_t, std::uint32_t>>> edges;
+            for (std::size_t t = 0; t < triangles_.size(); ++t) {
+                if (!alive_triangle_[t]) continue;
+                for (int k = 0; k < 3; ++k) {
+                    const std::uint32_t a = triangles_[t][k], b = triangles_[t][(k + 1) % 3];
+                    if (a < b && ratio(a, b) < kCollapseBelow)
+                        edges.push_back({ratio(a, b), {a, b}});
+                }
+            }
+            std::sort(edges.begin(), edges.end());
+            std::size_t collapsed = 0;
+            for (const auto& edge : edges) {
+                const auto [a, b] = edge.second;
+                if (alive_vertex_[a] && alive_vertex_[b] && ratio(a, b) < kCollapseBelow)
+                    collapsed += collapse(a, b);
+            }
+            if (collapsed == 0) break;
+        }
+        // Compacted in the original order: deterministic.
+        std::vector<std::uint32_t> remap(positions_.size(), 0);
+        primitive.positions.clear();
+        for (std::size_t v = 0; v < positions_.size(); ++v) {
+            if (!alive_vertex_[v]) continue;
+            remap[v] = static_cast<std::uint32_t>(primitive.positions.size());
+            primitive.positions.push_back(positions_[v]);
+        }
+        primitive.indices.clear();
+        for (std::size_t t = 0; t < triangles_.size(); ++t) {
+            if (!alive_triangle_[t]) continue;
+            for (const std::uint32_t v : triangles_[t])
+                primitive.indices.push_back(remap[v]);
+        }
+    }
+
+private:
+    static constexpr float kCollapseBelow = 0.8f;
+    static constexpr float kLongest = 1.6f;
+
+    float target(const glm::vec3& p) const {
+        return std::min(2.0f * kPi * local_radius(desc_.parts, p) / desc_.segments_around,
+                        desc_.longest_edge);
+    }
+    float ratio(std::uint32_t a, std::uint32_t b) const {
+        const glm::vec3 pa = positions_[a], pb = positions_[b];
+        return glm::length(pa - pb) / target(0.5f * (pa + pb));
+    }
+
+    // The vertices sharing a live triangle with v, sorted.
+    std::vector<std::uint32_t> neighbours(std::uint32_t v) const {
+        std::vector<std::uint32_t> result;
+        for (const std::uint32_t t : incident_[v]) {
+            if (!alive_triangle_[t]) continue;
+            for (const std::uint32_t w : triangles_[t])
+                if (w != v) result.push_back(w);
+        }
+        std::sort(result.begin(), result.end());
+        result.erase(std::unique(result.begin(), result.end()), result.end());
+        return result;
+    }
+
+    bool collapse(std::uint32_t a, std::uint32_t b) {
+        std::vector<std::uint32_t> shared_triangles, opposite;
+        for (const std::uint32_t t : incident_[a]) {
+            if (!alive_triangle_[t]) continue;
+            const std::array<std::uint32_t, 3>& c = triangles_[t];
+            if (c[0] != b && c[1] != b && c[2] != b) continue;
+            shared_triangles.push_back(t);
+            for (const std::uint32_t w : c)
+                if (w != a && w != b) opposite.push_back(w);
+        }
+        if (shared_triangles.size() != 2) return false;
+        std::sort(opposite.begin(), opposite.end());
+        const std::vector<std::uint32_t> na = neighbours(a), nb = neighbours(b);
+        std::vector<std::uint32_t> common;
+        std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(),
+                              std::back_inserter(common));
+        if (common != opposite) return false;
+        for (const std::uint32_t w : opposite)
+            if (neighbours(w).size() <= 3) return false;
+
+        const glm::vec3 merged =
+            project_to_surface(desc_.parts, desc_.smoothing, 0.5f * (positions_[a] + positions_[b]),
+                               0.05f * desc_.cell);
+        const float longest = kLongest * target(merged);
+        for (const std::uint32_t v : {a, b}) {
+            for (const std::uint32_t t : incident_[v]) {
+                if (!alive_triangle_[t] || t == shared_triangles[0] || t == shared_triangles[1])
+                    continue;
+                std::array<glm::vec3, 3> before, after;
+                for (int k = 0; k < 3; ++k) {
+                    const std::uint32_t w = triangles_[t][k];
+                    before[k] = positions_[w];
+                    after[k] = w == a || w == b ? merged : positions_[w];
+                    if ((w != a && w != b) && glm::length(positions_[w] - merged) > longest)
+                        return false;
+                }
+                const glm::vec3 n0 = glm::cross(before[1] - before[0], before[2] - before[0]);
+                const glm::vec3 n1 = glm::cross(after[1] - after[0], after[2] - after[0]);
+                if (!(glm::dot(n0, n1) > 0.2f * glm::length(n0) * glm::length(n1))) return false;
+            }
+        }
+        for (const std::uint32_t t : shared_triangles)
+            alive_triangle_[t] = 0;
+        for (const std::uint32_t t : incident_[b]) {
+            if (!alive_triangle_[t]) continue;
+            for (std::uint32_t& w : triangles_[t])
+                if (w == b) w = a;
+            incident_[a].push_back(t);
+        }
+        incident_[b].clear();
+        alive_vertex_[b] = 0;
+        positions_[a] = merged;
+        return true;
+    }
+
+    const ImplicitBodyDesc& desc_;
+    std::vector<glm::vec3> positions_;
+    std::vector<std::array<std::uint32_t, 3>> triangles_;
+    std::vector<std::vector<std::uint32_t>> incident_;
+    std::vector<char> alive_triangle_, alive_vertex_;
+};
+
 // Moves every vertex halfway to the mean of its neighbours, then back onto the surface.
 void relax(const ImplicitBodyDesc& desc, anim::Primitive& primitive) {
     const std::size_t n = primitive.positions.size();
@@ -281,9 +445,12 @@ float implicit_body_field(std::span<const BodyPart> parts, float smoothing, cons
 Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc) {
     if (desc.parts.empty()) return invalid_argument(desc.name + ": no parts");
     if (desc.bones.empty()) return invalid_argument(desc.name + ": no bones");
-    if (!(desc.cell > 0.0f) || !(desc.smoothing >= 0.0f) ||
-        !std::isfinite(desc.cell + desc.smoothing))
-        return invalid_argument(desc.name + ": needs a positive cell and a non-negative smoothing");
+    if (!(desc.cell > 0.0f) || !(desc.smoothing >= 0.0f) || !(desc.segments_around >= 0.0f) ||
+        !(desc.longest_edge > 0.0f) ||
+        !std::isfinite(desc.cell + desc.smoothing + desc.segments_around + desc.longest_edge))
+        return invalid_argument(desc.name +
+                                ": needs a positive cell and longest edge, a non-negative "
+                                "smoothing and segments around, all finite");
     if (desc.keys_per_period < 2 || !(desc.period > 0.0f))
         return invalid_argument(desc.name + ": needs a positive period and at least 2 keys");
     glm::vec3 low(1e30f), high(-1e30f);
@@ -336,6 +503,7 @@ Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc) {
     Polygoniser(points, std::move(values), origin, desc.cell).run(primitive);
     if (primitive.indices.empty())
         return invalid_argument(desc.name + ": the surface is empty at this cell size");
+    if (desc.segments_around > 0.0f) Simplifier(desc, primitive).run(primitive);
     relax(desc, primitive);
     primitive.normals.resize(primitive.positions.size());
     for (std::size_t v = 0; v < primitive.positions.size(); ++v) {
@@ -381,7 +549,7 @@ ImplicitBodyDesc default_body() {
     desc.clip_name = "walk";
     desc.period = 1.2f;
     desc.smoothing = 0.05f;
-    desc.cell = 0.045f;
+    desc.cell = 0.03f;
     const auto part = [&](glm::vec3 a, glm::vec3 b, float ra, float rb) {
         desc.parts.push_back({a, b, ra, rb});
     };

@@ -1,9 +1,10 @@
 // A skinned character whose surface is made in code: the zero set of a smooth union of tapered
 // capsules (torso, head, limbs), polygonised by marching tetrahedra into one closed, manifold,
-// consistently wound mesh with outward normals, relaxed onto the surface, skinned by its bones
-// with smooth weights, and a looping clip. Unlike the tubes of creature.h, its limbs grow out of
-// the torso without seams and every joint bends a continuous surface: the project's default
-// asset (what the turntable renders with no file), on which the lattice and the refinement show.
+// consistently wound mesh with outward normals, coarsened by edge collapses and relaxed onto the
+// surface, skinned by its bones with smooth weights, and a looping clip. Unlike the tubes of
+// creature.h, its limbs grow out of the torso without seams and every joint bends a continuous
+// surface: the project's default asset (what the turntable renders with no file), coarse enough
+// that the refinement visibly subdivides the joints as they bend.
 #pragma once
 
 #include <cstdint>
@@ -51,6 +52,11 @@ struct ImplicitBodyDesc {
     // Edge of the polygonisation grid's cells: the mesh has about 4 vertices per cell-sized
     // square of surface, and features thinner than about two cells may be lost.
     float cell = 0.03f;
+    // Edge collapses then coarsen the mesh to about this many edges around each part, edges
+    // as long across as around (0: no collapses, marching tetrahedra's mesh as it is)...
+    float segments_around = 8.0f;
+    // ... but no longer than this where parts are thick (the torso's and head's silhouettes).
+    float longest_edge = 0.06f;
     // Umbrella smoothing steps, each followed by a projection back onto the surface: they
     // even out marching tetrahedra's slivers without moving the surface.
     std::uint32_t relax_iterations = 3;
@@ -71,13 +77,14 @@ float implicit_body_field(std::span<const BodyPart> parts, float smoothing, cons
 // segment, among the bones the vertex sees through the body's inside (so a thigh does not pull
 // the other thigh), normalised, heaviest first. Deterministic: the same description gives the
 // same bytes. Fails naming the element when the description is inconsistent (no parts or bones,
-// a parent not defined earlier, a non-positive radius or cell) or its surface is empty or
-// would need more than 2^21 grid points.
+// a parent not defined earlier, a non-positive radius, cell or longest edge, a non-finite
+// value) or its surface is empty or would need more than 2^21 grid points. Allocates what it
+// returns and its working grid (a few MB); no shared state, so any thread may call it.
 Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc);
 
 // The default asset: a rounded figure 1.8 units tall (y up, facing +z) with a head, two
 // two-bone arms and two legs with feet (13 bones), walking in place with arm swing: hips and
-// shoulders swing, knees and elbows bend. About 4,300 vertices on a 0.045 grid.
+// shoulders swing, knees and elbows bend. 882 vertices (1,760 triangles) from a 0.03 grid.
 ImplicitBodyDesc default_body();
 
 }  // namespace latticeskin::procedural
