@@ -29,7 +29,7 @@ constexpr const char* kUsage =
     "         [--background R,G,B[,A]|transparent]\n"
     "         [--compare DIR [--tolerance N (0)] [--max-changed-pixels N (0)]]\n"
     "         [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
-    "         [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
+    "         [--cage] [--wireframe] [--panels] [--controller rbf-bend|jiggle|fem]\n"
     "         [--msaa N (4; 0 or 1: off)]\n"
     "MODEL: a .gltf, .glb or .bake file; a FOLDER contributes its .gltf, .glb and .bake files\n"
     "(sorted); --list FILE one path per line. One MODEL writes into --out itself; a batch (more\n"
@@ -39,6 +39,8 @@ constexpr const char* kUsage =
     "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png,\n"
     "<clip>-contact-sheet.png) and contact-sheet.png shows every clip under its name.\n"
     "--animated webp also writes each clip's frames as animation.webp (looping, real time).\n"
+    "--panels draws every frame three times side by side: shaded, with its lattice cage, and\n"
+    "with its wireframe (where the refinement subdivides the bending joints).\n"
     "With no MODEL: the built-in default asset (a procedural body). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
     "model's skeleton, fem a finite-element body retargeted to its lattice. --camera fixed keeps\n"
@@ -104,6 +106,8 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             render.cage = true;
         } else if (arg == "--wireframe") {
             render.wireframe = true;
+        } else if (arg == "--panels") {
+            render.panels = true;
         } else if (arg == "--no-ground") {
             render.backdrop.ground = false;
         } else if (arg == "--frames" || arg == "--size" || arg == "--out" || arg == "--backend" ||

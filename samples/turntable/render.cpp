@@ -305,9 +305,15 @@ private:
         if (!framing) return framing.status();
         const float aspect = static_cast<float>(options_.width) / options_.height;
         const double step = scene.duration() / count;
-        demo::SceneDraw draw;
-        draw.cage = options_.cage;
-        draw.wireframe = options_.wireframe;
+        std::vector<demo::SceneDraw> panels(1);
+        panels[0].cage = options_.cage;
+        panels[0].wireframe = options_.wireframe;
+        if (options_.panels) {
+            panels.assign(3, demo::SceneDraw{});
+            panels[1].cage = true;
+            panels[2].wireframe = true;
+        }
+        std::vector<demo::Image> panel_images(panels.size());
         const gl::GlFunctions& gl = gpu_.context.gl();
         double update_seconds = 0, render_seconds = 0;
         std::uint32_t fewest = UINT32_MAX, most = 0;
@@ -328,12 +334,15 @@ private:
             const auto update_start = std::chrono::steady_clock::now();
             LATTICESKIN_RETURN_IF_ERROR(scene.update(f * step, f == 0 ? 0.0 : step));
             update_seconds += seconds_since(update_start);
-            const auto render_start = std::chrono::steady_clock::now();
-            gpu_.context.bind_framebuffer();
-            LATTICESKIN_RETURN_IF_ERROR(gpu_.stage.draw(gpu_.renderer, scene, *framing, orbit,
-                                                        aspect, draw, options_.backdrop));
-            gl.Finish();
-            render_seconds += seconds_since(render_start);
+            for (std::size_t p = 0; p < panels.size(); ++p) {
+                const auto render_start = std::chrono::steady_clock::now();
+                gpu_.context.bind_framebuffer();
+                LATTICESKIN_RETURN_IF_ERROR(gpu_.stage.draw(gpu_.renderer, scene, *framing, orbit,
+                                                            aspect, panels[p], options_.backdrop));
+                gl.Finish();
+                render_seconds += seconds_since(render_start);
+                panel_images[p] = gpu_.context.read_pixels();
+            }
             last = scene.stats();
             fewest = std::min(fewest, last.triangles());
             most = std::max(most, last.triangles());
@@ -343,7 +352,15 @@ private:
                 if (!d) return d.status();
                 clip_deviation.add(*d);
             }
-            frames.push_back(gpu_.context.read_pixels());
+            if (panels.size() == 1) {
+                frames.push_back(std::move(panel_images[0]));
+            } else {
+                // Full-size tiles in one row.
+                Result<demo::Image> row = demo::contact_sheet(
+                    panel_images, static_cast<int>(panels.size()), options_.width);
+                if (!row) return row.status();
+                frames.push_back(std::move(row).value());
+            }
             const std::string file = frame_name(prefix, f);
             LATTICESKIN_RETURN_IF_ERROR(demo::write_png(out_ / file, frames.back()));
             if (options_.compare) {
@@ -356,8 +373,8 @@ private:
         }
         const double total_seconds = seconds_since(started);
         const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
-        Result<demo::Image> sheet =
-            demo::contact_sheet(frames, columns, std::min(options_.width, 256));
+        Result<demo::Image> sheet = demo::contact_sheet(
+            frames, columns, std::min(options_.width, 256) * static_cast<int>(panels.size()));
         if (!sheet) return sheet.status();
         const std::string sheet_name = prefix + "contact-sheet.png";
         LATTICESKIN_RETURN_IF_ERROR(demo::write_png(out_ / sheet_name, *sheet));

@@ -28,6 +28,9 @@ struct RenderOptions {
     int height = 512;
     bool cage = false;
     bool wireframe = false;
+    // --panels: every frame drawn three times, side by side: shaded, with the lattice cage,
+    // with the wireframe (the refinement shows where joints bend); the frame is 3 x width wide.
+    bool panels = false;
     CameraMotion camera = CameraMotion::orbit;
     float elevation = 0.22f;  // radians above the horizon
     demo::Backdrop backdrop;
