@@ -5,7 +5,8 @@
 // pixels against its own output, the exact count of pixels edited in a reference frame), and
 // --animated webp (read by webpmux, an independent reader: the frame count and canvas size);
 // on a shared model, the report's deviation is what latticeskin-inspect's dumps of the lattice
-// path and of linear blend skinning at the rendered times give.
+// path and of linear blend skinning at the rendered times give; --panels (each panel the frame
+// a run with that one option draws).
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
@@ -260,6 +261,41 @@ TEST_CASE("the turntable's backdrop: a background colour, transparency, no groun
     CHECK(run_turntable("--background 1,2", output) == 2);
     CHECK(run_turntable("--camera spin", output) == 2);
     CHECK(run_turntable("--elevation 120", output) == 2);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--panels puts the shaded, cage and wireframe frames of separate runs side by side") {
+    const fs::path folder = scratch("panels");
+    std::string output;
+    const std::string common = std::string(kSmall) + " --out ";
+    REQUIRE(run_turntable(common + (folder / "panels").string() + " --panels", output) == 0);
+    REQUIRE(run_turntable(common + (folder / "shaded").string(), output) == 0);
+    REQUIRE(run_turntable(common + (folder / "cage").string() + " --cage", output) == 0);
+    REQUIRE(run_turntable(common + (folder / "wireframe").string() + " --wireframe", output) == 0);
+    for (const char* frame : {"frame-0000.png", "frame-0001.png"}) {
+        const Image panels = read(folder / "panels" / frame);
+        const Image parts[3] = {read(folder / "shaded" / frame), read(folder / "cage" / frame),
+                                read(folder / "wireframe" / frame)};
+        REQUIRE(panels.width == 3 * parts[0].width);
+        REQUIRE(panels.height == parts[0].height);
+        for (int p = 0; p < 3; ++p) {
+            std::size_t differing = 0;
+            for (int y = 0; y < panels.height; ++y) {
+                for (int x = 0; x < parts[p].width; ++x) {
+                    for (int c = 0; c < 4; ++c) {
+                        const std::size_t in_panels =
+                            (std::size_t(y) * panels.width + p * parts[p].width + x) * 4 + c;
+                        const std::size_t in_part = (std::size_t(y) * parts[p].width + x) * 4 + c;
+                        differing += panels.rgba[in_panels] != parts[p].rgba[in_part];
+                    }
+                }
+            }
+            CHECK_MESSAGE(differing == 0, frame, " panel ", p);
+        }
+        // The three differ from one another: the cage and the wireframe are drawn.
+        CHECK(parts[0].rgba != parts[1].rgba);
+        CHECK(parts[0].rgba != parts[2].rgba);
+    }
     fs::remove_all(folder);
 }
 
