@@ -75,16 +75,17 @@ float implicit_body_field(std::span<const BodyPart> parts, float smoothing, cons
 // parts form a tree that the grid resolves), one clip (none when nothing moves). Weights: up to
 // 4 bones per vertex, falling off as the inverse fourth power of the distance to each bone's
 // segment, among the bones the vertex sees through the body's inside (so a thigh does not pull
-// the other thigh), normalised, heaviest first. Deterministic: the same description gives the
-// same bytes. Fails naming the element when the description is inconsistent (no parts or bones,
-// a parent not defined earlier, a non-positive radius, cell or longest edge, a non-finite
+// the other thigh), normalised, heaviest first. Deterministic: in one build, the same description
+// gives the same bytes. Fails naming the element when the description is inconsistent (no parts or
+// bones, a parent not defined earlier, a non-positive radius, cell or longest edge, a non-finite
 // value) or its surface is empty or would need more than 2^21 grid points. Allocates what it
 // returns and its working grid (a few MB); no shared state, so any thread may call it.
 Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc);
 
-// The default asset: a rounded figure 1.8 units tall (y up, facing +z) with a head, two
-// two-bone arms and two legs with feet (13 bones), walking in place with arm swing: hips and
-// shoulders swing, knees and elbows bend. 882 vertices (1,760 triangles) from a 0.03 grid.
+// The default asset: a rounded figure 1.8 units tall (y up, facing +z, A-posed) with hips,
+// chest, head, two arms (upper arm, forearm) and two legs (thigh, shin, foot): 13 bones, walking
+// in place with arm swing: hips and shoulders swing, knees and elbows bend. 882 vertices (1,760
+// triangles) from a 0.03 grid.
 ImplicitBodyDesc default_body();
 
 }  // namespace latticeskin::procedural
