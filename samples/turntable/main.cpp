@@ -1,7 +1,7 @@
 // latticeskin-turntable: renders models offscreen (no display) while the camera orbits each
 // once and its animation plays one loop (or every animation, --anim all); writes the frames, a
 // contact sheet per clip and report.json into the output folder, one folder per model in a
-// batch. With no MODEL it renders the embedded default asset (the procedural walker).
+// batch. With no MODEL it renders the embedded default asset (the procedural body).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,7 +29,7 @@ constexpr const char* kUsage =
     "         [--background R,G,B[,A]|transparent]\n"
     "         [--compare DIR [--tolerance N (0)] [--max-changed-pixels N (0)]]\n"
     "         [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
-    "         [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
+    "         [--cage] [--wireframe] [--panels] [--controller rbf-bend|jiggle|fem]\n"
     "         [--msaa N (4; 0 or 1: off)]\n"
     "MODEL: a .gltf, .glb or .bake file; a FOLDER contributes its .gltf, .glb and .bake files\n"
     "(sorted); --list FILE one path per line. One MODEL writes into --out itself; a batch (more\n"
@@ -39,7 +39,9 @@ constexpr const char* kUsage =
     "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png,\n"
     "<clip>-contact-sheet.png) and contact-sheet.png shows every clip under its name.\n"
     "--animated webp also writes each clip's frames as animation.webp (looping, real time).\n"
-    "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
+    "--panels draws every frame three times side by side: shaded, with its lattice cage, and\n"
+    "with its wireframe (where the refinement subdivides the bending joints).\n"
+    "With no MODEL: the built-in default asset (a procedural body). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
     "model's skeleton, fem a finite-element body retargeted to its lattice. --camera fixed keeps\n"
     "the camera still. --compare DIR compares every frame with the file of the same name in DIR\n"
@@ -104,6 +106,8 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             render.cage = true;
         } else if (arg == "--wireframe") {
             render.wireframe = true;
+        } else if (arg == "--panels") {
+            render.panels = true;
         } else if (arg == "--no-ground") {
             render.backdrop.ground = false;
         } else if (arg == "--frames" || arg == "--size" || arg == "--out" || arg == "--backend" ||
