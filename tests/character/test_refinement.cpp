@@ -1,7 +1,8 @@
 // A character's refinement at run time: levels of detail per instance (fraction and pixels
 // modes, a camera moving away and back), transitions without cracks, refinement pools leased
 // by the instances near enough, no allocation per frame while all that changes, and the
-// criterion met on a converged still pose.
+// criterion met on a converged still pose; the time an update spends refining (zero when
+// it does not refine).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -122,6 +123,28 @@ TEST_CASE("a camera moving away and back: merged back far, the same refinement n
     hold(1.5f, 12);
     CHECK(instance.refining());
     CHECK(triangles(instance) == near);
+}
+
+TEST_CASE("refinement_time: zero for an update that does not refine, measured for one that does") {
+    const auto asset = tube_asset();
+    character::CharacterInstance instance(asset);
+    REQUIRE(instance.animation().animator().play(0).ok());
+    REQUIRE(instance.update(0.5f * asset->model().clips[0].duration).ok());
+    CHECK(instance.refining());
+    CHECK(instance.refinement_time().count() > 0);
+    character::RefinementLod off;
+    off.mode = character::RefinementLod::Mode::off;
+    REQUIRE(instance.set_refinement_lod(off).ok());
+    for (int f = 0; f < 64 && instance.refining(); ++f)
+        REQUIRE(instance.evaluate().ok());
+    REQUIRE_FALSE(instance.refining());
+    REQUIRE(instance.evaluate().ok());
+    CHECK(instance.refinement_time().count() == 0);
+    // Pixels mode with no pixels given: the character is nowhere on screen.
+    REQUIRE(instance.set_refinement_lod(pixels_lod(1.0)).ok());
+    REQUIRE(instance.evaluate().ok());
+    CHECK_FALSE(instance.refining());
+    CHECK(instance.refinement_time().count() == 0);
 }
 
 TEST_CASE("a refinement pool: the instances near enough lease its slots, the others wait") {

@@ -92,6 +92,7 @@ CharacterInstance& CharacterInstance::operator=(CharacterInstance&& other) noexc
     thresholds_ = std::move(other.thresholds_);
     budget_shares_ = std::move(other.budget_shares_);
     starved_ = other.starved_;
+    refinement_time_ = other.refinement_time_;
     return *this;
 }
 
@@ -208,6 +209,8 @@ Status CharacterInstance::update_from_matrices(float dt) {
             dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};
         LATTICESKIN_RETURN_IF_ERROR(stacks_[sl].update(frame, control_points(sl)));
     }
+    refinement_time_ = std::chrono::nanoseconds(0);
+    const auto started = std::chrono::steady_clock::now();
     if (!update_refinement()) return {};
     bool unrefined = true;
     for (std::size_t n = 0; n < slot_->refiners.size(); ++n) {
@@ -216,6 +219,8 @@ Status CharacterInstance::update_from_matrices(float dt) {
             refiner.update(control_points(asset_->primitives()[n].skin_lattice)));
         unrefined = unrefined && refiner.unrefined();
     }
+    refinement_time_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::steady_clock::now() - started);
     if (!wanted_ && unrefined) stop_refining();
     return {};
 }

@@ -14,6 +14,7 @@
 // not carry). The fraction of vertices on the lattice is reported (lattice_vertex_fraction).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -290,6 +291,11 @@ public:
     bool refining() const { return active_; }
     // Updates in which the instance wanted to refine but its pool had no free slot.
     std::uint64_t refinement_starved() const { return starved_; }
+    // Time the last update spent in its refinement stage (the level of detail's thresholds and
+    // every lattice primitive's RefineInstance::update), on std::chrono::steady_clock: what a
+    // renderer reports as the refinement's share of its frame. Zero when that update did not
+    // refine. Two clock reads per refining update; allocates nothing.
+    std::chrono::nanoseconds refinement_time() const { return refinement_time_; }
 
     // A skin lattice's controller stack: a SkeletalController at the bottom; push controllers
     // on top (mass-spring jiggle, DMFFD, ...) to layer them over the skeleton.
@@ -355,6 +361,7 @@ private:
     std::vector<double> thresholds_;
     std::vector<std::uint32_t> budget_shares_;
     std::uint64_t starved_ = 0;
+    std::chrono::nanoseconds refinement_time_{0};
 };
 
 }  // namespace latticeskin::character
