@@ -4,6 +4,7 @@
 // and back over one loop; every other control point follows the interpolant. The refinement
 // (Table 1's options) splits the flat faces where they curve, and the GPU draws the refined
 // output with the FFD program.
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -164,11 +165,16 @@ public:
     Status update(double time, double dt) override {
         const double phase = 2.0 * 3.141592653589793 * time / kLoopSeconds;
         const double angle = kQuarterTurn * 0.5 * (1.0 - std::cos(phase));
+        refinement_seconds_ = 0.0;
         for (const std::unique_ptr<BendObject>& o : objects_) {
             LATTICESKIN_RETURN_IF_ERROR(control::bend_targets(
                 o->rbf->interpolation(), o->lattice->control_bounds(), angle, o->rbf->targets()));
             LATTICESKIN_RETURN_IF_ERROR(o->stack->update({dt, {}}, o->control_points));
+            const auto refine_start = std::chrono::steady_clock::now();
             LATTICESKIN_RETURN_IF_ERROR(o->refinement->update(o->control_points));
+            refinement_seconds_ +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - refine_start)
+                    .count();
             LATTICESKIN_RETURN_IF_ERROR(
                 o->gpu.update(o->refinement->mesh().corners(), o->refinement->added_vertices(),
                               o->refinement->dirty_vertex_ranges(), o->refinement->indices(),
@@ -204,6 +210,7 @@ public:
             stats.lattice_triangles += o->gpu.triangles(gl::Deformation::lattice);
             stats.draw_calls += o->gpu.draw_calls();
         }
+        stats.refinement_seconds = refinement_seconds_;
         return stats;
     }
 
@@ -231,6 +238,7 @@ private:
 
     std::unique_ptr<gl::Texture2D> texture_;
     std::vector<std::unique_ptr<BendObject>> objects_;
+    double refinement_seconds_ = 0.0;  // of the last update
 };
 
 }  // namespace

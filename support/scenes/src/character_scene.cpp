@@ -1,6 +1,8 @@
 #include "latticeskin/demo/character_scene.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 
 #include "latticeskin/control/mass_spring.h"
 #include "latticeskin/gltf/image_decode.h"
@@ -13,6 +15,23 @@ namespace {
 constexpr control::MassSpringPreset kJigglePreset = control::MassSpringPreset::soft;
 
 }  // namespace
+
+std::optional<character::RefinementLod::Mode> parse_refinement_mode(std::string_view name) {
+    using Mode = character::RefinementLod::Mode;
+    if (name == "off") return Mode::off;
+    if (name == "pixels") return Mode::pixels;
+    if (name == "fraction") return Mode::fraction;
+    return std::nullopt;
+}
+
+const char* to_string(character::RefinementLod::Mode mode) {
+    switch (mode) {
+        case character::RefinementLod::Mode::off: return "off";
+        case character::RefinementLod::Mode::pixels: return "pixels";
+        case character::RefinementLod::Mode::fraction: return "fraction";
+    }
+    return "?";
+}
 
 CharacterScene::CharacterScene(std::shared_ptr<const character::CharacterAsset> asset,
                                std::string name)
@@ -99,6 +118,25 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
     if (!model.clips.empty()) LATTICESKIN_RETURN_IF_ERROR(scene->select_animation(0));
     LATTICESKIN_RETURN_IF_ERROR(scene->update(0.0, 0.0));
     return scene;
+}
+
+Status CharacterScene::set_refinement(character::RefinementLod::Mode mode, double pixels) {
+    if (!(pixels > 0.0) || !std::isfinite(pixels))
+        return invalid_argument(format("refinement: %g pixels is not positive", pixels));
+    if (!asset_->options().refinement) return {};  // built without: it stays off
+    character::RefinementLod lod = instance_.refinement_lod();
+    lod.mode = mode;
+    lod.threshold = mode == character::RefinementLod::Mode::pixels
+                        ? pixels
+                        : asset_->options().refine.threshold;
+    return instance_.set_refinement_lod(lod);
+}
+
+Status CharacterScene::set_view(const gl::Camera& camera, const glm::vec2& viewport) {
+    const lattice::AabbF bounds = instance_.bounds();
+    const glm::vec3 centre = bounds.empty() ? glm::vec3(0.0f) : 0.5f * (bounds.min + bounds.max);
+    return instance_.set_pixels_per_unit(
+        character::pixels_per_unit(camera.projection * camera.view, viewport, centre));
 }
 
 Status CharacterScene::add_jiggle() {
@@ -233,6 +271,7 @@ SceneStats CharacterScene::stats() const {
         }
     }
     stats.draw_calls = buffers_->draw_calls();
+    stats.refinement_seconds = std::chrono::duration<double>(instance_.refinement_time()).count();
     return stats;
 }
 

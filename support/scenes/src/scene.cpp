@@ -48,11 +48,18 @@ std::optional<SceneController> parse_controller(std::string_view name) {
     return std::nullopt;
 }
 
+std::optional<BuiltinModel> parse_builtin_model(std::string_view name) {
+    if (name == "default") return BuiltinModel::default_asset;
+    if (name == "tube") return BuiltinModel::bending_tube;
+    return std::nullopt;
+}
+
 Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneOptions& options) {
     if (options.controller == SceneController::rbf_bend) {
-        if (options.model || options.animation) {
+        if (options.model || options.animation || options.builtin != BuiltinModel::default_asset) {
             return invalid_argument(
-                "--controller rbf-bend renders its own cube and bookcase: no MODEL or --anim");
+                "--controller rbf-bend renders its own cube and bookcase: no MODEL, --builtin or "
+                "--anim");
         }
         return create_bend_scene(renderer);
     }
@@ -77,6 +84,9 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
             import.log = options.log;
             model = gltf::import_file(*options.model, import);
             name = options.model->filename().string();
+        } else if (options.builtin == BuiltinModel::bending_tube) {
+            model = procedural::build_creature(procedural::bending_tube());
+            name = "bending tube (built in)";
         } else {
             model = procedural::build_creature(procedural::walker());
             name = "walker (the built-in default asset)";

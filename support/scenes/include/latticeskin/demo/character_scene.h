@@ -14,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct SurfaceMaterial {
     bool double_sided = false;
 };
 
+// "off", "pixels", "fraction"
+std::optional<character::RefinementLod::Mode> parse_refinement_mode(std::string_view name);
+const char* to_string(character::RefinementLod::Mode mode);
+
 class CharacterScene final : public Scene {
 public:
     // `name` names the model in description(); warnings (textures that do not decode) go to log.
@@ -47,6 +52,20 @@ public:
     gl::CharacterBuffers& buffers() { return *buffers_; }
     // Per primitive of buffers().primitives().
     std::span<const SurfaceMaterial> materials() const { return materials_; }
+
+    // The level of detail the samples refine at from the next update on: off; the asset's
+    // finest threshold as a fraction of each primitive's diagonal; or `pixels` of criterion
+    // error on screen, with the pixels per model unit set_view() gives. An asset built without
+    // refinement stays off (refinement_mode() says so). Refused for pixels not positive.
+    Status set_refinement(character::RefinementLod::Mode mode, double pixels);
+    character::RefinementLod::Mode refinement_mode() const {
+        return instance_.refinement_lod().mode;
+    }
+    // The camera the coming frames are seen with, and the viewport's size in pixels: the
+    // instance's pixels per model unit at the centre of its current bounds
+    // (character::pixels_per_unit, the lattice primitives being drawn in model space), which
+    // the pixels mode's threshold is converted with.
+    Status set_view(const gl::Camera& camera, const glm::vec2& viewport);
 
     // A mass-spring (the soft preset) on top of every skin lattice's stack.
     Status add_jiggle();

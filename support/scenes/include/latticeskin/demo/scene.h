@@ -33,6 +33,9 @@ struct SceneStats {
     std::uint32_t direct_triangles = 0;   // LBS program (every corner on direct skinning)
     std::uint32_t rigid_triangles = 0;    // node-animated, pass-through program
     std::uint32_t draw_calls = 0;         // for the surfaces, per pass
+    // CPU seconds the update spent refining (a character's refinement stage,
+    // CharacterInstance::refinement_time(), or the RBF bend's refinement updates).
+    double refinement_seconds = 0.0;
 
     std::uint32_t triangles() const {
         return lattice_triangles + blend_triangles + direct_triangles + rigid_triangles;
@@ -80,10 +83,19 @@ const char* to_string(SceneController controller);
 // "rbf-bend", "jiggle", "fem"
 std::optional<SceneController> parse_controller(std::string_view name);
 
+// What a scene without a model file shows.
+enum class BuiltinModel : std::uint8_t {
+    default_asset,  // the walker (procedural::walker())
+    bending_tube,   // procedural::bending_tube(): one joint bending 0 to 90 degrees and back
+};
+// "default", "tube"
+std::optional<BuiltinModel> parse_builtin_model(std::string_view name);
+
 struct SceneOptions {
     // A glTF or GLB file, or a bake (character/bake.h; told apart by its magic); none: the
-    // embedded default asset (walker).
+    // built-in model `builtin`.
     std::optional<std::filesystem::path> model;
+    BuiltinModel builtin = BuiltinModel::default_asset;
     std::optional<std::string> animation;  // a clip's name or index; none: the first
     SceneController controller = SceneController::skeleton;
     LogSink log;  // importer and set-up warnings
