@@ -2,6 +2,7 @@
 // once and its animation plays one loop (or every animation, --anim all); writes the frames, a
 // contact sheet per clip and report.json into the output folder, one folder per model in a
 // batch. With no MODEL it renders the embedded default asset (the procedural walker).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include <latticeskin/cli/cli.h>
+#include <latticeskin/demo/character_scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/renderer.h>
 #include <latticeskin/offscreen/context.h>
@@ -30,7 +32,8 @@ constexpr const char* kUsage =
     "         [--compare DIR [--tolerance N (0)] [--max-changed-pixels N (0)]]\n"
     "         [--backend auto|osmesa|egl] [--ffd-path uniform|texture|buffer]\n"
     "         [--cage] [--wireframe] [--controller rbf-bend|jiggle|fem]\n"
-    "         [--msaa N (4; 0 or 1: off)]\n"
+    "         [--msaa N (4; 0 or 1: off)] [--builtin default|tube] [--time T (0)]\n"
+    "         [--refine MODE[,MODE...] (pixels)] [--refine-pixels P (1)]\n"
     "MODEL: a .gltf, .glb or .bake file; a FOLDER contributes its .gltf, .glb and .bake files\n"
     "(sorted); --list FILE one path per line. One MODEL writes into --out itself; a batch (more\n"
     "than one model, a folder or a list) writes OUT/<file stem>/ per model (a stem already taken\n"
@@ -39,7 +42,16 @@ constexpr const char* kUsage =
     "clip's frames and sheet are prefixed by its name (<clip>-frame-NNNN.png,\n"
     "<clip>-contact-sheet.png) and contact-sheet.png shows every clip under its name.\n"
     "--animated webp also writes each clip's frames as animation.webp (looping, real time).\n"
-    "With no MODEL: the built-in default asset (a procedural walker). --controller rbf-bend\n"
+    "With no MODEL: the built-in default asset (a procedural walker), or --builtin tube the\n"
+    "bending tube (one joint bending from 0 to 90 degrees at T = 1 s and back). --time T starts\n"
+    "the loop at T seconds (--frames 1 --time T: the pose at T).\n"
+    "--refine: how a character refines (MODE off, pixels: a threshold of --refine-pixels P\n"
+    "pixels on screen, from the camera each frame, or fraction: the asset's threshold as a\n"
+    "fraction of its size); each pass settles its first frame's refinement before rendering.\n"
+    "With several modes (e.g. off,pixels) each is rendered in turn (files prefixed by the mode,\n"
+    "<mode>-frame-NNNN.png, <mode>-contact-sheet.png) and contact-sheet.png puts the modes'\n"
+    "frames side by side. The refinement's time per frame and share of the frame are printed\n"
+    "and in report.json (refinement_ms, refinement_share per clip). --controller rbf-bend\n"
     "renders Table 1's bending cube and bookcase instead; jiggle layers a mass-spring on the\n"
     "model's skeleton, fem a finite-element body retargeted to its lattice. --camera fixed keeps\n"
     "the camera still. --compare DIR compares every frame with the file of the same name in DIR\n"
@@ -110,7 +122,9 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                    arg == "--ffd-path" || arg == "--anim" || arg == "--controller" ||
                    arg == "--list" || arg == "--camera" || arg == "--elevation" ||
                    arg == "--background" || arg == "--compare" || arg == "--tolerance" ||
-                   arg == "--max-changed-pixels" || arg == "--animated" || arg == "--msaa") {
+                   arg == "--max-changed-pixels" || arg == "--animated" || arg == "--msaa" ||
+                   arg == "--refine" || arg == "--refine-pixels" || arg == "--time" ||
+                   arg == "--builtin") {
             const std::optional<std::string> v = value();
             if (!v) return usage_error(arg + " needs a value");
             if (arg == "--frames") {
@@ -167,6 +181,38 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                                        "' is not R,G,B[,A] (0..255 each) or transparent");
                 }
                 render.backdrop.background = *background;
+            } else if (arg == "--refine") {
+                render.refine.clear();
+                for (std::size_t begin = 0; begin <= v->size();) {
+                    const std::size_t end = std::min(v->find(',', begin), v->size());
+                    const std::string name = v->substr(begin, end - begin);
+                    const std::optional<character::RefinementLod::Mode> mode =
+                        demo::parse_refinement_mode(name);
+                    if (!mode)
+                        return usage_error("--refine: '" + name +
+                                           "' is not off, pixels or fraction");
+                    if (std::find(render.refine.begin(), render.refine.end(), *mode) !=
+                        render.refine.end())
+                        return usage_error("--refine: '" + name + "' is named twice");
+                    render.refine.push_back(*mode);
+                    begin = end + 1;
+                }
+            } else if (arg == "--refine-pixels" || arg == "--time") {
+                char* end = nullptr;
+                const double number = std::strtod(v->c_str(), &end);
+                if (arg == "--refine-pixels") {
+                    if (v->empty() || *end != '\0' || !(number > 0.0 && number <= 1e6))
+                        return usage_error("--refine-pixels: '" + *v + "' is not above 0 (pixels)");
+                    render.refine_pixels = number;
+                } else {
+                    if (v->empty() || *end != '\0' || !(number >= 0.0 && number <= 1e6))
+                        return usage_error("--time: '" + *v + "' is not 0..1e6 seconds");
+                    render.start_time = number;
+                }
+            } else if (arg == "--builtin") {
+                const std::optional<demo::BuiltinModel> builtin = demo::parse_builtin_model(*v);
+                if (!builtin) return usage_error("--builtin: '" + *v + "' is not default or tube");
+                render.scene.builtin = *builtin;
             } else if (arg == "--animated") {
                 if (*v != "webp") return usage_error("--animated: '" + *v + "' is not webp");
                 render.animated_webp = true;
@@ -192,6 +238,11 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             return usage_error("unknown argument '" + arg + "'");
         }
     }
+    if (render.refine.size() > 1 && render.all_clips)
+        return usage_error("--refine with several modes renders one clip: not with --anim all");
+    if (render.scene.builtin != demo::BuiltinModel::default_asset &&
+        (!options.models.empty() || options.list))
+        return usage_error("--builtin renders a built-in model: no MODEL or --list");
     if (render.compare) {
         std::error_code error;
         if (std::filesystem::equivalent(*render.compare, options.out, error))

@@ -25,6 +25,11 @@ namespace {
 constexpr const char* kMarker = ".latticeskin-turntable";
 // With --anim all: the sheet of every clip, this many frames of each, evenly spread.
 constexpr int kFramesPerClipRow = 8;
+// Updates at a pass's first frame, the pose held, before it is rendered: a level of detail
+// approaches its threshold over a few updates and a character looks at a quarter of its
+// lattice per update (docs/refinement.md), so the first frame is refined as the loop's others
+// are and a one-frame picture shows the settled refinement.
+constexpr int kSettleUpdates = 32;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -263,25 +268,39 @@ public:
         } else {
             clips.push_back(scene.animation());
         }
+        const std::vector<character::RefinementLod::Mode>& modes = options_.refine;
+        const bool compared = modes.size() > 1;
+        if (compared && character == nullptr)
+            return invalid_argument("--refine with more than one mode needs a character");
         std::vector<std::string> prefixes;
         std::vector<demo::LabelledRow> rows;
-        for (const std::uint32_t clip : clips) {
-            LATTICESKIN_RETURN_IF_ERROR(scene.select_animation(clip));
-            const std::string name = scene.animation_name(clip);
-            const std::string prefix =
-                options_.all_clips ? clip_prefix(name, clip, prefixes) : std::string();
-            prefixes.push_back(prefix);
-            std::vector<demo::Image> frames;
-            LATTICESKIN_RETURN_IF_ERROR(
-                render_clip(scene, character, deviation, name, prefix, frames, rendered));
-            if (options_.all_clips) {
-                demo::LabelledRow row;
-                row.label = name;
-                const int shown = std::min<int>(kFramesPerClipRow, options_.frames);
-                for (int k = 0; k < shown; ++k)
-                    row.frames.push_back(
-                        frames[static_cast<std::size_t>(k * options_.frames / shown)]);
-                rows.push_back(std::move(row));
+        std::vector<std::vector<demo::Image>> passes;  // per mode, with several
+        for (const character::RefinementLod::Mode mode : modes) {
+            if (character)
+                LATTICESKIN_RETURN_IF_ERROR(
+                    character->set_refinement(mode, options_.refine_pixels));
+            const std::string mode_prefix =
+                compared ? std::string(demo::to_string(mode)) + "-" : std::string();
+            for (const std::uint32_t clip : clips) {
+                LATTICESKIN_RETURN_IF_ERROR(scene.select_animation(clip));
+                const std::string name = scene.animation_name(clip);
+                const std::string prefix =
+                    mode_prefix +
+                    (options_.all_clips ? clip_prefix(name, clip, prefixes) : std::string());
+                prefixes.push_back(prefix);
+                std::vector<demo::Image> frames;
+                LATTICESKIN_RETURN_IF_ERROR(
+                    render_clip(scene, character, deviation, name, prefix, frames, rendered));
+                if (options_.all_clips) {
+                    demo::LabelledRow row;
+                    row.label = name;
+                    const int shown = std::min<int>(kFramesPerClipRow, options_.frames);
+                    for (int k = 0; k < shown; ++k)
+                        row.frames.push_back(
+                            frames[static_cast<std::size_t>(k * options_.frames / shown)]);
+                    rows.push_back(std::move(row));
+                }
+                if (compared) passes.push_back(std::move(frames));
             }
         }
         if (options_.all_clips) {
@@ -290,6 +309,24 @@ public:
             const std::filesystem::path path = out_ / "contact-sheet.png";
             LATTICESKIN_RETURN_IF_ERROR(demo::write_png(path, *sheet));
             std::printf("contact sheet of every clip: %s\n", path.c_str());
+        }
+        if (compared) {
+            // Frame k of every mode side by side, a row per frame, full size (the differences
+            // are in the details).
+            std::vector<demo::Image> tiles;
+            for (int f = 0; f < options_.frames; ++f)
+                for (const std::vector<demo::Image>& pass : passes)
+                    tiles.push_back(pass[static_cast<std::size_t>(f)]);
+            Result<demo::Image> sheet =
+                demo::contact_sheet(tiles, static_cast<int>(passes.size()), options_.width);
+            if (!sheet) return sheet.status();
+            const std::filesystem::path path = out_ / "contact-sheet.png";
+            LATTICESKIN_RETURN_IF_ERROR(demo::write_png(path, *sheet));
+            std::string names;
+            for (const character::RefinementLod::Mode mode : modes)
+                names += std::string(names.empty() ? "" : ", ") + demo::to_string(mode);
+            std::printf("contact sheet of every level of detail side by side (%s): %s\n",
+                        names.c_str(), path.c_str());
         }
         return {};
     }
@@ -304,12 +341,31 @@ private:
             demo::animation_bounds(scene, static_cast<std::uint32_t>(count));
         if (!framing) return framing.status();
         const float aspect = static_cast<float>(options_.width) / options_.height;
+        const glm::vec2 viewport(static_cast<float>(options_.width),
+                                 static_cast<float>(options_.height));
         const double step = scene.duration() / count;
+        const double start = options_.start_time;
+        const auto orbit_at = [&](int f) {
+            demo::Orbit orbit;
+            orbit.pitch = options_.elevation;
+            if (options_.camera == CameraMotion::orbit)
+                orbit.yaw += 6.2831853f * static_cast<float>(f) / static_cast<float>(count);
+            return orbit;
+        };
+        // The pixels mode's pixels per unit come from the camera of the frame being updated.
+        const auto look = [&](int f) -> Status {
+            if (character == nullptr) return {};
+            return character->set_view(demo::orbit_camera(*framing, orbit_at(f), aspect), viewport);
+        };
+        for (int k = 0; k < kSettleUpdates; ++k) {
+            LATTICESKIN_RETURN_IF_ERROR(look(0));
+            LATTICESKIN_RETURN_IF_ERROR(scene.update(start, 0.0));
+        }
         demo::SceneDraw draw;
         draw.cage = options_.cage;
         draw.wireframe = options_.wireframe;
         const gl::GlFunctions& gl = gpu_.context.gl();
-        double update_seconds = 0, render_seconds = 0;
+        double update_seconds = 0, render_seconds = 0, refinement_seconds = 0;
         std::uint32_t fewest = UINT32_MAX, most = 0;
         demo::SceneStats last;
         RefineWork work;
@@ -321,12 +377,10 @@ private:
                                count);
         const auto started = std::chrono::steady_clock::now();
         for (int f = 0; f < count; ++f) {
-            demo::Orbit orbit;
-            orbit.pitch = options_.elevation;
-            if (options_.camera == CameraMotion::orbit)
-                orbit.yaw += 6.2831853f * static_cast<float>(f) / static_cast<float>(count);
+            const demo::Orbit orbit = orbit_at(f);
+            LATTICESKIN_RETURN_IF_ERROR(look(f));
             const auto update_start = std::chrono::steady_clock::now();
-            LATTICESKIN_RETURN_IF_ERROR(scene.update(f * step, f == 0 ? 0.0 : step));
+            LATTICESKIN_RETURN_IF_ERROR(scene.update(start + f * step, f == 0 ? 0.0 : step));
             update_seconds += seconds_since(update_start);
             const auto render_start = std::chrono::steady_clock::now();
             gpu_.context.bind_framebuffer();
@@ -335,6 +389,7 @@ private:
             gl.Finish();
             render_seconds += seconds_since(render_start);
             last = scene.stats();
+            refinement_seconds += last.refinement_seconds;
             fewest = std::min(fewest, last.triangles());
             most = std::max(most, last.triangles());
             if (character) {
@@ -372,8 +427,10 @@ private:
                 demo::write_animated_webp(out_ / animated, frames, frame_ms));
         }
 
-        std::printf("animation: %s (%.2f s, one loop over %d frames)\n", name.c_str(),
-                    scene.duration(), count);
+        const char* mode =
+            character ? demo::to_string(character->refinement_mode()) : "Table 1's settings";
+        std::printf("animation: %s (%.2f s, one loop over %d frames from %.3g s); refinement: %s\n",
+                    name.c_str(), scene.duration(), count, start, mode);
         std::printf(
             "last frame: %u vertices, %u triangles: %u FFD, %u blend, %u LBS, %u rigid "
             "(%u draw calls); at most %u triangles in a frame\n",
@@ -383,12 +440,16 @@ private:
                     (out_ / frame_name(prefix, count - 1)).c_str(), count);
         std::printf("contact sheet: %s\n", (out_ / sheet_name).c_str());
         if (!animated.empty()) std::printf("animated: %s\n", (out_ / animated).c_str());
+        const double frame_seconds = update_seconds + render_seconds;
+        const double refinement_share =
+            frame_seconds > 0.0 ? refinement_seconds / frame_seconds : 0.0;
         std::printf(
             "average frame time: %.1f ms (%.1f ms animation, controllers, refinement and upload; "
-            "%.1f ms to render %dx%d), %.1f ms with readback, PNG writing and measurements\n",
-            (update_seconds + render_seconds) * 1e3 / count, update_seconds * 1e3 / count,
-            render_seconds * 1e3 / count, options_.width, options_.height,
-            total_seconds * 1e3 / count);
+            "%.1f ms to render %dx%d), %.1f ms with readback, PNG writing and measurements; "
+            "refinement %.3f ms, %.1f%% of the frame\n",
+            frame_seconds * 1e3 / count, update_seconds * 1e3 / count, render_seconds * 1e3 / count,
+            options_.width, options_.height, total_seconds * 1e3 / count,
+            refinement_seconds * 1e3 / count, 100.0 * refinement_share);
         if (options_.compare) {
             std::printf(
                 "compare: %llu of %d frames differ from %s by more than %llu pixels "
@@ -406,10 +467,15 @@ private:
         clip["contact_sheet"] = sheet_name;
         if (!animated.empty()) clip["animated"] = animated;
         clip["triangles"] = triangle_range(fewest, most);
+        clip["refine"] = character ? Json(mode) : Json(nullptr);
+        clip["start_time_s"] = start;
         clip["refinement"] = work.json();
-        clip["frame_ms"] = (update_seconds + render_seconds) * 1e3 / count;
+        clip["frame_ms"] = frame_seconds * 1e3 / count;
         clip["update_ms"] = update_seconds * 1e3 / count;
         clip["render_ms"] = render_seconds * 1e3 / count;
+        // Of update_ms: the refinement stage alone, and its share of the whole frame.
+        clip["refinement_ms"] = refinement_seconds * 1e3 / count;
+        clip["refinement_share"] = refinement_share;
         clip["deviation_rms"] = character ? Json(clip_deviation.rms()) : Json(nullptr);
         clip["deviation_max"] = character ? Json(clip_deviation.max) : Json(nullptr);
         if (options_.compare) {
@@ -459,7 +525,10 @@ ModelOutcome render_model(const std::optional<std::filesystem::path>& model,
     scene_options.model = model;
     scene_options.log = LogSink{WarningLog::print, &warnings};
     Json report;
-    report["model"] = model ? model->string() : std::string("(the built-in default asset)");
+    report["model"] = model ? model->string()
+                            : std::string(options.scene.builtin == demo::BuiltinModel::bending_tube
+                                              ? "(the built-in bending tube)"
+                                              : "(the built-in default asset)");
     report["failed"] = false;
     const auto setup_start = std::chrono::steady_clock::now();
     Rendered rendered;
@@ -486,6 +555,7 @@ ModelOutcome render_model(const std::optional<std::filesystem::path>& model,
         }
     }
     report["size"] = {options.width, options.height};
+    report["refine_pixels"] = options.refine_pixels;
     report["frames"] = rendered.frames;
     report["triangles"] =
         rendered.frames > 0 ? triangle_range(rendered.fewest, rendered.most) : Json(nullptr);

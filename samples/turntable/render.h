@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include <latticeskin/character/refinement.h>
 #include <latticeskin/demo/scene.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/renderer.h>
@@ -28,6 +30,12 @@ struct RenderOptions {
     int height = 512;
     bool cage = false;
     bool wireframe = false;
+    // The levels of detail each clip is rendered at (--refine), one pass each, and the
+    // threshold in pixels of the pixels mode (a character's; the RBF bend refines at Table 1's
+    // settings). Each pass settles the refinement at its first frame before rendering it.
+    std::vector<character::RefinementLod::Mode> refine{character::RefinementLod::Mode::pixels};
+    double refine_pixels = 1.0;
+    double start_time = 0.0;  // --time: the first frame's playback time, seconds
     CameraMotion camera = CameraMotion::orbit;
     float elevation = 0.22f;  // radians above the horizon
     demo::Backdrop backdrop;

@@ -7,7 +7,9 @@
 // rate, triangles, the keys).
 // --frames N --screenshot FILE renders N frames (1/30 s apart), writes the last and exits: for
 // CI under xvfb-run; --drag scripts a right-drag in them, --press KEYS presses keys on the
-// first frame (e.g. NAL).
+// first frame (e.g. NAL). A character refines in the screen-space mode with the viewer's own
+// camera (--refine, --refine-pixels); the overlay shows the refinement's share of the frame,
+// and a scripted run prints it.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -42,12 +44,17 @@ constexpr const char* kUsage =
     "                          [--controller rbf-bend|jiggle|fem] [--size WxH (960x720)]\n"
     "                          [--ffd-path uniform|texture|buffer]\n"
     "                          [--frames N --screenshot FILE [--drag X0,Y0,X1,Y1]]\n"
-    "                          [--press KEYS]\n"
+    "                          [--press KEYS] [--refine off|pixels|fraction (pixels)]\n"
+    "                          [--refine-pixels P (1)]\n"
     "Mouse: drag to orbit, wheel to zoom, right-drag the surface to move it. Keys: space\n"
     "play/pause, left/right step, tab next animation, N cross-fade to the next clip, A additive\n"
     "layer on/off, L look-at following the mouse, C cage, W wireframe, S screenshot, H overlay\n"
     "on/off, Backspace drop the surface edits, Esc quit. --press KEYS presses those keys\n"
-    "(letters) on the first frame.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
+    "(letters) on the first frame.\n"
+    "--refine: how a character refines: pixels (a threshold of --refine-pixels P pixels on\n"
+    "screen, from the viewer's camera each frame), fraction (the asset's threshold as a fraction\n"
+    "of its size) or off. The overlay shows the refinement's time and share of the frame; a\n"
+    "scripted run prints them.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
 
 constexpr double kStep = 1.0 / 30.0;  // seconds per stepped (or scripted) frame
 
@@ -60,6 +67,8 @@ struct Options {
     std::optional<std::filesystem::path> screenshot;
     std::optional<viewer::ScriptedDrag> drag;
     std::string press;  // keys pressed on the first frame
+    character::RefinementLod::Mode refine = character::RefinementLod::Mode::pixels;
+    double refine_pixels = 1.0;
 };
 
 int usage_error(const std::string& message) {
@@ -90,7 +99,8 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
             return 0;
         }
         if (arg == "--anim" || arg == "--controller" || arg == "--size" || arg == "--frames" ||
-            arg == "--screenshot" || arg == "--ffd-path" || arg == "--drag" || arg == "--press") {
+            arg == "--screenshot" || arg == "--ffd-path" || arg == "--drag" || arg == "--press" ||
+            arg == "--refine" || arg == "--refine-pixels") {
             if (i + 1 == argc) return usage_error(arg + " needs a value");
             const std::string v = argv[++i];
             if (arg == "--anim") {
@@ -121,6 +131,18 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                 options.drag = viewer::parse_drag(v);
                 if (!options.drag)
                     return usage_error("--drag: '" + v + "' is not X0,Y0,X1,Y1 with 0..1 each");
+            } else if (arg == "--refine") {
+                const std::optional<character::RefinementLod::Mode> mode =
+                    demo::parse_refinement_mode(v);
+                if (!mode)
+                    return usage_error("--refine: '" + v + "' is not off, pixels or fraction");
+                options.refine = *mode;
+            } else if (arg == "--refine-pixels") {
+                char* end = nullptr;
+                const double pixels = std::strtod(v.c_str(), &end);
+                if (v.empty() || *end != '\0' || !(pixels > 0.0 && pixels <= 1e6))
+                    return usage_error("--refine-pixels: '" + v + "' is not above 0 (pixels)");
+                options.refine_pixels = pixels;
             } else if (arg == "--press") {
                 for (const char c : v) {
                     if (!std::isalpha(static_cast<unsigned char>(c)))
@@ -160,7 +182,9 @@ struct ViewerState {
     gl::Camera camera;                                   // of the frame on screen
     viewer::AnimationControls* controls = nullptr;       // on a character scene
     bool overlay = true;
-    std::optional<glm::dvec2> cursor;  // window coordinates, once the mouse moved
+    std::optional<glm::dvec2> cursor;           // window coordinates, once the mouse moved
+    demo::CharacterScene* character = nullptr;  // the scene, when it is a character
+    double refinement_ms = 0.0;                 // per frame, smoothed as the frame rate is
 };
 
 void report(const Status& status) {
@@ -263,6 +287,13 @@ std::vector<viewer::Overlay::Line> overlay_lines(const demo::Scene& scene, const
                 stats.triangles(), stats.lattice_triangles, stats.blend_triangles,
                 stats.direct_triangles, stats.rigid_triangles, stats.vertices, stats.draw_calls),
          dim});
+    const double frame_ms = fps > 0.0 ? 1000.0 / fps : 0.0;
+    lines.push_back(
+        {format("refinement %s: %.3f ms, %.1f%% of the frame",
+                s.character != nullptr ? demo::to_string(s.character->refinement_mode())
+                                       : "(Table 1's settings)",
+                s.refinement_ms, frame_ms > 0.0 ? 100.0 * s.refinement_ms / frame_ms : 0.0),
+         dim});
     if (s.controls != nullptr) s.controls->describe(lines);
     return lines;
 }
@@ -310,6 +341,12 @@ int main(int argc, char** argv) {
     Result<std::unique_ptr<demo::Scene>> created = demo::create_scene(*renderer, options.scene);
     if (!created) return fail(created.status().message());
     demo::Scene& scene = **created;
+    // Before the framing's updates, so that a character starts at its level of detail.
+    auto* character = dynamic_cast<demo::CharacterScene*>(&scene);
+    if (character) {
+        const Status refine = character->set_refinement(options.refine, options.refine_pixels);
+        if (!refine) return fail(refine.message());
+    }
     Result<lattice::AabbF> framing = demo::animation_bounds(scene, 24);
     if (!framing) return fail(framing.status().message());
     std::printf("scene: %s\nGL: %s; FFD path: %s\n", scene.description().c_str(),
@@ -322,11 +359,11 @@ int main(int argc, char** argv) {
     Result<viewer::Overlay> overlay = viewer::Overlay::create(renderer->gl());
     if (!overlay) return fail(overlay.status().message());
     std::unique_ptr<viewer::AnimationControls> controls;
-    if (auto* character = dynamic_cast<demo::CharacterScene*>(&scene))
-        controls = std::make_unique<viewer::AnimationControls>(*character);
+    if (character) controls = std::make_unique<viewer::AnimationControls>(*character);
 
     ViewerState s;
     s.scene = &scene;
+    s.character = character;
     if (manipulation) s.manipulation = manipulation->get();
     s.controls = controls.get();
     glfwSetWindowUserPointer(glfw.window, &s);
@@ -340,6 +377,8 @@ int main(int argc, char** argv) {
     double last = glfwGetTime();
     double fps = 0.0;
     int screenshots = 0;
+    const double started = last;
+    double refinement_seconds = 0.0;  // over every frame, for a scripted run's report
     for (int frame = 0; !glfwWindowShouldClose(glfw.window); ++frame) {
         glfwPollEvents();
         if (frame == 0) {
@@ -348,7 +387,9 @@ int main(int argc, char** argv) {
         }
         const double now = glfwGetTime();
         double dt = options.frames > 0 ? kStep : std::min(now - last, 0.1);
-        if (now > last) fps = fps == 0.0 ? 1.0 / (now - last) : 0.9 * fps + 0.1 / (now - last);
+        // From the second frame: before the first there is no frame to time.
+        if (frame > 0 && now > last)
+            fps = fps == 0.0 ? 1.0 / (now - last) : 0.9 * fps + 0.1 / (now - last);
         last = now;
         if (s.animation_changed) {
             s.animation_changed = false;
@@ -374,7 +415,13 @@ int main(int argc, char** argv) {
         }
         s.time = std::max(0.0, s.time + dt + s.step);
         // A step backwards gives controllers no time (a mass-spring does not run backwards); a
-        // character plays on its animator's clock, so that fades and events play out.
+        // character plays on its animator's clock, so that fades and events play out. Its
+        // pixels mode refines for the camera of this frame.
+        if (character) {
+            const Status viewed =
+                character->set_view(s.camera, glm::vec2(float(width), float(height)));
+            if (!viewed) return fail(viewed.message());
+        }
         Status status;
         if (controls) {
             int window_width = 0, window_height = 0;
@@ -390,6 +437,9 @@ int main(int argc, char** argv) {
             status = scene.update(s.time, std::max(0.0, dt + s.step));
         }
         s.step = 0.0;
+        const double refined_ms = scene.stats().refinement_seconds * 1e3;
+        refinement_seconds += refined_ms * 1e-3;
+        s.refinement_ms = frame == 0 ? refined_ms : 0.9 * s.refinement_ms + 0.1 * refined_ms;
         gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
         gl.Viewport(0, 0, width, height);
         if (status) status = stage->draw(*renderer, scene, *framing, s.orbit, aspect, s.draw);
@@ -409,6 +459,12 @@ int main(int argc, char** argv) {
             std::printf("screenshot: %s (%dx%d, after %d frames)\n", options.screenshot->c_str(),
                         width, height, options.frames);
             if (options.drag) std::printf("%s\n", s.manipulation->report().c_str());
+            const double wall = glfwGetTime() - started;
+            std::printf("refinement %s: %.3f ms per frame, %.1f%% of the frame time (%d frames)\n",
+                        character != nullptr ? demo::to_string(character->refinement_mode())
+                                             : "(Table 1's settings)",
+                        refinement_seconds * 1e3 / options.frames,
+                        wall > 0.0 ? 100.0 * refinement_seconds / wall : 0.0, options.frames);
             break;
         }
         if (s.screenshot) {

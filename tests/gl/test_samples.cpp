@@ -2,7 +2,8 @@
 // jiggle and the FEM each write frames and a contact sheet, not blank, with the silhouette
 // changing across frames; clear errors for bad arguments and models. latticeskin-engine-draw:
 // its own shaders draw the walker, and deforming once gives the silhouette deforming per pass
-// gives. latticeskin-viewer: a few frames in a GLFW window under xvfb-run, and its screenshot.
+// gives. latticeskin-viewer: a few frames in a GLFW window under xvfb-run, its screenshot and
+// the refinement's share of the frame it prints.
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
@@ -83,6 +84,7 @@ std::string check_turntable(const std::string& arguments, int frame_count, int c
     CHECK(output.find("contact sheet: " + (out / "contact-sheet.png").string()) !=
           std::string::npos);
     CHECK(output.find("average frame time") != std::string::npos);
+    CHECK(output.find("% of the frame") != std::string::npos);  // the refinement's share
     std::vector<Frame> frames;
     for (int f = 0; f < frame_count; ++f) {
         frames.push_back(load(out / ("frame-000" + std::to_string(f) + ".png")));
@@ -264,6 +266,16 @@ TEST_CASE("the viewer renders a few frames in a window under xvfb-run and saves 
     REQUIRE(code == 0);
     CHECK(output.find("screenshot: " + screenshot.string() + " (96x72, after 3 frames)") !=
           std::string::npos);
+    // "refinement pixels: M ms per frame, S% of the frame time": the screen-space mode's share.
+    const std::size_t share = output.find("refinement pixels: ");
+    REQUIRE(share != std::string::npos);
+    const std::size_t percent = output.find("% of the frame time", share);
+    REQUIRE(percent != std::string::npos);
+    const double ms = std::strtod(output.c_str() + share + 19, nullptr);
+    const double fraction = std::strtod(output.c_str() + output.rfind(' ', percent) + 1, nullptr);
+    CHECK(ms >= 0.0);
+    CHECK(fraction >= 0.0);
+    CHECK(fraction <= 100.0);
     const Frame frame = load(screenshot);
     CHECK(frame.width == 96);
     CHECK(frame.height == 72);
@@ -275,6 +287,9 @@ TEST_CASE("the viewer renders a few frames in a window under xvfb-run and saves 
 
     CHECK(run(LATTICESKIN_VIEWER, "--frames 2", output) == 2);
     CHECK(output.find("--frames and --screenshot go together") != std::string::npos);
+    CHECK(run(LATTICESKIN_VIEWER, "--refine sometimes", output) == 2);
+    CHECK(output.find("--refine: 'sometimes' is not off, pixels or fraction") != std::string::npos);
+    CHECK(run(LATTICESKIN_VIEWER, "--refine-pixels -1", output) == 2);
 }
 
 TEST_CASE("the viewer's scripted right-drag moves the grabbed point onto its target (DMFFD)") {

@@ -5,7 +5,9 @@
 // pixels against its own output, the exact count of pixels edited in a reference frame), and
 // --animated webp (read by webpmux, an independent reader: the frame count and canvas size);
 // on a shared model, the report's deviation is what latticeskin-inspect's dumps of the lattice
-// path and of linear blend skinning at the rendered times give.
+// path and of linear blend skinning at the rendered times give. --refine: off does no
+// refinement work, the pixels mode refines less the smaller the picture (nothing below its
+// minimum size on screen) and the coarser its threshold, and several modes render side by side.
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>
@@ -112,7 +114,34 @@ void check_rendered_report(const Json& report, int frames, std::size_t clips) {
         CHECK(clip["triangles"]["min"].get<int>() > 0);
         CHECK(clip["frame_ms"].get<double>() > 0.0);
         CHECK(clip.contains("refinement"));
+        // The refinement stage is part of the update, which is part of the frame.
+        CHECK(clip["refinement_ms"].get<double>() >= 0.0);
+        CHECK(clip["refinement_ms"].get<double>() <= clip["update_ms"].get<double>());
+        CHECK(clip["refinement_share"].get<double>() >= 0.0);
+        CHECK(clip["refinement_share"].get<double>() <= 1.0);
+        CHECK(clip["refine"] == "pixels");  // the default, with the turntable's camera
     }
+}
+
+// One clip's report of the bending tube at its most bent pose (t = 1 s), `frames` frames from
+// there.
+Json tube_clip(const fs::path& out, const std::string& arguments, int frames = 1) {
+    std::string output;
+    const int code = run_turntable("--builtin tube --time 1 --frames " + std::to_string(frames) +
+                                       " --backend osmesa --out " + out.string() + " " + arguments,
+                                   output);
+    INFO(output);
+    REQUIRE(code == 0);
+    CHECK(output.find("% of the frame") != std::string::npos);
+    const Json report = read_json(out / "report.json");
+    REQUIRE(report["clips"].size() == 1);
+    return report["clips"][0];
+}
+
+std::uint64_t evaluated(const Json& clip) {
+    return clip["refinement"].is_null()
+               ? 0
+               : clip["refinement"]["evaluated_nodes"].get<std::uint64_t>();
 }
 
 }  // namespace
@@ -168,6 +197,90 @@ TEST_CASE("a turntable batch renders every model into its own folder, past a bro
               output) == 0);
     CHECK(output.find("batch: 1 models, 1 rendered, 0 failed") != std::string::npos);
     CHECK(read_json(out / "alpha" / "report.json")["failed"] == false);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--refine: off does no refinement work, and in pixels a smaller picture refines less") {
+    const fs::path folder = scratch("refine");
+    const Json off = tube_clip(folder / "off", "--refine off --size 400x400", 2);
+    INFO(off.dump(2));
+    CHECK(off["refine"] == "off");
+    CHECK(off["refinement"].is_null());  // not one refining frame
+    CHECK(off["refinement_ms"].get<double>() == 0.0);
+    CHECK(off["refinement_share"].get<double>() == 0.0);
+    const int input = off["triangles"]["max"].get<int>();
+    CHECK(off["triangles"]["min"] == input);
+
+    // A 1-pixel threshold: the larger the picture, the more pixels per unit, the finer the
+    // threshold; below its minimum size on screen the tube does not refine at all.
+    std::vector<Json> clips;
+    for (const int size : {32, 160, 400}) {
+        const std::string s = std::to_string(size);
+        clips.push_back(
+            tube_clip(folder / s, "--refine pixels --refine-pixels 1 --size " + s + "x" + s));
+        INFO(clips.back().dump(2));
+        CHECK(clips.back()["refine"] == "pixels");
+        CHECK(clips.back()["refinement_share"].get<double>() >= 0.0);
+        CHECK(clips.back()["refinement_share"].get<double>() <= 1.0);
+    }
+    CHECK(clips[0]["refinement"].is_null());
+    CHECK(clips[0]["refinement_ms"].get<double>() == 0.0);
+    CHECK(clips[0]["triangles"]["max"] == input);
+    for (std::size_t k = 1; k < clips.size(); ++k) {
+        CHECK(clips[k]["triangles"]["max"].get<int>() >=
+              clips[k - 1]["triangles"]["max"].get<int>());
+        CHECK(evaluated(clips[k]) >= evaluated(clips[k - 1]));
+    }
+    CHECK(clips.back()["triangles"]["max"].get<int>() > input);
+    CHECK(clips.back()["refinement_ms"].get<double>() > 0.0);
+    // A coarser threshold refines less at the same size.
+    const Json coarse = tube_clip(folder / "coarse", "--refine-pixels 50 --size 400x400");
+    CHECK(coarse["triangles"]["max"].get<int>() < clips.back()["triangles"]["max"].get<int>());
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--refine off,pixels renders each mode and puts their frames side by side") {
+    const fs::path folder = scratch("refine-modes");
+    std::string output;
+    REQUIRE(run_turntable("--builtin tube --time 1 --frames 2 --size 96x80 --backend osmesa "
+                          "--refine off,pixels --wireframe --out " +
+                              folder.string(),
+                          output) == 0);
+    INFO(output);
+    const Json report = read_json(folder / "report.json");
+    REQUIRE(report["clips"].size() == 2);
+    CHECK(report["clips"][0]["refine"] == "off");
+    CHECK(report["clips"][1]["refine"] == "pixels");
+    CHECK(report["frames"] == 4);
+    for (const char* mode : {"off", "pixels"}) {
+        for (const char* file : {"-frame-0000.png", "-frame-0001.png", "-contact-sheet.png"})
+            CHECK(fs::exists(folder / (std::string(mode) + file)));
+    }
+    CHECK_FALSE(fs::exists(folder / "frame-0000.png"));
+    // Frame k of each mode in one row, full size.
+    const Image sheet = read(folder / "contact-sheet.png");
+    CHECK(sheet.width == 2 * 96);
+    CHECK(sheet.height == 2 * 80);
+    const Image off = read(folder / "off-frame-0001.png");
+    for (int y = 0; y < 80; ++y) {
+        const auto row = off.rgba.begin() + 4 * 96 * y;
+        REQUIRE(std::equal(row, row + 4 * 96, sheet.rgba.begin() + 4 * 192 * (80 + y)));
+    }
+
+    CHECK(run_turntable("--refine off,off", output) == 2);
+    CHECK(output.find("--refine: 'off' is named twice") != std::string::npos);
+    CHECK(run_turntable("--refine sometimes", output) == 2);
+    CHECK(output.find("is not off, pixels or fraction") != std::string::npos);
+    CHECK(run_turntable("--refine off,pixels --anim all", output) == 2);
+    CHECK(run_turntable("--refine-pixels 0", output) == 2);
+    CHECK(run_turntable("--time -1", output) == 2);
+    CHECK(run_turntable("--builtin cube", output) == 2);
+    CHECK(run_turntable("--builtin tube model.gltf", output) == 2);
+    CHECK(run_turntable("--controller rbf-bend --refine off,pixels --frames 1 --size 32x32 "
+                        "--backend osmesa --out " +
+                            (folder / "bend").string(),
+                        output) == 1);
+    CHECK(output.find("--refine with more than one mode needs a character") != std::string::npos);
     fs::remove_all(folder);
 }
 
