@@ -20,6 +20,7 @@
 #include <latticeskin/procedural/body.h>
 
 #include "refine_checks.h"
+#include "require_ok.h"
 
 using namespace latticeskin;
 
@@ -345,7 +346,7 @@ TEST_CASE("walking, the default body refines where its joints bend, without crac
         offline::build_character(std::make_shared<const anim::Model>(build(desc)));
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
-    character::CharacterInstance instance(asset);
+    auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0).ok());
     const int frames = 24;
     const float dt = asset->model().clips[0].duration / frames;
