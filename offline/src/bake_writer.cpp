@@ -16,7 +16,7 @@ using character::CharacterAsset;
 using character::CharacterOptions;
 using character::LatticeFitOptions;
 using character::LatticePrimitive;
-using character::SkinLattice;
+using character::SkeletonLattice;
 using character::bake_format::as_scalars;
 
 namespace {
@@ -203,7 +203,7 @@ void write_model(ByteWriter& out, const anim::Model& model) {
 void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
     out.u32(lp.mesh);
     out.u32(lp.primitive);
-    out.u32(lp.skin_lattice);
+    out.u32(lp.skeleton_lattice);
     std::vector<std::uint32_t> cells;
     std::vector<glm::vec3> stu;
     for (const lattice::Embedding& e : lp.embeddings) {
@@ -252,8 +252,8 @@ std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
     ByteWriter out;
     write_options(out, asset.options(), asset.lattice_given());
     write_model(out, asset.model());
-    out.u32(static_cast<std::uint32_t>(asset.skin_lattices().size()));
-    for (const SkinLattice& sl : asset.skin_lattices()) {
+    out.u32(static_cast<std::uint32_t>(asset.skeleton_lattices().size()));
+    for (const SkeletonLattice& sl : asset.skeleton_lattices()) {
         out.u32(sl.skin);
         out.f64(sl.diagonal);
         write_array(out, lattice::save_lattice(sl.lattice));

@@ -20,7 +20,7 @@ using character::CharacterAssetAccess;
 using character::CharacterOptions;
 using character::LatticeFitOptions;
 using character::RefinementPeaks;
-using character::SkinLattice;
+using character::SkeletonLattice;
 using character::StoredPrimitive;
 
 Result<lattice::Lattice> fit_box_lattice(const lattice::Aabb& bounds,
@@ -125,7 +125,7 @@ std::vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& 
 // updated until its decisions settle (the deepest cascade of splits settles within
 // converge_frames_bound() updates), with the options' largest triangle budget.
 Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
-                                                const SkinLattice& skin_lattice,
+                                                const SkeletonLattice& skeleton_lattice,
                                                 const std::vector<SampledPose>& poses,
                                                 const CharacterOptions& options) {
     refine::RefineOptions recording = options.refine;
@@ -135,10 +135,11 @@ Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
     recording.sweep_period = 1;
     Result<refine::RefineInstance> refiner = refine::RefineInstance::create(mesh, recording);
     if (!refiner) return refiner.status();
-    std::vector<glm::vec3> control_points(skin_lattice.lattice.dims().point_count());
+    std::vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
     RefinementPeaks peaks;
     for (const SampledPose& pose : poses) {
-        control::skin_control_points(skin_lattice.weights, pose[skin_lattice.skin], control_points);
+        control::skin_control_points(skeleton_lattice.weights, pose[skeleton_lattice.skin],
+                                     control_points);
         for (std::uint32_t update = 0; update < refiner->converge_frames_bound(); ++update) {
             LATTICESKIN_RETURN_IF_ERROR(refiner->update(control_points));
             const refine::RefineStats& stats = refiner->stats();
@@ -162,7 +163,8 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
     LATTICESKIN_RETURN_IF_ERROR(character::validate(options));
 
     CharacterAsset asset = CharacterAssetAccess::blank(model, options, shared_lattice != nullptr);
-    std::vector<SkinLattice>& skin_lattices = CharacterAssetAccess::skin_lattices(asset);
+    std::vector<SkeletonLattice>& skeleton_lattices =
+        CharacterAssetAccess::skeleton_lattices(asset);
     const std::vector<BoundMesh> bound = skinned_meshes(*model);
 
     // One lattice per skin, around the bind-space positions of every drawn primitive it skins.
@@ -185,9 +187,9 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
             Status status = lattice.status();
             return status.with_context(format("skins[%u]: ", s));
         }
-        lattice_of_skin[s] = static_cast<std::int32_t>(skin_lattices.size());
-        skin_lattices.push_back(
-            SkinLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent())});
+        lattice_of_skin[s] = static_cast<std::int32_t>(skeleton_lattices.size());
+        skeleton_lattices.push_back(
+            SkeletonLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent())});
     }
 
     // Embed every vertex; gather each skin's vertices and influences for the fit.
@@ -198,10 +200,10 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         std::vector<float> weights;
         std::uint32_t per_vertex = 0;
     };
-    std::vector<FitInput> fit_inputs(skin_lattices.size());
+    std::vector<FitInput> fit_inputs(skeleton_lattices.size());
     // A LatticePrimitive before its classification (which needs the fitted coefficients).
     struct Pending {
-        std::uint32_t mesh, primitive, skin_lattice;
+        std::uint32_t mesh, primitive, skeleton_lattice;
         std::vector<lattice::Embedding> embeddings;
     };
     std::vector<Pending> pending;
@@ -216,7 +218,7 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
     for (const BoundMesh& b : bound) {
         if (lattice_of_skin[b.skin] < 0) continue;
         const auto sl = static_cast<std::uint32_t>(lattice_of_skin[b.skin]);
-        const lattice::Lattice& lattice = skin_lattices[sl].lattice;
+        const lattice::Lattice& lattice = skeleton_lattices[sl].lattice;
         const anim::Mesh& mesh = model->meshes[b.mesh];
         for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
             const anim::Primitive& primitive = mesh.primitives[p];
@@ -258,18 +260,18 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         }
     }
 
-    for (std::uint32_t sl = 0; sl < skin_lattices.size(); ++sl) {
-        SkinLattice& skin_lattice = skin_lattices[sl];
+    for (std::uint32_t sl = 0; sl < skeleton_lattices.size(); ++sl) {
+        SkeletonLattice& skeleton_lattice = skeleton_lattices[sl];
         const FitInput& input = fit_inputs[sl];
-        const std::uint32_t joint_count = model->skins[skin_lattice.skin].joint_count();
+        const std::uint32_t joint_count = model->skins[skeleton_lattice.skin].joint_count();
         Result<control::SkeletalLatticeWeights> weights = fit_skeletal_lattice(
-            skin_lattice.lattice, input.positions, input.embeddings,
+            skeleton_lattice.lattice, input.positions, input.embeddings,
             {input.per_vertex, input.joints, input.weights}, joint_count, options.skeletal);
         if (!weights) {
             Status status = weights.status();
-            return status.with_context(format("skins[%u]: ", skin_lattice.skin));
+            return status.with_context(format("skins[%u]: ", skeleton_lattice.skin));
         }
-        skin_lattice.weights = std::move(weights).value();
+        skeleton_lattice.weights = std::move(weights).value();
     }
 
     // Classify every vertex by the error the fit leaves over the sampled poses.
@@ -277,17 +279,17 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
     std::vector<StoredPrimitive> stored;
     for (Pending& lp : pending) {
         const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
-        const SkinLattice& skin_lattice = skin_lattices[lp.skin_lattice];
+        const SkeletonLattice& skeleton_lattice = skeleton_lattices[lp.skeleton_lattice];
         const std::uint32_t n = primitive.vertex_count();
         Result<lattice::CellGroupedEmbeddings> all = lattice::CellGroupedEmbeddings::create(
-            skin_lattice.lattice.dims(), lp.embeddings, primitive.positions);
+            skeleton_lattice.lattice.dims(), lp.embeddings, primitive.positions);
         if (!all) return all.status();
         std::vector<double> error(n, 0.0);
-        std::vector<glm::vec3> control_points(skin_lattice.lattice.dims().point_count());
+        std::vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
         std::vector<glm::vec3> by_lattice(n), by_bones(n);
         for (const auto& pose : poses) {
-            const std::vector<glm::mat4>& matrices = pose[skin_lattice.skin];
-            control::skin_control_points(skin_lattice.weights, matrices, control_points);
+            const std::vector<glm::mat4>& matrices = pose[skeleton_lattice.skin];
+            control::skin_control_points(skeleton_lattice.weights, matrices, control_points);
             LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(*all, control_points, by_lattice));
             anim::SkinningJob skinning;
             skinning.skinning_matrices = matrices;
@@ -304,10 +306,10 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         StoredPrimitive& out = stored.emplace_back();
         out.mesh = lp.mesh;
         out.primitive = lp.primitive;
-        out.skin_lattice = lp.skin_lattice;
+        out.skeleton_lattice = lp.skeleton_lattice;
         // (error - half) / half, written so that a threshold too large for a double (half
         // infinite) puts every vertex on the lattice instead of giving NaN weights.
-        const double half = 0.5 * options.direct_threshold * skin_lattice.diagonal;
+        const double half = 0.5 * options.direct_threshold * skeleton_lattice.diagonal;
         out.direct_weight.resize(n);
         for (std::uint32_t v = 0; v < n; ++v) {
             const bool forced = !lp.embeddings[v].inside() || has_morph_delta(primitive, v);
@@ -318,13 +320,13 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         out.normals = CharacterAssetAccess::lattice_normals(primitive);
         std::vector<std::uint8_t> refinable;
         Result<refine::RefineMesh> refine_mesh = build_refine_mesh(
-            skin_lattice.lattice, CharacterAssetAccess::refine_input(primitive, out, refinable),
+            skeleton_lattice.lattice, CharacterAssetAccess::refine_input(primitive, out, refinable),
             format("meshes[%u].primitives[%u]", out.mesh, out.primitive));
         if (!refine_mesh) return refine_mesh.status();
         out.refine_mesh = std::move(refine_mesh).value();
         if (options.refinement) {
             Result<RefinementPeaks> peaks =
-                record_refinement_peaks(*out.refine_mesh, skin_lattice, poses, options);
+                record_refinement_peaks(*out.refine_mesh, skeleton_lattice, poses, options);
             if (!peaks) {
                 return Status(peaks.status())
                     .with_context(format("meshes[%u].primitives[%u]: recording the refinement: ",

@@ -40,11 +40,11 @@ Result<control::FemBody> build_fem_body(const lattice::Lattice& lattice,
 }
 
 Result<control::FemBody> build_character_fem_body(const character::CharacterAsset& asset,
-                                                  std::uint32_t skin_lattice,
+                                                  std::uint32_t skeleton_lattice,
                                                   const CharacterFemOptions& options) {
-    if (skin_lattice >= asset.skin_lattices().size()) {
-        return invalid_argument(format("FEM body: skin lattice %u, the character has %zu",
-                                       skin_lattice, asset.skin_lattices().size()));
+    if (skeleton_lattice >= asset.skeleton_lattices().size()) {
+        return invalid_argument(format("FEM body: skeleton lattice %u, the character has %zu",
+                                       skeleton_lattice, asset.skeleton_lattices().size()));
     }
     if (!(std::isfinite(options.pin_radius) && options.pin_radius >= 0.0 &&
           std::isfinite(options.cubes_per_cell) && options.cubes_per_cell > 0.0)) {
@@ -53,14 +53,14 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
                    "and > 0",
                    options.pin_radius, options.cubes_per_cell));
     }
-    const character::SkinLattice& sl = asset.skin_lattices()[skin_lattice];
+    const character::SkeletonLattice& sl = asset.skeleton_lattices()[skeleton_lattice];
     const anim::Model& model = asset.model();
 
     // The skin's surface in bind space: every drawn primitive on this lattice.
     std::vector<glm::vec3> positions;
     std::vector<std::uint32_t> indices;
     for (const character::LatticePrimitive& lp : asset.primitives()) {
-        if (lp.skin_lattice != skin_lattice) continue;
+        if (lp.skeleton_lattice != skeleton_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
         const auto base = static_cast<std::uint32_t>(positions.size());
         positions.insert(positions.end(), primitive.positions.begin(), primitive.positions.end());
@@ -92,7 +92,7 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
     std::vector<glm::dvec3> dominated_sum(skin.joint_count(), glm::dvec3(0.0));
     std::vector<std::size_t> dominated(skin.joint_count(), 0);
     for (const character::LatticePrimitive& lp : asset.primitives()) {
-        if (lp.skin_lattice != skin_lattice) continue;
+        if (lp.skeleton_lattice != skeleton_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
         const anim::SkinInfluences& influences = primitive.influences;
         for (std::uint32_t v = 0; v < primitive.vertex_count(); ++v) {

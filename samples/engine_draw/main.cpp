@@ -238,15 +238,15 @@ int main(int argc, char** argv) {
     if (options.deform_once) {
         for (std::size_t i = 0; i < deformed.size(); ++i) {
             const gl::CharacterPrimitive& p = buffers->primitives()[i];
-            if (p.skin_lattice < 0) continue;
+            if (p.skeleton_lattice < 0) continue;
             Result<gl::DeformedVertices> out = renderer->create_deformed(*p.mesh);
             if (!out) return fail(out.status().message());
             deformed[i].emplace(std::move(out).value());
             for (const gl::Deformation kind :
                  {gl::Deformation::lattice, gl::Deformation::direct, gl::Deformation::blend}) {
                 Status status = renderer->deform(
-                    *p.mesh, &buffers->deformer(static_cast<std::uint32_t>(p.skin_lattice)), kind,
-                    p.vertices[static_cast<int>(kind)], *deformed[i]);
+                    *p.mesh, &buffers->deformer(static_cast<std::uint32_t>(p.skeleton_lattice)),
+                    kind, p.vertices[static_cast<int>(kind)], *deformed[i]);
                 if (!status) return fail(status.message());
             }
         }
@@ -287,7 +287,7 @@ int main(int argc, char** argv) {
                 gl.UseProgram(program.program.id());
                 if (!deformed[i] && kind != gl::Deformation::none) {
                     Status bound = renderer->bind_deformer(
-                        buffers->deformer(static_cast<std::uint32_t>(p.skin_lattice)),
+                        buffers->deformer(static_cast<std::uint32_t>(p.skeleton_lattice)),
                         renderer->ffd_path(), program.program.id(), {});
                     if (!bound) return fail(bound.message());
                 }

@@ -1,5 +1,5 @@
 # Direct manipulation of a character's surface (§6.3): picking along a ray on the CPU
-# deformation, and a DMFFD drag controller on top of each skin lattice's stack. GL-free: the
+# deformation, and a DMFFD drag controller on top of each skeleton lattice's stack. GL-free: the
 # viewer and the tests share it.
 add_library(latticeskin_manipulation STATIC src/surface_drag.cpp)
 target_include_directories(latticeskin_manipulation PUBLIC include)

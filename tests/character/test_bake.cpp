@@ -304,7 +304,7 @@ TEST_CASE("bake: load_or_build writes the bake when asked: a missing or stale on
         offline::load_or_build(model, finer, path, offline::BakeWrite::when_rebuilt, after.sink());
     REQUIRE(refreshed.ok());
     CHECK(after.messages.empty());
-    CHECK(refreshed->skin_lattices()[0].lattice.dims() == lattice::LatticeDims{7, 10, 6});
+    CHECK(refreshed->skeleton_lattices()[0].lattice.dims() == lattice::LatticeDims{7, 10, 6});
 
     // A folder that cannot take the file: a warning, and the built asset all the same.
     Warnings unwritable;

@@ -80,7 +80,7 @@ TEST_CASE(
     for (const bool use_coarse : {false, true}) {
         const auto asset =
             build_asset(imported_tube(), use_coarse ? coarse : character::CharacterOptions{});
-        REQUIRE(asset->skin_lattices().size() == 1);
+        REQUIRE(asset->skeleton_lattices().size() == 1);
         REQUIRE(asset->primitives().size() == 1);
         character::CharacterInstance instance(asset);
         const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
@@ -123,7 +123,7 @@ TEST_CASE(
     character::CharacterOptions options;
     options.lattice.resolution = lattice::LatticeDims{6, 9, 5};
     const auto asset = walker_asset(options);
-    REQUIRE(asset->skin_lattices()[0].weights.joint_count > options.skeletal.bones_per_point);
+    REQUIRE(asset->skeleton_lattices()[0].weights.joint_count > options.skeletal.bones_per_point);
     REQUIRE(asset->lattice_vertex_fraction() < 1.0);
     character::CharacterInstance instance(asset);
     const anim::Primitive& primitive = asset->model().meshes[0].primitives[0];
@@ -386,7 +386,7 @@ TEST_CASE(
     "character: a mass-spring layered on the skeleton jiggles while it moves and settles on "
     "the skeleton's control points when it stops") {
     const auto asset = walker_asset();
-    const lattice::Lattice& lattice = asset->skin_lattices()[0].lattice;
+    const lattice::Lattice& lattice = asset->skeleton_lattices()[0].lattice;
     Result<control::SpringNetwork> network = control::SpringNetwork::create(
         lattice, control::mass_spring_preset(control::MassSpringPreset::medium));
     REQUIRE(network.ok());
@@ -398,7 +398,7 @@ TEST_CASE(
     for (character::CharacterInstance* instance : {&jiggly, &plain}) {
         REQUIRE(instance->animation().animator().play(0, anim::WrapMode::clamp).ok());
     }
-    const double diagonal = asset->skin_lattices()[0].diagonal;
+    const double diagonal = asset->skeleton_lattices()[0].diagonal;
     const auto largest_gap = [&] {
         double gap = 0.0;
         for (std::size_t c = 0; c < lattice.dims().point_count(); ++c) {

@@ -92,8 +92,8 @@ double diagonal_of(const anim::Primitive& primitive) {
 TEST_CASE("character animation: an IK-posed arm's control points are the fit of the IK pose") {
     const auto model = arm_model();
     const auto asset = asset_of(model);
-    REQUIRE(asset->skin_lattices().size() == 1);
-    const character::SkinLattice& skin_lattice = asset->skin_lattices()[0];
+    REQUIRE(asset->skeleton_lattices().size() == 1);
+    const character::SkeletonLattice& skeleton_lattice = asset->skeleton_lattices()[0];
     const anim::Primitive& primitive = model->meshes[0].primitives[0];
     const double diagonal = diagonal_of(primitive);
 
@@ -113,18 +113,18 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     REQUIRE(reference.animator().play(0, anim::WrapMode::loop, 1.0f, 0.3f).ok());
     reference.evaluate();
     const std::vector<glm::vec3> unposed_points = [&] {
-        std::vector<glm::vec3> points(skin_lattice.lattice.dims().point_count());
-        control::skin_control_points(skin_lattice.weights,
-                                     reference.skinning_matrices(skin_lattice.skin), points);
+        std::vector<glm::vec3> points(skeleton_lattice.lattice.dims().point_count());
+        control::skin_control_points(skeleton_lattice.weights,
+                                     reference.skinning_matrices(skeleton_lattice.skin), points);
         return points;
     }();
     anim::TwoBoneIkJob ik = reach(reference, hook.target);
     REQUIRE(ik.validate().ok());
     REQUIRE(ik.run());
     reference.update_matrices();
-    std::vector<glm::vec3> expected(skin_lattice.lattice.dims().point_count());
-    control::skin_control_points(skin_lattice.weights,
-                                 reference.skinning_matrices(skin_lattice.skin), expected);
+    std::vector<glm::vec3> expected(skeleton_lattice.lattice.dims().point_count());
+    control::skin_control_points(skeleton_lattice.weights,
+                                 reference.skinning_matrices(skeleton_lattice.skin), expected);
     const std::span<const glm::vec3> points = instance.control_points(0);
     REQUIRE(points.size() == expected.size());
     double worst = 0.0;

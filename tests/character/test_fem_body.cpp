@@ -35,7 +35,7 @@ TEST_CASE("FEM body: the nodes along the tube's bones are pinned, the outer laye
     options.pin_radius = 0.05;  // of the diagonal: about 0.1 around the axis
     Result<control::FemBody> body = offline::build_character_fem_body(*asset, 0, options);
     REQUIRE_MESSAGE(body.ok(), body.status().message());
-    const double radius = options.pin_radius * asset->skin_lattices()[0].diagonal;
+    const double radius = options.pin_radius * asset->skeleton_lattices()[0].diagonal;
     std::size_t free_nodes = 0;
     for (std::size_t i = 0; i < body->node_count(); ++i) {
         const glm::dvec3 p = body->rest_positions()[i];
@@ -50,7 +50,7 @@ TEST_CASE("FEM body: the nodes along the tube's bones are pinned, the outer laye
     CHECK(free_nodes > body->node_count() / 2);
     CHECK(body->pinned_count() > 10);
     CHECK(offline::build_character_fem_body(*asset, 1).status().message() ==
-          "FEM body: skin lattice 1, the character has 1");
+          "FEM body: skeleton lattice 1, the character has 1");
 }
 
 TEST_CASE("FEM body: on the skeleton, the free layer sags under gravity and settles") {
@@ -66,7 +66,7 @@ TEST_CASE("FEM body: on the skeleton, the free layer sags under gravity and sett
     for (int frame = 0; frame < 120; ++frame)
         REQUIRE(instance.update_from_matrices(1.0f / 60.0f).ok());
     std::vector<glm::vec3> skeletal(body->node_count());
-    const std::vector<glm::vec3> rest = asset->skin_lattices()[0].lattice.rest_points_float();
+    const std::vector<glm::vec3> rest = asset->skeleton_lattices()[0].lattice.rest_points_float();
     REQUIRE(lattice::deform_points(body->node_groups(), rest, skeletal).ok());
     const std::span<const glm::dvec3> positions = fem_ptr->simulation().positions();
     double sag = 0.0, sideways = 0.0;

@@ -244,8 +244,9 @@ TEST_CASE("CesiumMan: after a still pose converges, every leaf meets the criteri
     for (std::uint32_t p = 0; p < asset->primitives().size(); ++p) {
         const refine::RefineInstance& r = *instance.refinement(p);
         std::vector<refine::LeafReport> leaves;
-        REQUIRE(r.leaf_report(instance.control_points(asset->primitives()[p].skin_lattice), leaves)
-                    .ok());
+        REQUIRE(
+            r.leaf_report(instance.control_points(asset->primitives()[p].skeleton_lattice), leaves)
+                .ok());
         const float threshold = float(r.settings().threshold * r.mesh().diagonal());
         std::size_t pending = 0, limited = 0;
         for (const refine::LeafReport& leaf : leaves) {

@@ -89,8 +89,8 @@ TEST_CASE("a scripted drag: the point follows its target, by the least-norm chan
     MESSAGE("grabbed mesh instance " << pick.mesh_instance << " triangle " << pick.triangle
                                      << " at distance " << pick.distance << "; cell size " << cell);
 
-    const std::uint32_t sl = pick.skin_lattice;
-    const lattice::LatticeDims& dims = asset->skin_lattices()[sl].lattice.dims();
+    const std::uint32_t sl = pick.skeleton_lattice;
+    const lattice::LatticeDims& dims = asset->skeleton_lattices()[sl].lattice.dims();
     const Stencil stencil = stencil_of(dims, pick.embedding);
     double sum_squares = 0.0;
     std::vector<std::uint8_t> in_block(dims.point_count(), 0);
@@ -197,7 +197,7 @@ TEST_CASE("a drag across the seam of a wrapping lattice: the walker in a cylinde
     manipulation::SurfaceDrag& drag = *attached;
 
     // Every hit along a vertical line on the +x side, until one grabs a point whose block wraps.
-    const lattice::LatticeDims& dims = asset->skin_lattices()[0].lattice.dims();
+    const lattice::LatticeDims& dims = asset->skeleton_lattices()[0].lattice.dims();
     bool grabbed = false;
     for (double y = 0.6; y < 1.8 && !grabbed; y += 0.02) {
         for (double z = -0.2; z <= 0.2 && !grabbed; z += 0.05) {

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     std::printf(
         "consumer: latticeskin %s played %s without its model: %zu control points, top "
         "vertex within %.2g of the closed form\n",
-        version_string(), argv[1], asset->skin_lattices()[0].lattice.dims().point_count(),
+        version_string(), argv[1], asset->skeleton_lattices()[0].lattice.dims().point_count(),
         double(worst));
     return 0;
 }

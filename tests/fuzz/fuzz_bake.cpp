@@ -50,7 +50,7 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
     for (std::uint32_t s = 0; s < model.skins.size(); ++s) {
         if (!finite(instance.animation().skinning_matrices(s))) return;
     }
-    for (std::uint32_t sl = 0; sl < asset->skin_lattices().size(); ++sl) {
+    for (std::uint32_t sl = 0; sl < asset->skeleton_lattices().size(); ++sl) {
         if (!finite(instance.control_points(sl))) return;
     }
     if (!updated.ok()) fuzz::finding("a loaded bake's instance fails to update");

@@ -122,7 +122,7 @@ struct Snapshot {
 // positions inside bounds() (a relative 1e-5 of the bounds' extent for rounding).
 void check_frame(character::CharacterInstance& instance) {
     const character::CharacterAsset& asset = instance.asset();
-    for (std::uint32_t sl = 0; sl < asset.skin_lattices().size(); ++sl) {
+    for (std::uint32_t sl = 0; sl < asset.skeleton_lattices().size(); ++sl) {
         if (!finite(instance.control_points(sl)))
             fuzz::finding("an accepted update left non-finite control points");
     }

@@ -185,9 +185,9 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                  {gl::Deformation::lattice, gl::Deformation::direct, gl::Deformation::blend}) {
                 if (kind != gl::Deformation::lattice && !skinned) continue;
                 std::vector<glm::vec3> gpu(n), gpu_normals(n);
-                const Status status =
-                    f.renderer.deform_vertices(*p.mesh, &scene.buffers().deformer(lp.skin_lattice),
-                                               kind, {0, n}, gpu, gpu_normals);
+                const Status status = f.renderer.deform_vertices(
+                    *p.mesh, &scene.buffers().deformer(lp.skeleton_lattice), kind, {0, n}, gpu,
+                    gpu_normals);
                 REQUIRE_MESSAGE(status.ok(), status.message());
                 for (std::uint32_t v = 0; v < n; ++v) {
                     const float w = v < lp.direct_weight.size() ? lp.direct_weight[v] : 0.0f;
@@ -203,10 +203,11 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                     if (glm::length(cpu_normals[v]) == 0.0f) continue;  // no rest normal
                     const double k =
                         w < 1.0f
-                            ? cancellation(asset.skin_lattices()[lp.skin_lattice].lattice.dims(),
-                                           instance.control_points(lp.skin_lattice),
-                                           refinement != nullptr ? refinement->vertex(v)
-                                                                 : lp.refine_mesh.corners()[v])
+                            ? cancellation(
+                                  asset.skeleton_lattices()[lp.skeleton_lattice].lattice.dims(),
+                                  instance.control_points(lp.skeleton_lattice),
+                                  refinement != nullptr ? refinement->vertex(v)
+                                                        : lp.refine_mesh.corners()[v])
                             : 1.0;
                     report.most_cancellation = std::max(report.most_cancellation, k);
                     const double allowance = std::max(1e-5, 1e-6 * k);
@@ -458,7 +459,7 @@ TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once,
     const gl::CharacterPrimitive& p = buffers->primitives()[0];
     Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(*p.mesh);
     REQUIRE(deformed.ok());
-    const std::uint32_t skin = asset->skin_lattices()[0].skin;
+    const std::uint32_t skin = asset->skeleton_lattices()[0].skin;
     Result<gl::InstanceBatch> batch = f.renderer.create_batch(
         buffers->deformer(0).lattice(), asset->model().skins[skin].joint_count(), 2);
     REQUIRE(batch.ok());

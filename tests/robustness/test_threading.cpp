@@ -187,7 +187,7 @@ TEST_CASE("characters of one shared asset update in parallel exactly as in seque
     REQUIRE_MESSAGE(built.ok(), built.status().message());
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(built).value());
     Result<control::SpringNetwork> springs =
-        control::SpringNetwork::create(asset->skin_lattices()[0].lattice);
+        control::SpringNetwork::create(asset->skeleton_lattices()[0].lattice);
     REQUIRE(springs.ok());
     const auto network = std::make_shared<const control::SpringNetwork>(std::move(springs).value());
     check_parallel_equals_sequential([&](std::uint32_t index) {

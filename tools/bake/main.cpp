@@ -72,7 +72,7 @@ int info(const std::string& path) {
         "bones per control point %u, smoothness %g, direct threshold %g, %u samples per "
         "clip\n",
         o.skeletal.bones_per_point, o.skeletal.smoothness, o.direct_threshold, o.samples_per_clip);
-    for (const character::SkinLattice& sl : asset->skin_lattices()) {
+    for (const character::SkeletonLattice& sl : asset->skeleton_lattices()) {
         const lattice::LatticeDims& dims = sl.lattice.dims();
         std::printf(
             "skins[%u]: %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
     const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
     Result<character::CharacterAsset> asset = tools::build_character(model, lattice, options.log);
     if (!asset) return fail(asset.status().message());
-    if (asset->skin_lattices().empty()) {
+    if (asset->skeleton_lattices().empty()) {
         return fail(model_path +
                     ": no skinned mesh to bake (node-animated and morph-only models "
                     "play through the reference path)");
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
     if (Status status = offline::save_bake_file(*asset, output); !status.ok()) {
         return fail(status.message());
     }
-    std::printf("%s: %zu skin lattice(s), %.1f%% of vertices on the lattice\n", output.c_str(),
-                asset->skin_lattices().size(), 100.0 * asset->lattice_vertex_fraction());
+    std::printf("%s: %zu skeleton lattice(s), %.1f%% of vertices on the lattice\n", output.c_str(),
+                asset->skeleton_lattices().size(), 100.0 * asset->lattice_vertex_fraction());
     return 0;
 }

@@ -105,7 +105,7 @@ bool run_fem(Json& out) {
     out["fem_pinned_nodes"] = body->pinned_count();
     out["fem_solver_iterations"] = median(iterations);
     out["fem_retarget_us"] = 1e6 * median(retarget_times);
-    out["fem_retarget_error"] = worst / asset->skin_lattices()[0].diagonal;
+    out["fem_retarget_error"] = worst / asset->skeleton_lattices()[0].diagonal;
     return ok;
 }
 

@@ -126,7 +126,7 @@ struct LagTracker {
             for (std::uint32_t p = 0; p < c.asset().primitives().size(); ++p) {
                 const refine::RefineInstance* r = c.refinement(p);
                 if (r == nullptr) continue;
-                if (!r->leaf_report(c.control_points(c.asset().primitives()[p].skin_lattice),
+                if (!r->leaf_report(c.control_points(c.asset().primitives()[p].skeleton_lattice),
                                     leaves)
                          .ok())
                     continue;
@@ -245,7 +245,7 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
 
     // The grid: spaced by the character's size, the characters upright.
     lattice::Aabb rest;
-    for (const character::SkinLattice& sl : asset->skin_lattices()) {
+    for (const character::SkeletonLattice& sl : asset->skeleton_lattices()) {
         rest.extend(sl.lattice.region_bounds().min);
         rest.extend(sl.lattice.region_bounds().max);
     }

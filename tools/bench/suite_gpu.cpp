@@ -83,7 +83,7 @@ void measure_instancing(gl::Renderer& renderer, Json& out) {
     }
     const gl::CharacterPrimitive& primitive = buffers->primitives()[0];
     gl::DeformerBuffers& deformer = buffers->deformer(0);
-    const std::uint32_t skin = instance.asset().skin_lattices()[0].skin;
+    const std::uint32_t skin = instance.asset().skeleton_lattices()[0].skin;
     const std::uint32_t joints = instance.asset().model().skins[skin].joint_count();
     Result<gl::InstanceBatch> batch = renderer.create_batch(deformer.lattice(), joints, kInstances);
     if (!batch) {

@@ -181,7 +181,7 @@ double bounds_volume_ratio(const std::shared_ptr<const character::CharacterAsset
 
 std::size_t control_point_count(const character::CharacterAsset& asset) {
     std::size_t points = 0;
-    for (const character::SkinLattice& sl : asset.skin_lattices())
+    for (const character::SkeletonLattice& sl : asset.skeleton_lattices())
         points += sl.lattice.dims().point_count();
     return points;
 }
@@ -304,7 +304,7 @@ void run_skin_suite(Json& out) {
     out["vertices"] = model->meshes[0].primitives[0].vertex_count();
     out["joints"] = model->skins[0].joint_count();
     out["control_points"] = control_point_count(*asset);
-    out["bones_per_point"] = asset->skin_lattices()[0].weights.bones_per_point;
+    out["bones_per_point"] = asset->skeleton_lattices()[0].weights.bones_per_point;
     out["lattice_vertex_fraction"] = asset->lattice_vertex_fraction();
     measure_frame_costs(model, asset, 100, 9, out);
     out["instances_per_s_2threads"] = instances_per_second(asset, 1.0);

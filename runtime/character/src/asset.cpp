@@ -293,7 +293,7 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
     const anim::Model& model = *asset.model_;
     for (StoredPrimitive& sp : stored) {
         const anim::Primitive& primitive = model.meshes[sp.mesh].primitives[sp.primitive];
-        SkinLattice& skin_lattice = asset.skin_lattices_[sp.skin_lattice];
+        SkeletonLattice& skeleton_lattice = asset.skeleton_lattices_[sp.skeleton_lattice];
         const std::uint32_t n = primitive.vertex_count();
         std::vector<std::uint32_t> direct_vertices;
         std::uint32_t lattice_vertex_count = 0;
@@ -305,12 +305,13 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
             if (weight == 1.0f) lattice_embeddings[v].cell = lattice::outside_cell;
         }
         Result<lattice::CellGroupedEmbeddings> grouped = lattice::CellGroupedEmbeddings::create(
-            skin_lattice.lattice.dims(), lattice_embeddings, primitive.positions);
+            skeleton_lattice.lattice.dims(), lattice_embeddings, primitive.positions);
         if (!grouped) return grouped.status();
         // Per group of direct vertices (consecutive, at most kBoundsGroups groups), per joint.
         const std::uint32_t per_vertex = primitive.influences.per_vertex;
         const std::size_t group = bounds_group_size(direct_vertices.size());
-        std::vector<std::int32_t> bounds_of_joint(model.skins[skin_lattice.skin].joint_count(), -1);
+        std::vector<std::int32_t> bounds_of_joint(model.skins[skeleton_lattice.skin].joint_count(),
+                                                  -1);
         std::vector<JointBounds> direct_bounds;
         for (std::size_t first = 0; first < direct_vertices.size(); first += group) {
             std::fill(bounds_of_joint.begin(), bounds_of_joint.end(), -1);
@@ -337,10 +338,10 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         const refine::RefineOptions refine_options =
             refinement_budgets(asset.options_, refine_mesh.triangle_count(), sp.refine_peaks);
         std::vector<CellPatch> patches =
-            bound_patches(skin_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
+            bound_patches(skeleton_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
                           refinable, asset.options_.refinement, refine_mesh.rest_affine());
         asset.primitives_.push_back(LatticePrimitive{
-            sp.mesh, sp.primitive, sp.skin_lattice, std::move(sp.embeddings),
+            sp.mesh, sp.primitive, sp.skeleton_lattice, std::move(sp.embeddings),
             std::move(sp.direct_weight), std::move(sp.normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
             std::move(*sp.refine_mesh), sp.refine_peaks, refine_options, std::move(patches),
@@ -372,8 +373,8 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         const anim::MeshInstance& instance = model.mesh_instances[i];
         for (std::uint32_t n = 0; n < asset.primitives_.size(); ++n) {
             const LatticePrimitive& lp = asset.primitives_[n];
-            if (lp.mesh == instance.mesh &&
-                asset.skin_lattices_[lp.skin_lattice].skin == std::uint32_t(instance.skin)) {
+            if (lp.mesh == instance.mesh && asset.skeleton_lattices_[lp.skeleton_lattice].skin ==
+                                                std::uint32_t(instance.skin)) {
                 asset.first_primitive_[i] = static_cast<std::int32_t>(n);
                 break;
             }
@@ -402,7 +403,7 @@ std::int32_t CharacterAsset::lattice_primitive(std::uint32_t mesh_instance,
     const auto first = static_cast<std::uint32_t>(first_primitive_[mesh_instance]);
     for (std::uint32_t n = first; n < primitives_.size(); ++n) {
         if (primitives_[n].mesh != primitives_[first].mesh ||
-            primitives_[n].skin_lattice != primitives_[first].skin_lattice) {
+            primitives_[n].skeleton_lattice != primitives_[first].skeleton_lattice) {
             break;
         }
         if (primitives_[n].primitive == primitive) return static_cast<std::int32_t>(n);

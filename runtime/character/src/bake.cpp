@@ -332,20 +332,20 @@ Status read_model(BakeReader& r, anim::Model& model) {
     return {};
 }
 
-// ---- skin lattices and primitives ----------------------------------------------------------
+// ---- skeleton lattices and primitives ----------------------------------------------------------
 
-Status read_skin_lattices(BakeReader& r, const anim::Model& model,
-                          std::vector<SkinLattice>& skin_lattices) {
+Status read_skeleton_lattices(BakeReader& r, const anim::Model& model,
+                              std::vector<SkeletonLattice>& skeleton_lattices) {
     ByteReader& in = r.in();
     // Each lattice needs at least its fixed fields (a framed lattice file and counts).
-    const std::uint32_t count = r.count(file_header_size + 32, "skin lattices");
+    const std::uint32_t count = r.count(file_header_size + 32, "skeleton lattices");
     for (std::uint32_t l = 0; l < count && r.ok(); ++l) {
-        const std::string where = format("skin lattice %u", l);
+        const std::string where = format("skeleton lattice %u", l);
         const std::uint32_t skin = in.u32();
         const double diagonal = in.f64();
         const std::vector<std::uint8_t> file = r.array<std::uint8_t>(where + ": lattice");
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
-        if (skin >= model.skins.size() || (l > 0 && skin <= skin_lattices.back().skin)) {
+        if (skin >= model.skins.size() || (l > 0 && skin <= skeleton_lattices.back().skin)) {
             return r.error(format("%s: skin %u: not one of the model's %zu skins, or out of order",
                                   where.c_str(), skin, model.skins.size()));
         }
@@ -368,10 +368,10 @@ Status read_skin_lattices(BakeReader& r, const anim::Model& model,
             return r.error(format("%s: coefficients for %u joints, skins[%u] has %u", where.c_str(),
                                   weights.joint_count, skin, model.skins[skin].joint_count()));
         }
-        skin_lattices.push_back(
-            SkinLattice{skin, std::move(lattice).value(), std::move(weights), diagonal});
+        skeleton_lattices.push_back(
+            SkeletonLattice{skin, std::move(lattice).value(), std::move(weights), diagonal});
     }
-    return r.status("skin lattices");
+    return r.status("skeleton lattices");
 }
 
 bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
@@ -385,14 +385,14 @@ bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
 // Where a primitive may come in the list: the set-up lists the drawn primitives of each skinned
 // (mesh, skin) pair, pairs in mesh-instance order and each once, primitives in order.
 Status check_primitive_place(BakeReader& r, const anim::Model& model,
-                             std::span<const SkinLattice> skin_lattices,
+                             std::span<const SkeletonLattice> skeleton_lattices,
                              std::span<const StoredPrimitive> earlier, const StoredPrimitive& sp,
                              const std::string& where) {
-    if (sp.skin_lattice >= skin_lattices.size()) {
-        return r.error(format("%s: skin lattice %u of %zu", where.c_str(), sp.skin_lattice,
-                              skin_lattices.size()));
+    if (sp.skeleton_lattice >= skeleton_lattices.size()) {
+        return r.error(format("%s: skeleton lattice %u of %zu", where.c_str(), sp.skeleton_lattice,
+                              skeleton_lattices.size()));
     }
-    const std::uint32_t skin = skin_lattices[sp.skin_lattice].skin;
+    const std::uint32_t skin = skeleton_lattices[sp.skeleton_lattice].skin;
     const bool bound = std::any_of(model.mesh_instances.begin(), model.mesh_instances.end(),
                                    [&](const anim::MeshInstance& i) {
                                        return i.mesh == sp.mesh && i.skin == std::int32_t(skin);
@@ -406,9 +406,9 @@ Status check_primitive_place(BakeReader& r, const anim::Model& model,
     }
     if (!earlier.empty()) {
         const StoredPrimitive& last = earlier.back();
-        const bool same_pair = last.mesh == sp.mesh && last.skin_lattice == sp.skin_lattice;
+        const bool same_pair = last.mesh == sp.mesh && last.skeleton_lattice == sp.skeleton_lattice;
         const bool pair_seen = std::any_of(earlier.begin(), earlier.end(), [&](const auto& e) {
-            return e.mesh == sp.mesh && e.skin_lattice == sp.skin_lattice;
+            return e.mesh == sp.mesh && e.skeleton_lattice == sp.skeleton_lattice;
         });
         if (same_pair ? sp.primitive <= last.primitive : pair_seen) {
             return r.error(format("%s: meshes[%u].primitives[%u] is out of order or repeated",
@@ -419,7 +419,7 @@ Status check_primitive_place(BakeReader& r, const anim::Model& model,
 }
 
 Status read_primitives(BakeReader& r, const anim::Model& model,
-                       std::span<const SkinLattice> skin_lattices,
+                       std::span<const SkeletonLattice> skeleton_lattices,
                        std::vector<StoredPrimitive>& stored) {
     ByteReader& in = r.in();
     const std::uint32_t count = r.count(36, "primitives");
@@ -428,12 +428,12 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
         StoredPrimitive sp;
         sp.mesh = in.u32();
         sp.primitive = in.u32();
-        sp.skin_lattice = in.u32();
+        sp.skeleton_lattice = in.u32();
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
         LATTICESKIN_RETURN_IF_ERROR(
-            check_primitive_place(r, model, skin_lattices, stored, sp, where));
+            check_primitive_place(r, model, skeleton_lattices, stored, sp, where));
         const anim::Primitive& primitive = model.meshes[sp.mesh].primitives[sp.primitive];
-        const lattice::Lattice& lattice = skin_lattices[sp.skin_lattice].lattice;
+        const lattice::Lattice& lattice = skeleton_lattices[sp.skeleton_lattice].lattice;
 
         const std::vector<std::uint32_t> cells = r.array<std::uint32_t>(where + ": cells");
         const std::vector<glm::vec3> stu = r.array<glm::vec3>(where + ": parameters");
@@ -546,10 +546,11 @@ Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::strin
 
     CharacterAsset asset = CharacterAssetAccess::blank(model, *options, lattice_given);
     // The lattices first, and never moved after: the refinement meshes point to them.
-    std::vector<SkinLattice>& skin_lattices = CharacterAssetAccess::skin_lattices(asset);
-    LATTICESKIN_RETURN_IF_ERROR(read_skin_lattices(r, *model, skin_lattices));
+    std::vector<SkeletonLattice>& skeleton_lattices =
+        CharacterAssetAccess::skeleton_lattices(asset);
+    LATTICESKIN_RETURN_IF_ERROR(read_skeleton_lattices(r, *model, skeleton_lattices));
     std::vector<StoredPrimitive> stored;
-    LATTICESKIN_RETURN_IF_ERROR(read_primitives(r, *model, skin_lattices, stored));
+    LATTICESKIN_RETURN_IF_ERROR(read_primitives(r, *model, skeleton_lattices, stored));
     if (r.in().remaining() != 0) {
         return r.error(
             format("%zu unexpected bytes at the end of the payload", r.in().remaining()));

@@ -14,7 +14,7 @@ namespace latticeskin::character {
 struct StoredPrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
-    std::uint32_t skin_lattice = 0;
+    std::uint32_t skeleton_lattice = 0;
     std::vector<lattice::Embedding> embeddings;
     std::vector<float> direct_weight;
     std::vector<glm::vec3> normals;  // lattice_normals() of the primitive
@@ -33,8 +33,8 @@ struct CharacterAssetAccess {
         asset.lattice_given_ = lattice_given;
         return asset;
     }
-    static std::vector<SkinLattice>& skin_lattices(CharacterAsset& asset) {
-        return asset.skin_lattices_;
+    static std::vector<SkeletonLattice>& skeleton_lattices(CharacterAsset& asset) {
+        return asset.skeleton_lattices_;
     }
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
     static std::vector<glm::vec3> lattice_normals(const anim::Primitive& primitive);

@@ -24,12 +24,12 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
                                      const InstanceOptions& options)
     : asset_(std::move(asset)), animation_(asset_->shared_model(), options.max_layers) {
     std::uint32_t total = 0;
-    for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
+    for (const SkeletonLattice& skeleton_lattice : asset_->skeleton_lattices()) {
         first_control_point_.push_back(total);
-        total += static_cast<std::uint32_t>(skin_lattice.lattice.dims().point_count());
-        control::ControllerStack& stack = stacks_.emplace_back(skin_lattice.lattice);
+        total += static_cast<std::uint32_t>(skeleton_lattice.lattice.dims().point_count());
+        control::ControllerStack& stack = stacks_.emplace_back(skeleton_lattice.lattice);
         const Status pushed =
-            stack.push(std::make_unique<control::SkeletalController>(skin_lattice.weights));
+            stack.push(std::make_unique<control::SkeletalController>(skeleton_lattice.weights));
         assert(pushed.ok());
         (void)pushed;
     }
@@ -203,9 +203,9 @@ Status CharacterInstance::update_from_matrices(float dt) {
         return invalid_argument(
             format("update_from_matrices: dt %g is not finite and >= 0", double(dt)));
     }
-    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
+    for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
         const control::ControlFrame frame{
-            dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};
+            dt, animation_.skinning_matrices(asset_->skeleton_lattices()[sl].skin)};
         LATTICESKIN_RETURN_IF_ERROR(stacks_[sl].update(frame, control_points(sl)));
     }
     if (!update_refinement()) return {};
@@ -213,7 +213,7 @@ Status CharacterInstance::update_from_matrices(float dt) {
     for (std::size_t n = 0; n < slot_->refiners.size(); ++n) {
         refine::RefineInstance& refiner = slot_->refiners[n];
         LATTICESKIN_RETURN_IF_ERROR(
-            refiner.update(control_points(asset_->primitives()[n].skin_lattice)));
+            refiner.update(control_points(asset_->primitives()[n].skeleton_lattice)));
         unrefined = unrefined && refiner.unrefined();
     }
     if (!wanted_ && unrefined) stop_refining();
@@ -226,16 +226,18 @@ const refine::RefineInstance* CharacterInstance::refinement(std::uint32_t lattic
                : nullptr;
 }
 
-std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) const {
+std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_lattice) const {
     return std::span<const glm::vec3>(control_points_)
-        .subspan(first_control_point_[skin_lattice],
-                 first_control_point_[skin_lattice + 1] - first_control_point_[skin_lattice]);
+        .subspan(
+            first_control_point_[skeleton_lattice],
+            first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
 }
 
-std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) {
+std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_lattice) {
     return std::span<glm::vec3>(control_points_)
-        .subspan(first_control_point_[skin_lattice],
-                 first_control_point_[skin_lattice + 1] - first_control_point_[skin_lattice]);
+        .subspan(
+            first_control_point_[skeleton_lattice],
+            first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
 }
 
 Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t primitive_index,
@@ -249,8 +251,9 @@ Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t prim
         return invalid_argument(format("deform: %zu positions and %zu normals for %zu vertices",
                                        positions.size(), normals.size(), n));
     }
-    const std::span<const glm::vec3> points = control_points(lp.skin_lattice);
-    const lattice::LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
+    const std::span<const glm::vec3> points = control_points(lp.skeleton_lattice);
+    const lattice::LatticeDims& dims =
+        asset_->skeleton_lattices()[lp.skeleton_lattice].lattice.dims();
     // Lattice vertices (and the lattice half of blended ones); direct ones are overwritten.
     if (with_normals) {
         const std::span<const refine::RefineVertex> corners = lp.refine_mesh.corners();
@@ -278,7 +281,7 @@ Status CharacterInstance::deform_refined(std::uint32_t mesh_instance,
     }
     const LatticePrimitive& lp = asset_->primitives()[lattice_primitive];
     LATTICESKIN_RETURN_IF_ERROR(
-        refine::deform_output(*refiner, control_points(lp.skin_lattice), positions, normals));
+        refine::deform_output(*refiner, control_points(lp.skeleton_lattice), positions, normals));
     blend_direct_part(lp, mesh_instance, positions, normals);
     return {};
 }
@@ -295,7 +298,8 @@ void CharacterInstance::blend_direct_part(const LatticePrimitive& lp, std::uint3
         anim::morph_primitive(part, animation_.morph_weights(mesh_instance), with_normals,
                               morphed_positions_, morphed_normals_);
     anim::skin_primitive(
-        part, source, animation_.skinning_matrices(asset_->skin_lattices()[lp.skin_lattice].skin),
+        part, source,
+        animation_.skinning_matrices(asset_->skeleton_lattices()[lp.skeleton_lattice].skin),
         std::span<glm::vec3>(direct_positions_.data(), count),
         with_normals ? std::span<glm::vec3>(direct_normals_.data(), count)
                      : std::span<glm::vec3>());
@@ -368,9 +372,10 @@ void extend_patch(lattice::AabbF& bounds, const lattice::LatticeDims& dims,
 lattice::AabbF CharacterInstance::bounds() const {
     lattice::AabbF bounds;
     for (const LatticePrimitive& lp : asset_->primitives()) {
-        const lattice::LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
+        const lattice::LatticeDims& dims =
+            asset_->skeleton_lattices()[lp.skeleton_lattice].lattice.dims();
         for (const CellPatch& patch : lp.patches)
-            extend_patch(bounds, dims, control_points(lp.skin_lattice), patch);
+            extend_patch(bounds, dims, control_points(lp.skeleton_lattice), patch);
     }
     const anim::Model& model = asset_->model();
     for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
@@ -380,7 +385,7 @@ lattice::AabbF CharacterInstance::bounds() const {
             if (index < 0) continue;
             const LatticePrimitive& lp = asset_->primitives()[static_cast<std::size_t>(index)];
             const std::span<const glm::mat4> matrices =
-                animation_.skinning_matrices(asset_->skin_lattices()[lp.skin_lattice].skin);
+                animation_.skinning_matrices(asset_->skeleton_lattices()[lp.skeleton_lattice].skin);
             for (const JointBounds& joint : lp.direct_bounds) {
                 extend_transformed(bounds, matrices[joint.joint],
                                    joint.local.morphed(animation_.morph_weights(mi)));

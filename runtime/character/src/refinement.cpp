@@ -124,8 +124,8 @@ void RefinementPool::release(RefinementSlot* slot) {
 
 double CharacterAsset::diagonal() const {
     double diagonal = 0.0;
-    for (const SkinLattice& skin_lattice : skin_lattices_)
-        diagonal = std::max(diagonal, skin_lattice.diagonal);
+    for (const SkeletonLattice& skeleton_lattice : skeleton_lattices_)
+        diagonal = std::max(diagonal, skeleton_lattice.diagonal);
     return diagonal;
 }
 

@@ -72,7 +72,7 @@ struct RigidDraw {
 
 struct CharacterBuffers::Impl {
     const character::CharacterAsset* asset = nullptr;
-    std::vector<DeformerBuffers> deformers;  // per skin lattice
+    std::vector<DeformerBuffers> deformers;  // per skeleton lattice
     std::vector<CharacterPrimitive> primitives;
     std::vector<std::int32_t> lattice_draw_of;  // per primitive, into lattice_draws or -1
     std::vector<LatticeDraw> lattice_draws;
@@ -182,11 +182,12 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
     const character::CharacterAsset& a = instance.asset();
     const anim::Model& model = a.model();
     impl->asset = &a;
-    for (const character::SkinLattice& skin_lattice : a.skin_lattices()) {
-        const Result<LatticeShape> shape = shape_of(skin_lattice.lattice.dims(), skin_lattice.skin);
+    for (const character::SkeletonLattice& skeleton_lattice : a.skeleton_lattices()) {
+        const Result<LatticeShape> shape =
+            shape_of(skeleton_lattice.lattice.dims(), skeleton_lattice.skin);
         if (!shape) return shape.status();
         Result<DeformerBuffers> deformer =
-            renderer.create_deformer(*shape, model.skins[skin_lattice.skin].joint_count());
+            renderer.create_deformer(*shape, model.skins[skeleton_lattice.skin].joint_count());
         if (!deformer) return deformer.status();
         impl->deformers.push_back(std::move(deformer).value());
     }
@@ -231,7 +232,8 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             }
             const auto lattice_primitive = static_cast<std::uint32_t>(index);
             const character::LatticePrimitive& lp = a.primitives()[lattice_primitive];
-            const character::SkinLattice& skin_lattice = a.skin_lattices()[lp.skin_lattice];
+            const character::SkeletonLattice& skeleton_lattice =
+                a.skeleton_lattices()[lp.skeleton_lattice];
             // Room for what the instance's refinement of the primitive can reach, whether it
             // refines now or later (its level of detail changes at run time).
             const std::uint32_t own = primitive.vertex_count();
@@ -239,15 +241,16 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             const refine::RefineCapacity capacity =
                 refines ? refine::plan_capacity(lp.refine_mesh, lp.refine_options)
                         : refine::RefineCapacity{};
-            const LatticeMeshSkin skin{model.skins[skin_lattice.skin].joint_count(),
+            const LatticeMeshSkin skin{model.skins[skeleton_lattice.skin].joint_count(),
                                        lp.direct_weight, &primitive.influences};
             Result<LatticeMesh> mesh_buffers = LatticeMesh::create(
-                renderer, impl->deformers[lp.skin_lattice].lattice(), own, own + capacity.vertices,
+                renderer, impl->deformers[lp.skeleton_lattice].lattice(), own,
+                own + capacity.vertices,
                 refines ? capacity.triangles
                         : static_cast<std::uint32_t>(primitive.indices.size() / 3),
                 lp.direct_vertices.empty() ? nullptr : &skin);
             if (!mesh_buffers) return mesh_buffers.status();
-            p.skin_lattice = static_cast<std::int32_t>(lp.skin_lattice);
+            p.skeleton_lattice = static_cast<std::int32_t>(lp.skeleton_lattice);
             p.lattice_primitive = index;
             impl->lattice_draw_of.push_back(static_cast<std::int32_t>(impl->lattice_draws.size()));
             LatticeDraw& draw = impl->lattice_draws.emplace_back(slot, lattice_primitive,
@@ -275,7 +278,7 @@ Status CharacterBuffers::update(const character::CharacterInstance& instance) {
         LATTICESKIN_RETURN_IF_ERROR(
             impl.deformers[sl].set_control_points(instance.control_points(sl)));
         LATTICESKIN_RETURN_IF_ERROR(impl.deformers[sl].set_skinning_matrices(
-            instance.animation().skinning_matrices(impl.asset->skin_lattices()[sl].skin)));
+            instance.animation().skinning_matrices(impl.asset->skeleton_lattices()[sl].skin)));
     }
     for (LatticeDraw& draw : impl.lattice_draws)
         LATTICESKIN_RETURN_IF_ERROR(impl.update(draw, instance));
@@ -287,11 +290,11 @@ Status CharacterBuffers::update(const character::CharacterInstance& instance) {
 std::span<const CharacterPrimitive> CharacterBuffers::primitives() const {
     return impl_->primitives;
 }
-DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skin_lattice) {
-    return impl_->deformers[skin_lattice];
+DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skeleton_lattice) {
+    return impl_->deformers[skeleton_lattice];
 }
-const DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skin_lattice) const {
-    return impl_->deformers[skin_lattice];
+const DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skeleton_lattice) const {
+    return impl_->deformers[skeleton_lattice];
 }
 const LatticeMesh* CharacterBuffers::lattice_mesh(std::uint32_t primitive) const {
     const std::int32_t draw = impl_->lattice_draw_of[primitive];

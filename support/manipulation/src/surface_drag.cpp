@@ -92,7 +92,7 @@ Result<std::optional<SurfacePick>> pick_surface(character::CharacterInstance& in
                 pick.mesh_instance = mi;
                 pick.primitive = p;
                 pick.lattice_primitive = static_cast<std::uint32_t>(index);
-                pick.skin_lattice = lp.skin_lattice;
+                pick.skeleton_lattice = lp.skeleton_lattice;
                 pick.triangle = static_cast<std::uint32_t>(t / 3);
                 pick.barycentric = glm::dvec3(1.0 - u - v, u, v);
                 pick.distance = distance;
@@ -110,7 +110,7 @@ Result<std::optional<SurfacePick>> pick_surface(character::CharacterInstance& in
     for (int k = 0; k < 3; ++k)
         rest += best->barycentric[k] * glm::dvec3(primitive.positions[corners[k]]);
     const lattice::EmbedResult embedded =
-        lattice::embed_point(asset.skin_lattices()[best->skin_lattice].lattice, rest);
+        lattice::embed_point(asset.skeleton_lattices()[best->skeleton_lattice].lattice, rest);
     if (embedded.outcome != lattice::EmbedOutcome::inside) return std::optional<SurfacePick>();
     best->embedding = lattice::to_float(embedded.embedding);
     return best;
@@ -173,9 +173,9 @@ Status DragController::update(const control::ControlFrame&, std::span<glm::vec3>
 
 Result<SurfaceDrag> SurfaceDrag::attach(character::CharacterInstance& instance) {
     SurfaceDrag drag(instance);
-    for (std::uint32_t sl = 0; sl < instance.asset().skin_lattices().size(); ++sl) {
-        auto controller =
-            std::make_unique<DragController>(instance.asset().skin_lattices()[sl].lattice.dims());
+    for (std::uint32_t sl = 0; sl < instance.asset().skeleton_lattices().size(); ++sl) {
+        auto controller = std::make_unique<DragController>(
+            instance.asset().skeleton_lattices()[sl].lattice.dims());
         drag.controllers_.push_back(controller.get());
         LATTICESKIN_RETURN_IF_ERROR(instance.controllers(sl).push(std::move(controller)));
     }
@@ -188,7 +188,7 @@ Result<bool> SurfaceDrag::begin(const Ray& ray) {
     if (!picked) return picked.status();
     if (!picked->has_value()) return false;
     const SurfacePick& pick = **picked;
-    LATTICESKIN_RETURN_IF_ERROR(controllers_[pick.skin_lattice]->grab(pick.embedding));
+    LATTICESKIN_RETURN_IF_ERROR(controllers_[pick.skeleton_lattice]->grab(pick.embedding));
     pick_ = pick;
     const glm::dvec3 grabbed = grabbed_position();
     plane_normal_ = glm::normalize(ray.direction);
@@ -210,14 +210,14 @@ Status SurfaceDrag::drag_to(const Ray& ray) {
 
 Status SurfaceDrag::set_target(const glm::vec3& target) {
     if (!pick_) return invalid_argument("drag: no drag in progress");
-    LATTICESKIN_RETURN_IF_ERROR(controllers_[pick_->skin_lattice]->set_target(target));
+    LATTICESKIN_RETURN_IF_ERROR(controllers_[pick_->skeleton_lattice]->set_target(target));
     target_ = target;
     return {};
 }
 
 void SurfaceDrag::end() {
     if (!pick_) return;
-    controllers_[pick_->skin_lattice]->release();
+    controllers_[pick_->skeleton_lattice]->release();
     pick_.reset();
 }
 
@@ -228,12 +228,12 @@ void SurfaceDrag::clear() {
 }
 
 glm::dvec3 SurfaceDrag::grabbed_position() const {
-    return evaluate(instance_->asset().skin_lattices()[pick_->skin_lattice].lattice.dims(),
-                    instance_->control_points(pick_->skin_lattice), pick_->embedding);
+    return evaluate(instance_->asset().skeleton_lattices()[pick_->skeleton_lattice].lattice.dims(),
+                    instance_->control_points(pick_->skeleton_lattice), pick_->embedding);
 }
 
 double SurfaceDrag::grabbed_cell_size() const {
-    return instance_->asset().skin_lattices()[pick_->skin_lattice].lattice.cell_size(
+    return instance_->asset().skeleton_lattices()[pick_->skeleton_lattice].lattice.cell_size(
         pick_->embedding.cell);
 }
 

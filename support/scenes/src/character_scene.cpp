@@ -102,15 +102,15 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
 }
 
 Status CharacterScene::add_jiggle() {
-    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        const lattice::Lattice& lattice = asset_->skin_lattices()[sl].lattice;
+    for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
+        const lattice::Lattice& lattice = asset_->skeleton_lattices()[sl].lattice;
         const lattice::LatticeDims& dims = lattice.dims();
         // Control points no drawn vertex depends on are pinned to the skeleton's: they carry no
         // surface, and far from the mesh the skeletal fit may swing them widely, which would
         // only drag their neighbours through the springs.
         std::vector<std::uint8_t> used(dims.point_count(), 0);
         for (const character::LatticePrimitive& lp : asset_->primitives()) {
-            if (lp.skin_lattice != sl) continue;
+            if (lp.skeleton_lattice != sl) continue;
             for (const lattice::Embedding& e : lp.embeddings) {
                 if (!e.inside()) continue;
                 const glm::uvec3 c = dims.cell_coords(e.cell);
@@ -135,7 +135,7 @@ Status CharacterScene::add_jiggle() {
 }
 
 Status CharacterScene::add_fem() {
-    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
+    for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
         Result<control::FemBody> body = offline::build_character_fem_body(*asset_, sl);
         if (!body) return body.status();
         fem_ += format("%s%zu nodes, %zu tetrahedra", fem_.empty() ? "" : "; ", body->node_count(),
@@ -156,8 +156,8 @@ std::string CharacterScene::description() const {
             asset_->primitives()[static_cast<std::size_t>(p.lattice_primitive)].embeddings.size());
     }
     std::string lattices;
-    for (const character::SkinLattice& skin_lattice : asset_->skin_lattices()) {
-        const lattice::LatticeDims& d = skin_lattice.lattice.dims();
+    for (const character::SkeletonLattice& skeleton_lattice : asset_->skeleton_lattices()) {
+        const lattice::LatticeDims& d = skeleton_lattice.lattice.dims();
         lattices += format("%s%ux%ux%u", lattices.empty() ? "" : ", ", d.nx, d.ny, d.nz);
     }
     const std::string lattice_part =
@@ -211,7 +211,7 @@ Status CharacterScene::advance(double dt) {
 }
 
 void CharacterScene::reset() {
-    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl)
+    for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl)
         instance_.controllers(sl).reset();
 }
 
@@ -253,8 +253,9 @@ Status CharacterScene::draw_primitive(gl::Renderer& renderer, std::uint32_t prim
     o.light_direction = options.light_direction;
     o.wireframe = options.wireframe;
     gl::DeformerBuffers* deformer =
-        p.skin_lattice >= 0 ? &buffers_->deformer(static_cast<std::uint32_t>(p.skin_lattice))
-                            : nullptr;
+        p.skeleton_lattice >= 0
+            ? &buffers_->deformer(static_cast<std::uint32_t>(p.skeleton_lattice))
+            : nullptr;
     return renderer.draw(*p.mesh, deformer, camera, o);
 }
 
@@ -282,7 +283,7 @@ Status CharacterScene::draw(gl::Renderer& renderer, const gl::Camera& camera,
     for (const auto& [distance, i] : blended_)
         LATTICESKIN_RETURN_IF_ERROR(draw_primitive(renderer, i, camera, options));
     if (options.cage) {
-        for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
+        for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
             LATTICESKIN_RETURN_IF_ERROR(
                 renderer.draw_cage(buffers_->deformer(sl), camera, glm::mat4(1.0f),
                                    glm::vec4(0.1005f, 0.6038f, 1.0f, 1.0f)));

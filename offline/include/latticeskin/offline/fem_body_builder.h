@@ -1,5 +1,5 @@
 // The FEM body (control/fem.h, paper §6.5) of a lattice's nodes and tetrahedra, with the DMFFD
-// solver that retargets them; and that of a character's skin lattice, to push on
+// solver that retargets them; and that of a character's skeleton lattice, to push on
 // top of its skeletal controller (CharacterInstance::controllers): the volume inside the skin's
 // bind-pose surface, voxelised into tetrahedra; the nodes near its bones follow the skeleton
 // (through the skeletal lattice below the FEM), the rest is elastic, with gravity and damping.
@@ -40,13 +40,13 @@ struct CharacterFemOptions {
     double pin_radius = 0.05;
 };
 
-// The body of skin_lattices()[skin_lattice]: its drawn primitives' triangles in bind space,
+// The body of skeleton_lattices()[skeleton_lattice]: its drawn primitives' triangles in bind space,
 // voxelised; pinned nodes near the skin's bones, and every part of the volume they do not hold
-// (control::anchor_free_parts) pinned whole. Fails when the skin lattice does not exist, on a
+// (control::anchor_free_parts) pinned whole. Fails when the skeleton lattice does not exist, on a
 // surface the voxelisation refuses, or on a node outside the skin's lattice (a lattice given
 // to build_with_lattice may not cover the surface).
 Result<control::FemBody> build_character_fem_body(const character::CharacterAsset& asset,
-                                                  std::uint32_t skin_lattice,
+                                                  std::uint32_t skeleton_lattice,
                                                   const CharacterFemOptions& options = {});
 
 }  // namespace latticeskin::offline

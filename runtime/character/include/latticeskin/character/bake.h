@@ -17,9 +17,9 @@
 //              instances, rest morph weights, materials (base colour, emissive, alpha mode and
 //              cutoff, double-sided), textures, images (with their encoded bytes), scenes,
 //              default scene — every field of anim::Model, in its declaration order
-//   lattices   per skin lattice: skin, bind-pose diagonal, a lattice file (lattice_file.h),
+//   lattices   per skeleton lattice: skin, bind-pose diagonal, a lattice file (lattice_file.h),
 //              bones per point, joint count, (joint, vec4 coefficient) per slot
-//   primitives per lattice primitive: mesh, primitive, skin lattice, per vertex the embedding
+//   primitives per lattice primitive: mesh, primitive, skeleton lattice, per vertex the embedding
 //              (cells, then (s,t,u)) and direct weight; its refinement mesh's welded vertex per
 //              corner, per root the neighbours and their edges, the state and the centroid's
 //              embedding, the boundary and non-manifold edge counts, and the refinement

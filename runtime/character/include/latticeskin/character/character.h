@@ -117,7 +117,7 @@ Status validate(const CharacterOptions& options);
 std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint32_t triangles);
 
 // One skin's lattice and the coefficients its joints drive the control points with.
-struct SkinLattice {
+struct SkeletonLattice {
     std::uint32_t skin = 0;  // into Model::skins
     lattice::Lattice lattice;
     control::SkeletalLatticeWeights weights;
@@ -166,7 +166,7 @@ struct CellPatch {
 struct LatticePrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
-    std::uint32_t skin_lattice = 0;              // into CharacterAsset::skin_lattices()
+    std::uint32_t skeleton_lattice = 0;          // into CharacterAsset::skeleton_lattices()
     std::vector<lattice::Embedding> embeddings;  // per vertex; outside for vertices off the lattice
     std::vector<float> direct_weight;            // per vertex: 0 lattice .. 1 direct skinning
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
@@ -206,7 +206,7 @@ public:
     const CharacterOptions& options() const { return options_; }
     // Built with a given lattice (offline::build_character_with_lattice) rather than a fitted box.
     bool lattice_given() const { return lattice_given_; }
-    std::span<const SkinLattice> skin_lattices() const { return skin_lattices_; }
+    std::span<const SkeletonLattice> skeleton_lattices() const { return skeleton_lattices_; }
     std::span<const LatticePrimitive> primitives() const { return primitives_; }
     std::span<const ReferenceBounds> reference_bounds() const { return reference_bounds_; }
     // The LatticePrimitive index of (mesh instance, primitive), or -1: the reference path
@@ -215,7 +215,7 @@ public:
 
     // Vertices following the lattice / all vertices of lattice-bound primitives.
     double lattice_vertex_fraction() const;
-    // The largest bind-pose diagonal of its skin lattices' vertices: the character's size.
+    // The largest bind-pose diagonal of its skeleton lattices' vertices: the character's size.
     double diagonal() const;
 
 private:
@@ -225,7 +225,7 @@ private:
     std::shared_ptr<const anim::Model> model_;
     CharacterOptions options_;
     bool lattice_given_ = false;
-    std::vector<SkinLattice> skin_lattices_;
+    std::vector<SkeletonLattice> skeleton_lattices_;
     std::vector<LatticePrimitive> primitives_;
     std::vector<ReferenceBounds> reference_bounds_;
     // Per mesh instance, the LatticePrimitive of its first primitive (primitives follow in
@@ -269,7 +269,7 @@ public:
     const anim::ModelInstance& animation() const { return animation_; }
 
     // One frame: advance playback by dt, then the pose at the animator's new times (pose hook
-    // included), joint matrices, every skin lattice's controller stack (dt seconds of it), then
+    // included), joint matrices, every skeleton lattice's controller stack (dt seconds of it), then
     // the refinement of every lattice primitive at the instance's level of detail. A dt that is
     // not finite and >= 0 is refused before anything changes.
     Status update(float dt);
@@ -291,15 +291,15 @@ public:
     // Updates in which the instance wanted to refine but its pool had no free slot.
     std::uint64_t refinement_starved() const { return starved_; }
 
-    // A skin lattice's controller stack: a SkeletalController at the bottom; push controllers
+    // A skeleton lattice's controller stack: a SkeletalController at the bottom; push controllers
     // on top (mass-spring jiggle, DMFFD, ...) to layer them over the skeleton.
-    control::ControllerStack& controllers(std::uint32_t skin_lattice) {
-        return stacks_[skin_lattice];
+    control::ControllerStack& controllers(std::uint32_t skeleton_lattice) {
+        return stacks_[skeleton_lattice];
     }
 
-    // A skin lattice's current control points, in model space.
-    std::span<const glm::vec3> control_points(std::uint32_t skin_lattice) const;
-    std::span<glm::vec3> control_points(std::uint32_t skin_lattice);
+    // A skeleton lattice's current control points, in model space.
+    std::span<const glm::vec3> control_points(std::uint32_t skeleton_lattice) const;
+    std::span<glm::vec3> control_points(std::uint32_t skeleton_lattice);
     // Model-space bounds of everything this instance draws this frame, refined vertices
     // included: per lattice primitive the boxes of its patches' Bezier points (see CellPatch)
     // and of its JointBounds moved by their joints, and the reference-path primitives' bounds
@@ -331,13 +331,13 @@ private:
     void blend_direct_part(const LatticePrimitive& lp, std::uint32_t mesh_instance,
                            std::span<glm::vec3> positions, std::span<glm::vec3> normals);
 
-    std::vector<glm::vec3> control_points_;           // all skin lattices, concatenated
-    std::vector<std::uint32_t> first_control_point_;  // per skin lattice
+    std::vector<glm::vec3> control_points_;           // all skeleton lattices, concatenated
+    std::vector<std::uint32_t> first_control_point_;  // per skeleton lattice
     std::vector<glm::vec3> direct_positions_;         // scratch, largest direct part
     std::vector<glm::vec3> direct_normals_;
     std::vector<glm::vec3> morphed_positions_;
     std::vector<glm::vec3> morphed_normals_;
-    std::vector<control::ControllerStack> stacks_;  // per skin lattice
+    std::vector<control::ControllerStack> stacks_;  // per skeleton lattice
     // Refinement: the level of detail, the slot while refining (own_slot_ or leased from
     // pool_), each lattice primitive's current threshold (a fraction of its diagonal, moving
     // toward the target by at most a factor 2 per update) and evaluation budget share.

@@ -1,4 +1,4 @@
-// A CharacterInstance on the GPU: per drawn primitive a MeshBuffers, per skin lattice a
+// A CharacterInstance on the GPU: per drawn primitive a MeshBuffers, per skeleton lattice a
 // DeformerBuffers, kept current by one update() per frame. The engine draws the primitives
 // (Renderer::draw, or its own programs on the shader contract) with their node matrices.
 //
@@ -36,8 +36,8 @@ class Renderer;
 struct CharacterPrimitive {
     std::uint32_t mesh_instance = 0;
     std::uint32_t primitive = 0;
-    std::int32_t material = -1;      // anim::Primitive::material
-    std::int32_t skin_lattice = -1;  // its deformer; -1: a rigid primitive
+    std::int32_t material = -1;          // anim::Primitive::material
+    std::int32_t skeleton_lattice = -1;  // its deformer; -1: a rigid primitive
     // Lattice-bound: the index into CharacterAsset::primitives(); -1 for rigid ones.
     std::int32_t lattice_primitive = -1;
     // Model-space transform to draw with: the joint's model matrix for rigid primitives (this
@@ -67,8 +67,8 @@ public:
     Status update(const character::CharacterInstance& instance);
 
     std::span<const CharacterPrimitive> primitives() const;
-    DeformerBuffers& deformer(std::uint32_t skin_lattice);
-    const DeformerBuffers& deformer(std::uint32_t skin_lattice) const;
+    DeformerBuffers& deformer(std::uint32_t skeleton_lattice);
+    const DeformerBuffers& deformer(std::uint32_t skeleton_lattice) const;
 
     // Draw calls one pass of every primitive takes: its non-empty draw ranges (at most one per
     // program by construction).

@@ -12,9 +12,9 @@
 // embedding with the current control points is the grabbed point (on the curved deformed
 // surface, next to the flat triangle's hit).
 //
-// Dragging: a DragController on top of each skin lattice's stack adds the edits of earlier drags
-// (a displacement per control point) to what the layers below produce and, while a drag is on,
-// the least-norm change (a one-point DmffdSolver made when the drag starts) that puts the
+// Dragging: a DragController on top of each skeleton lattice's stack adds the edits of earlier
+// drags (a displacement per control point) to what the layers below produce and, while a drag is
+// on, the least-norm change (a one-point DmffdSolver made when the drag starts) that puts the
 // grabbed point at its target. The change is recomputed every frame from that frame's input, so
 // the point stays on the target while an animation plays under it; when the drag ends, the
 // last change becomes part of the edits. Targets are in model space (the instance's control
@@ -49,7 +49,7 @@ struct SurfacePick {
     std::uint32_t mesh_instance = 0;
     std::uint32_t primitive = 0;
     std::uint32_t lattice_primitive = 0;  // into CharacterAsset::primitives()
-    std::uint32_t skin_lattice = 0;
+    std::uint32_t skeleton_lattice = 0;
     std::uint32_t triangle = 0;
     glm::dvec3 barycentric{0.0};   // of the hit in the triangle
     double distance = 0.0;         // along the ray, in ray.direction lengths
@@ -62,7 +62,7 @@ struct SurfacePick {
 Result<std::optional<SurfacePick>> pick_surface(character::CharacterInstance& instance,
                                                 const Ray& ray);
 
-// The top of one skin lattice's stack.
+// The top of one skeleton lattice's stack.
 class DragController final : public control::Controller {
 public:
     explicit DragController(const lattice::LatticeDims& dims);
@@ -94,7 +94,7 @@ private:
 
 class SurfaceDrag {
 public:
-    // Pushes a DragController on top of every skin lattice's stack of `instance`, which must
+    // Pushes a DragController on top of every skeleton lattice's stack of `instance`, which must
     // outlive this object (and keep those controllers).
     static Result<SurfaceDrag> attach(character::CharacterInstance& instance);
 
@@ -121,7 +121,7 @@ public:
 private:
     explicit SurfaceDrag(character::CharacterInstance& instance) : instance_(&instance) {}
     character::CharacterInstance* instance_;
-    std::vector<DragController*> controllers_;  // per skin lattice, owned by the stacks
+    std::vector<DragController*> controllers_;  // per skeleton lattice, owned by the stacks
     std::optional<SurfacePick> pick_;
     glm::dvec3 plane_normal_{0.0};
     glm::dvec3 plane_offset_{0.0};  // grabbed point - where the grabbing ray crossed the plane

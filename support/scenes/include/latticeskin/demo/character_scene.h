@@ -48,7 +48,7 @@ public:
     // Per primitive of buffers().primitives().
     std::span<const SurfaceMaterial> materials() const { return materials_; }
 
-    // A mass-spring (the soft preset) on top of every skin lattice's stack.
+    // A mass-spring (the soft preset) on top of every skeleton lattice's stack.
     Status add_jiggle();
     // An FEM body (offline::build_character_fem_body, default options) on top of every skin
     // lattice's stack.
