@@ -203,7 +203,7 @@ void write_model(ByteWriter& out, const anim::Model& model) {
 void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
     out.u32(lp.mesh);
     out.u32(lp.primitive);
-    out.u32(lp.skeleton_lattice);
+    out.u32(lp.skin);
     std::vector<std::uint32_t> cells;
     std::vector<glm::vec3> stu;
     for (const lattice::Embedding& e : lp.embeddings) {
@@ -254,7 +254,7 @@ std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
     write_model(out, asset.model());
     out.u32(static_cast<std::uint32_t>(asset.skeleton_lattices().size()));
     for (const SkeletonLattice& sl : asset.skeleton_lattices()) {
-        out.u32(sl.skin);
+        write_array(out, sl.skins);
         out.f64(sl.diagonal);
         write_array(out, lattice::save_lattice(sl.lattice));
         out.u32(sl.weights.bones_per_point);

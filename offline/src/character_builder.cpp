@@ -89,21 +89,22 @@ bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
     return false;
 }
 
-// Skinning matrices of every skin at one pose.
+// Skinning matrices of every skeleton lattice's joints at one pose.
 using SampledPose = std::vector<std::vector<glm::mat4>>;
 
-// Skinning matrices of every skin at every sampled pose: the rest pose, then
-// samples_per_clip evenly spaced times of each clip (clamped at both ends).
+// Skinning matrices of every skeleton lattice's joints at every sampled pose: the rest pose,
+// then samples_per_clip evenly spaced times of each clip (clamped at both ends).
 std::vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& model,
+                                      std::span<const SkeletonLattice> skeleton_lattices,
                                       std::uint32_t samples_per_clip) {
     anim::ModelInstance probe(model, 1);
-    std::vector<std::vector<std::vector<glm::mat4>>> poses;  // [pose][skin][joint]
+    std::vector<SampledPose> poses;  // [pose][skeleton lattice][joint]
     const auto record = [&] {
         probe.evaluate();
-        std::vector<std::vector<glm::mat4>>& pose = poses.emplace_back();
-        for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
-            const std::span<const glm::mat4> m = probe.skinning_matrices(s);
-            pose.emplace_back(m.begin(), m.end());
+        SampledPose& pose = poses.emplace_back();
+        for (const SkeletonLattice& skeleton_lattice : skeleton_lattices) {
+            skeleton_lattice.gather_skinning_matrices(
+                probe, pose.emplace_back(skeleton_lattice.joints.size()));
         }
     };
     probe.animator().stop();
@@ -126,6 +127,7 @@ std::vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& 
 // converge_frames_bound() updates), with the options' largest triangle budget.
 Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
                                                 const SkeletonLattice& skeleton_lattice,
+                                                std::uint32_t lattice_index,
                                                 const std::vector<SampledPose>& poses,
                                                 const CharacterOptions& options) {
     refine::RefineOptions recording = options.refine;
@@ -138,8 +140,7 @@ Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
     std::vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
     RefinementPeaks peaks;
     for (const SampledPose& pose : poses) {
-        control::skin_control_points(skeleton_lattice.weights, pose[skeleton_lattice.skin],
-                                     control_points);
+        control::skin_control_points(skeleton_lattice.weights, pose[lattice_index], control_points);
         for (std::uint32_t update = 0; update < refiner->converge_frames_bound(); ++update) {
             LATTICESKIN_RETURN_IF_ERROR(refiner->update(control_points));
             const refine::RefineStats& stats = refiner->stats();
@@ -153,8 +154,63 @@ Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
     return peaks;
 }
 
+// Which skins share a lattice: the skins with drawn vertices (`skinning`), grouped where their
+// joint sets intersect (transitively), each group's skins ascending, the groups by their first
+// skin. A skin joins a group only when every joint they share has the same inverse bind matrix
+// in both (lattice_joints): otherwise their bind spaces differ (one bind-pose position is
+// two places), no lattice embeds both meshes, and the skin keeps a lattice of its own.
+std::vector<std::vector<std::uint32_t>> skin_groups(const anim::Model& model,
+                                                    const std::vector<bool>& skinning) {
+    const auto shares_joint = [&](const std::vector<std::uint32_t>& a,
+                                  const std::vector<std::uint32_t>& b) {
+        std::vector<bool> in_a(model.skeleton.joint_count(), false);
+        for (const std::uint32_t s : a)
+            for (const std::uint32_t joint : model.skins[s].joints)
+                in_a[joint] = true;
+        for (const std::uint32_t s : b)
+            for (const std::uint32_t joint : model.skins[s].joints)
+                if (in_a[joint]) return true;
+        return false;
+    };
+    const auto merged = [](const std::vector<std::uint32_t>& a,
+                           const std::vector<std::uint32_t>& b) {
+        std::vector<std::uint32_t> skins;
+        std::merge(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(skins));
+        return skins;
+    };
+    const auto one_bind_space = [&](const std::vector<std::uint32_t>& skins) {
+        std::vector<character::LatticeJoint> joints;
+        std::vector<std::vector<std::uint32_t>> joint_maps;
+        return CharacterAssetAccess::lattice_joints(model, skins, joints, joint_maps).ok();
+    };
+    std::vector<std::vector<std::uint32_t>> groups;
+    for (std::uint32_t s = 0; s < model.skins.size(); ++s) {
+        if (!skinning[s]) continue;
+        std::int64_t joined = -1;  // the group s is in
+        const std::vector<std::uint32_t> alone{s};
+        for (std::size_t g = 0; g < groups.size(); ++g) {
+            if (std::int64_t(g) == joined) continue;
+            const std::vector<std::uint32_t>& with =
+                joined < 0 ? alone : groups[std::size_t(joined)];
+            if (!shares_joint(groups[g], with)) continue;
+            std::vector<std::uint32_t> skins = merged(groups[g], with);
+            if (!one_bind_space(skins)) continue;
+            if (joined < 0) {
+                groups[g] = std::move(skins);
+                joined = std::int64_t(g);
+            } else {  // s joins two groups: the later one goes into the earlier one
+                groups[std::size_t(joined)] = std::move(skins);
+                groups.erase(groups.begin() + std::ptrdiff_t(g));
+                --g;
+            }
+        }
+        if (joined < 0) groups.push_back(alone);
+    }
+    return groups;
+}
+
 // The set-up behind build_character and build_character_with_lattice (shared_lattice null: fit
-// a box per skin).
+// a box per skeleton lattice).
 Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
                              const lattice::Lattice* shared_lattice,
                              const CharacterOptions& options, const LogSink& log) {
@@ -167,29 +223,44 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         CharacterAssetAccess::skeleton_lattices(asset);
     const std::vector<BoundMesh> bound = skinned_meshes(*model);
 
-    // One lattice per skin, around the bind-space positions of every drawn primitive it skins.
-    std::vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
-    for (std::uint32_t s = 0; s < model->skins.size(); ++s) {
-        lattice::Aabb bounds;
-        for (const BoundMesh& b : bound) {
-            if (b.skin != s) continue;
-            for (const anim::Primitive& primitive : model->meshes[b.mesh].primitives) {
-                if (!primitive.drawn()) continue;
-                for (const glm::vec3& p : primitive.positions)
-                    bounds.extend(glm::dvec3(p));
-            }
+    // One lattice per group of skins over one skeleton (skin_groups), around the bind-space
+    // positions of every drawn primitive they skin.
+    std::vector<lattice::Aabb> skin_bounds(model->skins.size());
+    for (const BoundMesh& b : bound) {
+        for (const anim::Primitive& primitive : model->meshes[b.mesh].primitives) {
+            if (!primitive.drawn()) continue;
+            for (const glm::vec3& p : primitive.positions)
+                skin_bounds[b.skin].extend(glm::dvec3(p));
         }
-        if (bounds.empty()) continue;
+    }
+    std::vector<bool> skinning(model->skins.size());
+    for (std::uint32_t s = 0; s < model->skins.size(); ++s)
+        skinning[s] = !skin_bounds[s].empty();
+    std::vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
+    for (std::vector<std::uint32_t>& skins : skin_groups(*model, skinning)) {
+        lattice::Aabb bounds;
+        for (const std::uint32_t s : skins) {
+            bounds.extend(skin_bounds[s].min);
+            bounds.extend(skin_bounds[s].max);
+            lattice_of_skin[s] = static_cast<std::int32_t>(skeleton_lattices.size());
+        }
         Result<lattice::Lattice> lattice = shared_lattice
                                                ? Result<lattice::Lattice>(*shared_lattice)
                                                : fit_box_lattice(bounds, options.lattice);
         if (!lattice) {
             Status status = lattice.status();
-            return status.with_context(format("skins[%u]: ", s));
+            return status.with_context(format("skins[%u]: ", skins.front()));
         }
-        lattice_of_skin[s] = static_cast<std::int32_t>(skeleton_lattices.size());
-        skeleton_lattices.push_back(
-            SkeletonLattice{s, std::move(lattice).value(), {}, glm::length(bounds.extent())});
+        SkeletonLattice& skeleton_lattice =
+            skeleton_lattices.emplace_back(SkeletonLattice{std::move(skins),
+                                                           {},
+                                                           {},
+                                                           std::move(lattice).value(),
+                                                           {},
+                                                           glm::length(bounds.extent())});
+        // skin_groups made one bind space of them.
+        LATTICESKIN_RETURN_IF_ERROR(CharacterAssetAccess::lattice_joints(
+            *model, skeleton_lattice.skins, skeleton_lattice.joints, skeleton_lattice.joint_maps));
     }
 
     // Embed every vertex; gather each skin's vertices and influences for the fit.
@@ -203,8 +274,9 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
     std::vector<FitInput> fit_inputs(skeleton_lattices.size());
     // A LatticePrimitive before its classification (which needs the fitted coefficients).
     struct Pending {
-        std::uint32_t mesh, primitive, skeleton_lattice;
+        std::uint32_t mesh, primitive, skin, skeleton_lattice;
         std::vector<lattice::Embedding> embeddings;
+        std::vector<std::uint16_t> joints;  // the influences', indexing the lattice's joints
     };
     std::vector<Pending> pending;
     // A skin's primitives may differ in influences per vertex: the fit takes the widest.
@@ -229,7 +301,11 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
                            "has no joint influences",
                            b.mesh, p, b.skin));
             }
-            Pending& lp = pending.emplace_back(Pending{b.mesh, p, sl, {}});
+            Pending& lp = pending.emplace_back(Pending{b.mesh, p, b.skin, sl, {}, {}});
+            const std::span<const std::uint32_t> joint_map =
+                skeleton_lattices[sl].joint_map(b.skin);
+            for (const std::uint16_t joint : primitive.influences.joints)
+                lp.joints.push_back(static_cast<std::uint16_t>(joint_map[joint]));
             lp.embeddings.resize(primitive.vertex_count());
             Result<lattice::EmbedStats> stats =
                 lattice::embed_points(lattice, primitive.positions, lp.embeddings);
@@ -251,8 +327,7 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
                 input.embeddings.push_back(lp.embeddings[v]);
                 for (std::uint32_t k = 0; k < input.per_vertex; ++k) {
                     const bool real = k < per_vertex;
-                    input.joints.push_back(real ? primitive.influences.joints[v * per_vertex + k]
-                                                : 0);
+                    input.joints.push_back(real ? lp.joints[v * per_vertex + k] : 0);
                     input.weights.push_back(real ? primitive.influences.weights[v * per_vertex + k]
                                                  : 0.0f);
                 }
@@ -263,19 +338,19 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
     for (std::uint32_t sl = 0; sl < skeleton_lattices.size(); ++sl) {
         SkeletonLattice& skeleton_lattice = skeleton_lattices[sl];
         const FitInput& input = fit_inputs[sl];
-        const std::uint32_t joint_count = model->skins[skeleton_lattice.skin].joint_count();
+        const auto joint_count = static_cast<std::uint32_t>(skeleton_lattice.joints.size());
         Result<control::SkeletalLatticeWeights> weights = fit_skeletal_lattice(
             skeleton_lattice.lattice, input.positions, input.embeddings,
             {input.per_vertex, input.joints, input.weights}, joint_count, options.skeletal);
         if (!weights) {
             Status status = weights.status();
-            return status.with_context(format("skins[%u]: ", skeleton_lattice.skin));
+            return status.with_context(format("skins[%u]: ", skeleton_lattice.skins.front()));
         }
         skeleton_lattice.weights = std::move(weights).value();
     }
 
     // Classify every vertex by the error the fit leaves over the sampled poses.
-    const auto poses = sample_poses(model, options.samples_per_clip);
+    const auto poses = sample_poses(model, skeleton_lattices, options.samples_per_clip);
     std::vector<StoredPrimitive> stored;
     for (Pending& lp : pending) {
         const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
@@ -288,13 +363,13 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         std::vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
         std::vector<glm::vec3> by_lattice(n), by_bones(n);
         for (const auto& pose : poses) {
-            const std::vector<glm::mat4>& matrices = pose[skeleton_lattice.skin];
+            const std::vector<glm::mat4>& matrices = pose[lp.skeleton_lattice];
             control::skin_control_points(skeleton_lattice.weights, matrices, control_points);
             LATTICESKIN_RETURN_IF_ERROR(lattice::deform_points(*all, control_points, by_lattice));
             anim::SkinningJob skinning;
             skinning.skinning_matrices = matrices;
             skinning.influences_per_vertex = primitive.influences.per_vertex;
-            skinning.joints = primitive.influences.joints;
+            skinning.joints = lp.joints;
             skinning.weights = primitive.influences.weights;
             skinning.positions = primitive.positions;
             skinning.out_positions = by_bones;
@@ -306,6 +381,7 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         StoredPrimitive& out = stored.emplace_back();
         out.mesh = lp.mesh;
         out.primitive = lp.primitive;
+        out.skin = lp.skin;
         out.skeleton_lattice = lp.skeleton_lattice;
         // (error - half) / half, written so that a threshold too large for a double (half
         // infinite) puts every vertex on the lattice instead of giving NaN weights.
@@ -325,8 +401,8 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         if (!refine_mesh) return refine_mesh.status();
         out.refine_mesh = std::move(refine_mesh).value();
         if (options.refinement) {
-            Result<RefinementPeaks> peaks =
-                record_refinement_peaks(*out.refine_mesh, skeleton_lattice, poses, options);
+            Result<RefinementPeaks> peaks = record_refinement_peaks(
+                *out.refine_mesh, skeleton_lattice, lp.skeleton_lattice, poses, options);
             if (!peaks) {
                 return Status(peaks.status())
                     .with_context(format("meshes[%u].primitives[%u]: recording the refinement: ",

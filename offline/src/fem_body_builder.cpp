@@ -76,42 +76,50 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
         std::min({cell.x, cell.y, cell.z}) / options.cubes_per_cell / glm::length(surface.extent()),
         options.max_nodes};
     Result<control::TetMesh> mesh = control::voxel_tetrahedra(positions, indices, voxels);
-    if (!mesh) return Status(mesh.status()).with_context(format("skins[%u]: ", sl.skin));
+    if (!mesh) {
+        return Status(mesh.status())
+            .with_context(format("skeleton lattice %u: ", skeleton_lattice));
+    }
 
     // Bones in bind space: from each joint's bind position to each child joint's; a joint
-    // without children in the skin (a hand, a head, a tail) has no next joint to end at, so its
-    // bone runs through the centroid of the vertices it influences most, to twice as far (the
-    // far end of a limb-like part).
-    const anim::Skin& skin = model.skins[sl.skin];
-    std::vector<std::int32_t> skin_index(model.skeleton.joint_count(), -1);
-    for (std::uint32_t j = 0; j < skin.joint_count(); ++j)
-        skin_index[skin.joints[j]] = static_cast<std::int32_t>(j);
+    // without children in the lattice's skins (a hand, a head, a tail) has no next joint to end
+    // at, so its bone runs through the centroid of the vertices it influences most, to twice as
+    // far (the far end of a limb-like part).
+    const std::span<const character::LatticeJoint> joints = sl.joints;
+    const auto joint_count = static_cast<std::uint32_t>(joints.size());
+    std::vector<std::int32_t> lattice_index(model.skeleton.joint_count(), -1);
+    for (std::uint32_t j = 0; j < joint_count; ++j)
+        lattice_index[joints[j].joint] = static_cast<std::int32_t>(j);
     const auto bind_position = [&](std::uint32_t j) {
-        return glm::dvec3(glm::inverse(glm::dmat4(skin.inverse_bind_matrices[j]))[3]);
+        const glm::mat4& inverse_bind =
+            model.skins[joints[j].skin].inverse_bind_matrices[joints[j].index];
+        return glm::dvec3(glm::inverse(glm::dmat4(inverse_bind))[3]);
     };
-    std::vector<glm::dvec3> dominated_sum(skin.joint_count(), glm::dvec3(0.0));
-    std::vector<std::size_t> dominated(skin.joint_count(), 0);
+    std::vector<glm::dvec3> dominated_sum(joint_count, glm::dvec3(0.0));
+    std::vector<std::size_t> dominated(joint_count, 0);
     for (const character::LatticePrimitive& lp : asset.primitives()) {
         if (lp.skeleton_lattice != skeleton_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
         const anim::SkinInfluences& influences = primitive.influences;
+        const std::span<const std::uint32_t> joint_map = sl.joint_map(lp.skin);
         for (std::uint32_t v = 0; v < primitive.vertex_count(); ++v) {
-            const std::uint16_t j = influences.joints[std::size_t(v) * influences.per_vertex];
-            if (j >= skin.joint_count()) continue;
+            const std::uint32_t j =
+                joint_map[influences.joints[std::size_t(v) * influences.per_vertex]];
             dominated_sum[j] += glm::dvec3(primitive.positions[v]);
             ++dominated[j];
         }
     }
     std::vector<control::Segment> bones;
-    std::vector<std::uint8_t> has_child(skin.joint_count(), 0);
-    for (std::uint32_t j = 0; j < skin.joint_count(); ++j) {
-        const std::int32_t parent = model.skeleton.parents[skin.joints[j]];
-        const std::int32_t parent_in_skin = parent >= 0 ? skin_index[std::size_t(parent)] : -1;
-        if (parent_in_skin < 0) continue;
-        has_child[std::size_t(parent_in_skin)] = 1;
-        bones.push_back({bind_position(std::uint32_t(parent_in_skin)), bind_position(j)});
+    std::vector<std::uint8_t> has_child(joint_count, 0);
+    for (std::uint32_t j = 0; j < joint_count; ++j) {
+        const std::int32_t parent = model.skeleton.parents[joints[j].joint];
+        const std::int32_t parent_in_lattice =
+            parent >= 0 ? lattice_index[std::size_t(parent)] : -1;
+        if (parent_in_lattice < 0) continue;
+        has_child[std::size_t(parent_in_lattice)] = 1;
+        bones.push_back({bind_position(std::uint32_t(parent_in_lattice)), bind_position(j)});
     }
-    for (std::uint32_t j = 0; j < skin.joint_count(); ++j) {
+    for (std::uint32_t j = 0; j < joint_count; ++j) {
         if (has_child[j]) continue;
         const glm::dvec3 at = bind_position(j);
         const glm::dvec3 centroid = dominated[j] > 0 ? dominated_sum[j] / double(dominated[j]) : at;
@@ -122,7 +130,10 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
     const std::vector<std::uint32_t> pinned = control::anchor_free_parts(*mesh, near);
     Result<control::FemBody> body =
         build_fem_body(sl.lattice, mesh->nodes, mesh->tetrahedra, pinned, options.params);
-    if (!body) return Status(body.status()).with_context(format("skins[%u]: ", sl.skin));
+    if (!body) {
+        return Status(body.status())
+            .with_context(format("skeleton lattice %u: ", skeleton_lattice));
+    }
     return body;
 }
 

@@ -1,5 +1,6 @@
 latticeskin_test(character
     SOURCES test_character.cpp test_character_animation.cpp test_bake.cpp test_fem_body.cpp
+        test_skeleton_lattice.cpp
         test_bounds.cpp test_refinement.cpp ../refine/refine_checks.cpp
     LIBS latticeskin::offline latticeskin::gltf latticeskin::procedural latticeskin_scenarios
         latticeskin_allocation_counter)

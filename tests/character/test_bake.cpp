@@ -180,7 +180,11 @@ TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get the
     std::vector<std::uint8_t> version = bytes;
     version[8] = 7;
     CHECK(character::load_bake(version, "b").status().message() ==
-          "b: unsupported bake file version 7 (this build reads version 3)");
+          "b: unsupported bake file version 7 (this build reads version 4)");
+    // Version 3 (one lattice per skin) is refused the same way: it is rebuilt, not misread.
+    version[8] = 3;
+    CHECK(character::load_bake(version, "b").status().message() ==
+          "b: unsupported bake file version 3 (this build reads version 4)");
 
     const std::vector<std::uint8_t> lattice_file = {'L', 'S', 'K', 'L', 'A', 'T', 'T', 0, 1, 0, 0,
                                                     0,   0,   0,   0,   0,   0,   0,   0, 0, 0, 0,
@@ -193,7 +197,9 @@ TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get the
     std::vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
     payload.resize(payload.size() - 26);
     const Status short_payload =
-        character::load_bake(frame_file(character::bake_file_magic, 3, payload), "b").status();
+        character::load_bake(
+            frame_file(character::bake_file_magic, character::bake_file_version, payload), "b")
+            .status();
     CHECK(short_payload.code() == StatusCode::invalid_data);
     CHECK(short_payload.message().starts_with(
         "b: primitive 0: centroid parameters: 2380 elements do not fit in the "));

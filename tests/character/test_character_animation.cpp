@@ -112,10 +112,11 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     anim::ModelInstance reference(model);
     REQUIRE(reference.animator().play(0, anim::WrapMode::loop, 1.0f, 0.3f).ok());
     reference.evaluate();
+    std::vector<glm::mat4> matrices(skeleton_lattice.joints.size());
     const std::vector<glm::vec3> unposed_points = [&] {
         std::vector<glm::vec3> points(skeleton_lattice.lattice.dims().point_count());
-        control::skin_control_points(skeleton_lattice.weights,
-                                     reference.skinning_matrices(skeleton_lattice.skin), points);
+        skeleton_lattice.gather_skinning_matrices(reference, matrices);
+        control::skin_control_points(skeleton_lattice.weights, matrices, points);
         return points;
     }();
     anim::TwoBoneIkJob ik = reach(reference, hook.target);
@@ -123,8 +124,8 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     REQUIRE(ik.run());
     reference.update_matrices();
     std::vector<glm::vec3> expected(skeleton_lattice.lattice.dims().point_count());
-    control::skin_control_points(skeleton_lattice.weights,
-                                 reference.skinning_matrices(skeleton_lattice.skin), expected);
+    skeleton_lattice.gather_skinning_matrices(reference, matrices);
+    control::skin_control_points(skeleton_lattice.weights, matrices, expected);
     const std::span<const glm::vec3> points = instance.control_points(0);
     REQUIRE(points.size() == expected.size());
     double worst = 0.0;

@@ -17,6 +17,7 @@
 #include <latticeskin/offline/character_builder.h>
 #include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
+#include <latticeskin/procedural/skins.h>
 
 #include "allocation_counter.h"
 #include "gl_test_support.h"
@@ -258,6 +259,23 @@ TEST_CASE("the walker's refined vertices on the GPU match the character layer's 
     }
 }
 
+TEST_CASE(
+    "a character on several skins in different joint orders: its one lattice's GPU programs "
+    "skin every part with the lattice's joint matrices, as its CPU path does") {
+    Result<anim::Model> walker = procedural::build_creature(procedural::walker());
+    REQUIRE(walker.ok());
+    const auto asset = build(procedural::split_skins(*walker, 3, procedural::PartSkins::permuted),
+                             coarse_walker_options());
+    REQUIRE(asset->skeleton_lattices().size() == 1);
+    REQUIRE(asset->primitives().size() == 3);
+    GlFixture f = make_fixture(gl::FfdPath::uniform);
+    std::unique_ptr<demo::CharacterScene> scene = make_scene(f, asset);
+    const ParityReport report = transform_feedback_parity(f, *scene, {0.15, 0.6});
+    check_report(report, "walker in 3 parts on 3 skins");
+    CHECK(report.vertices[1] > 0);  // directly skinned vertices, on the permuted skins too
+    CHECK(report.vertices[2] > 0);
+}
+
 TEST_CASE("CesiumMan's refined vertices on the GPU match the character layer's CPU path") {
     LATTICESKIN_REQUIRE_SHARED(shared);
     const auto asset =
@@ -459,9 +477,9 @@ TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once,
     const gl::CharacterPrimitive& p = buffers->primitives()[0];
     Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(*p.mesh);
     REQUIRE(deformed.ok());
-    const std::uint32_t skin = asset->skeleton_lattices()[0].skin;
     Result<gl::InstanceBatch> batch = f.renderer.create_batch(
-        buffers->deformer(0).lattice(), asset->model().skins[skin].joint_count(), 2);
+        buffers->deformer(0).lattice(),
+        static_cast<std::uint32_t>(asset->skeleton_lattices()[0].joints.size()), 2);
     REQUIRE(batch.ok());
     const gl::Camera camera = demo::orbit_camera(instance.bounds(), demo::Orbit{}, 1.0f);
     const float dt = asset->model().clips[0].duration / 30.0f;
@@ -476,10 +494,9 @@ TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once,
         }
         REQUIRE(f.renderer.draw_deformed(*p.mesh, *deformed, camera).ok());
         for (std::uint32_t k = 0; k < 2; ++k) {
-            REQUIRE(batch
-                        ->set_instance(k, instance.control_points(0),
-                                       instance.animation().skinning_matrices(skin))
-                        .ok());
+            REQUIRE(
+                batch->set_instance(k, instance.control_points(0), instance.skinning_matrices(0))
+                    .ok());
         }
         REQUIRE(batch->set_count(2).ok());
         (void)instance.bounds();
@@ -511,6 +528,6 @@ TEST_CASE("a character on a wrapping lattice is refused by the GPU scene, not dr
         "walker");
     REQUIRE_FALSE(scene.ok());
     CHECK(scene.status().message() ==
-          "skins[0]: the 5x12x8 lattice wraps (periodic axes 0x2), which the GPU FFD programs do "
-          "not support; deform it on the CPU (CharacterInstance::deform)");
+          "skeleton lattice 0: the 5x12x8 lattice wraps (periodic axes 0x2), which the GPU FFD "
+          "programs do not support; deform it on the CPU (CharacterInstance::deform)");
 }

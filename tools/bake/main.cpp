@@ -74,11 +74,14 @@ int info(const std::string& path) {
         o.skeletal.bones_per_point, o.skeletal.smoothness, o.direct_threshold, o.samples_per_clip);
     for (const character::SkeletonLattice& sl : asset->skeleton_lattices()) {
         const lattice::LatticeDims& dims = sl.lattice.dims();
+        std::string skins;
+        for (const std::uint32_t s : sl.skins)
+            skins += format("%sskins[%u]", skins.empty() ? "" : ", ", s);
         std::printf(
-            "skins[%u]: %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
+            "%s: %zu joints, %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
             "diagonal %g\n",
-            sl.skin, dims.nx, dims.ny, dims.nz, dims.point_count(), sl.weights.bones_per_point,
-            sl.diagonal);
+            skins.c_str(), sl.joints.size(), dims.nx, dims.ny, dims.nz, dims.point_count(),
+            sl.weights.bones_per_point, sl.diagonal);
     }
     for (const character::LatticePrimitive& lp : asset->primitives()) {
         const std::size_t vertices = lp.direct_weight.size();

@@ -83,8 +83,8 @@ void measure_instancing(gl::Renderer& renderer, Json& out) {
     }
     const gl::CharacterPrimitive& primitive = buffers->primitives()[0];
     gl::DeformerBuffers& deformer = buffers->deformer(0);
-    const std::uint32_t skin = instance.asset().skeleton_lattices()[0].skin;
-    const std::uint32_t joints = instance.asset().model().skins[skin].joint_count();
+    const auto joints =
+        static_cast<std::uint32_t>(instance.asset().skeleton_lattices()[0].joints.size());
     Result<gl::InstanceBatch> batch = renderer.create_batch(deformer.lattice(), joints, kInstances);
     if (!batch) {
         out["instancing_skipped"] = batch.status().message();
@@ -101,7 +101,7 @@ void measure_instancing(gl::Renderer& renderer, Json& out) {
         const glm::vec3 offset(spacing * float(k % 10), 0.0f, spacing * float(k / 10));
         for (const glm::vec3& p : instance.control_points(0))
             points[k].push_back(p + offset);
-        for (glm::mat4 m : instance.animation().skinning_matrices(skin)) {
+        for (glm::mat4 m : instance.skinning_matrices(0)) {
             m[3] += glm::vec4(offset, 0.0f);
             matrices[k].push_back(m);
         }

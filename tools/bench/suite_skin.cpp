@@ -9,6 +9,11 @@
 //   frame_cpu_without_refinement_us: frame_cpu_us with refinement off, for the split.
 //   refinement_per_frame: means of the refinement's RefineStats per frame (cells moved, lists
 //   visited, decisions from the bounds, exact evaluations, splits, merges, triangles).
+// multi_skin: the walker split into 4 parts on 4 skins over its skeleton (procedural::
+//   split_skins): multi_skin_lattices (1: one lattice per skeleton), and its frame_cpu_us over
+//   the same parts on one skin (multi_skin_frame_ratio) and over the same parts on 4 skins in
+//   4 bind spaces, which keep a lattice each as every skin did before (lattice_per_skin_ratio),
+//   interleaved in this process.
 #include <algorithm>
 #include <atomic>
 #include <memory>
@@ -19,6 +24,7 @@
 #include "latticeskin/gltf/import.h"
 #include "latticeskin/offline/character_builder.h"
 #include "latticeskin/procedural/creature.h"
+#include "latticeskin/procedural/skins.h"
 #include "reference.h"
 
 namespace latticeskin::bench {
@@ -283,6 +289,72 @@ void measure_shared_model(const std::filesystem::path& shared, const std::string
     out["resolutions"] = std::move(resolutions);
 }
 
+// Median per-frame update cost (us) of each asset, in interleaved rounds of `frames` frames.
+std::vector<double> interleaved_frame_us(
+    const std::vector<std::shared_ptr<const character::CharacterAsset>>& assets, int frames,
+    int rounds) {
+    std::vector<character::CharacterInstance> instances;
+    for (const auto& asset : assets) {
+        instances.emplace_back(asset);
+        (void)instances.back().animation().animator().play(0);
+    }
+    std::vector<std::vector<double>> seconds(assets.size());
+    for (int r = 0; r < rounds; ++r) {
+        for (std::size_t a = 0; a < instances.size(); ++a) {
+            seconds[a].push_back(median_seconds(1, [&] {
+                for (int f = 0; f < frames; ++f)
+                    (void)instances[a].update(frame_dt);
+                do_not_optimize(instances[a].control_points(0)[0]);
+            }));
+        }
+    }
+    std::vector<double> us;
+    for (std::vector<double>& s : seconds)
+        us.push_back(median(s) / frames * 1e6);
+    return us;
+}
+
+// The multi_skin figures (see the top of this file).
+void measure_multi_skin(Json& out) {
+    Result<anim::Model> walker = procedural::build_creature(procedural::walker());
+    if (!walker) {
+        out["skipped"] = walker.status().message();
+        return;
+    }
+    std::vector<std::shared_ptr<const character::CharacterAsset>> assets;
+    for (const procedural::PartSkins skins :
+         {procedural::PartSkins::permuted, procedural::PartSkins::shared,
+          procedural::PartSkins::rebound}) {
+        Result<anim::Model> split = procedural::split_skins(*walker, 4, skins);
+        if (!split) {
+            out["skipped"] = split.status().message();
+            return;
+        }
+        Result<character::CharacterAsset> built =
+            offline::build_character(std::make_shared<const anim::Model>(std::move(split).value()));
+        if (!built) {
+            out["skipped"] = built.status().message();
+            return;
+        }
+        assets.push_back(
+            std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+    }
+    const std::vector<double> us = interleaved_frame_us(assets, 200, 9);
+    out["character"] = "walker in 4 parts on 4 skins";
+    out["vertices"] = walker->meshes[0].primitives[0].vertex_count();
+    out["joints"] = walker->skins[0].joint_count();
+    out["multi_skin_lattices"] = assets[0]->skeleton_lattices().size();
+    out["control_points"] = control_point_count(*assets[0]);
+    out["frame_cpu_us"] = us[0];
+    out["one_skin_control_points"] = control_point_count(*assets[1]);
+    out["one_skin_frame_cpu_us"] = us[1];
+    out["multi_skin_frame_ratio"] = us[0] / us[1];
+    out["lattice_per_skin_lattices"] = assets[2]->skeleton_lattices().size();
+    out["lattice_per_skin_control_points"] = control_point_count(*assets[2]);
+    out["lattice_per_skin_frame_cpu_us"] = us[2];
+    out["lattice_per_skin_ratio"] = us[2] / us[0];
+}
+
 }  // namespace
 
 void run_skin_suite(Json& out) {
@@ -308,6 +380,9 @@ void run_skin_suite(Json& out) {
     out["lattice_vertex_fraction"] = asset->lattice_vertex_fraction();
     measure_frame_costs(model, asset, 100, 9, out);
     out["instances_per_s_2threads"] = instances_per_second(asset, 1.0);
+    Json multi_skin = Json::object();
+    measure_multi_skin(multi_skin);
+    out["multi_skin"] = std::move(multi_skin);
 
     const std::optional<std::filesystem::path> shared = shared_dir();
     if (!shared) {

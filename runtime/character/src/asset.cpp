@@ -1,6 +1,7 @@
 // The runtime side of CharacterAsset: the options' checks, and everything a LatticePrimitive
 // derives from what the set-up computed (CharacterAssetAccess::finish).
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <utility>
 
@@ -265,6 +266,76 @@ std::vector<CellPatch> bound_patches(const lattice::Lattice& lattice,
 
 }  // namespace
 
+bool same_bind(const glm::mat4& a, const glm::mat4& b) {
+    float largest = 0.0f, difference = 0.0f;
+    for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) {
+            largest = std::max({largest, std::abs(a[c][r]), std::abs(b[c][r])});
+            difference = std::max(difference, std::abs(a[c][r] - b[c][r]));
+        }
+    }
+    return difference <= 1e-5f * largest;
+}
+
+Status CharacterAssetAccess::lattice_joints(const anim::Model& model,
+                                            std::span<const std::uint32_t> skins,
+                                            std::vector<LatticeJoint>& joints,
+                                            std::vector<std::vector<std::uint32_t>>& joint_maps) {
+    joints.clear();
+    joint_maps.clear();
+    // Per skeleton joint, its entries in `joints`: one, unless a skin lists the joint twice with
+    // different inverse bind matrices (each then has its own matrix).
+    std::vector<std::vector<std::uint32_t>> listed(model.skeleton.joint_count());
+    for (const std::uint32_t s : skins) {
+        const anim::Skin& skin = model.skins[s];
+        std::vector<std::uint32_t>& map = joint_maps.emplace_back();
+        for (std::uint32_t j = 0; j < skin.joint_count(); ++j) {
+            const std::uint32_t joint = skin.joints[j];
+            std::int64_t found = -1;
+            for (const std::uint32_t e : listed[joint]) {
+                const LatticeJoint& entry = joints[e];
+                if (same_bind(model.skins[entry.skin].inverse_bind_matrices[entry.index],
+                              skin.inverse_bind_matrices[j])) {
+                    found = e;
+                    break;
+                }
+                if (entry.skin != s) {
+                    return invalid_argument(
+                        format("skins[%u] and skins[%u] share joint %u with different inverse "
+                               "bind matrices: their bind spaces differ, one lattice cannot "
+                               "serve both",
+                               entry.skin, s, joint));
+                }
+            }
+            if (found < 0) {
+                found = std::int64_t(joints.size());
+                listed[joint].push_back(std::uint32_t(found));
+                joints.push_back({joint, s, j});
+            }
+            map.push_back(std::uint32_t(found));
+        }
+    }
+    if (joints.size() > 65536) {
+        return invalid_argument(
+            format("skins[%u]: its lattice's %zu joints overflow 16-bit joint indices",
+                   skins.front(), joints.size()));
+    }
+    return {};
+}
+
+std::span<const std::uint32_t> SkeletonLattice::joint_map(std::uint32_t skin) const {
+    const auto at = std::lower_bound(skins.begin(), skins.end(), skin);
+    if (at == skins.end() || *at != skin) return {};
+    return joint_maps[std::size_t(at - skins.begin())];
+}
+
+void SkeletonLattice::gather_skinning_matrices(const anim::ModelInstance& animation,
+                                               std::span<glm::mat4> out) const {
+    assert(out.size() == joints.size());
+    for (std::size_t j = 0; j < joints.size(); ++j)
+        out[j] = animation.skinning_matrices(joints[j].skin)[joints[j].index];
+}
+
 std::vector<glm::vec3> CharacterAssetAccess::lattice_normals(const anim::Primitive& primitive) {
     return primitive.normals.empty() ? face_normals(primitive) : primitive.normals;
 }
@@ -310,8 +381,9 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         // Per group of direct vertices (consecutive, at most kBoundsGroups groups), per joint.
         const std::uint32_t per_vertex = primitive.influences.per_vertex;
         const std::size_t group = bounds_group_size(direct_vertices.size());
-        std::vector<std::int32_t> bounds_of_joint(model.skins[skeleton_lattice.skin].joint_count(),
-                                                  -1);
+        // Joints index the lattice's joints from here on.
+        const std::span<const std::uint32_t> joint_map = skeleton_lattice.joint_map(sp.skin);
+        std::vector<std::int32_t> bounds_of_joint(skeleton_lattice.joints.size(), -1);
         std::vector<JointBounds> direct_bounds;
         for (std::size_t first = 0; first < direct_vertices.size(); first += group) {
             std::fill(bounds_of_joint.begin(), bounds_of_joint.end(), -1);
@@ -320,7 +392,8 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
                 const std::uint32_t v = direct_vertices[d];
                 for (std::uint32_t k = 0; k < per_vertex; ++k) {
                     if (primitive.influences.weights[v * per_vertex + k] == 0.0f) continue;
-                    const std::uint16_t joint = primitive.influences.joints[v * per_vertex + k];
+                    const std::uint32_t joint =
+                        joint_map[primitive.influences.joints[v * per_vertex + k]];
                     if (bounds_of_joint[joint] < 0) {
                         bounds_of_joint[joint] = static_cast<std::int32_t>(direct_bounds.size());
                         direct_bounds.push_back({joint, {}});
@@ -331,6 +404,8 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
             }
         }
         anim::Primitive direct_part = select_vertices(primitive, sp.normals, direct_vertices);
+        for (std::uint16_t& joint : direct_part.influences.joints)
+            joint = static_cast<std::uint16_t>(joint_map[joint]);
         // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
         std::vector<std::uint8_t> refinable;
         (void)refine_input(primitive, sp, refinable);
@@ -341,7 +416,7 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
             bound_patches(skeleton_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
                           refinable, asset.options_.refinement, refine_mesh.rest_affine());
         asset.primitives_.push_back(LatticePrimitive{
-            sp.mesh, sp.primitive, sp.skeleton_lattice, std::move(sp.embeddings),
+            sp.mesh, sp.primitive, sp.skin, sp.skeleton_lattice, std::move(sp.embeddings),
             std::move(sp.direct_weight), std::move(sp.normals), std::move(direct_vertices),
             std::move(direct_part), std::move(grouped).value(), lattice_vertex_count,
             std::move(*sp.refine_mesh), sp.refine_peaks, refine_options, std::move(patches),
@@ -373,8 +448,7 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         const anim::MeshInstance& instance = model.mesh_instances[i];
         for (std::uint32_t n = 0; n < asset.primitives_.size(); ++n) {
             const LatticePrimitive& lp = asset.primitives_[n];
-            if (lp.mesh == instance.mesh && asset.skeleton_lattices_[lp.skeleton_lattice].skin ==
-                                                std::uint32_t(instance.skin)) {
+            if (lp.mesh == instance.mesh && lp.skin == std::uint32_t(instance.skin)) {
                 asset.first_primitive_[i] = static_cast<std::int32_t>(n);
                 break;
             }
@@ -403,7 +477,7 @@ std::int32_t CharacterAsset::lattice_primitive(std::uint32_t mesh_instance,
     const auto first = static_cast<std::uint32_t>(first_primitive_[mesh_instance]);
     for (std::uint32_t n = first; n < primitives_.size(); ++n) {
         if (primitives_[n].mesh != primitives_[first].mesh ||
-            primitives_[n].skeleton_lattice != primitives_[first].skeleton_lattice) {
+            primitives_[n].skin != primitives_[first].skin) {
             break;
         }
         if (primitives_[n].primitive == primitive) return static_cast<std::int32_t>(n);

@@ -337,17 +337,35 @@ Status read_model(BakeReader& r, anim::Model& model) {
 Status read_skeleton_lattices(BakeReader& r, const anim::Model& model,
                               std::vector<SkeletonLattice>& skeleton_lattices) {
     ByteReader& in = r.in();
-    // Each lattice needs at least its fixed fields (a framed lattice file and counts).
-    const std::uint32_t count = r.count(file_header_size + 32, "skeleton lattices");
+    // Each lattice needs at least its fixed fields (a framed lattice file, one skin, counts).
+    const std::uint32_t count = r.count(file_header_size + 36, "skeleton lattices");
+    std::vector<bool> served(model.skins.size(), false);
     for (std::uint32_t l = 0; l < count && r.ok(); ++l) {
         const std::string where = format("skeleton lattice %u", l);
-        const std::uint32_t skin = in.u32();
+        std::vector<std::uint32_t> skins = r.array<std::uint32_t>(where + ": skins");
         const double diagonal = in.f64();
         const std::vector<std::uint8_t> file = r.array<std::uint8_t>(where + ": lattice");
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
-        if (skin >= model.skins.size() || (l > 0 && skin <= skeleton_lattices.back().skin)) {
-            return r.error(format("%s: skin %u: not one of the model's %zu skins, or out of order",
-                                  where.c_str(), skin, model.skins.size()));
+        // Skins ascending, each served by one lattice, lattices in the order of their first skin
+        // (as the set-up groups them).
+        if (skins.empty() || (l > 0 && skins.front() <= skeleton_lattices.back().skins.front())) {
+            return r.error(format("%s: no skins, or out of order", where.c_str()));
+        }
+        for (std::size_t i = 0; i < skins.size(); ++i) {
+            if (skins[i] >= model.skins.size() || served[skins[i]] ||
+                (i > 0 && skins[i] <= skins[i - 1])) {
+                return r.error(
+                    format("%s: skin %u: not one of the model's %zu skins, served "
+                           "twice, or out of order",
+                           where.c_str(), skins[i], model.skins.size()));
+            }
+            served[skins[i]] = true;
+        }
+        std::vector<LatticeJoint> joints;
+        std::vector<std::vector<std::uint32_t>> joint_maps;
+        if (Status status = CharacterAssetAccess::lattice_joints(model, skins, joints, joint_maps);
+            !status.ok()) {
+            return r.error(where + ": " + status.message());
         }
         if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
             return r.error(format("%s: diagonal %g is not positive", where.c_str(), diagonal));
@@ -364,12 +382,13 @@ Status read_skeleton_lattices(BakeReader& r, const anim::Model& model,
         if (Status status = weights.validate(); !status.ok()) {
             return r.error(where + ": " + status.message());
         }
-        if (weights.joint_count != model.skins[skin].joint_count()) {
-            return r.error(format("%s: coefficients for %u joints, skins[%u] has %u", where.c_str(),
-                                  weights.joint_count, skin, model.skins[skin].joint_count()));
+        if (weights.joint_count != joints.size()) {
+            return r.error(format("%s: coefficients for %u joints, its skins have %zu",
+                                  where.c_str(), weights.joint_count, joints.size()));
         }
         skeleton_lattices.push_back(
-            SkeletonLattice{skin, std::move(lattice).value(), std::move(weights), diagonal});
+            SkeletonLattice{std::move(skins), std::move(joints), std::move(joint_maps),
+                            std::move(lattice).value(), std::move(weights), diagonal});
     }
     return r.status("skeleton lattices");
 }
@@ -383,16 +402,20 @@ bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
 }
 
 // Where a primitive may come in the list: the set-up lists the drawn primitives of each skinned
-// (mesh, skin) pair, pairs in mesh-instance order and each once, primitives in order.
+// (mesh, skin) pair, pairs in mesh-instance order and each once, primitives in order. Sets the
+// primitive's skeleton lattice: the one serving its skin.
 Status check_primitive_place(BakeReader& r, const anim::Model& model,
                              std::span<const SkeletonLattice> skeleton_lattices,
-                             std::span<const StoredPrimitive> earlier, const StoredPrimitive& sp,
+                             std::span<const StoredPrimitive> earlier, StoredPrimitive& sp,
                              const std::string& where) {
-    if (sp.skeleton_lattice >= skeleton_lattices.size()) {
-        return r.error(format("%s: skeleton lattice %u of %zu", where.c_str(), sp.skeleton_lattice,
-                              skeleton_lattices.size()));
+    const auto serving =
+        std::find_if(skeleton_lattices.begin(), skeleton_lattices.end(),
+                     [&](const SkeletonLattice& l) { return !l.joint_map(sp.skin).empty(); });
+    if (serving == skeleton_lattices.end()) {
+        return r.error(format("%s: skins[%u] has no skeleton lattice", where.c_str(), sp.skin));
     }
-    const std::uint32_t skin = skeleton_lattices[sp.skeleton_lattice].skin;
+    sp.skeleton_lattice = static_cast<std::uint32_t>(serving - skeleton_lattices.begin());
+    const std::uint32_t skin = sp.skin;
     const bool bound = std::any_of(model.mesh_instances.begin(), model.mesh_instances.end(),
                                    [&](const anim::MeshInstance& i) {
                                        return i.mesh == sp.mesh && i.skin == std::int32_t(skin);
@@ -406,9 +429,9 @@ Status check_primitive_place(BakeReader& r, const anim::Model& model,
     }
     if (!earlier.empty()) {
         const StoredPrimitive& last = earlier.back();
-        const bool same_pair = last.mesh == sp.mesh && last.skeleton_lattice == sp.skeleton_lattice;
+        const bool same_pair = last.mesh == sp.mesh && last.skin == sp.skin;
         const bool pair_seen = std::any_of(earlier.begin(), earlier.end(), [&](const auto& e) {
-            return e.mesh == sp.mesh && e.skeleton_lattice == sp.skeleton_lattice;
+            return e.mesh == sp.mesh && e.skin == sp.skin;
         });
         if (same_pair ? sp.primitive <= last.primitive : pair_seen) {
             return r.error(format("%s: meshes[%u].primitives[%u] is out of order or repeated",
@@ -428,7 +451,7 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
         StoredPrimitive sp;
         sp.mesh = in.u32();
         sp.primitive = in.u32();
-        sp.skeleton_lattice = in.u32();
+        sp.skin = in.u32();
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
         LATTICESKIN_RETURN_IF_ERROR(
             check_primitive_place(r, model, skeleton_lattices, stored, sp, where));

@@ -9,12 +9,18 @@
 
 namespace latticeskin::character {
 
+// Whether two inverse bind matrices of one joint bind it the same way: every entry equal within
+// 1e-5 of the larger matrix's largest entry (skins exported from one skeleton may round them
+// differently).
+bool same_bind(const glm::mat4& a, const glm::mat4& b);
+
 // What the set-up computes per lattice-bound primitive, and a bake file stores; the rest of a
 // LatticePrimitive is derived from it and the model (CharacterAssetAccess::finish).
 struct StoredPrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
-    std::uint32_t skeleton_lattice = 0;
+    std::uint32_t skin = 0;
+    std::uint32_t skeleton_lattice = 0;  // the one serving `skin`
     std::vector<lattice::Embedding> embeddings;
     std::vector<float> direct_weight;
     std::vector<glm::vec3> normals;  // lattice_normals() of the primitive
@@ -36,6 +42,13 @@ struct CharacterAssetAccess {
     static std::vector<SkeletonLattice>& skeleton_lattices(CharacterAsset& asset) {
         return asset.skeleton_lattices_;
     }
+    // The joints and joint maps of a skeleton lattice serving `skins` (ascending, each in the
+    // model; SkeletonLattice). Fails, naming the skins and the joint, when two of them share a
+    // joint with different inverse bind matrices (same_bind), or when the joints overflow the
+    // 16-bit joint indices of influences.
+    static Status lattice_joints(const anim::Model& model, std::span<const std::uint32_t> skins,
+                                 std::vector<LatticeJoint>& joints,
+                                 std::vector<std::vector<std::uint32_t>>& joint_maps);
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
     static std::vector<glm::vec3> lattice_normals(const anim::Primitive& primitive);
     // What a stored primitive's refinement mesh is made of: the primitive's rest positions, UVs

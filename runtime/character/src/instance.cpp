@@ -23,10 +23,12 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
 CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
                                      const InstanceOptions& options)
     : asset_(std::move(asset)), animation_(asset_->shared_model(), options.max_layers) {
-    std::uint32_t total = 0;
+    std::uint32_t total = 0, joints = 0;
     for (const SkeletonLattice& skeleton_lattice : asset_->skeleton_lattices()) {
         first_control_point_.push_back(total);
         total += static_cast<std::uint32_t>(skeleton_lattice.lattice.dims().point_count());
+        first_joint_.push_back(joints);
+        joints += static_cast<std::uint32_t>(skeleton_lattice.joints.size());
         control::ControllerStack& stack = stacks_.emplace_back(skeleton_lattice.lattice);
         const Status pushed =
             stack.push(std::make_unique<control::SkeletalController>(skeleton_lattice.weights));
@@ -35,6 +37,8 @@ CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset
     }
     first_control_point_.push_back(total);
     control_points_.resize(total);
+    first_joint_.push_back(joints);
+    skinning_matrices_.resize(joints, glm::mat4(1.0f));
     std::size_t largest_direct = 0;
     for (const LatticePrimitive& lp : asset_->primitives()) {
         largest_direct = std::max(largest_direct, lp.direct_vertices.size());
@@ -76,6 +80,8 @@ CharacterInstance& CharacterInstance::operator=(CharacterInstance&& other) noexc
     animation_ = std::move(other.animation_);
     control_points_ = std::move(other.control_points_);
     first_control_point_ = std::move(other.first_control_point_);
+    skinning_matrices_ = std::move(other.skinning_matrices_);
+    first_joint_ = std::move(other.first_joint_);
     direct_positions_ = std::move(other.direct_positions_);
     direct_normals_ = std::move(other.direct_normals_);
     morphed_positions_ = std::move(other.morphed_positions_);
@@ -203,10 +209,14 @@ Status CharacterInstance::update_from_matrices(float dt) {
         return invalid_argument(
             format("update_from_matrices: dt %g is not finite and >= 0", double(dt)));
     }
+    // One skinning matrix per joint of each lattice, then its control points once.
     for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
-        const control::ControlFrame frame{
-            dt, animation_.skinning_matrices(asset_->skeleton_lattices()[sl].skin)};
-        LATTICESKIN_RETURN_IF_ERROR(stacks_[sl].update(frame, control_points(sl)));
+        const std::span<glm::mat4> matrices =
+            std::span<glm::mat4>(skinning_matrices_)
+                .subspan(first_joint_[sl], first_joint_[sl + 1] - first_joint_[sl]);
+        asset_->skeleton_lattices()[sl].gather_skinning_matrices(animation_, matrices);
+        LATTICESKIN_RETURN_IF_ERROR(
+            stacks_[sl].update(control::ControlFrame{dt, matrices}, control_points(sl)));
     }
     if (!update_refinement()) return {};
     bool unrefined = true;
@@ -238,6 +248,13 @@ std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_la
         .subspan(
             first_control_point_[skeleton_lattice],
             first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
+}
+
+std::span<const glm::mat4> CharacterInstance::skinning_matrices(
+    std::uint32_t skeleton_lattice) const {
+    return std::span<const glm::mat4>(skinning_matrices_)
+        .subspan(first_joint_[skeleton_lattice],
+                 first_joint_[skeleton_lattice + 1] - first_joint_[skeleton_lattice]);
 }
 
 Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t primitive_index,
@@ -297,12 +314,10 @@ void CharacterInstance::blend_direct_part(const LatticePrimitive& lp, std::uint3
     const anim::MorphedVertices source =
         anim::morph_primitive(part, animation_.morph_weights(mesh_instance), with_normals,
                               morphed_positions_, morphed_normals_);
-    anim::skin_primitive(
-        part, source,
-        animation_.skinning_matrices(asset_->skeleton_lattices()[lp.skeleton_lattice].skin),
-        std::span<glm::vec3>(direct_positions_.data(), count),
-        with_normals ? std::span<glm::vec3>(direct_normals_.data(), count)
-                     : std::span<glm::vec3>());
+    anim::skin_primitive(part, source, skinning_matrices(lp.skeleton_lattice),
+                         std::span<glm::vec3>(direct_positions_.data(), count),
+                         with_normals ? std::span<glm::vec3>(direct_normals_.data(), count)
+                                      : std::span<glm::vec3>());
     for (std::size_t d = 0; d < count; ++d) {
         const std::uint32_t v = lp.direct_vertices[d];
         const float w = lp.direct_weight[v];
@@ -384,8 +399,7 @@ lattice::AabbF CharacterInstance::bounds() const {
             const std::int32_t index = asset_->lattice_primitive(mi, p);
             if (index < 0) continue;
             const LatticePrimitive& lp = asset_->primitives()[static_cast<std::size_t>(index)];
-            const std::span<const glm::mat4> matrices =
-                animation_.skinning_matrices(asset_->skeleton_lattices()[lp.skeleton_lattice].skin);
+            const std::span<const glm::mat4> matrices = skinning_matrices(lp.skeleton_lattice);
             for (const JointBounds& joint : lp.direct_bounds) {
                 extend_transformed(bounds, matrices[joint.joint],
                                    joint.local.morphed(animation_.morph_weights(mi)));

@@ -11,12 +11,13 @@ namespace {
 
 // The GPU programs index a cell's 4x4x4 block without wrapping, so a lattice with a periodic
 // axis (a cylinder or sphere, offline/generators.h) is refused rather than drawn wrong.
-Result<LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skin) {
+Result<LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skeleton_lattice) {
     if (dims.periodic != 0) {
         return unsupported(
-            format("skins[%u]: the %ux%ux%u lattice wraps (periodic axes 0x%x), which the GPU FFD "
+            format("skeleton lattice %u: the %ux%ux%u lattice wraps (periodic axes 0x%x), which "
+                   "the GPU FFD "
                    "programs do not support; deform it on the CPU (CharacterInstance::deform)",
-                   skin, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
+                   skeleton_lattice, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
     }
     return LatticeShape{static_cast<int>(dims.nx), static_cast<int>(dims.ny),
                         static_cast<int>(dims.nz)};
@@ -182,12 +183,12 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
     const character::CharacterAsset& a = instance.asset();
     const anim::Model& model = a.model();
     impl->asset = &a;
-    for (const character::SkeletonLattice& skeleton_lattice : a.skeleton_lattices()) {
-        const Result<LatticeShape> shape =
-            shape_of(skeleton_lattice.lattice.dims(), skeleton_lattice.skin);
+    for (std::uint32_t sl = 0; sl < a.skeleton_lattices().size(); ++sl) {
+        const character::SkeletonLattice& skeleton_lattice = a.skeleton_lattices()[sl];
+        const Result<LatticeShape> shape = shape_of(skeleton_lattice.lattice.dims(), sl);
         if (!shape) return shape.status();
-        Result<DeformerBuffers> deformer =
-            renderer.create_deformer(*shape, model.skins[skeleton_lattice.skin].joint_count());
+        Result<DeformerBuffers> deformer = renderer.create_deformer(
+            *shape, static_cast<std::uint32_t>(skeleton_lattice.joints.size()));
         if (!deformer) return deformer.status();
         impl->deformers.push_back(std::move(deformer).value());
     }
@@ -241,8 +242,13 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             const refine::RefineCapacity capacity =
                 refines ? refine::plan_capacity(lp.refine_mesh, lp.refine_options)
                         : refine::RefineCapacity{};
-            const LatticeMeshSkin skin{model.skins[skeleton_lattice.skin].joint_count(),
-                                       lp.direct_weight, &primitive.influences};
+            // The deformer's matrices are the lattice's joints': so are the skin streams' joints.
+            anim::SkinInfluences influences = primitive.influences;
+            const std::span<const std::uint32_t> joint_map = skeleton_lattice.joint_map(lp.skin);
+            for (std::uint16_t& joint : influences.joints)
+                joint = static_cast<std::uint16_t>(joint_map[joint]);
+            const LatticeMeshSkin skin{static_cast<std::uint32_t>(skeleton_lattice.joints.size()),
+                                       lp.direct_weight, &influences};
             Result<LatticeMesh> mesh_buffers = LatticeMesh::create(
                 renderer, impl->deformers[lp.skeleton_lattice].lattice(), own,
                 own + capacity.vertices,
@@ -277,8 +283,8 @@ Status CharacterBuffers::update(const character::CharacterInstance& instance) {
     for (std::uint32_t sl = 0; sl < impl.deformers.size(); ++sl) {
         LATTICESKIN_RETURN_IF_ERROR(
             impl.deformers[sl].set_control_points(instance.control_points(sl)));
-        LATTICESKIN_RETURN_IF_ERROR(impl.deformers[sl].set_skinning_matrices(
-            instance.animation().skinning_matrices(impl.asset->skeleton_lattices()[sl].skin)));
+        LATTICESKIN_RETURN_IF_ERROR(
+            impl.deformers[sl].set_skinning_matrices(instance.skinning_matrices(sl)));
     }
     for (LatticeDraw& draw : impl.lattice_draws)
         LATTICESKIN_RETURN_IF_ERROR(impl.update(draw, instance));

@@ -1,5 +1,6 @@
 // The character set-up (paper §6.2-6.3; what the asset holds: latticeskin/character/character.h):
-// fits a lattice per skin, embeds every vertex, fits the control points' bone coefficients and
+// fits a lattice per skeleton (skins that share joints and bind them alike share one:
+// SkeletonLattice), embeds every vertex, fits the control points' bone coefficients and
 // chooses per vertex between the lattice and direct skinning. Offline: one to two seconds for
 // the shared sample models; write the result to a bake (bake_writer.h) and load that at run time.
 #pragma once

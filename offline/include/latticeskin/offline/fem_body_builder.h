@@ -40,11 +40,11 @@ struct CharacterFemOptions {
     double pin_radius = 0.05;
 };
 
-// The body of skeleton_lattices()[skeleton_lattice]: its drawn primitives' triangles in bind space,
-// voxelised; pinned nodes near the skin's bones, and every part of the volume they do not hold
-// (control::anchor_free_parts) pinned whole. Fails when the skeleton lattice does not exist, on a
-// surface the voxelisation refuses, or on a node outside the skin's lattice (a lattice given
-// to build_with_lattice may not cover the surface).
+// The body of skeleton_lattices()[skeleton_lattice]: its drawn primitives' triangles in bind
+// space, voxelised; pinned nodes near the bones of its joints, and every part of the volume
+// they do not hold (control::anchor_free_parts) pinned whole. Fails when the skeleton lattice
+// does not exist, on a surface the voxelisation refuses, or on a node outside the lattice (a
+// lattice given to build_with_lattice may not cover the surface).
 Result<control::FemBody> build_character_fem_body(const character::CharacterAsset& asset,
                                                   std::uint32_t skeleton_lattice,
                                                   const CharacterFemOptions& options = {});

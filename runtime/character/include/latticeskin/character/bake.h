@@ -1,14 +1,16 @@
 // Bake files: a character asset, whole — the model it plays (skeleton, clips, meshes with their
 // rest data, influences and morph targets, skins, materials and images) and everything the
-// set-up (offline::build_character) computed: per skin its lattice with its LTT and the control
-// points' bone coefficients; per primitive the vertex embeddings, the lattice/direct choice and
-// the refinement mesh's welding, adjacency and centroid embeddings, and its refinement's peaks.
+// set-up (offline::build_character) computed: per skeleton lattice its skins, its lattice with
+// its LTT and the control points' bone coefficients; per primitive the vertex embeddings, the
+// lattice/direct choice and the refinement mesh's welding, adjacency and centroid embeddings,
+// and its refinement's peaks.
 // A game loads a bake with load_bake alone: no glTF, no JSON, no Eigen. Bakes are written
 // offline (latticeskin/offline/bake_writer.h), which is also where load_or_build lives.
 //
-// Format (version 3): the framing of latticeskin/common/binary_file.h (magic "LSKBAKE\0",
-// version, payload size, FNV-1a checksum), then the payload, little-endian; an array is a u32
-// count and its elements back to back, a string a u32 byte count and its bytes:
+// Format (version 4; version 3, one lattice per skin, is refused): the framing of
+// latticeskin/common/binary_file.h (magic "LSKBAKE\0", version, payload size, FNV-1a checksum),
+// then the payload, little-endian; an array is a u32 count and its elements back to back, a
+// string a u32 byte count and its bytes:
 //   options    every CharacterOptions field and whether the lattice was given (not fitted)
 //   model      skeleton (names, parents, rest transforms as 10 floats, source nodes, joint of
 //              node), meshes (name, default weights, primitives: topology, material, bounds,
@@ -17,9 +19,10 @@
 //              instances, rest morph weights, materials (base colour, emissive, alpha mode and
 //              cutoff, double-sided), textures, images (with their encoded bytes), scenes,
 //              default scene — every field of anim::Model, in its declaration order
-//   lattices   per skeleton lattice: skin, bind-pose diagonal, a lattice file (lattice_file.h),
-//              bones per point, joint count, (joint, vec4 coefficient) per slot
-//   primitives per lattice primitive: mesh, primitive, skeleton lattice, per vertex the embedding
+//   lattices   per skeleton lattice: its skins (ascending), bind-pose diagonal, a lattice file
+//              (lattice_file.h), bones per point, joint count, (joint, vec4 coefficient) per
+//              slot; its joints and joint maps are derived from its skins
+//   primitives per lattice primitive: mesh, primitive, skin, per vertex the embedding
 //              (cells, then (s,t,u)) and direct weight; its refinement mesh's welded vertex per
 //              corner, per root the neighbours and their edges, the state and the centroid's
 //              embedding, the boundary and non-manifold edge counts, and the refinement
@@ -44,7 +47,7 @@
 namespace latticeskin::character {
 
 inline constexpr FileMagic bake_file_magic = {'L', 'S', 'K', 'B', 'A', 'K', 'E', '\0'};
-inline constexpr std::uint32_t bake_file_version = 3;
+inline constexpr std::uint32_t bake_file_version = 4;
 // Largest bake load_bake_file reads; anything larger is not a bake.
 inline constexpr std::uint64_t max_bake_bytes = std::uint64_t(1) << 31;
 

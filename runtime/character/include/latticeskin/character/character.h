@@ -1,8 +1,8 @@
 // A skinned glTF character on the layered deformation system (paper §6.2–6.3): its skins move
-// the control points of an EFFD lattice through per-bone coefficients, and the lattice deforms
-// the mesh. CharacterAsset is everything computed offline — built from a Model
-// (latticeskin/offline/character_builder.h), or loaded from a bake file (bake.h) — and is
-// immutable and shared; CharacterInstance is one animated character.
+// the control points of an EFFD lattice (one per skeleton: SkeletonLattice) through per-bone
+// coefficients, and the lattice deforms the mesh. CharacterAsset is everything computed offline —
+// built from a Model (latticeskin/offline/character_builder.h), or loaded from a bake file (bake.h)
+// — and is immutable and shared; CharacterInstance is one animated character.
 //
 // Per vertex the set-up decides, from the error the fitted lattice leaves against the glTF's
 // own linear blend skinning over sampled poses of every clip, how the vertex moves:
@@ -36,7 +36,7 @@
 
 namespace latticeskin::character {
 
-// How the lattice around a skin's bind-pose vertices is chosen (offline::fit_box_lattice).
+// How the lattice around a skeleton's bind-pose vertices is chosen (offline::fit_box_lattice).
 struct LatticeFitOptions {
     // Control points per axis; when absent they follow from cell_size.
     std::optional<lattice::LatticeDims> resolution;
@@ -116,12 +116,36 @@ Status validate(const CharacterOptions& options);
 // budget, or refine_budget_factor times the triangles, within [triangles, max_refine_budget].
 std::uint32_t refine_triangle_budget(const CharacterOptions& options, std::uint32_t triangles);
 
-// One skin's lattice and the coefficients its joints drive the control points with.
+// A joint of a skeleton lattice, and where its skinning matrix comes from: the first of the
+// lattice's skins that has it (every skin of the lattice that has it binds it with the same
+// inverse bind matrix, so that skin's matrix serves them all).
+struct LatticeJoint {
+    std::uint32_t joint = 0;  // into anim::Skeleton
+    std::uint32_t skin = 0;   // into Model::skins
+    std::uint32_t index = 0;  // into that skin's joints
+};
+
+// One lattice and one set of control points for the skins of one skeleton: skins whose joint
+// sets intersect (transitively) share it when every joint they share has the same inverse bind
+// matrix in each of them (their vertices then lie in one bind space). Its coefficients, and
+// its primitives' direct parts and JointBounds, index `joints`: one skinning matrix per joint
+// serves every skin of the lattice.
 struct SkeletonLattice {
-    std::uint32_t skin = 0;  // into Model::skins
+    std::vector<std::uint32_t> skins;  // into Model::skins, ascending
+    // The skins' joints: each skin's in its order, those an earlier skin has listed once.
+    std::vector<LatticeJoint> joints;
+    // Per skin of `skins`, per joint of that skin: its index into `joints`.
+    std::vector<std::vector<std::uint32_t>> joint_maps;
     lattice::Lattice lattice;
-    control::SkeletalLatticeWeights weights;
-    double diagonal = 0.0;  // of the bound vertices' bind-pose bounds
+    control::SkeletalLatticeWeights weights;  // over `joints`
+    double diagonal = 0.0;                    // of the bound vertices' bind-pose bounds
+
+    // The joint map of Model::skins[skin], or empty when the lattice does not serve it.
+    std::span<const std::uint32_t> joint_map(std::uint32_t skin) const;
+    // The skinning matrix of each of `joints` from the skins' matrices of `animation` (its
+    // model's skins), into `out` (joints.size() entries, asserted). No allocation.
+    void gather_skinning_matrices(const anim::ModelInstance& animation,
+                                  std::span<glm::mat4> out) const;
 };
 
 // Bounds of some vertices of a primitive under any morph weights w: their rest box plus, per
@@ -142,7 +166,8 @@ struct ReferenceBounds {
     MorphableBounds local;
 };
 
-// A joint of a lattice primitive's skin and the bind-space bounds of a group of the directly
+// A joint of a lattice primitive's skeleton lattice (into SkeletonLattice::joints) and the
+// bind-space bounds of a group of the directly
 // skinned (or blended) vertices it influences. A linearly blended vertex lies in the hull of
 // its joints' images, so the union of these boxes, each moved by its joint, bounds every such
 // vertex.
@@ -161,18 +186,19 @@ struct CellPatch {
     glm::mat4 bezier[3]{};
 };
 
-// A drawn primitive of a skinned mesh bound to its skin's lattice. Shared by every mesh
+// A drawn primitive of a skinned mesh bound to its skin's skeleton lattice. Shared by every mesh
 // instance that draws this mesh with this skin.
 struct LatticePrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
+    std::uint32_t skin = 0;                      // into Model::skins
     std::uint32_t skeleton_lattice = 0;          // into CharacterAsset::skeleton_lattices()
     std::vector<lattice::Embedding> embeddings;  // per vertex; outside for vertices off the lattice
     std::vector<float> direct_weight;            // per vertex: 0 lattice .. 1 direct skinning
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
     std::vector<glm::vec3> normals;
-    // The vertices with direct_weight > 0 and their rest data, influences and morph targets,
-    // compacted, so the CPU path skins only those.
+    // The vertices with direct_weight > 0 and their rest data, influences (joints indexing the
+    // skeleton lattice's joints) and morph targets, compacted, so the CPU path skins only those.
     std::vector<std::uint32_t> direct_vertices;
     anim::Primitive direct_part;
     lattice::CellGroupedEmbeddings grouped;  // the lattice vertices, for the CPU path
@@ -300,6 +326,9 @@ public:
     // A skeleton lattice's current control points, in model space.
     std::span<const glm::vec3> control_points(std::uint32_t skeleton_lattice) const;
     std::span<glm::vec3> control_points(std::uint32_t skeleton_lattice);
+    // The skinning matrix of each of a skeleton lattice's joints (SkeletonLattice::joints) at the
+    // last update: what its controller stack and its primitives' direct parts are skinned with.
+    std::span<const glm::mat4> skinning_matrices(std::uint32_t skeleton_lattice) const;
     // Model-space bounds of everything this instance draws this frame, refined vertices
     // included: per lattice primitive the boxes of its patches' Bezier points (see CellPatch)
     // and of its JointBounds moved by their joints, and the reference-path primitives' bounds
@@ -333,6 +362,8 @@ private:
 
     std::vector<glm::vec3> control_points_;           // all skeleton lattices, concatenated
     std::vector<std::uint32_t> first_control_point_;  // per skeleton lattice
+    std::vector<glm::mat4> skinning_matrices_;        // all skeleton lattices' joints
+    std::vector<std::uint32_t> first_joint_;          // per skeleton lattice
     std::vector<glm::vec3> direct_positions_;         // scratch, largest direct part
     std::vector<glm::vec3> direct_normals_;
     std::vector<glm::vec3> morphed_positions_;

@@ -29,8 +29,9 @@ namespace latticeskin::control {
 // What one frame of one instance hands to every controller of its stack.
 struct ControlFrame {
     double dt = 0.0;  // seconds since this instance's previous update, finite and >= 0
-    // This frame's skinning matrices (joint world matrix times inverse bind matrix), in the
-    // skin's joint order; empty for an instance without a skeleton.
+    // This frame's skinning matrices (joint world matrix times inverse bind matrix), one per
+    // joint the coefficients index (a character's: its skeleton lattice's joints, in order);
+    // empty for an instance without a skeleton.
     std::span<const glm::mat4> skinning_matrices = {};
 };
 
