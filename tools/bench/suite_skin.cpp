@@ -10,9 +10,10 @@
 //   refinement_per_frame: means of the refinement's RefineStats per frame (cells moved, lists
 //   visited, decisions from the bounds, exact evaluations, splits, merges, triangles).
 // multi_skin: the walker split into 4 parts on 4 skins over its skeleton (procedural::
-//   split_skins): multi_skin_lattices (1: one lattice per skeleton), and its frame_cpu_us over
-//   the same parts on one skin (multi_skin_frame_ratio) and over the same parts on 4 skins in
-//   4 bind spaces, which keep a lattice each as every skin did before (lattice_per_skin_ratio),
+//   split_skins): multi_skin_lattices (1: one lattice per skeleton), its frame_cpu_us over the
+//   same parts on one skin (multi_skin_frame_ratio), and the frame of the same parts on 4 skins
+//   in 4 bind spaces, which keep a lattice each as every skin did before, over it
+//   (lattice_per_skin_ratio); the same without refinement (..._without_refinement_...),
 //   interleaved in this process.
 #include <algorithm>
 #include <atomic>
@@ -314,45 +315,54 @@ std::vector<double> interleaved_frame_us(
     return us;
 }
 
-// The multi_skin figures (see the top of this file).
+// The multi_skin figures (see the top of this file), with refinement and without (what the
+// lattices' control points cost, without what refining differently shaped lattices costs).
 void measure_multi_skin(Json& out) {
     Result<anim::Model> walker = procedural::build_creature(procedural::walker());
     if (!walker) {
         out["skipped"] = walker.status().message();
         return;
     }
-    std::vector<std::shared_ptr<const character::CharacterAsset>> assets;
-    for (const procedural::PartSkins skins :
-         {procedural::PartSkins::permuted, procedural::PartSkins::shared,
-          procedural::PartSkins::rebound}) {
-        Result<anim::Model> split = procedural::split_skins(*walker, 4, skins);
-        if (!split) {
-            out["skipped"] = split.status().message();
-            return;
-        }
-        Result<character::CharacterAsset> built =
-            offline::build_character(std::make_shared<const anim::Model>(std::move(split).value()));
-        if (!built) {
-            out["skipped"] = built.status().message();
-            return;
-        }
-        assets.push_back(
-            std::make_shared<const character::CharacterAsset>(std::move(built).value()));
-    }
-    const std::vector<double> us = interleaved_frame_us(assets, 200, 9);
     out["character"] = "walker in 4 parts on 4 skins";
     out["vertices"] = walker->meshes[0].primitives[0].vertex_count();
     out["joints"] = walker->skins[0].joint_count();
-    out["multi_skin_lattices"] = assets[0]->skeleton_lattices().size();
-    out["control_points"] = control_point_count(*assets[0]);
-    out["frame_cpu_us"] = us[0];
-    out["one_skin_control_points"] = control_point_count(*assets[1]);
-    out["one_skin_frame_cpu_us"] = us[1];
-    out["multi_skin_frame_ratio"] = us[0] / us[1];
-    out["lattice_per_skin_lattices"] = assets[2]->skeleton_lattices().size();
-    out["lattice_per_skin_control_points"] = control_point_count(*assets[2]);
-    out["lattice_per_skin_frame_cpu_us"] = us[2];
-    out["lattice_per_skin_ratio"] = us[2] / us[0];
+    for (const bool refinement : {true, false}) {
+        character::CharacterOptions options;
+        options.refinement = refinement;
+        // The parts on 4 skins over one skeleton, on one skin, and on 4 skins in 4 bind spaces.
+        std::vector<std::shared_ptr<const character::CharacterAsset>> assets;
+        for (const procedural::PartSkins skins :
+             {procedural::PartSkins::permuted, procedural::PartSkins::shared,
+              procedural::PartSkins::rebound}) {
+            Result<anim::Model> split = procedural::split_skins(*walker, 4, skins);
+            if (!split) {
+                out["skipped"] = split.status().message();
+                return;
+            }
+            Result<character::CharacterAsset> built = offline::build_character(
+                std::make_shared<const anim::Model>(std::move(split).value()), options);
+            if (!built) {
+                out["skipped"] = built.status().message();
+                return;
+            }
+            assets.push_back(
+                std::make_shared<const character::CharacterAsset>(std::move(built).value()));
+        }
+        const std::vector<double> us = interleaved_frame_us(assets, 200, 9);
+        const std::string suffix = refinement ? "" : "_without_refinement";
+        if (refinement) {
+            out["multi_skin_lattices"] = assets[0]->skeleton_lattices().size();
+            out["control_points"] = control_point_count(*assets[0]);
+            out["one_skin_control_points"] = control_point_count(*assets[1]);
+            out["lattice_per_skin_lattices"] = assets[2]->skeleton_lattices().size();
+            out["lattice_per_skin_control_points"] = control_point_count(*assets[2]);
+        }
+        out["frame_cpu" + suffix + "_us"] = us[0];
+        out["one_skin_frame_cpu" + suffix + "_us"] = us[1];
+        out["lattice_per_skin_frame_cpu" + suffix + "_us"] = us[2];
+        out["multi_skin_frame" + suffix + "_ratio"] = us[0] / us[1];
+        out["lattice_per_skin" + suffix + "_ratio"] = us[2] / us[0];
+    }
 }
 
 }  // namespace
