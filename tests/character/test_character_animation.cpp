@@ -93,8 +93,8 @@ double diagonal_of(const anim::Primitive& primitive) {
 TEST_CASE("character animation: an IK-posed arm's control points are the fit of the IK pose") {
     const auto model = arm_model();
     const auto asset = asset_of(model);
-    REQUIRE(asset->skin_lattices().size() == 1);
-    const character::SkinLattice& skin_lattice = asset->skin_lattices()[0];
+    REQUIRE(asset->skeleton_lattices().size() == 1);
+    const character::SkeletonLattice& skeleton_lattice = asset->skeleton_lattices()[0];
     const anim::Primitive& primitive = model->meshes[0].primitives[0];
     const double diagonal = diagonal_of(primitive);
 
@@ -113,21 +113,21 @@ TEST_CASE("character animation: an IK-posed arm's control points are the fit of 
     anim::ModelInstance reference(model);
     REQUIRE(reference.animator().play(0, anim::WrapMode::loop, 1.0f, 0.3f).ok());
     reference.evaluate();
+    std::vector<glm::mat4> matrices(skeleton_lattice.joints.size());
     const std::vector<glm::vec3> unposed_points = [&] {
-        std::vector<glm::vec3> points(skin_lattice.lattice.dims().point_count());
-        REQUIRE(control::ControlPointSkinningJob{
-            &skin_lattice.weights, reference.skinning_matrices(skin_lattice.skin), points}
-                    .run());
+        std::vector<glm::vec3> points(skeleton_lattice.lattice.dims().point_count());
+        skeleton_lattice.gather_skinning_matrices(reference, matrices);
+        REQUIRE(
+            control::ControlPointSkinningJob{&skeleton_lattice.weights, matrices, points}.run());
         return points;
     }();
     anim::TwoBoneIkJob ik = reach(reference, hook.target);
     REQUIRE(ik.validate().ok());
     REQUIRE(ik.run());
     reference.update_matrices();
-    std::vector<glm::vec3> expected(skin_lattice.lattice.dims().point_count());
-    REQUIRE(control::ControlPointSkinningJob{
-        &skin_lattice.weights, reference.skinning_matrices(skin_lattice.skin), expected}
-                .run());
+    std::vector<glm::vec3> expected(skeleton_lattice.lattice.dims().point_count());
+    skeleton_lattice.gather_skinning_matrices(reference, matrices);
+    REQUIRE(control::ControlPointSkinningJob{&skeleton_lattice.weights, matrices, expected}.run());
     const std::span<const glm::vec3> points = instance.control_points(0);
     REQUIRE(points.size() == expected.size());
     double worst = 0.0;

@@ -36,10 +36,13 @@ bool rest_pose_finite(const character::CharacterAsset& asset) {
         if (!finite(rest.skinning_matrices(s))) return false;
     }
     std::vector<glm::vec3> points;
-    for (const character::SkinLattice& skin_lattice : asset.skin_lattices()) {
-        points.resize(skin_lattice.lattice.dims().point_count());
-        const control::ControlPointSkinningJob skinning{
-            &skin_lattice.weights, rest.skinning_matrices(skin_lattice.skin), points};
+    std::vector<glm::mat4> matrices;
+    for (const character::SkeletonLattice& skeleton_lattice : asset.skeleton_lattices()) {
+        points.resize(skeleton_lattice.lattice.dims().point_count());
+        matrices.resize(skeleton_lattice.joints.size());
+        skeleton_lattice.gather_skinning_matrices(rest, matrices);
+        const control::ControlPointSkinningJob skinning{&skeleton_lattice.weights, matrices,
+                                                        points};
         if (!skinning.run()) fuzz::finding("a loaded bake's weights do not skin its lattice");
         if (!finite(points)) return false;
     }
@@ -76,7 +79,7 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
     for (std::uint32_t s = 0; s < model.skins.size(); ++s) {
         if (!finite(instance.animation().skinning_matrices(s))) return;
     }
-    for (std::uint32_t sl = 0; sl < asset->skin_lattices().size(); ++sl) {
+    for (std::uint32_t sl = 0; sl < asset->skeleton_lattices().size(); ++sl) {
         if (!finite(instance.control_points(sl))) return;
     }
     if (!updated.ok()) fuzz::finding("a loaded bake's instance fails to update");

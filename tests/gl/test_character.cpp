@@ -17,6 +17,7 @@
 #include <latticeskin/offline/character_builder.h>
 #include <latticeskin/offline/generators.h>
 #include <latticeskin/procedural/creature.h>
+#include <latticeskin/procedural/skins.h>
 
 #include "allocation_counter.h"
 #include "gl_test_support.h"
@@ -186,9 +187,9 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                  {gl::Deformation::lattice, gl::Deformation::direct, gl::Deformation::blend}) {
                 if (kind != gl::Deformation::lattice && !skinned) continue;
                 std::vector<glm::vec3> gpu(n), gpu_normals(n);
-                const Status status =
-                    f.renderer.deform_vertices(*p.mesh, &scene.buffers().deformer(lp.skin_lattice),
-                                               kind, {0, n}, gpu, gpu_normals);
+                const Status status = f.renderer.deform_vertices(
+                    *p.mesh, &scene.buffers().deformer(lp.skeleton_lattice), kind, {0, n}, gpu,
+                    gpu_normals);
                 REQUIRE_MESSAGE(status.ok(), status.message());
                 for (std::uint32_t v = 0; v < n; ++v) {
                     const float w = v < lp.direct_weight.size() ? lp.direct_weight[v] : 0.0f;
@@ -204,10 +205,11 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                     if (glm::length(cpu_normals[v]) == 0.0f) continue;  // no rest normal
                     const double k =
                         w < 1.0f
-                            ? cancellation(asset.skin_lattices()[lp.skin_lattice].lattice.dims(),
-                                           instance.control_points(lp.skin_lattice),
-                                           refinement != nullptr ? refinement->vertex(v)
-                                                                 : lp.refine_mesh.corners()[v])
+                            ? cancellation(
+                                  asset.skeleton_lattices()[lp.skeleton_lattice].lattice.dims(),
+                                  instance.control_points(lp.skeleton_lattice),
+                                  refinement != nullptr ? refinement->vertex(v)
+                                                        : lp.refine_mesh.corners()[v])
                             : 1.0;
                     report.most_cancellation = std::max(report.most_cancellation, k);
                     const double allowance = std::max(1e-5, 1e-6 * k);
@@ -256,6 +258,23 @@ TEST_CASE("the walker's refined vertices on the GPU match the character layer's 
         CHECK(report.vertices[2] > report.vertices[1]);
         CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
     }
+}
+
+TEST_CASE(
+    "a character on several skins in different joint orders: its one lattice's GPU programs "
+    "skin every part with the lattice's joint matrices, as its CPU path does") {
+    Result<anim::Model> walker = procedural::build_creature(procedural::walker());
+    REQUIRE(walker.ok());
+    const auto asset = build(procedural::split_skins(*walker, 3, procedural::PartSkins::permuted),
+                             coarse_walker_options());
+    REQUIRE(asset->skeleton_lattices().size() == 1);
+    REQUIRE(asset->primitives().size() == 3);
+    GlFixture f = make_fixture(gl::FfdPath::uniform);
+    std::unique_ptr<demo::CharacterScene> scene = make_scene(f, asset);
+    const ParityReport report = transform_feedback_parity(f, *scene, {0.15, 0.6});
+    check_report(report, "walker in 3 parts on 3 skins");
+    CHECK(report.vertices[1] > 0);  // directly skinned vertices, on the permuted skins too
+    CHECK(report.vertices[2] > 0);
 }
 
 TEST_CASE("CesiumMan's refined vertices on the GPU match the character layer's CPU path") {
@@ -459,9 +478,9 @@ TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once,
     const gl::CharacterPrimitive& p = buffers->primitives()[0];
     Result<gl::DeformedVertices> deformed = f.renderer.create_deformed(*p.mesh);
     REQUIRE(deformed.ok());
-    const std::uint32_t skin = asset->skin_lattices()[0].skin;
     Result<gl::InstanceBatch> batch = f.renderer.create_batch(
-        buffers->deformer(0).lattice(), asset->model().skins[skin].joint_count(), 2);
+        buffers->deformer(0).lattice(),
+        static_cast<std::uint32_t>(asset->skeleton_lattices()[0].joints.size()), 2);
     REQUIRE(batch.ok());
     const gl::Camera camera = demo::orbit_camera(instance.bounds(), demo::Orbit{}, 1.0f);
     const float dt = asset->model().clips[0].duration / 30.0f;
@@ -476,10 +495,9 @@ TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once,
         }
         REQUIRE(f.renderer.draw_deformed(*p.mesh, *deformed, camera).ok());
         for (std::uint32_t k = 0; k < 2; ++k) {
-            REQUIRE(batch
-                        ->set_instance(k, instance.control_points(0),
-                                       instance.animation().skinning_matrices(skin))
-                        .ok());
+            REQUIRE(
+                batch->set_instance(k, instance.control_points(0), instance.skinning_matrices(0))
+                    .ok());
         }
         REQUIRE(batch->set_count(2).ok());
         (void)instance.bounds();
@@ -511,6 +529,6 @@ TEST_CASE("a character on a wrapping lattice is refused by the GPU scene, not dr
         "walker");
     REQUIRE_FALSE(scene.ok());
     CHECK(scene.status().message() ==
-          "skins[0]: the 5x12x8 lattice wraps (periodic axes 0x2), which the GPU FFD programs do "
-          "not support; deform it on the CPU (CharacterInstance::deform)");
+          "skeleton lattice 0: the 5x12x8 lattice wraps (periodic axes 0x2), which the GPU FFD "
+          "programs do not support; deform it on the CPU (CharacterInstance::deform)");
 }

@@ -72,13 +72,16 @@ int info(const std::string& path) {
         "bones per control point %u, smoothness %g, direct threshold %g, %u samples per "
         "clip\n",
         o.skeletal.bones_per_point, o.skeletal.smoothness, o.direct_threshold, o.samples_per_clip);
-    for (const character::SkinLattice& sl : asset->skin_lattices()) {
+    for (const character::SkeletonLattice& sl : asset->skeleton_lattices()) {
         const lattice::LatticeDims& dims = sl.lattice.dims();
+        std::string skins;
+        for (const std::uint32_t s : sl.skins)
+            skins += format("%sskins[%u]", skins.empty() ? "" : ", ", s);
         std::printf(
-            "skins[%u]: %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
+            "%s: %zu joints, %ux%ux%u lattice (%zu control points), %u bones each, bind-pose "
             "diagonal %g\n",
-            sl.skin, dims.nx, dims.ny, dims.nz, dims.point_count(), sl.weights.bones_per_point,
-            sl.diagonal);
+            skins.c_str(), sl.joints.size(), dims.nx, dims.ny, dims.nz, dims.point_count(),
+            sl.weights.bones_per_point, sl.diagonal);
     }
     for (const character::LatticePrimitive& lp : asset->primitives()) {
         const std::size_t vertices = lp.direct_weight.size();
@@ -137,7 +140,7 @@ int main(int argc, char** argv) {
     const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
     Result<character::CharacterAsset> asset = tools::build_character(model, lattice, options.log);
     if (!asset) return fail(asset.status().message());
-    if (asset->skin_lattices().empty()) {
+    if (asset->skeleton_lattices().empty()) {
         return fail(model_path +
                     ": no skinned mesh to bake (node-animated and morph-only models "
                     "play through the reference path)");
@@ -145,7 +148,7 @@ int main(int argc, char** argv) {
     if (Status status = offline::save_bake_file(*asset, output); !status.ok()) {
         return fail(status.message());
     }
-    std::printf("%s: %zu skin lattice(s), %.1f%% of vertices on the lattice\n", output.c_str(),
-                asset->skin_lattices().size(), 100.0 * asset->lattice_vertex_fraction());
+    std::printf("%s: %zu skeleton lattice(s), %.1f%% of vertices on the lattice\n", output.c_str(),
+                asset->skeleton_lattices().size(), 100.0 * asset->lattice_vertex_fraction());
     return 0;
 }

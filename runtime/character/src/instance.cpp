@@ -32,9 +32,9 @@ Result<CharacterInstance> CharacterInstance::create(std::shared_ptr<const Charac
     }
     CharacterInstance instance(std::move(asset), options);
     for (std::uint32_t sl = 0; sl < instance.stacks_.size(); ++sl) {
-        const SkinLattice& skin_lattice = instance.asset_->skin_lattices()[sl];
+        const SkeletonLattice& skeleton_lattice = instance.asset_->skeleton_lattices()[sl];
         LATTICESKIN_RETURN_IF_ERROR(instance.stacks_[sl].push(
-            std::make_unique<control::SkeletalController>(skin_lattice.weights)));
+            std::make_unique<control::SkeletalController>(skeleton_lattice.weights)));
     }
     if (instance.refinable_ && instance.pool_ == nullptr) {
         Result<RefinementSlot> slot = make_refinement_slot(*instance.asset_);
@@ -49,14 +49,18 @@ Result<CharacterInstance> CharacterInstance::create(std::shared_ptr<const Charac
 CharacterInstance::CharacterInstance(std::shared_ptr<const CharacterAsset> asset,
                                      const InstanceOptions& options)
     : asset_(std::move(asset)), animation_(asset_->shared_model(), options.max_layers) {
-    std::uint32_t total = 0;
-    for (const SkinLattice& skin_lattice : asset_->skin_lattices()) {
+    std::uint32_t total = 0, joints = 0;
+    for (const SkeletonLattice& skeleton_lattice : asset_->skeleton_lattices()) {
         first_control_point_.push_back(total);
-        total += static_cast<std::uint32_t>(skin_lattice.lattice.dims().point_count());
-        stacks_.emplace_back(skin_lattice.lattice);
+        total += static_cast<std::uint32_t>(skeleton_lattice.lattice.dims().point_count());
+        first_joint_.push_back(joints);
+        joints += static_cast<std::uint32_t>(skeleton_lattice.joints.size());
+        stacks_.emplace_back(skeleton_lattice.lattice);
     }
     first_control_point_.push_back(total);
     control_points_.resize(total);
+    first_joint_.push_back(joints);
+    skinning_matrices_.resize(joints, glm::mat4(1.0f));
     std::size_t largest_direct = 0;
     for (const LatticePrimitive& lp : asset_->primitives()) {
         largest_direct = std::max(largest_direct, lp.direct_vertices.size());
@@ -191,10 +195,14 @@ Status CharacterInstance::update_from_matrices(float dt) {
         return invalid_argument(
             format("update_from_matrices: dt %g is not finite and >= 0", double(dt)));
     }
-    for (std::uint32_t sl = 0; sl < asset_->skin_lattices().size(); ++sl) {
-        const control::ControlFrame frame{
-            dt, animation_.skinning_matrices(asset_->skin_lattices()[sl].skin)};
-        LATTICESKIN_RETURN_IF_ERROR(stacks_[sl].update(frame, control_points(sl)));
+    // One skinning matrix per joint of each lattice, then its control points once.
+    for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
+        const std::span<glm::mat4> matrices =
+            std::span<glm::mat4>(skinning_matrices_)
+                .subspan(first_joint_[sl], first_joint_[sl + 1] - first_joint_[sl]);
+        asset_->skeleton_lattices()[sl].gather_skinning_matrices(animation_, matrices);
+        LATTICESKIN_RETURN_IF_ERROR(
+            stacks_[sl].update(control::ControlFrame{dt, matrices}, control_points(sl)));
     }
     refinement_time_ = std::chrono::nanoseconds(0);
     const auto started = std::chrono::steady_clock::now();
@@ -203,7 +211,7 @@ Status CharacterInstance::update_from_matrices(float dt) {
     for (std::size_t n = 0; n < slot_->refiners.size(); ++n) {
         refine::RefineInstance& refiner = slot_->refiners[n];
         LATTICESKIN_RETURN_IF_ERROR(
-            refiner.update(control_points(asset_->primitives()[n].skin_lattice)));
+            refiner.update(control_points(asset_->primitives()[n].skeleton_lattice)));
         unrefined = unrefined && refiner.unrefined();
     }
     refinement_time_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -218,18 +226,28 @@ const refine::RefineInstance* CharacterInstance::refinement(std::uint32_t lattic
                : nullptr;
 }
 
-std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) const {
-    if (skin_lattice >= stacks_.size()) return {};
+std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_lattice) const {
+    if (skeleton_lattice >= stacks_.size()) return {};
     return std::span<const glm::vec3>(control_points_)
-        .subspan(first_control_point_[skin_lattice],
-                 first_control_point_[skin_lattice + 1] - first_control_point_[skin_lattice]);
+        .subspan(
+            first_control_point_[skeleton_lattice],
+            first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
 }
 
-std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skin_lattice) {
-    if (skin_lattice >= stacks_.size()) return {};
+std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_lattice) {
+    if (skeleton_lattice >= stacks_.size()) return {};
     return std::span<glm::vec3>(control_points_)
-        .subspan(first_control_point_[skin_lattice],
-                 first_control_point_[skin_lattice + 1] - first_control_point_[skin_lattice]);
+        .subspan(
+            first_control_point_[skeleton_lattice],
+            first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
+}
+
+std::span<const glm::mat4> CharacterInstance::skinning_matrices(
+    std::uint32_t skeleton_lattice) const {
+    if (skeleton_lattice >= stacks_.size()) return {};
+    return std::span<const glm::mat4>(skinning_matrices_)
+        .subspan(first_joint_[skeleton_lattice],
+                 first_joint_[skeleton_lattice + 1] - first_joint_[skeleton_lattice]);
 }
 
 Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t primitive_index,
@@ -243,8 +261,9 @@ Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t prim
         return invalid_argument(format("deform: %zu positions and %zu normals for %zu vertices",
                                        positions.size(), normals.size(), n));
     }
-    const std::span<const glm::vec3> points = control_points(lp.skin_lattice);
-    const lattice::LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
+    const std::span<const glm::vec3> points = control_points(lp.skeleton_lattice);
+    const lattice::LatticeDims& dims =
+        asset_->skeleton_lattices()[lp.skeleton_lattice].lattice.dims();
     // Lattice vertices (and the lattice half of blended ones); direct ones are overwritten.
     if (with_normals) {
         const std::span<const refine::RefineVertex> corners = lp.refine_mesh.corners();
@@ -273,7 +292,7 @@ Status CharacterInstance::deform_refined(std::uint32_t mesh_instance,
     }
     const LatticePrimitive& lp = asset_->primitives()[lattice_primitive];
     LATTICESKIN_RETURN_IF_ERROR(
-        refine::deform_output(*refiner, control_points(lp.skin_lattice), positions, normals));
+        refine::deform_output(*refiner, control_points(lp.skeleton_lattice), positions, normals));
     blend_direct_part(lp, mesh_instance, positions, normals);
     return {};
 }
@@ -289,11 +308,10 @@ void CharacterInstance::blend_direct_part(const LatticePrimitive& lp, std::uint3
     const anim::MorphedVertices source =
         anim::morph_primitive(part, animation_.morph_weights(mesh_instance), with_normals,
                               morphed_positions_, morphed_normals_);
-    anim::skin_primitive(
-        part, source, animation_.skinning_matrices(asset_->skin_lattices()[lp.skin_lattice].skin),
-        std::span<glm::vec3>(direct_positions_.data(), count),
-        with_normals ? std::span<glm::vec3>(direct_normals_.data(), count)
-                     : std::span<glm::vec3>());
+    anim::skin_primitive(part, source, skinning_matrices(lp.skeleton_lattice),
+                         std::span<glm::vec3>(direct_positions_.data(), count),
+                         with_normals ? std::span<glm::vec3>(direct_normals_.data(), count)
+                                      : std::span<glm::vec3>());
     for (std::size_t d = 0; d < count; ++d) {
         const std::uint32_t v = lp.direct_vertices[d];
         const float w = lp.direct_weight[v];
@@ -363,9 +381,10 @@ void extend_patch(lattice::AabbF& bounds, const lattice::LatticeDims& dims,
 lattice::AabbF CharacterInstance::bounds() const {
     lattice::AabbF bounds;
     for (const LatticePrimitive& lp : asset_->primitives()) {
-        const lattice::LatticeDims& dims = asset_->skin_lattices()[lp.skin_lattice].lattice.dims();
+        const lattice::LatticeDims& dims =
+            asset_->skeleton_lattices()[lp.skeleton_lattice].lattice.dims();
         for (const CellPatch& patch : lp.patches)
-            extend_patch(bounds, dims, control_points(lp.skin_lattice), patch);
+            extend_patch(bounds, dims, control_points(lp.skeleton_lattice), patch);
     }
     const anim::Model& model = asset_->model();
     for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
@@ -374,8 +393,7 @@ lattice::AabbF CharacterInstance::bounds() const {
             const std::int32_t index = asset_->lattice_primitive(mi, p);
             if (index < 0) continue;
             const LatticePrimitive& lp = asset_->primitives()[static_cast<std::size_t>(index)];
-            const std::span<const glm::mat4> matrices =
-                animation_.skinning_matrices(asset_->skin_lattices()[lp.skin_lattice].skin);
+            const std::span<const glm::mat4> matrices = skinning_matrices(lp.skeleton_lattice);
             for (const JointBounds& joint : lp.direct_bounds) {
                 extend_transformed(bounds, matrices[joint.joint],
                                    joint.local.morphed(animation_.morph_weights(mi)));

@@ -11,12 +11,13 @@ namespace {
 
 // The GPU programs index a cell's 4x4x4 block without wrapping, so a lattice with a periodic
 // axis (a cylinder or sphere, offline/generators.h) is refused rather than drawn wrong.
-Result<LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skin) {
+Result<LatticeShape> shape_of(const lattice::LatticeDims& dims, std::uint32_t skeleton_lattice) {
     if (dims.periodic != 0) {
         return unsupported(
-            format("skins[%u]: the %ux%ux%u lattice wraps (periodic axes 0x%x), which the GPU FFD "
+            format("skeleton lattice %u: the %ux%ux%u lattice wraps (periodic axes 0x%x), which "
+                   "the GPU FFD "
                    "programs do not support; deform it on the CPU (CharacterInstance::deform)",
-                   skin, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
+                   skeleton_lattice, dims.nx, dims.ny, dims.nz, unsigned(dims.periodic)));
     }
     return LatticeShape{static_cast<int>(dims.nx), static_cast<int>(dims.ny),
                         static_cast<int>(dims.nz)};
@@ -72,7 +73,7 @@ struct RigidDraw {
 
 struct CharacterBuffers::Impl {
     const character::CharacterAsset* asset = nullptr;
-    std::vector<DeformerBuffers> deformers;  // per skin lattice
+    std::vector<DeformerBuffers> deformers;  // per skeleton lattice
     std::vector<CharacterPrimitive> primitives;
     std::vector<std::int32_t> lattice_draw_of;  // per primitive, into lattice_draws or -1
     std::vector<LatticeDraw> lattice_draws;
@@ -182,11 +183,12 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
     const character::CharacterAsset& a = instance.asset();
     const anim::Model& model = a.model();
     impl->asset = &a;
-    for (const character::SkinLattice& skin_lattice : a.skin_lattices()) {
-        const Result<LatticeShape> shape = shape_of(skin_lattice.lattice.dims(), skin_lattice.skin);
+    for (std::uint32_t sl = 0; sl < a.skeleton_lattices().size(); ++sl) {
+        const character::SkeletonLattice& skeleton_lattice = a.skeleton_lattices()[sl];
+        const Result<LatticeShape> shape = shape_of(skeleton_lattice.lattice.dims(), sl);
         if (!shape) return shape.status();
-        Result<DeformerBuffers> deformer =
-            renderer.create_deformer(*shape, model.skins[skin_lattice.skin].joint_count());
+        Result<DeformerBuffers> deformer = renderer.create_deformer(
+            *shape, static_cast<std::uint32_t>(skeleton_lattice.joints.size()));
         if (!deformer) return deformer.status();
         impl->deformers.push_back(std::move(deformer).value());
     }
@@ -231,7 +233,8 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             }
             const auto lattice_primitive = static_cast<std::uint32_t>(index);
             const character::LatticePrimitive& lp = a.primitives()[lattice_primitive];
-            const character::SkinLattice& skin_lattice = a.skin_lattices()[lp.skin_lattice];
+            const character::SkeletonLattice& skeleton_lattice =
+                a.skeleton_lattices()[lp.skeleton_lattice];
             // Room for what the instance's refinement of the primitive can reach, whether it
             // refines now or later (its level of detail changes at run time).
             const std::uint32_t own = primitive.vertex_count();
@@ -239,15 +242,21 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
             const refine::RefineCapacity capacity =
                 refines ? refine::plan_capacity(lp.refine_mesh, lp.refine_options)
                         : refine::RefineCapacity{};
-            const LatticeMeshSkin skin{model.skins[skin_lattice.skin].joint_count(),
-                                       lp.direct_weight, &primitive.influences};
+            // The deformer's matrices are the lattice's joints': so are the skin streams' joints.
+            anim::SkinInfluences influences = primitive.influences;
+            const std::span<const std::uint32_t> joint_map = skeleton_lattice.joint_map(lp.skin);
+            for (std::uint16_t& joint : influences.joints)
+                joint = static_cast<std::uint16_t>(joint_map[joint]);
+            const LatticeMeshSkin skin{static_cast<std::uint32_t>(skeleton_lattice.joints.size()),
+                                       lp.direct_weight, &influences};
             Result<LatticeMesh> mesh_buffers = LatticeMesh::create(
-                renderer, impl->deformers[lp.skin_lattice].lattice(), own, own + capacity.vertices,
+                renderer, impl->deformers[lp.skeleton_lattice].lattice(), own,
+                own + capacity.vertices,
                 refines ? capacity.triangles
                         : static_cast<std::uint32_t>(primitive.indices.size() / 3),
                 lp.direct_vertices.empty() ? nullptr : &skin);
             if (!mesh_buffers) return mesh_buffers.status();
-            p.skin_lattice = static_cast<std::int32_t>(lp.skin_lattice);
+            p.skeleton_lattice = static_cast<std::int32_t>(lp.skeleton_lattice);
             p.lattice_primitive = index;
             impl->lattice_draw_of.push_back(static_cast<std::int32_t>(impl->lattice_draws.size()));
             LatticeDraw& draw = impl->lattice_draws.emplace_back(slot, lattice_primitive,
@@ -274,8 +283,8 @@ Status CharacterBuffers::update(const character::CharacterInstance& instance) {
     for (std::uint32_t sl = 0; sl < impl.deformers.size(); ++sl) {
         LATTICESKIN_RETURN_IF_ERROR(
             impl.deformers[sl].set_control_points(instance.control_points(sl)));
-        LATTICESKIN_RETURN_IF_ERROR(impl.deformers[sl].set_skinning_matrices(
-            instance.animation().skinning_matrices(impl.asset->skin_lattices()[sl].skin)));
+        LATTICESKIN_RETURN_IF_ERROR(
+            impl.deformers[sl].set_skinning_matrices(instance.skinning_matrices(sl)));
     }
     for (LatticeDraw& draw : impl.lattice_draws)
         LATTICESKIN_RETURN_IF_ERROR(impl.update(draw, instance));
@@ -287,11 +296,11 @@ Status CharacterBuffers::update(const character::CharacterInstance& instance) {
 std::span<const CharacterPrimitive> CharacterBuffers::primitives() const {
     return impl_->primitives;
 }
-DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skin_lattice) {
-    return impl_->deformers[skin_lattice];
+DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skeleton_lattice) {
+    return impl_->deformers[skeleton_lattice];
 }
-const DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skin_lattice) const {
-    return impl_->deformers[skin_lattice];
+const DeformerBuffers& CharacterBuffers::deformer(std::uint32_t skeleton_lattice) const {
+    return impl_->deformers[skeleton_lattice];
 }
 const LatticeMesh* CharacterBuffers::lattice_mesh(std::uint32_t primitive) const {
     const std::int32_t draw = impl_->lattice_draw_of[primitive];

@@ -67,7 +67,7 @@ public:
     // the pixels mode's threshold is converted with.
     Status set_view(const gl::Camera& camera, const glm::vec2& viewport);
 
-    // A mass-spring (the soft preset) on top of every skin lattice's stack.
+    // A mass-spring (the soft preset) on top of every skeleton lattice's stack.
     Status add_jiggle();
     // An FEM body (offline::build_character_fem_body, default options) on top of every skin
     // lattice's stack.
