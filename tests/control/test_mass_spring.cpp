@@ -313,26 +313,67 @@ TEST_CASE("two runs are bit-identical, and reset starts over") {
 }
 
 TEST_CASE("while the driven positions stand still the motion does not depend on the frame rate") {
+    // With the driven positions still, every step has the same anchors and no anchor velocity,
+    // so the state after n steps is the same whatever frames the steps were grouped into. The
+    // frame rate then only decides how many steps a frame's end has reached: the accumulator
+    // must take floor(t / h) steps by time t (never one too many, never one lost to rounding),
+    // so a frame's end lags the wall clock by less than one step h and its state is, bit for
+    // bit, the reference's after that many steps. 30, 60 and 120 Hz frames hold whole numbers
+    // of steps; 50 and 144 Hz frames do not (a 1/50 s frame is 4.8 base steps, a 1/144 s one
+    // 1.67), so they exercise the carried remainder. After one second every rate has taken
+    // exactly 1/h steps and all agree bit for bit.
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
     control::MassSpringParams p;
     p.gravity = {0.0, -9.81, 0.0};
     const auto network = make_network(lattice, p);
+    const double h = network->time_step();
+    const auto steps_per_second = std::uint64_t(std::llround(1.0 / h));
+    REQUIRE(std::abs(double(steps_per_second) * h - 1.0) < 1e-12);
     const std::vector<glm::vec3> rest = lattice.rest_points_float();
-    auto run = [&](int fps) {
-        control::MassSpringController c(network);
-        c.external_forces()[7] = {3.0, 0.0, 1.0};
-        std::vector<glm::vec3> out(rest.size());
-        for (int frame = 0; frame < fps; ++frame) {
-            out = rest;
-            REQUIRE(c.update({1.0 / fps}, out).ok());
-        }
-        CHECK(c.steps_taken() == std::uint64_t(std::llround(1.0 / c.network().time_step())));
-        return std::vector<glm::dvec3>(c.positions().begin(), c.positions().end());
+    auto start = [&] {
+        auto c = std::make_unique<control::MassSpringController>(network);
+        c->external_forces()[7] = {3.0, 0.0, 1.0};
+        return c;
     };
-    const std::vector<glm::dvec3> at30 = run(30), at60 = run(60), at120 = run(120);
-    CHECK(std::memcmp(at30.data(), at60.data(), at30.size() * sizeof(glm::dvec3)) == 0);
-    CHECK(std::memcmp(at60.data(), at120.data(), at60.size() * sizeof(glm::dvec3)) == 0);
+
+    // The reference: one step per update, the state after every step.
+    std::vector<std::vector<glm::dvec3>> reference;
+    {
+        const auto c = start();
+        std::vector<glm::vec3> out = rest;
+        REQUIRE(c->update({0.0}, out).ok());  // takes no step: the state is the driven one
+        reference.emplace_back(c->positions().begin(), c->positions().end());
+        for (std::uint64_t s = 1; s <= steps_per_second; ++s) {
+            out = rest;
+            REQUIRE(c->update({h}, out).ok());
+            REQUIRE(c->steps_taken() == s);
+            reference.emplace_back(c->positions().begin(), c->positions().end());
+        }
+    }
+
+    for (const int fps : {30, 50, 60, 120, 144}) {
+        INFO(fps, " Hz");
+        const auto c = start();
+        std::vector<glm::vec3> out(rest.size());
+        int lagging = 0, mismatched = 0;
+        for (int frame = 1; frame <= fps; ++frame) {
+            out = rest;
+            REQUIRE(c->update({1.0 / fps}, out).ok());
+            // floor(t / h) in exact rational arithmetic: t / h = frame * steps_per_second / fps.
+            const std::uint64_t expected = std::uint64_t(frame) * steps_per_second / fps;
+            if (c->steps_taken() != expected) ++lagging;
+            const std::vector<glm::dvec3>& truth =
+                reference[std::min(c->steps_taken(), std::uint64_t(reference.size() - 1))];
+            if (std::memcmp(c->positions().data(), truth.data(), c->positions().size_bytes()) != 0)
+                ++mismatched;
+        }
+        CHECK(lagging == 0);
+        CHECK(mismatched == 0);
+        CHECK(c->steps_taken() == steps_per_second);
+        CHECK(std::memcmp(c->positions().data(), reference.back().data(),
+                          c->positions().size_bytes()) == 0);
+    }
 }
 
 TEST_CASE("a jiggle: the lattice lags, overshoots and settles on its driven position") {
