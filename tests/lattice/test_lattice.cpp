@@ -3,8 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <span>
+#include <vector>
 
 #include <doctest/doctest.h>
+
+#include <glm/matrix.hpp>
 
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
@@ -28,6 +32,135 @@ std::vector<glm::dvec3> unit_grid(const lattice::LatticeDims& dims) {
         }
     }
     return points;
+}
+
+// Eq. 1 in one cell, written out here (uniform cubic B-spline weights of the cell's 4x4x4 block)
+// so the coverage check below shares no code with the library's evaluation or embedding.
+void cubic_bspline(double t, double b[4], double d[4]) {
+    const double u = 1.0 - t;
+    b[0] = u * u * u / 6.0;
+    b[1] = (3.0 * t * t * t - 6.0 * t * t + 4.0) / 6.0;
+    b[2] = (-3.0 * t * t * t + 3.0 * t * t + 3.0 * t + 1.0) / 6.0;
+    b[3] = t * t * t / 6.0;
+    d[0] = -0.5 * u * u;
+    d[1] = 1.5 * t * t - 2.0 * t;
+    d[2] = -1.5 * t * t + t + 0.5;
+    d[3] = 0.5 * t * t;
+}
+
+glm::dvec3 cell_image(const lattice::Lattice& lattice, const glm::uvec3& c, const glm::dvec3& stu,
+                      glm::dmat3& jacobian) {
+    double bs[4], bt[4], bu[4], ds[4], dt[4], du[4];
+    cubic_bspline(stu.x, bs, ds);
+    cubic_bspline(stu.y, bt, dt);
+    cubic_bspline(stu.z, bu, du);
+    glm::dvec3 q(0.0), qs(0.0), qt(0.0), qu(0.0);
+    for (std::uint32_t n = 0; n < 4; ++n) {
+        for (std::uint32_t m = 0; m < 4; ++m) {
+            for (std::uint32_t l = 0; l < 4; ++l) {
+                const glm::dvec3& p = lattice.rest_points()[lattice.dims().block_point(c, l, m, n)];
+                q += bs[l] * bt[m] * bu[n] * p;
+                qs += ds[l] * bt[m] * bu[n] * p;
+                qt += bs[l] * dt[m] * bu[n] * p;
+                qu += bs[l] * bt[m] * du[n] * p;
+            }
+        }
+    }
+    jacobian = glm::dmat3(qs, qt, qu);
+    return q;
+}
+
+// Per cell, the bounding box of its image: by the convex-hull property, that of the cell's 64
+// Bezier control points, converted here from its B-spline block along each axis.
+std::vector<lattice::Aabb> bezier_hulls(const lattice::Lattice& lattice) {
+    static constexpr double to_bezier[4][4] = {
+        {1.0 / 6, 4.0 / 6, 1.0 / 6, 0.0},
+        {0.0, 4.0 / 6, 2.0 / 6, 0.0},
+        {0.0, 2.0 / 6, 4.0 / 6, 0.0},
+        {0.0, 1.0 / 6, 4.0 / 6, 1.0 / 6},
+    };
+    const lattice::LatticeDims& dims = lattice.dims();
+    std::vector<lattice::Aabb> hulls(lattice.cell_count());
+    for (std::uint32_t cell = 0; cell < lattice.cell_count(); ++cell) {
+        const glm::uvec3 c = dims.cell_coords(cell);
+        glm::dvec3 block[4][4][4];
+        for (std::uint32_t n = 0; n < 4; ++n)
+            for (std::uint32_t m = 0; m < 4; ++m)
+                for (std::uint32_t l = 0; l < 4; ++l)
+                    block[n][m][l] = lattice.rest_points()[dims.block_point(c, l, m, n)];
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::dvec3 next[4][4][4] = {};
+            for (int n = 0; n < 4; ++n)
+                for (int m = 0; m < 4; ++m)
+                    for (int l = 0; l < 4; ++l)
+                        for (int r = 0; r < 4; ++r) {
+                            const int at[3] = {l, m, n};
+                            int from[3] = {l, m, n};
+                            from[axis] = r;
+                            next[n][m][l] +=
+                                to_bezier[at[axis]][r] * block[from[2]][from[1]][from[0]];
+                        }
+            std::copy(&next[0][0][0], &next[0][0][0] + 64, &block[0][0][0]);
+        }
+        for (const glm::dvec3& p : std::span<const glm::dvec3>(&block[0][0][0], 64))
+            hulls[cell].extend(p);
+    }
+    return hulls;
+}
+
+// A root of Eq. 1 = x in one cell; how far (s,t,u) lies outside [0,1]^3 (0 when within).
+struct CellRoot {
+    std::uint32_t cell = 0;
+    glm::dvec3 stu{0.0};
+    double beyond = 0.0;
+};
+
+// Every cell with a root of Eq. 1 = x: damped Newton (backtracking on |residual|) from up to 9
+// starts (the centre, then near the corners; the first that converges gives the cell's root), in
+// each cell whose Bezier hull holds x (no other cell's image reaches x). Newton searches the
+// widened box [-0.5, 1.5]^3, so a root just past a face is found too and reported with its
+// distance beyond the cell.
+std::vector<CellRoot> solve_every_cell(const lattice::Lattice& lattice,
+                                       std::span<const lattice::Aabb> hulls, const glm::dvec3& x) {
+    const lattice::LatticeDims& dims = lattice.dims();
+    std::vector<CellRoot> roots;
+    for (std::uint32_t cell = 0; cell < lattice.cell_count(); ++cell) {
+        const glm::uvec3 c = dims.cell_coords(cell);
+        const lattice::Aabb& hull = hulls[cell];
+        if (!hull.contains(x)) continue;
+        const glm::dvec3 e = hull.extent();
+        const double tolerance = 1e-13 * std::max({e.x, e.y, e.z});
+        for (int start = 0; start < 9; ++start) {
+            const int corner = start - 1;
+            glm::dvec3 stu = start == 0 ? glm::dvec3(0.5)
+                                        : glm::dvec3(corner & 1 ? 0.8 : 0.2, corner & 2 ? 0.8 : 0.2,
+                                                     corner & 4 ? 0.8 : 0.2);
+            glm::dmat3 jacobian;
+            glm::dvec3 residual = cell_image(lattice, c, stu, jacobian) - x;
+            for (int iteration = 0; iteration < 40 && glm::length(residual) > tolerance;
+                 ++iteration) {
+                if (!(std::abs(glm::determinant(jacobian)) > 0.0)) break;
+                const glm::dvec3 step = -(glm::inverse(jacobian) * residual);
+                double scale = 1.0;
+                glm::dvec3 next_stu, next_residual;
+                glm::dmat3 next_jacobian;
+                for (int halving = 0; halving < 12; ++halving, scale *= 0.5) {
+                    next_stu = glm::clamp(stu + scale * step, -0.5, 1.5);
+                    next_residual = cell_image(lattice, c, next_stu, next_jacobian) - x;
+                    if (glm::length(next_residual) < glm::length(residual)) break;
+                }
+                if (!(glm::length(next_residual) < glm::length(residual))) break;
+                stu = next_stu;
+                residual = next_residual;
+                jacobian = next_jacobian;
+            }
+            if (!(glm::length(residual) <= tolerance)) continue;
+            const glm::dvec3 past = glm::max(-stu, stu - 1.0);
+            roots.push_back({cell, stu, std::max({past.x, past.y, past.z, 0.0})});
+            break;
+        }
+    }
+    return roots;
 }
 
 }  // namespace
@@ -150,38 +283,91 @@ TEST_CASE("every cell's image lies inside its bounds, every control point inside
 }
 
 TEST_CASE("the LTT gives a cell to every cube whose centre lies in the region") {
-    // Includes the concave star, where the sweep alone misses cubes and the growing pass and
-    // the candidate lists must cover them.
+    // Inside is decided here without embed_point: a point is inside when some cell has a root
+    // of Eq. 1 = point within [0,1]^3 (to 1e-9 in (s,t,u), embed_point's face tolerance being
+    // 1e-10), outside when no cell has one within 1e-6; points between are too close to the
+    // surface to call and are left out (counted). Samples: every cube's centre, and random
+    // points over the LTT's box. Includes the concave star, where the sweep alone misses cubes
+    // and the growing pass and the candidate lists must cover them.
+    constexpr double inside_slack = 1e-9, outside_slack = 1e-6;
+    std::mt19937_64 rng(15);
     for (const test::NamedLattice& entry : test::generator_lattices()) {
         const std::string& name = entry.name;
         const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
         const lattice::Ltt& table = lattice.ltt();
         const glm::uvec3 dims = table.dims();
-        int inside = 0, missing = 0, unlisted = 0;
+        const std::vector<lattice::Aabb> hulls = bezier_hulls(lattice);
+        std::vector<glm::dvec3> samples;
         for (std::uint32_t z = 0; z < dims.z; ++z) {
             for (std::uint32_t y = 0; y < dims.y; ++y) {
                 for (std::uint32_t x = 0; x < dims.x; ++x) {
-                    const glm::dvec3 centre =
-                        table.origin() + (glm::dvec3(x, y, z) + 0.5) * table.cube_edge();
-                    const std::uint32_t cube = table.cube_at(centre);
-                    REQUIRE(cube == x + dims.x * (y + dims.y * z));
-                    const lattice::EmbedResult result = lattice::embed_point(lattice, centre);
-                    REQUIRE(result.outcome != lattice::EmbedOutcome::not_converged);
-                    if (result.outcome != lattice::EmbedOutcome::inside) continue;
-                    ++inside;
-                    if (table.cell(cube) == lattice::outside_cell) ++missing;
-                    const auto candidates = table.candidates(cube);
-                    if (std::find(candidates.begin(), candidates.end(), result.embedding.cell) ==
-                        candidates.end()) {
-                        ++unlisted;
-                    }
+                    samples.push_back(table.origin() +
+                                      (glm::dvec3(x, y, z) + 0.5) * table.cube_edge());
+                    REQUIRE(table.cube_at(samples.back()) == x + dims.x * (y + dims.y * z));
                 }
             }
         }
+        const std::size_t centres = samples.size();
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        for (int i = 0; i < 1000; ++i) {
+            const glm::dvec3 f(unit(rng), unit(rng), unit(rng));
+            samples.push_back(table.origin() + f * glm::dvec3(dims) * table.cube_edge());
+        }
+        int inside = 0, outside = 0, undecided = 0, wrong_outcome = 0, wrong_cell = 0,
+            wrong_stu = 0, inside_centres = 0, missing = 0, unlisted = 0;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            const glm::dvec3& point = samples[i];
+            const std::vector<CellRoot> roots = solve_every_cell(lattice, hulls, point);
+            double nearest = INFINITY;
+            for (const CellRoot& root : roots)
+                nearest = std::min(nearest, root.beyond);
+            const lattice::EmbedResult result = lattice::embed_point(lattice, point);
+            REQUIRE(result.outcome != lattice::EmbedOutcome::not_converged);
+            if (nearest > inside_slack && nearest <= outside_slack) {
+                ++undecided;
+                continue;
+            }
+            if (nearest > outside_slack) {
+                ++outside;
+                if (result.outcome != lattice::EmbedOutcome::outside) ++wrong_outcome;
+                continue;
+            }
+            ++inside;
+            const std::uint32_t cube = table.cube_at(point);
+            if (i < centres) {
+                ++inside_centres;
+                if (table.cell(cube) == lattice::outside_cell) ++missing;
+            }
+            const auto candidates = table.candidates(cube);
+            for (const CellRoot& root : roots) {
+                if (root.beyond <= inside_slack && std::find(candidates.begin(), candidates.end(),
+                                                             root.cell) == candidates.end()) {
+                    ++unlisted;
+                }
+            }
+            if (result.outcome != lattice::EmbedOutcome::inside) {
+                ++wrong_outcome;
+                continue;
+            }
+            const auto root = std::find_if(roots.begin(), roots.end(), [&](const CellRoot& r) {
+                return r.cell == result.embedding.cell && r.beyond <= inside_slack;
+            });
+            if (root == roots.end()) {
+                ++wrong_cell;
+            } else if (glm::length(glm::clamp(root->stu, 0.0, 1.0) - result.embedding.stu) > 1e-8) {
+                ++wrong_stu;
+            }
+        }
+        MESSAGE(name, ": ", inside, " inside, ", outside, " outside, ", undecided, " undecided");
         CHECK(inside > 100);
+        CHECK(outside > 10);
+        CHECK(undecided <= 2);
+        CHECK(wrong_outcome == 0);
+        CHECK(wrong_cell == 0);
+        CHECK(wrong_stu == 0);
         CHECK(missing == 0);
         CHECK(unlisted == 0);
-        CHECK(table.filled_cube_count() >= static_cast<std::uint32_t>(inside));
+        CHECK(table.filled_cube_count() >= static_cast<std::uint32_t>(inside_centres));
     }
 }
