@@ -1,6 +1,8 @@
-// Suite "effd": embedding with the LTT against trying every cell, and the array evaluation of
-// Eq. 1 against this machine's FMA peak, on a 12x12x12 twisted lattice; the same evaluation on a
-// cylinder lattice of as many points (blocks across the periodic seam are gathered); and the
+// Suite "effd": embedding with the LTT against trying every cell (each rejected by its bounds
+// first, as the fallback does), and the array evaluation of Eq. 1 against this machine's FMA
+// peak, on a 12x12x12 twisted lattice; the same evaluation on a real mesh's embeddings in mesh
+// order (eval_mesh_*) and on a cylinder lattice of as many points (blocks across the periodic
+// seam are gathered); and the
 // twisted limb of scenarios/twist.h (a cylinder lattice against the box the character layer
 // fits, with as many control points).
 #include <cmath>
@@ -13,7 +15,9 @@
 #include <latticeskin/lattice/deform.h>
 #include <latticeskin/lattice/embed.h>
 #include <latticeskin/lattice/evaluate.h>
+#include <latticeskin/offline/character_builder.h>
 #include <latticeskin/offline/generators.h>
+#include <latticeskin/procedural/creature.h>
 #include <latticeskin/scenarios/twist.h>
 
 #include "bench.h"
@@ -23,15 +27,24 @@ namespace latticeskin::bench {
 namespace {
 
 constexpr std::size_t embed_count = 100'000;
-constexpr std::size_t bruteforce_count = 2'000;
+constexpr std::size_t bruteforce_count = 20'000;
 // Eq. 1 nominally: 64 weights x 3 coordinates x (multiply + add).
 constexpr double flops_per_evaluation = 384.0;
 
-// The brute-force baseline: Newton from the cell centre in every cell until one holds x.
+// The brute-force baseline: every cell in turn, rejected by its bounds (padded as the embedding's
+// fallback pads them) before Newton from the cell centre, until one holds x. What the LTT adds
+// over it is only the search: the per-cell test is the one the fallback makes.
 bool embed_bruteforce(const lattice::Lattice& lattice, const glm::dvec3& x,
                       lattice::EmbeddingD& found) {
+    constexpr double bounds_padding = 1e-6;  // of the cell size, as lattice/src/embed.cpp
     const lattice::EmbedOptions options;
     for (std::uint32_t cell = 0; cell < lattice.cell_count(); ++cell) {
+        const lattice::Aabb& box = lattice.cell_bounds(cell);
+        const double pad = bounds_padding * lattice.cell_size(cell);
+        if (!glm::all(glm::greaterThanEqual(x, box.min - pad)) ||
+            !glm::all(glm::lessThanEqual(x, box.max + pad))) {
+            continue;
+        }
         const lattice::CellSolve solve =
             lattice::solve_in_cell(lattice, cell, x, glm::dvec3(0.5), options);
         if (solve.status == lattice::CellSolveStatus::converged &&
@@ -43,13 +56,19 @@ bool embed_bruteforce(const lattice::Lattice& lattice, const glm::dvec3& x,
     return false;
 }
 
-// Points per second of FfdDeformJob over these embeddings, stored in cell order (as a mesh
-// sorted by cell offline, cell_order) so that the output is written sequentially.
+// Points per second of FfdDeformJob over these embeddings, in the order given (a mesh's own
+// vertex order writes the output where its vertices lie) or, with in_cell_order, stored in cell
+// order (as a mesh sorted by cell offline, cell_order) so that the output is written
+// sequentially.
 double eval_points_per_s(const lattice::Lattice& lattice,
                          std::span<const lattice::Embedding> embeddings,
-                         std::span<const glm::vec3> positions, std::string& error) {
+                         std::span<const glm::vec3> positions, bool in_cell_order,
+                         std::string& error) {
     const std::size_t count = embeddings.size();
-    const std::vector<std::uint32_t> order = lattice::cell_order(embeddings);
+    std::vector<std::uint32_t> order(count);
+    for (std::size_t i = 0; i < count; ++i)
+        order[i] = static_cast<std::uint32_t>(i);
+    if (in_cell_order) order = lattice::cell_order(embeddings);
     std::vector<lattice::Embedding> sorted(count);
     std::vector<glm::vec3> rest(count);
     for (std::size_t i = 0; i < count; ++i) {
@@ -90,6 +109,45 @@ void random_points(const lattice::Lattice& lattice, std::mt19937_64& rng, std::s
 
 std::vector<glm::vec3> rest_of(const std::vector<glm::dvec3>& points) {
     return std::vector<glm::vec3>(points.begin(), points.end());
+}
+
+// Eq. 1 over a real mesh's embeddings: the generated centipede's bind-pose vertices (as many as
+// the uniform points) in the box lattice the character set-up fits around them. Its cells hold
+// very different point counts (empty ones too), and in mesh order neighbouring vertices share
+// cells but the output is written in the cells' visiting order.
+// Fills the eval_mesh_* figures of `out`; eval_mesh_ratio is against the uniform points' rate.
+void mesh_eval_experiment(double uniform_rate, Json& out) {
+    const auto skip = [&](const std::string& why) { out["eval_mesh_skipped"] = why; };
+    Result<anim::Model> model =
+        procedural::build_creature(procedural::centipede(std::uint32_t(embed_count), 60));
+    if (!model) return skip(model.status().message());
+    std::vector<glm::dvec3> points;
+    lattice::Aabb bounds;
+    for (const anim::Mesh& mesh : model->meshes) {
+        for (const anim::Primitive& primitive : mesh.primitives) {
+            for (const glm::vec3& p : primitive.positions) {
+                points.emplace_back(p);
+                bounds.extend(points.back());
+            }
+        }
+    }
+    Result<lattice::Lattice> lattice = offline::fit_box_lattice(bounds, {});
+    if (!lattice) return skip(lattice.status().message());
+    std::vector<lattice::Embedding> embeddings(points.size());
+    Result<lattice::EmbedStats> embedded = lattice::embed_points(*lattice, points, embeddings);
+    if (!embedded) return skip(embedded.status().message());
+    std::string error;
+    const double mesh_order =
+        eval_points_per_s(*lattice, embeddings, rest_of(points), false, error);
+    const double cell_order = eval_points_per_s(*lattice, embeddings, rest_of(points), true, error);
+    if (!error.empty()) return skip(error);
+    const lattice::LatticeDims& dims = lattice->dims();
+    out["eval_mesh_model"] =
+        format("generated centipede, %zu vertices (%zu inside), %ux%ux%u lattice", points.size(),
+               embedded->inside, dims.nx, dims.ny, dims.nz);
+    out["eval_mesh_points_per_s"] = mesh_order;
+    out["eval_mesh_cell_order_points_per_s"] = cell_order;
+    out["eval_mesh_ratio"] = mesh_order / uniform_rate;
 }
 
 Json twist_json(const scenarios::TwistFit& fit) {
@@ -167,7 +225,7 @@ void run_effd_suite(Json& out) {
         inside = result ? result->inside : 0;
     });
     std::size_t bruteforce_inside = 0;
-    const double bruteforce_seconds = median_seconds(1, [&] {
+    const double bruteforce_seconds = median_seconds(5, [&] {
         bruteforce_inside = 0;
         for (std::size_t i = 0; i < bruteforce_count; ++i) {
             lattice::EmbeddingD found;
@@ -187,7 +245,7 @@ void run_effd_suite(Json& out) {
     out["embed_speedup"] = embed_rate / bruteforce_rate;
 
     std::string error;
-    const double eval_rate = eval_points_per_s(lattice, embeddings, rest_of(points), error);
+    const double eval_rate = eval_points_per_s(lattice, embeddings, rest_of(points), true, error);
     if (!error.empty()) {
         out["skipped"] = error;
         return;
@@ -199,6 +257,7 @@ void run_effd_suite(Json& out) {
     out["eval_gflops"] = eval_gflops;
     out["fma_gflops"] = fma_gflops;
     out["eval_fraction_of_fma_peak"] = fma_gflops > 0.0 ? eval_gflops / fma_gflops : 0.0;
+    mesh_eval_experiment(eval_rate, out);
 
     // A cylinder lattice with the twisted one's point count (12 x 12 x 12, 12 angular cells, a
     // quarter of them across the seam), the same number of points.
@@ -207,8 +266,8 @@ void run_effd_suite(Json& out) {
         std::vector<lattice::Embedding> cylinder_embeddings;
         std::vector<glm::dvec3> cylinder_points;
         random_points(*cylinder, rng, embed_count, cylinder_embeddings, cylinder_points);
-        const double rate =
-            eval_points_per_s(*cylinder, cylinder_embeddings, rest_of(cylinder_points), error);
+        const double rate = eval_points_per_s(*cylinder, cylinder_embeddings,
+                                              rest_of(cylinder_points), true, error);
         out["eval_cylinder_points_per_s"] = rate;
         out["eval_cylinder_ratio"] = rate / eval_rate;
     }
