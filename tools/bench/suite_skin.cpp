@@ -11,8 +11,10 @@
 //   visited, decisions from the bounds, exact evaluations, splits, merges, triangles).
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "bench.h"
 #include "latticeskin/character/character.h"
@@ -186,15 +188,22 @@ std::size_t control_point_count(const character::CharacterAsset& asset) {
     return points;
 }
 
-// Instance updates per second that two threads sustain, each with its own instances of one
-// shared asset.
+// Instance updates per second that `threads` threads sustain, each with its own instance of one
+// shared asset. Thread start, instance construction and a first update (which sizes the
+// instance's buffers) happen before every thread has reported ready; only the updates between
+// the start signal and the stop signal are timed.
 double instances_per_second(const std::shared_ptr<const character::CharacterAsset>& asset,
-                            double seconds) {
-    std::atomic<bool> stop{false};
+                            int threads, double seconds) {
+    std::atomic<int> ready{0};
+    std::atomic<bool> go{false}, stop{false};
     std::atomic<long> updates{0};
     const auto work = [&] {
         character::CharacterInstance character = make_instance(asset);
         (void)character.animation().animator().play(0);
+        (void)character.update(frame_dt);
+        ++ready;
+        while (!go.load(std::memory_order_acquire))
+            std::this_thread::yield();
         long count = 0;
         while (!stop.load(std::memory_order_relaxed)) {
             (void)character.update(frame_dt);
@@ -203,13 +212,19 @@ double instances_per_second(const std::shared_ptr<const character::CharacterAsse
         do_not_optimize(character.control_points(0)[0]);
         updates += count;
     };
+    std::vector<std::thread> workers;
+    for (int i = 0; i < threads; ++i)
+        workers.emplace_back(work);
+    while (ready.load() < threads)
+        std::this_thread::yield();
     const double start = now_seconds();
-    std::thread a(work), b(work);
+    go.store(true, std::memory_order_release);
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     stop = true;
-    a.join();
-    b.join();
-    return double(updates.load()) / (now_seconds() - start);
+    const double elapsed = now_seconds() - start;
+    for (std::thread& worker : workers)
+        worker.join();
+    return double(updates.load()) / elapsed;
 }
 
 void measure_shared_model(const std::filesystem::path& shared, const std::string& name, Json& out) {
@@ -307,7 +322,12 @@ void run_skin_suite(Json& out) {
     out["bones_per_point"] = asset->skin_lattices()[0].weights.bones_per_point;
     out["lattice_vertex_fraction"] = asset->lattice_vertex_fraction();
     measure_frame_costs(model, asset, 100, 9, out);
-    out["instances_per_s_2threads"] = instances_per_second(asset, 1.0);
+    // The same work on one thread and on two: the speedup is 2 only on two idle cores.
+    const double one_thread = instances_per_second(asset, 1, 1.0);
+    const double two_threads = instances_per_second(asset, 2, 1.0);
+    out["instances_per_s_1thread"] = one_thread;
+    out["instances_per_s_2threads"] = two_threads;
+    out["instances_2threads_speedup"] = two_threads / one_thread;
 
     const std::optional<std::filesystem::path> shared = shared_dir();
     if (!shared) {
