@@ -4,12 +4,20 @@
 // CPU-deformed surface drawn with the pass-through program.
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <set>
 
 #include <latticeskin/character/character.h>
 #include <latticeskin/demo/character_scene.h>
+#include <latticeskin/demo/image.h>
 #include <latticeskin/demo/stage.h>
 #include <latticeskin/gl/character_buffers.h>
 #include <latticeskin/gltf/import.h>
@@ -233,6 +241,94 @@ void check_report(const ParityReport& report, const std::string& what) {
     CHECK(report.vertices[0] > 0);
 }
 
+// The scene's lattice primitive 0 (mesh instance 0) at its last update, drawn by the GPU
+// programs, against its CPU-deformed refined surface (CharacterInstance::deform_refined) drawn
+// as is by the pass-through program with the primitive's material, from the same camera.
+// `uv1_at`, `color_at` (when set): the reference's TEXCOORD_1 and COLOR_0 at a vertex's rest
+// position, and the material samples `texture` at TEXCOORD_1.
+struct SurfaceComparison {
+    int different = 0;  // pixels differing by more than 1 in some channel
+    int largest = 0;    // the largest difference
+    int covered = 0;    // reference pixels that are not the background
+    demo::Image gpu, reference;
+};
+struct ReferenceStreams {
+    std::function<glm::vec2(const glm::vec3&)> uv1_at;
+    std::function<glm::vec4(const glm::vec3&)> color_at;
+    const gl::Texture2D* texture = nullptr;
+};
+SurfaceComparison compare_with_cpu_surface(GlFixture& f, demo::CharacterScene& scene,
+                                           const ReferenceStreams& streams = {}) {
+    character::CharacterInstance& instance = scene.instance();
+    const refine::RefineInstance* refinement = instance.refinement(0);
+    REQUIRE(refinement != nullptr);
+    const std::size_t n = refinement->vertex_count();
+    std::vector<glm::vec3> positions(n), normals(n);
+    std::vector<glm::vec2> uvs, uv1;
+    std::vector<glm::vec4> colors;
+    for (std::uint32_t v = 0; v < n; ++v) {
+        const refine::RefineVertex& vertex = refinement->vertex(v);
+        uvs.push_back(vertex.uv);
+        if (streams.uv1_at) uv1.push_back(streams.uv1_at(vertex.rest_position));
+        if (streams.color_at) colors.push_back(streams.color_at(vertex.rest_position));
+    }
+    REQUIRE(instance.deform_refined(0, 0, positions, normals).ok());
+    gl::MeshLayout layout;
+    layout.uvs = true;
+    layout.uv1 = !uv1.empty();
+    layout.colors = !colors.empty();
+    Result<gl::MeshBuffers> cpu = f.renderer.create_mesh(layout);
+    REQUIRE(cpu.ok());
+    gl::VertexStreams vertex_streams;
+    vertex_streams.positions = positions;
+    vertex_streams.normals = normals;
+    vertex_streams.uvs = uvs;
+    vertex_streams.uv1 = uv1;
+    vertex_streams.colors = colors;
+    const gl::VertexRange all{0, static_cast<std::uint32_t>(n)};
+    REQUIRE(cpu->upload_vertices(vertex_streams, std::span(&all, 1)).ok());
+    const gl::IndexRange triangles{0, static_cast<std::uint32_t>(refinement->indices().size())};
+    REQUIRE(cpu->upload_indices(refinement->indices(), std::span(&triangles, 1)).ok());
+    REQUIRE(cpu->set_draw_ranges(gl::Deformation::none, std::span(&triangles, 1)).ok());
+
+    const demo::Orbit orbit;
+    const gl::Camera camera = demo::orbit_camera(scene.bounds(), orbit, 1.0f);
+    demo::SceneDraw draw;
+    draw.light_direction = demo::key_light(orbit);
+    const auto render = [&](bool gpu) {
+        f.context.bind_framebuffer();
+        f.context.gl().ClearColor(0.1f, 0.1f, 0.15f, 1.0f);
+        f.context.gl().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        if (gpu) {
+            REQUIRE(scene.draw(f.renderer, camera, draw).ok());
+        } else {
+            gl::DrawOptions options;
+            options.base_color = scene.materials()[0].base_color;
+            options.base_color_texture = streams.texture;
+            options.base_color_texcoord = streams.texture != nullptr ? 1 : 0;
+            options.light_direction = draw.light_direction;
+            REQUIRE(f.renderer.draw(*cpu, nullptr, camera, options).ok());
+        }
+        return f.context.read_pixels();
+    };
+    SurfaceComparison c;
+    c.gpu = render(true);
+    c.reference = render(false);
+    for (std::size_t i = 0; i < c.gpu.rgba.size(); i += 4) {
+        int difference = 0;
+        for (std::size_t k = 0; k < 3; ++k) {
+            difference = std::max(difference,
+                                  std::abs(int(c.gpu.rgba[i + k]) - int(c.reference.rgba[i + k])));
+        }
+        c.different += difference > 1;
+        c.largest = std::max(c.largest, difference);
+        c.covered += c.reference.rgba[i] != c.reference.rgba[0] ||
+                     c.reference.rgba[i + 1] != c.reference.rgba[1];
+    }
+    CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
+    return c;
+}
+
 }  // namespace
 
 TEST_CASE("the walker's refined vertices on the GPU match the character layer's CPU path") {
@@ -380,72 +476,114 @@ TEST_CASE("the walker drawn by the GPU programs matches its CPU-deformed surface
         const demo::SceneStats stats = scene->stats();
         REQUIRE(stats.blend_triangles > 0);
         REQUIRE(stats.direct_triangles > 0);
-
-        // The CPU path's refined surface, as a pass-through mesh.
-        character::CharacterInstance& instance = scene->instance();
-        const refine::RefineInstance* refinement = instance.refinement(0);
-        REQUIRE(refinement != nullptr);
-        const std::size_t n = refinement->vertex_count();
-        std::vector<glm::vec3> positions(n), normals(n);
-        std::vector<glm::vec2> uvs;
-        for (std::uint32_t v = 0; v < n; ++v)
-            uvs.push_back(refinement->vertex(v).uv);
-        REQUIRE(instance.deform_refined(0, 0, positions, normals).ok());
-        gl::MeshLayout layout;
-        layout.uvs = true;
-        Result<gl::MeshBuffers> cpu = f.renderer.create_mesh(layout);
-        REQUIRE(cpu.ok());
-        gl::VertexStreams streams;
-        streams.positions = positions;
-        streams.normals = normals;
-        streams.uvs = uvs;
-        const gl::VertexRange all{0, static_cast<std::uint32_t>(n)};
-        REQUIRE(cpu->upload_vertices(streams, std::span(&all, 1)).ok());
-        const gl::IndexRange triangles{0, static_cast<std::uint32_t>(refinement->indices().size())};
-        REQUIRE(cpu->upload_indices(refinement->indices(), std::span(&triangles, 1)).ok());
-        REQUIRE(cpu->set_draw_ranges(gl::Deformation::none, std::span(&triangles, 1)).ok());
-
-        const demo::Orbit orbit;
-        const gl::Camera camera = demo::orbit_camera(scene->bounds(), orbit, 1.0f);
-        demo::SceneDraw draw;
-        draw.light_direction = demo::key_light(orbit);
-        const auto render = [&](bool gpu) {
-            f.context.bind_framebuffer();
-            f.context.gl().ClearColor(0.1f, 0.1f, 0.15f, 1.0f);
-            f.context.gl().Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-            if (gpu) {
-                REQUIRE(scene->draw(f.renderer, camera, draw).ok());
-            } else {
-                gl::DrawOptions options;
-                options.base_color = scene->materials()[0].base_color;
-                options.light_direction = draw.light_direction;
-                REQUIRE(f.renderer.draw(*cpu, nullptr, camera, options).ok());
-            }
-            return f.context.read_pixels();
-        };
-        const demo::Image gpu = render(true);
-        const demo::Image reference = render(false);
-        int different = 0, covered = 0, largest = 0;
-        for (std::size_t i = 0; i < gpu.rgba.size(); i += 4) {
-            int difference = 0;
-            for (std::size_t c = 0; c < 3; ++c) {
-                difference = std::max(difference,
-                                      std::abs(int(gpu.rgba[i + c]) - int(reference.rgba[i + c])));
-            }
-            different += difference > 1;
-            largest = std::max(largest, difference);
-            covered += reference.rgba[i] != reference.rgba[0] ||
-                       reference.rgba[i + 1] != reference.rgba[1];
-        }
-        const double fraction = double(different) / (size * size);
-        MESSAGE(std::string(gl::to_string(path)), " path: ", different, " of ", size * size,
+        const SurfaceComparison c = compare_with_cpu_surface(f, *scene);
+        const double fraction = double(c.different) / (size * size);
+        MESSAGE(std::string(gl::to_string(path)), " path: ", c.different, " of ", size * size,
                 " pixels differ by more than 1 (", fraction * 100, "%), largest difference ",
-                largest, "; the walker covers ", covered, "; triangles: ", stats.lattice_triangles,
-                " FFD, ", stats.blend_triangles, " blend, ", stats.direct_triangles, " LBS");
-        CHECK(covered > size * size / 20);
+                c.largest, "; the walker covers ", c.covered,
+                "; triangles: ", stats.lattice_triangles, " FFD, ", stats.blend_triangles,
+                " blend, ", stats.direct_triangles, " LBS");
+        CHECK(c.covered > size * size / 20);
         CHECK(fraction <= 0.005);
-        CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
     }
+}
+
+TEST_CASE("vertex colours and a TEXCOORD_1 texture on the refined walker draw as on the CPU path") {
+    // COLOR_0 and TEXCOORD_1 affine in the rest position: the refinement's midpoints (rest
+    // midpoints of their edges) take their edge's means, which are these functions' values at
+    // the midpoint, so the reference computes every refined vertex's from its rest position.
+    // TEXCOORD_0 holds one texel's u everywhere: a draw that read it, or dropped the colours,
+    // would show it.
+    Result<anim::Model> walker = procedural::build_creature(procedural::walker());
+    REQUIRE(walker.ok());
+    anim::Primitive& primitive = walker->meshes[0].primitives[0];
+    lattice::AabbF box;
+    for (const glm::vec3& q : primitive.positions)
+        box.extend(q);
+    const glm::vec3 low = box.min, extent = box.extent();
+    const auto unit = [=](const glm::vec3& q) { return (q - low) / extent; };
+    const ReferenceStreams streams{[=](const glm::vec3& q) { return glm::vec2(unit(q).y, 0.5f); },
+                                   [=](const glm::vec3& q) {
+                                       const glm::vec3 u = unit(q);
+                                       return glm::vec4(0.2f + 0.8f * u.x, 1.0f - 0.6f * u.z,
+                                                        0.3f + 0.5f * u.y, 1.0f);
+                                   },
+                                   nullptr};
+    primitive.uv1.clear();
+    primitive.colors.clear();
+    for (const glm::vec3& q : primitive.positions) {
+        primitive.uv1.push_back(streams.uv1_at(q));
+        primitive.colors.push_back(streams.color_at(q));
+    }
+    primitive.uv0.assign(primitive.positions.size(), glm::vec2(0.0625f, 0.5f));
+    // 8 x 1 sRGB texels from red through green to blue along u.
+    std::vector<std::uint8_t> texels;
+    for (int x = 0; x < 8; ++x) {
+        texels.insert(texels.end(),
+                      {std::uint8_t(255 - 36 * x), std::uint8_t(x < 4 ? 60 * x : 420 - 60 * x),
+                       std::uint8_t(36 * x), 255});
+    }
+    const std::filesystem::path png =
+        std::filesystem::temp_directory_path() /
+        ("latticeskin-colours-" + std::to_string(::getpid()) + ".png");
+    REQUIRE(demo::write_png(png, demo::Image{8, 1, texels}).ok());
+    anim::Image image;
+    image.mime_type = "image/png";
+    {
+        std::ifstream in(png, std::ios::binary);
+        image.encoded.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    std::filesystem::remove(png);
+    anim::Material material;
+    material.base_color_factor = {0.9f, 1.0f, 0.8f, 1.0f};
+    material.base_color_texture = 0;
+    material.base_color_texcoord = 1;
+    walker->materials = {material};
+    walker->textures = {anim::Texture{0}};
+    walker->images = {image};
+    for (anim::Primitive& p : walker->meshes[0].primitives)
+        p.material = 0;
+    REQUIRE(walker->validate().ok());
+    const auto asset = build(std::move(walker), coarse_walker_options());
+
+    const int size = 160;
+    GlFixture f = make_fixture(gl::FfdPath::uniform, size, size);
+    std::unique_ptr<demo::CharacterScene> scene = make_scene(f, asset);
+    const gl::MeshLayout& layout = scene->buffers().primitives()[0].mesh->layout();
+    CHECK(layout.uv1);
+    CHECK(layout.colors);
+    CHECK(scene->materials()[0].texcoord == 1);
+    REQUIRE(scene->update(0.35 * scene->duration(), 0.0).ok());
+    REQUIRE(scene->instance().refinement(0)->stats().added_vertices > 0);
+    const demo::SceneStats stats = scene->stats();
+    REQUIRE(stats.blend_triangles > 0);
+    REQUIRE(stats.direct_triangles > 0);
+    Result<gl::Texture2D> texture = f.renderer.create_texture(8, 1, texels);
+    REQUIRE(texture.ok());
+    ReferenceStreams with_texture = streams;
+    with_texture.texture = &*texture;
+    const SurfaceComparison c = compare_with_cpu_surface(f, *scene, with_texture);
+    const double fraction = double(c.different) / (size * size);
+    MESSAGE(c.different, " of ", size * size, " pixels differ by more than 1 (", fraction * 100,
+            "%), largest difference ", c.largest, "; the walker covers ", c.covered);
+    CHECK(c.covered > size * size / 20);
+    CHECK(fraction <= 0.005);
+    // Midpoints cover few pixels: one whose colour or uv1 were wrong shows as a large difference
+    // (71 with black midpoints), not as many pixels.
+    CHECK(c.largest <= 4);
+    // Without the streams (the primitive's material alone, TEXCOORD_0) most of the walker
+    // looks otherwise.
+    const SurfaceComparison plain = compare_with_cpu_surface(f, *scene);
+    CHECK(plain.different > c.covered / 2);
+    // Pixels sampled where the walker is: its colours vary over the body as the streams do.
+    std::set<std::array<int, 3>> distinct;
+    for (std::size_t i = 0; i < c.gpu.rgba.size(); i += 4) {
+        if (c.reference.rgba[i] == c.reference.rgba[0] &&
+            c.reference.rgba[i + 1] == c.reference.rgba[1])
+            continue;
+        distinct.insert({c.gpu.rgba[i] / 16, c.gpu.rgba[i + 1] / 16, c.gpu.rgba[i + 2] / 16});
+    }
+    CHECK(distinct.size() > 20);
 }
 
 TEST_CASE("a frame of the GPU glue allocates nothing: update, draw, deform once, instanced draw") {

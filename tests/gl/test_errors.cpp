@@ -279,5 +279,34 @@ TEST_CASE(
             ->update({}, vertices, std::span(&all_vertices, 1), nine, std::span(&all_indices, 1))
             .message(),
         "for room for 4 vertices and 2 triangles"));
+    // The second uv set and colours: one per vertex where the mesh has them, none where not.
+    const std::vector<std::uint32_t> corners = {0, 1, 2};
+    const std::vector<glm::vec2> uv1(3, glm::vec2(0.5f));
+    gl::LatticeMeshAttributes attributes;
+    attributes.added_uv1 = uv1;
+    CHECK(lattice_mesh
+              ->update({}, vertices, std::span(&all_vertices, 1), corners,
+                       std::span(&all_indices, 1), attributes)
+              .message() ==
+          "GL: lattice mesh: 0 + 3 uv1 coordinates for 0 + 3 vertices (the mesh "
+          "does not have them)");
+    gl::LatticeMeshStreams streams;
+    streams.uv1 = streams.colors = true;
+    Result<gl::LatticeMesh> with_streams =
+        gl::LatticeMesh::create(f.renderer, shape, 0, 4, 2, nullptr, streams);
+    REQUIRE(with_streams.ok());
+    CHECK(with_streams->buffers().layout().uv1);
+    CHECK(with_streams->buffers().layout().colors);
+    CHECK(with_streams
+              ->update({}, vertices, std::span(&all_vertices, 1), corners,
+                       std::span(&all_indices, 1), attributes)
+              .message() ==
+          "GL: lattice mesh: 0 + 0 colours for 0 + 3 vertices (the mesh has them)");
+    const std::vector<glm::vec4> colours(3, glm::vec4(1.0f));
+    attributes.added_colors = colours;
+    CHECK(with_streams
+              ->update({}, vertices, std::span(&all_vertices, 1), corners,
+                       std::span(&all_indices, 1), attributes)
+              .ok());
     CHECK(gl_error(f.renderer.gl()) == GL_NO_ERROR);
 }

@@ -516,6 +516,76 @@ TEST_CASE("seams: a cube with per-face UVs refines without cracks, each face kee
     }
 }
 
+TEST_CASE("a second uv set and vertex colours reach midpoints as the means of their edge's ends") {
+    // Both are affine functions of the rest position, which midpoints (rest midpoints of their
+    // edge) therefore reproduce; a mesh without them holds and emits none.
+    const TriangleMesh sphere = scenarios::make_uv_sphere(1.0, 16, 8);
+    const auto uv1_at = [](const glm::vec3& p) {
+        return glm::vec2(0.25f * p.x + 0.5f, 0.5f - 0.25f * p.z);
+    };
+    const auto color_at = [](const glm::vec3& p) {
+        return glm::vec4(0.5f + 0.4f * p.x, 0.5f + 0.4f * p.y, 0.5f + 0.4f * p.z,
+                         0.8f - 0.1f * p.y);
+    };
+    std::vector<glm::vec2> uv1;
+    std::vector<glm::vec4> colors;
+    for (const glm::vec3& p : sphere.positions) {
+        uv1.push_back(uv1_at(p));
+        colors.push_back(color_at(p));
+    }
+    const auto rig = test::make_rig(sphere, {6, 6, 6});
+    refine::RefineMeshInput input = sphere.input();
+    input.uv1 = uv1;
+    input.colors = colors;
+    Result<refine::RefineMesh> mesh = offline::build_refine_mesh(rig->lattice, input);
+    REQUIRE_MESSAGE(mesh.ok(), mesh.status().message());
+    CHECK(mesh->corner_uv1().size() == sphere.positions.size());
+    CHECK(mesh->corner_colors().size() == sphere.positions.size());
+    refine::RefineOptions options;
+    options.threshold = 5e-4;
+    refine::RefineInstance instance = make_instance(*mesh, options);
+    const auto points = bent(rig->lattice, quarter_turn);
+    REQUIRE(instance.update(points).ok());
+    REQUIRE(instance.stats().added_vertices > 0);
+    REQUIRE(instance.added_uv1().size() == instance.added_vertices().size());
+    REQUIRE(instance.added_colors().size() == instance.added_vertices().size());
+    double uv1_error = 0.0, color_error = 0.0;
+    for (std::size_t i = 0; i < instance.added_vertices().size(); ++i) {
+        const glm::vec3 rest = instance.added_vertices()[i].rest_position;
+        uv1_error =
+            std::max(uv1_error, double(glm::length(instance.added_uv1()[i] - uv1_at(rest))));
+        color_error =
+            std::max(color_error, double(glm::length(instance.added_colors()[i] - color_at(rest))));
+    }
+    CHECK(uv1_error <= 1e-6);
+    CHECK(color_error <= 1e-6);
+
+    // Without them: none, on the mesh or the instance.
+    refine::RefineInstance plain = make_instance(*rig->mesh, options);
+    REQUIRE(plain.update(points).ok());
+    REQUIRE_FALSE(plain.added_vertices().empty());
+    CHECK(rig->mesh->corner_uv1().empty());
+    CHECK(rig->mesh->corner_colors().empty());
+    CHECK(plain.added_uv1().empty());
+    CHECK(plain.added_colors().empty());
+    CHECK(plain.capacity().bytes < instance.capacity().bytes);
+
+    // Checked like the other corner streams.
+    colors.pop_back();
+    input.colors = colors;
+    CHECK(offline::build_refine_mesh(rig->lattice, input)
+              .status()
+              .message()
+              .find(std::to_string(colors.size()) + " colors, expected") != std::string::npos);
+    colors.push_back(glm::vec4(1.0f));
+    uv1[3].y = std::nanf("");
+    input.colors = colors;
+    CHECK(offline::build_refine_mesh(rig->lattice, input)
+              .status()
+              .message()
+              .find("uv1[3] is not finite") != std::string::npos);
+}
+
 TEST_CASE("new vertices are rest midpoints, embedded where Eq. 1 maps them back") {
     const TriangleMesh sphere = scenarios::make_uv_sphere(1.0, 16, 8);
     const auto rig = test::make_rig(sphere, {6, 6, 6});

@@ -283,6 +283,8 @@ refine::RefineMeshInput CharacterAssetAccess::refine_input(const anim::Primitive
     input.positions = primitive.positions;
     input.normals = stored.normals;
     input.uvs = primitive.uv0;
+    input.uv1 = primitive.uv1;
+    input.colors = primitive.colors;
     input.embeddings = stored.embeddings;
     input.indices = primitive.indices;
     input.refinable = refinable;

@@ -88,11 +88,16 @@ Status CharacterBuffers::Impl::update(LatticeDraw& draw,
     const character::LatticePrimitive& lp = asset->primitives()[draw.lattice_primitive];
     // A refinement starts from the primitive's own triangles and reports every change since;
     // when the instance stops refining, the own triangles are uploaded again.
+    LatticeMeshAttributes attributes;
+    attributes.base_uv1 = lp.refine_mesh.corner_uv1();
+    attributes.base_colors = lp.refine_mesh.corner_colors();
     if (const refine::RefineInstance* refinement = instance.refinement(draw.lattice_primitive)) {
+        attributes.added_uv1 = refinement->added_uv1();
+        attributes.added_colors = refinement->added_colors();
         LATTICESKIN_RETURN_IF_ERROR(
             draw.mesh.update(lp.refine_mesh.corners(), refinement->added_vertices(),
                              refinement->dirty_vertex_ranges(), refinement->indices(),
-                             refinement->dirty_index_ranges()));
+                             refinement->dirty_index_ranges(), attributes));
         draw.refined = true;
     } else if (!draw.uploaded || draw.refined) {
         const std::span<const std::uint32_t> indices =
@@ -101,7 +106,7 @@ Status CharacterBuffers::Impl::update(LatticeDraw& draw,
         const refine::IndexRange triangles{0, static_cast<std::uint32_t>(indices.size())};
         LATTICESKIN_RETURN_IF_ERROR(draw.mesh.update(lp.refine_mesh.corners(), {},
                                                      std::span(&vertices, 1), indices,
-                                                     std::span(&triangles, 1)));
+                                                     std::span(&triangles, 1), attributes));
         draw.refined = false;
     }
     draw.uploaded = true;
@@ -241,11 +246,14 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
                         : refine::RefineCapacity{};
             const LatticeMeshSkin skin{model.skins[skin_lattice.skin].joint_count(),
                                        lp.direct_weight, &primitive.influences};
+            LatticeMeshStreams streams;
+            streams.uv1 = !lp.refine_mesh.corner_uv1().empty();
+            streams.colors = !lp.refine_mesh.corner_colors().empty();
             Result<LatticeMesh> mesh_buffers = LatticeMesh::create(
                 renderer, impl->deformers[lp.skin_lattice].lattice(), own, own + capacity.vertices,
                 refines ? capacity.triangles
                         : static_cast<std::uint32_t>(primitive.indices.size() / 3),
-                lp.direct_vertices.empty() ? nullptr : &skin);
+                lp.direct_vertices.empty() ? nullptr : &skin, streams);
             if (!mesh_buffers) return mesh_buffers.status();
             p.skin_lattice = static_cast<std::int32_t>(lp.skin_lattice);
             p.lattice_primitive = index;

@@ -68,6 +68,8 @@ struct LatticeMesh::Impl {
     // The vertex streams as uploaded, in slot order, [0, capacity).
     std::vector<glm::vec3> positions, normals, stu, lattice_normals;
     std::vector<glm::vec2> uvs;
+    std::vector<glm::vec2> uv1;     // LatticeMeshStreams::uv1, else empty
+    std::vector<glm::vec4> colors;  // LatticeMeshStreams::colors, else empty
     std::vector<std::uint32_t> cells;
     std::vector<glm::u16vec4> joints;
     std::vector<glm::vec4> weights;
@@ -96,6 +98,8 @@ struct LatticeMesh::Impl {
         s.positions = std::span(positions).first(count);
         s.normals = std::span(normals).first(count);
         s.uvs = std::span(uvs).first(count);
+        if (!uv1.empty()) s.uv1 = std::span(uv1).first(count);
+        if (!colors.empty()) s.colors = std::span(colors).first(count);
         s.cells = std::span(cells).first(count);
         s.stu = std::span(stu).first(count);
         s.lattice_normals = std::span(lattice_normals).first(count);
@@ -116,7 +120,8 @@ LatticeMesh::~LatticeMesh() = default;
 Result<LatticeMesh> LatticeMesh::create(Renderer& renderer, const LatticeShape& lattice,
                                         std::uint32_t own_vertices, std::uint32_t vertex_capacity,
                                         std::uint32_t triangle_capacity,
-                                        const LatticeMeshSkin* skin) {
+                                        const LatticeMeshSkin* skin,
+                                        const LatticeMeshStreams& streams) {
     if (vertex_capacity == 0 || triangle_capacity == 0 || own_vertices > vertex_capacity) {
         return invalid_argument(
             format("GL: lattice mesh: %u own vertices, room for %u vertices and %u triangles",
@@ -133,6 +138,8 @@ Result<LatticeMesh> LatticeMesh::create(Renderer& renderer, const LatticeShape& 
     MeshLayout layout;
     layout.lattice = lattice;
     layout.uvs = true;
+    layout.uv1 = streams.uv1;
+    layout.colors = streams.colors;
     if (skin != nullptr) {
         layout.joint_count = std::max(skin->joint_count, 1u);
         layout.blend = true;
@@ -159,6 +166,8 @@ Result<LatticeMesh> LatticeMesh::create(Renderer& renderer, const LatticeShape& 
     m->stu.resize(vertex_capacity);
     m->lattice_normals.resize(vertex_capacity);
     m->uvs.resize(vertex_capacity);
+    if (streams.uv1) m->uv1.resize(vertex_capacity);
+    if (streams.colors) m->colors.resize(vertex_capacity, glm::vec4(1.0f));
     m->cells.resize(vertex_capacity, kOutsideLattice);
     if (skin != nullptr) {
         // The own vertices' skin; midpoints follow the lattice, with a harmless unit weight on
@@ -184,7 +193,8 @@ Status LatticeMesh::update(std::span<const refine::RefineVertex> base,
                            std::span<const refine::RefineVertex> added,
                            std::span<const refine::IndexRange> dirty_vertices,
                            std::span<const std::uint32_t> refined,
-                           std::span<const refine::IndexRange> dirty_indices) {
+                           std::span<const refine::IndexRange> dirty_indices,
+                           const LatticeMeshAttributes& attributes) {
     Impl& m = *impl_;
     const auto n = static_cast<std::uint32_t>(base.size() + added.size());
     const auto index_count = static_cast<std::uint32_t>(refined.size());
@@ -195,6 +205,20 @@ Status LatticeMesh::update(std::span<const refine::RefineVertex> base,
                    "vertices and %zu triangles",
                    n, m.own, index_count, m.positions.size(), m.indices.size() / 3));
     }
+    const auto stream_error = [&](const char* what, bool has, std::size_t base_count,
+                                  std::size_t added_count) -> Status {
+        const std::size_t want_base = has ? base.size() : 0, want_added = has ? added.size() : 0;
+        if (base_count == want_base && added_count == want_added) return {};
+        return invalid_argument(format(
+            "GL: lattice mesh: %zu + %zu %s for %zu + %zu vertices (the mesh %s them)", base_count,
+            added_count, what, base.size(), added.size(), has ? "has" : "does not have"));
+    };
+    LATTICESKIN_RETURN_IF_ERROR(stream_error("uv1 coordinates", !m.uv1.empty(),
+                                             attributes.base_uv1.size(),
+                                             attributes.added_uv1.size()));
+    LATTICESKIN_RETURN_IF_ERROR(stream_error("colours", !m.colors.empty(),
+                                             attributes.base_colors.size(),
+                                             attributes.added_colors.size()));
     const refine::IndexRange all_vertices{0, n};
     const refine::IndexRange all_indices{0, index_count};
     if (!m.uploaded) {  // the first upload sends everything, whatever the source says is dirty
@@ -234,6 +258,18 @@ Status LatticeMesh::update(std::span<const refine::RefineVertex> base,
             m.cells[s] = vertex.embedding.cell;
             m.stu[s] = vertex.embedding.stu;
             m.lattice_normals[s] = vertex.lattice_normal;
+        }
+        if (!m.uv1.empty()) {
+            for (std::uint32_t v = range.begin; v < range.end; ++v) {
+                m.uv1[m.slot(v)] = v < base.size() ? attributes.base_uv1[v]
+                                                   : attributes.added_uv1[v - base.size()];
+            }
+        }
+        if (!m.colors.empty()) {
+            for (std::uint32_t v = range.begin; v < range.end; ++v) {
+                m.colors[m.slot(v)] = v < base.size() ? attributes.base_colors[v]
+                                                      : attributes.added_colors[v - base.size()];
+            }
         }
         // Own vertices are scattered over [0, own): sent as one range; midpoints as they are.
         own_dirty |= range.begin < m.own;

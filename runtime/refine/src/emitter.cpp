@@ -51,7 +51,8 @@ std::size_t DirtyBlocks::bytes() const {
 }
 
 void Emitter::allocate(std::uint32_t base_triangles, std::uint32_t triangle_capacity,
-                       std::uint32_t base_vertices, std::uint32_t vertex_capacity) {
+                       std::uint32_t base_vertices, std::uint32_t vertex_capacity, bool uv1,
+                       bool colors) {
     base_triangles_ = base_triangles;
     triangle_capacity_ = triangle_capacity;
     indices_.assign(std::size_t(3) * triangle_capacity, 0);
@@ -59,6 +60,8 @@ void Emitter::allocate(std::uint32_t base_triangles, std::uint32_t triangle_capa
     base_vertices_ = base_vertices;
     vertices_.resize(vertex_capacity);
     vertex_geo_.resize(vertex_capacity);
+    uv1_.resize(uv1 ? vertex_capacity : 0);
+    colors_.resize(colors ? vertex_capacity : 0);
     free_vertices_.reserve(vertex_capacity);
     triangle_dirty_.allocate(triangle_capacity, 3);
     vertex_dirty_.allocate(vertex_capacity, 1);
@@ -126,7 +129,8 @@ void Emitter::build_ranges() {
 
 std::size_t Emitter::bytes() const {
     return bytes_of(indices_) + bytes_of(owners_) + bytes_of(vertices_) + bytes_of(vertex_geo_) +
-           free_vertices_.bytes() + vertex_dirty_.bytes() + triangle_dirty_.bytes();
+           bytes_of(uv1_) + bytes_of(colors_) + free_vertices_.bytes() + vertex_dirty_.bytes() +
+           triangle_dirty_.bytes();
 }
 
 }  // namespace latticeskin::refine::detail

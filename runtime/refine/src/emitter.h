@@ -12,6 +12,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/vec2.hpp>
+#include <glm/vec4.hpp>
+
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_vertex.h"
 
@@ -56,9 +59,11 @@ private:
 
 class Emitter {
 public:
-    // base_triangles: the roots' slots; base_vertices: the mesh's corners.
+    // base_triangles: the roots' slots; base_vertices: the mesh's corners; uv1, colors: whether
+    // added vertices carry those streams (the mesh's corners do).
     void allocate(std::uint32_t base_triangles, std::uint32_t triangle_capacity,
-                  std::uint32_t base_vertices, std::uint32_t vertex_capacity);
+                  std::uint32_t base_vertices, std::uint32_t vertex_capacity, bool uv1,
+                  bool colors);
     // Back to the roots' triangles (the caller rewrites them) and no added vertex.
     void reset();
     // Every triangle dirty (for a new user of the output).
@@ -91,6 +96,18 @@ public:
     std::span<const RefineVertex> added_vertices() const {
         return {vertices_.data(), vertex_extent_};
     }
+    // The optional streams of added vertices (empty when the mesh has none), set by the caller
+    // right after alloc_vertex.
+    glm::vec2& added_uv1(std::uint32_t v) { return uv1_[v - base_vertices_]; }
+    glm::vec4& added_color(std::uint32_t v) { return colors_[v - base_vertices_]; }
+    const glm::vec2& added_uv1(std::uint32_t v) const { return uv1_[v - base_vertices_]; }
+    const glm::vec4& added_color(std::uint32_t v) const { return colors_[v - base_vertices_]; }
+    std::span<const glm::vec2> added_uv1() const {
+        return {uv1_.data(), uv1_.empty() ? 0 : vertex_extent_};
+    }
+    std::span<const glm::vec4> added_colors() const {
+        return {colors_.data(), colors_.empty() ? 0 : vertex_extent_};
+    }
     std::uint32_t live_added_vertices() const { return live_vertices_; }
 
     void build_ranges();
@@ -105,6 +122,8 @@ private:
     std::uint32_t base_vertices_ = 0;
     std::vector<RefineVertex> vertices_;     // added vertices
     std::vector<std::uint32_t> vertex_geo_;  // per added vertex: its geometric vertex
+    std::vector<glm::vec2> uv1_;             // per added vertex, or empty
+    std::vector<glm::vec4> colors_;          // per added vertex, or empty
     Stack free_vertices_;
     std::uint32_t vertex_extent_ = 0;  // added slots ever used
     std::uint32_t live_vertices_ = 0;

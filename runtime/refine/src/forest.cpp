@@ -24,13 +24,24 @@ bool same_corners(std::uint32_t a0, std::uint32_t a1, std::uint32_t b0, std::uin
 
 // ---- geometry ----
 
-RefineVertex RefineState::midpoint_vertex(std::uint32_t a, std::uint32_t b, std::uint32_t g) const {
+std::uint32_t RefineState::add_midpoint(std::uint32_t a, std::uint32_t b, std::uint32_t g) {
     const RefineVertex &va = vertex(a), &vb = vertex(b);
     glm::vec3 normal = va.rest_normal + vb.rest_normal;
     const float length = glm::length(normal);
     normal = length > 1e-6f ? normal / length : va.rest_normal;
-    return make_refine_vertex(*lattice, geo_embedding(g), geo_rest(g), normal,
-                              0.5f * (va.uv + vb.uv));
+    const std::uint32_t v = out.alloc_vertex(
+        make_refine_vertex(*lattice, geo_embedding(g), geo_rest(g), normal, 0.5f * (va.uv + vb.uv)),
+        g);
+    const std::uint32_t base = out.base_vertices();
+    if (const std::span<const glm::vec2> uv1 = mesh->corner_uv1(); !uv1.empty()) {
+        out.added_uv1(v) = 0.5f * ((a < base ? uv1[a] : out.added_uv1(a)) +
+                                   (b < base ? uv1[b] : out.added_uv1(b)));
+    }
+    if (const std::span<const glm::vec4> colors = mesh->corner_colors(); !colors.empty()) {
+        out.added_color(v) = 0.5f * ((a < base ? colors[a] : out.added_color(a)) +
+                                     (b < base ? colors[b] : out.added_color(b)));
+    }
+    return v;
 }
 
 // Parameterises a new point x, the mean of `points` (an edge's ends, or a triangle's corners),
@@ -334,7 +345,7 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
         added_embedding[g - welded] = ex[3 + e];
         stamp[g] = 0;
         const std::uint32_t a = n.v[e], b = n.v[(e + 1) % 3];
-        const std::uint32_t mine = out.alloc_vertex(midpoint_vertex(a, b, g), g);
+        const std::uint32_t mine = add_midpoint(a, b, g);
         n.mid[e] = mine;
         const std::uint32_t other_id = across(n, e);
         if (!is_link(other_id)) continue;
@@ -342,8 +353,7 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
         Node& other = nodes[other_id];
         const int oe = n.nbr_edge[e];
         const std::uint32_t oa = other.v[oe], ob = other.v[(oe + 1) % 3];
-        other.mid[oe] =
-            same_corners(a, b, oa, ob) ? mine : out.alloc_vertex(midpoint_vertex(oa, ob, g), g);
+        other.mid[oe] = same_corners(a, b, oa, ob) ? mine : add_midpoint(oa, ob, g);
     }
     const std::uint32_t base = touched_capacity + 4 * free_blocks.pop();
     const std::uint32_t point_vertex[6] = {n.v[0], n.v[1], n.v[2], n.mid[0], n.mid[1], n.mid[2]};

@@ -411,7 +411,8 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.free_geo.reserve(cap.geometric_vertices);
     s.deformed.resize(std::size_t(s.welded) + cap.geometric_vertices);
     s.stamp.resize(s.deformed.size());
-    s.out.allocate(roots, cap.triangles, mesh.corner_count(), cap.vertices);
+    s.out.allocate(roots, cap.triangles, mesh.corner_count(), cap.vertices,
+                   !mesh.corner_uv1().empty(), !mesh.corner_colors().empty());
     s.list_splits.resize(mesh.list_count());
     s.list_pending.resize(mesh.list_count());
     // The sweep's candidates: at most every frontier element once.
@@ -471,6 +472,14 @@ std::uint32_t RefineInstance::base_vertex_count() const {
 
 std::span<const RefineVertex> RefineInstance::added_vertices() const {
     return state_->out.added_vertices();
+}
+
+std::span<const glm::vec2> RefineInstance::added_uv1() const {
+    return state_->out.added_uv1();
+}
+
+std::span<const glm::vec4> RefineInstance::added_colors() const {
+    return state_->out.added_colors();
 }
 
 std::uint32_t RefineInstance::vertex_count() const {

@@ -24,6 +24,10 @@ bool finite(const glm::vec2& v) {
     return std::isfinite(v.x) && std::isfinite(v.y);
 }
 
+bool finite(const glm::vec4& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w);
+}
+
 // A mapped corner (or centroid) must land within this fraction of its cell's size of its
 // position (float parameters are good to about 1e-7 of a cell).
 constexpr double embedding_tolerance = 1e-4;
@@ -130,15 +134,21 @@ Status RefineMeshAccess::validate_input(const lattice::Lattice& lattice, const R
         return size_error("normals", in.normals.size(), corner_count);
     if (!in.uvs.empty() && in.uvs.size() != corner_count)
         return size_error("uvs", in.uvs.size(), corner_count);
+    if (!in.uv1.empty() && in.uv1.size() != corner_count)
+        return size_error("uv1 coordinates", in.uv1.size(), corner_count);
+    if (!in.colors.empty() && in.colors.size() != corner_count)
+        return size_error("colors", in.colors.size(), corner_count);
     if (!in.embeddings.empty() && in.embeddings.size() != corner_count)
         return size_error("embeddings", in.embeddings.size(), corner_count);
     if (!in.refinable.empty() && in.refinable.size() != triangle_count)
         return size_error("refinable flags", in.refinable.size(), triangle_count);
     for (std::size_t i = 0; i < corner_count; ++i) {
-        const char* bad = !finite(in.positions[i])                ? "positions"
-                          : !finite(in.normals[i])                ? "normals"
-                          : !in.uvs.empty() && !finite(in.uvs[i]) ? "uvs"
-                                                                  : nullptr;
+        const char* bad = !finite(in.positions[i])                      ? "positions"
+                          : !finite(in.normals[i])                      ? "normals"
+                          : !in.uvs.empty() && !finite(in.uvs[i])       ? "uvs"
+                          : !in.uv1.empty() && !finite(in.uv1[i])       ? "uv1"
+                          : !in.colors.empty() && !finite(in.colors[i]) ? "colors"
+                                                                        : nullptr;
         if (bad != nullptr) {
             return invalid_argument(format("%s: %s[%zu] is not finite", name.c_str(), bad, i));
         }
@@ -266,6 +276,8 @@ Result<RefineMesh> RefineMeshAccess::assemble(
         if (!e.inside()) ++stats.outside_corners;
     }
     mesh.diagonal_ = glm::length(bounds.extent());
+    mesh.corner_uv1_.assign(in.uv1.begin(), in.uv1.end());
+    mesh.corner_colors_.assign(in.colors.begin(), in.colors.end());
 
     const lattice::LatticeDims& dims = lattice.dims();
     const auto welded_edge = [&](const RootTriangle& root, int e) {

@@ -155,7 +155,8 @@ struct RefineState {
     const lattice::Embedding& embedding_of(std::uint32_t v) const {
         return geo_embedding(vertex_geo(v));
     }
-    RefineVertex midpoint_vertex(std::uint32_t a, std::uint32_t b, std::uint32_t g) const;
+    // A new output vertex at the midpoint of output vertices a and b, geometric vertex g.
+    std::uint32_t add_midpoint(std::uint32_t a, std::uint32_t b, std::uint32_t g);
     bool parameterise(const glm::dvec3& x, std::span<const lattice::Embedding> points,
                       lattice::Embedding& out_embedding);
 

@@ -102,17 +102,9 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
         const gl::MeshLayout& layout = p.mesh->layout();
         const std::string where = format("meshes[%u].primitives[%u]",
                                          model.mesh_instances[p.mesh_instance].mesh, p.primitive);
-        if (!primitive.colors.empty() && !layout.colors) {
-            log.warn(where +
-                     ": COLOR_0 is not drawn on the lattice path (refined vertices carry "
-                     "one uv set and no colour)");
-        }
         if (material.texcoord == 1 && !layout.uv1) {
-            log.warn(where + (primitive.uv1.empty()
-                                  ? ": its material reads TEXCOORD_1, which it lacks; TEXCOORD_0 "
-                                    "is drawn"
-                                  : ": TEXCOORD_1 is not drawn on the lattice path; TEXCOORD_0 "
-                                    "is drawn"));
+            log.warn(where +
+                     ": its material reads TEXCOORD_1, which it lacks; TEXCOORD_0 is drawn");
             material.texcoord = 0;
         }
         scene->materials_.push_back(material);

@@ -9,9 +9,9 @@
 // rest data (CPU morph, GPU skinning).
 // Rigid primitives (unskinned mesh instances, node-animated): their rest vertices uploaded
 // once (morphed on the CPU only in frames whose morph weights changed), one Deformation::none
-// range, drawn with node_matrix (the joint's model matrix): 1 draw call per pass. They carry
-// the primitive's COLOR_0 and TEXCOORD_1 streams where it has them; lattice-bound ones carry
-// TEXCOORD_0 only (a refinement's vertices hold one uv set); mesh->layout() says which.
+// range, drawn with node_matrix (the joint's model matrix): 1 draw call per pass.
+// Both kinds carry the primitive's COLOR_0 and TEXCOORD_1 streams where it has them (refinement
+// midpoints take the mean of their edge's ends, like TEXCOORD_0); mesh->layout() says which.
 //
 // GL: create, update and destroy it with the renderer's context current, before the Renderer.
 // update() allocates nothing.

@@ -1,6 +1,7 @@
 // A lattice-deformed triangle mesh on the GPU, fed by a refinement (refine::RefineInstance) or
 // by a primitive's own vertices: each update copies the output vertices (embedding, rest data,
-// lattice normal, uv) and triangles into a MeshBuffers through their dirty ranges only.
+// lattice normal, uv, and the second uv set and colour where the mesh has them) and triangles
+// into a MeshBuffers through their dirty ranges only.
 //
 // Each triangle is drawn by the program its corners call for (the per-vertex direct weights of
 // the mesh's first, "own", vertices; refinement midpoints follow the lattice):
@@ -22,7 +23,9 @@
 #include <memory>
 #include <span>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "latticeskin/anim/mesh.h"
 #include "latticeskin/common/status.h"
@@ -41,15 +44,32 @@ struct LatticeMeshSkin {
     const anim::SkinInfluences* influences;  // the own vertices'; the 4 heaviest are drawn
 };
 
+// A second uv set (TEXCOORD_1) and vertex colours (COLOR_0): streams a mesh has only when
+// asked, so meshes without them upload and draw nothing more.
+struct LatticeMeshStreams {
+    bool uv1 = false;
+    bool colors = false;
+};
+
+// Per vertex of one update's output, the streams LatticeMeshStreams asked for: the base
+// vertices' (a refinement's RefineMesh::corner_uv1(), corner_colors()) then the added ones'
+// (RefineInstance::added_uv1(), added_colors()). Views, for the update only.
+struct LatticeMeshAttributes {
+    std::span<const glm::vec2> base_uv1, added_uv1;
+    std::span<const glm::vec4> base_colors, added_colors;
+};
+
 class LatticeMesh {
 public:
     // Room for `vertex_capacity` vertices and `triangle_capacity` triangles (a refinement's
     // RefineCapacity; nothing grows afterwards), `own_vertices` of which come first. `skin`
-    // null: every vertex follows the lattice and the mesh has no skin streams.
+    // null: every vertex follows the lattice and the mesh has no skin streams. `streams`: the
+    // optional streams its updates carry (buffers().layout() says which).
     static Result<LatticeMesh> create(Renderer& renderer, const LatticeShape& lattice,
                                       std::uint32_t own_vertices, std::uint32_t vertex_capacity,
                                       std::uint32_t triangle_capacity,
-                                      const LatticeMeshSkin* skin = nullptr);
+                                      const LatticeMeshSkin* skin = nullptr,
+                                      const LatticeMeshStreams& streams = {});
 
     LatticeMesh(LatticeMesh&&) noexcept;
     LatticeMesh& operator=(LatticeMesh&&) noexcept;
@@ -58,13 +78,15 @@ public:
     // One frame of the source's output, whose vertices are `base` (the own vertices: a
     // refinement's shared corners) then `added` (its own): uploads the dirty vertex and index
     // ranges (everything the first time) and moves the triangles that changed between the
-    // programs' ranges. Errors: sizes beyond the capacity, ranges outside the output, indices
-    // beyond the vertices; then nothing changes on the GPU.
+    // programs' ranges. `attributes`: one per vertex of base and added for each stream the mesh
+    // has, none for the others. Errors: sizes beyond the capacity, attributes of other sizes,
+    // ranges outside the output, indices beyond the vertices; then nothing changes on the GPU.
     Status update(std::span<const refine::RefineVertex> base,
                   std::span<const refine::RefineVertex> added,
                   std::span<const refine::IndexRange> dirty_vertices,
                   std::span<const std::uint32_t> indices,
-                  std::span<const refine::IndexRange> dirty_indices);
+                  std::span<const refine::IndexRange> dirty_indices,
+                  const LatticeMeshAttributes& attributes = {});
 
     // Overrides the rest position and normal of some own vertices (morph targets applied to
     // directly skinned ones) and uploads them; they hold until an update() rewrites them.

@@ -190,6 +190,11 @@ public:
     // upload and deform every slot.
     std::uint32_t base_vertex_count() const;
     std::span<const RefineVertex> added_vertices() const;
+    // Per added vertex, its second uv set and colour where the mesh has them
+    // (RefineMesh::corner_uv1(), corner_colors() for the base vertices), else empty: midpoints
+    // take the mean of their edge's ends, like RefineVertex::uv.
+    std::span<const glm::vec2> added_uv1() const;
+    std::span<const glm::vec4> added_colors() const;
     std::uint32_t vertex_count() const;     // base + added
     std::uint32_t vertex_capacity() const;  // the most vertex_count() can reach
     const RefineVertex& vertex(std::uint32_t index) const;

@@ -23,6 +23,7 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
@@ -39,6 +40,10 @@ struct RefineMeshInput {
     std::span<const glm::vec3> positions;  // per corner, rest, lattice coordinates
     std::span<const glm::vec3> normals;    // per corner
     std::span<const glm::vec2> uvs;        // per corner, or empty (zero UVs)
+    // Per corner, or empty: a second uv set (TEXCOORD_1) and vertex colours (COLOR_0, linear
+    // RGBA), carried to midpoints like uvs. A mesh without them holds none.
+    std::span<const glm::vec2> uv1;
+    std::span<const glm::vec4> colors;
     // Per corner, or empty: the build embeds the corners (lattice::embed_points).
     std::span<const lattice::Embedding> embeddings;
     std::span<const std::uint32_t> indices;  // three per triangle
@@ -103,6 +108,9 @@ public:
 
     // The input corners as output vertices (welded corners share their embedding).
     std::span<const RefineVertex> corners() const { return corners_; }
+    // Per corner, RefineMeshInput::uv1 and colors as given (empty when not).
+    std::span<const glm::vec2> corner_uv1() const { return corner_uv1_; }
+    std::span<const glm::vec4> corner_colors() const { return corner_colors_; }
     std::span<const RootTriangle> roots() const { return roots_; }
     // Per corner: its welded vertex. Per welded vertex: rest position and embedding.
     std::span<const std::uint32_t> welded_ids() const { return welded_ids_; }
@@ -134,6 +142,8 @@ private:
 
     const lattice::Lattice* lattice_ = nullptr;
     std::vector<RefineVertex> corners_;
+    std::vector<glm::vec2> corner_uv1_;
+    std::vector<glm::vec4> corner_colors_;
     std::vector<RootTriangle> roots_;
     std::vector<std::uint32_t> welded_ids_;
     std::vector<glm::vec3> welded_rest_;
