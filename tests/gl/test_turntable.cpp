@@ -6,7 +6,8 @@
 // --animated webp (read by webpmux, an independent reader: the frame count and canvas size);
 // on a shared model, the report's deviation is what latticeskin-inspect's dumps of the lattice
 // path and of linear blend skinning at the rendered times give; --panels (each panel the frame
-// a run with that one option draws). --refine: off does no refinement work, the pixels mode
+// a run with that one option draws); --camera fixed (a still model's frames identical, the
+// backdrop of a clip's frames still). --refine: off does no refinement work, the pixels mode
 // refines less the smaller the picture (nothing below its minimum size on screen) and the
 // coarser its threshold, and several modes render side by side.
 #include <doctest/doctest.h>
@@ -72,20 +73,21 @@ Image read(const fs::path& path) {
     return std::move(image).value();
 }
 
-// The walker (quick to build) as a bake, with `extra` more copies of its walk named
-// "<name> 2", "<name> 3", ..., built with `options`.
-void write_walker_bake(const fs::path& path, int extra = 0,
+// The walker (quick to build) as a bake with `clips` clips: its walk and copies named
+// "<name> 2", "<name> 3", ...; 0: none (a still model). Built with `options`.
+void write_walker_bake(const fs::path& path, int clips = 1,
                        const latticeskin::character::CharacterOptions& options = {},
                        const std::string& clip_name = "walk") {
     latticeskin::Result<latticeskin::anim::Model> walker =
         latticeskin::procedural::build_creature(latticeskin::procedural::walker());
     REQUIRE(walker.ok());
     walker->clips[0].name = clip_name;
-    for (int k = 0; k < extra; ++k) {
+    for (int k = 1; k < clips; ++k) {
         latticeskin::anim::AnimationClip copy = walker->clips[0];
-        copy.name.append(" ").append(std::to_string(k + 2));
+        copy.name.append(" ").append(std::to_string(k + 1));
         walker->clips.push_back(std::move(copy));
     }
+    if (clips == 0) walker->clips.clear();
     latticeskin::Result<latticeskin::character::CharacterAsset> asset =
         latticeskin::offline::build_character(
             std::make_shared<const latticeskin::anim::Model>(std::move(walker).value()), options);
@@ -289,7 +291,7 @@ TEST_CASE("the turntable's deviation is 0 where every vertex follows its bones d
     const fs::path folder = scratch("direct");
     latticeskin::character::CharacterOptions direct;
     direct.direct_threshold = 1e-12;  // any fitted error: the vertex follows its bones
-    write_walker_bake(folder / "direct.bake", 0, direct);
+    write_walker_bake(folder / "direct.bake", 1, direct);
     std::string output;
     REQUIRE(run_turntable(
                 (folder / "direct.bake").string() + kSmall + " --out " + (folder / "out").string(),
@@ -303,7 +305,7 @@ TEST_CASE("the turntable's deviation is 0 where every vertex follows its bones d
 
 TEST_CASE("--anim all renders every clip with its own frames and sheet, and a labelled sheet") {
     const fs::path folder = scratch("clips");
-    write_walker_bake(folder / "walker.bake", 2);  // walk, walk 2, walk 3
+    write_walker_bake(folder / "walker.bake", 3);  // walk, walk 2, walk 3
     const fs::path out = folder / "out";
     std::string output;
     REQUIRE(run_turntable((folder / "walker.bake").string() + " --anim all" + kSmall + " --out " +
@@ -338,7 +340,7 @@ TEST_CASE("--anim all renders every clip with its own frames and sheet, and a la
 
 TEST_CASE("a clip name that is not UTF-8 reaches report.json replaced, not as a crash") {
     const fs::path folder = scratch("utf8");
-    write_walker_bake(folder / "walker.bake", 0, {}, "walk\xff");
+    write_walker_bake(folder / "walker.bake", 1, {}, "walk\xff");
     std::string output;
     REQUIRE(run_turntable((folder / "walker.bake").string() + " --anim all" + kSmall + " --out " +
                               (folder / "out").string(),
@@ -374,6 +376,60 @@ TEST_CASE("the turntable's backdrop: a background colour, transparency, no groun
     CHECK(run_turntable("--background 1,2", output) == 2);
     CHECK(run_turntable("--camera spin", output) == 2);
     CHECK(run_turntable("--elevation 120", output) == 2);
+    fs::remove_all(folder);
+}
+
+TEST_CASE("--camera fixed: a still model's frames are identical, the orbit's are not") {
+    const fs::path folder = scratch("camera");
+    write_walker_bake(folder / "still.bake", 0);
+    write_walker_bake(folder / "walker.bake");
+    const std::string frames = " --frames 3 --size 64x48 --backend osmesa --out ";
+    std::string output;
+    const auto render = [&](const std::string& model, const std::string& arguments,
+                            const std::string& out) {
+        INFO(model, arguments);
+        REQUIRE(
+            run_turntable((folder / model).string() + arguments + frames + (folder / out).string(),
+                          output) == 0);
+        std::vector<Image> images;
+        for (const char* frame : {"frame-0000.png", "frame-0001.png", "frame-0002.png"})
+            images.push_back(read(folder / out / frame));
+        return images;
+    };
+    const auto changed = [](const Image& a, const Image& b) {
+        int pixels = 0;
+        for (std::size_t i = 0; i < a.rgba.size(); i += 4)
+            pixels += !std::equal(&a.rgba[i], &a.rgba[i] + 4, &b.rgba[i]);
+        return pixels;
+    };
+    // Nothing moves: the model, the ground, the background and the camera stand still.
+    const std::vector<Image> fixed = render("still.bake", " --camera fixed", "fixed");
+    CHECK(changed(fixed[0], fixed[1]) == 0);
+    CHECK(changed(fixed[0], fixed[2]) == 0);
+    // The default orbit turns the camera a third of a turn a frame: the model looks otherwise.
+    const std::vector<Image> orbit = render("still.bake", "", "orbit");
+    CHECK(changed(orbit[0], fixed[0]) == 0);  // the first frame is the fixed camera's
+    CHECK(changed(orbit[0], orbit[1]) > 64 * 48 / 50);
+    CHECK(changed(orbit[0], orbit[2]) > 64 * 48 / 50);
+
+    // A clip under the fixed camera: the model moves, the backdrop (background and ground)
+    // where the model is in neither frame does not. Where the model is: the same run with a
+    // transparent background and no ground, whose alpha is 0 only off the model.
+    const std::vector<Image> walking = render("walker.bake", " --camera fixed", "walking");
+    const std::vector<Image> alone =
+        render("walker.bake", " --camera fixed --background transparent --no-ground", "alone");
+    for (int f = 1; f < 3; ++f) {
+        CAPTURE(f);
+        CHECK(changed(walking[0], walking[f]) > 0);
+        int backdrop = 0, moved = 0;
+        for (std::size_t i = 0; i < walking[0].rgba.size(); i += 4) {
+            if (alone[0].rgba[i + 3] != 0 || alone[f].rgba[i + 3] != 0) continue;
+            ++backdrop;
+            moved += !std::equal(&walking[0].rgba[i], &walking[0].rgba[i] + 4, &walking[f].rgba[i]);
+        }
+        CHECK(backdrop > 64 * 48 / 2);
+        CHECK(moved == 0);
+    }
     fs::remove_all(folder);
 }
 
@@ -498,7 +554,7 @@ TEST_CASE("--animated webp writes each clip as an animated WebP that webpmux rea
     const std::string webpmux = LATTICESKIN_WEBPMUX;
     REQUIRE_MESSAGE(!webpmux.empty(), "webpmux not found (the webp package, scripts/install-deps)");
     const fs::path folder = scratch("webp");
-    write_walker_bake(folder / "walker.bake", 1);  // walk, walk 2
+    write_walker_bake(folder / "walker.bake", 2);  // walk, walk 2
     const fs::path out = folder / "out";
     std::string output;
     REQUIRE(run_turntable((folder / "walker.bake").string() +
