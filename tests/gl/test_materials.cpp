@@ -1,8 +1,9 @@
 // glTF materials as the turntable draws them: tiny models written by the project's glTF writer,
 // imported and drawn through the scene the turntable uses (demo::create_scene), offscreen, with
 // pixels sampled where the closed forms say what they are: the lit colour is base * 1 under a
-// light along the normal, written sRGB-encoded (IEC 61966-2-1), blends composite in the
-// framebuffer's 8-bit values. And MSAA: an edge pixel is a mix only when multisampled.
+// light along the normal (plus the emissive factor times its texture), written sRGB-encoded (IEC
+// 61966-2-1), blends composite in the framebuffer's 8-bit values. And MSAA: an edge pixel is a mix
+// only when multisampled.
 #include <doctest/doctest.h>
 
 #include <unistd.h>
@@ -288,6 +289,10 @@ TEST_CASE("non-finite colours or uv1 and draw options a mesh cannot honour are r
     CHECK(f.renderer.draw(*plain, nullptr, gl::Camera{}, options).message() ==
           "GL: draw: base_color_texcoord 1 needs a mesh with that uv set (uv1: no)");
     options.base_color_texcoord = 0;
+    options.emissive_texcoord = 1;
+    CHECK(f.renderer.draw(*plain, nullptr, gl::Camera{}, options).message() ==
+          "GL: draw: emissive_texcoord 1 needs a mesh with that uv set (uv1: no)");
+    options.emissive_texcoord = 0;
     options.alpha_mode = gl::AlphaMode::mask;
     options.alpha_cutoff = -0.25f;
     CHECK(f.renderer.draw(*plain, nullptr, gl::Camera{}, options).message() ==
@@ -324,6 +329,48 @@ TEST_CASE("the emissive factor adds to the lit colour") {
     const demo::Image image = render(model_of({quad(-1, 1, 0, 0)}, {m}), folder);
     const Pixel p = at(image, kLeft, kRow);
     CHECK_MESSAGE(near(p, encoded({0.3f, 0.4f, 0.25f})), p.r, " ", p.g, " ", p.b);
+}
+
+TEST_CASE("an emissive texture times the emissive factor adds to the lit colour, at its uv set") {
+    // A black base colour leaves the emissive term alone: factor * decoded texel, encoded. The
+    // texture's left half is one colour, its right half another; TEXCOORD_1 holds every vertex
+    // at u = 0.875 (the right half).
+    const glm::ivec3 left_texel(200, 100, 50), right_texel(20, 180, 240);
+    std::vector<std::uint8_t> texels;
+    for (int x = 0; x < 8; ++x) {
+        const glm::ivec3 t = x < 4 ? left_texel : right_texel;
+        texels.insert(texels.end(), {std::uint8_t(t.r), std::uint8_t(t.g), std::uint8_t(t.b), 255});
+    }
+    const glm::vec3 factor(0.5f, 1.0f, 0.25f);
+    const auto emitted = [&](const glm::ivec3& texel) {
+        glm::vec3 linear;
+        for (int c = 0; c < 3; ++c) {
+            const double e = texel[c] / 255.0;
+            linear[c] =
+                float(factor[c] * (e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4)));
+        }
+        return encoded(linear);
+    };
+    Folder folder;
+    for (const std::uint32_t texcoord : {0u, 1u}) {
+        CAPTURE(texcoord);
+        anim::Primitive p = quad(-1, 1, 0, 0);
+        p.uv1.assign(4, glm::vec2(0.875f, 0.5f));
+        anim::Model model = model_of({p}, {material({0.0f, 0.0f, 0.0f, 1.0f})});
+        model.materials[0].emissive_factor = factor;
+        model.materials[0].emissive_texture = 0;
+        model.materials[0].emissive_texcoord = texcoord;
+        model.textures.push_back(anim::Texture{0});
+        model.images.push_back(png_image(folder.path, 8, texels));
+        const demo::Image image = render(model, folder);
+        const Pixel left = at(image, kLeft, kRow), right = at(image, kRight, kRow);
+        const glm::dvec3 expected_left = emitted(texcoord == 1 ? right_texel : left_texel);
+        CHECK_MESSAGE(near(left, expected_left, 1.5), left.r, " ", left.g, " ", left.b, " for ",
+                      expected_left.r, " ", expected_left.g, " ", expected_left.b);
+        CHECK_MESSAGE(near(right, emitted(right_texel), 1.5), right.r, " ", right.g, " ", right.b);
+    }
+    // The two halves' expectations are far apart: the test tells them apart.
+    CHECK(glm::length(emitted(left_texel) - emitted(right_texel)) > 50.0);
 }
 
 TEST_CASE("with MSAA a rotated triangle's edge pixels are mixes, without none is") {

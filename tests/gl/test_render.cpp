@@ -273,7 +273,7 @@ TEST_CASE("every renderer call leaves the caller's GL state as it found it") {
         gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_START, 0, &storage[2]);
         gl.GetIntegeri_v(GL_SHADER_STORAGE_BUFFER_SIZE, 0, &storage[3]);
         state.insert(state.end(), storage, storage + 4);
-        for (GLenum unit = 0; unit < 12; ++unit) {
+        for (GLenum unit = 0; unit < 13; ++unit) {
             gl.ActiveTexture(GL_TEXTURE0 + unit);
             for (const GLenum name :
                  {GL_TEXTURE_BINDING_2D, GL_TEXTURE_BINDING_3D, GL_TEXTURE_BINDING_BUFFER}) {

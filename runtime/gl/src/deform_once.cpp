@@ -35,8 +35,8 @@ constexpr StreamSampler kStreamSamplers[] = {
     {kAttributeBlend, "u_blend", GL_R32F},
 };
 constexpr int kStreamSamplerCount = 8;
-// The stream textures' units follow the renderer's own four.
-constexpr GLuint kFirstStreamUnit = 4;
+// The stream textures' units follow the renderer's own five.
+constexpr GLuint kFirstStreamUnit = 5;
 
 const char* deformation_define(Deformation deformation) {
     switch (deformation) {

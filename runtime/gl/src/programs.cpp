@@ -59,7 +59,8 @@ int program_slot(const ProgramKey& key) {
 
 Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& key,
                                       const Capacities& capacities,
-                                      const ContractBindings& bindings, GLuint base_color_unit) {
+                                      const ContractBindings& bindings, GLuint base_color_unit,
+                                      GLuint emissive_unit) {
     const bool lit = key.outputs == Outputs::lit && key.stage != VertexStage::cage;
     const bool instanced = key.instanced && key.stage != VertexStage::passthrough;
     const std::string header = "#version 330 core\n" + capacity_defines(capacities) +
@@ -97,11 +98,14 @@ Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& k
     program.base_color_texcoord = program.program.uniform("u_base_color_texcoord");
     program.vertex_colors = program.program.uniform("u_vertex_colors");
     program.emissive = program.program.uniform("u_emissive");
+    program.emissive_texcoord = program.program.uniform("u_emissive_texcoord");
     program.alpha_mode = program.program.uniform("u_alpha_mode");
     program.alpha_cutoff = program.program.uniform("u_alpha_cutoff");
     bind_contract_resources(gl, program.program.id(), bindings);
     const GLint base_texture = program.program.uniform("u_base_color_texture");
     if (base_texture >= 0) gl.Uniform1i(base_texture, static_cast<GLint>(base_color_unit));
+    const GLint emissive_texture = program.program.uniform("u_emissive_texture");
+    if (emissive_texture >= 0) gl.Uniform1i(emissive_texture, static_cast<GLint>(emissive_unit));
     return program;
 }
 

@@ -50,15 +50,18 @@ struct RendererProgram {
     GLint base_color_texcoord = -1;
     GLint vertex_colors = -1;
     GLint emissive = -1;
+    GLint emissive_texcoord = -1;
     GLint alpha_mode = -1;
     GLint alpha_cutoff = -1;
 };
 
 // Builds a variant from the shader contract (shader_contract.h) and the renderer's own main()
-// pieces, and binds its blocks and samplers to `bindings` and the base colour texture to
-// `base_color_unit` (changes the current program: call under a StateGuard).
+// pieces, and binds its blocks and samplers to `bindings` and the base colour and emissive
+// textures to `base_color_unit` and `emissive_unit` (changes the current program: call under a
+// StateGuard).
 Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& key,
                                       const Capacities& capacities,
-                                      const ContractBindings& bindings, GLuint base_color_unit);
+                                      const ContractBindings& bindings, GLuint base_color_unit,
+                                      GLuint emissive_unit);
 
 }  // namespace latticeskin::gl

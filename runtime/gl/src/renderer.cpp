@@ -80,7 +80,7 @@ Result<const RendererProgram*> Renderer::Impl::program(const ProgramKey& key) {
     std::unique_ptr<RendererProgram>& slot = programs[static_cast<std::size_t>(program_slot(key))];
     if (!slot) {
         Result<RendererProgram> built =
-            build_program(gl, key, capacities, bindings, base_color_unit);
+            build_program(gl, key, capacities, bindings, base_color_unit, emissive_unit);
         if (!built) return built.status();
         slot = std::make_unique<RendererProgram>(std::move(built).value());
     }
@@ -275,17 +275,18 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
                    version.description.c_str(), vertex_blocks, vertex_textures));
     }
     if (options.first_uniform_binding + 2 > static_cast<std::uint32_t>(bindings) ||
-        options.first_texture_unit + 4 > static_cast<std::uint32_t>(texture_units)) {
+        options.first_texture_unit + 5 > static_cast<std::uint32_t>(texture_units)) {
         return invalid_argument(format(
             "GL: uniform bindings %u-%u or texture units %u-%u exceed the "
             "context's %d and %d",
             options.first_uniform_binding, options.first_uniform_binding + 1,
-            options.first_texture_unit, options.first_texture_unit + 3, bindings, texture_units));
+            options.first_texture_unit, options.first_texture_unit + 4, bindings, texture_units));
     }
     impl->bindings = {options.first_uniform_binding, options.first_uniform_binding + 1,
                       options.first_texture_unit, options.first_texture_unit + 1,
                       options.first_texture_unit + 2};
     impl->base_color_unit = options.first_texture_unit + 3;
+    impl->emissive_unit = options.first_texture_unit + 4;
     // Capped at 64 KiB: the shaders declare the whole block and every deformer allocates it,
     // and some drivers report far more than a lattice or skin needs.
     const auto block_bytes =
@@ -429,10 +430,13 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
 Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Camera& camera,
                             const DrawOptions& options) {
     const MeshBuffers::Impl& m = source.mesh;
-    if (options.base_color_texcoord > 1 || (options.base_color_texcoord == 1 && !m.layout.uv1)) {
-        return invalid_argument(
-            format("GL: %s: base_color_texcoord %u needs a mesh with that uv set (uv1: %s)", what,
-                   options.base_color_texcoord, m.layout.uv1 ? "yes" : "no"));
+    for (const auto& [name, texcoord] :
+         {std::pair("base_color_texcoord", options.base_color_texcoord),
+          std::pair("emissive_texcoord", options.emissive_texcoord)}) {
+        if (texcoord > 1 || (texcoord == 1 && !m.layout.uv1)) {
+            return invalid_argument(format("GL: %s: %s %u needs a mesh with that uv set (uv1: %s)",
+                                           what, name, texcoord, m.layout.uv1 ? "yes" : "no"));
+        }
     }
     if (options.alpha_mode == AlphaMode::mask && !(options.alpha_cutoff >= 0.0f)) {
         return invalid_argument(format("GL: %s: alpha cutoff %g is not >= 0", what,
@@ -501,6 +505,10 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
     gl.BindTexture(GL_TEXTURE_2D, options.base_color_texture != nullptr
                                       ? Access::impl(*options.base_color_texture).texture.id()
                                       : white.id());
+    gl.ActiveTexture(GL_TEXTURE0 + emissive_unit);
+    gl.BindTexture(GL_TEXTURE_2D, options.emissive_texture != nullptr
+                                      ? Access::impl(*options.emissive_texture).texture.id()
+                                      : white.id());
     gl.BindVertexArray(source.deformed != nullptr ? source.deformed->vertex_array.id()
                                                   : m.vertex_array.id());
     const glm::mat4 model_view_projection = camera.projection * camera.view * options.model;
@@ -546,6 +554,7 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
                 gl.Uniform1i(p.vertex_colors, m.layout.colors ? 1 : 0);
                 gl.Uniform3f(p.emissive, options.emissive.r, options.emissive.g,
                              options.emissive.b);
+                gl.Uniform1i(p.emissive_texcoord, static_cast<GLint>(options.emissive_texcoord));
                 gl.Uniform1i(p.alpha_mode, static_cast<GLint>(options.alpha_mode));
                 gl.Uniform1f(p.alpha_cutoff, options.alpha_cutoff);
             } else {

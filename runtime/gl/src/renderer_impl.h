@@ -28,6 +28,7 @@ struct Renderer::Impl {
     RendererOptions options;
     ContractBindings bindings;  // of the renderer's own programs, from the options
     GLuint base_color_unit = 0;
+    GLuint emissive_unit = 0;
     Capacities capacities;
     GLint max_3d_texture_size = 0;
     GLint max_texture_size = 0;

@@ -13,8 +13,8 @@ public:
     // `texture_units` units from first_texture_unit (at most kMaxTextureUnits); with
     // `storage_buffer`, also shader storage buffer binding 0 (generic and indexed; GL 4.3).
     StateGuard(const GlFunctions& gl, GLuint first_uniform_binding, GLuint first_texture_unit,
-               int texture_units = 4, bool storage_buffer = false);
-    static constexpr int kMaxTextureUnits = 12;
+               int texture_units = 5, bool storage_buffer = false);
+    static constexpr int kMaxTextureUnits = 13;
     StateGuard(const StateGuard&) = delete;
     StateGuard& operator=(const StateGuard&) = delete;
     ~StateGuard();

@@ -49,27 +49,13 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
     const character::CharacterAsset& a = *scene->asset_;
     const anim::Model& model = a.model();
 
-    // Base colour textures, decoded once per image that a drawn material uses.
+    // Base colour and emissive textures, decoded once per image that a drawn material uses:
+    // the scene's texture of a model texture, or -1.
     std::vector<std::int32_t> texture_of_image(model.images.size(), -1);
-    const auto material_of = [&](const anim::Primitive& primitive) {
-        SurfaceMaterial material;
-        if (primitive.material < 0) return material;
-        const anim::Material& m = model.materials[static_cast<std::size_t>(primitive.material)];
-        material.base_color = m.base_color_factor;
-        material.emissive = m.emissive_factor;
-        material.alpha_mode = m.alpha_mode == anim::AlphaMode::mask    ? gl::AlphaMode::mask
-                              : m.alpha_mode == anim::AlphaMode::blend ? gl::AlphaMode::blend
-                                                                       : gl::AlphaMode::opaque;
-        material.alpha_cutoff = m.alpha_cutoff;
-        material.double_sided = m.double_sided;
-        if (m.emissive_texture >= 0) {
-            log.warn(format("materials[%d]: its emissive texture is not drawn (the factor is)",
-                            primitive.material));
-        }
-        if (m.base_color_texture < 0) return material;
-        const std::int32_t image =
-            model.textures[static_cast<std::size_t>(m.base_color_texture)].image;
-        if (image < 0) return material;
+    const auto texture_of = [&](std::int32_t model_texture) -> std::int32_t {
+        if (model_texture < 0) return -1;
+        const std::int32_t image = model.textures[static_cast<std::size_t>(model_texture)].image;
+        if (image < 0) return -1;
         std::int32_t& texture = texture_of_image[static_cast<std::size_t>(image)];
         if (texture == -1) {
             texture = -2;  // tried
@@ -87,8 +73,23 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
                                 uploaded.status().message().c_str()));
             }
         }
-        if (texture >= 0) material.texture = texture;
-        material.texcoord = m.base_color_texcoord;
+        return texture >= 0 ? texture : -1;
+    };
+    const auto material_of = [&](const anim::Primitive& primitive) {
+        SurfaceMaterial material;
+        if (primitive.material < 0) return material;
+        const anim::Material& m = model.materials[static_cast<std::size_t>(primitive.material)];
+        material.base_color = m.base_color_factor;
+        material.emissive = m.emissive_factor;
+        material.alpha_mode = m.alpha_mode == anim::AlphaMode::mask    ? gl::AlphaMode::mask
+                              : m.alpha_mode == anim::AlphaMode::blend ? gl::AlphaMode::blend
+                                                                       : gl::AlphaMode::opaque;
+        material.alpha_cutoff = m.alpha_cutoff;
+        material.double_sided = m.double_sided;
+        material.texture = texture_of(m.base_color_texture);
+        material.texcoord = m.base_color_texture >= 0 ? m.base_color_texcoord : 0;
+        material.emissive_texture = texture_of(m.emissive_texture);
+        material.emissive_texcoord = m.emissive_texture >= 0 ? m.emissive_texcoord : 0;
         return material;
     };
 
@@ -102,10 +103,12 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
         const gl::MeshLayout& layout = p.mesh->layout();
         const std::string where = format("meshes[%u].primitives[%u]",
                                          model.mesh_instances[p.mesh_instance].mesh, p.primitive);
-        if (material.texcoord == 1 && !layout.uv1) {
-            log.warn(where +
-                     ": its material reads TEXCOORD_1, which it lacks; TEXCOORD_0 is drawn");
-            material.texcoord = 0;
+        for (std::uint32_t* texcoord : {&material.texcoord, &material.emissive_texcoord}) {
+            if (*texcoord == 1 && !layout.uv1) {
+                log.warn(where +
+                         ": its material reads TEXCOORD_1, which it lacks; TEXCOORD_0 is drawn");
+                *texcoord = 0;
+            }
         }
         scene->materials_.push_back(material);
     }
@@ -281,6 +284,10 @@ Status CharacterScene::draw_primitive(gl::Renderer& renderer, std::uint32_t prim
         material.texture >= 0 ? &textures_[static_cast<std::size_t>(material.texture)] : nullptr;
     o.base_color_texcoord = material.texcoord;
     o.emissive = material.emissive;
+    o.emissive_texture = material.emissive_texture >= 0
+                             ? &textures_[static_cast<std::size_t>(material.emissive_texture)]
+                             : nullptr;
+    o.emissive_texcoord = material.emissive_texcoord;
     o.alpha_mode = material.alpha_mode;
     o.alpha_cutoff = material.alpha_cutoff;
     o.cull_back_faces = !material.double_sided;

@@ -11,7 +11,7 @@
 // GL_ARRAY_BUFFER, GL_COPY_WRITE_BUFFER, GL_PIXEL_UNPACK_BUFFER, GL_TRANSFORM_FEEDBACK_BUFFER and
 // GL_UNIFORM_BUFFER bindings (generic, and indexed at first_uniform_binding and the next), the
 // active texture unit and the 2-D, 3-D and buffer texture bindings of first_texture_unit and
-// the next three, the pixel unpack parameters, depth test/function/mask, face culling (enable,
+// the next four, the pixel unpack parameters, depth test/function/mask, face culling (enable,
 // mode, front face), polygon mode and offset (fill and line), GL_RASTERIZER_DISCARD and
 // blending (enable, functions and equations). It draws into the caller's framebuffer and
 // viewport with the caller's stencil, scissor and colour mask, which it never touches. Draws
@@ -80,7 +80,7 @@ struct RendererOptions {
     // feedback. Asking for compute without 4.3 fails create().
     std::optional<DeformMethod> deform_method;
     std::uint32_t first_uniform_binding = 0;  // the renderer uses this binding point and the next
-    std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next 3
+    std::uint32_t first_texture_unit = 0;     // the renderer uses this texture unit and the next 4
 };
 
 // Where a program built on the shader contract finds the deformation's inputs: the uniform
@@ -107,13 +107,16 @@ enum class AlphaMode : std::uint8_t { opaque, mask, blend };
 // Colours are linear; the lit and flat programs write them sRGB-encoded (the closed form of
 // IEC 61966-2-1) into the caller's framebuffer, which must be a plain (UNORM) one without
 // GL_FRAMEBUFFER_SRGB. The lit colour is base * (0.25 + 0.75 max(n.l, 0)) + emissive, with
-// base = base_color * texture(uv set) * vertex colour (where the mesh has COLOR_0).
+// base = base_color * texture(uv set) * vertex colour (where the mesh has COLOR_0) and
+// emissive = emissive factor * emissive texture(its uv set) (glTF's emissive.rgb).
 struct DrawOptions {
     glm::mat4 model{1.0f};
     glm::vec4 base_color{1.0f};
     const Texture2D* base_color_texture = nullptr;  // sRGB texels (create_texture)
     std::uint32_t base_color_texcoord = 0;  // 0: the uv stream, 1: uv1 (needs MeshLayout::uv1)
-    glm::vec3 emissive{0.0f};
+    glm::vec3 emissive{0.0f};               // the emissive factor
+    const Texture2D* emissive_texture = nullptr;  // sRGB texels (create_texture); none: white
+    std::uint32_t emissive_texcoord = 0;          // like base_color_texcoord
     AlphaMode alpha_mode = AlphaMode::opaque;
     float alpha_cutoff = 0.5f;                     // AlphaMode::mask
     glm::vec3 light_direction{0.35f, 0.8f, 0.5f};  // world space, towards the light

@@ -5,8 +5,8 @@
 // renderer's programs: lattice-bound ones with the FFD, blend and LBS programs (one draw range
 // each at most), rigid ones with the pass-through program and their node matrix.
 // Materials: what gl::DrawOptions takes of a glTF material (base colour factor, texture and its
-// uv set, COLOR_0, emissive factor, alpha mode and cutoff, double-sided), textures decoded once;
-// blended primitives are drawn after the others, farthest centre first.
+// uv set, COLOR_0, emissive factor and texture, alpha mode and cutoff, double-sided), textures
+// decoded once; blended primitives are drawn after the others, farthest centre first.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +29,8 @@ struct SurfaceMaterial {
     std::int32_t texture = -1;  // into the scene's decoded textures, or -1
     std::uint32_t texcoord = 0;
     glm::vec3 emissive{0.0f};
+    std::int32_t emissive_texture = -1;  // like texture
+    std::uint32_t emissive_texcoord = 0;
     gl::AlphaMode alpha_mode = gl::AlphaMode::opaque;
     float alpha_cutoff = 0.5f;
     bool double_sided = false;
