@@ -263,9 +263,7 @@ struct Job {
     std::optional<std::filesystem::path> compare;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
     Options options;
     if (const std::optional<int> code = parse(argc, argv, options)) return *code;
 
@@ -335,4 +333,11 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "latticeskin-turntable: failed: %s\n", f.c_str());
     }
     return failed.empty() && differing == 0 ? cli::exit_success : cli::exit_failure;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    cli::line_buffer_stdout();
+    return cli::finish("latticeskin-turntable", run(argc, argv));
 }

@@ -545,8 +545,19 @@ TEST_CASE("a turntable batch over the shared models, one broken, gives every she
     const Json broken = read_json(out / "Broken" / "report.json");
     CHECK(broken["failed"] == true);
     CHECK(broken["error"].get<std::string>().find("Broken.gltf") != std::string::npos);
-    CHECK(output.find("batch: " + std::to_string(stems.size() + 1) + " models, " +
-                      std::to_string(stems.size()) + " rendered, 1 failed") != std::string::npos);
+    // The summary and every failure line, on their own (a log this long is cut in CI's excerpt).
+    std::string summary;
+    for (std::size_t begin = 0; begin < output.size();) {
+        const std::size_t end = std::min(output.find('\n', begin), output.size());
+        const std::string line = output.substr(begin, end - begin);
+        if (line.rfind("batch: ", 0) == 0 || line.find("failed") != std::string::npos)
+            summary += line + "\n";
+        begin = end + 1;
+    }
+    INFO("summary lines:\n" << summary);
+    CHECK(summary.find("batch: " + std::to_string(stems.size() + 1) + " models, " +
+                       std::to_string(stems.size()) + " rendered, 1 failed\n") !=
+          std::string::npos);
     fs::remove_all(folder);
 }
 

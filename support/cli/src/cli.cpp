@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <utility>
 
 namespace latticeskin::cli {
@@ -13,6 +15,18 @@ bool is_help(const std::string& arg) {
 int usage_error(const char* program, const std::string& message, const char* usage) {
     std::fprintf(stderr, "%s: %s\n%s", program, message.c_str(), usage);
     return exit_usage;
+}
+
+void line_buffer_stdout() {
+    std::setvbuf(stdout, nullptr, _IOLBF, BUFSIZ);
+}
+
+int finish(const char* program, int code) {
+    errno = 0;
+    if (std::fflush(stdout) == 0 && std::ferror(stdout) == 0) return code;
+    std::fprintf(stderr, "%s: writing the standard output failed: %s\n", program,
+                 errno != 0 ? std::strerror(errno) : "an earlier write failed");
+    return exit_failure;
 }
 
 Progress::Progress(std::string what, int total, std::FILE* stream)

@@ -21,6 +21,15 @@ bool is_help(const std::string& arg);
 // Prints "<program>: <message>" and the usage text on stderr; returns exit_usage.
 int usage_error(const char* program, const std::string& message, const char* usage);
 
+// Makes stdout line-buffered, so that a log taking stdout and stderr together (`> log 2>&1`)
+// keeps their lines in the order they were printed.
+void line_buffer_stdout();
+
+// A program's last step: flushes stdout. Where that fails (a full disk, a closed pipe) the lines
+// were lost, so it prints "<program>: writing the standard output failed: <reason>" on stderr and
+// returns exit_failure; otherwise it returns `code`.
+int finish(const char* program, int code);
+
 // Progress of `total` steps on `stream`: a bar redrawn in place ("\r") when the stream is a
 // terminal; otherwise (a log, a pipe) a plain line each time another tenth is done, so that logs
 // never hold carriage returns.
