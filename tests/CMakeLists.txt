@@ -1,12 +1,16 @@
 find_package(doctest CONFIG REQUIRED)
 include(doctest)
 
+# Where the fixture builtin_bakes (below) writes the built-in models' bakes (builtin_bake.h).
+set(LATTICESKIN_BUILTIN_BAKES "${CMAKE_CURRENT_BINARY_DIR}/builtin-bakes")
+
 # Shared by every test program: doctest's main and the ../shared lookup.
 add_library(latticeskin_test_support STATIC support/doctest_main.cpp support/test_support.cpp)
 target_include_directories(latticeskin_test_support PUBLIC support)
 target_link_libraries(latticeskin_test_support PUBLIC doctest::doctest)
-target_compile_definitions(latticeskin_test_support PRIVATE
-    LATTICESKIN_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(latticeskin_test_support
+    PRIVATE LATTICESKIN_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    PUBLIC LATTICESKIN_BUILTIN_BAKES="${LATTICESKIN_BUILTIN_BAKES}")
 latticeskin_compile_defaults(latticeskin_test_support)
 
 # Replaces the global operator new to count allocations: link it only into test programs that
@@ -19,10 +23,26 @@ latticeskin_compile_defaults(latticeskin_allocation_counter)
 # scripts/test --tsan builds only those.
 add_custom_target(threading_tests)
 
-# latticeskin_test(<name> SOURCES ... LIBS ... [LABELS ...]): build/bin/test-<name>, one ctest
-# test per doctest case. A case that prints "SKIPPED:" (e.g. ../shared missing) shows as skipped.
+# The built-in models as bakes, made once per ctest run (the fixture builtin_bakes) for the
+# tests of programs' options that any model would do: loading a bake takes a fraction of the
+# time that building the model does, most of all under the sanitizers.
+if(TARGET latticeskin-bake)
+    foreach(builtin default tube)
+        add_test(NAME "setup.latticeskin-bake --builtin ${builtin}"
+            COMMAND latticeskin-bake --builtin ${builtin}
+                -o "${LATTICESKIN_BUILTIN_BAKES}/${builtin}.bake")
+        set_tests_properties("setup.latticeskin-bake --builtin ${builtin}" PROPERTIES
+            FIXTURES_SETUP builtin_bakes LABELS setup
+            ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
+    endforeach()
+    file(MAKE_DIRECTORY "${LATTICESKIN_BUILTIN_BAKES}")
+endif()
+
+# latticeskin_test(<name> SOURCES ... LIBS ... [LABELS ...] [FIXTURES ...]): build/bin/test-<name>,
+# one ctest test per doctest case, each requiring the FIXTURES (e.g. builtin_bakes). A case that
+# prints "SKIPPED:" (e.g. ../shared missing) shows as skipped.
 function(latticeskin_test name)
-    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS;FIXTURES" ${ARGN})
     add_executable(test-${name} ${ARG_SOURCES})
     latticeskin_compile_defaults(test-${name})
     target_link_libraries(test-${name} PRIVATE latticeskin_test_support ${ARG_LIBS})
@@ -33,16 +53,21 @@ function(latticeskin_test name)
         TEST_PREFIX "${name}."
         PROPERTIES LABELS ${name} SKIP_REGULAR_EXPRESSION "SKIPPED:"
         ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
-    # Further labels: a list cannot pass through doctest_discover_tests' PROPERTIES (it would
-    # shift the property pairs after it and lose SKIP_REGULAR_EXPRESSION), so a script that
-    # ctest reads after the discovered tests sets them.
-    if(ARG_LABELS)
+    # Further labels and the fixtures: a list cannot pass through doctest_discover_tests'
+    # PROPERTIES (it would shift the property pairs after it and lose SKIP_REGULAR_EXPRESSION),
+    # so a script that ctest reads after the discovered tests sets them.
+    if(ARG_LABELS OR ARG_FIXTURES)
         set(labels ${name} ${ARG_LABELS})
-        set(script "${CMAKE_CURRENT_BINARY_DIR}/test-${name}_labels.cmake")
+        set(script "${CMAKE_CURRENT_BINARY_DIR}/test-${name}_properties.cmake")
         file(WRITE "${script}"
             "if(DEFINED test-${name}_TESTS)\n"
-            "  set_tests_properties(\${test-${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n"
-            "endif()\n")
+            "  set_tests_properties(\${test-${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n")
+        if(ARG_FIXTURES)
+            file(APPEND "${script}"
+                "  set_tests_properties(\${test-${name}_TESTS} PROPERTIES\n"
+                "    FIXTURES_REQUIRED \"${ARG_FIXTURES}\")\n")
+        endif()
+        file(APPEND "${script}" "endif()\n")
         set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
     endif()
 endfunction()

@@ -214,7 +214,8 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
                     render.start_time = number;
                 }
             } else if (arg == "--builtin") {
-                const std::optional<demo::BuiltinModel> builtin = demo::parse_builtin_model(*v);
+                const std::optional<procedural::BuiltinModel> builtin =
+                    procedural::parse_builtin_model(*v);
                 if (!builtin) return usage_error("--builtin: '" + *v + "' is not default or tube");
                 render.scene.builtin = *builtin;
             } else if (arg == "--animated") {
@@ -244,7 +245,7 @@ std::optional<int> parse(int argc, char** argv, Options& options) {
     }
     if (render.refine.size() > 1 && render.all_clips)
         return usage_error("--refine with several modes renders one clip: not with --anim all");
-    if (render.scene.builtin != demo::BuiltinModel::default_asset &&
+    if (render.scene.builtin != procedural::BuiltinModel::default_asset &&
         (!options.models.empty() || options.list))
         return usage_error("--builtin renders a built-in model: no MODEL or --list");
     if (render.compare) {

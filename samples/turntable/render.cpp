@@ -542,10 +542,11 @@ ModelOutcome render_model(const std::optional<std::filesystem::path>& model,
     scene_options.model = model;
     scene_options.log = LogSink{WarningLog::print, &warnings};
     Json report;
-    report["model"] = model ? model->string()
-                            : std::string(options.scene.builtin == demo::BuiltinModel::bending_tube
-                                              ? "(the built-in bending tube)"
-                                              : "(the built-in default asset)");
+    report["model"] =
+        model ? model->string()
+              : std::string(options.scene.builtin == procedural::BuiltinModel::bending_tube
+                                ? "(the built-in bending tube)"
+                                : "(the built-in default asset)");
     report["failed"] = false;
     const auto setup_start = std::chrono::steady_clock::now();
     Rendered rendered;

@@ -7,6 +7,6 @@ add_library(latticeskin_demo STATIC
     src/scene.cpp src/stage.cpp)
 target_include_directories(latticeskin_demo PUBLIC include)
 target_link_libraries(latticeskin_demo
-    PUBLIC latticeskin::gl latticeskin::offline latticeskin_image
-    PRIVATE latticeskin::gltf latticeskin::procedural latticeskin_scenarios)
+    PUBLIC latticeskin::gl latticeskin::offline latticeskin::procedural latticeskin_image
+    PRIVATE latticeskin::gltf latticeskin_scenarios)
 latticeskin_compile_defaults(latticeskin_demo)

@@ -15,7 +15,8 @@ latticeskin_test(gl
     SOURCES test_deform.cpp test_render.cpp test_errors.cpp test_backends.cpp test_character.cpp
         test_samples.cpp test_turntable.cpp test_contract.cpp test_materials.cpp
     LIBS latticeskin_gl_test_support latticeskin::gltf latticeskin::procedural
-        latticeskin_allocation_counter nlohmann_json::nlohmann_json)
+        latticeskin_allocation_counter nlohmann_json::nlohmann_json
+    FIXTURES builtin_bakes)
 target_include_directories(test-gl SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
 target_compile_definitions(test-gl PRIVATE
     LATTICESKIN_TURNTABLE="$<TARGET_FILE:latticeskin-turntable>"

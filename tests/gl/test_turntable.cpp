@@ -31,6 +31,7 @@
 #include <latticeskin/offline/character_builder.h>
 #include <latticeskin/procedural/creature.h>
 
+#include "builtin_bake.h"
 #include "test_support.h"
 
 namespace {
@@ -130,8 +131,9 @@ void check_rendered_report(const Json& report, int frames, std::size_t clips) {
 // there.
 Json tube_clip(const fs::path& out, const std::string& arguments, int frames = 1) {
     std::string output;
-    const int code = run_turntable("--builtin tube --time 1 --frames " + std::to_string(frames) +
-                                       " --backend osmesa --out " + out.string() + " " + arguments,
+    const int code = run_turntable(latticeskin::test::builtin_bake("tube") + " --time 1 --frames " +
+                                       std::to_string(frames) + " --backend osmesa --out " +
+                                       out.string() + " " + arguments,
                                    output);
     INFO(output);
     REQUIRE(code == 0);
@@ -156,7 +158,8 @@ TEST_CASE("a turntable batch renders every model into its own folder, past a bro
     fs::create_directories(more);
     write_walker_bake(models / "alpha.bake");
     write_broken_gltf(models / "broken.gltf");
-    write_walker_bake(more / "alpha.bake");  // the same stem as the folder's first
+    fs::copy_file(models / "alpha.bake",
+                  more / "alpha.bake");  // the same stem as the folder's first
     {
         std::ofstream ignored(models / "notes.txt");  // not a model: the folder skips it
         ignored << "not a model\n";
@@ -353,15 +356,16 @@ TEST_CASE("a clip name that is not UTF-8 reaches report.json replaced, not as a 
 
 TEST_CASE("the turntable's backdrop: a background colour, transparency, no ground") {
     const fs::path folder = scratch("backdrop");
+    const std::string model = latticeskin::test::builtin_bake("default");
     std::string output;
-    REQUIRE(run_turntable(std::string(kSmall) + " --background 255,0,0 --camera fixed --out " +
+    REQUIRE(run_turntable(model + kSmall + " --background 255,0,0 --camera fixed --out " +
                               (folder / "red").string(),
                           output) == 0);
     const Image red = read(folder / "red" / "frame-0000.png");
     CHECK(red.rgba[0] == 255);
     CHECK(red.rgba[1] == 0);
     CHECK(red.rgba[2] == 0);
-    REQUIRE(run_turntable(std::string(kSmall) + " --background transparent --no-ground --out " +
+    REQUIRE(run_turntable(model + kSmall + " --background transparent --no-ground --out " +
                               (folder / "clear").string(),
                           output) == 0);
     const Image clear = read(folder / "clear" / "frame-0000.png");
@@ -436,7 +440,7 @@ TEST_CASE("--camera fixed: a still model's frames are identical, the orbit's are
 TEST_CASE("--panels puts the shaded, cage and wireframe frames of separate runs side by side") {
     const fs::path folder = scratch("panels");
     std::string output;
-    const std::string common = std::string(kSmall) + " --out ";
+    const std::string common = latticeskin::test::builtin_bake("default") + kSmall + " --out ";
     REQUIRE(run_turntable(common + (folder / "panels").string() + " --panels", output) == 0);
     REQUIRE(run_turntable(common + (folder / "shaded").string(), output) == 0);
     REQUIRE(run_turntable(common + (folder / "cage").string() + " --cage", output) == 0);
@@ -470,11 +474,12 @@ TEST_CASE("--panels puts the shaded, cage and wireframe frames of separate runs 
 
 TEST_CASE("--compare reports 0 changed pixels against its own output, the count edited") {
     const fs::path folder = scratch("compare");
+    const std::string model = latticeskin::test::builtin_bake("default");
     const std::string first = (folder / "first").string();
     std::string output;
-    REQUIRE(run_turntable(std::string(kSmall) + " --out " + first, output) == 0);
+    REQUIRE(run_turntable(model + kSmall + " --out " + first, output) == 0);
     CHECK(run_turntable(
-              std::string(kSmall) + " --compare " + first + " --out " + (folder / "again").string(),
+              model + kSmall + " --compare " + first + " --out " + (folder / "again").string(),
               output) == 0);
     INFO(output);
     Json report = read_json(folder / "again" / "report.json");
@@ -488,28 +493,27 @@ TEST_CASE("--compare reports 0 changed pixels against its own output, the count 
     }
     REQUIRE(latticeskin::demo::write_png(folder / "first" / "frame-0001.png", edited).ok());
     CHECK(run_turntable(
-              std::string(kSmall) + " --compare " + first + " --out " + (folder / "again").string(),
+              model + kSmall + " --compare " + first + " --out " + (folder / "again").string(),
               output) == 1);
     CHECK(output.find("1 frames differ from " + first) != std::string::npos);
     report = read_json(folder / "again" / "report.json");
     CHECK(report["clips"][0]["changed_pixels"] == Json::array({0, 37}));
     CHECK(report["compare"]["frames_past_max_changed_pixels"] == 1);
     // Within the tolerance, or within the allowed count: success.
-    CHECK(run_turntable(std::string(kSmall) + " --compare " + first + " --tolerance 10 --out " +
+    CHECK(run_turntable(model + kSmall + " --compare " + first + " --tolerance 10 --out " +
                             (folder / "again").string(),
                         output) == 0);
     CHECK(read_json(folder / "again" / "report.json")["clips"][0]["changed_pixels"] ==
           Json::array({0, 0}));
-    CHECK(run_turntable(std::string(kSmall) + " --compare " + first +
-                            " --max-changed-pixels 37 --out " + (folder / "again").string(),
+    CHECK(run_turntable(model + kSmall + " --compare " + first + " --max-changed-pixels 37 --out " +
+                            (folder / "again").string(),
                         output) == 0);
     // A different size cannot be compared: the model fails, naming the reference frame.
-    CHECK(run_turntable(" --frames 2 --size 32x32 --backend osmesa --compare " + first + " --out " +
-                            (folder / "small").string(),
+    CHECK(run_turntable(model + " --frames 2 --size 32x32 --backend osmesa --compare " + first +
+                            " --out " + (folder / "small").string(),
                         output) == 1);
     CHECK(output.find("frame-0000.png: a 32x32 image against a 64x48 one") != std::string::npos);
-    CHECK(run_turntable(std::string(kSmall) + " --compare " + first + " --out " + first, output) ==
-          2);
+    CHECK(run_turntable(model + kSmall + " --compare " + first + " --out " + first, output) == 2);
     fs::remove_all(folder);
 }
 

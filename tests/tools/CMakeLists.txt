@@ -1,6 +1,6 @@
 # The programs' command-line conventions (--help, exit statuses, progress, the turntable's output
 # folder), run as processes.
-latticeskin_test(tools SOURCES test_tools.cpp LIBS)
+latticeskin_test(tools SOURCES test_tools.cpp LIBS FIXTURES builtin_bakes)
 target_compile_definitions(test-tools PRIVATE
     LATTICESKIN_INSPECT="$<TARGET_FILE:latticeskin-inspect>"
     LATTICESKIN_BAKE="$<TARGET_FILE:latticeskin-bake>"

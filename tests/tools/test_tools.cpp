@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "builtin_bake.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -173,6 +175,14 @@ TEST_CASE("bad values are usage errors (status 2): inspect --mode, bench --suite
     const Run no_output = run(LATTICESKIN_BAKE, model);
     CHECK(no_output.status == 2);
     CHECK(lines(no_output.err).front() == "latticeskin-bake: no output file given (-o FILE)");
+    const Run builtin = run(LATTICESKIN_BAKE, "--builtin walker -o " + model);
+    CHECK(builtin.status == 2);
+    CHECK(lines(builtin.err).front() ==
+          "latticeskin-bake: --builtin: 'walker' is not default or tube");
+    const Run both = run(LATTICESKIN_BAKE, model + " --builtin tube -o " + model);
+    CHECK(both.status == 2);
+    CHECK(lines(both.err).front() == "latticeskin-bake: give one MODEL or --builtin");
+    CHECK_FALSE(fs::exists(folder.path / "model.gltf"));
 }
 
 TEST_CASE("a file that is neither glTF nor GLB fails with status 1 and says so") {
@@ -200,7 +210,8 @@ TEST_CASE("a file that is neither glTF nor GLB fails with status 1 and says so")
 TEST_CASE("the turntable's progress is a plain line per tenth of its frames in a log") {
     const Folder folder("progress-log");
     const Run turntable =
-        run(LATTICESKIN_TURNTABLE, "--backend osmesa --size 16x16 --frames 20 --out " +
+        run(LATTICESKIN_TURNTABLE, shell_quoted(latticeskin::test::builtin_bake("default")) +
+                                       " --backend osmesa --size 16x16 --frames 20 --out " +
                                        shell_quoted(folder.path / "frames"));
     REQUIRE(turntable.status == 0);
     CHECK(turntable.err.find('\r') == std::string::npos);
@@ -219,10 +230,11 @@ TEST_CASE("the turntable's progress is a plain line per tenth of its frames in a
 TEST_CASE("the turntable's progress is a bar redrawn in place on a terminal") {
     const Folder folder("progress-terminal");
     int status = -1;
-    const std::string text = run_on_terminal(LATTICESKIN_TURNTABLE,
-                                             {"--backend", "osmesa", "--size", "16x16", "--frames",
-                                              "3", "--out", (folder.path / "frames").string()},
-                                             status);
+    const std::string text = run_on_terminal(
+        LATTICESKIN_TURNTABLE,
+        {latticeskin::test::builtin_bake("default"), "--backend", "osmesa", "--size", "16x16",
+         "--frames", "3", "--out", (folder.path / "frames").string()},
+        status);
     INFO(text);
     CHECK(status == 0);
     CHECK(text.find("\rlatticeskin-turntable: frames [##########....................] 1/3") !=
@@ -232,17 +244,31 @@ TEST_CASE("the turntable's progress is a bar redrawn in place on a terminal") {
     CHECK(text.find("frames: 100% (3/3)") == std::string::npos);  // no log lines
 }
 
+TEST_CASE("latticeskin-bake --builtin default renders frame for frame as the default asset") {
+    const Folder folder("builtin");
+    const std::string frames = " --backend osmesa --size 32x32 --frames 3 --out ";
+    REQUIRE(run(LATTICESKIN_TURNTABLE, frames + shell_quoted(folder.path / "asset")).status == 0);
+    const Run baked =
+        run(LATTICESKIN_TURNTABLE, shell_quoted(latticeskin::test::builtin_bake("default")) +
+                                       frames + shell_quoted(folder.path / "bake") + " --compare " +
+                                       shell_quoted(folder.path / "asset"));
+    INFO(baked.err);
+    CHECK(baked.status == 0);
+    CHECK(baked.out.find("compare: 0 of 3 frames differ") != std::string::npos);
+}
+
 TEST_CASE("the turntable removes its own earlier frames and refuses a folder it did not write") {
     const Folder folder("stale");
     const fs::path frames = folder.path / "frames";
     const std::string common = " --backend osmesa --size 16x16 --out " + shell_quoted(frames);
-    const Run first = run(LATTICESKIN_TURNTABLE, "--frames 4" + common);
+    const std::string model = shell_quoted(latticeskin::test::builtin_bake("default")) + " ";
+    const Run first = run(LATTICESKIN_TURNTABLE, model + "--frames 4" + common);
     REQUIRE(first.status == 0);
     CHECK(first.out.find("output: removed") == std::string::npos);  // the folder was new
     CHECK(fs::exists(frames / "frame-0003.png"));
     fs::copy_file(frames / "frame-0000.png", frames / "notes.png");  // not the turntable's name
 
-    const Run second = run(LATTICESKIN_TURNTABLE, "--frames 2" + common);
+    const Run second = run(LATTICESKIN_TURNTABLE, model + "--frames 2" + common);
     REQUIRE(second.status == 0);
     CHECK(second.out.find("output: removed 6 files of an earlier run (frame-NNNN.png, "
                           "contact-sheet.png, report.json, animation.webp) from " +
@@ -259,7 +285,7 @@ TEST_CASE("the turntable removes its own earlier frames and refuses a folder it 
     std::ofstream(foreign / "frame-0000.png") << "someone else's";
     const Run refused =
         run(LATTICESKIN_TURNTABLE,
-            "--frames 1 --backend osmesa --size 16x16 --out " + shell_quoted(foreign));
+            model + "--frames 1 --backend osmesa --size 16x16 --out " + shell_quoted(foreign));
     CHECK(refused.status == 1);
     CHECK(refused.err == "latticeskin-turntable: " + foreign.string() +
                              ": the output folder is not empty and was not written by "

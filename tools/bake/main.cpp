@@ -1,4 +1,5 @@
 // latticeskin-bake MODEL [asset options] -o FILE       computes the offline part of a character
+// latticeskin-bake --builtin default|tube [...] -o FILE  ... of a model built into the programs
 // latticeskin-bake --info FILE                        describes a bake
 //
 // The bake holds the model and everything offline::build_character computes (lattices, LTTs,
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "lattice_arguments.h"
@@ -18,6 +20,7 @@
 #include "latticeskin/common/binary_file.h"
 #include "latticeskin/gltf/import.h"
 #include "latticeskin/offline/bake_writer.h"
+#include "latticeskin/procedural/builtin.h"
 
 namespace {
 
@@ -29,13 +32,16 @@ int fail(const std::string& message) {
 }
 
 std::string usage_text() {
-    return std::string("usage: latticeskin-bake MODEL ") + tools::lattice_usage +
+    return std::string("usage: latticeskin-bake MODEL|--builtin default|tube ") +
+           tools::lattice_usage +
            " -o FILE\n"
            "       latticeskin-bake --info FILE\n"
            "Computes the offline part of a character from the glTF or GLB file MODEL (lattice\n"
            "fit, LTT, embeddings, control-point coefficients, the per-vertex choice) and writes\n"
            "it to the bake FILE, which the runtime loads instead of recomputing; --info describes\n"
-           "a bake.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
+           "a bake. --builtin bakes a model built into the programs instead of a file: the\n"
+           "default asset (the procedural body the turntable shows with no MODEL) or the bending\n"
+           "tube.\n" LATTICESKIN_CLI_EXIT_STATUS_HELP;
 }
 
 int usage(const std::string& message) {
@@ -102,6 +108,7 @@ int info(const std::string& path) {
 
 int main(int argc, char** argv) {
     std::string model_path, output, info_path;
+    std::optional<procedural::BuiltinModel> builtin;
     tools::LatticeArguments lattice;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -117,6 +124,12 @@ int main(int argc, char** argv) {
             const char* value = next();
             if (value == nullptr) return usage("-o needs a file");
             output = value;
+        } else if (arg == "--builtin") {
+            const char* value = next();
+            if (value == nullptr) return usage("--builtin needs default or tube");
+            builtin = procedural::parse_builtin_model(value);
+            if (!builtin)
+                return usage(std::string("--builtin: '") + value + "' is not default or tube");
         } else if (arg == "--info") {
             const char* value = next();
             if (value == nullptr) return usage("--info needs a bake file");
@@ -130,18 +143,19 @@ int main(int argc, char** argv) {
         }
     }
     if (!info_path.empty()) return info(info_path);
-    if (model_path.empty()) return usage("no model given");
+    if (model_path.empty() == !builtin) return usage("give one MODEL or --builtin");
     if (output.empty()) return usage("no output file given (-o FILE)");
 
     gltf::ImportOptions options;
     options.log = LogSink{print_warning, nullptr};
-    Result<anim::Model> imported = gltf::import_file(model_path, options);
+    Result<anim::Model> imported = builtin ? procedural::build_builtin_model(*builtin)
+                                           : gltf::import_file(model_path, options);
     if (!imported) return fail(imported.status().message());
     const auto model = std::make_shared<const anim::Model>(std::move(imported).value());
     Result<character::CharacterAsset> asset = tools::build_character(model, lattice, options.log);
     if (!asset) return fail(asset.status().message());
     if (asset->skeleton_lattices().empty()) {
-        return fail(model_path +
+        return fail((builtin ? std::string("the built-in model") : model_path) +
                     ": no skinned mesh to bake (node-animated and morph-only models "
                     "play through the reference path)");
     }

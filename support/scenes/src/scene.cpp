@@ -8,8 +8,7 @@
 #include "latticeskin/character/character.h"
 #include "latticeskin/demo/character_scene.h"
 #include "latticeskin/gltf/import.h"
-#include "latticeskin/procedural/body.h"
-#include "latticeskin/procedural/creature.h"
+#include "latticeskin/procedural/builtin.h"
 
 namespace latticeskin::demo {
 
@@ -49,15 +48,10 @@ std::optional<SceneController> parse_controller(std::string_view name) {
     return std::nullopt;
 }
 
-std::optional<BuiltinModel> parse_builtin_model(std::string_view name) {
-    if (name == "default") return BuiltinModel::default_asset;
-    if (name == "tube") return BuiltinModel::bending_tube;
-    return std::nullopt;
-}
-
 Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneOptions& options) {
     if (options.controller == SceneController::rbf_bend) {
-        if (options.model || options.animation || options.builtin != BuiltinModel::default_asset) {
+        if (options.model || options.animation ||
+            options.builtin != procedural::BuiltinModel::default_asset) {
             return invalid_argument(
                 "--controller rbf-bend renders its own cube and bookcase: no MODEL, --builtin or "
                 "--anim");
@@ -85,13 +79,11 @@ Result<std::unique_ptr<Scene>> create_scene(gl::Renderer& renderer, const SceneO
             import.log = options.log;
             model = gltf::import_file(*options.model, import);
             name = options.model->filename().string();
-        } else if (options.builtin == BuiltinModel::bending_tube) {
-            model = procedural::build_creature(procedural::bending_tube());
-            name = "bending tube (built in)";
         } else {
-            model = procedural::build_implicit_body(procedural::default_body());
-            name = "body (the built-in default asset)";
-            if (model) LATTICESKIN_RETURN_IF_ERROR(model->validate());
+            model = procedural::build_builtin_model(options.builtin);
+            name = options.builtin == procedural::BuiltinModel::bending_tube
+                       ? "bending tube (built in)"
+                       : "body (the built-in default asset)";
         }
         if (!model) return model.status();
         if (options.animation) {

@@ -16,6 +16,7 @@
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/renderer.h"
 #include "latticeskin/lattice/lattice.h"
+#include "latticeskin/procedural/builtin.h"
 
 namespace latticeskin::demo {
 
@@ -83,19 +84,11 @@ const char* to_string(SceneController controller);
 // "rbf-bend", "jiggle", "fem"
 std::optional<SceneController> parse_controller(std::string_view name);
 
-// What a scene without a model file shows.
-enum class BuiltinModel : std::uint8_t {
-    default_asset,  // the walker (procedural::walker())
-    bending_tube,   // procedural::bending_tube(): one joint bending 0 to 90 degrees and back
-};
-// "default", "tube"
-std::optional<BuiltinModel> parse_builtin_model(std::string_view name);
-
 struct SceneOptions {
     // A glTF or GLB file, or a bake (character/bake.h; told apart by its magic); none: the
     // built-in model `builtin` (the default: procedural/body.h's default_body()).
     std::optional<std::filesystem::path> model;
-    BuiltinModel builtin = BuiltinModel::default_asset;
+    procedural::BuiltinModel builtin = procedural::BuiltinModel::default_asset;
     std::optional<std::string> animation;  // a clip's name or index; none: the first
     SceneController controller = SceneController::skeleton;
     LogSink log;  // importer and set-up warnings
