@@ -15,6 +15,7 @@
 #include <latticeskin/procedural/creature.h>
 
 #include "allocation_counter.h"
+#include "frame_checks.h"
 #include "require_ok.h"
 
 using namespace latticeskin;
@@ -244,18 +245,8 @@ TEST_CASE("character: the instance bounds stay tight enough to cull with") {
 TEST_CASE("character: a frame allocates nothing") {
     const auto asset = walker_asset();
     auto instance = test::require_ok(character::CharacterInstance::create(asset));
-    REQUIRE(instance.animation().animator().play(0).ok());
-    std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
-    std::vector<glm::vec3> normals(positions.size());
-    REQUIRE(instance.update(0.016f).ok());
-    const long before = test::allocation_count();
-    for (int frame = 0; frame < 10; ++frame) {
-        REQUIRE(instance.update(0.016f).ok());
-        (void)instance.bounds();
-        REQUIRE(instance.deform(0, 0, positions, normals).ok());
-        REQUIRE(instance.deform(0, 0, positions).ok());
-    }
-    CHECK(test::allocation_count() == before);
+    test::check_frames_allocate_nothing(instance, 0, 0,
+                                        asset->model().meshes[0].primitives[0].vertex_count());
 
     // With refinement: the refined output's CPU path, into buffers sized for its budget.
     const refine::RefineInstance* refinement = instance.refinement(0);

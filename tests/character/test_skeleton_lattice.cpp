@@ -14,7 +14,7 @@
 #include <latticeskin/procedural/creature.h>
 #include <latticeskin/procedural/skins.h>
 
-#include "allocation_counter.h"
+#include "frame_checks.h"
 #include "require_ok.h"
 
 using namespace latticeskin;
@@ -197,15 +197,6 @@ TEST_CASE("skeleton lattice: a multi-skin character's bake loads back to the sam
 TEST_CASE("skeleton lattice: a multi-skin character's frame allocates nothing") {
     const auto asset = asset_of(walker_in_parts(procedural::PartSkins::permuted));
     auto instance = test::require_ok(character::CharacterInstance::create(asset));
-    REQUIRE(instance.animation().animator().play(0).ok());
-    std::vector<glm::vec3> positions(asset->model().meshes[1].primitives[0].vertex_count());
-    std::vector<glm::vec3> normals(positions.size());
-    REQUIRE(instance.update(0.016f).ok());
-    const long before = test::allocation_count();
-    for (int frame = 0; frame < 10; ++frame) {
-        REQUIRE(instance.update(0.016f).ok());
-        (void)instance.bounds();
-        REQUIRE(instance.deform(1, 0, positions, normals).ok());
-    }
-    CHECK(test::allocation_count() == before);
+    test::check_frames_allocate_nothing(instance, 1, 0,
+                                        asset->model().meshes[1].primitives[0].vertex_count());
 }
