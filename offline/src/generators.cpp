@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "latticeskin/common/finite.h"
+
 namespace latticeskin::offline {
 
 using lattice::Aabb;
@@ -200,10 +202,6 @@ double ring_factor(double spacing) {
     return (4.0 + 2.0 * std::cos(spacing)) / 6.0;
 }
 
-bool finite_vector(const glm::dvec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 }  // namespace
 
 Result<Lattice> make_cylinder_lattice(const LatticeDims& dims, const CylinderShape& shape,
@@ -213,7 +211,7 @@ Result<Lattice> make_cylinder_lattice(const LatticeDims& dims, const CylinderSha
     const LatticeDims d = *wrapping;
     const glm::dvec3 axis = shape.top - shape.base;
     const double height = std::sqrt(axis.x * axis.x + axis.y * axis.y + axis.z * axis.z);
-    if (!finite_vector(shape.base) || !finite_positive(height) || !std::isfinite(height) ||
+    if (!is_finite(shape.base) || !finite_positive(height) || !std::isfinite(height) ||
         !finite_positive(shape.inner_radius) || !(shape.outer_radius > shape.inner_radius) ||
         !std::isfinite(shape.outer_radius)) {
         return invalid_argument(
@@ -251,10 +249,10 @@ Result<Lattice> make_sphere_lattice(const LatticeDims& dims, const SphereShape& 
     const LatticeDims d = *wrapping;
     const glm::dvec3& a = shape.polar_axis;
     const double axis_length = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
-    if (!finite_vector(shape.center) || !finite_positive(axis_length) ||
-        !std::isfinite(axis_length) || !finite_positive(shape.inner_radius) ||
-        !(shape.outer_radius > shape.inner_radius) || !std::isfinite(shape.outer_radius) ||
-        !finite_positive(shape.polar_cap) || !(shape.polar_cap < 0.5 * pi)) {
+    if (!is_finite(shape.center) || !finite_positive(axis_length) || !std::isfinite(axis_length) ||
+        !finite_positive(shape.inner_radius) || !(shape.outer_radius > shape.inner_radius) ||
+        !std::isfinite(shape.outer_radius) || !finite_positive(shape.polar_cap) ||
+        !(shape.polar_cap < 0.5 * pi)) {
         return invalid_argument(format(
             "sphere lattice: need a finite centre, a non-zero polar axis, 0 < inner radius (%g) "
             "< outer radius (%g) and 0 < polar cap %g < pi/2",

@@ -9,6 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include "latticeskin/anim/local_to_model.h"
+#include "latticeskin/common/finite.h"
 #include "track_value.h"
 
 namespace latticeskin::anim {
@@ -17,10 +18,6 @@ namespace {
 
 constexpr float kTwoPi = 6.28318530717958648f;
 const glm::vec3 kUp(0.0f, 1.0f, 0.0f);
-
-bool finite_non_negative(float value) {
-    return std::isfinite(value) && value >= 0.0f;
-}
 
 bool valid(WrapMode wrap) {
     return wrap == WrapMode::once || wrap == WrapMode::loop || wrap == WrapMode::ping_pong ||
@@ -150,7 +147,7 @@ Status Animator::check_layer(const ClipLayer& layer) const {
         return invalid_argument(format("clip %u: unknown wrap or layer mode", layer.clip));
     }
     const bool additive = layer.mode == LayerMode::additive;
-    if (!finite_non_negative(layer.weight) || (additive && layer.weight > 1.0f)) {
+    if (!is_finite_non_negative(layer.weight) || (additive && layer.weight > 1.0f)) {
         return invalid_argument(format("clip %u: weight %g is not %s", layer.clip,
                                        double(layer.weight),
                                        additive ? "within [0, 1]" : "finite and >= 0"));
@@ -229,7 +226,7 @@ Status Animator::cross_fade(std::uint32_t clip, float duration, WrapMode wrap, f
                             float start_time) {
     const ClipLayer layer{clip, start_time, speed, wrap, 1.0f, LayerMode::blend};
     LATTICESKIN_RETURN_IF_ERROR(check_layer(layer));
-    if (!finite_non_negative(duration)) {
+    if (!is_finite_non_negative(duration)) {
         return invalid_argument(
             format("cross_fade: duration %g is not finite and >= 0", double(duration)));
     }
@@ -266,7 +263,7 @@ Status Animator::cross_fade(std::uint32_t clip, float duration, WrapMode wrap, f
 
 Result<LayerHandle> Animator::add_layer(const ClipLayer& layer, float fade_in) {
     LATTICESKIN_RETURN_IF_ERROR(check_layer(layer));
-    if (!finite_non_negative(fade_in)) {
+    if (!is_finite_non_negative(fade_in)) {
         return invalid_argument(
             format("add_layer: fade-in %g is not finite and >= 0", double(fade_in)));
     }
@@ -292,7 +289,7 @@ Status Animator::set_layers(std::span<const ClipLayer> layers) {
 Status Animator::stop(LayerHandle handle, float fade_out) {
     LayerState* state = find(handle);
     if (state == nullptr) return stale(handle);
-    if (!finite_non_negative(fade_out)) {
+    if (!is_finite_non_negative(fade_out)) {
         return invalid_argument(
             format("stop: fade-out %g is not finite and >= 0", double(fade_out)));
     }
@@ -320,7 +317,8 @@ Status Animator::set_weight(LayerHandle handle, float weight, float fade) {
     LayerState* state = find(handle);
     if (state == nullptr) return stale(handle);
     const bool additive = state->mode == LayerMode::additive;
-    if (!finite_non_negative(weight) || (additive && weight > 1.0f) || !finite_non_negative(fade)) {
+    if (!is_finite_non_negative(weight) || (additive && weight > 1.0f) ||
+        !is_finite_non_negative(fade)) {
         return invalid_argument(format("set_weight: weight %g (%s) over %g s (finite, >= 0)",
                                        double(weight), additive ? "within [0, 1]" : ">= 0",
                                        double(fade)));
@@ -697,7 +695,7 @@ void Animator::advance_time(LayerState& state, float dt, PlanarFrame& motion_out
 }
 
 Status Animator::advance(float dt) {
-    if (!finite_non_negative(dt))
+    if (!is_finite_non_negative(dt))
         return invalid_argument(format("advance: dt %g is not finite and >= 0", double(dt)));
     event_count_ = 0;
     events_overflowed_ = false;

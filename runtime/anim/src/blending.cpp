@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "latticeskin/anim/sampling.h"
+#include "latticeskin/common/finite.h"
 
 namespace latticeskin::anim {
 
@@ -18,10 +19,6 @@ bool overlaps(std::span<A> a, std::span<B> b) {
     const auto a0 = reinterpret_cast<std::uintptr_t>(a.data());
     const auto b0 = reinterpret_cast<std::uintptr_t>(b.data());
     return a0 < b0 + b.size_bytes() && b0 < a0 + a.size_bytes();
-}
-
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
 // Sizes and weights: what run() checks (O(layers)); masks are validate()'s.
@@ -198,7 +195,7 @@ Status BlendingJob::validate() const {
         LATTICESKIN_RETURN_IF_ERROR(check_mask(layer.joint_weights, joints, "additive", i));
         for (std::size_t j = 0; j < joints; ++j) {
             const glm::vec3& s = layer.reference[j].scale;
-            if (!finite(s) || s.x == 0.0f || s.y == 0.0f || s.z == 0.0f) {
+            if (!is_finite(s) || s.x == 0.0f || s.y == 0.0f || s.z == 0.0f) {
                 return invalid_argument(
                     format("blending job: additive layer %zu's reference "
                            "scales joint %zu by zero or a non-finite value",

@@ -7,6 +7,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "latticeskin/anim/sampling.h"
+#include "latticeskin/common/finite.h"
 
 namespace latticeskin::anim {
 
@@ -14,12 +15,8 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 bool finite_nonzero(const glm::vec3& v) {
-    return finite(v) && glm::dot(v, v) > 0.0f;
+    return is_finite(v) && glm::dot(v, v) > 0.0f;
 }
 
 // Whether `ancestor` is a strict ancestor of `joint`, walking up parents that come first.
@@ -103,7 +100,7 @@ Status TwoBoneIkJob::validate() const {
                    "from %u",
                    mid_joint, start_joint, end_joint, mid_joint));
     }
-    if (!finite(target) || !finite(pole) || !finite_nonzero(mid_axis)) {
+    if (!is_finite(target) || !is_finite(pole) || !finite_nonzero(mid_axis)) {
         return invalid_argument("two-bone IK job: target or pole not finite, or mid axis zero");
     }
     LATTICESKIN_RETURN_IF_ERROR(check_weights(weight, "two-bone IK job"));
@@ -117,7 +114,7 @@ Status TwoBoneIkJob::validate() const {
 bool TwoBoneIkJob::run() const {
     const std::size_t count = model.size();
     if (locals.size() != count || start_joint >= count || mid_joint >= count ||
-        end_joint >= count || !finite(target) || !finite(pole) || !finite_nonzero(mid_axis) ||
+        end_joint >= count || !is_finite(target) || !is_finite(pole) || !finite_nonzero(mid_axis) ||
         !(weight >= 0.0f && weight <= 1.0f) || !(soft > 0.0f && soft <= 1.0f)) {
         return false;
     }
@@ -218,8 +215,8 @@ Status AimJob::validate() const {
                        i, chain[i], i - 1, chain[i - 1]));
         }
     }
-    if (!finite(target) || !finite_nonzero(forward) || !finite(up) || !finite(offset) ||
-        !finite(pole)) {
+    if (!is_finite(target) || !finite_nonzero(forward) || !is_finite(up) || !is_finite(offset) ||
+        !is_finite(pole)) {
         return invalid_argument("aim job: target, up, offset or pole not finite, or forward zero");
     }
     LATTICESKIN_RETURN_IF_ERROR(check_weights(weight, "aim job"));
@@ -233,8 +230,8 @@ Status AimJob::validate() const {
 bool AimJob::run() const {
     const std::size_t count = model.size();
     const std::size_t n = chain.size();
-    if (locals.size() != count || n == 0 || n > kMaxAimChain || !finite(target) ||
-        !finite_nonzero(forward) || !finite(up) || !finite(offset) || !finite(pole) ||
+    if (locals.size() != count || n == 0 || n > kMaxAimChain || !is_finite(target) ||
+        !finite_nonzero(forward) || !is_finite(up) || !is_finite(offset) || !is_finite(pole) ||
         !(weight >= 0.0f && weight <= 1.0f) || !(chain_share > 0.0f && chain_share <= 1.0f)) {
         return false;
     }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "latticeskin/common/finite.h"
+
 namespace latticeskin::anim {
 
 const char* to_string(Interpolation interpolation) {
@@ -111,25 +113,9 @@ std::uint32_t Model::add_mesh_instance(std::uint32_t joint, std::uint32_t mesh, 
 
 namespace {
 
-bool finite(float value) {
-    return std::isfinite(value);
-}
-bool finite(const glm::vec2& v) {
-    return finite(v.x) && finite(v.y);
-}
-bool finite(const glm::vec3& v) {
-    return finite(v.x) && finite(v.y) && finite(v.z);
-}
-bool finite(const glm::vec4& v) {
-    return finite(v.x) && finite(v.y) && finite(v.z) && finite(v.w);
-}
-bool finite(const glm::mat4& m) {
-    return finite(m[0]) && finite(m[1]) && finite(m[2]) && finite(m[3]);
-}
-
 template <class T>
 bool all_finite(const std::vector<T>& values) {
-    return std::all_of(values.begin(), values.end(), [](const T& v) { return finite(v); });
+    return std::all_of(values.begin(), values.end(), [](const T& v) { return is_finite(v); });
 }
 
 // An optional per-vertex attribute: empty or one entry per vertex, all finite.
@@ -191,7 +177,7 @@ Status validate_primitive(const Primitive& primitive, std::size_t target_count,
         double sum = 0.0;
         for (std::uint32_t k = 0; k < influences.per_vertex; ++k) {
             const float weight = influences.weights[v * influences.per_vertex + k];
-            if (!finite(weight) || weight < 0.0f) {
+            if (!is_finite(weight) || weight < 0.0f) {
                 return invalid_data(
                     format("vertex %zu has influence weight %g", v, double(weight)));
             }
@@ -231,7 +217,7 @@ Status validate_track(const Track& track, const Model& model, const AnimationCli
     }
     const std::span<const float> times = clip.track_times(track);
     for (std::size_t k = 0; k < times.size(); ++k) {
-        if (!finite(times[k]) || (k > 0 && times[k] < times[k - 1])) {
+        if (!is_finite(times[k]) || (k > 0 && times[k] < times[k - 1])) {
             return invalid_data(format("key %zu has time %g after %g", k, double(times[k]),
                                        k > 0 ? double(times[k - 1]) : 0.0));
         }
@@ -241,7 +227,7 @@ Status validate_track(const Track& track, const Model& model, const AnimationCli
                                    double(times.back()), double(clip.duration)));
     }
     for (const float value : clip.track_values(track)) {
-        if (!finite(value)) return invalid_data("a key value is not finite");
+        if (!is_finite(value)) return invalid_data("a key value is not finite");
     }
     return {};
 }
@@ -315,7 +301,7 @@ Status validate_layout(const AnimationClip& clip, std::uint32_t joint_count) {
 Status validate_markers(const AnimationClip& clip) {
     for (std::size_t m = 0; m < clip.markers.size(); ++m) {
         const float time = clip.markers[m].time;
-        if (!finite(time) || time < 0.0f || time > clip.duration ||
+        if (!is_finite(time) || time < 0.0f || time > clip.duration ||
             (m > 0 && time < clip.markers[m - 1].time)) {
             return invalid_data(
                 format("markers[%zu] (\"%s\") at %g: not finite, outside [0, %g] "
@@ -341,10 +327,10 @@ Status Model::validate() const {
                                            i, texture, textures.size()));
             }
         }
-        if (!finite(material.base_color_factor) || !finite(material.emissive_factor)) {
+        if (!is_finite(material.base_color_factor) || !is_finite(material.emissive_factor)) {
             return invalid_data(format("materials[%zu]: a colour factor is not finite", i));
         }
-        if (!(material.alpha_cutoff >= 0.0f) || !finite(material.alpha_cutoff)) {
+        if (!(material.alpha_cutoff >= 0.0f) || !is_finite(material.alpha_cutoff)) {
             return invalid_data(format("materials[%zu]: alpha cutoff %g is not a finite value >= 0",
                                        i, double(material.alpha_cutoff)));
         }
@@ -375,7 +361,7 @@ Status Model::validate() const {
                                        skin.joints.size(), skin.inverse_bind_matrices.size()));
         }
         for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-            if (skin.joints[j] >= joint_count || !finite(skin.inverse_bind_matrices[j])) {
+            if (skin.joints[j] >= joint_count || !is_finite(skin.inverse_bind_matrices[j])) {
                 return invalid_data(
                     format("skins[%zu]: joint %zu is %u of %u, or its inverse bind "
                            "matrix is not finite",
@@ -424,7 +410,7 @@ Status Model::validate() const {
     }
     for (std::size_t c = 0; c < clips.size(); ++c) {
         const AnimationClip& clip = clips[c];
-        if (!finite(clip.duration) || clip.duration < 0.0f) {
+        if (!is_finite(clip.duration) || clip.duration < 0.0f) {
             return invalid_data(format("clips[%zu]: duration %g", c, double(clip.duration)));
         }
         for (std::size_t t = 0; t < clip.tracks.size(); ++t) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "latticeskin/common/finite.h"
+
 namespace latticeskin::anim {
 
 std::uint32_t Skeleton::add_joint(std::string name, std::int32_t parent,
@@ -22,13 +24,7 @@ std::optional<std::uint32_t> Skeleton::find(std::string_view name) const {
     return std::nullopt;
 }
 
-namespace {
-
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 Status Skeleton::validate() const {
     const std::size_t count = parents.size();
@@ -54,7 +50,7 @@ Status Skeleton::validate() const {
         const Transform& local = rest[joint];
         const glm::quat& q = local.rotation;
         const float norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-        if (!finite(local.translation) || !finite(local.scale) || !std::isfinite(norm) ||
+        if (!is_finite(local.translation) || !is_finite(local.scale) || !std::isfinite(norm) ||
             std::abs(norm - 1.0f) > 1e-3f) {
             return invalid_data(format(
                 "skeleton: joint %zu has a non-finite rest transform or a rotation of length %g",

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <utility>
 
+#include "latticeskin/common/finite.h"
+
 namespace latticeskin::control {
 
 namespace {
@@ -12,7 +14,7 @@ namespace {
 template <class Vec>
 bool all_finite(std::span<const Vec> values) {
     for (const Vec& v : values) {
-        if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) return false;
+        if (!is_finite(v)) return false;
     }
     return true;
 }

@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
+#include "latticeskin/common/finite.h"
 #include "latticeskin/lattice/embed.h"
 
 namespace latticeskin::control {
@@ -25,14 +26,6 @@ constexpr double step_slack = 1e-9;
 constexpr int rotation_iterations = 4;
 constexpr double rotation_converged = 1e-9;
 
-bool finite(const glm::dvec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
-bool finite_non_negative(double x) {
-    return std::isfinite(x) && x >= 0.0;
-}
-
 Status check_params(const FemParams& p) {
     if (!(std::isfinite(p.youngs_modulus) && p.youngs_modulus > 0.0)) {
         return invalid_argument(
@@ -44,11 +37,11 @@ Status check_params(const FemParams& p) {
     }
     if (!(std::isfinite(p.density) && p.density > 0.0))
         return invalid_argument(format("FEM: density %g must be finite and > 0", p.density));
-    if (!finite_non_negative(p.mass_damping) || !finite_non_negative(p.stiffness_damping)) {
+    if (!is_finite_non_negative(p.mass_damping) || !is_finite_non_negative(p.stiffness_damping)) {
         return invalid_argument(format("FEM: damping (alpha %g, beta %g) must be finite and >= 0",
                                        p.mass_damping, p.stiffness_damping));
     }
-    if (!finite(p.gravity)) return invalid_argument("FEM: gravity is not finite");
+    if (!is_finite(p.gravity)) return invalid_argument("FEM: gravity is not finite");
     if (!(std::isfinite(p.time_step) && p.time_step > 0.0 && p.time_step <= 1.0))
         return invalid_argument(format("FEM: time step %g s must be in (0, 1]", p.time_step));
     if (p.max_steps_per_update == 0 || p.max_solver_iterations == 0)
@@ -104,7 +97,7 @@ Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const
     }
     lattice::Aabb bounds;
     for (std::size_t i = 0; i < n; ++i) {
-        if (!finite(nodes[i])) return invalid_argument(format("FEM: node %zu is not finite", i));
+        if (!is_finite(nodes[i])) return invalid_argument(format("FEM: node %zu is not finite", i));
         bounds.extend(nodes[i]);
     }
     for (std::size_t i = 0; i < pinned.size(); ++i) {
@@ -272,7 +265,7 @@ Status FemSimulation::set_state(std::span<const glm::dvec3> positions,
                                        positions.size(), velocities.size(), positions_.size()));
     }
     for (std::size_t i = 0; i < positions.size(); ++i) {
-        if (!finite(positions[i]) || !finite(velocities[i]))
+        if (!is_finite(positions[i]) || !is_finite(velocities[i]))
             return invalid_argument(format("FEM: node %zu: state is not finite", i));
     }
     std::copy(positions.begin(), positions.end(), positions_.begin());
@@ -292,7 +285,7 @@ Status FemSimulation::advance(double dt, std::span<const glm::vec3> driven_contr
     const FemBody& body = *body_;
     LATTICESKIN_RETURN_IF_ERROR(check_frame("FEM", body.dims(), {dt}, driven_control_points));
     for (std::size_t i = 0; i < driven_control_points.size(); ++i) {
-        if (!finite(glm::dvec3(driven_control_points[i])))
+        if (!is_finite(glm::dvec3(driven_control_points[i])))
             return invalid_argument(format("FEM: control point %zu is not finite", i));
     }
     const lattice::FfdDeformJob deform{&body.groups_, driven_control_points, driven_current_};

@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
+#include "latticeskin/common/finite.h"
 #include "latticeskin/lattice/lattice.h"
 
 namespace latticeskin::control {
@@ -69,7 +70,7 @@ Result<TetMesh> voxel_tetrahedra(std::span<const glm::vec3> positions,
                                            indices[i], positions.size()));
         }
         const glm::dvec3 p(positions[indices[i]]);
-        if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
+        if (!is_finite(p))
             return invalid_argument(
                 format("voxel tetrahedra: position %u is not finite", indices[i]));
         bounds.extend(p);

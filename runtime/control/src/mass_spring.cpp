@@ -5,6 +5,8 @@
 #include <cmath>
 #include <utility>
 
+#include "latticeskin/common/finite.h"
+
 namespace latticeskin::control {
 
 namespace {
@@ -16,14 +18,6 @@ constexpr double stability_safety = 0.8;
 // Steps of up to 1e-9 h short of a whole number still count (accumulated 1/60 s frames).
 constexpr double step_slack = 1e-9;
 
-bool finite(const glm::dvec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
-bool finite_non_negative(double x) {
-    return std::isfinite(x) && x >= 0.0;
-}
-
 Status check_params(const MassSpringParams& p) {
     if (!(std::isfinite(p.mass) && p.mass > 0.0))
         return invalid_argument(format("mass-spring: mass %g must be finite and > 0", p.mass));
@@ -31,14 +25,15 @@ Status check_params(const MassSpringParams& p) {
         return invalid_argument(format("mass-spring: spring frequency %g Hz must be finite and > 0",
                                        p.spring_frequency));
     }
-    if (!finite_non_negative(p.spring_damping_ratio) || !finite_non_negative(p.anchor_frequency) ||
-        !finite_non_negative(p.anchor_damping_ratio)) {
+    if (!is_finite_non_negative(p.spring_damping_ratio) ||
+        !is_finite_non_negative(p.anchor_frequency) ||
+        !is_finite_non_negative(p.anchor_damping_ratio)) {
         return invalid_argument(format(
             "mass-spring: spring damping ratio %g, anchor frequency %g Hz and anchor damping "
             "ratio %g must be finite and >= 0",
             p.spring_damping_ratio, p.anchor_frequency, p.anchor_damping_ratio));
     }
-    if (!finite(p.gravity)) return invalid_argument("mass-spring: gravity is not finite");
+    if (!is_finite(p.gravity)) return invalid_argument("mass-spring: gravity is not finite");
     if (!(std::isfinite(p.base_time_step) && p.base_time_step > 0.0 && p.base_time_step <= 1.0)) {
         return invalid_argument(
             format("mass-spring: base time step %g s must be in (0, 1]", p.base_time_step));
@@ -215,7 +210,7 @@ Status MassSpringController::update(const ControlFrame& frame,
     LATTICESKIN_RETURN_IF_ERROR(check_frame("mass-spring", dims(), frame, control_points));
     const std::size_t n = positions_.size();
     for (std::size_t i = 0; i < n; ++i) {
-        if (!finite(glm::dvec3(control_points[i])) || !finite(external_[i])) {
+        if (!is_finite(glm::dvec3(control_points[i])) || !is_finite(external_[i])) {
             return invalid_argument(format(
                 "mass-spring: control point %zu: driven position or external force is not finite",
                 i));

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "latticeskin/common/finite.h"
 #include "latticeskin/gl/shader_contract.h"
 #include "renderer_impl.h"
 #include "state_guard.h"
@@ -13,10 +14,6 @@ using detail::Access;
 namespace {
 
 constexpr float kSteps = 65535.0f;  // 16-bit quantisation
-
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 
 }  // namespace
 
@@ -60,7 +57,7 @@ Status InstanceBatch::set_instance(std::uint32_t instance,
     }
     glm::vec3 low(std::numeric_limits<float>::infinity()), high(-low);
     for (std::size_t i = 0; i < control_points.size(); ++i) {
-        if (!finite(control_points[i])) {
+        if (!is_finite(control_points[i])) {
             return invalid_argument(format("GL: set_instance: control point %zu is not finite", i));
         }
         low = glm::min(low, control_points[i]);
@@ -68,7 +65,7 @@ Status InstanceBatch::set_instance(std::uint32_t instance,
     }
     for (std::size_t j = 0; j < skinning_matrices.size(); ++j) {
         for (int c = 0; c < 4; ++c) {
-            if (!finite(glm::vec3(skinning_matrices[j][c])) ||
+            if (!is_finite(glm::vec3(skinning_matrices[j][c])) ||
                 !std::isfinite(skinning_matrices[j][c].w)) {
                 return invalid_argument(
                     format("GL: set_instance: joint matrix %zu is not finite", j));

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "latticeskin/common/finite.h"
 #include "objects.h"
 
 namespace latticeskin::gl {
@@ -8,16 +9,6 @@ namespace latticeskin::gl {
 namespace {
 
 constexpr float kStuTolerance = 1e-5f;
-
-bool finite(const glm::vec2& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y);
-}
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-bool finite(const glm::vec4& v) {
-    return finite(glm::vec3(v)) && std::isfinite(v.w);
-}
 
 // Which streams the layout has, by attribute.
 std::array<bool, kAttributeCount> layout_streams(const MeshLayout& layout) {
@@ -71,11 +62,11 @@ Status validate_vertex(const MeshLayout& layout, const VertexStreams& s, std::ui
     const auto bad = [v](const char* what) {
         return invalid_argument(format("GL: upload_vertices: vertex %u: %s", v, what));
     };
-    if (!finite(s.positions[v])) return bad("position is not finite");
-    if (!finite(s.normals[v])) return bad("normal is not finite");
-    if (!s.uvs.empty() && !finite(s.uvs[v])) return bad("uv is not finite");
-    if (!s.uv1.empty() && !finite(s.uv1[v])) return bad("uv1 is not finite");
-    if (!s.colors.empty() && !finite(s.colors[v])) return bad("colour is not finite");
+    if (!is_finite(s.positions[v])) return bad("position is not finite");
+    if (!is_finite(s.normals[v])) return bad("normal is not finite");
+    if (!s.uvs.empty() && !is_finite(s.uvs[v])) return bad("uv is not finite");
+    if (!s.uv1.empty() && !is_finite(s.uv1[v])) return bad("uv1 is not finite");
+    if (!s.colors.empty() && !is_finite(s.colors[v])) return bad("colour is not finite");
     if (!s.cells.empty() && s.cells[v] != kOutsideLattice) {
         const std::uint32_t cells = layout.lattice.cell_count();
         if (s.cells[v] >= cells) {
@@ -84,13 +75,13 @@ Status validate_vertex(const MeshLayout& layout, const VertexStreams& s, std::ui
                        v, s.cells[v], cells));
         }
         const glm::vec3 stu = s.stu[v];
-        if (!finite(stu) || glm::any(glm::lessThan(stu, glm::vec3(-kStuTolerance))) ||
+        if (!is_finite(stu) || glm::any(glm::lessThan(stu, glm::vec3(-kStuTolerance))) ||
             glm::any(glm::greaterThan(stu, glm::vec3(1.0f + kStuTolerance)))) {
             return invalid_argument(
                 format("GL: upload_vertices: vertex %u: (s,t,u) = (%g, %g, %g) is outside [0,1]^3",
                        v, stu.x, stu.y, stu.z));
         }
-        if (!finite(s.lattice_normals[v])) return bad("lattice normal is not finite");
+        if (!is_finite(s.lattice_normals[v])) return bad("lattice normal is not finite");
     }
     if (!s.joints.empty()) {
         for (int i = 0; i < 4; ++i) {
@@ -100,7 +91,7 @@ Status validate_vertex(const MeshLayout& layout, const VertexStreams& s, std::ui
                     static_cast<unsigned>(s.joints[v][i]), layout.joint_count));
             }
         }
-        if (!finite(s.weights[v])) return bad("weights are not finite");
+        if (!is_finite(s.weights[v])) return bad("weights are not finite");
     }
     if (!s.blend.empty() && !(s.blend[v] >= 0.0f && s.blend[v] <= 1.0f)) {
         return bad("blend is not in [0,1]");

@@ -9,24 +9,13 @@
 
 #include <glm/geometric.hpp>
 
+#include "latticeskin/common/finite.h"
 #include "latticeskin/lattice/evaluate.h"
 #include "refine_mesh_access.h"
 
 namespace latticeskin::refine {
 
 namespace {
-
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
-bool finite(const glm::vec2& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y);
-}
-
-bool finite(const glm::vec4& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w);
-}
 
 // A mapped corner (or centroid) must land within this fraction of its cell's size of its
 // position (float parameters are good to about 1e-7 of a cell).
@@ -71,7 +60,7 @@ bool rest_lattice_affine(const lattice::Lattice& lattice) {
 
 // Whether `e` is outside, or inside with a cell of the lattice and parameters in [0,1]^3.
 bool valid_embedding(const lattice::Lattice& lattice, const lattice::Embedding& e) {
-    return !e.inside() || (e.cell < lattice.cell_count() && finite(e.stu) &&
+    return !e.inside() || (e.cell < lattice.cell_count() && is_finite(e.stu) &&
                            glm::all(glm::greaterThanEqual(e.stu, glm::vec3(0.0f))) &&
                            glm::all(glm::lessThanEqual(e.stu, glm::vec3(1.0f))));
 }
@@ -143,12 +132,12 @@ Status RefineMeshAccess::validate_input(const lattice::Lattice& lattice, const R
     if (!in.refinable.empty() && in.refinable.size() != triangle_count)
         return size_error("refinable flags", in.refinable.size(), triangle_count);
     for (std::size_t i = 0; i < corner_count; ++i) {
-        const char* bad = !finite(in.positions[i])                      ? "positions"
-                          : !finite(in.normals[i])                      ? "normals"
-                          : !in.uvs.empty() && !finite(in.uvs[i])       ? "uvs"
-                          : !in.uv1.empty() && !finite(in.uv1[i])       ? "uv1"
-                          : !in.colors.empty() && !finite(in.colors[i]) ? "colors"
-                                                                        : nullptr;
+        const char* bad = !is_finite(in.positions[i])                      ? "positions"
+                          : !is_finite(in.normals[i])                      ? "normals"
+                          : !in.uvs.empty() && !is_finite(in.uvs[i])       ? "uvs"
+                          : !in.uv1.empty() && !is_finite(in.uv1[i])       ? "uv1"
+                          : !in.colors.empty() && !is_finite(in.colors[i]) ? "colors"
+                                                                           : nullptr;
         if (bad != nullptr) {
             return invalid_argument(format("%s: %s[%zu] is not finite", name.c_str(), bad, i));
         }
