@@ -8,6 +8,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <latticeskin/character/character.h>
+#include <latticeskin/common/borrow.h>
 #include <latticeskin/control/mass_spring.h>
 #include <latticeskin/gltf/import.h>
 #include <latticeskin/gltf/writer.h>
@@ -414,6 +415,43 @@ TEST_CASE(
     }
     CHECK(test::allocation_count() == before);
     CHECK(largest_gap() < 1e-5);
+}
+
+TEST_CASE("an asset the caller owns, borrowed: no owner, no count, the same frames") {
+    // The model and the asset live here, as values; nothing made from them owns them.
+    anim::Model model = test::require_ok(procedural::build_creature(procedural::walker()));
+    const character::CharacterAsset asset =
+        test::require_ok(offline::build_character(borrow(model), {}));
+    CHECK(&asset.model() == &model);
+    const std::shared_ptr<const character::CharacterAsset> borrowed = borrow(asset);
+    CHECK(borrowed.get() == &asset);
+    CHECK(borrowed.use_count() == 0);
+    auto pool = test::require_ok(character::RefinementPool::create(borrowed, 1));
+    auto mine = test::require_ok(
+        character::CharacterInstance::create(borrowed, {.refinement_pool = pool.get()}));
+    CHECK(&mine.asset() == &asset);
+    CHECK(mine.shared_asset().use_count() == 0);
+    CHECK(asset.shared_model().use_count() == 0);
+    CHECK(&mine.animation().model() == &model);
+
+    // A shared asset built the same way gives the same frames (also refining from a pool).
+    const std::shared_ptr<const character::CharacterAsset> owned = walker_asset();
+    auto shared_pool = test::require_ok(character::RefinementPool::create(owned, 1));
+    auto shared = test::require_ok(
+        character::CharacterInstance::create(owned, {.refinement_pool = shared_pool.get()}));
+    CHECK(owned.use_count() == 3);  // here, the pool and the instance
+    std::vector<glm::vec3> a(model.meshes[0].primitives[0].vertex_count()), b(a.size());
+    REQUIRE(mine.animation().animator().play(0).ok());
+    REQUIRE(shared.animation().animator().play(0).ok());
+    for (int frame = 0; frame < 5; ++frame) {
+        REQUIRE(mine.update(0.1f).ok());
+        REQUIRE(shared.update(0.1f).ok());
+        REQUIRE(mine.deform(0, 0, a).ok());
+        REQUIRE(shared.deform(0, 0, b).ok());
+        CHECK(a == b);
+        REQUIRE(mine.refinement(0) != nullptr);
+        CHECK(mine.refinement(0)->triangle_count() == shared.refinement(0)->triangle_count());
+    }
 }
 
 TEST_CASE("creating an instance, and every index an instance takes, is checked") {
