@@ -18,6 +18,13 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
     return length > 0.0f ? v / length : glm::vec3(0.0f);
 }
 
+// Part i of a flat per-instance array whose parts start at first[i] (first has one more entry,
+// the array's end).
+template <class T>
+std::span<T> part(std::span<T> all, const std::vector<std::uint32_t>& first, std::uint32_t i) {
+    return all.subspan(first[i], first[i + 1] - first[i]);
+}
+
 }  // namespace
 
 Result<CharacterInstance> CharacterInstance::create(std::shared_ptr<const CharacterAsset> asset,
@@ -198,8 +205,7 @@ Status CharacterInstance::update_from_matrices(float dt) {
     // One skinning matrix per joint of each lattice, then its control points once.
     for (std::uint32_t sl = 0; sl < asset_->skeleton_lattices().size(); ++sl) {
         const std::span<glm::mat4> matrices =
-            std::span<glm::mat4>(skinning_matrices_)
-                .subspan(first_joint_[sl], first_joint_[sl + 1] - first_joint_[sl]);
+            part(std::span<glm::mat4>(skinning_matrices_), first_joint_, sl);
         asset_->skeleton_lattices()[sl].gather_skinning_matrices(animation_, matrices);
         LATTICESKIN_RETURN_IF_ERROR(
             stacks_[sl].update(control::ControlFrame{dt, matrices}, control_points(sl)));
@@ -228,26 +234,19 @@ const refine::RefineInstance* CharacterInstance::refinement(std::uint32_t lattic
 
 std::span<const glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_lattice) const {
     if (skeleton_lattice >= stacks_.size()) return {};
-    return std::span<const glm::vec3>(control_points_)
-        .subspan(
-            first_control_point_[skeleton_lattice],
-            first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
+    return part(std::span<const glm::vec3>(control_points_), first_control_point_,
+                skeleton_lattice);
 }
 
 std::span<glm::vec3> CharacterInstance::control_points(std::uint32_t skeleton_lattice) {
     if (skeleton_lattice >= stacks_.size()) return {};
-    return std::span<glm::vec3>(control_points_)
-        .subspan(
-            first_control_point_[skeleton_lattice],
-            first_control_point_[skeleton_lattice + 1] - first_control_point_[skeleton_lattice]);
+    return part(std::span<glm::vec3>(control_points_), first_control_point_, skeleton_lattice);
 }
 
 std::span<const glm::mat4> CharacterInstance::skinning_matrices(
     std::uint32_t skeleton_lattice) const {
     if (skeleton_lattice >= stacks_.size()) return {};
-    return std::span<const glm::mat4>(skinning_matrices_)
-        .subspan(first_joint_[skeleton_lattice],
-                 first_joint_[skeleton_lattice + 1] - first_joint_[skeleton_lattice]);
+    return part(std::span<const glm::mat4>(skinning_matrices_), first_joint_, skeleton_lattice);
 }
 
 Status CharacterInstance::deform(std::uint32_t mesh_instance, std::uint32_t primitive_index,
