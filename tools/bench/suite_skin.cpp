@@ -364,7 +364,18 @@ void measure_multi_skin(Json& out) {
                 std::make_shared<const character::CharacterAsset>(std::move(built).value()));
         }
         const std::vector<double> us = interleaved_frame_us(assets, 200, 9);
-        const std::string suffix = refinement ? "" : "_without_refinement";
+        // The figures' names in full, so that they can be found as written.
+        struct Names {
+            const char *frame, *one_skin_frame, *per_skin_frame, *multi_skin_ratio, *per_skin_ratio;
+        };
+        const Names names = refinement ? Names{"frame_cpu_us", "one_skin_frame_cpu_us",
+                                               "lattice_per_skin_frame_cpu_us",
+                                               "multi_skin_frame_ratio", "lattice_per_skin_ratio"}
+                                       : Names{"frame_cpu_without_refinement_us",
+                                               "one_skin_frame_cpu_without_refinement_us",
+                                               "lattice_per_skin_frame_cpu_without_refinement_us",
+                                               "multi_skin_frame_without_refinement_ratio",
+                                               "lattice_per_skin_without_refinement_ratio"};
         if (refinement) {
             out["multi_skin_lattices"] = assets[0]->skeleton_lattices().size();
             out["control_points"] = control_point_count(*assets[0]);
@@ -372,11 +383,11 @@ void measure_multi_skin(Json& out) {
             out["lattice_per_skin_lattices"] = assets[2]->skeleton_lattices().size();
             out["lattice_per_skin_control_points"] = control_point_count(*assets[2]);
         }
-        out["frame_cpu" + suffix + "_us"] = us[0];
-        out["one_skin_frame_cpu" + suffix + "_us"] = us[1];
-        out["lattice_per_skin_frame_cpu" + suffix + "_us"] = us[2];
-        out["multi_skin_frame" + suffix + "_ratio"] = us[0] / us[1];
-        out["lattice_per_skin" + suffix + "_ratio"] = us[2] / us[0];
+        out[names.frame] = us[0];
+        out[names.one_skin_frame] = us[1];
+        out[names.per_skin_frame] = us[2];
+        out[names.multi_skin_ratio] = us[0] / us[1];
+        out[names.per_skin_ratio] = us[2] / us[0];
     }
 }
 
