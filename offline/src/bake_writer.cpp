@@ -1,6 +1,7 @@
 // Writing bakes (format: latticeskin/character/bake.h), and load_or_build. Every field is
 // written in the order the runtime's reader (runtime/character/src/bake.cpp) reads it.
 #include "latticeskin/offline/bake_writer.h"
+#include "latticeskin/common/memory.h"
 
 #include <system_error>
 
@@ -27,7 +28,7 @@ void write_array(ByteWriter& out, std::span<const T> values) {
     out.scalars(as_scalars(values));
 }
 template <class T>
-void write_array(ByteWriter& out, const std::vector<T>& values) {
+void write_array(ByteWriter& out, const Vector<T>& values) {
     write_array(out, std::span<const T>(values));
 }
 void write_i32(ByteWriter& out, std::int32_t value) {
@@ -103,10 +104,10 @@ void write_primitive(ByteWriter& out, const anim::Primitive& p) {
 void write_model(ByteWriter& out, const anim::Model& model) {
     const anim::Skeleton& skeleton = model.skeleton;
     out.u32(static_cast<std::uint32_t>(skeleton.names.size()));
-    for (const std::string& name : skeleton.names)
+    for (const String& name : skeleton.names)
         out.string(name);
     write_array(out, skeleton.parents);
-    std::vector<float> rest;
+    Vector<float> rest;
     for (const anim::Transform& t : skeleton.rest) {
         rest.insert(rest.end(),
                     {t.translation.x, t.translation.y, t.translation.z, t.rotation.x, t.rotation.y,
@@ -204,8 +205,8 @@ void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
     out.u32(lp.mesh);
     out.u32(lp.primitive);
     out.u32(lp.skin);
-    std::vector<std::uint32_t> cells;
-    std::vector<glm::vec3> stu;
+    Vector<std::uint32_t> cells;
+    Vector<glm::vec3> stu;
     for (const lattice::Embedding& e : lp.embeddings) {
         cells.push_back(e.cell);
         stu.push_back(e.stu);
@@ -216,9 +217,9 @@ void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
 
     const refine::RefineMesh& mesh = lp.refine_mesh;
     write_array(out, mesh.welded_ids());
-    std::vector<std::uint32_t> neighbours, centroid_cells;
-    std::vector<std::uint8_t> neighbour_edges, states;
-    std::vector<glm::vec3> centroid_stu;
+    Vector<std::uint32_t> neighbours, centroid_cells;
+    Vector<std::uint8_t> neighbour_edges, states;
+    Vector<glm::vec3> centroid_stu;
     for (const refine::RootTriangle& root : mesh.roots()) {
         neighbours.insert(neighbours.end(), root.neighbours.begin(), root.neighbours.end());
         neighbour_edges.insert(neighbour_edges.end(), root.neighbour_edges.begin(),
@@ -240,7 +241,7 @@ void write_primitive_data(ByteWriter& out, const LatticePrimitive& lp) {
     out.u32(lp.refine_peaks.vertices);
 }
 
-std::vector<std::uint8_t> model_bytes(const anim::Model& model) {
+Vector<std::uint8_t> model_bytes(const anim::Model& model) {
     ByteWriter out;
     write_model(out, model);
     return out.take();
@@ -248,7 +249,7 @@ std::vector<std::uint8_t> model_bytes(const anim::Model& model) {
 
 }  // namespace
 
-std::vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
+Vector<std::uint8_t> save_bake(const CharacterAsset& asset) {
     ByteWriter out;
     write_options(out, asset.options(), asset.lattice_given());
     write_model(out, asset.model());

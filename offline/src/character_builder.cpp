@@ -1,5 +1,6 @@
 // Offline set-up of a CharacterAsset: lattice fit, embedding, coefficients, vertex classes.
 #include "latticeskin/offline/character_builder.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -68,8 +69,8 @@ struct BoundMesh {
     std::uint32_t skin;
 };
 
-std::vector<BoundMesh> skinned_meshes(const anim::Model& model) {
-    std::vector<BoundMesh> result;
+Vector<BoundMesh> skinned_meshes(const anim::Model& model) {
+    Vector<BoundMesh> result;
     for (const anim::MeshInstance& instance : model.mesh_instances) {
         if (instance.skin < 0) continue;
         const BoundMesh bound{instance.mesh, std::uint32_t(instance.skin)};
@@ -90,15 +91,15 @@ bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
 }
 
 // Skinning matrices of every skeleton lattice's joints at one pose.
-using SampledPose = std::vector<std::vector<glm::mat4>>;
+using SampledPose = Vector<Vector<glm::mat4>>;
 
 // Skinning matrices of every skeleton lattice's joints at every sampled pose: the rest pose,
 // then samples_per_clip evenly spaced times of each clip (clamped at both ends).
-std::vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& model,
-                                      std::span<const SkeletonLattice> skeleton_lattices,
-                                      std::uint32_t samples_per_clip) {
+Vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& model,
+                                 std::span<const SkeletonLattice> skeleton_lattices,
+                                 std::uint32_t samples_per_clip) {
     anim::ModelInstance probe(model, 1);
-    std::vector<SampledPose> poses;  // [pose][skeleton lattice][joint]
+    Vector<SampledPose> poses;  // [pose][skeleton lattice][joint]
     const auto record = [&] {
         probe.evaluate();
         SampledPose& pose = poses.emplace_back();
@@ -128,7 +129,7 @@ std::vector<SampledPose> sample_poses(const std::shared_ptr<const anim::Model>& 
 Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
                                                 const SkeletonLattice& skeleton_lattice,
                                                 std::uint32_t lattice_index,
-                                                const std::vector<SampledPose>& poses,
+                                                const Vector<SampledPose>& poses,
                                                 const CharacterOptions& options) {
     refine::RefineOptions recording = options.refine;
     recording.triangle_budget = refine_triangle_budget(options, mesh.triangle_count());
@@ -137,7 +138,7 @@ Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
     recording.sweep_period = 1;
     Result<refine::RefineInstance> refiner = refine::RefineInstance::create(mesh, recording);
     if (!refiner) return refiner.status();
-    std::vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
+    Vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
     RefinementPeaks peaks;
     for (const SampledPose& pose : poses) {
         const control::ControlPointSkinningJob skinning{&skeleton_lattice.weights,
@@ -161,11 +162,9 @@ Result<RefinementPeaks> record_refinement_peaks(const refine::RefineMesh& mesh,
 // skin. A skin joins a group only when every joint they share has the same inverse bind matrix
 // in both (lattice_joints): otherwise their bind spaces differ (one bind-pose position is
 // two places), no lattice embeds both meshes, and the skin keeps a lattice of its own.
-std::vector<std::vector<std::uint32_t>> skin_groups(const anim::Model& model,
-                                                    const std::vector<bool>& skinning) {
-    const auto shares_joint = [&](const std::vector<std::uint32_t>& a,
-                                  const std::vector<std::uint32_t>& b) {
-        std::vector<bool> in_a(model.skeleton.joint_count(), false);
+Vector<Vector<std::uint32_t>> skin_groups(const anim::Model& model, const Vector<bool>& skinning) {
+    const auto shares_joint = [&](const Vector<std::uint32_t>& a, const Vector<std::uint32_t>& b) {
+        Vector<bool> in_a(model.skeleton.joint_count(), false);
         for (const std::uint32_t s : a)
             for (const std::uint32_t joint : model.skins[s].joints)
                 in_a[joint] = true;
@@ -174,28 +173,26 @@ std::vector<std::vector<std::uint32_t>> skin_groups(const anim::Model& model,
                 if (in_a[joint]) return true;
         return false;
     };
-    const auto merged = [](const std::vector<std::uint32_t>& a,
-                           const std::vector<std::uint32_t>& b) {
-        std::vector<std::uint32_t> skins;
+    const auto merged = [](const Vector<std::uint32_t>& a, const Vector<std::uint32_t>& b) {
+        Vector<std::uint32_t> skins;
         std::merge(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(skins));
         return skins;
     };
-    const auto one_bind_space = [&](const std::vector<std::uint32_t>& skins) {
-        std::vector<character::LatticeJoint> joints;
-        std::vector<std::vector<std::uint32_t>> joint_maps;
+    const auto one_bind_space = [&](const Vector<std::uint32_t>& skins) {
+        Vector<character::LatticeJoint> joints;
+        Vector<Vector<std::uint32_t>> joint_maps;
         return CharacterAssetAccess::lattice_joints(model, skins, joints, joint_maps).ok();
     };
-    std::vector<std::vector<std::uint32_t>> groups;
+    Vector<Vector<std::uint32_t>> groups;
     for (std::uint32_t s = 0; s < model.skins.size(); ++s) {
         if (!skinning[s]) continue;
         std::int64_t joined = -1;  // the group s is in
-        const std::vector<std::uint32_t> alone{s};
+        const Vector<std::uint32_t> alone{s};
         for (std::size_t g = 0; g < groups.size(); ++g) {
             if (std::int64_t(g) == joined) continue;
-            const std::vector<std::uint32_t>& with =
-                joined < 0 ? alone : groups[std::size_t(joined)];
+            const Vector<std::uint32_t>& with = joined < 0 ? alone : groups[std::size_t(joined)];
             if (!shares_joint(groups[g], with)) continue;
-            std::vector<std::uint32_t> skins = merged(groups[g], with);
+            Vector<std::uint32_t> skins = merged(groups[g], with);
             if (!one_bind_space(skins)) continue;
             if (joined < 0) {
                 groups[g] = std::move(skins);
@@ -221,13 +218,12 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
     LATTICESKIN_RETURN_IF_ERROR(character::validate(options));
 
     CharacterAsset asset = CharacterAssetAccess::blank(model, options, shared_lattice != nullptr);
-    std::vector<SkeletonLattice>& skeleton_lattices =
-        CharacterAssetAccess::skeleton_lattices(asset);
-    const std::vector<BoundMesh> bound = skinned_meshes(*model);
+    Vector<SkeletonLattice>& skeleton_lattices = CharacterAssetAccess::skeleton_lattices(asset);
+    const Vector<BoundMesh> bound = skinned_meshes(*model);
 
     // One lattice per group of skins over one skeleton (skin_groups), around the bind-space
     // positions of every drawn primitive they skin.
-    std::vector<lattice::Aabb> skin_bounds(model->skins.size());
+    Vector<lattice::Aabb> skin_bounds(model->skins.size());
     for (const BoundMesh& b : bound) {
         for (const anim::Primitive& primitive : model->meshes[b.mesh].primitives) {
             if (!primitive.drawn()) continue;
@@ -235,11 +231,11 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
                 skin_bounds[b.skin].extend(glm::dvec3(p));
         }
     }
-    std::vector<bool> skinning(model->skins.size());
+    Vector<bool> skinning(model->skins.size());
     for (std::uint32_t s = 0; s < model->skins.size(); ++s)
         skinning[s] = !skin_bounds[s].empty();
-    std::vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
-    for (std::vector<std::uint32_t>& skins : skin_groups(*model, skinning)) {
+    Vector<std::int32_t> lattice_of_skin(model->skins.size(), -1);
+    for (Vector<std::uint32_t>& skins : skin_groups(*model, skinning)) {
         lattice::Aabb bounds;
         for (const std::uint32_t s : skins) {
             bounds.extend(skin_bounds[s].min);
@@ -267,20 +263,20 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
 
     // Embed every vertex; gather each skin's vertices and influences for the fit.
     struct FitInput {
-        std::vector<glm::dvec3> positions;
-        std::vector<lattice::Embedding> embeddings;
-        std::vector<std::uint16_t> joints;
-        std::vector<float> weights;
+        Vector<glm::dvec3> positions;
+        Vector<lattice::Embedding> embeddings;
+        Vector<std::uint16_t> joints;
+        Vector<float> weights;
         std::uint32_t per_vertex = 0;
     };
-    std::vector<FitInput> fit_inputs(skeleton_lattices.size());
+    Vector<FitInput> fit_inputs(skeleton_lattices.size());
     // A LatticePrimitive before its classification (which needs the fitted coefficients).
     struct Pending {
         std::uint32_t mesh, primitive, skin, skeleton_lattice;
-        std::vector<lattice::Embedding> embeddings;
-        std::vector<std::uint16_t> joints;  // the influences', indexing the lattice's joints
+        Vector<lattice::Embedding> embeddings;
+        Vector<std::uint16_t> joints;  // the influences', indexing the lattice's joints
     };
-    std::vector<Pending> pending;
+    Vector<Pending> pending;
     // A skin's primitives may differ in influences per vertex: the fit takes the widest.
     for (const BoundMesh& b : bound) {
         if (lattice_of_skin[b.skin] < 0) continue;
@@ -353,7 +349,7 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
 
     // Classify every vertex by the error the fit leaves over the sampled poses.
     const auto poses = sample_poses(model, skeleton_lattices, options.samples_per_clip);
-    std::vector<StoredPrimitive> stored;
+    Vector<StoredPrimitive> stored;
     for (Pending& lp : pending) {
         const anim::Primitive& primitive = model->meshes[lp.mesh].primitives[lp.primitive];
         const SkeletonLattice& skeleton_lattice = skeleton_lattices[lp.skeleton_lattice];
@@ -361,11 +357,11 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         Result<lattice::CellGroupedEmbeddings> all = lattice::CellGroupedEmbeddings::create(
             skeleton_lattice.lattice.dims(), lp.embeddings, primitive.positions);
         if (!all) return all.status();
-        std::vector<double> error(n, 0.0);
-        std::vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
-        std::vector<glm::vec3> by_lattice(n), by_bones(n);
+        Vector<double> error(n, 0.0);
+        Vector<glm::vec3> control_points(skeleton_lattice.lattice.dims().point_count());
+        Vector<glm::vec3> by_lattice(n), by_bones(n);
         for (const auto& pose : poses) {
-            const std::vector<glm::mat4>& matrices = pose[lp.skeleton_lattice];
+            const Vector<glm::mat4>& matrices = pose[lp.skeleton_lattice];
             const control::ControlPointSkinningJob control_skinning{&skeleton_lattice.weights,
                                                                     matrices, control_points};
             if (!control_skinning.run()) return control_skinning.validate();
@@ -399,7 +395,7 @@ Result<CharacterAsset> build(std::shared_ptr<const anim::Model> model,
         }
         out.embeddings = std::move(lp.embeddings);
         out.normals = CharacterAssetAccess::lattice_normals(primitive);
-        std::vector<std::uint8_t> refinable;
+        Vector<std::uint8_t> refinable;
         Result<refine::RefineMesh> refine_mesh = build_refine_mesh(
             skeleton_lattice.lattice, CharacterAssetAccess::refine_input(primitive, out, refinable),
             format("meshes[%u].primitives[%u]", out.mesh, out.primitive));

@@ -7,6 +7,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/bspline.h"
 #include "latticeskin/offline/dmffd_builder.h"
 
@@ -83,8 +84,8 @@ Result<control::DmffdSolver> control::detail::DmffdSolverAccess::build(
     const std::size_t m = points.size();
     solver.columns_.resize(m * weights_per_point);
     solver.weights_.resize(m * weights_per_point);
-    std::vector<std::int64_t> point_to_active(dims.point_count(), -1);
-    std::vector<Eigen::Triplet<double>> entries;
+    Vector<std::int64_t> point_to_active(dims.point_count(), -1);
+    Vector<Eigen::Triplet<double>> entries;
     entries.reserve(m * weights_per_point);
     for (std::size_t i = 0; i < m; ++i) {
         double b[3][4];

@@ -1,8 +1,8 @@
 #include "latticeskin/offline/fem_body_builder.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 
 #include <glm/matrix.hpp>
 
@@ -23,7 +23,7 @@ Result<control::FemBody> build_fem_body(const lattice::Lattice& lattice,
         if (!std::isfinite(nodes[i].x) || !std::isfinite(nodes[i].y) || !std::isfinite(nodes[i].z))
             return invalid_argument(format("FEM: node %zu is not finite", i));
     }
-    std::vector<lattice::Embedding> embeddings(nodes.size());
+    Vector<lattice::Embedding> embeddings(nodes.size());
     Result<lattice::EmbedStats> embedded = lattice::embed_points(lattice, nodes, embeddings);
     if (!embedded) return Status(embedded.status()).with_context("FEM: ");
     for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -57,8 +57,8 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
     const anim::Model& model = asset.model();
 
     // The skin's surface in bind space: every drawn primitive on this lattice.
-    std::vector<glm::vec3> positions;
-    std::vector<std::uint32_t> indices;
+    Vector<glm::vec3> positions;
+    Vector<std::uint32_t> indices;
     for (const character::LatticePrimitive& lp : asset.primitives()) {
         if (lp.skeleton_lattice != skeleton_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
@@ -87,7 +87,7 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
     // far (the far end of a limb-like part).
     const std::span<const character::LatticeJoint> joints = sl.joints;
     const auto joint_count = static_cast<std::uint32_t>(joints.size());
-    std::vector<std::int32_t> lattice_index(model.skeleton.joint_count(), -1);
+    Vector<std::int32_t> lattice_index(model.skeleton.joint_count(), -1);
     for (std::uint32_t j = 0; j < joint_count; ++j)
         lattice_index[joints[j].joint] = static_cast<std::int32_t>(j);
     const auto bind_position = [&](std::uint32_t j) {
@@ -95,8 +95,8 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
             model.skins[joints[j].skin].inverse_bind_matrices[joints[j].index];
         return glm::dvec3(glm::inverse(glm::dmat4(inverse_bind))[3]);
     };
-    std::vector<glm::dvec3> dominated_sum(joint_count, glm::dvec3(0.0));
-    std::vector<std::size_t> dominated(joint_count, 0);
+    Vector<glm::dvec3> dominated_sum(joint_count, glm::dvec3(0.0));
+    Vector<std::size_t> dominated(joint_count, 0);
     for (const character::LatticePrimitive& lp : asset.primitives()) {
         if (lp.skeleton_lattice != skeleton_lattice) continue;
         const anim::Primitive& primitive = model.meshes[lp.mesh].primitives[lp.primitive];
@@ -109,8 +109,8 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
             ++dominated[j];
         }
     }
-    std::vector<control::Segment> bones;
-    std::vector<std::uint8_t> has_child(joint_count, 0);
+    Vector<control::Segment> bones;
+    Vector<std::uint8_t> has_child(joint_count, 0);
     for (std::uint32_t j = 0; j < joint_count; ++j) {
         const std::int32_t parent = model.skeleton.parents[joints[j].joint];
         const std::int32_t parent_in_lattice =
@@ -125,9 +125,9 @@ Result<control::FemBody> build_character_fem_body(const character::CharacterAsse
         const glm::dvec3 centroid = dominated[j] > 0 ? dominated_sum[j] / double(dominated[j]) : at;
         bones.push_back({at, at + 2.0 * (centroid - at)});
     }
-    const std::vector<std::uint32_t> near =
+    const Vector<std::uint32_t> near =
         control::nodes_near_segments(mesh->nodes, bones, options.pin_radius * sl.diagonal);
-    const std::vector<std::uint32_t> pinned = control::anchor_free_parts(*mesh, near);
+    const Vector<std::uint32_t> pinned = control::anchor_free_parts(*mesh, near);
     Result<control::FemBody> body =
         build_fem_body(sl.lattice, mesh->nodes, mesh->tetrahedra, pinned, options.params);
     if (!body) {

@@ -1,4 +1,5 @@
 #include "latticeskin/offline/generators.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +21,7 @@ constexpr double pi = 3.14159265358979323846;
 template <class Point>
 Result<Lattice> build_grid(const LatticeDims& dims, const LttOptions& ltt_options, Point point) {
     LATTICESKIN_RETURN_IF_ERROR(lattice::validate_dims(dims));
-    std::vector<glm::dvec3> points(dims.point_count());
+    Vector<glm::dvec3> points(dims.point_count());
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
         for (std::uint32_t j = 0; j < dims.ny; ++j) {
             for (std::uint32_t i = 0; i < dims.nx; ++i)

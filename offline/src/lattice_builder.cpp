@@ -1,5 +1,6 @@
 // Building a lattice and its Lattice Translation Table (§4.2).
 #include "latticeskin/offline/lattice_builder.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -96,7 +97,7 @@ void choose_ltt_grid(const Lattice& lattice, const LttOptions& options, Ltt& tab
 void sweep_ltt(const Lattice& lattice, Ltt& table) {
     const LttGrid grid = lattice::detail::grid_of(table);
     const std::uint32_t cube_count = table.cube_count();
-    std::vector<std::uint32_t>& cells = LatticeAccess::cells(table);
+    Vector<std::uint32_t>& cells = LatticeAccess::cells(table);
     cells.assign(cube_count, outside_cell);
 
     // Raster sweep from the cube holding control point (0,0,0), each cube's search starting
@@ -117,11 +118,11 @@ void sweep_ltt(const Lattice& lattice, Ltt& table) {
 
     // Growing pass: test the empty neighbours of every filled cube starting from its cell,
     // which reaches the parts of concave lattices the sweep's extrapolation could not.
-    std::vector<std::uint32_t> queue;
+    Vector<std::uint32_t> queue;
     for (std::uint32_t cube = 0; cube < cube_count; ++cube) {
         if (cells[cube] != outside_cell) queue.push_back(cube);
     }
-    std::vector<std::uint32_t> tried_from(cube_count, outside_cell);
+    Vector<std::uint32_t> tried_from(cube_count, outside_cell);
     for (std::size_t head = 0; head < queue.size(); ++head) {
         const std::uint32_t cube = queue[head];
         const std::uint32_t cell = cells[cube];
@@ -154,7 +155,7 @@ void sweep_ltt(const Lattice& lattice, Ltt& table) {
 
 }  // namespace
 
-Result<Lattice> build_lattice(LatticeDims dims, std::vector<glm::dvec3> rest_points,
+Result<Lattice> build_lattice(LatticeDims dims, Vector<glm::dvec3> rest_points,
                               const LttOptions& ltt_options) {
     Lattice lattice = LatticeAccess::blank();
     LATTICESKIN_RETURN_IF_ERROR(

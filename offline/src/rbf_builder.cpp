@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/offline/rbf_builder.h"
 
 namespace latticeskin {
@@ -41,7 +42,7 @@ Result<control::RbfInterpolation> control::detail::RbfInterpolationAccess::build
         rbf.points_.assign(interpolation_points.begin(), interpolation_points.end());
     }
     const std::size_t n = rbf.points_.size();
-    std::vector<std::uint32_t> sorted = rbf.points_;
+    Vector<std::uint32_t> sorted = rbf.points_;
     std::sort(sorted.begin(), sorted.end());
     for (std::size_t i = 0; i < n; ++i) {
         if (sorted[i] >= dims.point_count()) {

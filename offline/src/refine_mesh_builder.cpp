@@ -1,11 +1,11 @@
 // Building a refinement mesh: welding, adjacency, states and centroid embeddings; the runtime's
 // RefineMeshAccess::assemble checks the result and derives the rest.
 #include "latticeskin/offline/refine_mesh_builder.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <numeric>
 #include <string>
-#include <vector>
 
 #include "latticeskin/lattice/embed.h"
 #include "refine_mesh_access.h"
@@ -36,7 +36,7 @@ Result<refine::RefineMesh> build_refine_mesh(const lattice::Lattice& lattice,
     const std::size_t triangle_count = index_count / 3;
 
     // Embeddings: given, or computed here.
-    std::vector<lattice::Embedding> embeddings(input.embeddings.begin(), input.embeddings.end());
+    Vector<lattice::Embedding> embeddings(input.embeddings.begin(), input.embeddings.end());
     if (embeddings.empty()) {
         embeddings.resize(corner_count);
         Result<lattice::EmbedStats> embedded =
@@ -51,7 +51,7 @@ Result<refine::RefineMesh> build_refine_mesh(const lattice::Lattice& lattice,
 
     // Weld: sort the corners by position; equal positions become one vertex, whose embedding is
     // that of its first corner.
-    std::vector<std::uint32_t> order(corner_count);
+    Vector<std::uint32_t> order(corner_count);
     std::iota(order.begin(), order.end(), 0u);
     auto less = [&](std::uint32_t a, std::uint32_t b) {
         const glm::vec3 &p = in.positions[a], &q = in.positions[b];
@@ -61,8 +61,8 @@ Result<refine::RefineMesh> build_refine_mesh(const lattice::Lattice& lattice,
         return a < b;
     };
     std::sort(order.begin(), order.end(), less);
-    std::vector<std::uint32_t> welded_ids(corner_count);
-    std::vector<lattice::Embedding> welded_embeddings;
+    Vector<std::uint32_t> welded_ids(corner_count);
+    Vector<lattice::Embedding> welded_embeddings;
     for (std::size_t r = 0; r < corner_count; ++r) {
         const std::uint32_t c = order[r];
         if (r == 0 || in.positions[c] != in.positions[order[r - 1]]) {
@@ -72,8 +72,8 @@ Result<refine::RefineMesh> build_refine_mesh(const lattice::Lattice& lattice,
     }
 
     // Roots, their states, and the welded edges of the triangles that take part in adjacency.
-    std::vector<RootTriangle> roots(triangle_count);
-    std::vector<EdgeRecord> edges;
+    Vector<RootTriangle> roots(triangle_count);
+    Vector<EdgeRecord> edges;
     edges.reserve(index_count);
     for (std::size_t t = 0; t < triangle_count; ++t) {
         RootTriangle& root = roots[t];

@@ -1,5 +1,6 @@
 // The offline half of the skeletal lattice: the least-squares fit of the coefficients.
 #include "latticeskin/offline/skeletal_fit.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,8 +24,8 @@ using Triplet = Eigen::Triplet<double>;
 // Rows of B: each inside vertex's 64 Eq. 1 weights.
 SparseMatrix vertex_weights(const lattice::LatticeDims& dims,
                             std::span<const lattice::Embedding> embeddings,
-                            std::vector<std::uint32_t>& rows_to_vertices) {
-    std::vector<Triplet> triplets;
+                            Vector<std::uint32_t>& rows_to_vertices) {
+    Vector<Triplet> triplets;
     triplets.reserve(embeddings.size() * 64);
     for (std::uint32_t v = 0; v < embeddings.size(); ++v) {
         const lattice::Embedding& e = embeddings[v];
@@ -53,7 +54,7 @@ SparseMatrix vertex_weights(const lattice::LatticeDims& dims,
 // Second differences of a field over the control grid along each axis: zero exactly for
 // fields affine in (i,j,k). Along a periodic axis they run across the seam too (modulo).
 SparseMatrix second_differences(const lattice::LatticeDims& dims) {
-    std::vector<Triplet> triplets;
+    Vector<Triplet> triplets;
     int row = 0;
     const glm::uvec3 size{dims.nx, dims.ny, dims.nz};
     for (int axis = 0; axis < 3; ++axis) {
@@ -96,13 +97,13 @@ Eigen::MatrixXd prior_bone_weights(const lattice::LatticeDims& dims, const Eigen
     Eigen::MatrixXd omega(points, joints);
     for (int j = 0; j < joints; ++j)
         omega.col(j) = rhs.col(4 * j + 3);
-    std::vector<std::uint8_t> known(static_cast<std::size_t>(points));
+    Vector<std::uint8_t> known(static_cast<std::size_t>(points));
     for (int c = 0; c < points; ++c)
         known[std::size_t(c)] = omega.row(c).sum() > 0.0;
     const int sizes[3] = {int(dims.nx), int(dims.ny), int(dims.nz)};
     for (bool grew = true; grew;) {
         grew = false;
-        std::vector<std::uint8_t> next = known;
+        Vector<std::uint8_t> next = known;
         for (int c = 0; c < points; ++c) {
             if (known[std::size_t(c)]) continue;
             const int at[3] = {c % sizes[0], (c / sizes[0]) % sizes[1], c / (sizes[0] * sizes[1])};
@@ -131,11 +132,11 @@ Eigen::MatrixXd prior_bone_weights(const lattice::LatticeDims& dims, const Eigen
 }
 
 // A[s, s] for the sorted index set s.
-SparseMatrix principal_submatrix(const SparseMatrix& a, const std::vector<int>& subset) {
-    std::vector<int> position(static_cast<std::size_t>(a.rows()), -1);
+SparseMatrix principal_submatrix(const SparseMatrix& a, const Vector<int>& subset) {
+    Vector<int> position(static_cast<std::size_t>(a.rows()), -1);
     for (std::size_t n = 0; n < subset.size(); ++n)
         position[subset[n]] = static_cast<int>(n);
-    std::vector<Triplet> triplets;
+    Vector<Triplet> triplets;
     for (const int column : subset) {
         for (SparseMatrix::InnerIterator it(a, column); it; ++it) {
             const int row = position[static_cast<std::size_t>(it.row())];
@@ -195,7 +196,7 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& latt
         }
     }
 
-    std::vector<std::uint32_t> rows_to_vertices;
+    Vector<std::uint32_t> rows_to_vertices;
     const SparseMatrix b = vertex_weights(dims, embeddings, rows_to_vertices);
     if (rows_to_vertices.empty()) {
         return invalid_argument("skeletal fit: no vertex lies inside the lattice");
@@ -263,9 +264,9 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& latt
     result.bones_per_point = bones;
     result.joints.assign(dims.point_count() * bones, 0);
     result.coefficients.assign(dims.point_count() * bones, glm::vec4(0.0f));
-    std::vector<std::vector<int>> points_of_joint(joint_count);
-    std::vector<std::uint32_t> order(joint_count);
-    std::vector<std::uint32_t> kept_count(dims.point_count(), 0);
+    Vector<Vector<int>> points_of_joint(joint_count);
+    Vector<std::uint32_t> order(joint_count);
+    Vector<std::uint32_t> kept_count(dims.point_count(), 0);
     for (int point = 0; point < points; ++point) {
         std::iota(order.begin(), order.end(), 0u);
         const auto importance = [&](std::uint32_t j) {
@@ -284,9 +285,9 @@ Result<SkeletalLatticeWeights> fit_skeletal_lattice(const lattice::Lattice& latt
     }
 
     // Refit each bone's field on the control points that kept it.
-    std::vector<glm::dvec4> fitted(dims.point_count() * bones, glm::dvec4(0.0));
+    Vector<glm::dvec4> fitted(dims.point_count() * bones, glm::dvec4(0.0));
     for (std::uint32_t j = 0; j < joint_count; ++j) {
-        const std::vector<int>& subset = points_of_joint[j];
+        const Vector<int>& subset = points_of_joint[j];
         if (subset.empty()) continue;
         Eigen::SimplicialLDLT<SparseMatrix> solver(principal_submatrix(system, subset));
         if (solver.info() != Eigen::Success) {

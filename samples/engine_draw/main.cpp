@@ -170,7 +170,7 @@ Result<EngineProgram> build(const gl::Renderer& renderer, gl::Deformation deform
                          : deformation == gl::Deformation::blend   ? "#define DEFORM_BLEND\n"
                                                                    : "";
     const std::string header =
-        std::string("#version 330 core\n") + gl::contract_defines(renderer) + define;
+        "#version 330 core\n" + std::string(gl::contract_defines(renderer)) + define;
     std::vector<gl::ShaderSource> vertex = {{"engine header", header}};
     if (!pre_deformed) {
         for (const gl::ShaderSource& piece : gl::contract_sources(variant))

@@ -21,7 +21,8 @@ constexpr float kCrossFadeSeconds = 0.4f;
 constexpr float kAdditiveFadeSeconds = 0.3f;
 constexpr float kAdditiveWeight = 0.7f;
 
-std::string lower(std::string text) {
+std::string lower(std::string_view name) {
+    std::string text(name);
     for (char& c : text)
         c = char(std::tolower(static_cast<unsigned char>(c)));
     return text;
@@ -195,10 +196,11 @@ Status AnimationControls::advance(double dt) {
     const anim::Model& model = scene_->instance().asset().model();
     for (const anim::Event& event : animator().events()) {
         ++events_seen_;
-        message_ = "event: " + clip_name(event.clip) + " " +
-                   (event.type == anim::EventType::marker
-                        ? "marker " + model.clips[event.clip].markers[event.marker].name
-                        : std::string(anim::to_string(event.type)));
+        message_ =
+            "event: " + clip_name(event.clip) + " " +
+            (event.type == anim::EventType::marker
+                 ? "marker " + std::string(model.clips[event.clip].markers[event.marker].name)
+                 : std::string(anim::to_string(event.type)));
     }
     return {};
 }

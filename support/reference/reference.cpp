@@ -1,4 +1,5 @@
 #include "reference.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +13,8 @@ namespace {
 
 using Json = nlohmann::json;
 
-std::vector<NodeMatrix> read_matrices(const Json& list) {
-    std::vector<NodeMatrix> result;
+Vector<NodeMatrix> read_matrices(const Json& list) {
+    Vector<NodeMatrix> result;
     for (const Json& entry : list) {
         NodeMatrix m;
         m.node = entry.at("node").get<std::uint32_t>();
@@ -75,8 +76,8 @@ Result<File> load(const std::filesystem::path& path) {
     }
 }
 
-std::vector<std::filesystem::path> files_in(const std::filesystem::path& folder) {
-    std::vector<std::filesystem::path> files;
+Vector<std::filesystem::path> files_in(const std::filesystem::path& folder) {
+    Vector<std::filesystem::path> files;
     std::error_code error;
     for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
         if (entry.path().extension() == ".json") files.push_back(entry.path());
@@ -121,7 +122,7 @@ Result<Deviation> compare_positions(const File& file, const anim::Model& model,
     const double diagonal = file.diagonal();
     if (!(diagonal > 0.0)) return invalid_data(format("%s: no extent", file.path.c_str()));
     Deviation deviation;
-    std::vector<glm::vec3> positions;
+    Vector<glm::vec3> positions;
     for (const Frame& frame : file.frames) {
         if (frames && !frames(file, frame)) continue;
         pose(file.anim, frame.time);
@@ -142,7 +143,7 @@ Result<Deviation> compare_positions(const File& file, const anim::Model& model,
 
 Result<Deviation> lattice_fidelity(character::CharacterInstance& character,
                                    const std::filesystem::path& folder, const FrameFilter& frames) {
-    const std::vector<std::filesystem::path> files = files_in(folder);
+    const Vector<std::filesystem::path> files = files_in(folder);
     if (files.empty()) return invalid_argument(format("%s: no reference files", folder.c_str()));
     anim::Animator& animator = character.animation().animator();
     Status pose_status;

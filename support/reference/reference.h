@@ -8,7 +8,6 @@
 #include <functional>
 #include <span>
 #include <string>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
@@ -16,6 +15,7 @@
 #include <latticeskin/anim/model.h>
 #include <latticeskin/character/character.h>
 #include <latticeskin/common/status.h>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::reference {
 
@@ -24,7 +24,7 @@ struct MeshPositions {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
     bool skinned = false;
-    std::vector<glm::dvec3> positions;  // world space
+    Vector<glm::dvec3> positions;  // world space
 };
 
 struct NodeMatrix {
@@ -34,9 +34,9 @@ struct NodeMatrix {
 
 struct Frame {
     double time = 0.0;
-    std::vector<MeshPositions> meshes;
-    std::vector<NodeMatrix> joints;
-    std::vector<NodeMatrix> nodes;
+    Vector<MeshPositions> meshes;
+    Vector<NodeMatrix> joints;
+    Vector<NodeMatrix> nodes;
 };
 
 struct File {
@@ -44,7 +44,7 @@ struct File {
     std::string model;  // relative to ../shared/assets/gltf/
     int anim = -1;      // clip index, -1 for the rest pose
     double duration = 0.0;
-    std::vector<Frame> frames;
+    Vector<Frame> frames;
 
     // Diagonal of the bounding box of every position at the first time (the README's scale).
     double diagonal() const;
@@ -53,7 +53,7 @@ struct File {
 Result<File> load(const std::filesystem::path& path);
 
 // Every reference file under `folder` (e.g. ../shared/assets/reference/CesiumMan), sorted.
-std::vector<std::filesystem::path> files_in(const std::filesystem::path& folder);
+Vector<std::filesystem::path> files_in(const std::filesystem::path& folder);
 
 // The mesh instance drawing `mesh` on source node `node`, or -1.
 std::int64_t find_mesh_instance(const anim::Model& model, std::uint32_t node, std::uint32_t mesh);

@@ -38,8 +38,9 @@ std::string describe(const Animator& animator, const Model& model) {
     std::string text;
     for (const Event& event : animator.events()) {
         if (!text.empty()) text += ' ';
-        text += event.type == EventType::marker ? model.clips[event.clip].markers[event.marker].name
-                                                : std::string(to_string(event.type));
+        text += event.type == EventType::marker
+                    ? std::string(model.clips[event.clip].markers[event.marker].name)
+                    : std::string(to_string(event.type));
     }
     return text;
 }
@@ -120,7 +121,7 @@ TEST_CASE("events: at any speed, forwards and backwards, none is missed or doubl
     // Random steps, some spanning several loops: every marker's count per update matches the
     // crossings of its instants on the unwrapped timeline.
     const auto model = marked_model();
-    const std::vector<Marker>& markers = model->clips[0].markers;
+    const latticeskin::Vector<Marker>& markers = model->clips[0].markers;
     for (const float speed : {1.0f, -1.0f, 3.7f, -6.1f, 0.013f}) {
         CAPTURE(speed);
         Animator animator(model, 1, 256);

@@ -27,8 +27,8 @@ bool near(const glm::vec3& a, const glm::vec3& b, float tolerance = 1e-5f) {
 // end `lower` along the mid's x; the mid joint bent by `bend` degrees about z.
 struct Chain {
     Skeleton skeleton;
-    std::vector<Transform> locals;
-    std::vector<glm::mat4> model;
+    latticeskin::Vector<Transform> locals;
+    latticeskin::Vector<glm::mat4> model;
 
     explicit Chain(const Transform& base, float bend = 0.0f, float lower = 1.0f) {
         skeleton.add_joint("base", -1, base);
@@ -148,7 +148,7 @@ TEST_CASE("two-bone IK: the soft limit eases the last stretch of the reach") {
 
 TEST_CASE("two-bone IK: weight scales the corrections, 0 leaves the pose") {
     Chain chain(Transform{}, 30.0f);
-    const std::vector<Transform> before = chain.locals;
+    const latticeskin::Vector<Transform> before = chain.locals;
     TwoBoneIkJob ik = chain.job({0.5f, 1.2f, 0.3f}, {0, 0, 1});
     ik.weight = 0.0f;
     REQUIRE(chain.solve(ik));
@@ -177,8 +177,8 @@ TEST_CASE("aim: a joint's forward axis turns onto the target, its up axis toward
     Transform head;
     head.translation = {0, 1, 0};
     skeleton.add_joint("head", 0, head);
-    std::vector<Transform> locals = skeleton.rest;
-    std::vector<glm::mat4> model(2);
+    latticeskin::Vector<Transform> locals = skeleton.rest;
+    latticeskin::Vector<glm::mat4> model(2);
     const LocalToModelJob to_model{skeleton.parents, locals, model, 0};
     REQUIRE(to_model.run());
     const glm::vec3 at(model[1][3]);
@@ -213,8 +213,8 @@ TEST_CASE("aim: from an offset origin the ray, not the joint's axis, goes throug
     // z: the eyes go to (0.5, 0.87) and look along (0.87, -0.5) onto the target.
     Skeleton skeleton;
     skeleton.add_joint("neck", -1, Transform{});
-    std::vector<Transform> locals = skeleton.rest;
-    std::vector<glm::mat4> model(1, glm::mat4(1.0f));
+    latticeskin::Vector<Transform> locals = skeleton.rest;
+    latticeskin::Vector<glm::mat4> model(1, glm::mat4(1.0f));
     const std::uint32_t chain[] = {0};
     AimJob aim;
     aim.parents = skeleton.parents;
@@ -243,9 +243,9 @@ TEST_CASE("aim: along a chain each joint takes its share and the last completes 
     skeleton.add_joint("head", 0, head);
     const std::uint32_t chain[] = {0, 1};
     const glm::vec3 target(2.0f, 1.5f, 0.5f);
-    const auto solve = [&](float share, std::vector<Transform>& locals) {
+    const auto solve = [&](float share, latticeskin::Vector<Transform>& locals) {
         locals = skeleton.rest;
-        std::vector<glm::mat4> model(2);
+        latticeskin::Vector<glm::mat4> model(2);
         const LocalToModelJob to_model{skeleton.parents, locals, model, 0};
         REQUIRE(to_model.run());
         AimJob aim;
@@ -269,7 +269,7 @@ TEST_CASE("aim: along a chain each joint takes its share and the last completes 
         CHECK(glm::dot(to_target, ray) > 0.0f);
         CHECK(glm::length(to_target - glm::dot(to_target, ray) * ray) < 1e-5f);
     };
-    std::vector<Transform> all_neck, half, head_turn;
+    latticeskin::Vector<Transform> all_neck, half, head_turn;
     solve(1.0f, all_neck);
     solve(0.5f, half);
     // With share 1 the neck does everything and the head nothing.

@@ -14,3 +14,7 @@ latticeskin_test(character_conformance
 # Direct manipulation through the viewer's code (support/manipulation): it counts allocations.
 latticeskin_test(surface_drag SOURCES test_surface_drag.cpp
     LIBS latticeskin_manipulation latticeskin::procedural latticeskin_allocation_counter)
+
+# Replaces latticeskin_allocate / latticeskin_deallocate, for the whole program: its own.
+latticeskin_test(allocator SOURCES test_allocator.cpp
+    LIBS latticeskin::offline latticeskin::procedural latticeskin_allocation_counter)

@@ -38,13 +38,13 @@ std::shared_ptr<const character::CharacterAsset> shared(Result<character::Charac
     return std::make_shared<const character::CharacterAsset>(std::move(asset).value());
 }
 
-std::vector<glm::vec3> deformed(const std::shared_ptr<const character::CharacterAsset>& asset,
-                                float time) {
+latticeskin::Vector<glm::vec3> deformed(
+    const std::shared_ptr<const character::CharacterAsset>& asset, float time) {
     auto instance = test::require_ok(character::CharacterInstance::create(asset));
     REQUIRE(instance.animation().animator().play(0, anim::WrapMode::loop, 1.0f, time).ok());
     REQUIRE(instance.evaluate().ok());
-    std::vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
-    std::vector<glm::vec3> normals(positions.size());
+    latticeskin::Vector<glm::vec3> positions(asset->model().meshes[0].primitives[0].vertex_count());
+    latticeskin::Vector<glm::vec3> normals(positions.size());
     REQUIRE(instance.deform(0, 0, positions, normals).ok());
     positions.insert(positions.end(), normals.begin(), normals.end());
     return positions;
@@ -52,9 +52,9 @@ std::vector<glm::vec3> deformed(const std::shared_ptr<const character::Character
 
 // `bytes` with payload byte `at` set to `value` and the framing (size, checksum) made right, so
 // that the loader reaches the checks behind the checksum.
-std::vector<std::uint8_t> resealed(const std::vector<std::uint8_t>& bytes, std::size_t at,
-                                   std::uint8_t value) {
-    std::vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
+latticeskin::Vector<std::uint8_t> resealed(const latticeskin::Vector<std::uint8_t>& bytes,
+                                           std::size_t at, std::uint8_t value) {
+    latticeskin::Vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
     payload.at(at) = value;
     FileMagic magic;
     std::copy(bytes.begin(), bytes.begin() + 8, magic.begin());
@@ -62,7 +62,7 @@ std::vector<std::uint8_t> resealed(const std::vector<std::uint8_t>& bytes, std::
 }
 
 struct Warnings {
-    std::vector<std::string> messages;
+    latticeskin::Vector<std::string> messages;
     LogSink sink() {
         return {[](void* user, LogLevel level, std::string_view message) {
                     if (level == LogLevel::warning)
@@ -100,7 +100,7 @@ TEST_CASE("bake: a loaded bake is the character that was saved, model included, 
     made->clips[0].add_marker(0.5f * made->clips[0].duration, "step");
     const auto model = std::make_shared<const anim::Model>(std::move(made).value());
     const auto built = shared(offline::build_character(model, small_options()));
-    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
+    const latticeskin::Vector<std::uint8_t> bytes = offline::save_bake(*built);
     const auto loaded = shared(character::load_bake(bytes, "walker.bake"));
     CHECK(offline::save_bake(*loaded) == bytes);
     CHECK(loaded->shared_model() != model);  // its own model, read from the bake
@@ -150,7 +150,7 @@ TEST_CASE("bake: with refinement on, a loaded bake refines exactly as the built 
     REQUIRE(x.animation().animator().play(0).ok());
     REQUIRE(y.animation().animator().play(0).ok());
     std::uint32_t most = 0;
-    std::vector<glm::vec3> px, nx, py, ny;
+    latticeskin::Vector<glm::vec3> px, nx, py, ny;
     for (int frame = 0; frame < 24; ++frame) {
         REQUIRE(x.update(0.05f).ok());
         REQUIRE(y.update(0.05f).ok());
@@ -174,19 +174,19 @@ TEST_CASE("bake: with refinement on, a loaded bake refines exactly as the built 
 
 TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get their own message") {
     const auto built = shared(offline::build_character(walker_model(), small_options()));
-    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
+    const latticeskin::Vector<std::uint8_t> bytes = offline::save_bake(*built);
 
-    std::vector<std::uint8_t> flipped = bytes;
+    latticeskin::Vector<std::uint8_t> flipped = bytes;
     flipped[bytes.size() / 2] ^= 0x10;
     CHECK(
         character::load_bake(flipped, "b").status().message().starts_with("b: checksum mismatch"));
 
-    const std::vector<std::uint8_t> truncated(bytes.begin(), bytes.begin() + 100);
+    const latticeskin::Vector<std::uint8_t> truncated(bytes.begin(), bytes.begin() + 100);
     CHECK(character::load_bake(truncated, "b").status().message() ==
           format("b: truncated: the header declares %zu payload bytes, 68 present",
                  bytes.size() - 32));
 
-    std::vector<std::uint8_t> version = bytes;
+    latticeskin::Vector<std::uint8_t> version = bytes;
     version[8] = 7;
     CHECK(character::load_bake(version, "b").status().message() ==
           "b: unsupported bake file version 7 (this build reads version 4)");
@@ -195,15 +195,15 @@ TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get the
     CHECK(character::load_bake(version, "b").status().message() ==
           "b: unsupported bake file version 3 (this build reads version 4)");
 
-    const std::vector<std::uint8_t> lattice_file = {'L', 'S', 'K', 'L', 'A', 'T', 'T', 0, 1, 0, 0,
-                                                    0,   0,   0,   0,   0,   0,   0,   0, 0, 0, 0,
-                                                    0,   0,   0,   0,   0,   0,   0,   0, 0, 0};
+    const latticeskin::Vector<std::uint8_t> lattice_file = {
+        'L', 'S', 'K', 'L', 'A', 'T', 'T', 0, 1, 0, 0, 0, 0, 0, 0, 0,
+        0,   0,   0,   0,   0,   0,   0,   0, 0, 0, 0, 0, 0, 0, 0, 0};
     CHECK(character::load_bake(lattice_file, "b").status().message() ==
           "b: not a latticeskin bake file (bad magic)");
 
     // A payload cut short (and resealed) is truncated at the element where it stops: 2 bytes
     // into the last array before the edge counts (8 bytes) and refinement peaks (16).
-    std::vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
+    latticeskin::Vector<std::uint8_t> payload(bytes.begin() + file_header_size, bytes.end());
     payload.resize(payload.size() - 26);
     const Status short_payload =
         character::load_bake(
@@ -218,7 +218,7 @@ TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get the
     // then one i32 each): the root's parent -1 with its top byte cleared becomes 0x00FFFFFF.
     const anim::Model& model = built->model();
     std::size_t first_parent = 101 + 4 + 4;
-    for (const std::string& name : model.skeleton.names)
+    for (const latticeskin::String& name : model.skeleton.names)
         first_parent += 4 + name.size();
     CHECK(character::load_bake(resealed(bytes, first_parent + 3, 0x00), "b").status().message() ==
           "b: model: skeleton: joint 0 has parent 16777215, which does not come before it");
@@ -226,7 +226,7 @@ TEST_CASE("bake: corrupt, truncated, foreign and inconsistent bakes each get the
 
 TEST_CASE("bake: out-of-range option bytes are refused, so a loaded bake saves to its own bytes") {
     const auto built = shared(offline::build_character(walker_model(), small_options()));
-    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
+    const latticeskin::Vector<std::uint8_t> bytes = offline::save_bake(*built);
     // The payload starts with the options: the resolution flag first (found by a fuzzer: 38 was
     // read as true and saved back as 1).
     const std::size_t resolution_flag = 0;
@@ -277,7 +277,7 @@ TEST_CASE("bake: load_or_build uses a matching bake and rebuilds, with a warning
     CHECK(other_model_warnings.messages[0] ==
           path.string() + ": made from another model; rebuilding");
 
-    std::vector<std::uint8_t> corrupt = offline::save_bake(*built);
+    latticeskin::Vector<std::uint8_t> corrupt = offline::save_bake(*built);
     corrupt.back() ^= 1;
     REQUIRE(write_file(path, corrupt).ok());
     Warnings damaged;
@@ -376,7 +376,8 @@ TEST_CASE("bake: is_bake_file tells bakes from other files") {
     const std::filesystem::path folder = fresh_folder("latticeskin-test-bake-kind");
     const auto built = shared(offline::build_character(walker_model(), small_options()));
     REQUIRE(offline::save_bake_file(*built, folder / "a.bake").ok());
-    const std::vector<std::uint8_t> text = {'{', '"', 'a', 's', 's', 'e', 't', '"', ':', '{', '}'};
+    const latticeskin::Vector<std::uint8_t> text = {'{', '"', 'a', 's', 's', 'e',
+                                                    't', '"', ':', '{', '}'};
     REQUIRE(write_file(folder / "a.gltf", text).ok());
     CHECK(character::is_bake_file(folder / "a.bake"));
     CHECK_FALSE(character::is_bake_file(folder / "a.gltf"));

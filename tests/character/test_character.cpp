@@ -28,7 +28,8 @@ namespace {
 std::shared_ptr<const anim::Model> imported_tube() {
     Result<anim::Model> built = procedural::build_creature(procedural::bending_tube());
     REQUIRE(built.ok());
-    const Result<std::vector<std::uint8_t>> bytes = gltf::write_model(*built, gltf::Container::glb);
+    const Result<latticeskin::Vector<std::uint8_t>> bytes =
+        gltf::write_model(*built, gltf::Container::glb);
     REQUIRE(bytes.ok());
     Result<anim::Model> imported = gltf::import_memory(*bytes, "tube.glb");
     REQUIRE_MESSAGE(imported.ok(), imported.status().message());
@@ -465,7 +466,7 @@ TEST_CASE("creating an instance, and every index an instance takes, is checked")
     };
     refused(character::CharacterInstance::create(nullptr), "asset is null");
     refused(character::CharacterInstance::create(asset, {.max_layers = 0}), "max_layers");
-    Result<std::unique_ptr<character::RefinementPool>> pool =
+    Result<latticeskin::UniquePtr<character::RefinementPool>> pool =
         character::RefinementPool::create(other, 1);
     REQUIRE(pool.ok());
     refused(character::CharacterInstance::create(asset, {.refinement_pool = pool->get()}),

@@ -68,7 +68,8 @@ TEST_CASE("FEM body: on the skeleton, the free layer sags under gravity and sett
     for (int frame = 0; frame < 120; ++frame)
         REQUIRE(instance.update_from_matrices(1.0f / 60.0f).ok());
     std::vector<glm::vec3> skeletal(body->node_count());
-    const std::vector<glm::vec3> rest = asset->skeleton_lattices()[0].lattice.rest_points_float();
+    const latticeskin::Vector<glm::vec3> rest =
+        asset->skeleton_lattices()[0].lattice.rest_points_float();
     REQUIRE(lattice::FfdDeformJob{&body->node_groups(), rest, skeletal}.run());
     const std::span<const glm::dvec3> positions = fem_ptr->simulation().positions();
     double sag = 0.0, sideways = 0.0;

@@ -83,7 +83,7 @@ TEST_CASE(
                 "max", "rms unsmp", "max unsmp", "on lattice");
     for (const auto& entry : std::filesystem::directory_iterator(references)) {
         if (!entry.is_directory()) continue;
-        const std::vector<std::filesystem::path> files = reference::files_in(entry.path());
+        const latticeskin::Vector<std::filesystem::path> files = reference::files_in(entry.path());
         REQUIRE(!files.empty());
         Result<reference::File> first = reference::load(files.front());
         REQUIRE_MESSAGE(first.ok(), first.status().message());

@@ -42,7 +42,7 @@ Topology topology(const anim::Primitive& primitive) {
     t.vertices = primitive.positions.size();
     t.triangles = primitive.indices.size() / 3;
     std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
-    std::vector<std::uint32_t> root(t.vertices);
+    latticeskin::Vector<std::uint32_t> root(t.vertices);
     std::iota(root.begin(), root.end(), 0u);
     const auto find = [&](std::uint32_t v) {
         while (root[v] != v)
@@ -284,7 +284,7 @@ TEST_CASE("the default body's bind pose reproduces its mesh and its walk bends e
     REQUIRE(model->clips.size() == 1);
     anim::ModelInstance instance(model);
     instance.evaluate();  // nothing plays: the rest pose
-    std::vector<glm::vec3> positions(primitive.positions.size()), normals(positions.size());
+    latticeskin::Vector<glm::vec3> positions(primitive.positions.size()), normals(positions.size());
     REQUIRE(instance.deform(0, 0, positions, normals).ok());
     float worst = 0.0f;
     for (std::size_t v = 0; v < positions.size(); ++v)
@@ -295,7 +295,7 @@ TEST_CASE("the default body's bind pose reproduces its mesh and its walk bends e
     // skinned surface stays wound outward: the bends are smooth, not folded.
     const char* joints[] = {"thigh_l", "shin_l", "upper_arm_l", "forearm_l",
                             "thigh_r", "shin_r", "upper_arm_r", "forearm_r"};
-    std::vector<float> low(8, 10.0f), high(8, -10.0f);
+    latticeskin::Vector<float> low(8, 10.0f), high(8, -10.0f);
     REQUIRE(instance.animator().play(0).ok());
     const int frames = 24;
     const float dt = model->clips[0].duration / frames;
@@ -353,7 +353,7 @@ TEST_CASE("walking, the default body refines where its joints bend, without crac
     // The limb joints: where the walk bends the surface (every bone's head but the hips' and
     // the chest's, which only twist).
     const float kNear = 0.08f;  // about a limb's thickness
-    std::vector<glm::vec3> joints;
+    latticeskin::Vector<glm::vec3> joints;
     for (std::size_t b = 2; b < desc.bones.size(); ++b)
         joints.push_back(desc.bones[b].head);
     std::size_t added = 0, near_joint = 0;
@@ -380,7 +380,8 @@ TEST_CASE("walking, the default body refines where its joints bend, without crac
     // The same fraction of the mesh's own vertices, for comparison: the refinement is drawn to
     // the joints, well beyond how much of the surface lies near them.
     std::size_t surface_near = 0;
-    const std::vector<glm::vec3>& positions = asset->model().meshes[0].primitives[0].positions;
+    const latticeskin::Vector<glm::vec3>& positions =
+        asset->model().meshes[0].primitives[0].positions;
     for (const glm::vec3& p : positions) {
         float nearest = 1e30f;
         for (const glm::vec3& j : joints)

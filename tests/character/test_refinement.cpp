@@ -150,7 +150,7 @@ TEST_CASE("refinement_time: zero for an update that does not refine, measured fo
 
 TEST_CASE("a refinement pool: the instances near enough lease its slots, the others wait") {
     const auto asset = tube_asset();
-    Result<std::unique_ptr<character::RefinementPool>> pool =
+    Result<latticeskin::UniquePtr<character::RefinementPool>> pool =
         character::RefinementPool::create(asset, 1);
     REQUIRE(pool.ok());
     character::InstanceOptions options;
@@ -185,7 +185,7 @@ TEST_CASE("a refinement pool: the instances near enough lease its slots, the oth
 
 TEST_CASE("no allocation per frame while the level of detail changes and slots are leased") {
     const auto asset = tube_asset();
-    Result<std::unique_ptr<character::RefinementPool>> pool =
+    Result<latticeskin::UniquePtr<character::RefinementPool>> pool =
         character::RefinementPool::create(asset, 1);
     REQUIRE(pool.ok());
     character::InstanceOptions options;
@@ -269,7 +269,7 @@ TEST_CASE("CesiumMan: after a still pose converges, every leaf meets the criteri
     CHECK(splits > 0);
     for (std::uint32_t p = 0; p < asset->primitives().size(); ++p) {
         const refine::RefineInstance& r = *instance.refinement(p);
-        std::vector<refine::LeafReport> leaves;
+        latticeskin::Vector<refine::LeafReport> leaves;
         REQUIRE(
             r.leaf_report(instance.control_points(asset->primitives()[p].skeleton_lattice), leaves)
                 .ok());

@@ -73,7 +73,7 @@ void check_deformation(const std::shared_ptr<const character::CharacterAsset>& a
     const float duration = model.clips[0].duration;
     double sum_sq = 0.0, worst = 0.0, worst_same = 0.0;
     std::size_t count = 0;
-    std::vector<glm::vec3> ours, theirs, normals;
+    latticeskin::Vector<glm::vec3> ours, theirs, normals;
     REQUIRE(instance.animation().animator().play(0).ok());
     REQUIRE(reference.animator().play(0).ok());
     if (other) REQUIRE(other->animation().animator().play(0).ok());
@@ -140,7 +140,7 @@ TEST_CASE(
     REQUIRE(model.skins[1].joints != model.skins[0].joints);  // another order
     REQUIRE(permuted->skeleton_lattices().size() == 1);
     const character::SkeletonLattice& sl = permuted->skeleton_lattices()[0];
-    CHECK(sl.skins == std::vector<std::uint32_t>{0, 1, 2});
+    CHECK(sl.skins == latticeskin::Vector<std::uint32_t>{0, 1, 2});
     CHECK(sl.joints.size() == model.skins[0].joint_count());
     CHECK(sl.weights.joint_count == sl.joints.size());
     for (std::uint32_t s = 0; s < kParts; ++s) {
@@ -160,7 +160,7 @@ TEST_CASE("skeleton lattice: skins over disjoint skeletons keep a lattice each")
     const auto asset = asset_of(walker_in_parts(procedural::PartSkins::own_skeleton));
     REQUIRE(asset->skeleton_lattices().size() == kParts);
     for (std::uint32_t s = 0; s < kParts; ++s)
-        CHECK(asset->skeleton_lattices()[s].skins == std::vector<std::uint32_t>{s});
+        CHECK(asset->skeleton_lattices()[s].skins == latticeskin::Vector<std::uint32_t>{s});
     check_deformation(asset);
 }
 
@@ -170,13 +170,13 @@ TEST_CASE(
     const auto asset = asset_of(walker_in_parts(procedural::PartSkins::rebound));
     REQUIRE(asset->skeleton_lattices().size() == kParts);
     for (std::uint32_t s = 0; s < kParts; ++s)
-        CHECK(asset->skeleton_lattices()[s].skins == std::vector<std::uint32_t>{s});
+        CHECK(asset->skeleton_lattices()[s].skins == latticeskin::Vector<std::uint32_t>{s});
     check_deformation(asset);
 }
 
 TEST_CASE("skeleton lattice: a multi-skin character's bake loads back to the same lattice") {
     const auto built = asset_of(walker_in_parts(procedural::PartSkins::permuted));
-    const std::vector<std::uint8_t> bytes = offline::save_bake(*built);
+    const latticeskin::Vector<std::uint8_t> bytes = offline::save_bake(*built);
     Result<character::CharacterAsset> loaded = character::load_bake(bytes, "parts.bake");
     REQUIRE_MESSAGE(loaded.ok(), loaded.status().message());
     CHECK(offline::save_bake(*loaded) == bytes);

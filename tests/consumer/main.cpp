@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     const std::optional<std::uint32_t> bend = asset->model().find_clip("bend");
     if (!bend || asset->primitives().empty()) return fail("the bake has no bend or no lattice");
 #ifdef CONSUMER_GLTF
-    Result<std::vector<std::uint8_t>> glb = gltf::write_model(asset->model(), gltf::Container::glb);
+    Result<Vector<std::uint8_t>> glb = gltf::write_model(asset->model(), gltf::Container::glb);
     if (!glb) return fail(glb.status().message());
     Result<anim::Model> imported = gltf::import_memory(*glb, "strip.glb", {});
     if (!imported) return fail(imported.status().message());

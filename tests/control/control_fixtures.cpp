@@ -48,10 +48,10 @@ double lattice_size(const lattice::Lattice& lattice) {
     return std::max({e.x, e.y, e.z});
 }
 
-std::vector<double> weight_matrix(const lattice::LatticeDims& dims,
-                                  std::span<const lattice::EmbeddingD> points) {
+latticeskin::Vector<double> weight_matrix(const lattice::LatticeDims& dims,
+                                          std::span<const lattice::EmbeddingD> points) {
     const std::size_t n = dims.point_count();
-    std::vector<double> a(points.size() * n, 0.0);
+    latticeskin::Vector<double> a(points.size() * n, 0.0);
     for (std::size_t r = 0; r < points.size(); ++r) {
         double b[3][4];
         for (int axis = 0; axis < 3; ++axis)

@@ -27,8 +27,8 @@ double lattice_size(const lattice::Lattice& lattice);
 
 // Eq. 1 as the dense m x point_count() matrix of B-spline weights, row-major, built from the
 // basis directly (independently of the solvers under test).
-std::vector<double> weight_matrix(const lattice::LatticeDims& dims,
-                                  std::span<const lattice::EmbeddingD> points);
+latticeskin::Vector<double> weight_matrix(const lattice::LatticeDims& dims,
+                                          std::span<const lattice::EmbeddingD> points);
 
 }  // namespace latticeskin::test
 
@@ -47,7 +47,7 @@ public:
 
 private:
     lattice::LatticeDims dims_;
-    std::vector<glm::vec3> rest_;
+    latticeskin::Vector<glm::vec3> rest_;
 };
 
 // Pushes a RigidJointController and, on top of it, a MassSpringController with the default

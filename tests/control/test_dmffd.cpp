@@ -21,12 +21,12 @@ using namespace latticeskin;
 
 namespace {
 
-std::vector<lattice::EmbeddingD> random_points(std::mt19937_64& rng,
-                                               const lattice::LatticeDims& dims, std::size_t count,
-                                               std::uint32_t cells = 0) {
+latticeskin::Vector<lattice::EmbeddingD> random_points(std::mt19937_64& rng,
+                                                       const lattice::LatticeDims& dims,
+                                                       std::size_t count, std::uint32_t cells = 0) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const std::uint32_t cell_count = cells ? cells : dims.cell_count();
-    std::vector<lattice::EmbeddingD> points(count);
+    latticeskin::Vector<lattice::EmbeddingD> points(count);
     for (lattice::EmbeddingD& e : points)
         e = {static_cast<std::uint32_t>(rng() % cell_count), {unit(rng), unit(rng), unit(rng)}};
     return points;
@@ -42,7 +42,7 @@ control::DmffdSolver make_solver(const lattice::LatticeDims& dims,
 
 Eigen::MatrixXd dense_weights(const lattice::LatticeDims& dims,
                               std::span<const lattice::EmbeddingD> points) {
-    const std::vector<double> a = test::weight_matrix(dims, points);
+    const latticeskin::Vector<double> a = test::weight_matrix(dims, points);
     Eigen::MatrixXd m(Eigen::Index(points.size()), Eigen::Index(dims.point_count()));
     for (Eigen::Index r = 0; r < m.rows(); ++r) {
         for (Eigen::Index c = 0; c < m.cols(); ++c)
@@ -60,32 +60,32 @@ Eigen::MatrixXd as_matrix(std::span<const glm::dvec3> v) {
     return m;
 }
 
-std::vector<glm::dvec3> images(const lattice::Lattice& lattice,
-                               std::span<const glm::dvec3> control_points,
-                               std::span<const lattice::EmbeddingD> points) {
-    std::vector<glm::dvec3> out;
+latticeskin::Vector<glm::dvec3> images(const lattice::Lattice& lattice,
+                                       std::span<const glm::dvec3> control_points,
+                                       std::span<const lattice::EmbeddingD> points) {
+    latticeskin::Vector<glm::dvec3> out;
     for (const lattice::EmbeddingD& e : points)
         out.push_back(lattice::evaluate_ffd(lattice.dims(), control_points, e));
     return out;
 }
 
-std::vector<glm::dvec3> rest_copy(const lattice::Lattice& lattice) {
+latticeskin::Vector<glm::dvec3> rest_copy(const lattice::Lattice& lattice) {
     return {lattice.rest_points().begin(), lattice.rest_points().end()};
 }
 
-std::vector<glm::dvec3> random_displacements(std::mt19937_64& rng, std::size_t count) {
-    std::vector<glm::dvec3> displacements(count);
+latticeskin::Vector<glm::dvec3> random_displacements(std::mt19937_64& rng, std::size_t count) {
+    latticeskin::Vector<glm::dvec3> displacements(count);
     for (glm::dvec3& v : displacements)
         v = test::random_vector(rng, 0.1);
     return displacements;
 }
 
 // The lattice's control points after the solver applies `displacements` to its rest points.
-std::vector<glm::dvec3> displaced(const control::DmffdSolver& solver,
-                                  const lattice::Lattice& lattice,
-                                  std::span<const glm::dvec3> displacements) {
+latticeskin::Vector<glm::dvec3> displaced(const control::DmffdSolver& solver,
+                                          const lattice::Lattice& lattice,
+                                          std::span<const glm::dvec3> displacements) {
     control::DmffdWorkspace ws(solver);
-    std::vector<glm::dvec3> control = rest_copy(lattice);
+    latticeskin::Vector<glm::dvec3> control = rest_copy(lattice);
     REQUIRE(solver.apply_displacements(displacements, std::span<glm::dvec3>(control), ws).ok());
     return control;
 }
@@ -98,21 +98,22 @@ TEST_CASE("reachable targets are met within 1e-6 of the cell size") {
         test::box_lattice({{0.0, 0.0, 0.0}, {7.0, 3.5, 5.0}}, {10, 10, 10});
     const lattice::Lattice twisted = test::twisted_lattice({10, 10, 10});
     for (const lattice::Lattice* lattice : {&box, &twisted}) {
-        const std::vector<lattice::EmbeddingD> points = random_points(rng, lattice->dims(), 100);
+        const latticeskin::Vector<lattice::EmbeddingD> points =
+            random_points(rng, lattice->dims(), 100);
         const control::DmffdSolver solver = make_solver(lattice->dims(), points);
         CHECK(!solver.overdetermined());
         control::DmffdWorkspace ws(solver);
-        std::vector<glm::dvec3> control = rest_copy(*lattice);
-        std::vector<double> cell_sizes;
+        latticeskin::Vector<glm::dvec3> control = rest_copy(*lattice);
+        latticeskin::Vector<double> cell_sizes;
         for (int frame = 0; frame < 3; ++frame) {  // the cached factorisation, frame after frame
-            std::vector<glm::dvec3> targets = images(*lattice, control, points);
+            latticeskin::Vector<glm::dvec3> targets = images(*lattice, control, points);
             for (std::size_t i = 0; i < points.size(); ++i)
                 targets[i] += test::random_vector(rng, 0.3 * lattice->cell_size(points[i].cell));
             REQUIRE(solver
                         .apply_targets(std::span<const glm::dvec3>(targets),
                                        std::span<glm::dvec3>(control), ws)
                         .ok());
-            const std::vector<glm::dvec3> reached = images(*lattice, control, points);
+            const latticeskin::Vector<glm::dvec3> reached = images(*lattice, control, points);
             double worst = 0.0;
             for (std::size_t i = 0; i < points.size(); ++i) {
                 worst = std::max(worst, glm::length(reached[i] - targets[i]) /
@@ -128,10 +129,10 @@ TEST_CASE("an under-determined request changes the control points by the minimum
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {5, 5, 5});
     const lattice::LatticeDims& d = lattice.dims();
-    const std::vector<lattice::EmbeddingD> points = random_points(rng, d, 6);
+    const latticeskin::Vector<lattice::EmbeddingD> points = random_points(rng, d, 6);
     const control::DmffdSolver solver = make_solver(d, points);
-    const std::vector<glm::dvec3> displacements = random_displacements(rng, points.size());
-    const std::vector<glm::dvec3> control = displaced(solver, lattice, displacements);
+    const latticeskin::Vector<glm::dvec3> displacements = random_displacements(rng, points.size());
+    const latticeskin::Vector<glm::dvec3> control = displaced(solver, lattice, displacements);
 
     // Direct pseudo-inverse of the 6 x 125 weight matrix (SVD).
     const Eigen::MatrixXd a = dense_weights(d, points);
@@ -162,21 +163,21 @@ TEST_CASE("an over-determined request gives the least-squares residual of a dire
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 1.0, 1.5}}, {5, 5, 5});
     const lattice::LatticeDims& d = lattice.dims();
-    const std::vector<lattice::EmbeddingD> points = random_points(rng, d, 400);
+    const latticeskin::Vector<lattice::EmbeddingD> points = random_points(rng, d, 400);
     const control::DmffdSolver solver = make_solver(d, points);
     CHECK(solver.overdetermined());
     CHECK(solver.active_control_point_count() == 125);
     control::DmffdWorkspace ws(solver);
-    std::vector<glm::dvec3> targets = images(lattice, lattice.rest_points(), points);
+    latticeskin::Vector<glm::dvec3> targets = images(lattice, lattice.rest_points(), points);
     for (glm::dvec3& t : targets)
         t += test::random_vector(rng, 0.2);
-    std::vector<glm::dvec3> control = rest_copy(lattice);
+    latticeskin::Vector<glm::dvec3> control = rest_copy(lattice);
     REQUIRE(
         solver
             .apply_targets(std::span<const glm::dvec3>(targets), std::span<glm::dvec3>(control), ws)
             .ok());
     double residual = 0.0;
-    const std::vector<glm::dvec3> reached = images(lattice, control, points);
+    const latticeskin::Vector<glm::dvec3> reached = images(lattice, control, points);
     for (std::size_t i = 0; i < points.size(); ++i)
         residual += glm::dot(reached[i] - targets[i], reached[i] - targets[i]);
 
@@ -201,15 +202,15 @@ TEST_CASE("a larger regularization trades residual for a smaller change") {
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {2.0, 1.0, 1.5}}, {5, 5, 5});
     const lattice::LatticeDims& d = lattice.dims();
-    const std::vector<lattice::EmbeddingD> points = random_points(rng, d, 400);
-    std::vector<glm::dvec3> targets = images(lattice, lattice.rest_points(), points);
+    const latticeskin::Vector<lattice::EmbeddingD> points = random_points(rng, d, 400);
+    latticeskin::Vector<glm::dvec3> targets = images(lattice, lattice.rest_points(), points);
     for (glm::dvec3& t : targets)
         t += test::random_vector(rng, 0.2);
     double previous_norm = 1e300, previous_residual = 0.0;
     for (double regularization : {1e-12, 1e-9, 1e-6, 1e-3}) {
         const control::DmffdSolver solver = make_solver(d, points, {regularization});
         control::DmffdWorkspace ws(solver);
-        std::vector<glm::dvec3> control = rest_copy(lattice);
+        latticeskin::Vector<glm::dvec3> control = rest_copy(lattice);
         REQUIRE(solver
                     .apply_targets(std::span<const glm::dvec3>(targets),
                                    std::span<glm::dvec3>(control), ws)
@@ -219,7 +220,7 @@ TEST_CASE("a larger regularization trades residual for a smaller change") {
             const glm::dvec3 change = control[k] - lattice.rest_points()[k];
             norm += glm::dot(change, change);
         }
-        const std::vector<glm::dvec3> reached = images(lattice, control, points);
+        const latticeskin::Vector<glm::dvec3> reached = images(lattice, control, points);
         for (std::size_t i = 0; i < points.size(); ++i)
             residual += glm::dot(reached[i] - targets[i], reached[i] - targets[i]);
         INFO("regularization " << regularization);
@@ -240,14 +241,14 @@ TEST_CASE("a rank-deficient request gives the pseudo-inverse solution") {
     const lattice::LatticeDims& d = lattice.dims();
     // 300 points on the plane u = 0.5 of the bottom cells: over-determined, yet only the
     // weighted sums along u are determined.
-    std::vector<lattice::EmbeddingD> points = random_points(rng, d, 300, 4);
+    latticeskin::Vector<lattice::EmbeddingD> points = random_points(rng, d, 300, 4);
     for (lattice::EmbeddingD& e : points)
         e.stu.z = 0.5;
     // And one point given twice with different displacements: they cannot both be met.
     points.push_back(points[0]);
     const control::DmffdSolver solver = make_solver(d, points);
-    const std::vector<glm::dvec3> displacements = random_displacements(rng, points.size());
-    const std::vector<glm::dvec3> control = displaced(solver, lattice, displacements);
+    const latticeskin::Vector<glm::dvec3> displacements = random_displacements(rng, points.size());
+    const latticeskin::Vector<glm::dvec3> control = displaced(solver, lattice, displacements);
     const Eigen::MatrixXd a = dense_weights(d, points);
     const Eigen::MatrixXd r = as_matrix(displacements);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
@@ -277,10 +278,10 @@ TEST_CASE("thousands of copies of a few points: each goes to the mean of its req
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {6, 6, 6});
     const lattice::LatticeDims& d = lattice.dims();
-    const std::vector<lattice::EmbeddingD> distinct = random_points(rng, d, 3);
-    std::vector<lattice::EmbeddingD> points;
-    std::vector<glm::dvec3> displacements;
-    std::vector<glm::dvec3> mean(distinct.size(), glm::dvec3(0.0));
+    const latticeskin::Vector<lattice::EmbeddingD> distinct = random_points(rng, d, 3);
+    latticeskin::Vector<lattice::EmbeddingD> points;
+    latticeskin::Vector<glm::dvec3> displacements;
+    latticeskin::Vector<glm::dvec3> mean(distinct.size(), glm::dvec3(0.0));
     const int copies = 3000;
     for (int c = 0; c < copies; ++c) {
         for (std::size_t i = 0; i < distinct.size(); ++i) {
@@ -291,7 +292,7 @@ TEST_CASE("thousands of copies of a few points: each goes to the mean of its req
     }
     const control::DmffdSolver solver = make_solver(d, points);
     CHECK(solver.overdetermined());
-    const std::vector<glm::dvec3> control = displaced(solver, lattice, displacements);
+    const latticeskin::Vector<glm::dvec3> control = displaced(solver, lattice, displacements);
     for (std::size_t i = 0; i < distinct.size(); ++i) {
         const glm::dvec3 moved = lattice::evaluate_ffd(d, control, distinct[i]) -
                                  lattice::evaluate_ffd(d, lattice.rest_points(), distinct[i]);
@@ -308,14 +309,14 @@ TEST_CASE("retargeting fits the lattice to a mesh-space result") {
     const lattice::Lattice lattice = test::twisted_lattice({6, 6, 7});
     const lattice::LatticeDims& d = lattice.dims();
     // The "simulator": vertices embedded in the lattice, moved by some other control points.
-    std::vector<glm::dvec3> truth = rest_copy(lattice);
+    latticeskin::Vector<glm::dvec3> truth = rest_copy(lattice);
     for (std::size_t k = 0; k < truth.size(); ++k)
         truth[k] += glm::dvec3(0.1 * std::sin(truth[k].z), 0.05 * truth[k].x * truth[k].y, 0.0);
-    const std::vector<lattice::EmbeddingD> embedded = random_points(rng, d, 3000);
-    std::vector<lattice::Embedding> vertices;
+    const latticeskin::Vector<lattice::EmbeddingD> embedded = random_points(rng, d, 3000);
+    latticeskin::Vector<lattice::Embedding> vertices;
     for (const lattice::EmbeddingD& e : embedded)
         vertices.push_back(lattice::to_float(e));
-    std::vector<lattice::EmbeddingD> as_double;
+    latticeskin::Vector<lattice::EmbeddingD> as_double;
     for (const lattice::Embedding& e : vertices)
         as_double.push_back({e.cell, glm::dvec3(e.stu)});
     Result<control::DmffdSolver> made =
@@ -324,23 +325,23 @@ TEST_CASE("retargeting fits the lattice to a mesh-space result") {
     const control::DmffdSolver& solver = *made;
     CHECK(solver.overdetermined());
     control::DmffdWorkspace ws(solver);
-    std::vector<glm::vec3> targets;
+    latticeskin::Vector<glm::vec3> targets;
     for (const glm::dvec3& q : images(lattice, truth, as_double))
         targets.push_back(glm::vec3(q));
-    const std::vector<glm::vec3> reference = lattice.rest_points_float();
-    std::vector<glm::vec3> out(reference.size());
+    const latticeskin::Vector<glm::vec3> reference = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> out(reference.size());
     REQUIRE(control::retarget(solver, reference, targets, out, ws).ok());
     // The system is consistent: the retargeted lattice puts every vertex on its target (to
     // float precision), whether or not each control point is the one it came from.
-    std::vector<glm::dvec3> result(out.begin(), out.end());
-    const std::vector<glm::dvec3> fitted = images(lattice, result, as_double);
+    latticeskin::Vector<glm::dvec3> result(out.begin(), out.end());
+    const latticeskin::Vector<glm::dvec3> fitted = images(lattice, result, as_double);
     const double size = test::lattice_size(lattice);
     double worst = 0.0;
     for (std::size_t i = 0; i < fitted.size(); ++i)
         worst = std::max(worst, glm::length(fitted[i] - glm::dvec3(targets[i])));
     CHECK(worst <= 1e-5 * size);
     // In place gives the same.
-    std::vector<glm::vec3> in_place = reference;
+    latticeskin::Vector<glm::vec3> in_place = reference;
     REQUIRE(control::retarget(solver, in_place, targets, in_place, ws).ok());
     CHECK(in_place == out);
 }
@@ -350,8 +351,8 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {3.0, 3.0, 3.0}}, {6, 6, 6});
     const lattice::LatticeDims& d = lattice.dims();
-    std::vector<lattice::EmbeddingD> handles = random_points(rng, d, 5);
-    std::vector<lattice::Embedding> handles_f;
+    latticeskin::Vector<lattice::EmbeddingD> handles = random_points(rng, d, 5);
+    latticeskin::Vector<lattice::Embedding> handles_f;
     for (const lattice::EmbeddingD& e : handles)
         handles_f.push_back(lattice::to_float(e));
     Result<control::DmffdSolver> made =
@@ -361,9 +362,9 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
 
     control::DmffdController drag(solver, control::TargetMode::displacements);
     const glm::vec3 shift(0.25f, 0.5f, 0.0f);  // what the layers below did
-    std::vector<glm::vec3> displacements(handles.size(), glm::vec3(0.0f, 0.0f, 0.2f));
+    latticeskin::Vector<glm::vec3> displacements(handles.size(), glm::vec3(0.0f, 0.0f, 0.2f));
     REQUIRE(drag.set_targets(displacements).ok());
-    std::vector<glm::vec3> control = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> control = lattice.rest_points_float();
     for (glm::vec3& p : control)
         p += shift;
     REQUIRE(drag.update({1.0 / 60}, control).ok());
@@ -375,10 +376,10 @@ TEST_CASE("the DMFFD controller rides on its input and passes it through when di
 
     control::DmffdController pin(solver, control::TargetMode::positions);
     CHECK(!pin.enabled());  // no targets yet
-    std::vector<glm::vec3> untouched = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> untouched = lattice.rest_points_float();
     REQUIRE(pin.update({1.0 / 60}, untouched).ok());
     CHECK(untouched == lattice.rest_points_float());
-    std::vector<glm::vec3> targets(handles.size(), glm::vec3(1.5f));
+    latticeskin::Vector<glm::vec3> targets(handles.size(), glm::vec3(1.5f));
     REQUIRE(pin.set_targets(targets).ok());
     REQUIRE(pin.update({1.0 / 60}, control).ok());
     for (const lattice::Embedding& e : handles_f)
@@ -403,8 +404,8 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
     CHECK(!offline::build_dmffd_solver(d, bad_cell).ok());
     const lattice::EmbeddingD bad_stu[] = {{0, {0.5, std::nan(""), 0.5}}};
     CHECK(!offline::build_dmffd_solver(d, bad_stu).ok());
-    const std::vector<lattice::EmbeddingD> too_many((std::size_t(1) << 18) + 1,
-                                                    {0, {0.5, 0.5, 0.5}});
+    const latticeskin::Vector<lattice::EmbeddingD> too_many((std::size_t(1) << 18) + 1,
+                                                            {0, {0.5, 0.5, 0.5}});
     CHECK(offline::build_dmffd_solver(d, too_many).status().message() ==
           "DMFFD: 262145 points, at most 262144 per solver");
     const lattice::EmbeddingD good[] = {{0, {0.5, 0.5, 0.5}}, {0, {0.0, 1.0, 0.25}}};
@@ -412,13 +413,13 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
 
     const control::DmffdSolver solver = make_solver(d, good);
     control::DmffdWorkspace ws(solver);
-    std::vector<glm::dvec3> control = rest_copy(lattice);
-    const std::vector<glm::dvec3> nan_target = {glm::dvec3(0.0), glm::dvec3(std::nan(""))};
+    latticeskin::Vector<glm::dvec3> control = rest_copy(lattice);
+    const latticeskin::Vector<glm::dvec3> nan_target = {glm::dvec3(0.0), glm::dvec3(std::nan(""))};
     CHECK(solver
               .apply_targets(std::span<const glm::dvec3>(nan_target),
                              std::span<glm::dvec3>(control), ws)
               .message() == "DMFFD: a target is not finite");
-    const std::vector<glm::dvec3> one(1);
+    const latticeskin::Vector<glm::dvec3> one(1);
     CHECK(!solver
                .apply_displacements(std::span<const glm::dvec3>(one),
                                     std::span<glm::dvec3>(control), ws)
@@ -426,7 +427,7 @@ TEST_CASE("bad DMFFD input is an error, not garbage") {
     const control::DmffdSolver other =
         make_solver(d, std::span<const lattice::EmbeddingD>(good, 1));
     control::DmffdWorkspace other_ws(other);
-    const std::vector<glm::dvec3> two(2);
+    const latticeskin::Vector<glm::dvec3> two(2);
     CHECK(solver
               .apply_displacements(std::span<const glm::dvec3>(two), std::span<glm::dvec3>(control),
                                    other_ws)

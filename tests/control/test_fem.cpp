@@ -92,7 +92,7 @@ BeamResult settle_cantilever(std::uint32_t cubes_across) {
     const double diagonal = glm::length(glm::dvec3(beam.length, beam.side, beam.side));
     const control::TetMesh mesh = voxelise(surface, beam.side / cubes_across / diagonal);
     const lattice::Lattice lattice = lattice_around(mesh, {8, 4, 4}, 0.5);
-    std::vector<std::uint32_t> clamped;
+    latticeskin::Vector<std::uint32_t> clamped;
     for (std::uint32_t i = 0; i < mesh.nodes.size(); ++i)
         if (mesh.nodes[i].x == 0.0) clamped.push_back(i);
     control::FemParams params;
@@ -106,7 +106,7 @@ BeamResult settle_cantilever(std::uint32_t cubes_across) {
     params.solver_tolerance = 1e-9;
     auto body = make_body(lattice, mesh, clamped, params);
     control::FemSimulation simulation(body);
-    const std::vector<glm::vec3> rest = lattice.rest_points_float();
+    const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
     double speed = 1.0;
     for (int step = 0; step < 2000 && speed > 1e-9; ++step) {
         REQUIRE(simulation.advance(params.time_step, rest).ok());
@@ -140,7 +140,7 @@ BeamResult settle_cantilever(std::uint32_t cubes_across) {
 // Timoshenko closed form, never above it, and each refinement (2, 4, 6 cubes across) cuts the
 // worst error by at least a factor 1.5 (measured: 50%, 22%, 13%).
 TEST_CASE("FEM: a cantilever under gravity settles at the closed-form beam deflection") {
-    std::vector<BeamResult> results;
+    latticeskin::Vector<BeamResult> results;
     for (std::uint32_t across : {2u, 4u, 6u}) {
         results.push_back(settle_cantilever(across));
         std::printf(
@@ -158,7 +158,8 @@ TEST_CASE("FEM: a cantilever under gravity settles at the closed-form beam defle
 // The faces of the mesh that only one tetrahedron has: its outer surface (conforming: no inner
 // face is left unmatched), and their total area.
 double boundary_area(const control::TetMesh& mesh) {
-    std::vector<std::array<std::uint32_t, 4>> faces;  // sorted nodes, then the opposite node
+    latticeskin::Vector<std::array<std::uint32_t, 4>>
+        faces;  // sorted nodes, then the opposite node
     for (const control::Tetrahedron& t : mesh.tetrahedra) {
         for (int skip = 0; skip < 4; ++skip) {
             std::array<std::uint32_t, 4> f{};
@@ -212,8 +213,8 @@ TEST_CASE("FEM builder: voxel tetrahedra fill a box exactly and a sphere closely
     CHECK(capped.nodes.size() <= 300);
     CHECK(capped.nodes.size() > 50);
 
-    const std::vector<glm::vec3> flat = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-    const std::vector<std::uint32_t> triangle = {0, 1, 2}, beyond = {0, 1, 3};
+    const latticeskin::Vector<glm::vec3> flat = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    const latticeskin::Vector<std::uint32_t> triangle = {0, 1, 2}, beyond = {0, 1, 3};
     CHECK(control::voxel_tetrahedra(flat, triangle).status().message() ==
           "voxel tetrahedra: the surface is flat (extent 1 x 1 x 0)");
     CHECK(control::voxel_tetrahedra(flat, beyond).status().message() ==
@@ -228,7 +229,8 @@ TEST_CASE("FEM builder: nodes near bones, and parts the pins do not hold are pin
     // A bone through the first box's middle, a bone point in the third box's centre.
     const control::Segment bones[] = {{{0.5, 0.5, -1.0}, {0.5, 0.5, 2.0}},
                                       {{4.5, 0.5, 0.5}, {4.5, 0.5, 0.5}}};
-    const std::vector<std::uint32_t> near = control::nodes_near_segments(mesh.nodes, bones, 0.3);
+    const latticeskin::Vector<std::uint32_t> near =
+        control::nodes_near_segments(mesh.nodes, bones, 0.3);
     REQUIRE(!near.empty());
     std::size_t in_first = 0, in_third = 0;
     for (const std::uint32_t i : near) {
@@ -249,7 +251,7 @@ TEST_CASE("FEM builder: nodes near bones, and parts the pins do not hold are pin
 
     // The first box is held by its bone's line of pins plus the nodes around it; the second has
     // no pin and the third a ball of pins: the second is pinned whole, the others keep theirs.
-    const std::vector<std::uint32_t> anchored = control::anchor_free_parts(mesh, near);
+    const latticeskin::Vector<std::uint32_t> anchored = control::anchor_free_parts(mesh, near);
     std::size_t second = 0;
     for (const glm::dvec3& p : mesh.nodes)
         second += p.x >= 2.0 && p.x <= 3.0;
@@ -259,7 +261,7 @@ TEST_CASE("FEM builder: nodes near bones, and parts the pins do not hold are pin
     // Pins on one line only do not hold a part (it would spin about them): pinned whole.
     const scenarios::TriangleMesh bar = scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0));
     const control::TetMesh cube = voxelise(bar, 0.2);
-    std::vector<std::uint32_t> line;
+    latticeskin::Vector<std::uint32_t> line;
     for (std::uint32_t i = 0; i < cube.nodes.size(); ++i)
         if (cube.nodes[i].y == 0.0 && cube.nodes[i].z == 0.0) line.push_back(i);
     REQUIRE(line.size() >= 2);
@@ -273,7 +275,7 @@ TEST_CASE("FEM: co-rotation, a body turned by its pinned end settles undeformed"
     const control::TetMesh mesh =
         voxelise(scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0, 0.25, 0.25)), 0.06);
     const lattice::Lattice lattice = lattice_around(mesh, {7, 4, 4}, 0.2);
-    std::vector<std::uint32_t> pinned;
+    latticeskin::Vector<std::uint32_t> pinned;
     for (std::uint32_t i = 0; i < mesh.nodes.size(); ++i)
         if (mesh.nodes[i].x == 0.0) pinned.push_back(i);
     control::FemParams params;
@@ -292,7 +294,7 @@ TEST_CASE("FEM: co-rotation, a body turned by its pinned end settles undeformed"
     REQUIRE(stack.push(std::move(fem)).ok());
     const glm::vec3 axis = glm::normalize(glm::vec3(0.3f, 1.0f, 0.5f));
     const glm::vec3 shift(0.2f, -0.1f, 0.3f);
-    std::vector<glm::vec3> out(lattice.dims().point_count());
+    latticeskin::Vector<glm::vec3> out(lattice.dims().point_count());
     glm::mat4 joint(1.0f);
     for (int frame = 0; frame <= 240; ++frame) {
         const float s = std::min(1.0f, float(frame) / 60.0f);
@@ -326,16 +328,16 @@ TEST_CASE("FEM: the retargeted lattice reproduces a reachable FEM displacement")
     const lattice::Lattice lattice = lattice_around(mesh, {6, 6, 6}, 0.05);
     const lattice::LatticeDims& dims = lattice.dims();
     const double size = test::lattice_size(lattice);
-    const std::vector<std::uint32_t> pinned = {0};
+    const latticeskin::Vector<std::uint32_t> pinned = {0};
 
     // Nodes where a randomly displaced lattice puts them: a displacement the lattice can make.
-    std::vector<glm::vec3> displaced = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> displaced = lattice.rest_points_float();
     for (glm::vec3& p : displaced)
         p += glm::vec3(test::random_vector(rng, 0.15));
     const auto worst_fit = [&](control::FemController& fem, std::span<const glm::dvec3> targets) {
-        const std::vector<glm::dvec3> still(targets.size(), glm::dvec3(0.0));
+        const latticeskin::Vector<glm::dvec3> still(targets.size(), glm::dvec3(0.0));
         REQUIRE(fem.simulation().set_state(targets, still).ok());
-        std::vector<glm::vec3> out = lattice.rest_points_float();
+        latticeskin::Vector<glm::vec3> out = lattice.rest_points_float();
         REQUIRE(fem.update({0.0}, out).ok());  // no time: no step, only the retargeting
         double worst = 0.0;
         for (std::size_t i = 0; i < targets.size(); ++i) {
@@ -348,7 +350,7 @@ TEST_CASE("FEM: the retargeted lattice reproduces a reachable FEM displacement")
     for (const double regularization : {1e-12, control::fem_retarget_regularization}) {
         auto body = make_body(lattice, mesh, pinned, {}, regularization);
         REQUIRE(body->solver().overdetermined());  // more nodes than control points they touch
-        std::vector<glm::dvec3> reachable(mesh.nodes.size());
+        latticeskin::Vector<glm::dvec3> reachable(mesh.nodes.size());
         for (std::size_t i = 0; i < reachable.size(); ++i)
             reachable[i] =
                 glm::dvec3(lattice::evaluate_ffd(dims, displaced, body->node_embeddings()[i]));
@@ -361,7 +363,7 @@ TEST_CASE("FEM: the retargeted lattice reproduces a reachable FEM displacement")
         CHECK(error < (regularization < 1e-9 ? 1e-6 : 1e-4));
 
         // Noise on every node is not reachable: the least-squares fit leaves a residual.
-        std::vector<glm::dvec3> noisy = reachable;
+        latticeskin::Vector<glm::dvec3> noisy = reachable;
         for (glm::dvec3& p : noisy)
             p += test::random_vector(rng, 0.05);
         CHECK(worst_fit(fem, noisy) > 1e-2);
@@ -372,7 +374,7 @@ TEST_CASE("FEM: runs with the same inputs are bit-identical, also after a reset"
     const control::TetMesh mesh =
         voxelise(scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0, 0.3, 0.3)), 0.06);
     const lattice::Lattice lattice = lattice_around(mesh, {7, 4, 4});
-    std::vector<std::uint32_t> pinned;
+    latticeskin::Vector<std::uint32_t> pinned;
     for (std::uint32_t i = 0; i < mesh.nodes.size(); ++i)
         if (mesh.nodes[i].x == 0.0) pinned.push_back(i);
     control::FemParams params;
@@ -380,13 +382,13 @@ TEST_CASE("FEM: runs with the same inputs are bit-identical, also after a reset"
     auto body = make_body(lattice, mesh, pinned, params);
 
     const auto run = [&](control::FemController& fem) {
-        std::vector<std::vector<glm::vec3>> frames;
+        latticeskin::Vector<latticeskin::Vector<glm::vec3>> frames;
         control::ControllerStack stack(lattice);
         REQUIRE(stack.push(std::make_unique<test::RigidJointController>(lattice)).ok());
         for (int frame = 0; frame < 45; ++frame) {
             const glm::mat4 joint = glm::rotate(glm::mat4(1.0f), 0.6f * std::sin(0.2f * frame),
                                                 glm::vec3(0.0f, 0.0f, 1.0f));
-            std::vector<glm::vec3> out(lattice.dims().point_count());
+            latticeskin::Vector<glm::vec3> out(lattice.dims().point_count());
             REQUIRE(stack.update({1.0 / 60, std::span<const glm::mat4>(&joint, 1)}, out).ok());
             REQUIRE(fem.update({1.0 / 60}, out).ok());
             frames.push_back(out);
@@ -406,21 +408,21 @@ TEST_CASE("FEM: bad bodies and inputs are refused, naming the element") {
     const control::TetMesh mesh =
         voxelise(scenarios::make_box(glm::dvec3(0.0), glm::dvec3(1.0)), 0.3);
     const lattice::Lattice lattice = lattice_around(mesh, {5, 5, 5});
-    const std::vector<std::uint32_t> none;
+    const latticeskin::Vector<std::uint32_t> none;
     const auto create =
         [&](std::span<const glm::dvec3> nodes, std::span<const control::Tetrahedron> tets,
             std::span<const std::uint32_t> pinned, const control::FemParams& params = {}) {
             return offline::build_fem_body(lattice, nodes, tets, pinned, params).status().message();
         };
     REQUIRE(offline::build_fem_body(lattice, mesh.nodes, mesh.tetrahedra, none).ok());
-    std::vector<control::Tetrahedron> tets = mesh.tetrahedra;
+    latticeskin::Vector<control::Tetrahedron> tets = mesh.tetrahedra;
     tets[3][1] = 999;
     CHECK(create(mesh.nodes, tets, none) ==
           "FEM: tetrahedra[3] has node 999, the body has " + std::to_string(mesh.nodes.size()));
     tets = mesh.tetrahedra;
     tets[2][3] = tets[2][0];
     CHECK(create(mesh.nodes, tets, none).find("FEM: tetrahedra[2] repeats node") == 0);
-    std::vector<glm::dvec3> nodes = mesh.nodes;
+    latticeskin::Vector<glm::dvec3> nodes = mesh.nodes;
     nodes[mesh.tetrahedra[0][1]] = nodes[mesh.tetrahedra[0][0]];
     CHECK(create(nodes, mesh.tetrahedra, none).find("FEM: tetrahedra[0] (nodes") == 0);
     nodes = mesh.nodes;
@@ -434,7 +436,7 @@ TEST_CASE("FEM: bad bodies and inputs are refused, naming the element") {
     for (glm::dvec3& p : nodes)
         p += glm::dvec3(0.0, 10.0, 0.0);
     CHECK(create(nodes, mesh.tetrahedra, none).find("FEM: node 0 at (0, 10, 0) is outside") == 0);
-    const std::vector<std::uint32_t> bad_pin = {std::uint32_t(mesh.nodes.size())};
+    const latticeskin::Vector<std::uint32_t> bad_pin = {std::uint32_t(mesh.nodes.size())};
     CHECK(create(mesh.nodes, mesh.tetrahedra, bad_pin).find("FEM: pinned[0] = ") == 0);
     control::FemParams params;
     params.poisson_ratio = 0.5;
@@ -447,12 +449,12 @@ TEST_CASE("FEM: bad bodies and inputs are refused, naming the element") {
 
     auto body = make_body(lattice, mesh, none, {});
     control::FemController fem(body);
-    std::vector<glm::vec3> points = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> points = lattice.rest_points_float();
     points[7].y = INFINITY;
     CHECK(fem.update({1.0 / 60}, points).message() == "FEM: control point 7 is not finite");
-    std::vector<glm::vec3> few(3);
+    latticeskin::Vector<glm::vec3> few(3);
     CHECK(fem.update({1.0 / 60}, few).message() ==
           "FEM controller: 3 control points given, the 5x5x5 lattice has 125");
-    const std::vector<glm::dvec3> two(2);
+    const latticeskin::Vector<glm::dvec3> two(2);
     CHECK(fem.simulation().set_state(two, two).message().find("FEM: 2 positions and 2") == 0);
 }

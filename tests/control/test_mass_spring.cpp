@@ -35,9 +35,9 @@ struct Pair {
     std::size_t a, b;
     double rest;
 };
-std::vector<Pair> neighbour_pairs(const lattice::Lattice& lattice, int max_nonzero) {
+latticeskin::Vector<Pair> neighbour_pairs(const lattice::Lattice& lattice, int max_nonzero) {
     const lattice::LatticeDims& d = lattice.dims();
-    std::vector<Pair> pairs;
+    latticeskin::Vector<Pair> pairs;
     for (std::uint32_t k = 0; k < d.nz; ++k)
         for (std::uint32_t j = 0; j < d.ny; ++j)
             for (std::uint32_t i = 0; i < d.nx; ++i)
@@ -108,9 +108,9 @@ TEST_CASE("the network has one spring per neighbour pair and a stable step") {
                                          ? edges + faces
                                          : edges + faces + bodies;
         CHECK(network->springs().size() == expected);
-        const std::vector<Pair> pairs = neighbour_pairs(lattice, nonzero_of(set));
+        const latticeskin::Vector<Pair> pairs = neighbour_pairs(lattice, nonzero_of(set));
         REQUIRE(pairs.size() == expected);
-        std::vector<std::pair<std::size_t, std::size_t>> mine, theirs;
+        latticeskin::Vector<std::pair<std::size_t, std::size_t>> mine, theirs;
         for (const control::Spring& s : network->springs()) {
             CHECK(s.a < s.b);
             mine.emplace_back(s.a, s.b);
@@ -147,19 +147,19 @@ TEST_CASE("a hanging lattice converges to static equilibrium: spring forces bala
     p.anchor_frequency = 0.0;  // hangs from its pinned top layer only
     p.spring_damping_ratio = 1.0;
     p.springs = control::SpringSet::all;
-    std::vector<std::uint32_t> top;
+    latticeskin::Vector<std::uint32_t> top;
     for (std::uint32_t k = 0; k < d.nz; ++k)
         for (std::uint32_t i = 0; i < d.nx; ++i)
             top.push_back(static_cast<std::uint32_t>(d.point_index(i, d.ny - 1, k)));
     control::MassSpringController hanging(make_network(lattice, p, top));
-    const std::vector<glm::vec3> rest = lattice.rest_points_float();
-    std::vector<glm::vec3> out(rest.size());
+    const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> out(rest.size());
     for (int frame = 0; frame < 60 * 20; ++frame) {
         out = rest;
         REQUIRE(hanging.update({1.0 / 60}, out).ok());
     }
     const double w = two_pi * p.spring_frequency, k = p.mass * w * w;
-    std::vector<glm::dvec3> force(rest.size(), p.mass * p.gravity);
+    latticeskin::Vector<glm::dvec3> force(rest.size(), p.mass * p.gravity);
     const auto x = hanging.positions();
     for (const Pair& s : neighbour_pairs(lattice, 3)) {
         const glm::dvec3 dx = x[s.b] - x[s.a];
@@ -193,11 +193,12 @@ TEST_CASE("with damping the energy decreases over every window of 10 steps") {
             if (with_gravity) p.gravity = {0.0, -9.81, 0.0};
             INFO("preset " << int(preset) << ", gravity " << with_gravity);
             control::MassSpringController c(make_network(lattice, p));
-            const std::vector<Pair> springs = neighbour_pairs(lattice, nonzero_of(p.springs));
+            const latticeskin::Vector<Pair> springs =
+                neighbour_pairs(lattice, nonzero_of(p.springs));
             const double h = c.network().time_step();
-            const std::vector<glm::vec3> rest = lattice.rest_points_float();
-            const std::vector<glm::dvec3> anchors(rest.begin(), rest.end());
-            std::vector<glm::vec3> out = rest;
+            const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
+            const latticeskin::Vector<glm::dvec3> anchors(rest.begin(), rest.end());
+            latticeskin::Vector<glm::vec3> out = rest;
             REQUIRE(c.update({0.0}, out).ok());
             // A kick of random forces, then free motion (the anchors stand still).
             for (glm::dvec3& f : c.external_forces())
@@ -207,7 +208,7 @@ TEST_CASE("with damping the energy decreases over every window of 10 steps") {
                 REQUIRE(c.update({h}, out).ok());
             }
             std::fill(c.external_forces().begin(), c.external_forces().end(), glm::dvec3(0.0));
-            std::vector<double> e;
+            latticeskin::Vector<double> e;
             for (int s = 0; s < 2000; ++s) {
                 e.push_back(energy(springs, p, c, anchors));
                 out = rest;
@@ -234,7 +235,7 @@ TEST_CASE("the stiffest preset stays stable for 10,000 steps at 60 Hz while driv
         control::mass_spring_preset(control::MassSpringPreset::stiff);
     control::MassSpringController c(make_network(lattice, p));
     const auto rest = lattice.rest_points();
-    std::vector<glm::vec3> driven(rest.size()), out(rest.size());
+    latticeskin::Vector<glm::vec3> driven(rest.size()), out(rest.size());
     auto drive = [&](double t) {
         const glm::dmat4 m =
             glm::translate(glm::dmat4(1.0), {0.0, 0.3 * std::sin(two_pi * 1.3 * t), 0.0}) *
@@ -244,8 +245,8 @@ TEST_CASE("the stiffest preset stays stable for 10,000 steps at 60 Hz while driv
             driven[i] = glm::vec3(glm::dvec3(m * glm::dvec4(rest[i], 1.0)));
     };
     // Energy with the anchors where the drive puts them this frame (kinetic in the world frame).
-    const std::vector<Pair> springs = neighbour_pairs(lattice, nonzero_of(p.springs));
-    std::vector<glm::dvec3> anchors(rest.size());
+    const latticeskin::Vector<Pair> springs = neighbour_pairs(lattice, nonzero_of(p.springs));
+    latticeskin::Vector<glm::dvec3> anchors(rest.size());
     double lag[2] = {0.0, 0.0}, peak_energy[2] = {0.0, 0.0};
     bool finite = true;
     const int frames = 10000;
@@ -287,8 +288,8 @@ TEST_CASE("two runs are bit-identical, and reset starts over") {
     const auto network = make_network(lattice, p);
     auto run = [&](control::MassSpringController& c) {
         std::mt19937_64 rng(52);
-        const std::vector<glm::vec3> rest = lattice.rest_points_float();
-        std::vector<glm::vec3> out(rest.size());
+        const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
+        latticeskin::Vector<glm::vec3> out(rest.size());
         for (int frame = 0; frame < 300; ++frame) {
             for (glm::dvec3& f : c.external_forces())
                 f = frame < 30 ? test::random_vector(rng, 5.0) : glm::dvec3(0.0);
@@ -300,7 +301,7 @@ TEST_CASE("two runs are bit-identical, and reset starts over") {
         return out;
     };
     control::MassSpringController first(network), second(network);
-    const std::vector<glm::vec3> a = run(first), b = run(second);
+    const latticeskin::Vector<glm::vec3> a = run(first), b = run(second);
     REQUIRE(a.size() == b.size());
     CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec3)) == 0);
     CHECK(std::memcmp(first.positions().data(), second.positions().data(),
@@ -308,7 +309,7 @@ TEST_CASE("two runs are bit-identical, and reset starts over") {
     CHECK(std::memcmp(first.velocities().data(), second.velocities().data(),
                       first.velocities().size_bytes()) == 0);
     first.reset();
-    const std::vector<glm::vec3> again = run(first);
+    const latticeskin::Vector<glm::vec3> again = run(first);
     CHECK(std::memcmp(a.data(), again.data(), a.size() * sizeof(glm::vec3)) == 0);
 }
 
@@ -330,7 +331,7 @@ TEST_CASE("while the driven positions stand still the motion does not depend on 
     const double h = network->time_step();
     const auto steps_per_second = std::uint64_t(std::llround(1.0 / h));
     REQUIRE(std::abs(double(steps_per_second) * h - 1.0) < 1e-12);
-    const std::vector<glm::vec3> rest = lattice.rest_points_float();
+    const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
     auto start = [&] {
         auto c = std::make_unique<control::MassSpringController>(network);
         c->external_forces()[7] = {3.0, 0.0, 1.0};
@@ -338,10 +339,10 @@ TEST_CASE("while the driven positions stand still the motion does not depend on 
     };
 
     // The reference: one step per update, the state after every step.
-    std::vector<std::vector<glm::dvec3>> reference;
+    latticeskin::Vector<latticeskin::Vector<glm::dvec3>> reference;
     {
         const auto c = start();
-        std::vector<glm::vec3> out = rest;
+        latticeskin::Vector<glm::vec3> out = rest;
         REQUIRE(c->update({0.0}, out).ok());  // takes no step: the state is the driven one
         reference.emplace_back(c->positions().begin(), c->positions().end());
         for (std::uint64_t s = 1; s <= steps_per_second; ++s) {
@@ -355,7 +356,7 @@ TEST_CASE("while the driven positions stand still the motion does not depend on 
     for (const int fps : {30, 50, 60, 120, 144}) {
         INFO(fps, " Hz");
         const auto c = start();
-        std::vector<glm::vec3> out(rest.size());
+        latticeskin::Vector<glm::vec3> out(rest.size());
         int lagging = 0, mismatched = 0;
         for (int frame = 1; frame <= fps; ++frame) {
             out = rest;
@@ -363,7 +364,7 @@ TEST_CASE("while the driven positions stand still the motion does not depend on 
             // floor(t / h) in exact rational arithmetic: t / h = frame * steps_per_second / fps.
             const std::uint64_t expected = std::uint64_t(frame) * steps_per_second / fps;
             if (c->steps_taken() != expected) ++lagging;
-            const std::vector<glm::dvec3>& truth =
+            const latticeskin::Vector<glm::dvec3>& truth =
                 reference[std::min(c->steps_taken(), std::uint64_t(reference.size() - 1))];
             if (std::memcmp(c->positions().data(), truth.data(), c->positions().size_bytes()) != 0)
                 ++mismatched;
@@ -382,7 +383,7 @@ TEST_CASE("a jiggle: the lattice lags, overshoots and settles on its driven posi
     const auto rest = lattice.rest_points();
     const std::uint32_t pinned[] = {0};
     control::MassSpringController c(make_network(lattice, control::MassSpringParams(), pinned));
-    std::vector<glm::vec3> driven(rest.size()), out(rest.size());
+    latticeskin::Vector<glm::vec3> driven(rest.size()), out(rest.size());
     double lag = 0.0, overshoot = 0.0, residual = 0.0;
     const std::size_t centre = lattice.dims().point_index(2, 2, 2);
     for (int frame = 0; frame < 60 * 6; ++frame) {
@@ -430,14 +431,14 @@ TEST_CASE("bad mass-spring input is an error and leaves the state alone") {
           "mass-spring: pinned[1] = 64 is not a control point of the 4x4x4 lattice");
 
     control::MassSpringController c(make_network(lattice, {}));
-    std::vector<glm::vec3> out = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> out = lattice.rest_points_float();
     REQUIRE(c.update({1.0 / 60}, out).ok());
-    const std::vector<glm::dvec3> before(c.positions().begin(), c.positions().end());
+    const latticeskin::Vector<glm::dvec3> before(c.positions().begin(), c.positions().end());
     out[5].y = NAN;
     CHECK(c.update({1.0 / 60}, out).message() ==
           "mass-spring: control point 5: driven position or external force is not finite");
     CHECK(!c.update({-1.0}, out).ok());
-    std::vector<glm::vec3> short_buffer(10);
+    latticeskin::Vector<glm::vec3> short_buffer(10);
     CHECK(!c.update({1.0 / 60}, short_buffer).ok());
     CHECK(std::equal(before.begin(), before.end(), c.positions().begin()));
 }

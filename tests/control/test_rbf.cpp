@@ -27,22 +27,24 @@ control::RbfInterpolation make_rbf(const lattice::Lattice& lattice,
 }
 
 // The control points after moving the interpolation points to `targets` (double throughout).
-std::vector<glm::dvec3> interpolate(const lattice::Lattice& lattice,
-                                    const control::RbfInterpolation& rbf,
-                                    std::span<const glm::dvec3> targets) {
+latticeskin::Vector<glm::dvec3> interpolate(const lattice::Lattice& lattice,
+                                            const control::RbfInterpolation& rbf,
+                                            std::span<const glm::dvec3> targets) {
     const auto rest = rbf.interpolation_rest_points();
-    std::vector<glm::dvec3> motion(targets.size());
+    latticeskin::Vector<glm::dvec3> motion(targets.size());
     for (std::size_t i = 0; i < targets.size(); ++i)
         motion[i] = targets[i] - rest[i];
-    std::vector<glm::dvec3> points(lattice.rest_points().begin(), lattice.rest_points().end());
+    latticeskin::Vector<glm::dvec3> points(lattice.rest_points().begin(),
+                                           lattice.rest_points().end());
     const Status status = rbf.displace(motion, points);
     REQUIRE_MESSAGE(status.ok(), status.message());
     return points;
 }
 
-std::vector<std::uint32_t> random_points(std::mt19937_64& rng, const lattice::LatticeDims& dims,
-                                         std::size_t count) {
-    std::vector<std::uint32_t> all(dims.point_count());
+latticeskin::Vector<std::uint32_t> random_points(std::mt19937_64& rng,
+                                                 const lattice::LatticeDims& dims,
+                                                 std::size_t count) {
+    latticeskin::Vector<std::uint32_t> all(dims.point_count());
     for (std::uint32_t i = 0; i < all.size(); ++i)
         all[i] = i;
     std::shuffle(all.begin(), all.end(), rng);
@@ -58,15 +60,17 @@ TEST_CASE("the interpolation points land on their targets") {
     const lattice::Lattice twisted = test::twisted_lattice({6, 6, 8});
     for (const lattice::Lattice* lattice : {&box, &twisted}) {
         const double size = test::lattice_size(*lattice);
-        const std::vector<std::uint32_t> corners = control::lattice_corners(lattice->dims());
-        const std::vector<std::uint32_t> scattered = random_points(rng, lattice->dims(), 40);
+        const latticeskin::Vector<std::uint32_t> corners =
+            control::lattice_corners(lattice->dims());
+        const latticeskin::Vector<std::uint32_t> scattered =
+            random_points(rng, lattice->dims(), 40);
         for (const auto* points : {&corners, &scattered}) {
             for (bool affine : {true, false}) {
                 const control::RbfInterpolation rbf = make_rbf(*lattice, *points, affine);
-                std::vector<glm::dvec3> targets;
+                latticeskin::Vector<glm::dvec3> targets;
                 for (const glm::dvec3& x : rbf.interpolation_rest_points())
                     targets.push_back(x + test::random_vector(rng, 0.2 * size));
-                const std::vector<glm::dvec3> moved = interpolate(*lattice, rbf, targets);
+                const latticeskin::Vector<glm::dvec3> moved = interpolate(*lattice, rbf, targets);
                 double worst = 0.0;
                 for (std::size_t i = 0; i < targets.size(); ++i)
                     worst = std::max(worst, glm::length(moved[(*points)[i]] - targets[i]));
@@ -83,16 +87,17 @@ TEST_CASE("with the affine term an affine motion of the corners moves every cont
     const lattice::Lattice twisted = test::twisted_lattice({6, 6, 8});
     for (const lattice::Lattice* lattice : {&box, &twisted}) {
         const double size = test::lattice_size(*lattice);
-        const std::vector<std::uint32_t> scattered = random_points(rng, lattice->dims(), 25);
+        const latticeskin::Vector<std::uint32_t> scattered =
+            random_points(rng, lattice->dims(), 25);
         for (const auto& points : {control::lattice_corners(lattice->dims()), scattered}) {
             const control::RbfInterpolation rbf = make_rbf(*lattice, points, true);
             for (int trial = 0; trial < 5; ++trial) {
                 const glm::dmat3 a = test::random_linear_map(rng);
                 const glm::dvec3 b = test::random_vector(rng, size);
-                std::vector<glm::dvec3> targets;
+                latticeskin::Vector<glm::dvec3> targets;
                 for (const glm::dvec3& x : rbf.interpolation_rest_points())
                     targets.push_back(a * x + b);
-                const std::vector<glm::dvec3> moved = interpolate(*lattice, rbf, targets);
+                const latticeskin::Vector<glm::dvec3> moved = interpolate(*lattice, rbf, targets);
                 double worst = 0.0;
                 for (std::size_t k = 0; k < moved.size(); ++k) {
                     const glm::dvec3 expected = a * lattice->rest_points()[k] + b;
@@ -173,10 +178,10 @@ TEST_CASE("without the affine term the interpolant matches the closed form for b
         const glm::dmat3 a = test::random_linear_map(rng);
         const glm::dvec3 b = test::random_vector(rng, size);
         auto map = [&](const glm::dvec3& x) { return a * x + b; };
-        std::vector<glm::dvec3> targets;
+        latticeskin::Vector<glm::dvec3> targets;
         for (const glm::dvec3& x : rbf.interpolation_rest_points())
             targets.push_back(map(x));
-        const std::vector<glm::dvec3> moved = interpolate(lattice, rbf, targets);
+        const latticeskin::Vector<glm::dvec3> moved = interpolate(lattice, rbf, targets);
         const glm::dvec3 t = map(closed.centre) - closed.centre;
         const glm::dmat3 g = a - glm::dmat3(1.0);
         double bound = (1.0 - closed.kappa()) * glm::length(t);
@@ -207,10 +212,10 @@ TEST_CASE(
           doctest::Approx(4.0 * sqrt3 / (3.0 + 3.0 * sqrt2 + sqrt3)).epsilon(1e-14));
 
     const glm::dvec3 t(0.3, -0.2, 0.5);
-    std::vector<glm::dvec3> targets;
+    latticeskin::Vector<glm::dvec3> targets;
     for (const glm::dvec3& x : rbf.interpolation_rest_points())
         targets.push_back(x + t);
-    const std::vector<glm::dvec3> moved = interpolate(lattice, rbf, targets);
+    const latticeskin::Vector<glm::dvec3> moved = interpolate(lattice, rbf, targets);
     const double bound = (1.0 - closed.kappa()) * glm::length(t);
     double worst = 0.0;
     for (std::size_t k = 0; k < moved.size(); ++k) {
@@ -233,7 +238,7 @@ TEST_CASE(
     targets.clear();
     for (const glm::dvec3& x : rbf.interpolation_rest_points())
         targets.push_back(closed.centre + a * (x - closed.centre));
-    const std::vector<glm::dvec3> turned = interpolate(lattice, rbf, targets);
+    const latticeskin::Vector<glm::dvec3> turned = interpolate(lattice, rbf, targets);
     CHECK(glm::length(turned[centre] - closed.centre) <= 1e-12);
 }
 
@@ -276,7 +281,7 @@ TEST_CASE("an RBF bend of a box lattice moves its corners onto the bend and stay
     auto rbf = std::make_shared<const control::RbfInterpolation>(make_rbf(lattice, {}, true));
     control::RbfController controller(rbf, control::TargetMode::positions);
     const lattice::Aabb box = lattice.control_bounds();
-    std::vector<glm::vec3> points = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> points = lattice.rest_points_float();
 
     // At rest (targets = rest corners) the controller passes its input through.
     REQUIRE(controller.update({1.0 / 60}, points).ok());
@@ -302,7 +307,7 @@ TEST_CASE("an RBF bend of a box lattice moves its corners onto the bend and stay
         CHECK(dx > previous);
         previous = dx;
     }
-    std::vector<glm::dvec3> bent(points.begin(), points.end());
+    latticeskin::Vector<glm::dvec3> bent(points.begin(), points.end());
     const Result<lattice::Lattice> bent_lattice = offline::build_lattice(d, bent);
     CHECK_MESSAGE(bent_lattice.ok(), bent_lattice.status().message());
 }
@@ -316,7 +321,7 @@ TEST_CASE("the RBF controller in displacement mode moves the points on top of it
     const glm::dvec3 lift(0.0, 0.1, 0.0);
     for (glm::dvec3& t : controller.targets())
         t = lift;
-    std::vector<glm::vec3> points = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> points = lattice.rest_points_float();
     for (glm::vec3& p : points)
         p += below_shift;
     REQUIRE(controller.update({0.0}, points).ok());
@@ -348,7 +353,7 @@ TEST_CASE("degenerate RBF choices are errors") {
     CHECK(flat.status().message().find("coplanar") != std::string::npos);
     CHECK(offline::build_rbf_interpolation(lattice, coplanar, {false}).ok());
 
-    std::vector<std::uint32_t> too_many(2049);
+    latticeskin::Vector<std::uint32_t> too_many(2049);
     for (std::uint32_t i = 0; i < too_many.size(); ++i)
         too_many[i] = i;
     const lattice::Lattice big =
@@ -358,8 +363,8 @@ TEST_CASE("degenerate RBF choices are errors") {
           "67108864 weights");
 
     const control::RbfInterpolation rbf = make_rbf(lattice, {}, true);
-    std::vector<glm::dvec3> motion(7), points(64);
+    latticeskin::Vector<glm::dvec3> motion(7), points(64);
     CHECK(!rbf.displace(motion, points).ok());
-    std::vector<glm::dvec3> targets(7);
+    latticeskin::Vector<glm::dvec3> targets(7);
     CHECK(!control::bend_targets(rbf, lattice.control_bounds(), 1.0, targets).ok());
 }

@@ -45,7 +45,7 @@ TEST_CASE("the stack starts from the rest points and runs its controllers bottom
     const lattice::Lattice lattice =
         test::box_lattice({{0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}}, {4, 4, 4});
     control::ControllerStack stack(lattice);
-    std::vector<glm::vec3> out(lattice.dims().point_count(), glm::vec3(7.0f));
+    latticeskin::Vector<glm::vec3> out(lattice.dims().point_count(), glm::vec3(7.0f));
     REQUIRE(stack.update({1.0 / 60}, out).ok());
     CHECK(out == lattice.rest_points_float());
 
@@ -55,15 +55,16 @@ TEST_CASE("the stack starts from the rest points and runs its controllers bottom
     REQUIRE(stack.push(std::make_unique<Offset>(lattice.dims(), glm::vec3(1.0f, 0.0f, 0.0f))).ok());
     REQUIRE(stack.update({1.0 / 60}, out).ok());
     CHECK(stack.size() == 2);
-    const std::vector<glm::vec3> rest = lattice.rest_points_float();
+    const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
     for (std::size_t i = 0; i < out.size(); ++i)
         CHECK(out[i] == rest[i] * 2.0f + glm::vec3(1.0f, 0.0f, 0.0f));  // scaled, then moved
 
-    CHECK(stack.push(nullptr).message() == "controller stack: null controller");
+    CHECK(stack.push(latticeskin::UniquePtr<control::Controller>()).message() ==
+          "controller stack: null controller");
     CHECK(stack.push(std::make_unique<Offset>(lattice::LatticeDims{4, 4, 5}, glm::vec3(0.0f)))
               .message() ==
           "controller stack: controller 2 is for a 4x4x5 lattice, the stack's is 4x4x4");
-    std::vector<glm::vec3> short_buffer(10);
+    latticeskin::Vector<glm::vec3> short_buffer(10);
     CHECK(stack.update({1.0 / 60}, short_buffer).message() ==
           "controller stack: 10 control points given, the 4x4x4 lattice has 64");
     CHECK(!stack.update({-1.0}, out).ok());
@@ -85,7 +86,7 @@ TEST_CASE("a driven lattice with jiggle and direct manipulation on top") {
 
     // Three handles on the surface, held where the user dropped them.
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    std::vector<lattice::Embedding> handles;
+    latticeskin::Vector<lattice::Embedding> handles;
     for (int i = 0; i < 3; ++i)
         handles.push_back(
             {static_cast<std::uint32_t>(rng() % d.cell_count()), {unit(rng), unit(rng), 1.0f}});
@@ -95,14 +96,14 @@ TEST_CASE("a driven lattice with jiggle and direct manipulation on top") {
     auto drag = std::make_unique<control::DmffdController>(
         std::make_shared<const control::DmffdSolver>(std::move(solver).value()),
         control::TargetMode::positions);
-    std::vector<glm::vec3> targets;
+    latticeskin::Vector<glm::vec3> targets;
     for (const lattice::Embedding& e : handles)
         targets.push_back(lattice::evaluate_ffd(d, lattice.rest_points_float(), e) +
                           glm::vec3(0.0f, 0.0f, 0.1f));
     REQUIRE(drag->set_targets(targets).ok());
     REQUIRE(stack.push(std::move(drag)).ok());
 
-    std::vector<glm::vec3> out(d.point_count());
+    latticeskin::Vector<glm::vec3> out(d.point_count());
     double lag = 0.0;
     for (int frame = 0; frame < 120; ++frame) {
         const float t = float(frame) / 60.0f;

@@ -55,7 +55,8 @@ void load_and_exercise(std::span<const std::uint8_t> bytes) {
         fuzz::check_refusal(loaded.status(), "fuzz.bake");
         return;
     }
-    if (offline::save_bake(*loaded) != std::vector<std::uint8_t>(bytes.begin(), bytes.end())) {
+    if (offline::save_bake(*loaded) !=
+        latticeskin::Vector<std::uint8_t>(bytes.begin(), bytes.end())) {
         fuzz::finding("a loaded bake does not save back to its own bytes");
     }
     const auto asset = std::make_shared<const character::CharacterAsset>(std::move(loaded).value());

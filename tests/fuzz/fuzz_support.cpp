@@ -77,7 +77,7 @@ bool same_structure(const anim::Model& a, const anim::Model& b) {
 }
 
 void write_and_import_again(const anim::Model& model, gltf::Container container) {
-    const Result<std::vector<std::uint8_t>> written = gltf::write_model(model, container);
+    const Result<latticeskin::Vector<std::uint8_t>> written = gltf::write_model(model, container);
     if (!written) finding("an imported model does not write: " + written.status().message());
     // Default limits: writing may expand (strips become triangles).
     const Result<anim::Model> again = gltf::import_memory(*written, "rewritten");
@@ -87,8 +87,8 @@ void write_and_import_again(const anim::Model& model, gltf::Container container)
 
 void deform_everything(anim::ModelInstance& instance) {
     const anim::Model& model = instance.model();
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;
+    latticeskin::Vector<glm::vec3> positions;
+    latticeskin::Vector<glm::vec3> normals;
     for (std::uint32_t i = 0; i < model.mesh_instances.size(); ++i) {
         const anim::Mesh& mesh = model.meshes[model.mesh_instances[i].mesh];
         for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
@@ -133,14 +133,14 @@ void import_and_exercise(std::span<const std::uint8_t> bytes, std::string_view n
 }
 
 void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint8_t> bytes) {
-    const std::vector<std::uint8_t> saved = lattice::save_lattice(lattice);
+    const latticeskin::Vector<std::uint8_t> saved = lattice::save_lattice(lattice);
     if (!std::equal(saved.begin(), saved.end(), bytes.begin(), bytes.end()))
         finding("a loaded lattice does not save to the bytes it came from");
 
     // Points of the region: its corners and centre, and cell centres and corners.
     const lattice::LatticeDims& dims = lattice.dims();
     const lattice::Aabb& region = lattice.region_bounds();
-    std::vector<glm::dvec3> points;
+    latticeskin::Vector<glm::dvec3> points;
     for (int corner = 0; corner < 8; ++corner) {
         points.push_back(glm::mix(region.min, region.max,
                                   glm::dvec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1)));
@@ -158,8 +158,8 @@ void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint
     const glm::dvec3 far =
         glm::max(glm::abs(lattice.control_bounds().min), glm::abs(lattice.control_bounds().max));
     const double rounding = 1e-9 * std::max({far.x, far.y, far.z, extent.x, extent.y, extent.z});
-    std::vector<lattice::Embedding> embeddings;
-    std::vector<glm::vec3> rest;
+    latticeskin::Vector<lattice::Embedding> embeddings;
+    latticeskin::Vector<glm::vec3> rest;
     for (const glm::dvec3& x : points) {
         const lattice::EmbedResult result = lattice::embed_point(lattice, x);
         if (result.outcome != lattice::EmbedOutcome::inside) continue;
@@ -175,8 +175,8 @@ void exercise_lattice(const lattice::Lattice& lattice, std::span<const std::uint
     const Result<lattice::CellGroupedEmbeddings> groups =
         lattice::CellGroupedEmbeddings::create(dims, embeddings, rest);
     check(groups.status(), "grouping embeddings");
-    std::vector<glm::vec3> out(rest.size());
-    const std::vector<glm::vec3> control_points = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> out(rest.size());
+    const latticeskin::Vector<glm::vec3> control_points = lattice.rest_points_float();
     const lattice::FfdDeformJob deform{&*groups, control_points, out};
     check(deform.validate(), "ffd deform");
     if (!deform.run()) finding("ffd deform: run refuses what validate accepts");
@@ -187,7 +187,7 @@ void load_as_is_and_sealed(std::span<const std::uint8_t> bytes,
     load(bytes);
     constexpr std::size_t checksum_at = 24;  // binary_file.h: magic, version, reserved, size
     if (bytes.size() < file_header_size) return;
-    std::vector<std::uint8_t> sealed(bytes.begin(), bytes.end());
+    latticeskin::Vector<std::uint8_t> sealed(bytes.begin(), bytes.end());
     const std::uint64_t hash = fnv1a64(std::span(sealed).subspan(file_header_size));
     for (int i = 0; i < 8; ++i)
         sealed[checksum_at + std::size_t(i)] = std::uint8_t(hash >> (8 * i));

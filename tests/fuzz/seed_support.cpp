@@ -115,9 +115,9 @@ void add_shared_seeds(gltf::Container container, const std::filesystem::path& as
         if (file.extension() != extension || !self_contained) {
             const Result<anim::Model> model = gltf::import_file(file);
             if (!model) continue;
-            Result<std::vector<std::uint8_t>> written = gltf::write_model(*model, container);
+            const Result<Vector<std::uint8_t>> written = gltf::write_model(*model, container);
             if (!written) continue;
-            bytes = std::move(written).value();
+            bytes.assign(written->begin(), written->end());
         }
         if (bytes.size() <= max_seed_bytes) seeds.push_back({name, std::move(bytes)});
     }
@@ -132,8 +132,8 @@ std::vector<Seed> gltf_seeds(gltf::Container container,
     const std::pair<const char*, anim::Model> models[] = {{"arm", test::bending_arm()},
                                                           {"everything", test::everything_model()}};
     for (const auto& [name, model] : models) {
-        Result<std::vector<std::uint8_t>> written = gltf::write_model(model, container);
-        if (written) seeds.push_back({std::string(name) + extension, std::move(written).value()});
+        const Result<Vector<std::uint8_t>> written = gltf::write_model(model, container);
+        if (written) seeds.push_back(make_seed(std::string(name) + extension, *written));
     }
     for (Seed& seed : raw_seeds(container)) {
         seed.name += extension;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,11 @@ struct Seed {
     std::string name;  // a file name
     std::vector<std::uint8_t> bytes;
 };
+
+// A seed holding a copy of `bytes` (the library's files come as latticeskin::Vector).
+inline Seed make_seed(std::string name, std::span<const std::uint8_t> bytes) {
+    return {std::move(name), {bytes.begin(), bytes.end()}};
+}
 
 using SeedMaker = std::vector<Seed> (*)(const std::optional<std::filesystem::path>& shared_dir);
 

@@ -16,7 +16,7 @@ std::vector<fuzz::Seed> bake_seeds(const std::optional<std::filesystem::path>&) 
     const auto add = [&](const char* name, character::CharacterOptions options) {
         Result<character::CharacterAsset> asset =
             offline::build_character(fuzz::bake_model(), options);
-        if (asset) seeds.push_back({name, offline::save_bake(*asset)});
+        if (asset) seeds.push_back(fuzz::make_seed(name, offline::save_bake(*asset)));
     };
     character::CharacterOptions coarse;
     coarse.lattice.resolution = lattice::LatticeDims{4, 6, 4};

@@ -30,7 +30,8 @@ std::vector<fuzz::Seed> lattice_seeds(const std::optional<std::filesystem::path>
     std::vector<fuzz::Seed> seeds;
     for (const auto& [name, lattice] : lattices) {
         if (lattice)
-            seeds.push_back({std::string(name) + ".lattice", lattice::save_lattice(*lattice)});
+            seeds.push_back(
+                fuzz::make_seed(std::string(name) + ".lattice", lattice::save_lattice(*lattice)));
     }
     return seeds;
 }

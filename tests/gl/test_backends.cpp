@@ -20,15 +20,15 @@ demo::Image draw_triangle(offscreen::Context& context) {
     REQUIRE_MESSAGE(renderer.ok(), renderer.status().message());
     Result<gl::MeshBuffers> mesh = renderer->create_mesh({});
     REQUIRE(mesh.ok());
-    const std::vector<glm::vec3> positions = {
+    const latticeskin::Vector<glm::vec3> positions = {
         {-0.8f, -0.8f, 0.0f}, {0.8f, -0.8f, 0.0f}, {0.0f, 0.8f, 0.0f}};
-    const std::vector<glm::vec3> normals(3, glm::vec3(0, 0, 1));
+    const latticeskin::Vector<glm::vec3> normals(3, glm::vec3(0, 0, 1));
     gl::VertexStreams streams;
     streams.positions = positions;
     streams.normals = normals;
     const gl::VertexRange all{0, 3};
     REQUIRE(mesh->upload_vertices(streams, std::span(&all, 1)).ok());
-    const std::vector<std::uint32_t> indices = {0, 1, 2};
+    const latticeskin::Vector<std::uint32_t> indices = {0, 1, 2};
     const gl::IndexRange triangle{0, 3};
     REQUIRE(mesh->upload_indices(indices, std::span(&triangle, 1)).ok());
     REQUIRE(mesh->set_draw_ranges(gl::Deformation::none, std::span(&triangle, 1)).ok());
@@ -90,10 +90,10 @@ TEST_CASE("the automatic backend gives a working 3.3 context") {
 }
 
 TEST_CASE("PNG files and contact sheets") {
-    demo::Image frame{4, 2, std::vector<std::uint8_t>(4 * 2 * 4, 0)};
+    demo::Image frame{4, 2, latticeskin::Vector<std::uint8_t>(4 * 2 * 4, 0)};
     for (std::size_t i = 0; i < frame.rgba.size(); i += 4)
         frame.rgba[i] = static_cast<std::uint8_t>(i * 8);
-    const std::vector<demo::Image> frames(5, frame);
+    const latticeskin::Vector<demo::Image> frames(5, frame);
     Result<demo::Image> sheet = demo::contact_sheet(frames, 3, 2);
     REQUIRE(sheet.ok());
     CHECK(sheet->width == 3 * 2);   // 3 columns, each frame halved to 2x1

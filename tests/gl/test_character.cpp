@@ -69,7 +69,7 @@ std::unique_ptr<demo::CharacterScene> make_scene(
 double cancellation(const lattice::LatticeDims& dims, std::span<const glm::vec3> control_points,
                     const refine::RefineVertex& vertex) {
     if (!vertex.embedding.inside()) return 1.0;
-    const std::vector<glm::dvec3> points(control_points.begin(), control_points.end());
+    const latticeskin::Vector<glm::dvec3> points(control_points.begin(), control_points.end());
     glm::dmat3 j;
     lattice::evaluate_ffd_jacobian(
         dims, points, lattice::EmbeddingD{vertex.embedding.cell, glm::dvec3(vertex.embedding.stu)},
@@ -107,7 +107,7 @@ void check_partition(const gl::GlFunctions& gl, const gl::LatticeMesh& mesh,
                      std::span<const std::uint32_t> indices, std::span<const float> direct_weight) {
     const gl::MeshBuffers& buffers = mesh.buffers();
     REQUIRE(buffers.index_count() == indices.size());
-    std::vector<std::uint32_t> uploaded(indices.size());
+    latticeskin::Vector<std::uint32_t> uploaded(indices.size());
     GLint previous = 0;
     gl.GetIntegerv(GL_COPY_READ_BUFFER_BINDING, &previous);
     gl.BindBuffer(GL_COPY_READ_BUFFER, buffers.index_buffer());
@@ -117,7 +117,7 @@ void check_partition(const gl::GlFunctions& gl, const gl::LatticeMesh& mesh,
     const std::span<const std::uint32_t> slots = mesh.own_vertex_slots();
     const auto slot = [&](std::uint32_t v) { return v < slots.size() ? slots[v] : v; };
     // Expected triangles per kind (0 lattice, 1 direct, 2 blend: Deformation's order).
-    std::vector<Triangle> expected[3], drawn[3];
+    latticeskin::Vector<Triangle> expected[3], drawn[3];
     for (std::size_t t = 0; t < indices.size(); t += 3) {
         int on_skin = 0, fully_direct = 0;
         for (std::size_t c = 0; c < 3; ++c) {
@@ -173,7 +173,7 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
                 refinement != nullptr ? refinement->vertex_count() : primitive.vertex_count();
             const gl::LatticeMesh& mesh = *scene.buffers().lattice_mesh(i);
             REQUIRE(mesh.vertex_count() == n);
-            std::vector<glm::vec3> cpu(n), cpu_normals(n);
+            latticeskin::Vector<glm::vec3> cpu(n), cpu_normals(n);
             if (refinement != nullptr) {
                 REQUIRE(
                     instance.deform_refined(p.mesh_instance, lattice_primitive, cpu, cpu_normals)
@@ -194,7 +194,7 @@ ParityReport transform_feedback_parity(GlFixture& f, demo::CharacterScene& scene
             for (const gl::Deformation kind :
                  {gl::Deformation::lattice, gl::Deformation::direct, gl::Deformation::blend}) {
                 if (kind != gl::Deformation::lattice && !skinned) continue;
-                std::vector<glm::vec3> gpu(n), gpu_normals(n);
+                latticeskin::Vector<glm::vec3> gpu(n), gpu_normals(n);
                 const Status status = f.renderer.deform_vertices(
                     *p.mesh, &scene.buffers().deformer(lp.skeleton_lattice), kind, {0, n}, gpu,
                     gpu_normals);
@@ -265,9 +265,9 @@ SurfaceComparison compare_with_cpu_surface(GlFixture& f, demo::CharacterScene& s
     const refine::RefineInstance* refinement = instance.refinement(0);
     REQUIRE(refinement != nullptr);
     const std::size_t n = refinement->vertex_count();
-    std::vector<glm::vec3> positions(n), normals(n);
-    std::vector<glm::vec2> uvs, uv1;
-    std::vector<glm::vec4> colors;
+    latticeskin::Vector<glm::vec3> positions(n), normals(n);
+    latticeskin::Vector<glm::vec2> uvs, uv1;
+    latticeskin::Vector<glm::vec4> colors;
     for (std::uint32_t v = 0; v < n; ++v) {
         const refine::RefineVertex& vertex = refinement->vertex(v);
         uvs.push_back(vertex.uv);
@@ -452,7 +452,7 @@ TEST_CASE("unskinned and morph-only primitives are drawn as rigid meshes with th
                     .meshes[asset->model().mesh_instances[p.mesh_instance].mesh]
                     .primitives[p.primitive];
             const std::uint32_t n = primitive.vertex_count();
-            std::vector<glm::vec3> cpu(n), gpu(n);
+            latticeskin::Vector<glm::vec3> cpu(n), gpu(n);
             REQUIRE(scene->instance().deform(p.mesh_instance, p.primitive, cpu).ok());
             REQUIRE(f.renderer.deform_vertices(*p.mesh, nullptr, gl::Deformation::none, {0, n}, gpu)
                         .ok());
@@ -536,7 +536,7 @@ TEST_CASE("vertex colours and a TEXCOORD_1 texture on the refined walker draw as
     }
     primitive.uv0.assign(primitive.positions.size(), glm::vec2(0.0625f, 0.5f));
     // 8 x 1 sRGB texels from red through green to blue along u.
-    std::vector<std::uint8_t> texels;
+    latticeskin::Vector<std::uint8_t> texels;
     for (int x = 0; x < 8; ++x) {
         texels.insert(texels.end(),
                       {std::uint8_t(255 - 36 * x), std::uint8_t(x < 4 ? 60 * x : 420 - 60 * x),

@@ -156,7 +156,7 @@ struct Readback {
 Readback run_user_shader(GlFixture& f, const gl::ContractVariant& variant, const Inputs& in,
                          int instances = 1) {
     const gl::GlFunctions& gl = f.renderer.gl();
-    const std::string header = "#version 330 core\n" + gl::contract_defines(f.renderer);
+    const latticeskin::String header = "#version 330 core\n" + gl::contract_defines(f.renderer);
     const std::string main = user_main(variant);
     std::vector<gl::ShaderSource> pieces = {{"test header", header}};
     for (const gl::ShaderSource& piece : gl::contract_sources(variant))

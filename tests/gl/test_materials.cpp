@@ -65,8 +65,8 @@ anim::Primitive quad(float x0, float x1, float z, std::int32_t material, bool aw
     p.positions = {{x0, -1, z}, {x1, -1, z}, {x1, 1, z}, {x0, 1, z}};
     p.normals.assign(4, glm::vec3(0, 0, away ? -1.0f : 1.0f));
     p.uv0 = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-    p.indices = away ? std::vector<std::uint32_t>{0, 2, 1, 0, 3, 2}
-                     : std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3};
+    p.indices = away ? latticeskin::Vector<std::uint32_t>{0, 2, 1, 0, 3, 2}
+                     : latticeskin::Vector<std::uint32_t>{0, 1, 2, 0, 2, 3};
     p.material = material;
     p.bounds_min = {x0, -1, z};
     p.bounds_max = {x1, 1, z};
@@ -74,8 +74,8 @@ anim::Primitive quad(float x0, float x1, float z, std::int32_t material, bool aw
 }
 
 // One joint drawing one mesh of these primitives (rigid: no skin).
-anim::Model model_of(std::vector<anim::Primitive> primitives,
-                     std::vector<anim::Material> materials) {
+anim::Model model_of(latticeskin::Vector<anim::Primitive> primitives,
+                     latticeskin::Vector<anim::Material> materials) {
     anim::Model model;
     model.skeleton.add_joint("root", -1, anim::Transform{});
     anim::Mesh mesh;
@@ -98,7 +98,7 @@ anim::Material material(const glm::vec4& factor, anim::AlphaMode mode = anim::Al
 
 // A PNG image (encoded by the project's PNG writer) of `width` x 1 texels.
 anim::Image png_image(const std::filesystem::path& folder, int width,
-                      const std::vector<std::uint8_t>& rgba) {
+                      const latticeskin::Vector<std::uint8_t>& rgba) {
     const std::filesystem::path path = folder / "texture.png";
     REQUIRE(demo::write_png(path, demo::Image{width, 1, rgba}).ok());
     std::ifstream in(path, std::ios::binary);
@@ -174,7 +174,7 @@ TEST_CASE("vertex colours times the base colour factor, and a linear 0.5 grey re
 
 TEST_CASE("an alpha-masked texture: texels below the cutoff show the background") {
     // 8 sRGB texels of one colour; alpha 64 on the left half, 192 on the right.
-    std::vector<std::uint8_t> texels;
+    latticeskin::Vector<std::uint8_t> texels;
     for (int x = 0; x < 8; ++x)
         texels.insert(texels.end(), {200, 100, 50, std::uint8_t(x < 4 ? 64 : 192)});
     Folder folder;
@@ -230,7 +230,7 @@ TEST_CASE("blended quads composite over the opaque ones, the farther first, what
 TEST_CASE("a texture whose texCoord is 1 is sampled at TEXCOORD_1") {
     // Left half of the texture red, right half green; TEXCOORD_0 spans it, TEXCOORD_1 holds
     // every vertex at u = 0.875 (green).
-    std::vector<std::uint8_t> texels;
+    latticeskin::Vector<std::uint8_t> texels;
     for (int x = 0; x < 8; ++x) {
         texels.insert(texels.end(),
                       {std::uint8_t(x < 4 ? 255 : 0), std::uint8_t(x < 4 ? 0 : 255), 0, 255});
@@ -260,9 +260,10 @@ TEST_CASE("non-finite colours or uv1 and draw options a mesh cannot honour are r
     layout.uv1 = true;
     Result<gl::MeshBuffers> mesh = f.renderer.create_mesh(layout);
     REQUIRE(mesh.ok());
-    const std::vector<glm::vec3> positions(3, glm::vec3(0.0f)), normals(3, glm::vec3(0, 0, 1));
-    std::vector<glm::vec4> colours(3, glm::vec4(1.0f));
-    std::vector<glm::vec2> uv1(3, glm::vec2(0.0f));
+    const latticeskin::Vector<glm::vec3> positions(3, glm::vec3(0.0f)),
+        normals(3, glm::vec3(0, 0, 1));
+    latticeskin::Vector<glm::vec4> colours(3, glm::vec4(1.0f));
+    latticeskin::Vector<glm::vec2> uv1(3, glm::vec2(0.0f));
     gl::VertexStreams streams;
     streams.positions = positions;
     streams.normals = normals;
@@ -336,7 +337,7 @@ TEST_CASE("an emissive texture times the emissive factor adds to the lit colour,
     // texture's left half is one colour, its right half another; TEXCOORD_1 holds every vertex
     // at u = 0.875 (the right half).
     const glm::ivec3 left_texel(200, 100, 50), right_texel(20, 180, 240);
-    std::vector<std::uint8_t> texels;
+    latticeskin::Vector<std::uint8_t> texels;
     for (int x = 0; x < 8; ++x) {
         const glm::ivec3 t = x < 4 ? left_texel : right_texel;
         texels.insert(texels.end(), {std::uint8_t(t.r), std::uint8_t(t.g), std::uint8_t(t.b), 255});
@@ -387,13 +388,13 @@ TEST_CASE("with MSAA a rotated triangle's edge pixels are mixes, without none is
         Result<gl::MeshBuffers> mesh = renderer->create_mesh({});
         REQUIRE(mesh.ok());
         // A triangle turned 20 degrees: no edge follows the pixel grid.
-        std::vector<glm::vec3> positions;
+        latticeskin::Vector<glm::vec3> positions;
         for (int k = 0; k < 3; ++k) {
             const float angle = 0.349f + 2.0944f * float(k);
             positions.emplace_back(0.8f * std::cos(angle), 0.8f * std::sin(angle), 0.0f);
         }
-        const std::vector<glm::vec3> normals(3, glm::vec3(0, 0, 1));
-        const std::vector<std::uint32_t> indices = {0, 1, 2};
+        const latticeskin::Vector<glm::vec3> normals(3, glm::vec3(0, 0, 1));
+        const latticeskin::Vector<std::uint32_t> indices = {0, 1, 2};
         gl::VertexStreams streams;
         streams.positions = positions;
         streams.normals = normals;

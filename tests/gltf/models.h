@@ -19,8 +19,8 @@ anim::Model bending_arm();
 
 // Where bending_arm's vertices and normals are with the elbow at `degrees`.
 struct ArmPose {
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;
+    latticeskin::Vector<glm::vec3> positions;
+    latticeskin::Vector<glm::vec3> normals;
 };
 ArmPose bending_arm_at(float degrees);
 
@@ -31,6 +31,6 @@ ArmPose bending_arm_at(float degrees);
 anim::Model everything_model();
 
 // The 2x1 RGBA PNG everything_model() holds: red, then green.
-std::vector<std::uint8_t> two_pixel_png();
+latticeskin::Vector<std::uint8_t> two_pixel_png();
 
 }  // namespace latticeskin::test

@@ -115,7 +115,7 @@ void collect(void* user, LogLevel, std::string_view message) {
 
 }  // namespace
 
-Imported import_bytes(const std::vector<std::uint8_t>& bytes, const std::string& name,
+Imported import_bytes(std::span<const std::uint8_t> bytes, const std::string& name,
                       const std::filesystem::path& base_dir, gltf::ImportOptions options) {
     Imported imported{invalid_data("not imported"), {}};
     options.log = LogSink{collect, &imported.warnings};

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,7 @@ struct Imported {
 };
 
 // Imports bytes from memory under `name` (messages start with it).
-Imported import_bytes(const std::vector<std::uint8_t>& bytes, const std::string& name = "test.gltf",
+Imported import_bytes(std::span<const std::uint8_t> bytes, const std::string& name = "test.gltf",
                       const std::filesystem::path& base_dir = {}, gltf::ImportOptions options = {});
 inline Imported import(const RawGltf& raw, const std::string& name = "test.gltf") {
     return import_bytes(raw.gltf(), name);

@@ -36,9 +36,9 @@ TEST_CASE("interleaved attributes are read through byteStride") {
     const int normal = raw.accessor(view, kFloat, 3, "VEC3", {{"byteOffset", 12}});
     raw.mesh_node({{"POSITION", position}, {"NORMAL", normal}});
     const anim::Primitive primitive = first_primitive(test::import(raw));
-    CHECK(primitive.positions == std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
-    CHECK(primitive.normals == std::vector<glm::vec3>(3, glm::vec3(0, 0, 1)));
-    CHECK(primitive.indices == std::vector<std::uint32_t>{0, 1, 2});  // none given: 0..n-1
+    CHECK(primitive.positions == latticeskin::Vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    CHECK(primitive.normals == latticeskin::Vector<glm::vec3>(3, glm::vec3(0, 0, 1)));
+    CHECK(primitive.indices == latticeskin::Vector<std::uint32_t>{0, 1, 2});  // none given: 0..n-1
 }
 
 TEST_CASE(
@@ -61,8 +61,8 @@ TEST_CASE(
     CHECK(primitive.positions[1] == glm::vec3(1, 0, 32768.0f / 65535.0f));
     CHECK(primitive.positions[2] == glm::vec3(0, 1, 1));
     // max(c / 127, -1): -128 decodes to -1 like -127.
-    CHECK(primitive.normals == std::vector<glm::vec3>{{1, 0, 0}, {-1, 0, 0}, {0, -1, 0}});
-    CHECK(primitive.uv0 == std::vector<glm::vec2>{{2, 3}, {0, 255}, {7, 1}});
+    CHECK(primitive.normals == latticeskin::Vector<glm::vec3>{{1, 0, 0}, {-1, 0, 0}, {0, -1, 0}});
+    CHECK(primitive.uv0 == latticeskin::Vector<glm::vec2>{{2, 3}, {0, 255}, {7, 1}});
 }
 
 TEST_CASE("signed short positions without normalized keep their integer values") {
@@ -72,7 +72,8 @@ TEST_CASE("signed short positions without normalized keep their integer values")
     const int p = raw.accessor(raw.view(positions, 8), kShort, 3, "VEC3");
     raw.mesh_node({{"POSITION", p}});
     const anim::Primitive primitive = first_primitive(test::import(raw));
-    CHECK(primitive.positions == std::vector<glm::vec3>{{-3, 4, 5}, {100, -200, 300}, {1, 2, 3}});
+    CHECK(primitive.positions ==
+          latticeskin::Vector<glm::vec3>{{-3, 4, 5}, {100, -200, 300}, {1, 2, 3}});
 }
 
 TEST_CASE("a sparse accessor without bufferView starts from zeros") {
@@ -89,7 +90,7 @@ TEST_CASE("a sparse accessor without bufferView starts from zeros") {
            {"values", {{"bufferView", value_view}}}}}});
     raw.mesh_node({{"POSITION", p}});
     const anim::Primitive primitive = first_primitive(test::import(raw));
-    CHECK(primitive.positions == std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    CHECK(primitive.positions == latticeskin::Vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
 }
 
 TEST_CASE("a sparse accessor over a bufferView replaces only its indexed elements") {
@@ -103,7 +104,7 @@ TEST_CASE("a sparse accessor over a bufferView replaces only its indexed element
         {"indices", {{"bufferView", index_view}, {"componentType", kUnsignedByte}}},
         {"values", {{"bufferView", value_view}}}};
     const anim::Primitive primitive = first_primitive(test::import(raw));
-    CHECK(primitive.positions == std::vector<glm::vec3>{{5, 5, 5}, {1, 0, 0}, {7, 7, 7}});
+    CHECK(primitive.positions == latticeskin::Vector<glm::vec3>{{5, 5, 5}, {1, 0, 0}, {7, 7, 7}});
 }
 
 TEST_CASE("indices of every width, and strips and fans become triangles") {
@@ -118,7 +119,8 @@ TEST_CASE("indices of every width, and strips and fans become triangles") {
         }
         raw.json["meshes"][0]["primitives"][0]["indices"] =
             raw.accessor(raw.view(bytes), type, 3, "SCALAR");
-        CHECK(first_primitive(test::import(raw)).indices == std::vector<std::uint32_t>{2, 1, 0});
+        CHECK(first_primitive(test::import(raw)).indices ==
+              latticeskin::Vector<std::uint32_t>{2, 1, 0});
     }
     RawGltf raw;
     const std::vector<float> square = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
@@ -126,13 +128,14 @@ TEST_CASE("indices of every width, and strips and fans become triangles") {
         raw.accessor(raw.view(square), kFloat, 4, "VEC3", {{"min", {0, 0, 0}}, {"max", {1, 1, 0}}});
     raw.mesh_node({{"POSITION", p}}, -1, 5);  // TRIANGLE_STRIP 0 1 2 3
     CHECK(first_primitive(test::import(raw)).indices ==
-          std::vector<std::uint32_t>{0, 1, 2, 1, 3, 2});
+          latticeskin::Vector<std::uint32_t>{0, 1, 2, 1, 3, 2});
     raw.mesh_node({{"POSITION", p}}, -1, 6);  // TRIANGLE_FAN 0 1 2 3
     CHECK(first_primitive(test::import(raw)).indices ==
-          std::vector<std::uint32_t>{1, 2, 0, 2, 3, 0});
+          latticeskin::Vector<std::uint32_t>{1, 2, 0, 2, 3, 0});
     raw.mesh_node({{"POSITION", p}}, -1, 2);  // LINE_LOOP
     const test::Imported lines = test::import(raw);
-    CHECK(first_primitive(lines).indices == std::vector<std::uint32_t>{0, 1, 1, 2, 2, 3, 3, 0});
+    CHECK(first_primitive(lines).indices ==
+          latticeskin::Vector<std::uint32_t>{0, 1, 1, 2, 2, 3, 3, 0});
     CHECK(first_primitive(lines).topology == anim::Topology::lines);
     CHECK_FALSE(first_primitive(lines).drawn());
     CHECK(lines.warnings ==
@@ -239,9 +242,9 @@ TEST_CASE("sparse morph target deltas and default weights") {
     const anim::Primitive& primitive = first_primitive(imported);
     REQUIRE(primitive.morph_targets.size() == 1);
     CHECK(primitive.morph_targets[0].positions ==
-          std::vector<glm::vec3>{{0, 0, 0}, {0, 0, 2}, {0, 0, 0}});
+          latticeskin::Vector<glm::vec3>{{0, 0, 0}, {0, 0, 2}, {0, 0, 0}});
     CHECK(primitive.morph_targets[0].normals.empty());
-    CHECK(imported.model->rest_morph_weights == std::vector<float>{0.25f});
+    CHECK(imported.model->rest_morph_weights == latticeskin::Vector<float>{0.25f});
 }
 
 TEST_CASE("GLB and embedded .gltf of the same document import identically") {

@@ -45,7 +45,7 @@ void check_bends_in_closed_form(const anim::Model& imported) {
 TEST_CASE("a two-joint arm bent 90 degrees matches the closed form, from GLB and embedded .gltf") {
     const anim::Model arm = test::bending_arm();
     for (const gltf::Container container : {gltf::Container::glb, gltf::Container::gltf_embedded}) {
-        const Result<std::vector<std::uint8_t>> bytes = gltf::write_model(arm, container);
+        const Result<latticeskin::Vector<std::uint8_t>> bytes = gltf::write_model(arm, container);
         REQUIRE_MESSAGE(bytes.ok(), bytes.status().message());
         const test::Imported imported = test::import_bytes(*bytes, "arm");
         REQUIRE_MESSAGE(imported.model.ok(), test::error_of(imported));

@@ -33,7 +33,7 @@ TEST_CASE("markers: an animation's extras name instants on its clip, ordered by 
     const test::Imported imported = test::import(raw);
     REQUIRE_MESSAGE(imported.model.ok(), test::error_of(imported));
     CHECK(imported.warnings.empty());
-    const std::vector<anim::Marker>& markers = imported.model->clips[0].markers;
+    const latticeskin::Vector<anim::Marker>& markers = imported.model->clips[0].markers;
     REQUIRE(markers.size() == 3);
     CHECK(markers[0].name == "left_foot");
     CHECK(markers[0].time == 0.5f);
@@ -77,12 +77,13 @@ TEST_CASE("markers: the writer stores them where the importer reads them") {
     built->clips[0].add_marker(2.0f, "c");
     REQUIRE(built->validate().ok());
     for (const gltf::Container container : {gltf::Container::glb, gltf::Container::gltf_embedded}) {
-        const Result<std::vector<std::uint8_t>> bytes = gltf::write_model(*built, container);
+        const Result<latticeskin::Vector<std::uint8_t>> bytes =
+            gltf::write_model(*built, container);
         REQUIRE(bytes.ok());
         const test::Imported imported =
             test::import_bytes(*bytes, container == gltf::Container::glb ? "t.glb" : "t.gltf");
         REQUIRE_MESSAGE(imported.model.ok(), test::error_of(imported));
-        const std::vector<anim::Marker>& markers = imported.model->clips[0].markers;
+        const latticeskin::Vector<anim::Marker>& markers = imported.model->clips[0].markers;
         REQUIRE(markers.size() == 3);
         for (std::size_t m = 0; m < 3; ++m) {
             CHECK(markers[m].name == built->clips[0].markers[m].name);

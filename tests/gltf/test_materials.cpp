@@ -44,7 +44,7 @@ TEST_CASE(
     const std::uint8_t u8[12] = {255, 0, 51, 255, 0, 128, 255, 102, 17, 34, 68, 0};
     const test::Imported a = test::import(coloured_triangle(u8, sizeof u8, 5121, "VEC4", true));
     REQUIRE_MESSAGE(a.model.ok(), test::error_of(a));
-    const std::vector<glm::vec4>& ca = a.model->meshes[0].primitives[0].colors;
+    const latticeskin::Vector<glm::vec4>& ca = a.model->meshes[0].primitives[0].colors;
     REQUIRE(ca.size() == 3);
     CHECK(ca[0] == glm::vec4(1.0f, 0.0f, 51.0f / 255.0f, 1.0f));
     CHECK(ca[1] == glm::vec4(0.0f, 128.0f / 255.0f, 1.0f, 102.0f / 255.0f));
@@ -53,7 +53,7 @@ TEST_CASE(
     const std::uint16_t u16[9] = {65535, 0, 32768, 1, 2, 3, 13107, 26214, 39321};
     const test::Imported b = test::import(coloured_triangle(u16, sizeof u16, 5123, "VEC3", true));
     REQUIRE_MESSAGE(b.model.ok(), test::error_of(b));
-    const std::vector<glm::vec4>& cb = b.model->meshes[0].primitives[0].colors;
+    const latticeskin::Vector<glm::vec4>& cb = b.model->meshes[0].primitives[0].colors;
     REQUIRE(cb.size() == 3);
     CHECK(cb[0] == glm::vec4(1.0f, 0.0f, 32768.0f / 65535.0f, 1.0f));  // VEC3: alpha 1
     CHECK(cb[2] == glm::vec4(0.2f, 0.4f, 0.6f, 1.0f));

@@ -126,7 +126,8 @@ TEST_CASE("written and imported again, a model keeps everything") {
     const anim::Model original = test::everything_model();
     REQUIRE(original.validate().ok());
     for (const gltf::Container container : {gltf::Container::glb, gltf::Container::gltf_embedded}) {
-        const Result<std::vector<std::uint8_t>> bytes = gltf::write_model(original, container);
+        const Result<latticeskin::Vector<std::uint8_t>> bytes =
+            gltf::write_model(original, container);
         REQUIRE_MESSAGE(bytes.ok(), bytes.status().message());
         const test::Imported imported = test::import_bytes(*bytes, "everything");
         REQUIRE_MESSAGE(imported.model.ok(), test::error_of(imported));
@@ -155,7 +156,7 @@ TEST_CASE("images decode to RGBA on demand, within a pixel limit") {
     REQUIRE_MESSAGE(decoded.ok(), decoded.status().message());
     CHECK(decoded->width == 2);
     CHECK(decoded->height == 1);
-    CHECK(decoded->rgba == std::vector<std::uint8_t>{255, 0, 0, 255, 0, 255, 0, 255});
+    CHECK(decoded->rgba == latticeskin::Vector<std::uint8_t>{255, 0, 0, 255, 0, 255, 0, 255});
     image.name = "tiny";
     CHECK(gltf::decode_image(image, 1).status().message() ==
           "image \"tiny\": 2 x 1 pixels exceed the limit of 1");

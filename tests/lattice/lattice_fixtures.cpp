@@ -8,7 +8,7 @@ namespace latticeskin::test {
 
 namespace {
 
-void add(std::vector<NamedLattice>& out, const char* name, Result<lattice::Lattice> made) {
+void add(latticeskin::Vector<NamedLattice>& out, const char* name, Result<lattice::Lattice> made) {
     INFO(name);
     REQUIRE_MESSAGE(made.ok(), made.status().message());
     out.push_back({name, std::move(made).value()});
@@ -16,8 +16,8 @@ void add(std::vector<NamedLattice>& out, const char* name, Result<lattice::Latti
 
 }  // namespace
 
-std::vector<NamedLattice> generator_lattices() {
-    std::vector<NamedLattice> out;
+latticeskin::Vector<NamedLattice> generator_lattices() {
+    latticeskin::Vector<NamedLattice> out;
     add(out, "box",
         offline::make_box_lattice(lattice::Aabb{{-1.0, 0.5, 2.0}, {1.5, 2.0, 3.0}}, {7, 6, 5}));
     add(out, "bent", offline::make_bent_lattice({7, 8, 5}));
@@ -54,9 +54,9 @@ double stencil_size(const lattice::Lattice& lattice, std::uint32_t cell) {
     return std::max({e.x, e.y, e.z}) / 3.0;
 }
 
-std::vector<glm::dvec3> transformed(const lattice::Lattice& lattice, const glm::dmat3& a,
-                                    const glm::dvec3& b) {
-    std::vector<glm::dvec3> points;
+latticeskin::Vector<glm::dvec3> transformed(const lattice::Lattice& lattice, const glm::dmat3& a,
+                                            const glm::dvec3& b) {
+    latticeskin::Vector<glm::dvec3> points;
     for (const glm::dvec3& p : lattice.rest_points())
         points.push_back(a * p + b);
     return points;

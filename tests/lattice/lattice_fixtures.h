@@ -20,7 +20,7 @@ struct NamedLattice {
 
 // One lattice of each generator (box, bent, bulged, twisted, star, cylinder, sphere), at
 // test-sized resolutions.
-std::vector<NamedLattice> generator_lattices();
+latticeskin::Vector<NamedLattice> generator_lattices();
 
 // A cell and (s,t,u) drawn uniformly, (s,t,u) in [margin, 1-margin]^3.
 lattice::EmbeddingD random_embedding(std::mt19937_64& rng, const lattice::Lattice& lattice,
@@ -31,7 +31,7 @@ lattice::EmbeddingD random_embedding(std::mt19937_64& rng, const lattice::Lattic
 double stencil_size(const lattice::Lattice& lattice, std::uint32_t cell);
 
 // The same control points mapped by x -> a * x + b.
-std::vector<glm::dvec3> transformed(const lattice::Lattice& lattice, const glm::dmat3& a,
-                                    const glm::dvec3& b);
+latticeskin::Vector<glm::dvec3> transformed(const lattice::Lattice& lattice, const glm::dmat3& a,
+                                            const glm::dvec3& b);
 
 }  // namespace latticeskin::test

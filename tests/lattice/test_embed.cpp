@@ -324,7 +324,7 @@ TEST_CASE("a Newton that cannot converge is reported, not accepted") {
     lattice::EmbedOptions starved;
     starved.max_newton_iterations = 1;
     std::mt19937_64 rng(27);
-    std::vector<glm::dvec3> points;
+    latticeskin::Vector<glm::dvec3> points;
     int inside_wrong = 0, outside = 0, not_converged = 0;
     for (int i = 0; i < 200; ++i) {
         const lattice::EmbeddingD truth = test::random_embedding(rng, *bent, 0.05);
@@ -347,7 +347,7 @@ TEST_CASE("a Newton that cannot converge is reported, not accepted") {
     CHECK(inside_wrong == 0);
     CHECK(not_converged > 150);
 
-    std::vector<lattice::Embedding> out(points.size());
+    latticeskin::Vector<lattice::Embedding> out(points.size());
     const Result<lattice::EmbedStats> all = lattice::embed_points(*bent, points, out, starved);
     REQUIRE_FALSE(all.ok());
     CHECK(all.status().code() == StatusCode::not_converged);
@@ -421,15 +421,15 @@ TEST_CASE("embed_points stores float embeddings and counts outside points") {
     const Result<lattice::Lattice> made = offline::make_bulged_lattice({6, 6, 6});
     REQUIRE(made.ok());
     std::mt19937_64 rng(29);
-    std::vector<glm::vec3> points;
-    std::vector<lattice::EmbeddingD> truths;
+    latticeskin::Vector<glm::vec3> points;
+    latticeskin::Vector<lattice::EmbeddingD> truths;
     for (int i = 0; i < 500; ++i) {
         truths.push_back(test::random_embedding(rng, *made, 0.01));
         points.push_back(
             glm::vec3(lattice::evaluate_ffd(made->dims(), made->rest_points(), truths.back())));
     }
     points.push_back(glm::vec3(made->control_bounds().max) * 2.0f);
-    std::vector<lattice::Embedding> out(points.size());
+    latticeskin::Vector<lattice::Embedding> out(points.size());
     const Result<lattice::EmbedStats> stats = lattice::embed_points(*made, points, out);
     REQUIRE(stats.ok());
     CHECK(stats->points == 501);
@@ -441,7 +441,7 @@ TEST_CASE("embed_points stores float embeddings and counts outside points") {
         CHECK(out[i].cell == truths[i].cell);
         CHECK(glm::length(glm::dvec3(out[i].stu) - truths[i].stu) < 1e-5);
     }
-    std::vector<lattice::Embedding> too_small(3);
+    latticeskin::Vector<lattice::Embedding> too_small(3);
     CHECK(lattice::embed_points(*made, points, too_small).status().code() ==
           StatusCode::invalid_argument);
 }

@@ -88,7 +88,7 @@ TEST_CASE("float evaluation agrees with double") {
         const std::string& name = entry.name;
         const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
-        const std::vector<glm::vec3> points = lattice.rest_points_float();
+        const latticeskin::Vector<glm::vec3> points = lattice.rest_points_float();
         const double size = glm::length(lattice.control_bounds().extent());
         double worst_position = 0.0, worst_jacobian = 0.0;
         for (int i = 0; i < 500; ++i) {
@@ -122,9 +122,9 @@ TEST_CASE("an affine map of the control points moves every deformed point by the
         const lattice::Lattice& lattice = entry.lattice;
         for (const glm::dmat3& a : {rotation, shear, mirror}) {
             INFO(name);
-            const std::vector<glm::dvec3> moved = test::transformed(lattice, a, offset);
-            const std::vector<glm::vec3> moved_float(moved.begin(), moved.end());
-            const std::vector<glm::vec3> rest_float = lattice.rest_points_float();
+            const latticeskin::Vector<glm::dvec3> moved = test::transformed(lattice, a, offset);
+            const latticeskin::Vector<glm::vec3> moved_float(moved.begin(), moved.end());
+            const latticeskin::Vector<glm::vec3> rest_float = lattice.rest_points_float();
             const double size =
                 glm::length(a * lattice.control_bounds().extent()) + glm::length(offset);
             double worst = 0.0;

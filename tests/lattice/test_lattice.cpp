@@ -23,8 +23,8 @@ using namespace latticeskin;
 namespace {
 
 // A regular grid of dims with unit spacing, control point (i,j,k) at (i,j,k).
-std::vector<glm::dvec3> unit_grid(const lattice::LatticeDims& dims) {
-    std::vector<glm::dvec3> points(dims.point_count());
+latticeskin::Vector<glm::dvec3> unit_grid(const lattice::LatticeDims& dims) {
+    latticeskin::Vector<glm::dvec3> points(dims.point_count());
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
         for (std::uint32_t j = 0; j < dims.ny; ++j) {
             for (std::uint32_t i = 0; i < dims.nx; ++i)
@@ -72,7 +72,7 @@ glm::dvec3 cell_image(const lattice::Lattice& lattice, const glm::uvec3& c, cons
 
 // Per cell, the bounding box of its image: by the convex-hull property, that of the cell's 64
 // Bezier control points, converted here from its B-spline block along each axis.
-std::vector<lattice::Aabb> bezier_hulls(const lattice::Lattice& lattice) {
+latticeskin::Vector<lattice::Aabb> bezier_hulls(const lattice::Lattice& lattice) {
     static constexpr double to_bezier[4][4] = {
         {1.0 / 6, 4.0 / 6, 1.0 / 6, 0.0},
         {0.0, 4.0 / 6, 2.0 / 6, 0.0},
@@ -80,7 +80,7 @@ std::vector<lattice::Aabb> bezier_hulls(const lattice::Lattice& lattice) {
         {0.0, 1.0 / 6, 4.0 / 6, 1.0 / 6},
     };
     const lattice::LatticeDims& dims = lattice.dims();
-    std::vector<lattice::Aabb> hulls(lattice.cell_count());
+    latticeskin::Vector<lattice::Aabb> hulls(lattice.cell_count());
     for (std::uint32_t cell = 0; cell < lattice.cell_count(); ++cell) {
         const glm::uvec3 c = dims.cell_coords(cell);
         glm::dvec3 block[4][4][4];
@@ -120,10 +120,11 @@ struct CellRoot {
 // each cell whose Bezier hull holds x (no other cell's image reaches x). Newton searches the
 // widened box [-0.5, 1.5]^3, so a root just past a face is found too and reported with its
 // distance beyond the cell.
-std::vector<CellRoot> solve_every_cell(const lattice::Lattice& lattice,
-                                       std::span<const lattice::Aabb> hulls, const glm::dvec3& x) {
+latticeskin::Vector<CellRoot> solve_every_cell(const lattice::Lattice& lattice,
+                                               std::span<const lattice::Aabb> hulls,
+                                               const glm::dvec3& x) {
     const lattice::LatticeDims& dims = lattice.dims();
-    std::vector<CellRoot> roots;
+    latticeskin::Vector<CellRoot> roots;
     for (std::uint32_t cell = 0; cell < lattice.cell_count(); ++cell) {
         const glm::uvec3 c = dims.cell_coords(cell);
         const lattice::Aabb& hull = hulls[cell];
@@ -175,7 +176,7 @@ TEST_CASE("create rejects too few control points, a wrong count and non-finite p
     REQUIRE_FALSE(count.ok());
     CHECK(count.status().message() == "lattice 4x4x4 needs 64 control points, got 80");
 
-    std::vector<glm::dvec3> points = unit_grid({5, 4, 4});
+    latticeskin::Vector<glm::dvec3> points = unit_grid({5, 4, 4});
     points[lattice::LatticeDims{5, 4, 4}.point_index(2, 1, 2)].y = NAN;
     const Result<lattice::Lattice> nan = offline::build_lattice({5, 4, 4}, points);
     REQUIRE_FALSE(nan.ok());
@@ -188,7 +189,7 @@ TEST_CASE("create rejects too few control points, a wrong count and non-finite p
 
 TEST_CASE("a folding lattice is rejected with a message naming the folding cell") {
     const lattice::LatticeDims dims{8, 8, 8};
-    std::vector<glm::dvec3> points = unit_grid(dims);
+    latticeskin::Vector<glm::dvec3> points = unit_grid(dims);
     // Swap the layers x = 5 and x = 6. Along x, cell c uses layers c..c+3, and dx/ds is
     // sum_l B'_l(s) x_l: cells 2 and 3 (layers 2,3,4,6 and 3,4,6,5) stay increasing, but cell 4
     // (layers 4,6,5,7) has dx/ds = 1/2 at s = 0 and -1/4 at s = 1/2. The first folding cell in
@@ -204,7 +205,7 @@ TEST_CASE("a folding lattice is rejected with a message naming the folding cell"
                                          "changes sign") == 0);
 
     // Flattening a whole layer makes cells degenerate rather than folded.
-    std::vector<glm::dvec3> flat = unit_grid(dims);
+    latticeskin::Vector<glm::dvec3> flat = unit_grid(dims);
     for (glm::dvec3& p : flat)
         p.z = 0.0;
     const Result<lattice::Lattice> degenerate = offline::build_lattice(dims, flat);
@@ -214,7 +215,7 @@ TEST_CASE("a folding lattice is rejected with a message naming the folding cell"
 
 TEST_CASE("a mirrored lattice is valid and reports its orientation") {
     const lattice::LatticeDims dims{5, 5, 5};
-    std::vector<glm::dvec3> points = unit_grid(dims);
+    latticeskin::Vector<glm::dvec3> points = unit_grid(dims);
     const Result<lattice::Lattice> right = offline::build_lattice(dims, points);
     REQUIRE(right.ok());
     CHECK(right->orientation() == 1);
@@ -297,8 +298,8 @@ TEST_CASE("the LTT gives a cell to every cube whose centre lies in the region") 
         INFO(name);
         const lattice::Ltt& table = lattice.ltt();
         const glm::uvec3 dims = table.dims();
-        const std::vector<lattice::Aabb> hulls = bezier_hulls(lattice);
-        std::vector<glm::dvec3> samples;
+        const latticeskin::Vector<lattice::Aabb> hulls = bezier_hulls(lattice);
+        latticeskin::Vector<glm::dvec3> samples;
         for (std::uint32_t z = 0; z < dims.z; ++z) {
             for (std::uint32_t y = 0; y < dims.y; ++y) {
                 for (std::uint32_t x = 0; x < dims.x; ++x) {
@@ -318,7 +319,7 @@ TEST_CASE("the LTT gives a cell to every cube whose centre lies in the region") 
             wrong_stu = 0, inside_centres = 0, missing = 0, unlisted = 0;
         for (std::size_t i = 0; i < samples.size(); ++i) {
             const glm::dvec3& point = samples[i];
-            const std::vector<CellRoot> roots = solve_every_cell(lattice, hulls, point);
+            const latticeskin::Vector<CellRoot> roots = solve_every_cell(lattice, hulls, point);
             double nearest = INFINITY;
             for (const CellRoot& root : roots)
                 nearest = std::min(nearest, root.beyond);

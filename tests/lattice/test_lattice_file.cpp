@@ -31,7 +31,7 @@ TEST_CASE("saving, loading and saving again is bit-exact, for every generator") 
         const std::string& name = entry.name;
         const lattice::Lattice& lattice = entry.lattice;
         INFO(name);
-        const std::vector<std::uint8_t> bytes = lattice::save_lattice(lattice);
+        const latticeskin::Vector<std::uint8_t> bytes = lattice::save_lattice(lattice);
         // Version 2 (periodic axes) has one more u32 than version 1.
         const std::size_t fixed = lattice.dims().periodic != 0 ? 60 : 56;
         CHECK(bytes.size() == header_size + fixed + lattice.dims().point_count() * 24 +

@@ -31,7 +31,7 @@ TEST_CASE("a cylinder lattice around a tilted limb follows its twist as the clos
 
     // Layer k of the control points lies at height (k - 1) * spacing (generators.h).
     const double spacing = tube.length / (dims.nz - 3);
-    const std::vector<glm::dvec3> samples = scenarios::tube_surface(tube, 40, 40);
+    const latticeskin::Vector<glm::dvec3> samples = scenarios::tube_surface(tube, 40, 40);
     double worst = 0.0;
     for (const glm::dvec3& x : samples) {
         const lattice::EmbedResult e = lattice::embed_point(cylinder, x);

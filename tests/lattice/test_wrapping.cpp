@@ -74,11 +74,12 @@ double wrapped(double angle) {
 
 // The rest control points moved by a smooth field plus a random jitter, as an instance's would
 // be (the seam must hold for any control points, not only the symmetric rest ones).
-std::vector<glm::dvec3> deformed_points(const lattice::Lattice& lattice, std::mt19937_64& rng) {
+latticeskin::Vector<glm::dvec3> deformed_points(const lattice::Lattice& lattice,
+                                                std::mt19937_64& rng) {
     std::normal_distribution<double> jitter(0.0, 0.05);
     const lattice::Aabb& box = lattice.control_bounds();
     const double size = glm::length(box.extent());
-    std::vector<glm::dvec3> points;
+    latticeskin::Vector<glm::dvec3> points;
     for (const glm::dvec3& p : lattice.rest_points()) {
         const glm::dvec3 q = (p - box.min) / size;
         const glm::dvec3 wave(std::sin(3.0 * q.y + 1.0), std::cos(2.0 * q.z), std::sin(2.5 * q.x));
@@ -231,7 +232,8 @@ TEST_CASE("wrapping generators refuse what would fold, and periodic axes are val
     lattice::LatticeDims wrapped_box = box->dims();
     wrapped_box.periodic = 2;
     const Result<lattice::Lattice> folded = offline::build_lattice(
-        wrapped_box, std::vector<glm::dvec3>(box->rest_points().begin(), box->rest_points().end()));
+        wrapped_box,
+        latticeskin::Vector<glm::dvec3>(box->rest_points().begin(), box->rest_points().end()));
     REQUIRE_FALSE(folded.ok());
     CHECK(folded.status().message().find("folds") != std::string::npos);
 }
@@ -243,11 +245,11 @@ TEST_CASE("Eq. 1 across the seam is the unrolled lattice's, for deformed control
         INFO(entry.name);
         const lattice::Lattice& lattice = entry.lattice;
         const lattice::LatticeDims& dims = lattice.dims();
-        const std::vector<glm::dvec3> points = deformed_points(lattice, rng);
+        const latticeskin::Vector<glm::dvec3> points = deformed_points(lattice, rng);
         // The unrolled lattice repeats layers 0, 1, 2 of y after the last and does not wrap: its
         // cells along y are the periodic one's, in the same order, with plain indices.
         const lattice::LatticeDims unrolled{dims.nx, dims.ny + 3, dims.nz};
-        std::vector<glm::dvec3> unrolled_points(unrolled.point_count());
+        latticeskin::Vector<glm::dvec3> unrolled_points(unrolled.point_count());
         for (std::uint32_t k = 0; k < unrolled.nz; ++k) {
             for (std::uint32_t j = 0; j < unrolled.ny; ++j) {
                 for (std::uint32_t i = 0; i < unrolled.nx; ++i) {
@@ -258,8 +260,8 @@ TEST_CASE("Eq. 1 across the seam is the unrolled lattice's, for deformed control
         }
         REQUIRE(unrolled.cells() == dims.cells());
         double worst = 0.0, worst_jacobian = 0.0;
-        std::vector<lattice::Embedding> embeddings;
-        std::vector<glm::vec3> rest;
+        latticeskin::Vector<lattice::Embedding> embeddings;
+        latticeskin::Vector<glm::vec3> rest;
         for (int n = 0; n < 4000; ++n) {
             const lattice::EmbeddingD e = test::random_embedding(rng, lattice);
             glm::dmat3 j_periodic, j_unrolled;
@@ -277,15 +279,16 @@ TEST_CASE("Eq. 1 across the seam is the unrolled lattice's, for deformed control
 
         // The array path gathers blocks across the seam: the same as the unrolled lattice's
         // contiguous blocks.
-        const std::vector<glm::vec3> float_points(points.begin(), points.end());
-        const std::vector<glm::vec3> float_unrolled(unrolled_points.begin(), unrolled_points.end());
+        const latticeskin::Vector<glm::vec3> float_points(points.begin(), points.end());
+        const latticeskin::Vector<glm::vec3> float_unrolled(unrolled_points.begin(),
+                                                            unrolled_points.end());
         Result<lattice::CellGroupedEmbeddings> periodic_groups =
             lattice::CellGroupedEmbeddings::create(dims, embeddings, rest);
         Result<lattice::CellGroupedEmbeddings> unrolled_groups =
             lattice::CellGroupedEmbeddings::create(unrolled, embeddings, rest);
         REQUIRE(periodic_groups.ok());
         REQUIRE(unrolled_groups.ok());
-        std::vector<glm::vec3> out_periodic(rest.size()), out_unrolled(rest.size());
+        latticeskin::Vector<glm::vec3> out_periodic(rest.size()), out_unrolled(rest.size());
         REQUIRE(lattice::FfdDeformJob{&*periodic_groups, float_points, out_periodic}.run());
         REQUIRE(lattice::FfdDeformJob{&*unrolled_groups, float_unrolled, out_unrolled}.run());
         CHECK(std::memcmp(out_periodic.data(), out_unrolled.data(),
@@ -302,7 +305,7 @@ TEST_CASE("no jump across the seam: both sides give one position, Jacobian and n
         const lattice::Lattice& lattice = entry.lattice;
         const lattice::LatticeDims& dims = lattice.dims();
         const glm::uvec3 cells = dims.cells();
-        const std::vector<glm::dvec3> points = deformed_points(lattice, rng);
+        const latticeskin::Vector<glm::dvec3> points = deformed_points(lattice, rng);
         double worst_position = 0.0, worst_jacobian = 0.0, worst_normal = 0.0;
         double near_position = 0.0, near_normal = 0.0, far_side = 0.0;
         int embedded_on_seam = 0, near_pairs = 0, crossed = 0;
@@ -506,7 +509,7 @@ TEST_CASE("extrapolation walks across the seam from the far side") {
 
 TEST_CASE("lattice files: a wrapping lattice is version 2 and round-trips; version 1 still loads") {
     const lattice::Lattice tube = cylinder({5, 8, 6});
-    const std::vector<std::uint8_t> bytes = lattice::save_lattice(tube);
+    const latticeskin::Vector<std::uint8_t> bytes = lattice::save_lattice(tube);
     std::uint32_t version = 0, periodic = 0;
     std::memcpy(&version, bytes.data() + 8, 4);
     std::memcpy(&periodic, bytes.data() + file_header_size + 12, 4);
@@ -525,7 +528,7 @@ TEST_CASE("lattice files: a wrapping lattice is version 2 and round-trips; versi
     CHECK(a.embedding.stu == b.embedding.stu);
 
     // Periodic axes beyond z are refused (checksum resealed).
-    std::vector<std::uint8_t> forged(bytes.begin() + file_header_size, bytes.end());
+    latticeskin::Vector<std::uint8_t> forged(bytes.begin() + file_header_size, bytes.end());
     const std::uint32_t nine = 9;
     std::memcpy(forged.data() + 12, &nine, 4);
     constexpr FileMagic magic = {'L', 'S', 'K', 'L', 'A', 'T', 'T', '\0'};
@@ -553,7 +556,7 @@ TEST_CASE("lattice files: a wrapping lattice is version 2 and round-trips; versi
     }
     for (std::uint32_t cube = 0; cube < box->ltt().cube_count(); ++cube)
         v1.u32(box->ltt().cell(cube));
-    const std::vector<std::uint8_t> old_file = frame_file(magic, 1, v1.data());
+    const latticeskin::Vector<std::uint8_t> old_file = frame_file(magic, 1, v1.data());
     const Result<lattice::Lattice> old = lattice::load_lattice(old_file, "old.lattice");
     REQUIRE_MESSAGE(old.ok(), old.status().message());
     CHECK(old->dims() == box->dims());

@@ -21,14 +21,14 @@ namespace {
 
 constexpr double quarter_turn = 1.5707963267948966;
 
-std::vector<glm::vec3> bent(const lattice::Lattice& lattice, double angle) {
+latticeskin::Vector<glm::vec3> bent(const lattice::Lattice& lattice, double angle) {
     const lattice::Aabb& region = lattice.region_bounds();
     scenarios::Bend bend;
     bend.angle = angle;
     bend.begin = region.min.y + 0.3 * region.extent().y;
     bend.end = region.min.y + 0.7 * region.extent().y;
     bend.pivot = 0.5 * (region.min.x + region.max.x);
-    std::vector<glm::vec3> points(lattice.rest_points().size());
+    latticeskin::Vector<glm::vec3> points(lattice.rest_points().size());
     scenarios::bend_points(bend, lattice.rest_points(), points);
     return points;
 }
@@ -59,7 +59,7 @@ refine::RefineInstance make(const refine::RefineMesh& mesh, const refine::Refine
 
 // Every leaf's criterion is at most the threshold, or a named limit keeps it.
 void check_converged(const refine::RefineInstance& r, std::span<const glm::vec3> points) {
-    std::vector<refine::LeafReport> leaves;
+    latticeskin::Vector<refine::LeafReport> leaves;
     REQUIRE(r.leaf_report(points, leaves).ok());
     const float threshold = float(r.settings().threshold * r.mesh().diagonal());
     std::size_t above = 0, pending = 0;
@@ -77,7 +77,7 @@ void check_converged(const refine::RefineInstance& r, std::span<const glm::vec3>
 TEST_CASE("a budgeted update reaches the unbudgeted decisions on a still pose within its bound") {
     const scenarios::TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 24, 16);
     const auto rig = test::make_rig(tube, {5, 10, 5});
-    const std::vector<glm::vec3> pose = bent(rig->lattice, quarter_turn);
+    const latticeskin::Vector<glm::vec3> pose = bent(rig->lattice, quarter_turn);
     for (const refine::BoundaryPolicy policy :
          {refine::BoundaryPolicy::split, refine::BoundaryPolicy::resubdivide}) {
         const std::string policy_name = to_string(policy);
@@ -143,8 +143,7 @@ TEST_CASE("after an animation, a budgeted instance converges on the final pose")
         deferred += r.stats().deferred_nodes;
     }
     CHECK(deferred > 0);  // the budget really limited the work
-    const std::vector<glm::vec3> final_pose =
-        test::random_smooth_deformation(rng, rig->lattice, 0.05);
+    const auto final_pose = test::random_smooth_deformation(rng, rig->lattice, 0.05);
     const std::uint32_t bound = r.converge_frames_bound();
     std::uint32_t frames = 0;
     do {
@@ -167,7 +166,7 @@ TEST_CASE("after an animation, a budgeted instance converges on the final pose")
 TEST_CASE("levels of detail: a coarser threshold merges back, a finer one refines again") {
     const scenarios::TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 24, 16);
     const auto rig = test::make_rig(tube, {5, 10, 5});
-    const std::vector<glm::vec3> pose = bent(rig->lattice, quarter_turn);
+    const latticeskin::Vector<glm::vec3> pose = bent(rig->lattice, quarter_turn);
     const test::Topology input = test::check_topology(rig->mesh->corners(), tube.indices);
     refine::RefineOptions options;
     options.threshold = 1e-4;
@@ -223,7 +222,7 @@ TEST_CASE("levels of detail: a coarser threshold merges back, a finer one refine
 TEST_CASE("reset returns to the input at once and the instance refines again as new") {
     const scenarios::TriangleMesh tube = scenarios::make_tube(0.5, 4.0, 24, 16);
     const auto rig = test::make_rig(tube, {5, 10, 5});
-    const std::vector<glm::vec3> pose = bent(rig->lattice, quarter_turn);
+    const latticeskin::Vector<glm::vec3> pose = bent(rig->lattice, quarter_turn);
     refine::RefineOptions options;
     options.threshold = 5e-5;
     refine::RefineInstance r = make(*rig->mesh, options);

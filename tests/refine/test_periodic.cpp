@@ -106,7 +106,7 @@ TEST_CASE("moving only the control points at the seam refines both sides like a 
 
     // A bump of the three angular layers around the seam (j = ny-1, 0, 1): outward, most in the
     // middle one; every other control point stays where it is.
-    std::vector<glm::vec3> rest = lattice.rest_points_float(), bumped = rest;
+    latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float(), bumped = rest;
     std::size_t moved = 0;
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
         for (std::uint32_t j : {dims.ny - 1, 0u, 1u}) {

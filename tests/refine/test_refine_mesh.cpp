@@ -116,7 +116,7 @@ TEST_CASE("an open tube has its rims as boundary edges") {
 
 TEST_CASE("degenerate, non-manifold, outside and disabled triangles are never refined") {
     const TriangleMesh m = test::mixed_mesh();
-    std::vector<std::uint8_t> refinable(m.triangle_count(), 1);
+    latticeskin::Vector<std::uint8_t> refinable(m.triangle_count(), 1);
     refinable[2] = 0;  // triangle 2: disabled by the caller
     const lattice::Lattice lattice = unit_lattice();
     refine::RefineMeshInput in = m.input();
@@ -180,7 +180,7 @@ TEST_CASE("invalid input is reported with the mesh name and the element") {
     }
     {
         // Embeddings that do not map to the positions.
-        std::vector<lattice::Embedding> embeddings(cube.positions.size());
+        latticeskin::Vector<lattice::Embedding> embeddings(cube.positions.size());
         REQUIRE(lattice::embed_points(lattice, cube.positions, embeddings).ok());
         embeddings[7].stu.x = std::min(1.0f, embeddings[7].stu.x + 0.25f);
         refine::RefineMeshInput in = cube.input();
@@ -203,21 +203,24 @@ TEST_CASE("invalid input is reported with the mesh name and the element") {
 
 TEST_CASE("assemble rebuilds a built mesh from its topology and refuses any it could not build") {
     const TriangleMesh m = test::mixed_mesh();
-    std::vector<std::uint8_t> refinable(m.triangle_count(), 1);
+    latticeskin::Vector<std::uint8_t> refinable(m.triangle_count(), 1);
     refinable[2] = 0;
     const lattice::Lattice lattice = unit_lattice();
-    std::vector<lattice::Embedding> embeddings(m.positions.size());
+    latticeskin::Vector<lattice::Embedding> embeddings(m.positions.size());
     REQUIRE(lattice::embed_points(lattice, m.positions, embeddings).ok());
     refine::RefineMeshInput in = m.input();
     in.refinable = refinable;
     in.embeddings = embeddings;
     Result<refine::RefineMesh> built = offline::build_refine_mesh(lattice, in, "mixed");
     REQUIRE(built.ok());
-    const std::vector<std::uint32_t> ids(built->welded_ids().begin(), built->welded_ids().end());
-    const std::vector<refine::RootTriangle> roots(built->roots().begin(), built->roots().end());
+    const latticeskin::Vector<std::uint32_t> ids(built->welded_ids().begin(),
+                                                 built->welded_ids().end());
+    const latticeskin::Vector<refine::RootTriangle> roots(built->roots().begin(),
+                                                          built->roots().end());
     const refine::RefineMeshStats& stats = built->stats();
     using refine::detail::RefineMeshAccess;
-    const auto assemble = [&](std::vector<std::uint32_t> w, std::vector<refine::RootTriangle> r) {
+    const auto assemble = [&](latticeskin::Vector<std::uint32_t> w,
+                              latticeskin::Vector<refine::RootTriangle> r) {
         return RefineMeshAccess::assemble(lattice, in, std::move(w), std::move(r),
                                           stats.boundary_edges, stats.non_manifold_edges, "m");
     };
@@ -238,19 +241,20 @@ TEST_CASE("assemble rebuilds a built mesh from its topology and refuses any it c
         CHECK(again->corners()[c].lattice_normal == built->corners()[c].lattice_normal);
     }
 
-    const auto refused = [&](std::vector<std::uint32_t> w, std::vector<refine::RootTriangle> r) {
+    const auto refused = [&](latticeskin::Vector<std::uint32_t> w,
+                             latticeskin::Vector<refine::RootTriangle> r) {
         Result<refine::RefineMesh> mesh = assemble(std::move(w), std::move(r));
         REQUIRE_FALSE(mesh.ok());
         CHECK(mesh.status().code() == StatusCode::invalid_data);
         return mesh.status().message();
     };
     {
-        std::vector<std::uint32_t> w = ids;
+        latticeskin::Vector<std::uint32_t> w = ids;
         w[0] = w[1] == w[0] ? w[2] : w[1];  // another vertex, at another position
         CHECK(contains(refused(w, roots), "m: corner "));
     }
     {
-        std::vector<refine::RootTriangle> r = roots;
+        latticeskin::Vector<refine::RootTriangle> r = roots;
         r[1].neighbours[0] = refine::no_neighbour;  // its neighbour still names it
         r[1].neighbour_edges[0] = 0;
         CHECK(contains(refused(ids, r), "does not link back"));
@@ -259,7 +263,7 @@ TEST_CASE("assemble rebuilds a built mesh from its topology and refuses any it c
         CHECK(contains(refused(ids, r), "does not link back"));
     }
     {
-        std::vector<refine::RootTriangle> r = roots;
+        latticeskin::Vector<refine::RootTriangle> r = roots;
         r[1].state = refine::RootState::degenerate;
         r[1].centroid = {};
         CHECK(refused(ids, r) == "m: roots[1] is degenerate, but its corners make it refinable");
@@ -270,7 +274,7 @@ TEST_CASE("assemble rebuilds a built mesh from its topology and refuses any it c
                        "disabled"));
     }
     {
-        std::vector<refine::RootTriangle> r = roots;
+        latticeskin::Vector<refine::RootTriangle> r = roots;
         r[1].centroid.stu = glm::vec3(1.0f) - r[1].centroid.stu;  // elsewhere in its cell
         CHECK(contains(refused(ids, r), "m: roots[1]: the centroid embedding"));
         r = roots;

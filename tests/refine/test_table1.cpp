@@ -10,7 +10,7 @@
 using namespace latticeskin;
 
 TEST_CASE("Table 1: flat models gain far more triangles than a fine sphere") {
-    Result<std::vector<scenarios::Table1Row>> rows = scenarios::run_table1();
+    Result<latticeskin::Vector<scenarios::Table1Row>> rows = scenarios::run_table1();
     REQUIRE(rows.ok());
     REQUIRE(rows->size() == 3);
     std::printf("Table 1 (RBF bend along y, threshold %g of the diagonal, depth %u)\n",

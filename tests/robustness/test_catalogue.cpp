@@ -687,8 +687,10 @@ std::vector<BadInput> lattice_inputs() {
     const Result<lattice::Lattice> twisted = offline::make_twisted_lattice({6, 7, 8});
     REQUIRE(box.ok());
     REQUIRE(twisted.ok());
-    const std::vector<std::uint8_t> cube = lattice::save_lattice(*box);
-    const std::vector<std::uint8_t> good = lattice::save_lattice(*twisted);
+    const Vector<std::uint8_t> cube_file = lattice::save_lattice(*box);
+    const Vector<std::uint8_t> good_file = lattice::save_lattice(*twisted);
+    const std::vector<std::uint8_t> cube(cube_file.begin(), cube_file.end());
+    const std::vector<std::uint8_t> good(good_file.begin(), good_file.end());
     const std::size_t payload = good.size() - header_size;
     const auto lattice = [](std::string defect, std::vector<std::uint8_t> bytes, StatusCode code,
                             std::string message) {

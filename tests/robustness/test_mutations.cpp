@@ -16,7 +16,7 @@ namespace {
 
 // Every number in the document, as a JSON pointer.
 void numbers(const nlohmann::json& value, const nlohmann::json::json_pointer& at,
-             std::vector<nlohmann::json::json_pointer>& out) {
+             latticeskin::Vector<nlohmann::json::json_pointer>& out) {
     if (value.is_number()) {
         out.push_back(at);
     } else if (value.is_array()) {
@@ -28,7 +28,7 @@ void numbers(const nlohmann::json& value, const nlohmann::json::json_pointer& at
     }
 }
 
-void check_imports_or_refuses(const std::vector<std::uint8_t>& bytes) {
+void check_imports_or_refuses(const latticeskin::Vector<std::uint8_t>& bytes) {
     const test::Imported imported = test::import_bytes(bytes, "mutant");
     if (imported.model.ok()) {
         CHECK(imported.model->validate().ok());
@@ -40,11 +40,11 @@ void check_imports_or_refuses(const std::vector<std::uint8_t>& bytes) {
 }  // namespace
 
 TEST_CASE("JSON numbers replaced by hostile values are refused or imported, never crash") {
-    const Result<std::vector<std::uint8_t>> written =
+    const Result<latticeskin::Vector<std::uint8_t>> written =
         gltf::write_model(test::everything_model(), gltf::Container::gltf_embedded);
     REQUIRE(written.ok());
     const nlohmann::json original = nlohmann::json::parse(written->begin(), written->end());
-    std::vector<nlohmann::json::json_pointer> pointers;
+    latticeskin::Vector<nlohmann::json::json_pointer> pointers;
     numbers(original, nlohmann::json::json_pointer(), pointers);
     REQUIRE(pointers.size() > 100);
     const nlohmann::json hostile[] = {
@@ -63,12 +63,12 @@ TEST_CASE("JSON numbers replaced by hostile values are refused or imported, neve
 }
 
 TEST_CASE("GLB bytes flipped or cut are refused or imported, never crash") {
-    const Result<std::vector<std::uint8_t>> written =
+    const Result<latticeskin::Vector<std::uint8_t>> written =
         gltf::write_model(test::everything_model(), gltf::Container::glb);
     REQUIRE(written.ok());
     std::mt19937 random(7);
     for (int trial = 0; trial < 1500; ++trial) {
-        std::vector<std::uint8_t> mutant = *written;
+        latticeskin::Vector<std::uint8_t> mutant = *written;
         if (trial % 5 == 0) {
             mutant.resize(random() % mutant.size());
         } else {

@@ -60,7 +60,7 @@ anim::Model arm_under_scaled_root(float scale) {
 std::shared_ptr<const anim::Model> written_and_imported(const anim::Model& model,
                                                         gltf::Container container) {
     REQUIRE(model.validate().ok());
-    const Result<std::vector<std::uint8_t>> bytes = gltf::write_model(model, container);
+    const Result<latticeskin::Vector<std::uint8_t>> bytes = gltf::write_model(model, container);
     REQUIRE(bytes.ok());
     Result<anim::Model> imported = gltf::import_memory(*bytes, "scaled");
     REQUIRE_MESSAGE(imported.ok(), imported.status().message());
@@ -128,7 +128,7 @@ TEST_CASE("a lattice around an imported model at 1e-4 and 1e4 units follows its 
             lattice::CellGroupedEmbeddings::create(lattice->dims(), embeddings,
                                                    primitive.positions);
         REQUIRE(groups.ok());
-        std::vector<glm::vec3> control_points = lattice->rest_points_float();
+        latticeskin::Vector<glm::vec3> control_points = lattice->rest_points_float();
         for (glm::vec3& p : control_points)
             p = glm::vec3(elbow * glm::vec4(p, 1.0f));
         std::vector<glm::vec3> out(primitive.vertex_count());
@@ -145,7 +145,7 @@ TEST_CASE("points exactly on a face, edge or corner shared by cells deform to on
     REQUIRE(lattice.ok());
     const lattice::LatticeDims& dims = lattice->dims();
     // Deformed control points: the rest ones pushed around smoothly but unevenly.
-    std::vector<glm::vec3> control_points = lattice->rest_points_float();
+    latticeskin::Vector<glm::vec3> control_points = lattice->rest_points_float();
     for (std::size_t i = 0; i < control_points.size(); ++i) {
         const float f = float(i);
         control_points[i] += 0.1f * glm::vec3(std::sin(f), std::cos(1.7f * f), std::sin(0.3f * f));

@@ -42,11 +42,11 @@ constexpr std::uint32_t thread_count = 4;
 template <class Work>
 void check_parallel_equals_sequential(Work work) {
     using Output = decltype(work(0u));
-    std::vector<Output> sequential(thread_count);
+    latticeskin::Vector<Output> sequential(thread_count);
     for (std::uint32_t i = 0; i < thread_count; ++i)
         sequential[i] = work(i);
-    std::vector<Output> parallel(thread_count);
-    std::vector<std::thread> threads;
+    latticeskin::Vector<Output> parallel(thread_count);
+    latticeskin::Vector<std::thread> threads;
     std::latch start(thread_count);  // all threads begin their work together
     for (std::uint32_t i = 0; i < thread_count; ++i) {
         threads.emplace_back([&parallel, &work, &start, i] {
@@ -66,8 +66,8 @@ void check_parallel_equals_sequential(Work work) {
 // Instance `index` of the model: its own clip, speed, start time and (for odd indices) a
 // cross-fade; every mesh instance deformed on each of `frames` frames, positions and normals
 // appended. Empty when a call fails.
-std::vector<glm::vec3> play_instance(const std::shared_ptr<const anim::Model>& model,
-                                     std::uint32_t index, int frames) {
+latticeskin::Vector<glm::vec3> play_instance(const std::shared_ptr<const anim::Model>& model,
+                                             std::uint32_t index, int frames) {
     anim::ModelInstance instance(model);
     const std::uint32_t clips = std::uint32_t(model->clips.size());
     if (clips > 0) {
@@ -80,8 +80,8 @@ std::vector<glm::vec3> play_instance(const std::shared_ptr<const anim::Model>& m
             !instance.animator().cross_fade((index + 1) % clips, 0.4f).ok())
             return {};
     }
-    std::vector<glm::vec3> out;
-    std::vector<glm::vec3> positions, normals;
+    latticeskin::Vector<glm::vec3> out;
+    latticeskin::Vector<glm::vec3> positions, normals;
     for (int frame = 0; frame < frames; ++frame) {
         if (!instance.update(1.0f / 30.0f).ok()) return {};
         for (std::uint32_t i = 0; i < model->mesh_instances.size(); ++i) {
@@ -108,7 +108,7 @@ void check_instances_of(const anim::Model& imported, int frames) {
 
 TEST_CASE("instances of one imported model update in parallel exactly as in sequence") {
     // Morph targets, six influences per vertex, every interpolation, a rigid mesh.
-    const Result<std::vector<std::uint8_t>> bytes =
+    const Result<latticeskin::Vector<std::uint8_t>> bytes =
         gltf::write_model(test::everything_model(), gltf::Container::glb);
     REQUIRE(bytes.ok());
     const Result<anim::Model> imported = gltf::import_memory(*bytes, "everything.glb");
@@ -131,15 +131,15 @@ TEST_CASE("one lattice shared by threads that embed and deform on their own") {
     const lattice::Lattice& lattice = *made;
     std::mt19937_64 rng(9);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::vector<glm::dvec3> points;
-    std::vector<glm::vec3> rest;
+    latticeskin::Vector<glm::dvec3> points;
+    latticeskin::Vector<glm::vec3> rest;
     for (int i = 0; i < 2000; ++i) {
         const lattice::EmbeddingD e{std::uint32_t(rng() % lattice.cell_count()),
                                     glm::dvec3(unit(rng), unit(rng), unit(rng))};
         points.push_back(lattice::evaluate_ffd(lattice.dims(), lattice.rest_points(), e));
         rest.push_back(glm::vec3(points.back()));
     }
-    std::vector<lattice::Embedding> embeddings(points.size());
+    latticeskin::Vector<lattice::Embedding> embeddings(points.size());
     REQUIRE(lattice::embed_points(lattice, points, embeddings).ok());
     const Result<lattice::CellGroupedEmbeddings> groups =
         lattice::CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest);
@@ -147,7 +147,7 @@ TEST_CASE("one lattice shared by threads that embed and deform on their own") {
 
     // Embedding: each thread a different share of the points, from the shared LTT.
     check_parallel_equals_sequential([&](std::uint32_t index) {
-        std::vector<glm::dvec3> found;
+        latticeskin::Vector<glm::dvec3> found;
         for (std::size_t i = index; i < points.size(); i += 7 * thread_count) {
             const lattice::EmbedResult result = lattice::embed_point(lattice, points[i]);
             found.push_back(glm::dvec3(result.embedding.cell, 0, 0) + result.embedding.stu);
@@ -156,20 +156,20 @@ TEST_CASE("one lattice shared by threads that embed and deform on their own") {
     });
     // Deformation: each thread turns its own copy of the control points, frame after frame.
     check_parallel_equals_sequential([&](std::uint32_t index) {
-        std::vector<glm::vec3> control_points(lattice.dims().point_count());
-        std::vector<glm::vec3> out(points.size());
-        std::vector<glm::vec3> all;
+        latticeskin::Vector<glm::vec3> control_points(lattice.dims().point_count());
+        latticeskin::Vector<glm::vec3> out(points.size());
+        latticeskin::Vector<glm::vec3> all;
         for (int frame = 0; frame < 20; ++frame) {
             const float angle = 0.05f * float(frame) * float(index + 1);
             const glm::mat4 turn = glm::rotate(glm::mat4(1.0f), angle, glm::vec3(0, 0, 1));
-            const std::vector<glm::vec3> rest_points = lattice.rest_points_float();
+            const latticeskin::Vector<glm::vec3> rest_points = lattice.rest_points_float();
             for (std::size_t i = 0; i < control_points.size(); ++i) {
                 const float lift = 0.01f * float(index) * std::sin(float(i + frame));
                 control_points[i] =
                     glm::vec3(turn * glm::vec4(rest_points[i], 1.0f)) + glm::vec3(0, 0, lift);
             }
             if (!lattice::FfdDeformJob{&*groups, control_points, out}.run())
-                return std::vector<glm::vec3>{};
+                return latticeskin::Vector<glm::vec3>{};
             all.insert(all.end(), out.begin(), out.end());
         }
         return all;
@@ -200,12 +200,13 @@ TEST_CASE("characters of one shared asset update in parallel exactly as in seque
             !character.controllers(0)
                  ->push(std::make_unique<control::MassSpringController>(network))
                  .ok())
-            return std::vector<glm::vec3>{};
-        std::vector<glm::vec3> out, refined;
+            return latticeskin::Vector<glm::vec3>{};
+        latticeskin::Vector<glm::vec3> out, refined;
         for (int frame = 0; frame < 30; ++frame) {
-            if (!character.update(1.0f / 30.0f).ok()) return std::vector<glm::vec3>{};
+            if (!character.update(1.0f / 30.0f).ok()) return latticeskin::Vector<glm::vec3>{};
             refined.resize(character.refinement(0)->vertex_count());
-            if (!character.deform_refined(0, 0, refined).ok()) return std::vector<glm::vec3>{};
+            if (!character.deform_refined(0, 0, refined).ok())
+                return latticeskin::Vector<glm::vec3>{};
             out.insert(out.end(), refined.begin(), refined.end());
         }
         return out;

@@ -53,7 +53,8 @@ void print_warning(void*, LogLevel, std::string_view message) {
 }
 
 int info(const std::string& path) {
-    Result<std::vector<std::uint8_t>> bytes = read_file(path, character::max_bake_bytes, "bake");
+    Result<latticeskin::Vector<std::uint8_t>> bytes =
+        read_file(path, character::max_bake_bytes, "bake");
     if (!bytes) return fail(bytes.status().message());
     Result<character::CharacterAsset> asset = character::load_bake(*bytes, path);
     if (!asset) return fail(asset.status().message());

@@ -199,7 +199,7 @@ void measure_two_bone_ik(const anim::Model& model, Json& out) {
     }
     const auto mid = std::uint32_t(skeleton.parents[end]);
     const auto start = std::uint32_t(skeleton.parents[mid]);
-    std::vector<anim::Transform> locals = skeleton.rest;
+    latticeskin::Vector<anim::Transform> locals = skeleton.rest;
     std::vector<glm::mat4> matrices(skeleton.joint_count());
     (void)anim::LocalToModelJob{skeleton.parents, locals, matrices, 0}.run();
     const glm::vec3 reach_from(matrices[start][3]);

@@ -55,7 +55,7 @@ void measure(const std::optional<std::filesystem::path>& source, Result<anim::Mo
         out["skipped"] = failure.message();
         return;
     }
-    std::vector<std::uint8_t> bytes;
+    latticeskin::Vector<std::uint8_t> bytes;
     const double save_s = median_seconds(15, [&] { bytes = offline::save_bake(*asset); });
     bool loaded = true;
     const double load_s = median_seconds(15, [&] {

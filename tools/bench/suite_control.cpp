@@ -122,8 +122,8 @@ void run_control_suite(Json& out) {
     }
     const lattice::Lattice& lattice = *made;
     const lattice::LatticeDims& dims = lattice.dims();
-    const std::vector<glm::vec3> rest = lattice.rest_points_float();
-    std::vector<glm::vec3> points = rest;
+    const latticeskin::Vector<glm::vec3> rest = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> points = rest;
     bool ok = true;
 
     // RBF: bend the corners, let the other 992 control points follow.
@@ -195,7 +195,7 @@ void run_control_suite(Json& out) {
     }
     control::MassSpringController jiggle(
         std::make_shared<const control::SpringNetwork>(std::move(network).value()));
-    const std::vector<glm::vec3> large_rest = large->rest_points_float();
+    const latticeskin::Vector<glm::vec3> large_rest = large->rest_points_float();
     std::vector<glm::vec3> driven(large_rest.size());
     int frame = 0;
     std::uint64_t steps = 0;

@@ -71,7 +71,7 @@ glm::mat4 camera(int f, float spacing, float height) {
 }
 
 struct Crowd {
-    std::unique_ptr<character::RefinementPool> pool;
+    UniquePtr<character::RefinementPool> pool;
     std::vector<character::CharacterInstance> instances;
 };
 
@@ -79,7 +79,7 @@ Result<Crowd> make_crowd(const std::shared_ptr<const character::CharacterAsset>&
                          bool refine) {
     Crowd crowd;
     if (refine) {
-        Result<std::unique_ptr<character::RefinementPool>> pool =
+        Result<UniquePtr<character::RefinementPool>> pool =
             character::RefinementPool::create(asset, pool_slots);
         if (!pool) return pool.status();
         crowd.pool = std::move(pool).value();
@@ -121,7 +121,7 @@ struct LagTracker {
 
     void frame(const std::vector<character::CharacterInstance>& instances) {
         std::map<std::pair<std::size_t, std::uint64_t>, int> next;
-        std::vector<refine::LeafReport> leaves;
+        Vector<refine::LeafReport> leaves;
         for (std::size_t i = 0; i < instances.size(); ++i) {
             const character::CharacterInstance& c = instances[i];
             for (std::uint32_t p = 0; p < c.asset().primitives().size(); ++p) {
@@ -185,7 +185,7 @@ void measure_model(const std::shared_ptr<const anim::Model>& model, Json& out) {
         character::CharacterInstance own = make_instance(asset);
         out["instance_heap_kib"] = double(heap_bytes() - before) / 1024.0;
     }
-    Result<std::unique_ptr<character::RefinementPool>> lone_pool =
+    Result<UniquePtr<character::RefinementPool>> lone_pool =
         character::RefinementPool::create(asset, 1);
     if (!lone_pool) {
         out["skipped"] = lone_pool.status().message();

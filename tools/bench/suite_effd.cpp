@@ -65,12 +65,12 @@ double eval_points_per_s(const lattice::Lattice& lattice,
                          std::span<const glm::vec3> positions, bool in_cell_order,
                          std::string& error) {
     const std::size_t count = embeddings.size();
-    std::vector<std::uint32_t> order(count);
+    latticeskin::Vector<std::uint32_t> order(count);
     for (std::size_t i = 0; i < count; ++i)
         order[i] = static_cast<std::uint32_t>(i);
     if (in_cell_order) order = lattice::cell_order(embeddings);
-    std::vector<lattice::Embedding> sorted(count);
-    std::vector<glm::vec3> rest(count);
+    latticeskin::Vector<lattice::Embedding> sorted(count);
+    latticeskin::Vector<glm::vec3> rest(count);
     for (std::size_t i = 0; i < count; ++i) {
         sorted[i] = embeddings[order[i]];
         rest[i] = positions[order[i]];
@@ -81,8 +81,8 @@ double eval_points_per_s(const lattice::Lattice& lattice,
         error = groups.status().message();
         return 0.0;
     }
-    const std::vector<glm::vec3> control_points = lattice.rest_points_float();
-    std::vector<glm::vec3> deformed(count);
+    const latticeskin::Vector<glm::vec3> control_points = lattice.rest_points_float();
+    latticeskin::Vector<glm::vec3> deformed(count);
     const int passes = 20;
     const double seconds = median_seconds(7, [&] {
         for (int pass = 0; pass < passes; ++pass) {
@@ -95,7 +95,8 @@ double eval_points_per_s(const lattice::Lattice& lattice,
 
 // Points spread uniformly over cells and parameters, so every one is inside.
 void random_points(const lattice::Lattice& lattice, std::mt19937_64& rng, std::size_t count,
-                   std::vector<lattice::Embedding>& embeddings, std::vector<glm::dvec3>& points) {
+                   latticeskin::Vector<lattice::Embedding>& embeddings,
+                   latticeskin::Vector<glm::dvec3>& points) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     embeddings.resize(count);
     points.resize(count);
@@ -107,8 +108,8 @@ void random_points(const lattice::Lattice& lattice, std::mt19937_64& rng, std::s
     }
 }
 
-std::vector<glm::vec3> rest_of(const std::vector<glm::dvec3>& points) {
-    return std::vector<glm::vec3>(points.begin(), points.end());
+latticeskin::Vector<glm::vec3> rest_of(const latticeskin::Vector<glm::dvec3>& points) {
+    return latticeskin::Vector<glm::vec3>(points.begin(), points.end());
 }
 
 // Eq. 1 over a real mesh's embeddings: the generated centipede's bind-pose vertices (as many as
@@ -121,7 +122,7 @@ void mesh_eval_experiment(double uniform_rate, Json& out) {
     Result<anim::Model> model =
         procedural::build_creature(procedural::centipede(std::uint32_t(embed_count), 60));
     if (!model) return skip(model.status().message());
-    std::vector<glm::dvec3> points;
+    latticeskin::Vector<glm::dvec3> points;
     lattice::Aabb bounds;
     for (const anim::Mesh& mesh : model->meshes) {
         for (const anim::Primitive& primitive : mesh.primitives) {
@@ -133,7 +134,7 @@ void mesh_eval_experiment(double uniform_rate, Json& out) {
     }
     Result<lattice::Lattice> lattice = offline::fit_box_lattice(bounds, {});
     if (!lattice) return skip(lattice.status().message());
-    std::vector<lattice::Embedding> embeddings(points.size());
+    latticeskin::Vector<lattice::Embedding> embeddings(points.size());
     Result<lattice::EmbedStats> embedded = lattice::embed_points(*lattice, points, embeddings);
     if (!embedded) return skip(embedded.status().message());
     std::string error;
@@ -216,8 +217,8 @@ void run_effd_suite(Json& out) {
     const lattice::Lattice& lattice = *made;
 
     std::mt19937_64 rng(20010601);
-    std::vector<glm::dvec3> points;
-    std::vector<lattice::Embedding> embeddings;
+    latticeskin::Vector<glm::dvec3> points;
+    latticeskin::Vector<lattice::Embedding> embeddings;
     random_points(lattice, rng, embed_count, embeddings, points);
     std::size_t inside = 0;
     const double embed_seconds = median_seconds(3, [&] {
@@ -263,8 +264,8 @@ void run_effd_suite(Json& out) {
     // quarter of them across the seam), the same number of points.
     Result<lattice::Lattice> cylinder = offline::make_cylinder_lattice({12, 12, 12});
     if (cylinder) {
-        std::vector<lattice::Embedding> cylinder_embeddings;
-        std::vector<glm::dvec3> cylinder_points;
+        latticeskin::Vector<lattice::Embedding> cylinder_embeddings;
+        latticeskin::Vector<glm::dvec3> cylinder_points;
         random_points(*cylinder, rng, embed_count, cylinder_embeddings, cylinder_points);
         const double rate = eval_points_per_s(*cylinder, cylinder_embeddings,
                                               rest_of(cylinder_points), true, error);

@@ -277,7 +277,7 @@ Json cesium_man_policy(refine::BoundaryPolicy policy) {
 
 void run_refine_suite(Json& out) {
     // The Table 1 counts first (the same experiment as tests/refine/test_table1.cpp).
-    Result<std::vector<scenarios::Table1Row>> table = scenarios::run_table1();
+    Result<latticeskin::Vector<scenarios::Table1Row>> table = scenarios::run_table1();
     if (!table) {
         out["skipped"] = table.status().message();
         return;

@@ -236,7 +236,7 @@ double instances_per_second(const std::shared_ptr<const character::CharacterAsse
 
 void measure_shared_model(const std::filesystem::path& shared, const std::string& name, Json& out) {
     const std::filesystem::path folder = shared / "assets/reference" / name;
-    const std::vector<std::filesystem::path> files = reference::files_in(folder);
+    const latticeskin::Vector<std::filesystem::path> files = reference::files_in(folder);
     Result<reference::File> first = reference::load(files.front());
     if (!first) {
         out["skipped"] = first.status().message();

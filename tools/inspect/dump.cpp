@@ -9,7 +9,7 @@ namespace latticeskin::inspect {
 
 namespace {
 
-Json name_or_null(const std::string& name) {
+Json name_or_null(std::string_view name) {
     return name.empty() ? Json(nullptr) : Json(name);
 }
 

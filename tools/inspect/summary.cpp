@@ -8,8 +8,12 @@ namespace latticeskin::inspect {
 
 namespace {
 
-std::string quoted(const std::string& name) {
-    return name.empty() ? std::string("(unnamed)") : "\"" + name + "\"";
+std::string quoted_name(std::string_view name) {
+    if (name.empty()) return "(unnamed)";
+    std::string text(1, '"');
+    text += name;
+    text += '"';
+    return text;
 }
 
 std::uint32_t primitive_count(const anim::Primitive& primitive) {
@@ -105,19 +109,19 @@ std::string summary_text(const std::string& path, const anim::Model& model,
     for (std::size_t s = 0; s < model.scenes.size(); ++s) {
         std::vector<std::string> roots;
         for (const std::uint32_t root : model.scenes[s].roots) {
-            roots.push_back(
-                format("%u %s", skeleton.source_nodes[root], quoted(skeleton.names[root]).c_str()));
+            roots.push_back(format("%u %s", skeleton.source_nodes[root],
+                                   quoted_name(skeleton.names[root]).c_str()));
         }
-        text += format("  scene %zu %s: roots %s\n", s, quoted(model.scenes[s].name).c_str(),
+        text += format("  scene %zu %s: roots %s\n", s, quoted_name(model.scenes[s].name).c_str(),
                        joined(roots).c_str());
     }
     text += format("nodes: %u\n", skeleton.joint_count());
     text += format("meshes: %zu\n", model.meshes.size());
     for (std::size_t m = 0; m < model.meshes.size(); ++m) {
         const anim::Mesh& mesh = model.meshes[m];
-        text +=
-            format("  mesh %zu %s: %zu primitives, %u morph targets\n", m,
-                   quoted(mesh.name).c_str(), mesh.primitives.size(), mesh.morph_target_count());
+        text += format("  mesh %zu %s: %zu primitives, %u morph targets\n", m,
+                       quoted_name(mesh.name).c_str(), mesh.primitives.size(),
+                       mesh.morph_target_count());
         for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
             const anim::Primitive& primitive = mesh.primitives[p];
             text += format(
@@ -129,22 +133,22 @@ std::string summary_text(const std::string& path, const anim::Model& model,
     }
     text += format("mesh instances: %zu\n", model.mesh_instances.size());
     for (const anim::MeshInstance& instance : model.mesh_instances) {
-        text +=
-            format("  node %u %s: mesh %u, skin %d\n", skeleton.source_nodes[instance.joint],
-                   quoted(skeleton.names[instance.joint]).c_str(), instance.mesh, instance.skin);
+        text += format("  node %u %s: mesh %u, skin %d\n", skeleton.source_nodes[instance.joint],
+                       quoted_name(skeleton.names[instance.joint]).c_str(), instance.mesh,
+                       instance.skin);
     }
     text += format("skins: %zu\n", model.skins.size());
     for (std::size_t s = 0; s < model.skins.size(); ++s) {
         const anim::Skin& skin = model.skins[s];
-        text +=
-            format("  skin %zu %s: %u joints\n", s, quoted(skin.name).c_str(), skin.joint_count());
+        text += format("  skin %zu %s: %u joints\n", s, quoted_name(skin.name).c_str(),
+                       skin.joint_count());
     }
     text += format("animations: %zu\n", model.clips.size());
     for (std::size_t c = 0; c < model.clips.size(); ++c) {
         const anim::AnimationClip& clip = model.clips[c];
-        text +=
-            format("  animation %zu %s: %g s, %zu channels, %s\n", c, quoted(clip.name).c_str(),
-                   double(clip.duration), clip.tracks.size(), joined(interpolations(clip)).c_str());
+        text += format("  animation %zu %s: %g s, %zu channels, %s\n", c,
+                       quoted_name(clip.name).c_str(), double(clip.duration), clip.tracks.size(),
+                       joined(interpolations(clip)).c_str());
     }
     text += format("materials: %zu, textures: %zu, images: %zu\n", model.materials.size(),
                    model.textures.size(), model.images.size());

@@ -21,7 +21,7 @@ Result<scenarios::TriangleMesh> static_mesh(const anim::Model& model) {
             const anim::Primitive& primitive = source.primitives[p];
             if (!primitive.drawn()) continue;
             const std::size_t n = primitive.vertex_count();
-            std::vector<glm::vec3> positions(n), normals(primitive.normals.empty() ? 0 : n);
+            latticeskin::Vector<glm::vec3> positions(n), normals(primitive.normals.empty() ? 0 : n);
             LATTICESKIN_RETURN_IF_ERROR(instance.deform(mi, p, positions, normals));
             if (primitive.normals.empty()) {  // area-weighted face normals
                 normals.assign(n, glm::vec3(0.0f));
@@ -42,8 +42,8 @@ Result<scenarios::TriangleMesh> static_mesh(const anim::Model& model) {
             scenarios::TriangleMesh part;
             part.positions = std::move(positions);
             part.normals = std::move(normals);
-            part.uvs =
-                primitive.uv0.empty() ? std::vector<glm::vec2>(n, glm::vec2(0.0f)) : primitive.uv0;
+            part.uvs = primitive.uv0.empty() ? latticeskin::Vector<glm::vec2>(n, glm::vec2(0.0f))
+                                             : primitive.uv0;
             part.indices = primitive.indices;
             mesh.append(part);
         }

@@ -1,10 +1,12 @@
 #include "accessor.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <span>
 #include <type_traits>
+#include <vector>
 
 namespace latticeskin::gltf {
 

@@ -6,9 +6,9 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include "convert.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gltf {
 
@@ -38,7 +38,7 @@ struct AccessorUse {
 
 template <class T>
 struct Unpacked {
-    std::vector<T> values;  // count * components, matrices column by column
+    Vector<T> values;  // count * components, matrices column by column
     std::uint32_t count = 0;
     std::uint32_t components = 0;
 };

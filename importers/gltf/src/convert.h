@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include "latticeskin/anim/model.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gltf/import.h"
 
@@ -20,7 +20,7 @@ struct Context {
     const ImportOptions& options;
     std::string file;  // for messages
     // Per animation, the source index of each channel tinygltf kept (the pre-pass drops some).
-    std::vector<std::vector<std::uint32_t>> channel_numbers;
+    Vector<Vector<std::uint32_t>> channel_numbers;
     // Values decoded so far, against ImportOptions::max_total_values (the accessor decoder
     // counts them, and convert_nodes each instance's morph weights; conversion is otherwise
     // read-only, hence mutable).
@@ -41,10 +41,10 @@ struct JointUse {
 Status convert_materials(const Context& context, anim::Model& model);
 // meshes; joint_uses[mesh][primitive] is filled for primitives with influences
 Status convert_meshes(const Context& context, anim::Model& model,
-                      std::vector<std::vector<JointUse>>& joint_uses);
+                      Vector<Vector<JointUse>>& joint_uses);
 // the node hierarchy (skeleton), skins, mesh instances and scenes; needs the meshes
 Status convert_nodes(const Context& context, anim::Model& model,
-                     const std::vector<std::vector<JointUse>>& joint_uses);
+                     const Vector<Vector<JointUse>>& joint_uses);
 // animations; needs the nodes
 Status convert_animations(const Context& context, anim::Model& model);
 

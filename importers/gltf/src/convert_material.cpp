@@ -1,7 +1,9 @@
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "convert.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gltf {
 

@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include "accessor.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gltf {
 
@@ -34,7 +35,7 @@ const char* mode_name(int mode) {
 // An attribute decoded into glm vectors of N floats, with `vertex_count` elements.
 template <class Vec>
 Status read_attribute(const Context& context, int accessor, const AccessorUse& use,
-                      std::uint32_t vertex_count, std::vector<Vec>& out) {
+                      std::uint32_t vertex_count, Vector<Vec>& out) {
     Unpacked<float> unpacked;
     Status status = unpack_accessor(context, accessor, use, unpacked);
     if (status.ok() && vertex_count != 0 && unpacked.count != vertex_count) {
@@ -94,8 +95,8 @@ Status read_influences(const Context& context, const InfluenceSets& sets,
                 "attributes: JOINTS_%zu/WEIGHTS_%zu is missing (sets are numbered from 0)", s, s));
         }
     }
-    std::vector<Unpacked<std::uint32_t>> joints(set_count);
-    std::vector<Unpacked<float>> weights(set_count);
+    Vector<Unpacked<std::uint32_t>> joints(set_count);
+    Vector<Unpacked<float>> weights(set_count);
     for (std::size_t s = 0; s < set_count; ++s) {
         const std::string joints_name = format("JOINTS_%zu", s);
         const std::string weights_name = format("WEIGHTS_%zu", s);
@@ -124,8 +125,8 @@ Status read_influences(const Context& context, const InfluenceSets& sets,
         float weight;
         std::uint32_t set;
     };
-    std::vector<Influence> scratch;
-    std::vector<std::vector<Influence>> per_vertex(vertex_count);
+    Vector<Influence> scratch;
+    Vector<Vector<Influence>> per_vertex(vertex_count);
     std::uint32_t widest = 1;
     for (std::uint32_t v = 0; v < vertex_count; ++v) {
         scratch.clear();
@@ -181,9 +182,9 @@ Status read_influences(const Context& context, const InfluenceSets& sets,
 }
 
 // Indices as triangles, lines or points, strips, fans and loops expanded per the spec.
-Status build_indices(int mode, const std::vector<std::uint32_t>& source, anim::Primitive& out) {
+Status build_indices(int mode, const Vector<std::uint32_t>& source, anim::Primitive& out) {
     const std::size_t n = source.size();
-    std::vector<std::uint32_t>& indices = out.indices;
+    Vector<std::uint32_t>& indices = out.indices;
     switch (mode) {
         case kTriangles:
             if (n < 3 || n % 3 != 0)
@@ -270,7 +271,7 @@ Status convert_primitive(const Context& context, const tinygltf::Primitive& sour
             read_influences(context, influence_sets, n, out.influences, joint_use));
     }
 
-    std::vector<std::uint32_t> indices;
+    Vector<std::uint32_t> indices;
     if (source.indices >= 0) {
         Unpacked<std::uint32_t> unpacked;
         Status status = unpack_accessor(
@@ -331,7 +332,7 @@ Status convert_primitive(const Context& context, const tinygltf::Primitive& sour
 }  // namespace
 
 Status convert_meshes(const Context& context, anim::Model& model,
-                      std::vector<std::vector<JointUse>>& joint_uses) {
+                      Vector<Vector<JointUse>>& joint_uses) {
     const tinygltf::Model& gltf = context.gltf;
     joint_uses.assign(gltf.meshes.size(), {});
     for (std::size_t m = 0; m < gltf.meshes.size(); ++m) {

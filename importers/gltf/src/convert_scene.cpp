@@ -1,12 +1,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
 
 #include "accessor.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gltf {
 
@@ -65,8 +67,8 @@ Status rest_transform(const tinygltf::Node& node, std::size_t index, anim::Trans
 
 // Parents from children lists, refusing a node with two parents or a cycle; then a
 // parents-first order (depth first from the roots, in node order).
-Status hierarchy(const std::vector<tinygltf::Node>& nodes, std::vector<std::int32_t>& parents,
-                 std::vector<std::uint32_t>& order) {
+Status hierarchy(const std::vector<tinygltf::Node>& nodes, Vector<std::int32_t>& parents,
+                 Vector<std::uint32_t>& order) {
     const std::size_t count = nodes.size();
     parents.assign(count, -1);
     for (std::size_t n = 0; n < count; ++n) {
@@ -86,7 +88,7 @@ Status hierarchy(const std::vector<tinygltf::Node>& nodes, std::vector<std::int3
     }
     order.clear();
     order.reserve(count);
-    std::vector<std::uint32_t> stack;
+    Vector<std::uint32_t> stack;
     for (std::size_t root = 0; root < count; ++root) {
         if (parents[root] >= 0) continue;
         stack.push_back(std::uint32_t(root));
@@ -100,7 +102,7 @@ Status hierarchy(const std::vector<tinygltf::Node>& nodes, std::vector<std::int3
         }
     }
     if (order.size() != count) {
-        std::vector<bool> reached(count, false);
+        Vector<bool> reached(count, false);
         for (const std::uint32_t node : order)
             reached[node] = true;
         for (std::size_t n = 0; n < count; ++n) {
@@ -123,7 +125,7 @@ Status hierarchy(const std::vector<tinygltf::Node>& nodes, std::vector<std::int3
 // highest number span all the others: their common root is every joint's.
 Status check_joint_hierarchy(const anim::Skeleton& skeleton, const tinygltf::Skin& source,
                              const anim::Skin& skin, const std::string& where) {
-    std::vector<std::uint32_t> sorted = skin.joints;
+    Vector<std::uint32_t> sorted = skin.joints;
     std::sort(sorted.begin(), sorted.end());
     const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
     const auto position = [&](std::uint32_t joint, std::size_t after = 0) {
@@ -171,7 +173,7 @@ Status check_joint_hierarchy(const anim::Skeleton& skeleton, const tinygltf::Ski
 
 Status convert_skin(const Context& context, std::size_t index, const anim::Skeleton& skeleton,
                     anim::Skin& skin) {
-    const std::vector<std::uint32_t>& joint_of_node = skeleton.joint_of_node;
+    const Vector<std::uint32_t>& joint_of_node = skeleton.joint_of_node;
     const tinygltf::Skin& source = context.gltf.skins[index];
     const std::string where = format("skins[%zu]", index);
     skin.name = source.name;
@@ -230,7 +232,7 @@ Status convert_skin(const Context& context, std::size_t index, const anim::Skele
 }
 
 Status convert_instance(const Context& context, std::size_t n,
-                        const std::vector<std::vector<JointUse>>& joint_uses, anim::Model& model) {
+                        const Vector<Vector<JointUse>>& joint_uses, anim::Model& model) {
     const tinygltf::Node& node = context.gltf.nodes[n];
     if (std::size_t(node.mesh) >= model.meshes.size()) {
         return invalid_data(format("nodes[%zu]: mesh %d does not exist (%zu meshes)", n, node.mesh,
@@ -298,11 +300,11 @@ Status convert_instance(const Context& context, std::size_t n,
 }  // namespace
 
 Status convert_nodes(const Context& context, anim::Model& model,
-                     const std::vector<std::vector<JointUse>>& joint_uses) {
+                     const Vector<Vector<JointUse>>& joint_uses) {
     const tinygltf::Model& gltf = context.gltf;
     const std::size_t count = gltf.nodes.size();
-    std::vector<std::int32_t> parents;
-    std::vector<std::uint32_t> order;
+    Vector<std::int32_t> parents;
+    Vector<std::uint32_t> order;
     LATTICESKIN_RETURN_IF_ERROR(hierarchy(gltf.nodes, parents, order));
 
     anim::Skeleton& skeleton = model.skeleton;
@@ -313,7 +315,7 @@ Status convert_nodes(const Context& context, anim::Model& model,
         const std::uint32_t node = order[joint];
         anim::Transform rest;
         LATTICESKIN_RETURN_IF_ERROR(rest_transform(gltf.nodes[node], node, rest));
-        skeleton.names.push_back(gltf.nodes[node].name);
+        skeleton.names.emplace_back(gltf.nodes[node].name);
         skeleton.parents.push_back(
             parents[node] < 0 ? -1
                               : std::int32_t(skeleton.joint_of_node[std::size_t(parents[node])]));

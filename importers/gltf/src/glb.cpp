@@ -1,4 +1,5 @@
 #include "glb.h"
+#include "latticeskin/common/memory.h"
 
 #include <cstring>
 
@@ -61,12 +62,12 @@ Result<GlbChunks> parse_glb(std::span<const std::uint8_t> bytes) {
     return chunks;
 }
 
-std::vector<std::uint8_t> make_glb(std::string_view json, std::span<const std::uint8_t> bin) {
+Vector<std::uint8_t> make_glb(std::string_view json, std::span<const std::uint8_t> bin) {
     const std::uint32_t json_padded =
         static_cast<std::uint32_t>((json.size() + 3) & ~std::size_t(3));
     const std::uint32_t bin_padded = static_cast<std::uint32_t>((bin.size() + 3) & ~std::size_t(3));
     const std::uint32_t total = 12 + 8 + json_padded + (bin.empty() ? 0 : 8 + bin_padded);
-    std::vector<std::uint8_t> out(total, 0);
+    Vector<std::uint8_t> out(total, 0);
     std::uint8_t* at = out.data();
     const auto put_u32 = [&at](std::uint32_t value) {
         std::memcpy(at, &value, sizeof(value));

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <span>
 #include <string_view>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::gltf {
@@ -22,6 +22,6 @@ struct GlbChunks {
 Result<GlbChunks> parse_glb(std::span<const std::uint8_t> bytes);
 
 // A GLB holding `json` (padded with spaces) and, when not empty, `bin` (padded with zeros).
-std::vector<std::uint8_t> make_glb(std::string_view json, std::span<const std::uint8_t> bin);
+Vector<std::uint8_t> make_glb(std::string_view json, std::span<const std::uint8_t> bin);
 
 }  // namespace latticeskin::gltf

@@ -10,7 +10,7 @@ namespace latticeskin::gltf {
 
 Result<DecodedImage> decode_image(const anim::Image& image, std::uint64_t max_pixels) {
     const std::string name =
-        image.name.empty() ? std::string("image") : "image \"" + image.name + "\"";
+        image.name.empty() ? std::string("image") : "image \"" + std::string(image.name) + "\"";
     if (image.encoded.empty() || image.encoded.size() > std::size_t(INT_MAX)) {
         return invalid_data(format("%s: no encoded data to decode", name.c_str()));
     }

@@ -1,4 +1,5 @@
 #include "latticeskin/gltf/import.h"
+#include "latticeskin/common/memory.h"
 
 #include <stb_image.h>
 #include <tiny_gltf.h>
@@ -105,7 +106,7 @@ Result<anim::Model> import_unchecked(std::span<const std::uint8_t> bytes, const 
     const std::string base = base_dir ? base_dir->string() : std::string();
     bool loaded = false;
     if (glb) {
-        std::vector<std::uint8_t> rebuilt;
+        Vector<std::uint8_t> rebuilt;
         std::span<const std::uint8_t> glb_bytes = bytes;
         if (pre->modified) {
             rebuilt = make_glb(pre->json, chunks.bin);
@@ -129,7 +130,7 @@ Result<anim::Model> import_unchecked(std::span<const std::uint8_t> bytes, const 
     forward_lines(context, warning);
 
     anim::Model model;
-    std::vector<std::vector<JointUse>> joint_uses;
+    Vector<Vector<JointUse>> joint_uses;
     LATTICESKIN_RETURN_IF_ERROR(convert_materials(context, model));
     LATTICESKIN_RETURN_IF_ERROR(convert_meshes(context, model, joint_uses));
     LATTICESKIN_RETURN_IF_ERROR(convert_nodes(context, model, joint_uses));
@@ -165,7 +166,7 @@ Result<anim::Model> import_bytes(std::span<const std::uint8_t> bytes, const std:
 
 Result<anim::Model> import_file(const std::filesystem::path& path, const ImportOptions& options) {
     const std::string name = path.filename().string();
-    std::vector<std::uint8_t> bytes;
+    Vector<std::uint8_t> bytes;
     try {
         std::error_code error;
         const std::uint64_t size = std::filesystem::file_size(path, error);

@@ -1,4 +1,5 @@
 #include "prepass.h"
+#include "latticeskin/common/memory.h"
 
 #include <nlohmann/json.hpp>
 
@@ -115,8 +116,8 @@ Status check_version(const Json& root) {
 }
 
 // Checks every buffer's data is there with its declared length; returns those lengths.
-Result<std::vector<std::uint64_t>> check_buffers(const Json& root, const PrepassInput& input) {
-    std::vector<std::uint64_t> lengths;
+Result<Vector<std::uint64_t>> check_buffers(const Json& root, const PrepassInput& input) {
+    Vector<std::uint64_t> lengths;
     const Json* buffers = array_member(root, "buffers");
     if (buffers == nullptr) return lengths;
     for (std::size_t i = 0; i < buffers->size(); ++i) {
@@ -167,7 +168,7 @@ Result<std::vector<std::uint64_t>> check_buffers(const Json& root, const Prepass
     return lengths;
 }
 
-Status check_buffer_views(const Json& root, const std::vector<std::uint64_t>& buffer_lengths) {
+Status check_buffer_views(const Json& root, const Vector<std::uint64_t>& buffer_lengths) {
     const Json* views = array_member(root, "bufferViews");
     if (views == nullptr) return {};
     for (std::size_t i = 0; i < views->size(); ++i) {
@@ -260,7 +261,7 @@ bool drop_untargeted_channels(Json& root, PrepassOutput& output) {
     if (animations == root.end() || !animations->is_array()) return false;
     bool modified = false;
     for (std::size_t a = 0; a < animations->size(); ++a) {
-        std::vector<std::uint32_t>& numbers = output.channel_numbers.emplace_back();
+        Vector<std::uint32_t>& numbers = output.channel_numbers.emplace_back();
         Json& animation = (*animations)[a];
         if (!animation.is_object()) continue;
         const auto channels = animation.find("channels");
@@ -317,7 +318,7 @@ Result<PrepassOutput> prepass(const PrepassInput& input) {
     if (!root.is_object()) return invalid_data("the JSON root is not an object");
     LATTICESKIN_RETURN_IF_ERROR(check_version(root));
     LATTICESKIN_RETURN_IF_ERROR(check_required_extensions(root));
-    const Result<std::vector<std::uint64_t>> buffer_lengths = check_buffers(root, input);
+    const Result<Vector<std::uint64_t>> buffer_lengths = check_buffers(root, input);
     if (!buffer_lengths) return buffer_lengths.status();
     LATTICESKIN_RETURN_IF_ERROR(check_buffer_views(root, *buffer_lengths));
     LATTICESKIN_RETURN_IF_ERROR(check_images(root, input));

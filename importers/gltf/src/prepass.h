@@ -12,8 +12,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gltf/import.h"
 
@@ -30,9 +30,9 @@ struct PrepassInput {
 struct PrepassOutput {
     std::string json;  // the JSON to parse, when `modified`
     bool modified = false;
-    std::vector<std::string> warnings;
+    Vector<std::string> warnings;
     // Per animation, the original index of each channel kept (for messages).
-    std::vector<std::vector<std::uint32_t>> channel_numbers;
+    Vector<Vector<std::uint32_t>> channel_numbers;
 };
 
 Result<PrepassOutput> prepass(const PrepassInput& input);

@@ -1,4 +1,5 @@
 #include "latticeskin/gltf/writer.h"
+#include "latticeskin/common/memory.h"
 
 #include <nlohmann/json.hpp>
 
@@ -63,13 +64,13 @@ public:
     }
 
     template <class Vec>
-    int add_vectors(const std::vector<Vec>& values, const char* type, bool bounds = false) {
+    int add_vectors(const Vector<Vec>& values, const char* type, bool bounds = false) {
         return add_floats(&values[0][0], values.size(), type, sizeof(Vec) / sizeof(float),
                           kArrayBuffer, bounds);
     }
 
     template <class Index>
-    int add_integers(const std::vector<Index>& values, int component_type, const char* type,
+    int add_integers(const Vector<Index>& values, int component_type, const char* type,
                      std::size_t components, int target) {
         const int view = add_view(values.data(), values.size() * sizeof(Index), target);
         return add_accessor({{"bufferView", view},
@@ -83,12 +84,12 @@ public:
         return int(accessors_.size() - 1);
     }
 
-    std::vector<std::uint8_t>& bin() { return bin_; }
+    Vector<std::uint8_t>& bin() { return bin_; }
     Json& views() { return views_; }
     Json& accessors() { return accessors_; }
 
 private:
-    std::vector<std::uint8_t> bin_;
+    Vector<std::uint8_t> bin_;
     Json views_ = Json::array();
     Json accessors_ = Json::array();
 };
@@ -145,8 +146,8 @@ Json primitive_json(const anim::Primitive& primitive, BinaryBuilder& binary) {
     const anim::SkinInfluences& influences = primitive.influences;
     const std::size_t n = primitive.vertex_count();
     for (std::uint32_t set = 0; set * 4 < influences.per_vertex; ++set) {
-        std::vector<std::uint16_t> joints(n * 4, 0);
-        std::vector<float> weights(n * 4, 0.0f);
+        Vector<std::uint16_t> joints(n * 4, 0);
+        Vector<float> weights(n * 4, 0.0f);
         for (std::size_t v = 0; v < n; ++v) {
             for (std::uint32_t c = 0; c < 4 && set * 4 + c < influences.per_vertex; ++c) {
                 joints[v * 4 + c] = influences.joints[v * influences.per_vertex + set * 4 + c];
@@ -160,8 +161,7 @@ Json primitive_json(const anim::Primitive& primitive, BinaryBuilder& binary) {
     }
     Json json = {{"attributes", std::move(attributes)}};
     if (n <= 0xFFFF) {
-        const std::vector<std::uint16_t> indices(primitive.indices.begin(),
-                                                 primitive.indices.end());
+        const Vector<std::uint16_t> indices(primitive.indices.begin(), primitive.indices.end());
         json["indices"] =
             binary.add_integers(indices, kUnsignedShort, "SCALAR", 1, kElementArrayBuffer);
     } else {
@@ -177,8 +177,7 @@ Json primitive_json(const anim::Primitive& primitive, BinaryBuilder& binary) {
         for (const anim::MorphTarget& target : primitive.morph_targets) {
             Json attributes_json = Json::object();
             if (!target.positions.empty() || target.normals.empty()) {
-                const std::vector<glm::vec3> zeros(target.positions.empty() ? n : 0,
-                                                   glm::vec3(0.0f));
+                const Vector<glm::vec3> zeros(target.positions.empty() ? n : 0, glm::vec3(0.0f));
                 attributes_json["POSITION"] = binary.add_vectors(
                     target.positions.empty() ? zeros : target.positions, "VEC3", true);
             }
@@ -243,7 +242,7 @@ Result<Json> animation_json(const anim::Model& model, const anim::AnimationClip&
 Result<Json> document(const anim::Model& model, BinaryBuilder& binary) {
     const anim::Skeleton& skeleton = model.skeleton;
     const std::uint32_t joint_count = skeleton.joint_count();
-    std::vector<int> instance_of_joint(joint_count, -1);
+    Vector<int> instance_of_joint(joint_count, -1);
     for (std::size_t i = 0; i < model.mesh_instances.size(); ++i) {
         const std::uint32_t joint = model.mesh_instances[i].joint;
         if (instance_of_joint[joint] >= 0) {
@@ -252,7 +251,7 @@ Result<Json> document(const anim::Model& model, BinaryBuilder& binary) {
         }
         instance_of_joint[joint] = int(i);
     }
-    std::vector<std::vector<std::uint32_t>> children(joint_count);
+    Vector<Vector<std::uint32_t>> children(joint_count);
     for (std::uint32_t j = 0; j < joint_count; ++j) {
         if (skeleton.parents[j] >= 0)
             children[std::size_t(skeleton.parents[j])].push_back(skeleton.source_nodes[j]);
@@ -400,8 +399,8 @@ Result<Json> document(const anim::Model& model, BinaryBuilder& binary) {
 
 // The file's bytes and, when the buffer goes to `external_uri`, the buffer's.
 struct Written {
-    std::vector<std::uint8_t> file;
-    std::vector<std::uint8_t> external_buffer;
+    Vector<std::uint8_t> file;
+    Vector<std::uint8_t> external_buffer;
 };
 
 Result<Written> write_unchecked(const anim::Model& model, Container container,
@@ -410,7 +409,7 @@ Result<Written> write_unchecked(const anim::Model& model, Container container,
     BinaryBuilder binary;
     Result<Json> root = document(model, binary);
     if (!root) return root.status();
-    std::vector<std::uint8_t>& bin = binary.bin();
+    Vector<std::uint8_t>& bin = binary.bin();
     bin.resize((bin.size() + 3) & ~std::size_t(3), 0);
     Written written;
     if (!bin.empty()) {
@@ -443,7 +442,7 @@ Status write_bytes(const std::filesystem::path& path, std::span<const std::uint8
 
 }  // namespace
 
-Result<std::vector<std::uint8_t>> write_model(const anim::Model& model, Container container) {
+Result<Vector<std::uint8_t>> write_model(const anim::Model& model, Container container) {
     try {
         Result<Written> written = write_unchecked(model, container, {});
         if (!written) return written.status();

@@ -1,8 +1,8 @@
 #include "assemble.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <numeric>
-#include <vector>
 
 namespace latticeskin::procedural {
 
@@ -10,9 +10,9 @@ Status assemble_model(anim::Model& model, anim::Primitive primitive, anim::Skin 
                       anim::AnimationClip clip, const std::string& name, const glm::vec4& color) {
     anim::SkinInfluences& influences = primitive.influences;
     const std::uint32_t k = influences.per_vertex;
-    std::vector<std::uint32_t> order(k);
-    std::vector<std::uint16_t> joints(k);
-    std::vector<float> weights(k);
+    Vector<std::uint32_t> order(k);
+    Vector<std::uint16_t> joints(k);
+    Vector<float> weights(k);
     for (std::size_t n = 0; k > 1 && n < influences.weights.size(); n += k) {
         std::iota(order.begin(), order.end(), 0u);
         std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
@@ -49,11 +49,11 @@ Status assemble_model(anim::Model& model, anim::Primitive primitive, anim::Skin 
     const std::uint32_t mesh_node = model.skeleton.add_joint(name, -1, anim::Transform{});
     model.add_mesh_instance(mesh_node, 0, 0);
     if (!clip.tracks.empty()) model.clips.push_back(std::move(clip));
-    std::vector<std::uint32_t> roots;
+    Vector<std::uint32_t> roots;
     for (std::uint32_t j = 0; j < model.skeleton.joint_count(); ++j) {
         if (model.skeleton.parents[j] < 0) roots.push_back(j);
     }
-    model.scenes.push_back(anim::Scene{name, roots});
+    model.scenes.push_back(anim::Scene{String(name), roots});
     model.default_scene = 0;
     return model.validate();
 }

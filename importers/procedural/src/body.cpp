@@ -1,4 +1,5 @@
 #include "latticeskin/procedural/body.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <array>
@@ -74,8 +75,7 @@ std::int64_t determinant(const glm::ivec3& a, const glm::ivec3& b, const glm::iv
 // orientation so that its normal points from the inside corners to the outside ones.
 class Polygoniser {
 public:
-    Polygoniser(const glm::ivec3& points, std::vector<float> values, const glm::vec3& origin,
-                float cell)
+    Polygoniser(const glm::ivec3& points, Vector<float> values, const glm::vec3& origin, float cell)
         : points_(points), values_(std::move(values)), origin_(origin), cell_(cell) {}
 
     void run(anim::Primitive& primitive) {
@@ -138,7 +138,7 @@ private:
                 out[outs++] = i;
             }
         }
-        std::vector<std::uint32_t>& indices = primitive.indices;
+        Vector<std::uint32_t>& indices = primitive.indices;
         if (ins == 1 || ins == 3) {
             // One corner alone on its side: a triangle on its three edges. Its normal points
             // away from that corner when det(edges from it) > 0; away from the inside corner,
@@ -172,7 +172,7 @@ private:
     }
 
     glm::ivec3 points_;
-    std::vector<float> values_;
+    Vector<float> values_;
     glm::vec3 origin_;
     float cell_;
     std::unordered_map<std::uint64_t, std::uint32_t> vertices_;
@@ -219,7 +219,7 @@ public:
 
     void run(anim::Primitive& primitive) {
         for (int pass = 0; pass < 30; ++pass) {
-            std::vector<std::pair<float, std::pair<std::uint32_t, std::uint32_t>>> edges;
+            Vector<std::pair<float, std::pair<std::uint32_t, std::uint32_t>>> edges;
             for (std::size_t t = 0; t < triangles_.size(); ++t) {
                 if (!alive_triangle_[t]) continue;
                 for (int k = 0; k < 3; ++k) {
@@ -238,7 +238,7 @@ public:
             if (collapsed == 0) break;
         }
         // Compacted in the original order: deterministic.
-        std::vector<std::uint32_t> remap(positions_.size(), 0);
+        Vector<std::uint32_t> remap(positions_.size(), 0);
         primitive.positions.clear();
         for (std::size_t v = 0; v < positions_.size(); ++v) {
             if (!alive_vertex_[v]) continue;
@@ -267,8 +267,8 @@ private:
     }
 
     // The vertices sharing a live triangle with v, sorted.
-    std::vector<std::uint32_t> neighbours(std::uint32_t v) const {
-        std::vector<std::uint32_t> result;
+    Vector<std::uint32_t> neighbours(std::uint32_t v) const {
+        Vector<std::uint32_t> result;
         for (const std::uint32_t t : incident_[v]) {
             if (!alive_triangle_[t]) continue;
             for (const std::uint32_t w : triangles_[t])
@@ -280,7 +280,7 @@ private:
     }
 
     bool collapse(std::uint32_t a, std::uint32_t b) {
-        std::vector<std::uint32_t> shared_triangles, opposite;
+        Vector<std::uint32_t> shared_triangles, opposite;
         for (const std::uint32_t t : incident_[a]) {
             if (!alive_triangle_[t]) continue;
             const std::array<std::uint32_t, 3>& c = triangles_[t];
@@ -291,8 +291,8 @@ private:
         }
         if (shared_triangles.size() != 2) return false;
         std::sort(opposite.begin(), opposite.end());
-        const std::vector<std::uint32_t> na = neighbours(a), nb = neighbours(b);
-        std::vector<std::uint32_t> common;
+        const Vector<std::uint32_t> na = neighbours(a), nb = neighbours(b);
+        Vector<std::uint32_t> common;
         std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(),
                               std::back_inserter(common));
         if (common != opposite) return false;
@@ -335,16 +335,16 @@ private:
     }
 
     const ImplicitBodyDesc& desc_;
-    std::vector<glm::vec3> positions_;
-    std::vector<std::array<std::uint32_t, 3>> triangles_;
-    std::vector<std::vector<std::uint32_t>> incident_;
-    std::vector<char> alive_triangle_, alive_vertex_;
+    Vector<glm::vec3> positions_;
+    Vector<std::array<std::uint32_t, 3>> triangles_;
+    Vector<Vector<std::uint32_t>> incident_;
+    Vector<char> alive_triangle_, alive_vertex_;
 };
 
 // Moves every vertex halfway to the mean of its neighbours, then back onto the surface.
 void relax(const ImplicitBodyDesc& desc, anim::Primitive& primitive) {
     const std::size_t n = primitive.positions.size();
-    std::vector<std::vector<std::uint32_t>> neighbours(n);
+    Vector<Vector<std::uint32_t>> neighbours(n);
     for (std::size_t t = 0; t + 2 < primitive.indices.size(); t += 3) {
         for (int e = 0; e < 3; ++e) {
             const std::uint32_t a = primitive.indices[t + e];
@@ -354,7 +354,7 @@ void relax(const ImplicitBodyDesc& desc, anim::Primitive& primitive) {
         }
     }
     const float step = 0.05f * desc.cell;
-    std::vector<glm::vec3> moved(n);
+    Vector<glm::vec3> moved(n);
     for (std::uint32_t iteration = 0; iteration < desc.relax_iterations; ++iteration) {
         for (std::size_t v = 0; v < n; ++v) {
             glm::vec3 mean(0.0f);
@@ -391,9 +391,9 @@ void skin_weights(const ImplicitBodyDesc& desc, anim::Primitive& primitive) {
     influences.joints.assign(n * kInfluences, 0);
     influences.weights.assign(n * kInfluences, 0.0f);
     const std::size_t bones = desc.bones.size();
-    std::vector<float> distance(bones);
-    std::vector<bool> visible(bones);
-    std::vector<std::uint32_t> order(bones);
+    Vector<float> distance(bones);
+    Vector<bool> visible(bones);
+    Vector<std::uint32_t> order(bones);
     for (std::size_t v = 0; v < n; ++v) {
         const glm::vec3 p = primitive.positions[v];
         bool any = false;
@@ -488,7 +488,7 @@ Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc) {
         return invalid_argument(format("%s: a cell of %g needs %zu grid points (at most %zu)",
                                        desc.name.c_str(), double(desc.cell), count,
                                        kMaxGridPoints));
-    std::vector<float> values(count);
+    Vector<float> values(count);
     for (int z = 0; z < points.z; ++z) {
         for (int y = 0; y < points.y; ++y) {
             for (int x = 0; x < points.x; ++x) {
@@ -516,7 +516,7 @@ Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc) {
     anim::Skin skin;
     anim::AnimationClip clip;
     clip.name = desc.clip_name;
-    std::vector<float> key_times(desc.keys_per_period);
+    Vector<float> key_times(desc.keys_per_period);
     for (std::uint32_t k = 0; k < desc.keys_per_period; ++k)
         key_times[k] = desc.period * float(k) / float(desc.keys_per_period - 1);
     for (std::size_t b = 0; b < desc.bones.size(); ++b) {
@@ -528,7 +528,7 @@ Result<anim::Model> build_implicit_body(const ImplicitBodyDesc& desc) {
         skin.joints.push_back(joint);
         skin.inverse_bind_matrices.push_back(glm::translate(glm::mat4(1.0f), -bone.head));
         if (bone.amplitude == 0.0f && bone.offset == 0.0f) continue;
-        std::vector<float> rotations;
+        Vector<float> rotations;
         for (const float t : key_times) {
             const float angle =
                 bone.offset + bone.amplitude * std::sin(2.0f * kPi * t / desc.period + bone.phase);

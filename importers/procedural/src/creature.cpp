@@ -1,4 +1,5 @@
 #include "latticeskin/procedural/creature.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -60,13 +61,13 @@ Result<anim::Model> build_creature(const CreatureDesc& desc) {
     anim::Skin skin;
     anim::AnimationClip clip;
     clip.name = desc.clip_name;
-    std::vector<glm::vec3> joint_positions;
+    Vector<glm::vec3> joint_positions;
     if (desc.limbs.empty()) return invalid_argument(desc.name + ": no limbs");
     if (desc.keys_per_period < 2 || !(desc.period > 0.0f)) {
         return invalid_argument(desc.name + ": needs a positive period and at least 2 keys");
     }
 
-    std::vector<float> key_times(desc.keys_per_period);
+    Vector<float> key_times(desc.keys_per_period);
     for (std::uint32_t k = 0; k < desc.keys_per_period; ++k) {
         key_times[k] = desc.period * float(k) / float(desc.keys_per_period - 1);
     }
@@ -97,7 +98,7 @@ Result<anim::Model> build_creature(const CreatureDesc& desc) {
             skin.joints.push_back(joint);
             skin.inverse_bind_matrices.push_back(glm::translate(glm::mat4(1.0f), -position));
             if (b >= limb.still_bones && (limb.amplitude != 0.0f || limb.offset != 0.0f)) {
-                std::vector<float> rotations;
+                Vector<float> rotations;
                 for (const float t : key_times) {
                     const float angle =
                         limb.offset +

@@ -1,10 +1,10 @@
 #include "latticeskin/procedural/skins.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <numeric>
 #include <string>
 #include <utility>
-#include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -19,7 +19,7 @@ anim::Primitive part_of(const anim::Primitive& whole, std::size_t first, std::si
     part.material = whole.material;
     const std::uint32_t per_vertex = whole.influences.per_vertex;
     part.influences.per_vertex = per_vertex;
-    std::vector<std::int64_t> index_of(whole.vertex_count(), -1);
+    Vector<std::int64_t> index_of(whole.vertex_count(), -1);
     for (std::size_t i = 3 * first; i < 3 * end; ++i) {
         const std::uint32_t v = whole.indices[i];
         if (index_of[v] < 0) {
@@ -76,16 +76,16 @@ Result<anim::Model> split_skins(const anim::Model& source, std::uint32_t parts, 
 
     anim::Model model = source;
     const auto at = model.mesh_instances.begin() + (skinned - source.mesh_instances.begin());
-    std::vector<anim::MeshInstance> instances;
+    Vector<anim::MeshInstance> instances;
     for (std::uint32_t k = 0; k < parts; ++k) {
         anim::Primitive part = part_of(whole, triangles * k / parts, triangles * (k + 1) / parts);
         std::int32_t part_skin = instance.skin;
         if (k > 0 && skins != PartSkins::shared) {
             anim::Skin own = skin;
-            own.name = skin.name + "-part" + std::to_string(k);
+            own.name = skin.name + "-part" + std::to_string(k).c_str();
             if (skins == PartSkins::permuted) {
                 // Joint i of the part's skin is joint order[i] of the mesh's.
-                std::vector<std::uint32_t> order(joints), renumbered(joints);
+                Vector<std::uint32_t> order(joints), renumbered(joints);
                 for (std::uint32_t i = 0; i < joints; ++i)
                     order[i] = (joints - 1 - i + k) % joints;
                 for (std::uint32_t i = 0; i < joints; ++i) {
@@ -107,7 +107,8 @@ Result<anim::Model> split_skins(const anim::Model& source, std::uint32_t parts, 
                 for (std::uint32_t j = 0; j < skeleton.joint_count(); ++j) {
                     const std::int32_t parent = skeleton.parents[j];
                     model.skeleton.add_joint(
-                        (skeleton.names.empty() ? std::string("joint") : skeleton.names[j]) +
+                        (skeleton.names.empty() ? std::string("joint")
+                                                : std::string(skeleton.names[j])) +
                             "-copy" + std::to_string(k),
                         parent < 0 ? -1 : parent + std::int32_t(base), skeleton.rest[j]);
                 }
@@ -125,7 +126,7 @@ Result<anim::Model> split_skins(const anim::Model& source, std::uint32_t parts, 
         } else {
             part_mesh = static_cast<std::uint32_t>(model.meshes.size());
             model.meshes.push_back(
-                {mesh.name + "-part" + std::to_string(k), {std::move(part)}, {}});
+                {mesh.name + "-part" + std::to_string(k).c_str(), {std::move(part)}, {}});
         }
         instances.push_back({instance.joint, part_mesh, part_skin, 0});
     }

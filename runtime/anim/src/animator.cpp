@@ -1,4 +1,5 @@
 #include "latticeskin/anim/animator.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cassert>
@@ -471,7 +472,7 @@ Status Animator::enable_root_motion(std::uint32_t joint, bool heading) {
     }
     glm::mat4 parent(1.0f);
     if (skeleton.parents[joint] >= 0) {
-        std::vector<glm::mat4> rest(skeleton.joint_count());
+        Vector<glm::mat4> rest(skeleton.joint_count());
         LocalToModelJob job{skeleton.parents, skeleton.rest, rest, 0};
         if (!job.run()) return invalid_argument("enable_root_motion: the skeleton is invalid");
         parent = rest[std::size_t(skeleton.parents[joint])];
@@ -573,7 +574,7 @@ void Animator::emit(EventType type, const LayerState& state, std::uint32_t marke
 
 void Animator::emit_markers(const LayerState& state, float from, float to, bool wrapping) {
     const AnimationClip& clip = model_->clips[state.clip];
-    const std::vector<Marker>& markers = clip.markers;
+    const Vector<Marker>& markers = clip.markers;
     if (markers.empty() || from == to) return;
     const auto before = [](const Marker& m, float t) { return m.time < t; };
     const auto after = [](float t, const Marker& m) { return t < m.time; };

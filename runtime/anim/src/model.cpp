@@ -1,4 +1,5 @@
 #include "latticeskin/anim/model.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -86,10 +87,10 @@ void AnimationClip::add_track(TrackPath path, Interpolation interpolation, std::
     tracks.push_back(track);
 }
 
-void AnimationClip::add_marker(float time, std::string name) {
+void AnimationClip::add_marker(float time, std::string_view name) {
     const auto after = std::upper_bound(markers.begin(), markers.end(), time,
                                         [](float t, const Marker& m) { return t < m.time; });
-    markers.insert(after, Marker{time, std::move(name)});
+    markers.insert(after, Marker{time, String(name)});
 }
 
 std::optional<std::uint32_t> Model::find_clip(std::string_view name) const {
@@ -105,7 +106,7 @@ std::uint32_t Model::add_mesh_instance(std::uint32_t joint, std::uint32_t mesh, 
     instance.mesh = mesh;
     instance.skin = skin;
     instance.first_morph_weight = static_cast<std::uint32_t>(rest_morph_weights.size());
-    const std::vector<float>& defaults = meshes[mesh].default_weights;
+    const Vector<float>& defaults = meshes[mesh].default_weights;
     rest_morph_weights.insert(rest_morph_weights.end(), defaults.begin(), defaults.end());
     mesh_instances.push_back(instance);
     return static_cast<std::uint32_t>(mesh_instances.size() - 1);
@@ -114,13 +115,13 @@ std::uint32_t Model::add_mesh_instance(std::uint32_t joint, std::uint32_t mesh, 
 namespace {
 
 template <class T>
-bool all_finite(const std::vector<T>& values) {
+bool all_finite(const Vector<T>& values) {
     return std::all_of(values.begin(), values.end(), [](const T& v) { return is_finite(v); });
 }
 
 // An optional per-vertex attribute: empty or one entry per vertex, all finite.
 template <class T>
-Status check_attribute(const std::vector<T>& values, std::size_t vertex_count, const char* what) {
+Status check_attribute(const Vector<T>& values, std::size_t vertex_count, const char* what) {
     if (!values.empty() && values.size() != vertex_count) {
         return invalid_data(format("%zu %s for %zu vertices", values.size(), what, vertex_count));
     }
@@ -237,8 +238,8 @@ Status validate_track(const Track& track, const Model& model, const AnimationCli
 // (which track would win would depend on the layout's order).
 Status validate_layout(const AnimationClip& clip, std::uint32_t joint_count) {
     const TrackLayout& layout = clip.layout;
-    std::vector<std::uint8_t> seen(clip.tracks.size(), 0);
-    std::vector<std::uint8_t> animated(std::size_t(joint_count) * 3, 0);
+    Vector<std::uint8_t> seen(clip.tracks.size(), 0);
+    Vector<std::uint8_t> animated(std::size_t(joint_count) * 3, 0);
     std::uint32_t joint_extent = 0;
     std::uint32_t weight_extent = 0;
     const auto check = [&](std::span<const TrackRef> refs, const char* list,

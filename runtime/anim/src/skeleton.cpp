@@ -6,10 +6,10 @@
 
 namespace latticeskin::anim {
 
-std::uint32_t Skeleton::add_joint(std::string name, std::int32_t parent,
+std::uint32_t Skeleton::add_joint(std::string_view name, std::int32_t parent,
                                   const Transform& rest_local) {
     const std::uint32_t joint = joint_count();
-    names.push_back(std::move(name));
+    names.emplace_back(name);
     parents.push_back(parent);
     rest.push_back(rest_local);
     source_nodes.push_back(joint);

@@ -1,4 +1,5 @@
 #include "latticeskin/anim/skinning.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cassert>
@@ -109,11 +110,11 @@ bool MorphJob::run() const {
     for (std::size_t t = 0; t < targets.size(); ++t) {
         const float w = weights[t];
         if (w == 0.0f) continue;
-        const std::vector<glm::vec3>& delta_positions = targets[t].positions;
+        const Vector<glm::vec3>& delta_positions = targets[t].positions;
         for (std::size_t v = 0; v < delta_positions.size(); ++v)
             out_positions[v] += w * delta_positions[v];
         if (out_normals.empty()) continue;
-        const std::vector<glm::vec3>& delta_normals = targets[t].normals;
+        const Vector<glm::vec3>& delta_normals = targets[t].normals;
         for (std::size_t v = 0; v < delta_normals.size(); ++v)
             out_normals[v] += w * delta_normals[v];
         normals_moved = normals_moved || !delta_normals.empty();

@@ -7,6 +7,7 @@
 
 #include "character_internal.h"
 #include "latticeskin/character/character.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::character {
 
@@ -123,8 +124,8 @@ void extend_morphable(MorphableBounds& bounds, const anim::Primitive& primitive,
 }
 
 // Area-weighted face normals at the vertices: the normals of a primitive that has none.
-std::vector<glm::vec3> face_normals(const anim::Primitive& primitive) {
-    std::vector<glm::vec3> normals(primitive.vertex_count(), glm::vec3(0.0f));
+Vector<glm::vec3> face_normals(const anim::Primitive& primitive) {
+    Vector<glm::vec3> normals(primitive.vertex_count(), glm::vec3(0.0f));
     for (std::size_t t = 0; t + 2 < primitive.indices.size(); t += 3) {
         const std::uint32_t a = primitive.indices[t], b = primitive.indices[t + 1],
                             c = primitive.indices[t + 2];
@@ -194,14 +195,13 @@ void extend_by_clipped(lattice::AabbF& box, const glm::dvec3 (&corners)[3],
 // parameter triangle, which adds its part to every cell it crosses; otherwise every cell whose
 // image's box (Lattice::cell_bounds) meets the triangle's rest-space box gains its whole cube
 // (the LTT's candidates of the cubes under that box are the cells to try).
-std::vector<CellPatch> bound_patches(const lattice::Lattice& lattice,
-                                     const anim::Primitive& primitive,
-                                     std::span<const lattice::Embedding> embeddings,
-                                     std::span<const float> direct_weight,
-                                     std::span<const std::uint8_t> refinable, bool refined,
-                                     bool rest_affine) {
+Vector<CellPatch> bound_patches(const lattice::Lattice& lattice, const anim::Primitive& primitive,
+                                std::span<const lattice::Embedding> embeddings,
+                                std::span<const float> direct_weight,
+                                std::span<const std::uint8_t> refinable, bool refined,
+                                bool rest_affine) {
     const lattice::LatticeDims& dims = lattice.dims();
-    std::vector<lattice::AabbF> boxes(dims.cell_count());
+    Vector<lattice::AabbF> boxes(dims.cell_count());
     for (std::size_t v = 0; v < embeddings.size(); ++v) {
         if (direct_weight[v] < 1.0f && embeddings[v].inside())
             boxes[embeddings[v].cell].extend(embeddings[v].stu);
@@ -252,7 +252,7 @@ std::vector<CellPatch> bound_patches(const lattice::Lattice& lattice,
                     }
                 }
     }
-    std::vector<CellPatch> patches;
+    Vector<CellPatch> patches;
     for (std::uint32_t cell = 0; cell < boxes.size(); ++cell) {
         const lattice::AabbF& box = boxes[cell];
         if (box.empty()) continue;
@@ -279,16 +279,16 @@ bool same_bind(const glm::mat4& a, const glm::mat4& b) {
 
 Status CharacterAssetAccess::lattice_joints(const anim::Model& model,
                                             std::span<const std::uint32_t> skins,
-                                            std::vector<LatticeJoint>& joints,
-                                            std::vector<std::vector<std::uint32_t>>& joint_maps) {
+                                            Vector<LatticeJoint>& joints,
+                                            Vector<Vector<std::uint32_t>>& joint_maps) {
     joints.clear();
     joint_maps.clear();
     // Per skeleton joint, its entries in `joints`: one, unless a skin lists the joint twice with
     // different inverse bind matrices (each then has its own matrix).
-    std::vector<std::vector<std::uint32_t>> listed(model.skeleton.joint_count());
+    Vector<Vector<std::uint32_t>> listed(model.skeleton.joint_count());
     for (const std::uint32_t s : skins) {
         const anim::Skin& skin = model.skins[s];
-        std::vector<std::uint32_t>& map = joint_maps.emplace_back();
+        Vector<std::uint32_t>& map = joint_maps.emplace_back();
         for (std::uint32_t j = 0; j < skin.joint_count(); ++j) {
             const std::uint32_t joint = skin.joints[j];
             std::int64_t found = -1;
@@ -336,13 +336,13 @@ void SkeletonLattice::gather_skinning_matrices(const anim::ModelInstance& animat
         out[j] = animation.skinning_matrices(joints[j].skin)[joints[j].index];
 }
 
-std::vector<glm::vec3> CharacterAssetAccess::lattice_normals(const anim::Primitive& primitive) {
+Vector<glm::vec3> CharacterAssetAccess::lattice_normals(const anim::Primitive& primitive) {
     return primitive.normals.empty() ? face_normals(primitive) : primitive.normals;
 }
 
 refine::RefineMeshInput CharacterAssetAccess::refine_input(const anim::Primitive& primitive,
                                                            const StoredPrimitive& stored,
-                                                           std::vector<std::uint8_t>& refinable) {
+                                                           Vector<std::uint8_t>& refinable) {
     // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
     refinable.assign(primitive.indices.size() / 3, 1);
     for (std::size_t t = 0; t < refinable.size(); ++t) {
@@ -362,15 +362,15 @@ refine::RefineMeshInput CharacterAssetAccess::refine_input(const anim::Primitive
     return input;
 }
 
-Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored) {
+Status CharacterAssetAccess::finish(CharacterAsset& asset, Vector<StoredPrimitive> stored) {
     const anim::Model& model = *asset.model_;
     for (StoredPrimitive& sp : stored) {
         const anim::Primitive& primitive = model.meshes[sp.mesh].primitives[sp.primitive];
         SkeletonLattice& skeleton_lattice = asset.skeleton_lattices_[sp.skeleton_lattice];
         const std::uint32_t n = primitive.vertex_count();
-        std::vector<std::uint32_t> direct_vertices;
+        Vector<std::uint32_t> direct_vertices;
         std::uint32_t lattice_vertex_count = 0;
-        std::vector<lattice::Embedding> lattice_embeddings = sp.embeddings;
+        Vector<lattice::Embedding> lattice_embeddings = sp.embeddings;
         for (std::uint32_t v = 0; v < n; ++v) {
             const float weight = sp.direct_weight[v];
             if (weight > 0.0f) direct_vertices.push_back(v);
@@ -385,8 +385,8 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         const std::size_t group = bounds_group_size(direct_vertices.size());
         // Joints index the lattice's joints from here on.
         const std::span<const std::uint32_t> joint_map = skeleton_lattice.joint_map(sp.skin);
-        std::vector<std::int32_t> bounds_of_joint(skeleton_lattice.joints.size(), -1);
-        std::vector<JointBounds> direct_bounds;
+        Vector<std::int32_t> bounds_of_joint(skeleton_lattice.joints.size(), -1);
+        Vector<JointBounds> direct_bounds;
         for (std::size_t first = 0; first < direct_vertices.size(); first += group) {
             std::fill(bounds_of_joint.begin(), bounds_of_joint.end(), -1);
             const std::size_t end = std::min(direct_vertices.size(), first + group);
@@ -409,12 +409,12 @@ Status CharacterAssetAccess::finish(CharacterAsset& asset, std::vector<StoredPri
         for (std::uint16_t& joint : direct_part.influences.joints)
             joint = static_cast<std::uint16_t>(joint_map[joint]);
         // Triangles with a vertex off the lattice (direct weight above zero) are not refined.
-        std::vector<std::uint8_t> refinable;
+        Vector<std::uint8_t> refinable;
         (void)refine_input(primitive, sp, refinable);
         const refine::RefineMesh& refine_mesh = *sp.refine_mesh;
         const refine::RefineOptions refine_options =
             refinement_budgets(asset.options_, refine_mesh.triangle_count(), sp.refine_peaks);
-        std::vector<CellPatch> patches =
+        Vector<CellPatch> patches =
             bound_patches(skeleton_lattice.lattice, primitive, sp.embeddings, sp.direct_weight,
                           refinable, asset.options_.refinement, refine_mesh.rest_affine());
         asset.primitives_.push_back(LatticePrimitive{

@@ -2,6 +2,7 @@
 // left before anything is allocated, every value the runtime relies on is validated, and the
 // asset is completed by the same code that completes a freshly built one.
 #include "latticeskin/character/bake.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,52 @@ namespace {
 using bake_format::as_scalars;
 using bake_format::Scalars;
 
+// Where a value sits in the bake, for messages: a chain of labels on the stack ("model:
+// meshes[2].primitives[0]: positions"), spelled out only when a message needs it, so that a
+// load that succeeds builds no string. A label points to its parent: keep the parent alive.
+class Where {
+public:
+    Where(const char* label) : label_(label) {}  // NOLINT: a literal is a root label
+    Where(const char* label, std::size_t index, const char* index_format = "[%zu]")
+        : label_(label), index_(index), index_format_(index_format) {}
+
+    Where child(const char* label) const { return Where(this, ": ", label); }
+    Where child(const char* label, std::size_t index) const {
+        return Where(this, ": ", label, index);
+    }
+    Where item(const char* label, std::size_t index) const {
+        return Where(this, ".", label, index);
+    }
+
+    // Appended to `out`, cut where `out` is full; returns the length written.
+    std::size_t spell(std::span<char> out) const {
+        std::size_t at = parent_ != nullptr ? parent_->spell(out) : 0;
+        const auto append = [&](int written) {
+            if (written > 0) at = std::min(out.size() - 1, at + std::size_t(written));
+        };
+        if (at + 1 >= out.size()) return at;
+        append(std::snprintf(out.data() + at, out.size() - at, "%s%s", join_, label_));
+        if (index_ != no_index && at + 1 < out.size())
+            append(std::snprintf(out.data() + at, out.size() - at, index_format_, index_));
+        return at;
+    }
+    std::string text() const {
+        char buffer[512];
+        return std::string(buffer, spell(buffer));
+    }
+
+private:
+    static constexpr std::size_t no_index = ~std::size_t(0);
+    Where(const Where* parent, const char* join, const char* label, std::size_t index = no_index)
+        : parent_(parent), join_(join), label_(label), index_(index) {}
+
+    const Where* parent_ = nullptr;
+    const char* join_ = "";
+    const char* label_;
+    std::size_t index_ = no_index;
+    const char* index_format_ = "[%zu]";
+};
+
 // The payload with the first error it met. Reads past a failure return zeros and empty
 // arrays, so a section reads on and checks ok() once; the first message wins.
 class BakeReader {
@@ -32,56 +79,62 @@ public:
     ByteReader& in() { return in_; }
     bool ok() const { return status_.ok() && !in_.overrun(); }
     // The first error, or "truncated" at `where` when the bytes ran out.
-    Status status(const std::string& where) const {
+    Status status(const Where& where) const {
         if (!status_.ok()) return status_;
-        if (in_.overrun()) return error(where + ": truncated");
+        if (in_.overrun()) return error(where.text() + ": truncated");
         return {};
     }
-    Status error(const std::string& message) const { return invalid_data(name_ + ": " + message); }
+    Status error(const std::string& message) const {
+        return invalid_data(std::string(name_) + ": " + message);
+    }
     void fail(const std::string& message) {
         if (status_.ok()) status_ = error(message);
     }
+    // "<bake name>: <where>" in `buffer`, for the loaders whose messages it starts.
+    std::string_view label(const Where& where, std::span<char> buffer) const {
+        const int written =
+            std::snprintf(buffer.data(), buffer.size(), "%.*s: ", int(name_.size()), name_.data());
+        const std::size_t at = std::min(buffer.size() - 1, std::size_t(std::max(written, 0)));
+        return {buffer.data(), at + where.spell(buffer.subspan(at))};
+    }
 
     // A u32 count of elements of at least `bytes_each` bytes, refused when they cannot fit.
-    std::uint32_t count(std::size_t bytes_each, const std::string& what) {
+    std::uint32_t count(std::size_t bytes_each, const Where& what) {
         const std::uint32_t n = in_.u32();
         if (ok() && n > in_.remaining() / bytes_each) {
-            fail(format("%s: %u elements do not fit in the %zu bytes left", what.c_str(), n,
+            fail(format("%s: %u elements do not fit in the %zu bytes left", what.text().c_str(), n,
                         in_.remaining()));
         }
         return ok() ? n : 0;
     }
     template <class T>
-    std::vector<T> array(const std::string& what) {
-        std::vector<T> values(count(sizeof(T), what));
+    Vector<T> array(const Where& what) {
+        Vector<T> values(count(sizeof(T), what));
         in_.scalars(as_scalars(std::span<T>(values)));
         return values;
     }
-    std::string string(const std::string& what) {
+    String string(const Where& what) {
         const std::uint32_t size = count(1, what);
-        std::string text(size, '\0');
+        String text(size, '\0');
         in_.scalars(std::span<char>(text.data(), size));
         return text;
     }
     std::int32_t i32() { return static_cast<std::int32_t>(in_.u32()); }
     // A byte that must not exceed `last` (an enum's last value, or 1 for a flag), so that a
     // loaded bake saves back to the same bytes.
-    std::uint8_t enumerator(std::uint8_t last, const std::string& what) {
+    std::uint8_t enumerator(std::uint8_t last, const Where& what) {
         const std::uint8_t value = in_.u8();
-        if (ok() && value > last) fail(format("%s: %u is out of range", what.c_str(), value));
+        if (ok() && value > last)
+            fail(format("%s: %u is out of range", what.text().c_str(), value));
         return value;
     }
-    bool flag(const std::string& what) { return enumerator(1, what) == 1; }
+    bool flag(const Where& what) { return enumerator(1, what) == 1; }
 
 private:
     ByteReader in_;
-    std::string name_;
+    std::string_view name_;
     Status status_;
 };
-
-std::string indexed(const char* what, std::size_t i) {
-    return format("%s[%zu]", what, i);
-}
 
 // ---- options -------------------------------------------------------------------------------
 
@@ -127,9 +180,9 @@ Result<CharacterOptions> read_options(BakeReader& r, bool& lattice_given) {
 Status read_skeleton(BakeReader& r, anim::Skeleton& skeleton) {
     const std::uint32_t joints = r.count(4, "model: skeleton names");
     for (std::uint32_t j = 0; j < joints && r.ok(); ++j)
-        skeleton.names.push_back(r.string(indexed("model: skeleton names", j)));
+        skeleton.names.emplace_back(r.string(Where("model: skeleton names", j)));
     skeleton.parents = r.array<std::int32_t>("model: skeleton parents");
-    const std::vector<float> rest = r.array<float>("model: skeleton rest transforms");
+    const Vector<float> rest = r.array<float>("model: skeleton rest transforms");
     if (r.ok() && rest.size() % bake_format::transform_floats != 0) {
         r.fail(format("model: skeleton rest transforms: %zu floats are not whole transforms",
                       rest.size()));
@@ -146,34 +199,34 @@ Status read_skeleton(BakeReader& r, anim::Skeleton& skeleton) {
     return r.status("model: skeleton");
 }
 
-Status read_primitive(BakeReader& r, anim::Primitive& p, const std::string& where) {
+Status read_primitive(BakeReader& r, anim::Primitive& p, const Where& where) {
     ByteReader& in = r.in();
     p.topology = static_cast<anim::Topology>(
-        r.enumerator(std::uint8_t(anim::Topology::points), where + ": topology"));
+        r.enumerator(std::uint8_t(anim::Topology::points), where.child("topology")));
     p.material = r.i32();
     in.scalars(std::span<float>(&p.bounds_min.x, 3));
     in.scalars(std::span<float>(&p.bounds_max.x, 3));
-    p.positions = r.array<glm::vec3>(where + ": positions");
-    p.normals = r.array<glm::vec3>(where + ": normals");
-    p.tangents = r.array<glm::vec4>(where + ": tangents");
-    p.uv0 = r.array<glm::vec2>(where + ": uv0");
-    p.uv1 = r.array<glm::vec2>(where + ": uv1");
-    p.colors = r.array<glm::vec4>(where + ": colors");
-    p.indices = r.array<std::uint32_t>(where + ": indices");
-    const std::uint32_t targets = r.count(8, where + ": morph targets");
+    p.positions = r.array<glm::vec3>(where.child("positions"));
+    p.normals = r.array<glm::vec3>(where.child("normals"));
+    p.tangents = r.array<glm::vec4>(where.child("tangents"));
+    p.uv0 = r.array<glm::vec2>(where.child("uv0"));
+    p.uv1 = r.array<glm::vec2>(where.child("uv1"));
+    p.colors = r.array<glm::vec4>(where.child("colors"));
+    p.indices = r.array<std::uint32_t>(where.child("indices"));
+    const std::uint32_t targets = r.count(8, where.child("morph targets"));
     for (std::uint32_t t = 0; t < targets && r.ok(); ++t) {
         anim::MorphTarget& target = p.morph_targets.emplace_back();
-        const std::string at = where + ": " + indexed("morph targets", t);
-        target.positions = r.array<glm::vec3>(at + ": positions");
-        target.normals = r.array<glm::vec3>(at + ": normals");
+        const Where at = where.child("morph targets", t);
+        target.positions = r.array<glm::vec3>(at.child("positions"));
+        target.normals = r.array<glm::vec3>(at.child("normals"));
     }
     p.influences.per_vertex = in.u32();
-    p.influences.joints = r.array<std::uint16_t>(where + ": influence joints");
-    p.influences.weights = r.array<float>(where + ": influence weights");
+    p.influences.joints = r.array<std::uint16_t>(where.child("influence joints"));
+    p.influences.weights = r.array<float>(where.child("influence weights"));
     const bool bounds_finite = std::isfinite(p.bounds_min.x) && std::isfinite(p.bounds_min.y) &&
                                std::isfinite(p.bounds_min.z) && std::isfinite(p.bounds_max.x) &&
                                std::isfinite(p.bounds_max.y) && std::isfinite(p.bounds_max.z);
-    if (r.ok() && !bounds_finite) r.fail(where + ": bounds are not finite");
+    if (r.ok() && !bounds_finite) r.fail(where.text() + ": bounds are not finite");
     return r.status(where);
 }
 
@@ -184,49 +237,49 @@ Status read_model(BakeReader& r, anim::Model& model) {
     const std::uint32_t meshes = r.count(12, "model: meshes");
     for (std::uint32_t m = 0; m < meshes && r.ok(); ++m) {
         anim::Mesh& mesh = model.meshes.emplace_back();
-        const std::string where = "model: " + indexed("meshes", m);
-        mesh.name = r.string(where + ": name");
-        mesh.default_weights = r.array<float>(where + ": default weights");
-        const std::uint32_t primitives = r.count(40, where + ": primitives");
+        const Where where("model: meshes", m);
+        mesh.name = r.string(where.child("name"));
+        mesh.default_weights = r.array<float>(where.child("default weights"));
+        const std::uint32_t primitives = r.count(40, where.child("primitives"));
         for (std::uint32_t p = 0; p < primitives && r.ok(); ++p) {
-            LATTICESKIN_RETURN_IF_ERROR(read_primitive(r, mesh.primitives.emplace_back(),
-                                                       where + "." + indexed("primitives", p)));
+            LATTICESKIN_RETURN_IF_ERROR(
+                read_primitive(r, mesh.primitives.emplace_back(), where.item("primitives", p)));
         }
     }
 
     const std::uint32_t skins = r.count(16, "model: skins");
     for (std::uint32_t s = 0; s < skins && r.ok(); ++s) {
         anim::Skin& skin = model.skins.emplace_back();
-        const std::string where = "model: " + indexed("skins", s);
-        skin.name = r.string(where + ": name");
-        skin.joints = r.array<std::uint32_t>(where + ": joints");
-        skin.inverse_bind_matrices = r.array<glm::mat4>(where + ": inverse bind matrices");
+        const Where where("model: skins", s);
+        skin.name = r.string(where.child("name"));
+        skin.joints = r.array<std::uint32_t>(where.child("joints"));
+        skin.inverse_bind_matrices = r.array<glm::mat4>(where.child("inverse bind matrices"));
         skin.skeleton_root = r.i32();
     }
 
     const std::uint32_t clips = r.count(20, "model: clips");
     for (std::uint32_t c = 0; c < clips && r.ok(); ++c) {
         anim::AnimationClip& clip = model.clips.emplace_back();
-        const std::string where = "model: " + indexed("clips", c);
-        clip.name = r.string(where + ": name");
+        const Where where("model: clips", c);
+        clip.name = r.string(where.child("name"));
         clip.duration = in.f32();
-        const std::uint32_t track_count = r.count(22, where + ": tracks");
-        std::vector<anim::Track> tracks;
+        const std::uint32_t track_count = r.count(22, where.child("tracks"));
+        Vector<anim::Track> tracks;
         for (std::uint32_t t = 0; t < track_count && r.ok(); ++t) {
             anim::Track& track = tracks.emplace_back();
-            const std::string at = where + "." + indexed("tracks", t);
+            const Where at = where.item("tracks", t);
             track.path = static_cast<anim::TrackPath>(
-                r.enumerator(std::uint8_t(anim::TrackPath::weights), at + ": path"));
+                r.enumerator(std::uint8_t(anim::TrackPath::weights), at.child("path")));
             track.interpolation = static_cast<anim::Interpolation>(r.enumerator(
-                std::uint8_t(anim::Interpolation::cubic_spline), at + ": interpolation"));
+                std::uint8_t(anim::Interpolation::cubic_spline), at.child("interpolation")));
             track.target = in.u32();
             track.width = in.u32();
             track.key_count = in.u32();
             track.first_time = in.u32();
             track.first_value = in.u32();
         }
-        const std::vector<float> times = r.array<float>(where + ": times");
-        const std::vector<float> values = r.array<float>(where + ": values");
+        const Vector<float> times = r.array<float>(where.child("times"));
+        const Vector<float> values = r.array<float>(where.child("values"));
         // The clip is rebuilt track by track (add_track derives the sampling layout), from
         // ranges checked here first.
         const float duration = clip.duration;
@@ -238,8 +291,8 @@ Status read_model(BakeReader& r, anim::Model& model) {
                 std::uint64_t(track.first_time) + track.key_count > times.size() ||
                 std::uint64_t(track.first_value) + value_count > values.size()) {
                 r.fail(format("%s.%s: keys beyond the clip's %zu times and %zu values",
-                              where.c_str(), indexed("tracks", std::uint32_t(t)).c_str(),
-                              times.size(), values.size()));
+                              where.text().c_str(), format("tracks[%zu]", t).c_str(), times.size(),
+                              values.size()));
                 break;
             }
             clip.add_track(track.path, track.interpolation, track.target, track.width,
@@ -247,13 +300,13 @@ Status read_model(BakeReader& r, anim::Model& model) {
                            std::span(values).subspan(track.first_value, value_count));
         }
         if (r.ok() && (clip.times != times || clip.values != values)) {
-            r.fail(where + ": the tracks' keys are not laid out as add_track lays them");
+            r.fail(where.text() + ": the tracks' keys are not laid out as add_track lays them");
         }
         clip.duration = duration;
-        const std::uint32_t markers = r.count(8, where + ": markers");
+        const std::uint32_t markers = r.count(8, where.child("markers"));
         for (std::uint32_t m = 0; m < markers && r.ok(); ++m) {
             const float time = in.f32();
-            clip.add_marker(time, r.string(where + "." + indexed("markers", m) + ": name"));
+            clip.add_marker(time, r.string(where.item("markers", m).child("name")));
         }
     }
 
@@ -270,8 +323,8 @@ Status read_model(BakeReader& r, anim::Model& model) {
     const std::uint32_t materials = r.count(54, "model: materials");
     for (std::uint32_t m = 0; m < materials && r.ok(); ++m) {
         anim::Material& material = model.materials.emplace_back();
-        const std::string where = "model: " + indexed("materials", m);
-        material.name = r.string(where + ": name");
+        const Where where("model: materials", m);
+        material.name = r.string(where.child("name"));
         in.scalars(std::span<float>(&material.base_color_factor.x, 4));
         material.base_color_texture = r.i32();
         material.base_color_texcoord = in.u32();
@@ -279,25 +332,25 @@ Status read_model(BakeReader& r, anim::Model& model) {
         material.emissive_texture = r.i32();
         material.emissive_texcoord = in.u32();
         material.alpha_mode = static_cast<anim::AlphaMode>(
-            r.enumerator(std::uint8_t(anim::AlphaMode::blend), where + ": alpha mode"));
+            r.enumerator(std::uint8_t(anim::AlphaMode::blend), where.child("alpha mode")));
         material.alpha_cutoff = in.f32();
-        material.double_sided = r.flag(where + ": double-sided flag");
+        material.double_sided = r.flag(where.child("double-sided flag"));
     }
     const std::uint32_t textures = r.count(12, "model: textures");
     for (std::uint32_t t = 0; t < textures && r.ok(); ++t) {
         anim::Texture& texture = model.textures.emplace_back();
-        const std::string where = "model: " + indexed("textures", t);
+        const Where where("model: textures", t);
         texture.image = r.i32();
         std::uint16_t fields[4];
         in.scalars(std::span<std::uint16_t>(fields));
         const auto wrap = [&](std::uint16_t value, const char* what) {
             if (r.ok() && value > std::uint16_t(anim::TextureWrap::mirrored_repeat))
-                r.fail(format("%s: %s %u is out of range", where.c_str(), what, value));
+                r.fail(format("%s: %s %u is out of range", where.text().c_str(), what, value));
             return static_cast<anim::TextureWrap>(value);
         };
         const auto filter = [&](std::uint16_t value, const char* what) {
             if (r.ok() && value > std::uint16_t(anim::TextureFilter::linear_mipmap_linear))
-                r.fail(format("%s: %s %u is out of range", where.c_str(), what, value));
+                r.fail(format("%s: %s %u is out of range", where.text().c_str(), what, value));
             return static_cast<anim::TextureFilter>(value);
         };
         texture.wrap_s = wrap(fields[0], "wrap_s");
@@ -308,21 +361,21 @@ Status read_model(BakeReader& r, anim::Model& model) {
     const std::uint32_t images = r.count(28, "model: images");
     for (std::uint32_t i = 0; i < images && r.ok(); ++i) {
         anim::Image& image = model.images.emplace_back();
-        const std::string where = "model: " + indexed("images", i);
-        image.name = r.string(where + ": name");
-        image.mime_type = r.string(where + ": mime type");
-        image.uri = r.string(where + ": uri");
+        const Where where("model: images", i);
+        image.name = r.string(where.child("name"));
+        image.mime_type = r.string(where.child("mime type"));
+        image.uri = r.string(where.child("uri"));
         image.width = in.u32();
         image.height = in.u32();
         image.channels = in.u32();
-        image.encoded = r.array<std::uint8_t>(where + ": encoded bytes");
+        image.encoded = r.array<std::uint8_t>(where.child("encoded bytes"));
     }
     const std::uint32_t scenes = r.count(8, "model: scenes");
     for (std::uint32_t s = 0; s < scenes && r.ok(); ++s) {
         anim::Scene& scene = model.scenes.emplace_back();
-        const std::string where = "model: " + indexed("scenes", s);
-        scene.name = r.string(where + ": name");
-        scene.roots = r.array<std::uint32_t>(where + ": roots");
+        const Where where("model: scenes", s);
+        scene.name = r.string(where.child("name"));
+        scene.roots = r.array<std::uint32_t>(where.child("roots"));
     }
     model.default_scene = r.i32();
     LATTICESKIN_RETURN_IF_ERROR(r.status("model"));
@@ -335,21 +388,21 @@ Status read_model(BakeReader& r, anim::Model& model) {
 // ---- skeleton lattices and primitives ----------------------------------------------------------
 
 Status read_skeleton_lattices(BakeReader& r, const anim::Model& model,
-                              std::vector<SkeletonLattice>& skeleton_lattices) {
+                              Vector<SkeletonLattice>& skeleton_lattices) {
     ByteReader& in = r.in();
     // Each lattice needs at least its fixed fields (a framed lattice file, one skin, counts).
     const std::uint32_t count = r.count(file_header_size + 36, "skeleton lattices");
-    std::vector<bool> served(model.skins.size(), false);
+    Vector<bool> served(model.skins.size(), false);
     for (std::uint32_t l = 0; l < count && r.ok(); ++l) {
-        const std::string where = format("skeleton lattice %u", l);
-        std::vector<std::uint32_t> skins = r.array<std::uint32_t>(where + ": skins");
+        const Where where("skeleton lattice", l, " %zu");
+        Vector<std::uint32_t> skins = r.array<std::uint32_t>(where.child("skins"));
         const double diagonal = in.f64();
-        const std::vector<std::uint8_t> file = r.array<std::uint8_t>(where + ": lattice");
+        const Vector<std::uint8_t> file = r.array<std::uint8_t>(where.child("lattice"));
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
         // Skins ascending, each served by one lattice, lattices in the order of their first skin
         // (as the set-up groups them).
         if (skins.empty() || (l > 0 && skins.front() <= skeleton_lattices.back().skins.front())) {
-            return r.error(format("%s: no skins, or out of order", where.c_str()));
+            return r.error(where.text() + ": no skins, or out of order");
         }
         for (std::size_t i = 0; i < skins.size(); ++i) {
             if (skins[i] >= model.skins.size() || served[skins[i]] ||
@@ -357,34 +410,36 @@ Status read_skeleton_lattices(BakeReader& r, const anim::Model& model,
                 return r.error(
                     format("%s: skin %u: not one of the model's %zu skins, served "
                            "twice, or out of order",
-                           where.c_str(), skins[i], model.skins.size()));
+                           where.text().c_str(), skins[i], model.skins.size()));
             }
             served[skins[i]] = true;
         }
-        std::vector<LatticeJoint> joints;
-        std::vector<std::vector<std::uint32_t>> joint_maps;
+        Vector<LatticeJoint> joints;
+        Vector<Vector<std::uint32_t>> joint_maps;
         if (Status status = CharacterAssetAccess::lattice_joints(model, skins, joints, joint_maps);
             !status.ok()) {
-            return r.error(where + ": " + status.message());
+            return r.error(where.text() + ": " + status.message());
         }
         if (!(diagonal > 0.0) || !std::isfinite(diagonal)) {
-            return r.error(format("%s: diagonal %g is not positive", where.c_str(), diagonal));
+            return r.error(
+                format("%s: diagonal %g is not positive", where.text().c_str(), diagonal));
         }
-        Result<lattice::Lattice> lattice = lattice::load_lattice(file, r.error(where).message());
+        char label[512];
+        Result<lattice::Lattice> lattice = lattice::load_lattice(file, r.label(where, label));
         if (!lattice) return lattice.status();
         control::SkeletalLatticeWeights weights;
         weights.dims = lattice->dims();
         weights.bones_per_point = in.u32();
         weights.joint_count = in.u32();
-        weights.joints = r.array<std::uint32_t>(where + ": coefficient joints");
-        weights.coefficients = r.array<glm::vec4>(where + ": coefficients");
+        weights.joints = r.array<std::uint32_t>(where.child("coefficient joints"));
+        weights.coefficients = r.array<glm::vec4>(where.child("coefficients"));
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
         if (Status status = weights.validate(); !status.ok()) {
-            return r.error(where + ": " + status.message());
+            return r.error(where.text() + ": " + status.message());
         }
         if (weights.joint_count != joints.size()) {
             return r.error(format("%s: coefficients for %u joints, its skins have %zu",
-                                  where.c_str(), weights.joint_count, joints.size()));
+                                  where.text().c_str(), weights.joint_count, joints.size()));
         }
         skeleton_lattices.push_back(
             SkeletonLattice{std::move(skins), std::move(joints), std::move(joint_maps),
@@ -407,12 +462,13 @@ bool has_morph_delta(const anim::Primitive& primitive, std::uint32_t v) {
 Status check_primitive_place(BakeReader& r, const anim::Model& model,
                              std::span<const SkeletonLattice> skeleton_lattices,
                              std::span<const StoredPrimitive> earlier, StoredPrimitive& sp,
-                             const std::string& where) {
+                             const Where& where) {
     const auto serving =
         std::find_if(skeleton_lattices.begin(), skeleton_lattices.end(),
                      [&](const SkeletonLattice& l) { return !l.joint_map(sp.skin).empty(); });
     if (serving == skeleton_lattices.end()) {
-        return r.error(format("%s: skins[%u] has no skeleton lattice", where.c_str(), sp.skin));
+        return r.error(
+            format("%s: skins[%u] has no skeleton lattice", where.text().c_str(), sp.skin));
     }
     sp.skeleton_lattice = static_cast<std::uint32_t>(serving - skeleton_lattices.begin());
     const std::uint32_t skin = sp.skin;
@@ -425,7 +481,7 @@ Status check_primitive_place(BakeReader& r, const anim::Model& model,
         return r.error(
             format("%s: meshes[%u].primitives[%u] is not a drawn primitive that skins[%u] "
                    "skins",
-                   where.c_str(), sp.mesh, sp.primitive, skin));
+                   where.text().c_str(), sp.mesh, sp.primitive, skin));
     }
     if (!earlier.empty()) {
         const StoredPrimitive& last = earlier.back();
@@ -435,7 +491,7 @@ Status check_primitive_place(BakeReader& r, const anim::Model& model,
         });
         if (same_pair ? sp.primitive <= last.primitive : pair_seen) {
             return r.error(format("%s: meshes[%u].primitives[%u] is out of order or repeated",
-                                  where.c_str(), sp.mesh, sp.primitive));
+                                  where.text().c_str(), sp.mesh, sp.primitive));
         }
     }
     return {};
@@ -443,11 +499,11 @@ Status check_primitive_place(BakeReader& r, const anim::Model& model,
 
 Status read_primitives(BakeReader& r, const anim::Model& model,
                        std::span<const SkeletonLattice> skeleton_lattices,
-                       std::vector<StoredPrimitive>& stored) {
+                       Vector<StoredPrimitive>& stored) {
     ByteReader& in = r.in();
     const std::uint32_t count = r.count(36, "primitives");
     for (std::uint32_t p = 0; p < count && r.ok(); ++p) {
-        const std::string where = format("primitive %u", p);
+        const Where where("primitive", p, " %zu");
         StoredPrimitive sp;
         sp.mesh = in.u32();
         sp.primitive = in.u32();
@@ -458,17 +514,17 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
         const anim::Primitive& primitive = model.meshes[sp.mesh].primitives[sp.primitive];
         const lattice::Lattice& lattice = skeleton_lattices[sp.skeleton_lattice].lattice;
 
-        const std::vector<std::uint32_t> cells = r.array<std::uint32_t>(where + ": cells");
-        const std::vector<glm::vec3> stu = r.array<glm::vec3>(where + ": parameters");
-        sp.direct_weight = r.array<float>(where + ": direct weights");
+        const Vector<std::uint32_t> cells = r.array<std::uint32_t>(where.child("cells"));
+        const Vector<glm::vec3> stu = r.array<glm::vec3>(where.child("parameters"));
+        sp.direct_weight = r.array<float>(where.child("direct weights"));
         LATTICESKIN_RETURN_IF_ERROR(r.status(where));
         const std::uint32_t n = primitive.vertex_count();
         if (cells.size() != n || stu.size() != n || sp.direct_weight.size() != n) {
             return r.error(
                 format("%s: %zu cells, %zu parameters and %zu weights for the %u "
                        "vertices of meshes[%u].primitives[%u]",
-                       where.c_str(), cells.size(), stu.size(), sp.direct_weight.size(), n, sp.mesh,
-                       sp.primitive));
+                       where.text().c_str(), cells.size(), stu.size(), sp.direct_weight.size(), n,
+                       sp.mesh, sp.primitive));
         }
         sp.embeddings.resize(n);
         for (std::uint32_t v = 0; v < n; ++v) {
@@ -480,21 +536,22 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
             const bool forced = !e.inside() || has_morph_delta(primitive, v);
             if ((e.inside() && (e.cell >= lattice.cell_count() || !stu_ok)) ||
                 !(w >= 0.0f && w <= 1.0f) || (forced && w != 1.0f)) {
-                return r.error(where + format(": vertex %u: invalid embedding or weight", v));
+                return r.error(where.text() +
+                               format(": vertex %u: invalid embedding or weight", v));
             }
         }
 
         // The refinement mesh: what its build decided, checked and completed by assemble().
-        std::vector<std::uint32_t> welded_ids = r.array<std::uint32_t>(where + ": welded ids");
-        const std::vector<std::uint32_t> neighbours =
-            r.array<std::uint32_t>(where + ": root neighbours");
-        const std::vector<std::uint8_t> neighbour_edges =
-            r.array<std::uint8_t>(where + ": root neighbour edges");
-        const std::vector<std::uint8_t> states = r.array<std::uint8_t>(where + ": root states");
-        const std::vector<std::uint32_t> centroid_cells =
-            r.array<std::uint32_t>(where + ": centroid cells");
-        const std::vector<glm::vec3> centroid_stu =
-            r.array<glm::vec3>(where + ": centroid parameters");
+        Vector<std::uint32_t> welded_ids = r.array<std::uint32_t>(where.child("welded ids"));
+        const Vector<std::uint32_t> neighbours =
+            r.array<std::uint32_t>(where.child("root neighbours"));
+        const Vector<std::uint8_t> neighbour_edges =
+            r.array<std::uint8_t>(where.child("root neighbour edges"));
+        const Vector<std::uint8_t> states = r.array<std::uint8_t>(where.child("root states"));
+        const Vector<std::uint32_t> centroid_cells =
+            r.array<std::uint32_t>(where.child("centroid cells"));
+        const Vector<glm::vec3> centroid_stu =
+            r.array<glm::vec3>(where.child("centroid parameters"));
         const std::uint32_t boundary_edges = in.u32();
         const std::uint32_t non_manifold_edges = in.u32();
         RefinementPeaks& peaks = sp.refine_peaks;
@@ -512,7 +569,7 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
             return r.error(
                 format("%s: refinement peaks %u triangles, %u splits, %u touched roots, "
                        "%u vertices are out of range for %u triangles",
-                       where.c_str(), peaks.triangles, peaks.splits, peaks.touched_roots,
+                       where.text().c_str(), peaks.triangles, peaks.splits, peaks.touched_roots,
                        peaks.vertices, triangle_count));
         }
         const std::size_t roots = primitive.indices.size() / 3;
@@ -522,9 +579,9 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
             return r.error(
                 format("%s: refinement roots do not match the primitive's %zu "
                        "triangles",
-                       where.c_str(), roots));
+                       where.text().c_str(), roots));
         }
-        std::vector<refine::RootTriangle> root_data(roots);
+        Vector<refine::RootTriangle> root_data(roots);
         for (std::size_t t = 0; t < roots; ++t) {
             refine::RootTriangle& root = root_data[t];
             for (int e = 0; e < 3; ++e) {
@@ -532,18 +589,19 @@ Status read_primitives(BakeReader& r, const anim::Model& model,
                 root.neighbour_edges[e] = neighbour_edges[3 * t + e];
             }
             if (states[t] > std::uint8_t(refine::RootState::non_manifold)) {
-                return r.error(format("%s: roots[%zu]: state %u is out of range", where.c_str(), t,
-                                      states[t]));
+                return r.error(format("%s: roots[%zu]: state %u is out of range",
+                                      where.text().c_str(), t, states[t]));
             }
             root.state = static_cast<refine::RootState>(states[t]);
             root.centroid = {centroid_cells[t], centroid_stu[t]};
         }
         sp.normals = CharacterAssetAccess::lattice_normals(primitive);
-        std::vector<std::uint8_t> refinable;
+        Vector<std::uint8_t> refinable;
+        char label[512];
         Result<refine::RefineMesh> mesh = refine::detail::RefineMeshAccess::assemble(
             lattice, CharacterAssetAccess::refine_input(primitive, sp, refinable),
             std::move(welded_ids), std::move(root_data), boundary_edges, non_manifold_edges,
-            r.error(where + ": refinement").message());
+            r.label(where.child("refinement"), label));
         if (!mesh) {
             // The loaded data is at fault, even where the builder's input would be.
             return Status(StatusCode::invalid_data, mesh.status().message());
@@ -564,15 +622,14 @@ Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::strin
     bool lattice_given = false;
     Result<CharacterOptions> options = read_options(r, lattice_given);
     if (!options) return options.status();
-    auto model = std::make_shared<anim::Model>();
+    auto model = new_shared<anim::Model>();
     LATTICESKIN_RETURN_IF_ERROR(read_model(r, *model));
 
     CharacterAsset asset = CharacterAssetAccess::blank(model, *options, lattice_given);
     // The lattices first, and never moved after: the refinement meshes point to them.
-    std::vector<SkeletonLattice>& skeleton_lattices =
-        CharacterAssetAccess::skeleton_lattices(asset);
+    Vector<SkeletonLattice>& skeleton_lattices = CharacterAssetAccess::skeleton_lattices(asset);
     LATTICESKIN_RETURN_IF_ERROR(read_skeleton_lattices(r, *model, skeleton_lattices));
-    std::vector<StoredPrimitive> stored;
+    Vector<StoredPrimitive> stored;
     LATTICESKIN_RETURN_IF_ERROR(read_primitives(r, *model, skeleton_lattices, stored));
     if (r.in().remaining() != 0) {
         return r.error(
@@ -585,7 +642,7 @@ Result<CharacterAsset> load_bake(std::span<const std::uint8_t> bytes, std::strin
 }
 
 Result<CharacterAsset> load_bake_file(const std::filesystem::path& path) {
-    Result<std::vector<std::uint8_t>> bytes = read_file(path, max_bake_bytes, "bake");
+    Result<Vector<std::uint8_t>> bytes = read_file(path, max_bake_bytes, "bake");
     if (!bytes) return bytes.status();
     return load_bake(*bytes, path.string());
 }

@@ -3,9 +3,9 @@
 #pragma once
 
 #include <optional>
-#include <vector>
 
 #include "latticeskin/character/character.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::character {
 
@@ -21,9 +21,9 @@ struct StoredPrimitive {
     std::uint32_t primitive = 0;
     std::uint32_t skin = 0;
     std::uint32_t skeleton_lattice = 0;  // the one serving `skin`
-    std::vector<lattice::Embedding> embeddings;
-    std::vector<float> direct_weight;
-    std::vector<glm::vec3> normals;  // lattice_normals() of the primitive
+    Vector<lattice::Embedding> embeddings;
+    Vector<float> direct_weight;
+    Vector<glm::vec3> normals;  // lattice_normals() of the primitive
     // Built (offline) or assembled (bake) from refine_input(); always set before finish().
     std::optional<refine::RefineMesh> refine_mesh;
     RefinementPeaks refine_peaks;  // recorded by the set-up, stored in bakes
@@ -39,7 +39,7 @@ struct CharacterAssetAccess {
         asset.lattice_given_ = lattice_given;
         return asset;
     }
-    static std::vector<SkeletonLattice>& skeleton_lattices(CharacterAsset& asset) {
+    static Vector<SkeletonLattice>& skeleton_lattices(CharacterAsset& asset) {
         return asset.skeleton_lattices_;
     }
     // The joints and joint maps of a skeleton lattice serving `skins` (ascending, each in the
@@ -47,20 +47,20 @@ struct CharacterAssetAccess {
     // joint with different inverse bind matrices (same_bind), or when the joints overflow the
     // 16-bit joint indices of influences.
     static Status lattice_joints(const anim::Model& model, std::span<const std::uint32_t> skins,
-                                 std::vector<LatticeJoint>& joints,
-                                 std::vector<std::vector<std::uint32_t>>& joint_maps);
+                                 Vector<LatticeJoint>& joints,
+                                 Vector<Vector<std::uint32_t>>& joint_maps);
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
-    static std::vector<glm::vec3> lattice_normals(const anim::Primitive& primitive);
+    static Vector<glm::vec3> lattice_normals(const anim::Primitive& primitive);
     // What a stored primitive's refinement mesh is made of: the primitive's rest positions, UVs
     // and indices, the stored embeddings and normals, and `refinable` (filled here: no triangle
     // touching a vertex with a direct weight above zero refines). Views: primitive, stored and
     // refinable must outlive the input.
     static refine::RefineMeshInput refine_input(const anim::Primitive& primitive,
                                                 const StoredPrimitive& stored,
-                                                std::vector<std::uint8_t>& refinable);
+                                                Vector<std::uint8_t>& refinable);
     // Derives every LatticePrimitive from the stored data, and the reference-path bounds and
     // instance map; the data must be consistent with the model (checked by the caller).
-    static Status finish(CharacterAsset& asset, std::vector<StoredPrimitive> stored);
+    static Status finish(CharacterAsset& asset, Vector<StoredPrimitive> stored);
 };
 
 }  // namespace latticeskin::character

@@ -6,6 +6,7 @@
 
 #include "latticeskin/anim/skinning.h"
 #include "latticeskin/character/character.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/evaluate.h"
 #include "latticeskin/refine/refine_vertex.h"
 
@@ -21,7 +22,7 @@ glm::vec3 normalized_or_zero(const glm::vec3& v) {
 // Part i of a flat per-instance array whose parts start at first[i] (first has one more entry,
 // the array's end).
 template <class T>
-std::span<T> part(std::span<T> all, const std::vector<std::uint32_t>& first, std::uint32_t i) {
+std::span<T> part(std::span<T> all, const Vector<std::uint32_t>& first, std::uint32_t i) {
     return all.subspan(first[i], first[i + 1] - first[i]);
 }
 
@@ -41,12 +42,14 @@ Result<CharacterInstance> CharacterInstance::create(std::shared_ptr<const Charac
     for (std::uint32_t sl = 0; sl < instance.stacks_.size(); ++sl) {
         const SkeletonLattice& skeleton_lattice = instance.asset_->skeleton_lattices()[sl];
         LATTICESKIN_RETURN_IF_ERROR(instance.stacks_[sl].push(
-            std::make_unique<control::SkeletalController>(skeleton_lattice.weights)));
+            new_unique<control::SkeletalController>(skeleton_lattice.weights)));
     }
     if (instance.refinable_ && instance.pool_ == nullptr) {
         Result<RefinementSlot> slot = make_refinement_slot(*instance.asset_);
         if (!slot.ok()) return slot.status();
-        instance.slot_.reset(new RefinementSlot(std::move(slot).value()));
+        instance.slot_.reset(
+            ::new (detail::allocate(sizeof(RefinementSlot), alignof(RefinementSlot)))
+                RefinementSlot(std::move(slot).value()));
         instance.active_ = true;  // at the asset's threshold from the first update
     }
     LATTICESKIN_RETURN_IF_ERROR(instance.update_from_matrices());
@@ -91,7 +94,8 @@ void CharacterInstance::SlotReturn::operator()(RefinementSlot* slot) const {
     if (pool != nullptr) {
         pool->release(slot);
     } else {
-        delete slot;
+        slot->~RefinementSlot();
+        latticeskin_deallocate(slot, sizeof(RefinementSlot), alignof(RefinementSlot));
     }
 }
 

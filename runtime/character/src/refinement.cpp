@@ -76,12 +76,13 @@ Result<RefinementSlot> make_refinement_slot(const CharacterAsset& asset) {
     return slot;
 }
 
-Result<std::unique_ptr<RefinementPool>> RefinementPool::create(
+Result<UniquePtr<RefinementPool>> RefinementPool::create(
     std::shared_ptr<const CharacterAsset> asset, std::uint32_t slots) {
     if (!asset->options().refinement) {
         return invalid_argument("refinement pool: the asset was built without refinement");
     }
-    std::unique_ptr<RefinementPool> pool(new RefinementPool());
+    UniquePtr<RefinementPool> pool(
+        ::new (detail::allocate(sizeof(RefinementPool), alignof(RefinementPool))) RefinementPool());
     pool->slots_.reserve(slots);
     for (std::uint32_t s = 0; s < slots; ++s) {
         Result<RefinementSlot> slot = make_refinement_slot(*asset);

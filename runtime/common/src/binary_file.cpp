@@ -1,4 +1,5 @@
 #include "latticeskin/common/binary_file.h"
+#include "latticeskin/common/memory.h"
 
 #include <bit>
 #include <cerrno>
@@ -38,10 +39,10 @@ void ByteWriter::string(std::string_view text) {
     bytes_.insert(bytes_.end(), text.begin(), text.end());
 }
 
-std::string ByteReader::string() {
+String ByteReader::string() {
     const std::uint32_t size = u32();
     if (!take(size)) return {};
-    std::string text(reinterpret_cast<const char*>(bytes_.data() + at_), size);
+    String text(reinterpret_cast<const char*>(bytes_.data() + at_), size);
     at_ += size;
     return text;
 }
@@ -79,8 +80,8 @@ double ByteReader::f64() {
     return std::bit_cast<double>(u64());
 }
 
-std::vector<std::uint8_t> frame_file(const FileMagic& magic, std::uint32_t version,
-                                     std::span<const std::uint8_t> payload) {
+Vector<std::uint8_t> frame_file(const FileMagic& magic, std::uint32_t version,
+                                std::span<const std::uint8_t> payload) {
     ByteWriter file;
     for (const char c : magic)
         file.u8(static_cast<std::uint8_t>(c));
@@ -177,8 +178,8 @@ Status write_file(const std::filesystem::path& path, std::span<const std::uint8_
     return {};
 }
 
-Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path,
-                                            std::uint64_t max_bytes, std::string_view kind) {
+Result<Vector<std::uint8_t>> read_file(const std::filesystem::path& path, std::uint64_t max_bytes,
+                                       std::string_view kind) {
     const std::string name = path.string();
     std::error_code error;
     const std::uintmax_t size = std::filesystem::file_size(path, error);
@@ -194,7 +195,7 @@ Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path,
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(name.c_str(), "rb"),
                                                          std::fclose);
     if (!file) return io_error(format("%s: cannot open: %s", name.c_str(), std::strerror(errno)));
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    Vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
     if (std::fread(bytes.data(), 1, bytes.size(), file.get()) != bytes.size()) {
         return io_error(format("%s: read failed", name.c_str()));
     }

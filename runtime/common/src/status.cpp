@@ -35,18 +35,36 @@ Status& Status::with_context(std::string_view context) {
     return *this;
 }
 
-std::string format(const char* fmt, ...) {
-    va_list args;
-    va_start(args, fmt);
+namespace {
+
+template <class Text>
+Text format_as(const char* fmt, va_list args) {
     va_list copy;
     va_copy(copy, args);
     const int length = std::vsnprintf(nullptr, 0, fmt, copy);
     va_end(copy);
-    std::string text;
+    Text text;
     if (length > 0) {
         text.resize(static_cast<std::size_t>(length));
         std::vsnprintf(text.data(), text.size() + 1, fmt, args);
     }
+    return text;
+}
+
+}  // namespace
+
+std::string format(const char* fmt, ...) {
+    va_list args;
+    va_start(args, fmt);
+    std::string text = format_as<std::string>(fmt, args);
+    va_end(args);
+    return text;
+}
+
+String format_text(const char* fmt, ...) {
+    va_list args;
+    va_start(args, fmt);
+    String text = format_as<String>(fmt, args);
     va_end(args);
     return text;
 }

@@ -21,7 +21,7 @@ Status check_frame(const char* who, const lattice::LatticeDims& dims, const Cont
 ControllerStack::ControllerStack(const lattice::Lattice& lattice)
     : dims_(lattice.dims()), rest_points_(lattice.rest_points_float()) {}
 
-Status ControllerStack::push(std::unique_ptr<Controller> controller) {
+Status ControllerStack::push(UniquePtr<Controller> controller) {
     if (controller == nullptr) return invalid_argument("controller stack: null controller");
     const lattice::LatticeDims& d = controller->dims();
     if (!(d == dims_)) {
@@ -44,7 +44,7 @@ Status ControllerStack::update(const ControlFrame& frame, std::span<glm::vec3> c
 }
 
 void ControllerStack::reset() {
-    for (const std::unique_ptr<Controller>& controller : controllers_)
+    for (const UniquePtr<Controller>& controller : controllers_)
         controller->reset();
 }
 

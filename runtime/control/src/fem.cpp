@@ -1,4 +1,5 @@
 #include "latticeskin/control/fem.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cassert>
@@ -110,8 +111,8 @@ Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const
     const double min_volume = 1e-12 * diagonal * diagonal * diagonal;
 
     // Element gradients, volumes and lumped masses.
-    std::vector<double> volumes(m), masses(n, 0.0);
-    std::vector<std::array<glm::dvec3, 4>> gradients(m);
+    Vector<double> volumes(m), masses(n, 0.0);
+    Vector<std::array<glm::dvec3, 4>> gradients(m);
     for (std::size_t e = 0; e < m; ++e) {
         const Tetrahedron& t = tetrahedra[e];
         for (int a = 0; a < 4; ++a) {
@@ -148,7 +149,7 @@ Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const
     }
 
     // Every node inside the lattice: the retargeting needs its embedding.
-    std::vector<lattice::Embedding> embeddings(n);
+    Vector<lattice::Embedding> embeddings(n);
     Result<lattice::EmbedStats> embedded = lattice::embed_points(lattice, nodes, embeddings);
     if (!embedded) return Status(embedded.status()).with_context("FEM: ");
     for (std::size_t i = 0; i < n; ++i) {
@@ -157,7 +158,7 @@ Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const
                                            i, nodes[i].x, nodes[i].y, nodes[i].z));
         }
     }
-    std::vector<glm::vec3> rest_float(nodes.begin(), nodes.end());
+    Vector<glm::vec3> rest_float(nodes.begin(), nodes.end());
     Result<lattice::CellGroupedEmbeddings> groups =
         lattice::CellGroupedEmbeddings::create(lattice.dims(), embeddings, rest_float);
     if (!groups) return Status(groups.status()).with_context("FEM: ");
@@ -187,7 +188,7 @@ Result<FemBody> FemBody::create(const lattice::Lattice& lattice, std::span<const
     body.embeddings_ = std::move(embeddings);
 
     // The block pattern: node pairs that share a tetrahedron, sorted by row then column.
-    std::vector<std::uint64_t> pairs;
+    Vector<std::uint64_t> pairs;
     pairs.reserve(16 * m);
     for (const Tetrahedron& t : tetrahedra) {
         for (int a = 0; a < 4; ++a)
@@ -232,7 +233,7 @@ FemSimulation::FemSimulation(std::shared_ptr<const FemBody> body) : body_(std::m
     rotations_.assign(body_->tetrahedron_count(), glm::dquat(1.0, 0.0, 0.0, 0.0));
     stiffness_.resize(body_->columns_.size());
     preconditioner_.resize(n);
-    for (std::vector<glm::dvec3>* v :
+    for (Vector<glm::dvec3>* v :
          {&forces_, &rhs_, &dv_, &residual_, &direction_, &product_, &scaled_})
         v->assign(n, glm::dvec3(0.0));
     driven_previous_.resize(n);

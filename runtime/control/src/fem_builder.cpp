@@ -1,4 +1,5 @@
 #include "latticeskin/control/fem_builder.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +29,7 @@ double solid_angle(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c
 }
 
 struct UnionFind {
-    std::vector<std::uint32_t> parent;
+    Vector<std::uint32_t> parent;
     explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
     std::uint32_t find(std::uint32_t x) {
         while (parent[x] != x)
@@ -98,8 +99,8 @@ Result<TetMesh> voxel_tetrahedra(std::span<const glm::vec3> positions,
         };
 
         // Inside cubes, by the winding number at their centres.
-        std::vector<std::uint8_t> inside(std::size_t(cubes.x) * cubes.y * cubes.z, 0);
-        std::vector<std::uint8_t> used(std::size_t(grid.x) * grid.y * grid.z, 0);
+        Vector<std::uint8_t> inside(std::size_t(cubes.x) * cubes.y * cubes.z, 0);
+        Vector<std::uint8_t> used(std::size_t(grid.x) * grid.y * grid.z, 0);
         std::size_t node_count = 0;
         for (std::uint32_t k = 0; k < cubes.z; ++k) {
             for (std::uint32_t j = 0; j < cubes.y; ++j) {
@@ -131,7 +132,7 @@ Result<TetMesh> voxel_tetrahedra(std::span<const glm::vec3> positions,
         if (node_count > options.max_nodes && !coarsest) continue;
 
         TetMesh mesh;
-        std::vector<std::uint32_t> node_of(used.size(), 0);
+        Vector<std::uint32_t> node_of(used.size(), 0);
         for (std::uint32_t k = 0; k < grid.z; ++k) {
             for (std::uint32_t j = 0; j < grid.y; ++j) {
                 for (std::uint32_t i = 0; i < grid.x; ++i) {
@@ -175,9 +176,9 @@ Result<TetMesh> voxel_tetrahedra(std::span<const glm::vec3> positions,
     }
 }
 
-std::vector<std::uint32_t> nodes_near_segments(std::span<const glm::dvec3> nodes,
-                                               std::span<const Segment> segments, double radius) {
-    std::vector<std::uint32_t> near;
+Vector<std::uint32_t> nodes_near_segments(std::span<const glm::dvec3> nodes,
+                                          std::span<const Segment> segments, double radius) {
+    Vector<std::uint32_t> near;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
         for (const Segment& s : segments) {
             if (distance_to_segment(nodes[i], s) <= radius) {
@@ -189,15 +190,15 @@ std::vector<std::uint32_t> nodes_near_segments(std::span<const glm::dvec3> nodes
     return near;
 }
 
-std::vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh,
-                                             std::span<const std::uint32_t> pinned) {
+Vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh,
+                                        std::span<const std::uint32_t> pinned) {
     const std::size_t m = mesh.tetrahedra.size();
     // Parts: tetrahedra joined through shared faces (sorted node triples).
     struct Face {
         std::array<std::uint32_t, 3> nodes;
         std::uint32_t tetrahedron;
     };
-    std::vector<Face> faces;
+    Vector<Face> faces;
     faces.reserve(4 * m);
     for (std::uint32_t e = 0; e < m; ++e) {
         const Tetrahedron& t = mesh.tetrahedra[e];
@@ -220,11 +221,11 @@ std::vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh,
     }
 
     const std::size_t n = mesh.nodes.size();
-    std::vector<std::uint8_t> is_pinned(n, 0);
+    Vector<std::uint8_t> is_pinned(n, 0);
     for (const std::uint32_t p : pinned)
         if (p < n) is_pinned[p] = 1;
     // Each part's pinned nodes, gathered through its tetrahedra.
-    std::vector<std::vector<std::uint32_t>> part_pins(m), part_nodes(m);
+    Vector<Vector<std::uint32_t>> part_pins(m), part_nodes(m);
     for (std::uint32_t e = 0; e < m; ++e) {
         const std::uint32_t root = parts.find(e);
         for (const std::uint32_t node : mesh.tetrahedra[e]) {
@@ -234,7 +235,7 @@ std::vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh,
     }
     for (std::uint32_t root = 0; root < m; ++root) {
         if (part_nodes[root].empty()) continue;
-        const std::vector<std::uint32_t>& pins = part_pins[root];
+        const Vector<std::uint32_t>& pins = part_pins[root];
         bool held = false;
         if (!pins.empty()) {
             // Three non-collinear pins: the farthest from the first, then the farthest from
@@ -255,7 +256,7 @@ std::vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh,
         for (const std::uint32_t node : part_nodes[root])
             is_pinned[node] = 1;
     }
-    std::vector<std::uint32_t> out;
+    Vector<std::uint32_t> out;
     for (std::uint32_t i = 0; i < n; ++i)
         if (is_pinned[i]) out.push_back(i);
     return out;

@@ -1,4 +1,5 @@
 #include "latticeskin/control/mass_spring.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cassert>
@@ -94,12 +95,12 @@ Result<SpringNetwork> SpringNetwork::create(const lattice::Lattice& lattice,
         network.pinned_[pinned[i]] = 1;
     }
 
-    std::vector<Offset> offsets(std::begin(edge_offsets), std::end(edge_offsets));
+    Vector<Offset> offsets(std::begin(edge_offsets), std::end(edge_offsets));
     if (params.springs != SpringSet::edges)
         offsets.insert(offsets.end(), std::begin(face_offsets), std::end(face_offsets));
     if (params.springs == SpringSet::all)
         offsets.insert(offsets.end(), std::begin(body_offsets), std::end(body_offsets));
-    std::vector<std::uint32_t> degree(dims.point_count(), 0);
+    Vector<std::uint32_t> degree(dims.point_count(), 0);
     for (std::uint32_t k = 0; k < dims.nz; ++k) {
         for (std::uint32_t j = 0; j < dims.ny; ++j) {
             for (std::uint32_t i = 0; i < dims.nx; ++i) {

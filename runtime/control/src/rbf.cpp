@@ -1,4 +1,5 @@
 #include "latticeskin/control/rbf.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cassert>
@@ -31,8 +32,8 @@ Status displace_impl(const lattice::LatticeDims& dims, std::span<const double> w
 
 }  // namespace
 
-std::vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims) {
-    std::vector<std::uint32_t> corners;
+Vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims) {
+    Vector<std::uint32_t> corners;
     for (std::uint32_t k : {0u, dims.nz - 1}) {
         for (std::uint32_t j : {0u, dims.ny - 1}) {
             for (std::uint32_t i : {0u, dims.nx - 1})

@@ -1,4 +1,5 @@
 #include "latticeskin/gl/character_buffers.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 
@@ -53,7 +54,7 @@ struct LatticeDraw {
     LatticeMesh mesh;
     bool uploaded = false;
     bool refined = false;  // the last upload was of a refinement's output
-    std::vector<glm::vec3> morphed_positions, morphed_normals;
+    Vector<glm::vec3> morphed_positions, morphed_normals;
 };
 
 // A rigid (node-animated) primitive's rest data as uploaded.
@@ -65,19 +66,19 @@ struct RigidDraw {
     std::uint32_t joint = 0;
     MeshBuffers mesh;
     bool computed_normals = false;  // the primitive has none: area-weighted face normals
-    std::vector<glm::vec3> positions, normals;
-    std::vector<glm::vec2> uvs;
-    std::vector<float> weights;  // the morph weights uploaded
+    Vector<glm::vec3> positions, normals;
+    Vector<glm::vec2> uvs;
+    Vector<float> weights;  // the morph weights uploaded
     bool uploaded = false;
 };
 
 struct CharacterBuffers::Impl {
     const character::CharacterAsset* asset = nullptr;
-    std::vector<DeformerBuffers> deformers;  // per skeleton lattice
-    std::vector<CharacterPrimitive> primitives;
-    std::vector<std::int32_t> lattice_draw_of;  // per primitive, into lattice_draws or -1
-    std::vector<LatticeDraw> lattice_draws;
-    std::vector<RigidDraw> rigid_draws;
+    Vector<DeformerBuffers> deformers;  // per skeleton lattice
+    Vector<CharacterPrimitive> primitives;
+    Vector<std::int32_t> lattice_draw_of;  // per primitive, into lattice_draws or -1
+    Vector<LatticeDraw> lattice_draws;
+    Vector<RigidDraw> rigid_draws;
 
     Status update(LatticeDraw& draw, const character::CharacterInstance& instance);
     Status update(RigidDraw& draw, const character::CharacterInstance& instance);
@@ -177,14 +178,14 @@ Status CharacterBuffers::Impl::update(RigidDraw& draw,
     return {};
 }
 
-CharacterBuffers::CharacterBuffers(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CharacterBuffers::CharacterBuffers(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 CharacterBuffers::CharacterBuffers(CharacterBuffers&&) noexcept = default;
 CharacterBuffers& CharacterBuffers::operator=(CharacterBuffers&&) noexcept = default;
 CharacterBuffers::~CharacterBuffers() = default;
 
 Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
                                                   const character::CharacterInstance& instance) {
-    auto impl = std::make_unique<Impl>();
+    auto impl = new_unique<Impl>();
     const character::CharacterAsset& a = instance.asset();
     const anim::Model& model = a.model();
     impl->asset = &a;
@@ -227,11 +228,10 @@ Result<CharacterBuffers> CharacterBuffers::create(Renderer& renderer,
                                                                  std::move(buffers).value());
                 draw.computed_normals = primitive.normals.empty();
                 draw.positions = primitive.positions;
-                draw.normals = draw.computed_normals
-                                   ? std::vector<glm::vec3>(primitive.vertex_count())
-                                   : primitive.normals;
+                draw.normals = draw.computed_normals ? Vector<glm::vec3>(primitive.vertex_count())
+                                                     : primitive.normals;
                 draw.uvs = primitive.uv0.empty()
-                               ? std::vector<glm::vec2>(primitive.vertex_count(), glm::vec2(0.0f))
+                               ? Vector<glm::vec2>(primitive.vertex_count(), glm::vec2(0.0f))
                                : primitive.uv0;
                 draw.weights.resize(mesh.morph_target_count());
                 continue;

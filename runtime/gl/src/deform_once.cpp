@@ -1,8 +1,8 @@
 // Renderer::deform: deform once, draw in every pass (deformed_vertices.h).
 #include <algorithm>
 #include <string>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/gl/shader_contract.h"
 #include "programs.h"
 #include "renderer_impl.h"
@@ -58,7 +58,7 @@ const char* to_string(DeformMethod method) {
     return "?";
 }
 
-DeformedVertices::DeformedVertices(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+DeformedVertices::DeformedVertices(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 DeformedVertices::DeformedVertices(DeformedVertices&&) noexcept = default;
 DeformedVertices& DeformedVertices::operator=(DeformedVertices&&) noexcept = default;
 DeformedVertices::~DeformedVertices() = default;
@@ -76,7 +76,7 @@ DeformMethod Renderer::deform_method() const {
 Result<DeformedVertices> Renderer::create_deformed(const MeshBuffers& mesh) {
     const GlFunctions& gl = impl_->gl;
     const MeshBuffers::Impl& m = Access::impl(mesh);
-    auto impl = std::make_unique<DeformedVertices::Impl>();
+    auto impl = new_unique<DeformedVertices::Impl>();
     impl->gl = &gl;
     impl->mesh = &m;
     StateGuard guard(gl, impl_->options.first_uniform_binding, impl_->options.first_texture_unit);
@@ -136,16 +136,16 @@ Status Renderer::Impl::compute_pass(const MeshBuffers::Impl& m, DeformerBuffers*
                                     DeformedVertices::Impl& out) {
     const FfdPath ffd_path = deformer != nullptr ? path_for(Access::impl(*deformer).lattice) : path;
     const FfdPath program_path = deformation == Deformation::direct ? FfdPath::uniform : ffd_path;
-    std::unique_ptr<ShaderProgram>& slot = compute_programs[static_cast<std::size_t>(
+    UniquePtr<ShaderProgram>& slot = compute_programs[static_cast<std::size_t>(
         static_cast<int>(deformation) * kFfdPathCount + static_cast<int>(program_path))];
     StateGuard guard(gl, options.first_uniform_binding, options.first_texture_unit,
                      StateGuard::kMaxTextureUnits, true);
     if (!slot) {
-        const std::string header =
-            "#version 430 core\n" + capacity_defines(capacities) + deformation_define(deformation);
-        std::vector<ShaderSource> pieces = {{"header", header}};
-        const std::vector<ShaderSource> contract =
-            contract_sources({deformation, program_path, false});
+        String header = "#version 430 core\n";
+        header += capacity_defines(capacities);
+        header += deformation_define(deformation);
+        Vector<ShaderSource> pieces = {{"header", header}};
+        const Vector<ShaderSource> contract = contract_sources({deformation, program_path, false});
         pieces.insert(pieces.end(), contract.begin(), contract.end());
         pieces.push_back({"deform.comp", shader_sources::deform_comp});
         ProgramSources sources;
@@ -153,7 +153,7 @@ Status Renderer::Impl::compute_pass(const MeshBuffers::Impl& m, DeformerBuffers*
         Result<ShaderProgram> built = ShaderProgram::build(
             gl, format("deform %s %s", to_string(deformation), to_string(program_path)), sources);
         if (!built) return built.status();
-        slot = std::make_unique<ShaderProgram>(std::move(built).value());
+        slot = new_unique<ShaderProgram>(std::move(built).value());
         bind_contract_resources(gl, slot->id(), bindings);
         for (int s = 0; s < kStreamSamplerCount; ++s) {
             const GLint location = slot->uniform(kStreamSamplers[s].name);

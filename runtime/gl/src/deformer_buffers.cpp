@@ -1,11 +1,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "latticeskin/common/memory.h"
 #include "objects.h"
 
 namespace latticeskin::gl {
 
-DeformerBuffers::DeformerBuffers(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+DeformerBuffers::DeformerBuffers(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 DeformerBuffers::DeformerBuffers(DeformerBuffers&&) noexcept = default;
 DeformerBuffers& DeformerBuffers::operator=(DeformerBuffers&&) noexcept = default;
 DeformerBuffers::~DeformerBuffers() = default;
@@ -152,7 +153,7 @@ void bind_cage(DeformerBuffers::Impl& d) {
     const GlFunctions& gl = *d.gl;
     if (!d.cage_vertex_array) {
         const LatticeShape& l = d.lattice;
-        std::vector<std::uint32_t> edges;
+        Vector<std::uint32_t> edges;
         const auto index = [&](int i, int j, int k) {
             return static_cast<std::uint32_t>(i + l.nx * (j + l.ny * k));
         };

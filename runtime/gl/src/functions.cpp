@@ -35,7 +35,7 @@ Result<GlFunctions> load_gl_functions(GetProcAddress get_proc_address, GlVersion
     }
     GlVersion version;
     const auto* renderer = reinterpret_cast<const char*>(get_string(GL_RENDERER));
-    version.description = format("%s, %s", version_text, renderer != nullptr ? renderer : "?");
+    version.description = format_text("%s, %s", version_text, renderer != nullptr ? renderer : "?");
     const bool desktop = parse_version(version_text, version);
     version.core_profile = desktop && std::strstr(version_text, "Core Profile") != nullptr;
     if (!desktop || version.major < 3 || (version.major == 3 && version.minor < 3)) {

@@ -17,7 +17,7 @@ constexpr float kSteps = 65535.0f;  // 16-bit quantisation
 
 }  // namespace
 
-InstanceBatch::InstanceBatch(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+InstanceBatch::InstanceBatch(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 InstanceBatch::InstanceBatch(InstanceBatch&&) noexcept = default;
 InstanceBatch& InstanceBatch::operator=(InstanceBatch&&) noexcept = default;
 InstanceBatch::~InstanceBatch() = default;
@@ -139,7 +139,7 @@ Result<InstanceBatch> Renderer::create_batch(const LatticeShape& lattice, std::u
             capacity, lattice.control_point_count(), joint_count, r.max_texture_buffer_size));
     }
     const GlFunctions& gl = r.gl;
-    auto impl = std::make_unique<InstanceBatch::Impl>();
+    auto impl = new_unique<InstanceBatch::Impl>();
     impl->gl = &gl;
     impl->lattice = lattice;
     impl->joint_count = joint_count;

@@ -1,4 +1,5 @@
 #include "latticeskin/gl/lattice_mesh.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 
@@ -59,30 +60,30 @@ struct LatticeMesh::Impl {
     explicit Impl(MeshBuffers mesh) : buffers(std::move(mesh)) {}
 
     MeshBuffers buffers;
-    bool skinned = false;                 // skin streams
-    std::uint32_t own = 0;                // own vertices
-    std::uint32_t direct = 0;             // own vertices on direct skinning (slots [0, direct))
-    std::uint32_t blended = 0;            // then the blended ones
-    std::vector<std::uint32_t> own_slot;  // per own vertex
-    std::vector<std::uint8_t> own_region;
+    bool skinned = false;            // skin streams
+    std::uint32_t own = 0;           // own vertices
+    std::uint32_t direct = 0;        // own vertices on direct skinning (slots [0, direct))
+    std::uint32_t blended = 0;       // then the blended ones
+    Vector<std::uint32_t> own_slot;  // per own vertex
+    Vector<std::uint8_t> own_region;
     // The vertex streams as uploaded, in slot order, [0, capacity).
-    std::vector<glm::vec3> positions, normals, stu, lattice_normals;
-    std::vector<glm::vec2> uvs;
-    std::vector<glm::vec2> uv1;     // LatticeMeshStreams::uv1, else empty
-    std::vector<glm::vec4> colors;  // LatticeMeshStreams::colors, else empty
-    std::vector<std::uint32_t> cells;
-    std::vector<glm::u16vec4> joints;
-    std::vector<glm::vec4> weights;
-    std::vector<float> blend;
-    std::vector<std::uint32_t> indices;  // per triangle slot, in vertex slots
+    Vector<glm::vec3> positions, normals, stu, lattice_normals;
+    Vector<glm::vec2> uvs;
+    Vector<glm::vec2> uv1;     // LatticeMeshStreams::uv1, else empty
+    Vector<glm::vec4> colors;  // LatticeMeshStreams::colors, else empty
+    Vector<std::uint32_t> cells;
+    Vector<glm::u16vec4> joints;
+    Vector<glm::vec4> weights;
+    Vector<float> blend;
+    Vector<std::uint32_t> indices;  // per triangle slot, in vertex slots
     TrianglePartition partition;
     std::uint32_t vertex_count = 0;
     std::uint32_t triangle_count = 0;
     bool uploaded = false;
     // Scratch, sized once.
-    std::vector<VertexRange> vertex_ranges;
-    std::vector<IndexRange> index_ranges;
-    std::vector<IndexRange> draw_range;
+    Vector<VertexRange> vertex_ranges;
+    Vector<IndexRange> index_ranges;
+    Vector<IndexRange> draw_range;
 
     std::uint32_t slot(std::uint32_t v) const { return v < own ? own_slot[v] : v; }
     std::uint8_t region(std::uint32_t v) const { return v < own ? own_region[v] : kLatticeRegion; }
@@ -112,7 +113,7 @@ struct LatticeMesh::Impl {
     }
 };
 
-LatticeMesh::LatticeMesh(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+LatticeMesh::LatticeMesh(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 LatticeMesh::LatticeMesh(LatticeMesh&&) noexcept = default;
 LatticeMesh& LatticeMesh::operator=(LatticeMesh&&) noexcept = default;
 LatticeMesh::~LatticeMesh() = default;
@@ -146,7 +147,7 @@ Result<LatticeMesh> LatticeMesh::create(Renderer& renderer, const LatticeShape& 
     }
     Result<MeshBuffers> buffers = renderer.create_mesh(layout);
     if (!buffers) return buffers.status();
-    auto m = std::make_unique<Impl>(std::move(buffers).value());
+    auto m = new_unique<Impl>(std::move(buffers).value());
     m->skinned = skin != nullptr;
     m->own = own_vertices;
     m->own_region.assign(own_vertices, kLatticeRegion);

@@ -168,7 +168,7 @@ void write_buffer(const GlFunctions& gl, GLuint buffer, std::size_t capacity_byt
     gl.BufferSubData(GL_COPY_WRITE_BUFFER, 0, static_cast<GLsizeiptr>(bytes), data);
 }
 
-MeshBuffers::MeshBuffers(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+MeshBuffers::MeshBuffers(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 MeshBuffers::MeshBuffers(MeshBuffers&&) noexcept = default;
 MeshBuffers& MeshBuffers::operator=(MeshBuffers&&) noexcept = default;
 MeshBuffers::~MeshBuffers() = default;

@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <memory>
 #include <utility>
-#include <vector>
 
 #include <glm/glm.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/gl/deformed_vertices.h"
 #include "latticeskin/gl/deformer_buffers.h"
 #include "latticeskin/gl/functions.h"
@@ -88,9 +88,9 @@ struct MeshBuffers::Impl {
     GlVertexArray vertex_array;
     GlBuffer indices;
     std::array<GlBuffer, kAttributeCount> streams;  // by Attribute; empty when not in the layout
-    std::vector<std::uint32_t> packed_cells;        // upload staging, grown only
-    std::vector<glm::vec3> lattice_normals;
-    std::array<std::vector<IndexRange>, kDeformationCount> ranges;
+    Vector<std::uint32_t> packed_cells;             // upload staging, grown only
+    Vector<glm::vec3> lattice_normals;
+    std::array<Vector<IndexRange>, kDeformationCount> ranges;
 };
 
 // The vertex array of a new mesh: one buffer per stream of its layout, bound to the
@@ -103,10 +103,10 @@ struct DeformerBuffers::Impl {
     std::uint32_t joint_capacity = 0;
     std::uint32_t uniform_capacity = 0;  // control points the uniform block declares
     bool has_control_points = false;
-    std::uint32_t joint_count = 0;          // joint matrices set
-    std::vector<glm::vec4> control_points;  // std140 / RGBA32F layout, xyz used
-    std::vector<float> point_rows;          // the buffer path's rows (12 floats per point)
-    std::vector<glm::mat4> skinning_matrices;
+    std::uint32_t joint_count = 0;     // joint matrices set
+    Vector<glm::vec4> control_points;  // std140 / RGBA32F layout, xyz used
+    Vector<float> point_rows;          // the buffer path's rows (12 floats per point)
+    Vector<glm::mat4> skinning_matrices;
     // Each storage is uploaded lazily: it holds the data of `uploaded[...]` and is current
     // when that equals `version`.
     std::uint64_t control_point_version = 1;
@@ -148,11 +148,11 @@ struct InstanceBatch::Impl {
     std::uint32_t joint_count = 0;
     std::uint32_t capacity = 0;
     std::uint32_t count = 0;
-    std::vector<std::uint16_t> points;  // per instance, per control point: xyz quantised, 0
-    std::vector<glm::vec4> frames;      // per instance: origin, scale
-    std::vector<glm::vec4> joints;      // per instance, per joint: the matrix's first 3 rows
-    std::vector<std::uint8_t> set;      // per instance: set at least once
-    std::uint32_t dirty_first = 0;      // instances [dirty_first, dirty_end) to upload
+    Vector<std::uint16_t> points;   // per instance, per control point: xyz quantised, 0
+    Vector<glm::vec4> frames;       // per instance: origin, scale
+    Vector<glm::vec4> joints;       // per instance, per joint: the matrix's first 3 rows
+    Vector<std::uint8_t> set;       // per instance: set at least once
+    std::uint32_t dirty_first = 0;  // instances [dirty_first, dirty_end) to upload
     std::uint32_t dirty_end = 0;
     GlBuffer points_buffer, frames_buffer, joints_buffer;
     GlTexture points_texture, frames_texture, joints_texture;
@@ -176,7 +176,7 @@ struct Access {
         return *object.impl_;
     }
     template <class T>
-    static T make(std::unique_ptr<typename T::Impl> impl) {
+    static T make(UniquePtr<typename T::Impl> impl) {
         return T(std::move(impl));
     }
 };

@@ -11,8 +11,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "renderer_impl.h"
 
 namespace latticeskin::gl {
@@ -51,7 +51,7 @@ Result<PathCheck> Renderer::check_paths() {
     Impl& r = *impl_;
     const FfdPath active = r.path;
 
-    std::vector<glm::vec3> control_points;
+    Vector<glm::vec3> control_points;
     glm::vec3 low(1e30f), high(-1e30f);
     for (int k = 0; k < kProbeLattice.nz; ++k) {
         for (int j = 0; j < kProbeLattice.ny; ++j) {
@@ -64,9 +64,9 @@ Result<PathCheck> Renderer::check_paths() {
     }
     const double diagonal = glm::length(glm::dvec3(high - low));
 
-    std::vector<glm::vec3> rest(kProbeVertices, glm::vec3(0.0f));
-    std::vector<glm::vec3> normals(kProbeVertices), stu(kProbeVertices);
-    std::vector<std::uint32_t> cells(kProbeVertices);
+    Vector<glm::vec3> rest(kProbeVertices, glm::vec3(0.0f));
+    Vector<glm::vec3> normals(kProbeVertices), stu(kProbeVertices);
+    Vector<std::uint32_t> cells(kProbeVertices);
     for (std::uint32_t v = 0; v < kProbeVertices; ++v) {
         cells[v] = v % kProbeLattice.cell_count();
         stu[v] = glm::vec3(unit_hash(3 * v), unit_hash(3 * v + 1), unit_hash(3 * v + 2));
@@ -90,7 +90,7 @@ Result<PathCheck> Renderer::check_paths() {
     if (!deformer) return deformer.status();
     LATTICESKIN_RETURN_IF_ERROR(deformer->set_control_points(control_points));
 
-    std::vector<glm::vec3> positions[kFfdPathCount], deformed_normals[kFfdPathCount];
+    Vector<glm::vec3> positions[kFfdPathCount], deformed_normals[kFfdPathCount];
     for (int p = 0; p < kFfdPathCount; ++p) {
         r.path = static_cast<FfdPath>(p);
         positions[p].resize(kProbeVertices);
@@ -122,7 +122,7 @@ Result<PathCheck> Renderer::check_paths() {
     check.buffer_eligible =
         std::max(check.buffer_position_error, check.buffer_normal_error) <= check.tolerance;
 
-    std::vector<double> times[kFfdPathCount];
+    Vector<double> times[kFfdPathCount];
     for (int round = 0; round < kTimingRounds; ++round) {
         for (int p = 0; p < kFfdPathCount; ++p) {
             r.path = static_cast<FfdPath>(p);

@@ -1,7 +1,7 @@
 #include "latticeskin/gl/program.h"
+#include "latticeskin/common/memory.h"
 
 #include <utility>
-#include <vector>
 
 namespace latticeskin::gl {
 
@@ -26,8 +26,8 @@ std::string trimmed(std::string log) {
 // Compiles one stage; on failure returns the error and deletes the shader.
 Result<GLuint> compile(const GlFunctions& gl, GLenum stage, std::string_view label,
                        std::span<const ShaderSource> pieces) {
-    std::vector<const GLchar*> texts;
-    std::vector<GLint> lengths;
+    Vector<const GLchar*> texts;
+    Vector<GLint> lengths;
     for (const ShaderSource& piece : pieces) {
         texts.push_back(piece.text.data());
         lengths.push_back(static_cast<GLint>(piece.text.size()));

@@ -1,7 +1,7 @@
 #include "programs.h"
+#include "latticeskin/common/memory.h"
 
 #include <string>
-#include <vector>
 
 #include "latticeskin/gl/shader_contract.h"
 #include "shader_sources.h"
@@ -63,11 +63,12 @@ Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& k
                                       GLuint emissive_unit) {
     const bool lit = key.outputs == Outputs::lit && key.stage != VertexStage::cage;
     const bool instanced = key.instanced && key.stage != VertexStage::passthrough;
-    const std::string header = "#version 330 core\n" + capacity_defines(capacities) +
-                               (lit ? "#define WITH_NORMALS\n" : "") +
-                               (instanced ? "#define LS_INSTANCED\n" : "");
-    std::vector<ShaderSource> vertex = {{"header", header}};
-    const std::vector<ShaderSource> contract =
+    String header = "#version 330 core\n";
+    header += capacity_defines(capacities);
+    header += lit ? "#define WITH_NORMALS\n" : "";
+    header += instanced ? "#define LS_INSTANCED\n" : "";
+    Vector<ShaderSource> vertex = {{"header", header}};
+    const Vector<ShaderSource> contract =
         contract_sources({deformation_of(key.stage), key.path, instanced});
     vertex.insert(vertex.end(), contract.begin(), contract.end());
     vertex.push_back(main_piece(key.stage));
@@ -83,7 +84,7 @@ Result<RendererProgram> build_program(const GlFunctions& gl, const ProgramKey& k
     sources.feedback_varyings = lit ? std::span<const char* const>(lit_varyings)
                                     : std::span<const char* const>(position_varyings);
     const bool path_named = reads_control_points(key.stage) && !instanced;
-    const std::string label = format("%s%s%s%s%s", stage_name(key.stage), path_named ? " " : "",
+    const String label = format_text("%s%s%s%s%s", stage_name(key.stage), path_named ? " " : "",
                                      path_named ? to_string(key.path) : "",
                                      instanced ? " instanced" : "", lit ? " lit" : " positions");
     Result<ShaderProgram> built = ShaderProgram::build(gl, label, sources);

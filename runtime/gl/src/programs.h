@@ -37,7 +37,7 @@ struct Capacities {
 };
 
 // contract_defines() for these capacities.
-std::string capacity_defines(const Capacities& capacities);
+String capacity_defines(const Capacities& capacities);
 
 // A built program and the locations of the uniforms the renderer sets per draw.
 struct RendererProgram {

@@ -1,9 +1,9 @@
 #include "latticeskin/gl/renderer.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <array>
 #include <memory>
-#include <vector>
 
 #include "latticeskin/gl/shader_contract.h"
 #include "objects.h"
@@ -63,7 +63,7 @@ std::optional<FfdPath> parse_ffd_path(std::string_view name) {
     return std::nullopt;
 }
 
-Texture2D::Texture2D(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Texture2D::Texture2D(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 Texture2D::Texture2D(Texture2D&&) noexcept = default;
 Texture2D& Texture2D::operator=(Texture2D&&) noexcept = default;
 Texture2D::~Texture2D() = default;
@@ -77,12 +77,12 @@ int Texture2D::height() const {
 // ---------------------------------------------------------------------------------------------
 
 Result<const RendererProgram*> Renderer::Impl::program(const ProgramKey& key) {
-    std::unique_ptr<RendererProgram>& slot = programs[static_cast<std::size_t>(program_slot(key))];
+    UniquePtr<RendererProgram>& slot = programs[static_cast<std::size_t>(program_slot(key))];
     if (!slot) {
         Result<RendererProgram> built =
             build_program(gl, key, capacities, bindings, base_color_unit, emissive_unit);
         if (!built) return built.status();
-        slot = std::make_unique<RendererProgram>(std::move(built).value());
+        slot = new_unique<RendererProgram>(std::move(built).value());
     }
     return slot.get();
 }
@@ -243,7 +243,7 @@ Status Renderer::Impl::feedback_pass(const MeshBuffers& mesh, DeformerBuffers* d
 
 // ---------------------------------------------------------------------------------------------
 
-Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::Renderer(UniquePtr<Impl> impl) : impl_(std::move(impl)) {}
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 Renderer::~Renderer() = default;
@@ -252,7 +252,7 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
     GlVersion version;
     Result<GlFunctions> loaded = load_gl_functions(get_proc_address, &version);
     if (!loaded) return loaded.status();
-    auto impl = std::make_unique<Impl>();
+    auto impl = new_unique<Impl>();
     impl->gl = *loaded;
     impl->description = version.description;
     impl->options = options;
@@ -326,7 +326,7 @@ Result<Renderer> Renderer::create(GetProcAddress get_proc_address, const Rendere
 const GlFunctions& Renderer::gl() const {
     return impl_->gl;
 }
-const std::string& Renderer::gl_description() const {
+const String& Renderer::gl_description() const {
     return impl_->description;
 }
 FfdPath Renderer::ffd_path() const {
@@ -359,7 +359,7 @@ Result<MeshBuffers> Renderer::create_mesh(const MeshLayout& layout) {
     if (layout.blend && (layout.lattice == LatticeShape{} || layout.joint_count == 0)) {
         return invalid_argument("GL: create_mesh: a blend stream needs both a lattice and joints");
     }
-    auto impl = std::make_unique<MeshBuffers::Impl>();
+    auto impl = new_unique<MeshBuffers::Impl>();
     impl->gl = &impl_->gl;
     impl->layout = layout;
     StateGuard guard(impl_->gl, impl_->options.first_uniform_binding,
@@ -383,7 +383,7 @@ Result<DeformerBuffers> Renderer::create_deformer(const LatticeShape& lattice,
             format("GL: create_deformer: a %dx%dx%d lattice fits no storage of %s", lattice.nx,
                    lattice.ny, lattice.nz, impl_->description.c_str()));
     }
-    auto impl = std::make_unique<DeformerBuffers::Impl>();
+    auto impl = new_unique<DeformerBuffers::Impl>();
     impl->gl = &impl_->gl;
     impl->lattice = lattice;
     impl->joint_capacity = joint_capacity;
@@ -406,7 +406,7 @@ Result<Texture2D> Renderer::create_texture(int width, int height,
     }
     const GlFunctions& gl = impl_->gl;
     StateGuard guard(gl, impl_->options.first_uniform_binding, impl_->options.first_texture_unit);
-    auto impl = std::make_unique<Texture2D::Impl>();
+    auto impl = new_unique<Texture2D::Impl>();
     impl->texture = GlTexture(gl);
     impl->width = width;
     impl->height = height;
@@ -444,7 +444,7 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
     }
     for (int k = 0; k < kDeformationCount; ++k) {
         const auto deformation = static_cast<Deformation>(k);
-        const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
+        const Vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
         if (ranges.empty()) continue;
         if (source.batch != nullptr) {
             LATTICESKIN_RETURN_IF_ERROR(check_batch(what, m, *source.batch, deformation));
@@ -462,7 +462,7 @@ Status Renderer::Impl::draw(const char* what, const DrawSource& source, const Ca
     // Pre-deformed vertices are all drawn by one program: adjacent ranges make one call.
     draw_runs.clear();
     for (int k = 0; k < kDeformationCount && source.deformed != nullptr; ++k) {
-        const std::vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
+        const Vector<IndexRange>& ranges = m.ranges[static_cast<std::size_t>(k)];
         draw_runs.insert(draw_runs.end(), ranges.begin(), ranges.end());
     }
     std::sort(draw_runs.begin(), draw_runs.end(),

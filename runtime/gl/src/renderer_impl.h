@@ -6,8 +6,8 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "objects.h"
 #include "programs.h"
 
@@ -24,7 +24,7 @@ struct DrawSource {
 
 struct Renderer::Impl {
     GlFunctions gl;
-    std::string description;
+    String description;
     RendererOptions options;
     ContractBindings bindings;  // of the renderer's own programs, from the options
     GLuint base_color_unit = 0;
@@ -35,15 +35,15 @@ struct Renderer::Impl {
     std::uint32_t max_texture_buffer_size = 0;
     FfdPath path = FfdPath::uniform;
     std::optional<PathCheck> check;
-    std::array<std::unique_ptr<RendererProgram>, kProgramSlots> programs;  // built on first use
+    std::array<UniquePtr<RendererProgram>, kProgramSlots> programs;  // built on first use
     GlTexture white;  // the base colour texture of untextured draws
-    std::array<std::unique_ptr<ShaderProgram>, kDeformationCount * kFfdPathCount>
+    std::array<UniquePtr<ShaderProgram>, kDeformationCount * kFfdPathCount>
         compute_programs;  // deform(): per (deformation, path), built on first use
     DeformMethod deform_method = DeformMethod::transform_feedback;
     GlBuffer feedback;
     std::size_t feedback_capacity = 0;
-    std::vector<float> feedback_staging;
-    std::vector<IndexRange> draw_runs;  // draw_deformed's merged ranges
+    Vector<float> feedback_staging;
+    Vector<IndexRange> draw_runs;  // draw_deformed's merged ranges
 
     Result<const RendererProgram*> program(const ProgramKey& key);
     bool path_holds(FfdPath candidate, const LatticeShape& lattice) const;

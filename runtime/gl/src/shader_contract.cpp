@@ -1,4 +1,5 @@
 #include "latticeskin/gl/shader_contract.h"
+#include "latticeskin/common/memory.h"
 
 #include "programs.h"
 #include "shader_sources.h"
@@ -41,12 +42,12 @@ std::string_view contract_source(ContractFile file) {
     return {};
 }
 
-std::vector<ContractFile> contract_files(const ContractVariant& variant) {
+Vector<ContractFile> contract_files(const ContractVariant& variant) {
     const bool lattice =
         variant.deformation == Deformation::lattice || variant.deformation == Deformation::blend;
     const bool skin =
         variant.deformation == Deformation::direct || variant.deformation == Deformation::blend;
-    std::vector<ContractFile> files;
+    Vector<ContractFile> files;
     if (!lattice && !skin) return files;
     if (variant.instanced) files.push_back(ContractFile::instances);
     if (lattice) {
@@ -69,19 +70,19 @@ std::vector<ContractFile> contract_files(const ContractVariant& variant) {
     return files;
 }
 
-std::vector<ShaderSource> contract_sources(const ContractVariant& variant) {
-    std::vector<ShaderSource> sources;
+Vector<ShaderSource> contract_sources(const ContractVariant& variant) {
+    Vector<ShaderSource> sources;
     for (const ContractFile file : contract_files(variant))
         sources.push_back({contract_file_name(file), contract_source(file)});
     return sources;
 }
 
-std::string capacity_defines(const Capacities& capacities) {
-    return format("#define LS_CONTROL_POINT_CAPACITY %u\n#define LS_JOINT_CAPACITY %u\n",
-                  capacities.control_points, capacities.joints);
+String capacity_defines(const Capacities& capacities) {
+    return format_text("#define LS_CONTROL_POINT_CAPACITY %u\n#define LS_JOINT_CAPACITY %u\n",
+                       capacities.control_points, capacities.joints);
 }
 
-std::string contract_defines(const Renderer& renderer) {
+String contract_defines(const Renderer& renderer) {
     return capacity_defines({renderer.uniform_capacity(), renderer.joint_capacity()});
 }
 

@@ -9,7 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
-#include <vector>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gl {
 
@@ -42,12 +42,12 @@ private:
     void place(std::uint32_t t, std::uint32_t slot);
     void mark(std::uint32_t slot);
 
-    std::vector<std::uint32_t> slot_of_;      // per triangle id
-    std::vector<std::uint8_t> kind_of_;       // per triangle id
-    std::vector<std::uint32_t> triangle_at_;  // per slot
+    Vector<std::uint32_t> slot_of_;      // per triangle id
+    Vector<std::uint8_t> kind_of_;       // per triangle id
+    Vector<std::uint32_t> triangle_at_;  // per slot
     std::array<std::uint32_t, kKinds + 1> begin_{};
-    std::vector<std::uint8_t> dirty_;  // per slot
-    std::vector<std::uint32_t> dirty_slots_;
+    Vector<std::uint8_t> dirty_;  // per slot
+    Vector<std::uint32_t> dirty_slots_;
 };
 
 }  // namespace latticeskin::gl

@@ -1,4 +1,5 @@
 #include "latticeskin/lattice/deform.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -34,14 +35,17 @@ LATTICESKIN_END_AVX2_FMA
 
 }  // namespace
 
-std::vector<std::uint32_t> cell_order(std::span<const Embedding> embeddings) {
-    std::vector<std::uint32_t> order(embeddings.size());
-    for (std::size_t i = 0; i < order.size(); ++i)
-        order[i] = static_cast<std::uint32_t>(i);
-    // outside_cell is the largest cell value, so outside points sort last.
-    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return embeddings[a].cell < embeddings[b].cell;
-    });
+Vector<std::uint32_t> cell_order(std::span<const Embedding> embeddings) {
+    // Sorted by (cell, index): stable without std::stable_sort's own buffer (which would not
+    // come from latticeskin_allocate). outside_cell is the largest cell value, so outside points
+    // sort last.
+    Vector<std::uint64_t> keys(embeddings.size());
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        keys[i] = (std::uint64_t(embeddings[i].cell) << 32) | i;
+    std::sort(keys.begin(), keys.end());
+    Vector<std::uint32_t> order(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        order[i] = static_cast<std::uint32_t>(keys[i]);
     return order;
 }
 
@@ -79,7 +83,7 @@ Result<CellGroupedEmbeddings> CellGroupedEmbeddings::create(
     CellGroupedEmbeddings groups;
     groups.dims_ = dims;
     groups.point_count_ = embeddings.size();
-    const std::vector<std::uint32_t> order = cell_order(embeddings);
+    const Vector<std::uint32_t> order = cell_order(embeddings);
     std::size_t i = 0;
     while (i < order.size() && embeddings[order[i]].inside()) {
         const std::uint32_t cell = embeddings[order[i]].cell;

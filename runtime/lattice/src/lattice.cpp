@@ -1,4 +1,5 @@
 #include "latticeskin/lattice/lattice.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -119,14 +120,14 @@ std::uint32_t Ltt::filled_cube_count() const {
         cells_.begin(), cells_.end(), [](std::uint32_t c) { return c != outside_cell; }));
 }
 
-std::vector<glm::vec3> Lattice::rest_points_float() const {
-    return std::vector<glm::vec3>(rest_points_.begin(), rest_points_.end());
+Vector<glm::vec3> Lattice::rest_points_float() const {
+    return Vector<glm::vec3>(rest_points_.begin(), rest_points_.end());
 }
 
 namespace detail {
 
 Status LatticeAccess::init_geometry(Lattice& lattice, const LatticeDims& dims,
-                                    std::vector<glm::dvec3> rest_points) {
+                                    Vector<glm::dvec3> rest_points) {
     LATTICESKIN_RETURN_IF_ERROR(validate_dims(dims));
     if (rest_points.size() != dims.point_count()) {
         return invalid_argument(format("lattice %ux%ux%u needs %zu control points, got %zu",

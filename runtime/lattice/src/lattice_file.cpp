@@ -1,4 +1,5 @@
 #include "latticeskin/lattice/lattice_file.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -42,7 +43,7 @@ Status file_status(const Status& status, std::string_view name) {
 
 }  // namespace
 
-std::vector<std::uint8_t> save_lattice(const Lattice& lattice) {
+Vector<std::uint8_t> save_lattice(const Lattice& lattice) {
     const LatticeDims& dims = lattice.dims();
     const Ltt& table = lattice.ltt();
     const std::uint32_t version = dims.periodic != 0 ? periodic_version : 1;
@@ -123,7 +124,7 @@ Result<Lattice> load_lattice(std::span<const std::uint8_t> bytes, std::string_vi
                                  origin.x, origin.y, origin.z, edge));
     }
 
-    std::vector<glm::dvec3> points(dims.point_count());
+    Vector<glm::dvec3> points(dims.point_count());
     for (glm::dvec3& p : points) {
         for (int a = 0; a < 3; ++a)
             p[a] = reader.f64();
@@ -149,7 +150,7 @@ Result<Lattice> load_lattice(std::span<const std::uint8_t> bytes, std::string_vi
     if (Status status = LatticeAccess::fill_ltt_candidates(lattice, table); !status.ok()) {
         return file_status(status, name);
     }
-    std::vector<std::uint32_t>& cells = LatticeAccess::cells(table);
+    Vector<std::uint32_t>& cells = LatticeAccess::cells(table);
     cells.resize(cubes);
     const std::uint32_t cell_count = dims.cell_count();
     for (std::uint32_t cube = 0; cube < cubes; ++cube) {
@@ -173,7 +174,7 @@ Status save_lattice_file(const Lattice& lattice, const std::filesystem::path& pa
 }
 
 Result<Lattice> load_lattice_file(const std::filesystem::path& path) {
-    Result<std::vector<std::uint8_t>> bytes = read_file(path, max_file_size, "lattice");
+    Result<Vector<std::uint8_t>> bytes = read_file(path, max_file_size, "lattice");
     if (!bytes) return bytes.status();
     return load_lattice(*bytes, path.string());
 }

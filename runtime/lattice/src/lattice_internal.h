@@ -8,11 +8,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <vector>
 
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/bspline.h"
 #include "latticeskin/lattice/embed.h"
 #include "latticeskin/lattice/lattice.h"
@@ -95,7 +95,7 @@ void bezier_points(const LatticeDims& dims, const glm::dvec3* points, std::uint3
 struct LatticeAccess {
     static Lattice blank() { return Lattice(); }
     static Ltt& ltt(Lattice& lattice) { return lattice.ltt_; }
-    static const std::vector<glm::dvec3>& local_points(const Lattice& lattice) {
+    static const Vector<glm::dvec3>& local_points(const Lattice& lattice) {
         return lattice.local_points_;
     }
     static glm::dvec3 to_local(const Lattice& lattice, const glm::dvec3& x) {
@@ -106,7 +106,7 @@ struct LatticeAccess {
     // Validates dims and points and computes everything but the LTT (frame, bounds, cell data,
     // orientation): the part offline::build_lattice and load_lattice share.
     static Status init_geometry(Lattice& lattice, const LatticeDims& dims,
-                                std::vector<glm::dvec3> rest_points);
+                                Vector<glm::dvec3> rest_points);
 
     // Fills the candidates of table's grid (dims, origin and edge set) from the cell bounds;
     // fails when they would exceed max_ltt_candidates (cubes far smaller than the cells).
@@ -115,11 +115,9 @@ struct LatticeAccess {
     static glm::uvec3& dims(Ltt& table) { return table.dims_; }
     static glm::dvec3& origin(Ltt& table) { return table.origin_; }
     static double& cube_edge(Ltt& table) { return table.cube_edge_; }
-    static std::vector<std::uint32_t>& cells(Ltt& table) { return table.cells_; }
-    static std::vector<std::uint32_t>& candidate_offsets(Ltt& table) {
-        return table.candidate_offsets_;
-    }
-    static std::vector<std::uint32_t>& candidates(Ltt& table) { return table.candidates_; }
+    static Vector<std::uint32_t>& cells(Ltt& table) { return table.cells_; }
+    static Vector<std::uint32_t>& candidate_offsets(Ltt& table) { return table.candidate_offsets_; }
+    static Vector<std::uint32_t>& candidates(Ltt& table) { return table.candidates_; }
 };
 
 // An LTT's grid of cubes, for building and checking its cells and candidates.

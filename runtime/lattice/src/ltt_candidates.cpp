@@ -1,6 +1,7 @@
 // The LTT's candidate lists (§4.2, from the convex-hull property), which both the LTT build and
 // loading a lattice file derive from the cell bounds.
 #include "lattice_internal.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::lattice::detail {
 
@@ -28,7 +29,7 @@ Status LatticeAccess::fill_ltt_candidates(const Lattice& lattice, Ltt& table) {
                              "far smaller than the cells",
                              total, max_ltt_candidates));
     }
-    std::vector<std::uint32_t>& offsets = table.candidate_offsets_;
+    Vector<std::uint32_t>& offsets = table.candidate_offsets_;
     offsets.assign(std::size_t(cube_count) + 1, 0);
     for (std::uint32_t cell = 0; cell < cell_count; ++cell) {
         cube_range(cell, lo, hi);
@@ -41,9 +42,9 @@ Status LatticeAccess::fill_ltt_candidates(const Lattice& lattice, Ltt& table) {
     }
     for (std::uint32_t cube = 0; cube < cube_count; ++cube)
         offsets[cube + 1] += offsets[cube];
-    std::vector<std::uint32_t>& candidates = table.candidates_;
+    Vector<std::uint32_t>& candidates = table.candidates_;
     candidates.assign(offsets[cube_count], 0);
-    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    Vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
     for (std::uint32_t cell = 0; cell < cell_count; ++cell) {
         cube_range(cell, lo, hi);
         for (std::uint32_t z = lo.z; z <= hi.z; ++z) {

@@ -12,10 +12,10 @@
 
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/lattice.h"
 
 namespace latticeskin::refine::detail {
@@ -45,9 +45,9 @@ private:
     lattice::LatticeDims largest_;
     // One stencil's squared difference norms, one per control point, then in place their
     // maximum over the window a cell based at the point reads; the points as three planes.
-    std::vector<float> plane_, coordinates_;
+    Vector<float> plane_, coordinates_;
     // Per cell: the three row sums of the stencils' maxima, K, its neighbourhood maximum.
-    std::vector<float> rows_, k_, k_near_, scratch_;
+    Vector<float> rows_, k_, k_near_, scratch_;
     float k_global_ = 0.0f;
 };
 

@@ -1,4 +1,5 @@
 #include "emitter.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 
@@ -9,7 +10,7 @@ namespace {
 constexpr std::uint32_t none = 0xFFFFFFFFu;
 
 template <class T>
-std::size_t bytes_of(const std::vector<T>& v) {
+std::size_t bytes_of(const Vector<T>& v) {
     return v.capacity() * sizeof(T);
 }
 

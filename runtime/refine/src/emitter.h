@@ -10,11 +10,11 @@
 
 #include <cassert>
 #include <cstdint>
-#include <vector>
 
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_vertex.h"
 
@@ -22,7 +22,7 @@ namespace latticeskin::refine::detail {
 
 // A preallocated stack of ids.
 struct Stack {
-    std::vector<std::uint32_t> items;
+    Vector<std::uint32_t> items;
     std::uint32_t size = 0;
 
     void reserve(std::size_t capacity) { items.assign(capacity, 0); }
@@ -52,8 +52,8 @@ public:
 
 private:
     std::uint32_t unit_ = 1;
-    std::vector<std::uint64_t> bits_;
-    std::vector<IndexRange> ranges_;
+    Vector<std::uint64_t> bits_;
+    Vector<IndexRange> ranges_;
     std::uint32_t range_count_ = 0;
 };
 
@@ -117,13 +117,13 @@ public:
 
 private:
     std::uint32_t base_triangles_ = 0, triangle_capacity_ = 0, triangle_count_ = 0;
-    std::vector<std::uint32_t> indices_;
-    std::vector<std::uint32_t> owners_;  // per slot after the roots'
+    Vector<std::uint32_t> indices_;
+    Vector<std::uint32_t> owners_;  // per slot after the roots'
     std::uint32_t base_vertices_ = 0;
-    std::vector<RefineVertex> vertices_;     // added vertices
-    std::vector<std::uint32_t> vertex_geo_;  // per added vertex: its geometric vertex
-    std::vector<glm::vec2> uv1_;             // per added vertex, or empty
-    std::vector<glm::vec4> colors_;          // per added vertex, or empty
+    Vector<RefineVertex> vertices_;     // added vertices
+    Vector<std::uint32_t> vertex_geo_;  // per added vertex: its geometric vertex
+    Vector<glm::vec2> uv1_;             // per added vertex, or empty
+    Vector<glm::vec4> colors_;          // per added vertex, or empty
     Stack free_vertices_;
     std::uint32_t vertex_extent_ = 0;  // added slots ever used
     std::uint32_t live_vertices_ = 0;

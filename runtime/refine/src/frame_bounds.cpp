@@ -1,4 +1,5 @@
 #include "frame_bounds.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <limits>
@@ -8,7 +9,7 @@ namespace latticeskin::refine::detail {
 namespace {
 
 template <class T>
-std::size_t bytes_of(const std::vector<T>& v) {
+std::size_t bytes_of(const Vector<T>& v) {
     return v.capacity() * sizeof(T);
 }
 

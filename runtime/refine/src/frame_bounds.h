@@ -17,11 +17,11 @@
 
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "cell_bounds.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/lattice.h"
 
 namespace latticeskin::refine::detail {
@@ -68,9 +68,9 @@ private:
     struct Slab {
         std::uint32_t first_layer = 0, end_layer = 0;  // its cell layers along the axis
         std::uint32_t halo_first = 0, halo_end = 0;    // with the halo
-        lattice::LatticeDims sub;          // its points: layers [halo_first, halo_end + 3)
-        std::vector<std::uint32_t> cells;  // its own cells (global indices)
-        std::vector<glm::vec3> snapshot;   // its points, in sub-lattice order
+        lattice::LatticeDims sub;     // its points: layers [halo_first, halo_end + 3)
+        Vector<std::uint32_t> cells;  // its own cells (global indices)
+        Vector<glm::vec3> snapshot;   // its points, in sub-lattice order
         bool has_snapshot = false;
         std::uint32_t since_exact = 0;
     };
@@ -85,26 +85,25 @@ private:
     lattice::LatticeDims dims_;
     int axis_ = 2;  // the slabs' axis
     std::uint32_t large_ = 0;
-    std::vector<Slab> slabs_;
-    std::vector<std::uint8_t> cell_slab_;  // per cell
+    Vector<Slab> slabs_;
+    Vector<std::uint8_t> cell_slab_;  // per cell
     std::uint32_t next_ = 0, current_ = 0;
     bool large_current_ = false;
     bool large_moved_ = false;       // since the large list's last look
     bool large_near_moved_ = false;  // at its current look
     std::uint32_t moved_cells_ = 0;
     // Scratch for a slab's sub-lattice: point and cell flags, windows, the displacement.
-    std::vector<std::uint8_t> point_moved_, window_a_, window_b_, cell_moved_, near_sub_,
-        cell_scratch_;
-    std::vector<glm::vec3> gathered_, displacement_;
+    Vector<std::uint8_t> point_moved_, window_a_, window_b_, cell_moved_, near_sub_, cell_scratch_;
+    Vector<glm::vec3> gathered_, displacement_;
     CellBounds cell_bounds_;
     // Per cell (and list: the large list last).
-    std::vector<std::uint8_t> near_moved_;
-    std::vector<std::uint32_t> last_moved_, changed_;
+    Vector<std::uint8_t> near_moved_;
+    Vector<std::uint32_t> last_moved_, changed_;
     // Per list: K of the control points over its neighbourhood, exact every exact_period looks
     // that move and in between the last exact value plus every displacement's K since (K is a
     // seminorm), which saves one pass per look; and the motion sum.
-    std::vector<float> curvature_;
-    std::vector<double> motion_;
+    Vector<float> curvature_;
+    Vector<double> motion_;
     static constexpr std::uint32_t exact_period = 8;
 };
 

@@ -2,6 +2,7 @@
 // bounds make, which ones the evaluation budget buys, and in which order merges and splits are
 // applied (docs/refinement.md).
 #include "latticeskin/refine/refine_instance.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -53,7 +54,7 @@ namespace detail {
 namespace {
 
 template <class T>
-std::size_t bytes_of(const std::vector<T>& v) {
+std::size_t bytes_of(const Vector<T>& v) {
     return v.capacity() * sizeof(T);
 }
 
@@ -381,7 +382,7 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     const std::uint32_t roots = mesh.triangle_count();
     const std::uint64_t triangles =
         options.triangle_budget == 0 ? std::uint64_t(roots) * 16 : options.triangle_budget;
-    auto state = std::make_unique<RefineState>(mesh, options);
+    auto state = new_unique<RefineState>(mesh, options);
     RefineState& s = *state;
     s.options.triangle_budget = static_cast<std::uint32_t>(triangles);
     s.affine_rest = mesh.rest_affine();
@@ -429,8 +430,7 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     return RefineInstance(std::move(state));
 }
 
-RefineInstance::RefineInstance(std::unique_ptr<detail::RefineState> state)
-    : state_(std::move(state)) {}
+RefineInstance::RefineInstance(UniquePtr<detail::RefineState> state) : state_(std::move(state)) {}
 RefineInstance::RefineInstance(RefineInstance&&) noexcept = default;
 RefineInstance& RefineInstance::operator=(RefineInstance&&) noexcept = default;
 RefineInstance::~RefineInstance() = default;
@@ -523,7 +523,7 @@ std::uint32_t RefineInstance::converge_frames_bound() const {
 }
 
 Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
-                                   std::vector<LeafReport>& out) const {
+                                   Vector<LeafReport>& out) const {
     const RefineState& s = *state_;
     if (control_points.size() != s.dims.point_count()) {
         return invalid_argument(format("leaf report: %zu control points, the lattice has %zu",
@@ -570,7 +570,7 @@ Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
                    refinable);
             continue;
         }
-        std::vector<std::uint32_t> stack{id};
+        Vector<std::uint32_t> stack{id};
         while (!stack.empty()) {
             const std::uint32_t n = stack.back();
             stack.pop_back();

@@ -1,6 +1,7 @@
 // The runtime side of RefineMesh: checking and completing what its build decided (welding,
 // adjacency, states, centroid embeddings), for the build itself and for bake loading.
 #include "latticeskin/refine/refine_mesh.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -99,7 +100,7 @@ namespace detail {
 
 Status RefineMeshAccess::validate_input(const lattice::Lattice& lattice, const RefineMeshInput& in,
                                         std::string_view name_view) {
-    const std::string name(name_view);
+    const String name(name_view);  // for the messages' %s
     const std::size_t corner_count = in.positions.size();
     const std::size_t index_count = in.indices.size();
     if (corner_count == 0 || index_count == 0) {
@@ -193,11 +194,11 @@ RootState RefineMeshAccess::corner_state(const RefineMeshInput& input,
 }
 
 Result<RefineMesh> RefineMeshAccess::assemble(
-    const lattice::Lattice& lattice, const RefineMeshInput& in,
-    std::vector<std::uint32_t> welded_ids, std::vector<RootTriangle> roots,
-    std::uint32_t boundary_edges, std::uint32_t non_manifold_edges, std::string_view name_view) {
+    const lattice::Lattice& lattice, const RefineMeshInput& in, Vector<std::uint32_t> welded_ids,
+    Vector<RootTriangle> roots, std::uint32_t boundary_edges, std::uint32_t non_manifold_edges,
+    std::string_view name_view) {
     LATTICESKIN_RETURN_IF_ERROR(validate_input(lattice, in, name_view));
-    const std::string name(name_view);
+    const String name(name_view);  // for the messages' %s
     const std::size_t corner_count = in.positions.size();
     const std::size_t triangle_count = in.indices.size() / 3;
     if (in.embeddings.empty()) {
@@ -232,7 +233,7 @@ Result<RefineMesh> RefineMeshAccess::assemble(
         return invalid_data(format("%s: welded vertex ids reach %u for %zu corners", name.c_str(),
                                    welded_count - 1, corner_count));
     }
-    std::vector<std::uint8_t> seen(welded_count, 0);
+    Vector<std::uint8_t> seen(welded_count, 0);
     mesh.welded_rest_.resize(welded_count);
     mesh.welded_embeddings_.resize(welded_count);
     for (std::size_t c = 0; c < corner_count; ++c) {
@@ -381,7 +382,7 @@ Result<RefineMesh> RefineMeshAccess::assemble(
     }
     std::partial_sum(mesh.list_first_.begin(), mesh.list_first_.end(), mesh.list_first_.begin());
     mesh.list_roots_.resize(mesh.list_first_.back());
-    std::vector<std::uint32_t> fill(mesh.list_first_.begin(), mesh.list_first_.end() - 1);
+    Vector<std::uint32_t> fill(mesh.list_first_.begin(), mesh.list_first_.end() - 1);
     for (std::uint32_t t = 0; t < triangle_count; ++t) {
         const RootTriangle& root = mesh.roots_[t];
         if (root.state == RootState::refinable) mesh.list_roots_[fill[root.list]++] = t;

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <span>
 #include <string_view>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 #include "latticeskin/refine/refine_mesh.h"
@@ -47,8 +47,7 @@ struct RefineMeshAccess {
     // the statistics, the diagonal and rest_affine. Messages start with `name`.
     static Result<RefineMesh> assemble(const lattice::Lattice& lattice,
                                        const RefineMeshInput& input,
-                                       std::vector<std::uint32_t> welded_ids,
-                                       std::vector<RootTriangle> roots,
+                                       Vector<std::uint32_t> welded_ids, Vector<RootTriangle> roots,
                                        std::uint32_t boundary_edges,
                                        std::uint32_t non_manifold_edges, std::string_view name);
 };

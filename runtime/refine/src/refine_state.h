@@ -16,12 +16,12 @@
 #include <cstdint>
 #include <limits>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "emitter.h"
 #include "frame_bounds.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/lattice.h"
 #include "latticeskin/refine/refine_instance.h"
 #include "latticeskin/refine/refine_mesh.h"
@@ -99,15 +99,15 @@ struct RefineState {
     std::uint32_t root_count = 0;
 
     // Per root.
-    std::vector<std::uint32_t> root_node;  // none while untouched
-    std::vector<float> root_reference_error;
-    std::vector<double> root_reference_motion;
-    std::vector<std::uint16_t> root_flags;          // has_reference, no_split, blocked, refused
-    std::vector<std::uint16_t> initial_root_flags;  // no_split where the mesh says so
-    std::vector<std::uint8_t> root_waits;
+    Vector<std::uint32_t> root_node;  // none while untouched
+    Vector<float> root_reference_error;
+    Vector<double> root_reference_motion;
+    Vector<std::uint16_t> root_flags;          // has_reference, no_split, blocked, refused
+    Vector<std::uint16_t> initial_root_flags;  // no_split where the mesh says so
+    Vector<std::uint8_t> root_waits;
 
     // Nodes: touched roots in [0, touched_capacity), then blocks of four children.
-    std::vector<Node> nodes;
+    Vector<Node> nodes;
     std::uint32_t touched_capacity = 0;
     Stack free_touched, free_blocks;
     std::uint32_t live_nodes = 0;
@@ -115,19 +115,19 @@ struct RefineState {
 
     // Geometric (welded) vertices: [0, welded) the mesh's, then added midpoints.
     std::uint32_t welded = 0;
-    std::vector<glm::vec3> added_rest;
-    std::vector<lattice::Embedding> added_embedding;
+    Vector<glm::vec3> added_rest;
+    Vector<lattice::Embedding> added_embedding;
     Stack free_geo;
-    std::vector<glm::vec3> deformed;   // per geometric vertex, cached until its cell moves
-    std::vector<std::uint32_t> stamp;  // frame of deformed (0: never)
+    Vector<glm::vec3> deformed;   // per geometric vertex, cached until its cell moves
+    Vector<std::uint32_t> stamp;  // frame of deformed (0: never)
 
     Emitter out;
     FrameBounds bounds;
-    std::vector<std::uint32_t> list_splits;  // split nodes whose root is in the list
-    std::vector<std::uint8_t> list_pending;  // decisions left in the list: look again
+    Vector<std::uint32_t> list_splits;  // split nodes whose root is in the list
+    Vector<std::uint8_t> list_pending;  // decisions left in the list: look again
 
     // Per update.
-    std::vector<Candidate> straddlers, split_candidates;
+    Vector<Candidate> straddlers, split_candidates;
     Stack walk, refine_stack, closure_stack, merge_round, prune_list, untouch_stack;
     std::array<std::uint32_t, max_refine_depth + 1> merge_heads{};
     std::uint32_t evaluations_left = 0;

@@ -1,4 +1,5 @@
 #include "latticeskin/demo/image.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -29,7 +30,7 @@ Image read_pixels(const gl::GlFunctions& gl, int width, int height) {
     image.width = width;
     image.height = height;
     const std::size_t row = static_cast<std::size_t>(width) * 4u;
-    std::vector<std::uint8_t> bottom_up(row * static_cast<std::size_t>(height));
+    Vector<std::uint8_t> bottom_up(row * static_cast<std::size_t>(height));
     gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
     gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
     image.rgba.resize(bottom_up.size());
@@ -189,7 +190,7 @@ Result<Image> contact_sheet(std::span<const Image> frames, int columns, int tile
 Result<Image> labelled_sheet(std::span<const LabelledRow> rows, int tile_width) {
     constexpr int kScale = 2;
     constexpr int kStrip = (kGlyphHeight + 4) * kScale;  // the caption and its margins
-    std::vector<Image> sheets;
+    Vector<Image> sheets;
     int width = 0, height = 0;
     for (const LabelledRow& row : rows) {
         Result<Image> sheet =

@@ -1,4 +1,5 @@
 #include "latticeskin/manipulation/surface_drag.h"
+#include "latticeskin/common/memory.h"
 
 #include <cmath>
 #include <limits>
@@ -64,7 +65,7 @@ Result<std::optional<SurfacePick>> pick_surface(character::CharacterInstance& in
     const character::CharacterAsset& asset = instance.asset();
     const anim::Model& model = asset.model();
     std::optional<SurfacePick> best;
-    std::vector<glm::vec3> positions;
+    Vector<glm::vec3> positions;
     for (std::uint32_t mi = 0; mi < model.mesh_instances.size(); ++mi) {
         const anim::Mesh& mesh = model.meshes[model.mesh_instances[mi].mesh];
         for (std::uint32_t p = 0; p < mesh.primitives.size(); ++p) {
@@ -75,7 +76,7 @@ Result<std::optional<SurfacePick>> pick_surface(character::CharacterInstance& in
             const anim::Primitive& primitive = mesh.primitives[p];
             positions.resize(primitive.vertex_count());
             LATTICESKIN_RETURN_IF_ERROR(instance.deform(mi, p, positions));
-            const std::vector<std::uint32_t>& indices = primitive.indices;
+            const Vector<std::uint32_t>& indices = primitive.indices;
             for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
                 const std::uint32_t i0 = indices[t], i1 = indices[t + 1], i2 = indices[t + 2];
                 if (lp.direct_weight[i0] != 0.0f || lp.direct_weight[i1] != 0.0f ||

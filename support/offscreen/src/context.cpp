@@ -1,4 +1,5 @@
 #include "latticeskin/offscreen/context.h"
+#include "latticeskin/common/memory.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -7,7 +8,6 @@
 #include <algorithm>
 #include <cstring>
 #include <utility>
-#include <vector>
 
 namespace latticeskin::offscreen {
 
@@ -120,7 +120,7 @@ EGLDisplay egl_display(std::string& platform) {
         reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
     const auto query_device_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
         eglGetProcAddress("eglQueryDeviceStringEXT"));
-    std::vector<EGLDeviceEXT> devices(16);
+    Vector<EGLDeviceEXT> devices(16);
     EGLint device_count = 0;
     if (has_extension(client, "EGL_EXT_platform_device") && query_devices != nullptr &&
         query_device_string != nullptr &&

@@ -1,4 +1,5 @@
 #include "latticeskin/scenarios/shapes.h"
+#include "latticeskin/common/memory.h"
 
 #include <cmath>
 
@@ -11,7 +12,7 @@ namespace {
 constexpr double pi = 3.14159265358979323846;
 
 // Two triangles for the quad a, b, c, d (counter-clockwise).
-void quad(std::vector<std::uint32_t>& indices, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+void quad(Vector<std::uint32_t>& indices, std::uint32_t a, std::uint32_t b, std::uint32_t c,
           std::uint32_t d) {
     indices.insert(indices.end(), {a, b, c, a, c, d});
 }

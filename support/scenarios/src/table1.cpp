@@ -1,4 +1,5 @@
 #include "latticeskin/scenarios/table1.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -64,7 +65,7 @@ Result<Table1Bend> bend_table1_model(const std::string& name, const TriangleMesh
     if (!refinement) return Status(refinement.status()).with_context(name + ": ");
     bend.refinement = std::make_unique<refine::RefineInstance>(std::move(refinement).value());
 
-    const std::vector<glm::vec3> rest = bend.lattice->rest_points_float();
+    const Vector<glm::vec3> rest = bend.lattice->rest_points_float();
     LATTICESKIN_RETURN_IF_ERROR(bend.refinement->update(rest));
     bend.row.undeformed = bend.refinement->triangle_count();
     const std::array<std::int64_t, table1_bins> before =
@@ -73,7 +74,7 @@ Result<Table1Bend> bend_table1_model(const std::string& name, const TriangleMesh
     // The RBF on the corners: each corner moves by its bend, the rest follow Eq. 3.
     Result<control::RbfInterpolation> rbf = offline::build_rbf_interpolation(*bend.lattice);
     if (!rbf) return Status(rbf.status()).with_context(name + ": ");
-    std::vector<glm::dvec3> motion(rbf->interpolation_points().size());
+    Vector<glm::dvec3> motion(rbf->interpolation_points().size());
     LATTICESKIN_RETURN_IF_ERROR(
         control::bend_targets(*rbf, bend.lattice->control_bounds(), table1_angle, motion));
     for (std::size_t i = 0; i < motion.size(); ++i)
@@ -89,7 +90,7 @@ Result<Table1Bend> bend_table1_model(const std::string& name, const TriangleMesh
     return bend;
 }
 
-Result<std::vector<Table1Row>> run_table1(const refine::RefineOptions& options) {
+Result<Vector<Table1Row>> run_table1(const refine::RefineOptions& options) {
     struct Model {
         const char* name;
         TriangleMesh mesh;
@@ -99,7 +100,7 @@ Result<std::vector<Table1Row>> run_table1(const refine::RefineOptions& options) 
         {"bookcase", make_bookcase()},
         {"sphere", make_uv_sphere(1.0, 64, 32)},
     };
-    std::vector<Table1Row> rows;
+    Vector<Table1Row> rows;
     for (const Model& model : models) {
         Result<Table1Bend> bend = bend_table1_model(model.name, model.mesh, options);
         if (!bend) return bend.status();

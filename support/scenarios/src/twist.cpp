@@ -1,4 +1,5 @@
 #include "latticeskin/scenarios/twist.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -71,11 +72,10 @@ glm::dvec3 twist_point(const TwistedTube& tube, const glm::dvec3& p) {
            std::sin(angle) * glm::cross(tube.axis, across);
 }
 
-std::vector<glm::dvec3> tube_surface(const TwistedTube& tube, std::size_t around,
-                                     std::size_t along) {
+Vector<glm::dvec3> tube_surface(const TwistedTube& tube, std::size_t around, std::size_t along) {
     glm::dvec3 first, second;
     perpendiculars(tube.axis, first, second);
-    std::vector<glm::dvec3> points;
+    Vector<glm::dvec3> points;
     points.reserve(around * (along + 1));
     for (std::size_t k = 0; k <= along; ++k) {
         for (std::size_t i = 0; i < around; ++i) {
@@ -103,7 +103,7 @@ Result<lattice::Lattice> tube_box_lattice(const TwistedTube& tube, std::size_t m
     region.max += glm::dvec3(margin);
     // Every resolution within the budget, judged by the pointwise controller on a coarser
     // sampling of the surface.
-    const std::vector<glm::dvec3> samples = tube_surface(tube, 24, 24);
+    const Vector<glm::dvec3> samples = tube_surface(tube, 24, 24);
     std::optional<lattice::Lattice> best;
     double best_deviation = INFINITY;
     for (std::uint32_t nx = 4; 16 * nx <= max_control_points; ++nx) {
@@ -129,9 +129,9 @@ Result<lattice::Lattice> tube_box_lattice(const TwistedTube& tube, std::size_t m
 
 Result<TwistFit> measure_twist(const lattice::Lattice& lattice, const TwistedTube& tube) {
     const lattice::LatticeDims& dims = lattice.dims();
-    const std::vector<glm::dvec3> samples = tube_surface(tube, samples_around, samples_along);
-    std::vector<lattice::EmbeddingD> embeddings(samples.size());
-    std::vector<glm::dvec3> targets(samples.size());
+    const Vector<glm::dvec3> samples = tube_surface(tube, samples_around, samples_along);
+    Vector<lattice::EmbeddingD> embeddings(samples.size());
+    Vector<glm::dvec3> targets(samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i) {
         const lattice::EmbedResult result = lattice::embed_point(lattice, samples[i]);
         if (result.outcome != lattice::EmbedOutcome::inside) {
@@ -146,7 +146,7 @@ Result<TwistFit> measure_twist(const lattice::Lattice& lattice, const TwistedTub
     fit.lattice = format("%ux%ux%u", dims.nx, dims.ny, dims.nz);
     fit.control_points = dims.point_count();
 
-    std::vector<glm::dvec3> points(lattice.rest_points().begin(), lattice.rest_points().end());
+    Vector<glm::dvec3> points(lattice.rest_points().begin(), lattice.rest_points().end());
     for (glm::dvec3& p : points)
         p = twist_point(tube, p);
     const Deviation pointwise = deviation(tube, dims, points, embeddings, samples);
@@ -170,7 +170,7 @@ namespace {
 
 Result<double> pointwise_deviation(const lattice::Lattice& lattice, const TwistedTube& tube,
                                    std::span<const glm::dvec3> samples) {
-    std::vector<glm::dvec3> points(lattice.rest_points().begin(), lattice.rest_points().end());
+    Vector<glm::dvec3> points(lattice.rest_points().begin(), lattice.rest_points().end());
     for (glm::dvec3& p : points)
         p = twist_point(tube, p);
     double worst = 0.0;

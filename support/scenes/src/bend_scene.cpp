@@ -7,10 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/control/controller.h"
 #include "latticeskin/control/rbf.h"
 #include "latticeskin/demo/scene.h"
@@ -32,8 +32,8 @@ constexpr double kQuarterTurn = 1.5707963267948966;
 constexpr lattice::LatticeDims kDims{5, 8, 5};
 
 // A two-tone checker, so the texture follows the deformation visibly.
-std::vector<std::uint8_t> checker(int size, int squares) {
-    std::vector<std::uint8_t> rgba(static_cast<std::size_t>(size * size) * 4u);
+Vector<std::uint8_t> checker(int size, int squares) {
+    Vector<std::uint8_t> rgba(static_cast<std::size_t>(size * size) * 4u);
     for (int y = 0; y < size; ++y) {
         for (int x = 0; x < size; ++x) {
             const bool dark = ((x * squares / size) + (y * squares / size)) % 2 == 0;
@@ -54,8 +54,8 @@ struct BendObject {
     std::unique_ptr<refine::RefineInstance> refinement;
     std::unique_ptr<control::ControllerStack> stack;
     control::RbfController* rbf = nullptr;  // owned by the stack
-    std::vector<glm::vec3> control_points;
-    std::vector<glm::vec3> deformed;  // scratch for bounds()
+    Vector<glm::vec3> control_points;
+    Vector<glm::vec3> deformed;  // scratch for bounds()
     gl::DeformerBuffers deformer;
     gl::LatticeMesh gpu;
     glm::mat4 model{1.0f};
@@ -119,7 +119,7 @@ class BendScene final : public Scene {
 public:
     static Result<std::unique_ptr<Scene>> create(gl::Renderer& renderer) {
         auto scene = std::unique_ptr<BendScene>(new BendScene());
-        const std::vector<std::uint8_t> texels = checker(64, 8);
+        const Vector<std::uint8_t> texels = checker(64, 8);
         Result<gl::Texture2D> texture = renderer.create_texture(64, 64, texels);
         if (!texture) return texture.status();
         scene->texture_ = std::make_unique<gl::Texture2D>(std::move(texture).value());
@@ -237,7 +237,7 @@ private:
     BendScene() = default;
 
     std::unique_ptr<gl::Texture2D> texture_;
-    std::vector<std::unique_ptr<BendObject>> objects_;
+    Vector<std::unique_ptr<BendObject>> objects_;
     double refinement_seconds_ = 0.0;  // of the last update
 };
 

@@ -1,4 +1,5 @@
 #include "latticeskin/demo/bending_cylinder.h"
+#include "latticeskin/common/memory.h"
 
 #include <cmath>
 
@@ -90,10 +91,10 @@ BendingCylinder make_bending_cylinder(int rings, int segments, const gl::Lattice
     return c;
 }
 
-std::vector<glm::vec3> bent_control_points(const gl::LatticeShape& lattice, float angle) {
+Vector<glm::vec3> bent_control_points(const gl::LatticeShape& lattice, float angle) {
     const glm::vec3 offset = rest_offset(lattice) - glm::vec3(1.0f);
     const float height = static_cast<float>(lattice.ny - 3);
-    std::vector<glm::vec3> points;
+    Vector<glm::vec3> points;
     points.reserve(lattice.control_point_count());
     for (int k = 0; k < lattice.nz; ++k) {
         for (int j = 0; j < lattice.ny; ++j) {

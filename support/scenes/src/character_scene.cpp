@@ -1,4 +1,5 @@
 #include "latticeskin/demo/character_scene.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <chrono>
@@ -51,7 +52,7 @@ Result<std::unique_ptr<CharacterScene>> CharacterScene::create(
 
     // Base colour and emissive textures, decoded once per image that a drawn material uses:
     // the scene's texture of a model texture, or -1.
-    std::vector<std::int32_t> texture_of_image(model.images.size(), -1);
+    Vector<std::int32_t> texture_of_image(model.images.size(), -1);
     const auto texture_of = [&](std::int32_t model_texture) -> std::int32_t {
         if (model_texture < 0) return -1;
         const std::int32_t image = model.textures[static_cast<std::size_t>(model_texture)].image;
@@ -144,7 +145,7 @@ Status CharacterScene::add_jiggle() {
         // Control points no drawn vertex depends on are pinned to the skeleton's: they carry no
         // surface, and far from the mesh the skeletal fit may swing them widely, which would
         // only drag their neighbours through the springs.
-        std::vector<std::uint8_t> used(dims.point_count(), 0);
+        Vector<std::uint8_t> used(dims.point_count(), 0);
         for (const character::LatticePrimitive& lp : asset_->primitives()) {
             if (lp.skeleton_lattice != sl) continue;
             for (const lattice::Embedding& e : lp.embeddings) {
@@ -156,7 +157,7 @@ Status CharacterScene::add_jiggle() {
                             used[dims.block_point(c, i, j, k)] = 1;
             }
         }
-        std::vector<std::uint32_t> pinned;
+        Vector<std::uint32_t> pinned;
         for (std::uint32_t p = 0; p < used.size(); ++p)
             if (used[p] == 0) pinned.push_back(p);
         Result<control::SpringNetwork> network = control::SpringNetwork::create(
@@ -213,10 +214,10 @@ std::uint32_t CharacterScene::animation_count() const {
 }
 
 std::string CharacterScene::animation_name(std::uint32_t animation) const {
-    const std::vector<anim::AnimationClip>& clips = asset_->model().clips;
+    const Vector<anim::AnimationClip>& clips = asset_->model().clips;
     if (animation >= clips.size()) return "rest pose";
     return clips[animation].name.empty() ? format("animation %u", animation)
-                                         : clips[animation].name;
+                                         : std::string(clips[animation].name);
 }
 
 Status CharacterScene::select_animation(std::uint32_t animation) {
@@ -230,7 +231,7 @@ Status CharacterScene::select_animation(std::uint32_t animation) {
 }
 
 double CharacterScene::duration() const {
-    const std::vector<anim::AnimationClip>& clips = asset_->model().clips;
+    const Vector<anim::AnimationClip>& clips = asset_->model().clips;
     return clips.empty() ? 0.0 : clips[clip_].duration;
 }
 

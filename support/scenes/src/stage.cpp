@@ -1,8 +1,8 @@
 #include "latticeskin/demo/stage.h"
+#include "latticeskin/common/memory.h"
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -75,13 +75,13 @@ glm::vec3 key_light(const Orbit& orbit) {
 
 Result<Stage> Stage::create(gl::Renderer& renderer) {
     // A unit disc in the x-z plane, as a fan around its centre.
-    std::vector<glm::vec3> positions{glm::vec3(0.0f)};
+    Vector<glm::vec3> positions{glm::vec3(0.0f)};
     for (int s = 0; s < kFloorSegments; ++s) {
         const float angle = 6.2831853f * static_cast<float>(s) / kFloorSegments;
         positions.emplace_back(std::cos(angle), 0.0f, std::sin(angle));
     }
-    const std::vector<glm::vec3> normals(positions.size(), glm::vec3(0, 1, 0));
-    std::vector<std::uint32_t> indices;
+    const Vector<glm::vec3> normals(positions.size(), glm::vec3(0, 1, 0));
+    Vector<std::uint32_t> indices;
     for (std::uint32_t s = 0; s < kFloorSegments; ++s)
         indices.insert(indices.end(), {0u, 1u + (s + 1) % kFloorSegments, 1u + s});
     Result<gl::MeshBuffers> floor = renderer.create_mesh({});

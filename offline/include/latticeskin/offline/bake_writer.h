@@ -5,11 +5,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <vector>
 
 #include "latticeskin/anim/model.h"
 #include "latticeskin/character/character.h"
 #include "latticeskin/common/log.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::offline {
@@ -17,7 +17,7 @@ namespace latticeskin::offline {
 // The bake of `asset`, whole (its model included), in memory; save_bake_file writes it to
 // `path` (errors name it). character::load_bake of the result gives an asset that saves back
 // to the same bytes. Allocates the bytes (about the asset's size); no threads.
-std::vector<std::uint8_t> save_bake(const character::CharacterAsset& asset);
+Vector<std::uint8_t> save_bake(const character::CharacterAsset& asset);
 Status save_bake_file(const character::CharacterAsset& asset, const std::filesystem::path& path);
 
 // What load_or_build does with `bake` when it had to build: leave the file alone, or write the

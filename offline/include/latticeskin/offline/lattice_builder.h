@@ -4,10 +4,10 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
@@ -27,8 +27,7 @@ struct LttOptions {
 // LTT: its grid, the candidate cells of every cube, and the cell the raster sweep and growing
 // pass found in each. Errors name the cell or control point at fault; out_of_memory when the
 // LTT would list more candidates than the limit. Allocates the lattice; no threads.
-Result<lattice::Lattice> build_lattice(lattice::LatticeDims dims,
-                                       std::vector<glm::dvec3> rest_points,
+Result<lattice::Lattice> build_lattice(lattice::LatticeDims dims, Vector<glm::dvec3> rest_points,
                                        const LttOptions& ltt_options = {});
 
 }  // namespace latticeskin::offline

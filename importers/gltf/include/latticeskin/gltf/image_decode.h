@@ -3,9 +3,9 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include "latticeskin/anim/mesh.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::gltf {
@@ -13,7 +13,7 @@ namespace latticeskin::gltf {
 struct DecodedImage {
     std::uint32_t width = 0;
     std::uint32_t height = 0;
-    std::vector<std::uint8_t> rgba;  // width * height * 4, rows top to bottom
+    Vector<std::uint8_t> rgba;  // width * height * 4, rows top to bottom
 };
 
 Result<DecodedImage> decode_image(const anim::Image& image,

@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
-#include <vector>
 
 #include "latticeskin/anim/model.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::gltf {
@@ -21,7 +21,7 @@ enum class Container : std::uint8_t {
 };
 
 // The file's bytes. Refuses a model that fails Model::validate().
-Result<std::vector<std::uint8_t>> write_model(const anim::Model& model, Container container);
+Result<Vector<std::uint8_t>> write_model(const anim::Model& model, Container container);
 
 // Writes `path`: .glb as GLB; anything else as .gltf, with the buffer embedded or, when
 // `external_buffer` is set, next to it as <stem>.bin.

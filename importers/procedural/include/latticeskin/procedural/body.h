@@ -10,12 +10,12 @@
 #include <cstdint>
 #include <span>
 #include <string>
-#include <vector>
 
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
 #include "latticeskin/anim/model.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::procedural {
@@ -45,7 +45,7 @@ struct BodyBone {
 
 struct ImplicitBodyDesc {
     std::string name = "body";
-    std::vector<BodyPart> parts;
+    Vector<BodyPart> parts;
     // The smooth union's blend distance (polynomial smooth minimum): parts closer than this
     // merge with a fillet; 0 is the plain union.
     float smoothing = 0.05f;
@@ -60,7 +60,7 @@ struct ImplicitBodyDesc {
     // Umbrella smoothing steps, each followed by a projection back onto the surface: they
     // even out marching tetrahedra's slivers without moving the surface.
     std::uint32_t relax_iterations = 3;
-    std::vector<BodyBone> bones;  // at least one
+    Vector<BodyBone> bones;  // at least one
     std::string clip_name = "walk";
     float period = 1.2f;  // seconds; the clip holds one period and loops cleanly
     std::uint32_t keys_per_period = 25;

@@ -6,11 +6,11 @@
 
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "latticeskin/anim/model.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::procedural {
@@ -43,7 +43,7 @@ struct Limb {
 
 struct CreatureDesc {
     std::string name = "creature";
-    std::vector<Limb> limbs;
+    Vector<Limb> limbs;
     std::string clip_name = "swing";
     float period = 2.0f;  // seconds; the clip holds one period and loops cleanly
     std::uint32_t keys_per_period = 25;

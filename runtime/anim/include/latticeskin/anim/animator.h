@@ -35,7 +35,6 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
@@ -44,6 +43,7 @@
 #include "latticeskin/anim/model.h"
 #include "latticeskin/anim/pose.h"
 #include "latticeskin/anim/sampling.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::anim {
@@ -208,7 +208,7 @@ private:
         bool used = false;
         ClipCursor cursor;
         Pose pose;  // sampled scratch
-        std::vector<float> mask;
+        Vector<float> mask;
         Pose reference;                    // additive
         std::int32_t reference_clip = -1;  // the reference is a clip's frame (-1: a given pose)
         float reference_time = 0.0f;
@@ -233,15 +233,15 @@ private:
 
     std::shared_ptr<const Model> model_;
     Pose rest_pose_;
-    std::vector<Slot> slots_;
-    std::vector<LayerState> layers_;  // capacity max_layers
-    std::vector<BlendLayer> blend_inputs_;
-    std::vector<AdditiveLayer> additive_inputs_;
-    std::vector<Event> events_;  // max_events entries, the first event_count_ recorded
+    Vector<Slot> slots_;
+    Vector<LayerState> layers_;  // capacity max_layers
+    Vector<BlendLayer> blend_inputs_;
+    Vector<AdditiveLayer> additive_inputs_;
+    Vector<Event> events_;  // max_events entries, the first event_count_ recorded
     std::uint32_t event_count_ = 0;
     bool events_overflowed_ = false;
-    std::vector<PlanarFrame> layer_motion_;  // per layer of the update
-    std::vector<float> start_weights_;
+    Vector<PlanarFrame> layer_motion_;  // per layer of the update
+    Vector<float> start_weights_;
 
     bool root_motion_on_ = false;
     bool root_heading_ = true;
@@ -249,7 +249,7 @@ private:
     glm::mat4 root_parent_{1.0f};  // the root joint's parent at rest, model space
     glm::mat4 root_parent_inverse_{1.0f};
     glm::quat root_parent_rotation_{1.0f, 0.0f, 0.0f, 0.0f};
-    std::vector<RootClip> root_clips_;  // per clip
+    Vector<RootClip> root_clips_;  // per clip
     RootMotion root_motion_;
 };
 

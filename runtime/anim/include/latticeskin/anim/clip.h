@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
-#include <vector>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::anim {
 
@@ -41,7 +41,7 @@ struct Track {
 // animation's extras (latticeskin/gltf/import.h).
 struct Marker {
     float time = 0.0f;  // seconds, within [0, duration]
-    std::string name;
+    String name;
 };
 
 // How sampling walks a clip, derived from the tracks by add_track: tracks on the same key
@@ -61,22 +61,22 @@ struct TrackRef {
 };
 
 struct TrackLayout {
-    std::vector<KeyGroup> key_groups;
-    std::vector<TrackRef> translations;  // LINEAR
-    std::vector<TrackRef> rotations;     // LINEAR
-    std::vector<TrackRef> scales;        // LINEAR
-    std::vector<TrackRef> others;
+    Vector<KeyGroup> key_groups;
+    Vector<TrackRef> translations;  // LINEAR
+    Vector<TrackRef> rotations;     // LINEAR
+    Vector<TrackRef> scales;        // LINEAR
+    Vector<TrackRef> others;
     std::uint32_t joint_extent = 0;   // 1 + the largest joint a track targets (0: none)
     std::uint32_t weight_extent = 0;  // 1 + the last morph weight a weights track writes
 };
 
 struct AnimationClip {
-    std::string name;
+    String name;
     float duration = 0.0f;  // the latest key time over all tracks
-    std::vector<Track> tracks;
-    std::vector<float> times;  // non-decreasing within each track
-    std::vector<float> values;
-    std::vector<Marker> markers;  // by time (equal times in the order added)
+    Vector<Track> tracks;
+    Vector<float> times;  // non-decreasing within each track
+    Vector<float> values;
+    Vector<Marker> markers;  // by time (equal times in the order added)
     TrackLayout layout;
 
     std::span<const float> track_times(const Track& track) const {
@@ -96,7 +96,7 @@ struct AnimationClip {
 
     // Inserts a marker, keeping `markers` ordered by time (Model::validate checks that it is
     // finite and within [0, duration]).
-    void add_marker(float time, std::string name);
+    void add_marker(float time, std::string_view name);
 };
 
 }  // namespace latticeskin::anim

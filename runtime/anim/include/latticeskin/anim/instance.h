@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
@@ -14,6 +13,7 @@
 #include "latticeskin/anim/animator.h"
 #include "latticeskin/anim/model.h"
 #include "latticeskin/anim/pose.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::anim {
@@ -81,11 +81,11 @@ private:
     Animator animator_;
     PoseHook* hook_ = nullptr;
     Pose pose_;
-    std::vector<glm::mat4> model_matrices_;
-    std::vector<glm::mat4> skinning_matrices_;          // all skins, concatenated
-    std::vector<std::uint32_t> first_skinning_matrix_;  // per skin
-    std::vector<glm::vec3> morphed_positions_;          // scratch, the largest morphed primitive
-    std::vector<glm::vec3> morphed_normals_;
+    Vector<glm::mat4> model_matrices_;
+    Vector<glm::mat4> skinning_matrices_;          // all skins, concatenated
+    Vector<std::uint32_t> first_skinning_matrix_;  // per skin
+    Vector<glm::vec3> morphed_positions_;          // scratch, the largest morphed primitive
+    Vector<glm::vec3> morphed_normals_;
 };
 
 }  // namespace latticeskin::anim

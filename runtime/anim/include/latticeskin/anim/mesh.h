@@ -4,7 +4,7 @@
 
 #include <cstdint>
 #include <string>
-#include <vector>
+#include "latticeskin/common/memory.h"
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -21,8 +21,8 @@ const char* to_string(Topology topology);
 // Deltas added to the rest attributes, scaled by the target's weight. An empty array means
 // the target does not displace that attribute.
 struct MorphTarget {
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;
+    Vector<glm::vec3> positions;
+    Vector<glm::vec3> normals;
 };
 
 // Linear-blend-skinning influences: `per_vertex` (joint, weight) pairs per vertex, indices
@@ -31,23 +31,23 @@ struct MorphTarget {
 // sum to 1. A vertex with fewer influences than `per_vertex` is padded with (0, 0.0f).
 struct SkinInfluences {
     std::uint32_t per_vertex = 0;
-    std::vector<std::uint16_t> joints;  // vertex_count * per_vertex
-    std::vector<float> weights;         // vertex_count * per_vertex
+    Vector<std::uint16_t> joints;  // vertex_count * per_vertex
+    Vector<float> weights;         // vertex_count * per_vertex
 
     bool empty() const { return per_vertex == 0; }
 };
 
 struct Primitive {
     Topology topology = Topology::triangles;
-    std::vector<glm::vec3> positions;    // defines the vertex count
-    std::vector<glm::vec3> normals;      // unit length, or empty (the renderer shades flat)
-    std::vector<glm::vec4> tangents;     // xyz unit, w = ±1, or empty
-    std::vector<glm::vec2> uv0;          // or empty
-    std::vector<glm::vec2> uv1;          // or empty
-    std::vector<glm::vec4> colors;       // linear RGBA, or empty
-    std::vector<std::uint32_t> indices;  // 3 per triangle, 2 per line, 1 per point; never empty
-    std::int32_t material = -1;          // into Model::materials, or -1 for the default
-    std::vector<MorphTarget> morph_targets;
+    Vector<glm::vec3> positions;    // defines the vertex count
+    Vector<glm::vec3> normals;      // unit length, or empty (the renderer shades flat)
+    Vector<glm::vec4> tangents;     // xyz unit, w = ±1, or empty
+    Vector<glm::vec2> uv0;          // or empty
+    Vector<glm::vec2> uv1;          // or empty
+    Vector<glm::vec4> colors;       // linear RGBA, or empty
+    Vector<std::uint32_t> indices;  // 3 per triangle, 2 per line, 1 per point; never empty
+    std::int32_t material = -1;     // into Model::materials, or -1 for the default
+    Vector<MorphTarget> morph_targets;
     SkinInfluences influences;
     glm::vec3 bounds_min{0.0f};  // of the rest positions
     glm::vec3 bounds_max{0.0f};
@@ -57,9 +57,9 @@ struct Primitive {
 };
 
 struct Mesh {
-    std::string name;
-    std::vector<Primitive> primitives;   // all with the same number of morph targets
-    std::vector<float> default_weights;  // one per morph target (zeros when the source had none)
+    String name;
+    Vector<Primitive> primitives;   // all with the same number of morph targets
+    Vector<float> default_weights;  // one per morph target (zeros when the source had none)
 
     std::uint32_t morph_target_count() const {
         return static_cast<std::uint32_t>(default_weights.size());
@@ -75,7 +75,7 @@ const char* to_string(AlphaMode mode);
 // colour textures are decoded by the renderer). Texture coordinates name TEXCOORD_n (0 or 1 are
 // drawn).
 struct Material {
-    std::string name;
+    String name;
     glm::vec4 base_color_factor{1.0f};
     std::int32_t base_color_texture = -1;   // into Model::textures, or -1
     std::uint32_t base_color_texcoord = 0;  // which UV set the texture reads
@@ -110,13 +110,13 @@ struct Texture {
 // import; pixels are decoded on demand (latticeskin/gltf/image_decode.h), so loading a model
 // for animation never decodes textures.
 struct Image {
-    std::string name;
-    std::string mime_type;    // may be empty when the source gave none
-    std::string uri;          // the external file it came from, for messages; empty if embedded
+    String name;
+    String mime_type;         // may be empty when the source gave none
+    String uri;               // the external file it came from, for messages; empty if embedded
     std::uint32_t width = 0;  // from the header; 0 when the format is not recognised
     std::uint32_t height = 0;
     std::uint32_t channels = 0;
-    std::vector<std::uint8_t> encoded;
+    Vector<std::uint8_t> encoded;
 };
 
 }  // namespace latticeskin::anim

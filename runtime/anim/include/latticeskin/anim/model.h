@@ -7,12 +7,12 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include "latticeskin/anim/clip.h"
 #include "latticeskin/anim/mesh.h"
 #include "latticeskin/anim/skeleton.h"
 #include "latticeskin/anim/skin.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::anim {
@@ -29,21 +29,21 @@ struct MeshInstance {
 };
 
 struct Scene {
-    std::string name;
-    std::vector<std::uint32_t> roots;  // joints
+    String name;
+    Vector<std::uint32_t> roots;  // joints
 };
 
 struct Model {
     Skeleton skeleton;
-    std::vector<Mesh> meshes;
-    std::vector<Skin> skins;
-    std::vector<AnimationClip> clips;
-    std::vector<MeshInstance> mesh_instances;  // in source node order
-    std::vector<float> rest_morph_weights;     // every instance's weights before animation
-    std::vector<Material> materials;
-    std::vector<Texture> textures;
-    std::vector<Image> images;
-    std::vector<Scene> scenes;
+    Vector<Mesh> meshes;
+    Vector<Skin> skins;
+    Vector<AnimationClip> clips;
+    Vector<MeshInstance> mesh_instances;  // in source node order
+    Vector<float> rest_morph_weights;     // every instance's weights before animation
+    Vector<Material> materials;
+    Vector<Texture> textures;
+    Vector<Image> images;
+    Vector<Scene> scenes;
     std::int32_t default_scene = -1;
 
     // Index of the first clip called `name`.

@@ -2,16 +2,15 @@
 // sized from the model once and then rewritten every frame without allocating.
 #pragma once
 
-#include <vector>
-
 #include "latticeskin/anim/model.h"
 #include "latticeskin/anim/transform.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::anim {
 
 struct Pose {
-    std::vector<Transform> locals;     // one per skeleton joint
-    std::vector<float> morph_weights;  // Model::rest_morph_weights layout
+    Vector<Transform> locals;     // one per skeleton joint
+    Vector<float> morph_weights;  // Model::rest_morph_weights layout
 };
 
 // The model's rest pose (allocates).

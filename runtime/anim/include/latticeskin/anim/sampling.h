@@ -6,12 +6,12 @@
 
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/gtc/quaternion.hpp>
 
 #include "latticeskin/anim/clip.h"
 #include "latticeskin/anim/pose.h"
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::anim {
 
@@ -32,7 +32,7 @@ public:
     std::size_t size() const { return keys_.size(); }
 
 private:
-    std::vector<std::uint32_t> keys_;
+    Vector<std::uint32_t> keys_;
 };
 
 // Writes every track of `clip` at `time` into the pose spans; properties the clip does not

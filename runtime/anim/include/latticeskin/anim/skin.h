@@ -5,17 +5,17 @@
 
 #include <cstdint>
 #include <string>
-#include <vector>
+#include "latticeskin/common/memory.h"
 
 #include <glm/mat4x4.hpp>
 
 namespace latticeskin::anim {
 
 struct Skin {
-    std::string name;
-    std::vector<std::uint32_t> joints;             // skeleton joint indices
-    std::vector<glm::mat4> inverse_bind_matrices;  // one per joint (identity when absent)
-    std::int32_t skeleton_root = -1;               // the source's `skeleton` joint, or -1
+    String name;
+    Vector<std::uint32_t> joints;             // skeleton joint indices
+    Vector<glm::mat4> inverse_bind_matrices;  // one per joint (identity when absent)
+    std::int32_t skeleton_root = -1;          // the source's `skeleton` joint, or -1
 
     std::uint32_t joint_count() const { return static_cast<std::uint32_t>(joints.size()); }
 };

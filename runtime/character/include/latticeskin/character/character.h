@@ -19,7 +19,6 @@
 #include <memory>
 #include <optional>
 #include <span>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
@@ -28,6 +27,7 @@
 #include "latticeskin/anim/model.h"
 #include "latticeskin/character/refinement.h"
 #include "latticeskin/common/log.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/skeletal.h"
 #include "latticeskin/lattice/deform.h"
@@ -132,11 +132,11 @@ struct LatticeJoint {
 // its primitives' direct parts and JointBounds, index `joints`: one skinning matrix per joint
 // serves every skin of the lattice.
 struct SkeletonLattice {
-    std::vector<std::uint32_t> skins;  // into Model::skins, ascending
+    Vector<std::uint32_t> skins;  // into Model::skins, ascending
     // The skins' joints: each skin's in its order, those an earlier skin has listed once.
-    std::vector<LatticeJoint> joints;
+    Vector<LatticeJoint> joints;
     // Per skin of `skins`, per joint of that skin: its index into `joints`.
-    std::vector<std::vector<std::uint32_t>> joint_maps;
+    Vector<Vector<std::uint32_t>> joint_maps;
     lattice::Lattice lattice;
     control::SkeletalLatticeWeights weights;  // over `joints`
     double diagonal = 0.0;                    // of the bound vertices' bind-pose bounds
@@ -154,7 +154,7 @@ struct SkeletonLattice {
 // rest + sum_t w_t * displacements[t] (interval arithmetic).
 struct MorphableBounds {
     lattice::Aabb rest;
-    std::vector<lattice::Aabb> displacements;  // per morph target (empty: it moves no position)
+    Vector<lattice::Aabb> displacements;  // per morph target (empty: it moves no position)
 
     lattice::Aabb morphed(std::span<const float> weights) const;
 };
@@ -192,15 +192,15 @@ struct CellPatch {
 struct LatticePrimitive {
     std::uint32_t mesh = 0;
     std::uint32_t primitive = 0;
-    std::uint32_t skin = 0;                      // into Model::skins
-    std::uint32_t skeleton_lattice = 0;          // into CharacterAsset::skeleton_lattices()
-    std::vector<lattice::Embedding> embeddings;  // per vertex; outside for vertices off the lattice
-    std::vector<float> direct_weight;            // per vertex: 0 lattice .. 1 direct skinning
+    std::uint32_t skin = 0;                 // into Model::skins
+    std::uint32_t skeleton_lattice = 0;     // into CharacterAsset::skeleton_lattices()
+    Vector<lattice::Embedding> embeddings;  // per vertex; outside for vertices off the lattice
+    Vector<float> direct_weight;            // per vertex: 0 lattice .. 1 direct skinning
     // Per vertex: the primitive's normals, or area-weighted face normals when it has none.
-    std::vector<glm::vec3> normals;
+    Vector<glm::vec3> normals;
     // The vertices with direct_weight > 0 and their rest data, influences (joints indexing the
     // skeleton lattice's joints) and morph targets, compacted, so the CPU path skins only those.
-    std::vector<std::uint32_t> direct_vertices;
+    Vector<std::uint32_t> direct_vertices;
     anim::Primitive direct_part;
     lattice::CellGroupedEmbeddings grouped;  // the lattice vertices, for the CPU path
     std::uint32_t lattice_vertex_count = 0;  // direct_weight == 0
@@ -215,9 +215,9 @@ struct LatticePrimitive {
     refine::RefineOptions refine_options;
     // The cells its vertices with a direct weight below 1, and (with refinement) every point
     // its refinable triangles can gain, lie in, with the parts they occupy (bounds()).
-    std::vector<CellPatch> patches;
+    Vector<CellPatch> patches;
     // Per group of its direct_vertices, per joint influencing one of them (bounds()).
-    std::vector<JointBounds> direct_bounds;
+    Vector<JointBounds> direct_bounds;
 };
 
 class CharacterAsset {
@@ -252,12 +252,12 @@ private:
     std::shared_ptr<const anim::Model> model_;
     CharacterOptions options_;
     bool lattice_given_ = false;
-    std::vector<SkeletonLattice> skeleton_lattices_;
-    std::vector<LatticePrimitive> primitives_;
-    std::vector<ReferenceBounds> reference_bounds_;
+    Vector<SkeletonLattice> skeleton_lattices_;
+    Vector<LatticePrimitive> primitives_;
+    Vector<ReferenceBounds> reference_bounds_;
     // Per mesh instance, the LatticePrimitive of its first primitive (primitives follow in
     // order), or -1.
-    std::vector<std::int32_t> first_primitive_;
+    Vector<std::int32_t> first_primitive_;
 };
 
 // How an instance is made.
@@ -374,15 +374,15 @@ private:
     void blend_direct_part(const LatticePrimitive& lp, std::uint32_t mesh_instance,
                            std::span<glm::vec3> positions, std::span<glm::vec3> normals);
 
-    std::vector<glm::vec3> control_points_;           // all skeleton lattices, concatenated
-    std::vector<std::uint32_t> first_control_point_;  // per skeleton lattice
-    std::vector<glm::mat4> skinning_matrices_;        // all skeleton lattices' joints
-    std::vector<std::uint32_t> first_joint_;          // per skeleton lattice
-    std::vector<glm::vec3> direct_positions_;         // scratch, largest direct part
-    std::vector<glm::vec3> direct_normals_;
-    std::vector<glm::vec3> morphed_positions_;
-    std::vector<glm::vec3> morphed_normals_;
-    std::vector<control::ControllerStack> stacks_;  // per skeleton lattice
+    Vector<glm::vec3> control_points_;           // all skeleton lattices, concatenated
+    Vector<std::uint32_t> first_control_point_;  // per skeleton lattice
+    Vector<glm::mat4> skinning_matrices_;        // all skeleton lattices' joints
+    Vector<std::uint32_t> first_joint_;          // per skeleton lattice
+    Vector<glm::vec3> direct_positions_;         // scratch, largest direct part
+    Vector<glm::vec3> direct_normals_;
+    Vector<glm::vec3> morphed_positions_;
+    Vector<glm::vec3> morphed_normals_;
+    Vector<control::ControllerStack> stacks_;  // per skeleton lattice
     // Refinement: the level of detail, the slot while refining (its own, or leased from
     // pool_), each lattice primitive's current threshold (a fraction of its diagonal, moving
     // toward the target by at most a factor 2 per update) and evaluation budget share.
@@ -401,8 +401,8 @@ private:
     std::unique_ptr<RefinementSlot, SlotReturn> slot_;  // own, or leased while active_
     bool active_ = false;                               // refining (refinement() non-null)
     bool wanted_ = false;                               // the level of detail asks for refinement
-    std::vector<double> thresholds_;
-    std::vector<std::uint32_t> budget_shares_;
+    Vector<double> thresholds_;
+    Vector<std::uint32_t> budget_shares_;
     std::uint64_t starved_ = 0;
     std::chrono::nanoseconds refinement_time_{0};
 };

@@ -22,12 +22,12 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/refine/refine_instance.h"
 
@@ -65,7 +65,7 @@ float pixels_per_unit(const glm::mat4& clip_from_model, const glm::vec2& viewpor
 
 // One refining instance's state: a RefineInstance per lattice primitive of an asset.
 struct RefinementSlot {
-    std::vector<refine::RefineInstance> refiners;
+    Vector<refine::RefineInstance> refiners;
     std::size_t bytes() const;
 };
 
@@ -76,8 +76,8 @@ Result<RefinementSlot> make_refinement_slot(const CharacterAsset& asset);
 // (instances point to it).
 class RefinementPool {
 public:
-    static Result<std::unique_ptr<RefinementPool>> create(
-        std::shared_ptr<const CharacterAsset> asset, std::uint32_t slots);
+    static Result<UniquePtr<RefinementPool>> create(std::shared_ptr<const CharacterAsset> asset,
+                                                    std::uint32_t slots);
 
     RefinementPool(const RefinementPool&) = delete;
     RefinementPool& operator=(const RefinementPool&) = delete;
@@ -95,9 +95,9 @@ public:
 private:
     RefinementPool() = default;
     std::shared_ptr<const CharacterAsset> asset_;
-    std::vector<RefinementSlot> slots_;
+    Vector<RefinementSlot> slots_;
     mutable std::mutex mutex_;
-    std::vector<std::uint32_t> free_;
+    Vector<std::uint32_t> free_;
 };
 
 }  // namespace latticeskin::character

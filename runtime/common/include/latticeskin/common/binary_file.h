@@ -17,8 +17,8 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin {
@@ -41,11 +41,11 @@ public:
     void scalars(std::span<const T> values);
     // u32 byte count, then the bytes.
     void string(std::string_view text);
-    const std::vector<std::uint8_t>& data() const { return bytes_; }
-    std::vector<std::uint8_t> take() { return std::move(bytes_); }
+    const Vector<std::uint8_t>& data() const { return bytes_; }
+    Vector<std::uint8_t> take() { return std::move(bytes_); }
 
 private:
-    std::vector<std::uint8_t> bytes_;
+    Vector<std::uint8_t> bytes_;
 };
 
 // Reads little-endian values; reading past the end returns zeros and sets overrun(), so a
@@ -63,7 +63,7 @@ public:
     template <class T>
     void scalars(std::span<T> out);
     // A string as ByteWriter::string wrote it; empty and overrun() when its bytes are missing.
-    std::string string();
+    String string();
     std::size_t remaining() const { return overrun_ ? 0 : bytes_.size() - at_; }
     bool overrun() const { return overrun_; }
 
@@ -117,8 +117,8 @@ using FileMagic = std::array<char, 8>;
 inline constexpr std::size_t file_header_size = 32;
 
 // A framed file around `payload`.
-std::vector<std::uint8_t> frame_file(const FileMagic& magic, std::uint32_t version,
-                                     std::span<const std::uint8_t> payload);
+Vector<std::uint8_t> frame_file(const FileMagic& magic, std::uint32_t version,
+                                std::span<const std::uint8_t> payload);
 
 // The payload of a framed file, after checking size, magic ("not a latticeskin <kind> file"),
 // version, reserved field, declared length and checksum. `name` prefixes every message.
@@ -139,7 +139,7 @@ Result<FramedPayload> unframe_file(std::span<const std::uint8_t> bytes, std::str
 // Whole-file I/O with messages naming the path; read_file refuses files above max_bytes
 // ("larger than any <kind> file") before allocating.
 Status write_file(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
-Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path,
-                                            std::uint64_t max_bytes, std::string_view kind);
+Result<Vector<std::uint8_t>> read_file(const std::filesystem::path& path, std::uint64_t max_bytes,
+                                       std::string_view kind);
 
 }  // namespace latticeskin

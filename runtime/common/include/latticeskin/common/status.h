@@ -13,6 +13,8 @@
 #include <string_view>
 #include <utility>
 
+#include "latticeskin/common/memory.h"
+
 namespace latticeskin {
 
 enum class StatusCode : std::uint8_t {
@@ -51,6 +53,10 @@ private:
 
 // printf-style message building, so error sites stay one line long.
 std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+// The same into the library's own String (latticeskin/common/memory.h): for text the runtime
+// keeps or builds on success (shader sources, GL descriptions), which comes from
+// latticeskin_allocate like all its memory.
+String format_text(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 
 // Shorthands for the common codes.
 Status invalid_argument(std::string message);

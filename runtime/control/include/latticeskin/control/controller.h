@@ -16,11 +16,11 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
@@ -63,8 +63,13 @@ public:
     // The stack of a lattice starts every frame from its rest points (as float).
     explicit ControllerStack(const lattice::Lattice& lattice);
 
-    // Appends a controller on top; it must be made for this stack's lattice dimensions.
-    Status push(std::unique_ptr<Controller> controller);
+    // Appends a controller on top; it must be made for this stack's lattice dimensions. One the
+    // caller made with `new` (std::make_unique) is freed with `delete`; one made by new_unique
+    // (latticeskin/common/memory.h) through latticeskin_deallocate.
+    Status push(UniquePtr<Controller> controller);
+    Status push(std::unique_ptr<Controller> controller) {
+        return push(adopt(std::move(controller)));
+    }
 
     std::size_t size() const { return controllers_.size(); }
 
@@ -80,8 +85,8 @@ public:
 
 private:
     lattice::LatticeDims dims_;
-    std::vector<glm::vec3> rest_points_;
-    std::vector<std::unique_ptr<Controller>> controllers_;
+    Vector<glm::vec3> rest_points_;
+    Vector<UniquePtr<Controller>> controllers_;
 };
 
 // The checks every update() starts with: dt finite and >= 0, control_points.size() equal to the

@@ -28,10 +28,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
@@ -50,9 +50,9 @@ public:
 
 private:
     friend class DmffdSolver;
-    std::vector<glm::dvec3> residual_;  // one per point
-    std::vector<glm::dvec3> reduced_;   // one per Gram row (the permuted triangular solves)
-    std::vector<glm::dvec3> change_;    // one per influencing control point
+    Vector<glm::dvec3> residual_;  // one per point
+    Vector<glm::dvec3> reduced_;   // one per Gram row (the permuted triangular solves)
+    Vector<glm::dvec3> change_;    // one per influencing control point
 };
 
 // Immutable, shared by instances; built offline (offline::build_dmffd_solver).
@@ -95,15 +95,15 @@ private:
     bool primal_ = false;  // Gram matrix A^T A (over-determined) rather than A A^T
     double regularization_ = 0.0;
     // A by rows: weights_per_point entries per point (zero weights have column 0 and weight 0).
-    std::vector<std::uint32_t> columns_;  // active column of each entry
-    std::vector<double> weights_;
-    std::vector<std::uint32_t> active_to_point_;  // active column -> control point index
+    Vector<std::uint32_t> columns_;  // active column of each entry
+    Vector<double> weights_;
+    Vector<std::uint32_t> active_to_point_;  // active column -> control point index
     // Cholesky factor of the permuted Gram matrix: P G P^T = L L^T, L lower, by columns with the
     // diagonal first in each column; gram row g is factor row permutation_[g].
-    std::vector<std::uint32_t> factor_column_starts_;
-    std::vector<std::uint32_t> factor_rows_;
-    std::vector<double> factor_values_;
-    std::vector<std::uint32_t> permutation_;
+    Vector<std::uint32_t> factor_column_starts_;
+    Vector<std::uint32_t> factor_rows_;
+    Vector<double> factor_values_;
+    Vector<std::uint32_t> permutation_;
 };
 
 // Retargeting (§3, §6.3): the control points whose Eq. 1 images of the solver's points come
@@ -135,7 +135,7 @@ private:
     std::shared_ptr<const DmffdSolver> solver_;
     TargetMode mode_;
     bool enabled_;
-    std::vector<glm::vec3> targets_;
+    Vector<glm::vec3> targets_;
     DmffdWorkspace workspace_;
 };
 

@@ -45,12 +45,12 @@
 #include <memory>
 #include <span>
 #include <utility>
-#include <vector>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/controller.h"
 #include "latticeskin/control/dmffd.h"
@@ -130,21 +130,21 @@ private:
     lattice::LatticeDims dims_;
     FemParams params_;
     double lambda_ = 0.0, mu_ = 0.0;
-    std::vector<glm::dvec3> rest_;
-    std::vector<Tetrahedron> tetrahedra_;
-    std::vector<std::uint8_t> pinned_;
+    Vector<glm::dvec3> rest_;
+    Vector<Tetrahedron> tetrahedra_;
+    Vector<std::uint8_t> pinned_;
     std::size_t pinned_count_ = 0;
-    std::vector<double> masses_;
+    Vector<double> masses_;
     // Per tetrahedron: rest volume and the gradients of its four shape functions.
-    std::vector<double> volumes_;
-    std::vector<std::array<glm::dvec3, 4>> gradients_;
+    Vector<double> volumes_;
+    Vector<std::array<glm::dvec3, 4>> gradients_;
     // The stiffness matrix's 3x3 block pattern by rows (node pairs sharing a tetrahedron), the
     // diagonal block of each row, and per tetrahedron the block of each (a, b) pair, a * 4 + b.
-    std::vector<std::uint32_t> row_starts_;
-    std::vector<std::uint32_t> columns_;
-    std::vector<std::uint32_t> diagonal_blocks_;
-    std::vector<std::array<std::uint32_t, 16>> element_blocks_;
-    std::vector<lattice::Embedding> embeddings_;
+    Vector<std::uint32_t> row_starts_;
+    Vector<std::uint32_t> columns_;
+    Vector<std::uint32_t> diagonal_blocks_;
+    Vector<std::array<std::uint32_t, 16>> element_blocks_;
+    Vector<lattice::Embedding> embeddings_;
     lattice::CellGroupedEmbeddings groups_;
     DmffdSolver solver_;
 };
@@ -188,13 +188,13 @@ private:
     void apply_system(std::span<const glm::dvec3> in, std::span<glm::dvec3> out) const;
 
     std::shared_ptr<const FemBody> body_;
-    std::vector<glm::dvec3> positions_, velocities_;
-    std::vector<glm::vec3> positions_float_;
-    std::vector<glm::dquat> rotations_;       // per tetrahedron, warm start of the extraction
-    std::vector<glm::dmat3> stiffness_;       // the rotated K, one block per pattern entry
-    std::vector<glm::dmat3> preconditioner_;  // inverse diagonal blocks of the system
-    std::vector<glm::dvec3> forces_, rhs_, dv_, residual_, direction_, product_, scaled_;
-    std::vector<glm::vec3> driven_previous_, driven_current_;  // Eq. 1 at every node
+    Vector<glm::dvec3> positions_, velocities_;
+    Vector<glm::vec3> positions_float_;
+    Vector<glm::dquat> rotations_;       // per tetrahedron, warm start of the extraction
+    Vector<glm::dmat3> stiffness_;       // the rotated K, one block per pattern entry
+    Vector<glm::dmat3> preconditioner_;  // inverse diagonal blocks of the system
+    Vector<glm::dvec3> forces_, rhs_, dv_, residual_, direction_, product_, scaled_;
+    Vector<glm::vec3> driven_previous_, driven_current_;  // Eq. 1 at every node
     double accumulator_ = 0.0;
     double system_mass_ = 0.0, system_stiffness_ = 0.0;  // 1 + h alpha, h beta + h^2
     std::uint64_t steps_taken_ = 0;

@@ -4,18 +4,18 @@
 
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/fem.h"
 
 namespace latticeskin::control {
 
 struct TetMesh {
-    std::vector<glm::dvec3> nodes;
-    std::vector<Tetrahedron> tetrahedra;  // positively oriented
+    Vector<glm::dvec3> nodes;
+    Vector<Tetrahedron> tetrahedra;  // positively oriented
 };
 
 struct VoxelOptions {
@@ -44,13 +44,12 @@ struct Segment {
 };
 
 // The nodes within `radius` of some segment, increasing.
-std::vector<std::uint32_t> nodes_near_segments(std::span<const glm::dvec3> nodes,
-                                               std::span<const Segment> segments, double radius);
+Vector<std::uint32_t> nodes_near_segments(std::span<const glm::dvec3> nodes,
+                                          std::span<const Segment> segments, double radius);
 
 // `pinned` plus every node of each part of the mesh (tetrahedra connected through faces) that
 // the pinned nodes do not hold in place, i.e. where they are fewer than three non-collinear
 // nodes (the part would fall, or spin about them, freely); increasing, without repeats.
-std::vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh,
-                                             std::span<const std::uint32_t> pinned);
+Vector<std::uint32_t> anchor_free_parts(const TetMesh& mesh, std::span<const std::uint32_t> pinned);
 
 }  // namespace latticeskin::control

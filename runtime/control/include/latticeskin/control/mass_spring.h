@@ -24,10 +24,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
@@ -95,8 +95,8 @@ private:
 
     lattice::LatticeDims dims_;
     MassSpringParams params_;
-    std::vector<Spring> springs_;
-    std::vector<std::uint8_t> pinned_;
+    Vector<Spring> springs_;
+    Vector<std::uint8_t> pinned_;
     double stiffness_ = 0.0, damping_ = 0.0, anchor_stiffness_ = 0.0, anchor_damping_ = 0.0;
     double time_step_ = 0.0;
 };
@@ -129,9 +129,9 @@ private:
     void step(double alpha, double velocity_scale);
 
     std::shared_ptr<const SpringNetwork> network_;
-    std::vector<glm::dvec3> positions_, velocities_, forces_, external_;
-    std::vector<glm::dvec3> driven_previous_, driven_current_;
-    std::vector<glm::dvec3> anchors_;  // this step's driven positions
+    Vector<glm::dvec3> positions_, velocities_, forces_, external_;
+    Vector<glm::dvec3> driven_previous_, driven_current_;
+    Vector<glm::dvec3> anchors_;  // this step's driven positions
     double accumulator_ = 0.0;
     std::uint64_t steps_taken_ = 0;
     bool started_ = false;

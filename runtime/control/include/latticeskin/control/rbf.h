@@ -20,10 +20,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
@@ -32,7 +32,7 @@ namespace latticeskin::control {
 
 // The 8 corner control points of a lattice, in the order (i,j,k) = (0|nx-1, 0|ny-1, 0|nz-1)
 // with i fastest.
-std::vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims);
+Vector<std::uint32_t> lattice_corners(const lattice::LatticeDims& dims);
 
 namespace detail {
 struct RbfInterpolationAccess;
@@ -60,9 +60,9 @@ private:
     RbfInterpolation() = default;
 
     lattice::LatticeDims dims_;
-    std::vector<std::uint32_t> points_;
-    std::vector<glm::dvec3> rest_;
-    std::vector<double> weights_;  // W, point_count() rows of interpolation_points().size()
+    Vector<std::uint32_t> points_;
+    Vector<glm::dvec3> rest_;
+    Vector<double> weights_;  // W, point_count() rows of interpolation_points().size()
     bool affine_ = true;
 };
 
@@ -88,8 +88,8 @@ public:
 private:
     std::shared_ptr<const RbfInterpolation> rbf_;
     TargetMode mode_;
-    std::vector<glm::dvec3> targets_;
-    std::vector<glm::dvec3> motion_;  // scratch: this frame's displacement of each point
+    Vector<glm::dvec3> targets_;
+    Vector<glm::dvec3> motion_;  // scratch: this frame's displacement of each point
 };
 
 // The bend of the paper's Table 1 ("bending along the y-axis"): the axis through the centre of

@@ -33,12 +33,12 @@
 
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/control/controller.h"
 #include "latticeskin/lattice/lattice.h"
@@ -58,8 +58,8 @@ struct SkeletalLatticeWeights {
     lattice::LatticeDims dims;
     std::uint32_t joint_count = 0;
     std::uint32_t bones_per_point = 0;
-    std::vector<std::uint32_t> joints;    // point_count * bones_per_point
-    std::vector<glm::vec4> coefficients;  // point_count * bones_per_point
+    Vector<std::uint32_t> joints;    // point_count * bones_per_point
+    Vector<glm::vec4> coefficients;  // point_count * bones_per_point
 
     std::size_t point_count() const { return dims.point_count(); }
     // Checks sizes, joint indices < joint_count and finite coefficients (e.g. after loading).

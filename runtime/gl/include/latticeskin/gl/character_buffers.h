@@ -24,6 +24,7 @@
 #include <glm/mat4x4.hpp>
 
 #include "latticeskin/character/character.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/deformer_buffers.h"
 #include "latticeskin/gl/lattice_mesh.h"
@@ -81,8 +82,8 @@ public:
     struct Impl;
 
 private:
-    explicit CharacterBuffers(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit CharacterBuffers(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gl {
 
@@ -38,8 +39,8 @@ public:
 
 private:
     friend struct detail::Access;
-    explicit DeformedVertices(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit DeformedVertices(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

@@ -9,6 +9,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::gl {
@@ -59,8 +60,8 @@ public:
 
 private:
     friend struct detail::Access;
-    explicit DeformerBuffers(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit DeformerBuffers(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

@@ -127,7 +127,7 @@ struct GlVersion {
     int major = 0;
     int minor = 0;
     bool core_profile = false;  // false also for an OpenGL ES context
-    std::string description;  // "4.5 (Core Profile) Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits)"
+    String description;  // "4.5 (Core Profile) Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits)"
 };
 
 // Checks that a context is current and is OpenGL 3.3 or newer, then loads every entry point

@@ -20,6 +20,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/deformer_buffers.h"
 
@@ -59,8 +60,8 @@ public:
 
 private:
     friend struct detail::Access;
-    explicit InstanceBatch(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit InstanceBatch(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

@@ -28,6 +28,7 @@
 #include <glm/vec4.hpp>
 
 #include "latticeskin/anim/mesh.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/mesh_buffers.h"
 #include "latticeskin/refine/refine_instance.h"
@@ -106,8 +107,8 @@ public:
     struct Impl;
 
 private:
-    explicit LatticeMesh(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit LatticeMesh(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

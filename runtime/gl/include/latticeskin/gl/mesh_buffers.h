@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/deformer_buffers.h"
 
@@ -149,8 +150,8 @@ public:
 
 private:
     friend struct detail::Access;
-    explicit MeshBuffers(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit MeshBuffers(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

@@ -30,6 +30,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/deformed_vertices.h"
 #include "latticeskin/gl/deformer_buffers.h"
@@ -138,7 +139,7 @@ public:
     ~Renderer();
 
     const GlFunctions& gl() const;
-    const std::string& gl_description() const;  // GL_VERSION and GL_RENDERER
+    const String& gl_description() const;  // GL_VERSION and GL_RENDERER
 
     // The path the FFD programs use. A lattice larger than the uniform block holds (see
     // uniform_capacity()) is drawn by the fastest other eligible path instead (buffer, then
@@ -230,8 +231,8 @@ public:
     struct Impl;
 
 private:
-    explicit Renderer(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit Renderer(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

@@ -36,8 +36,8 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/gl/functions.h"
 #include "latticeskin/gl/mesh_buffers.h"
 #include "latticeskin/gl/program.h"
@@ -71,13 +71,13 @@ struct ContractVariant {
 };
 
 // The pieces of a variant, in order (empty for Deformation::none).
-std::vector<ContractFile> contract_files(const ContractVariant& variant);
+Vector<ContractFile> contract_files(const ContractVariant& variant);
 // The same as named sources for ShaderProgram::build (names are the file names).
-std::vector<ShaderSource> contract_sources(const ContractVariant& variant);
+Vector<ShaderSource> contract_sources(const ContractVariant& variant);
 
 // "#define LS_CONTROL_POINT_CAPACITY <n>\n#define LS_JOINT_CAPACITY <m>\n", with the sizes the
 // renderer's buffers have (Renderer::uniform_capacity() and joint_capacity()).
-std::string contract_defines(const Renderer& renderer);
+String contract_defines(const Renderer& renderer);
 
 // The names the pieces declare, for an engine's own lookups.
 inline constexpr const char* kControlPointBlock = "LatticeskinControlPoints";

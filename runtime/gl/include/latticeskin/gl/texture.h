@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::gl {
 
@@ -22,8 +23,8 @@ public:
 
 private:
     friend struct detail::Access;
-    explicit Texture2D(std::unique_ptr<Impl> impl);
-    std::unique_ptr<Impl> impl_;
+    explicit Texture2D(UniquePtr<Impl> impl);
+    UniquePtr<Impl> impl_;
 };
 
 }  // namespace latticeskin::gl

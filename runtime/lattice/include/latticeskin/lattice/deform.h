@@ -8,10 +8,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
@@ -19,7 +19,7 @@ namespace latticeskin::lattice {
 
 // A stable order of the points by cell, outside points last. A caller that reorders its vertex
 // arrays by it makes FfdDeformJob write its output sequentially.
-std::vector<std::uint32_t> cell_order(std::span<const Embedding> embeddings);
+Vector<std::uint32_t> cell_order(std::span<const Embedding> embeddings);
 
 // Immutable, shared by instances: the embeddings in structure-of-arrays form, one run per
 // non-empty cell, each run padded to a multiple of 8 lanes.
@@ -48,11 +48,11 @@ private:
 
     LatticeDims dims_;
     std::size_t point_count_ = 0;
-    std::vector<Run> runs_;
-    std::vector<float> s_, t_, u_;        // per slot
-    std::vector<std::uint32_t> targets_;  // per slot: the point's index in the caller's order
-    std::vector<std::uint32_t> outside_points_;
-    std::vector<glm::vec3> outside_rest_;
+    Vector<Run> runs_;
+    Vector<float> s_, t_, u_;        // per slot
+    Vector<std::uint32_t> targets_;  // per slot: the point's index in the caller's order
+    Vector<std::uint32_t> outside_points_;
+    Vector<glm::vec3> outside_rest_;
 };
 
 // Eq. 1 over arrays: out[i] = the deformation of point i of `embeddings` by these control

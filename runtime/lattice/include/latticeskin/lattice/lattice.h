@@ -23,10 +23,10 @@
 #include <cstdint>
 #include <limits>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 
 namespace latticeskin::lattice {
@@ -174,9 +174,9 @@ private:
     glm::uvec3 dims_{0};
     glm::dvec3 origin_{0.0};
     double cube_edge_ = 0.0;
-    std::vector<std::uint32_t> cells_;
-    std::vector<std::uint32_t> candidate_offsets_;  // cube_count()+1 entries
-    std::vector<std::uint32_t> candidates_;
+    Vector<std::uint32_t> cells_;
+    Vector<std::uint32_t> candidate_offsets_;  // cube_count()+1 entries
+    Vector<std::uint32_t> candidates_;
 };
 
 class Lattice {
@@ -185,7 +185,7 @@ public:
     std::uint32_t cell_count() const { return dims_.cell_count(); }
     std::span<const glm::dvec3> rest_points() const { return rest_points_; }
     // The rest control points as float, the starting state of an instance's control points.
-    std::vector<glm::vec3> rest_points_float() const;
+    Vector<glm::vec3> rest_points_float() const;
 
     // Bounds of all control points.
     const Aabb& control_bounds() const { return control_bounds_; }
@@ -207,17 +207,17 @@ private:
     Lattice() = default;
 
     LatticeDims dims_;
-    std::vector<glm::dvec3> rest_points_;
+    Vector<glm::dvec3> rest_points_;
     // Embedding works in a local frame, (p - local_origin_) / local_scale_ with local_scale_ a
     // power of two near the cell size, so that Newton's tolerances mean the same at any scale
     // and offset.
-    std::vector<glm::dvec3> local_points_;
+    Vector<glm::dvec3> local_points_;
     glm::dvec3 local_origin_{0.0};
     double local_scale_ = 1.0;
     Aabb control_bounds_;
     Aabb region_bounds_;
-    std::vector<Aabb> cell_bounds_;
-    std::vector<double> cell_size_;
+    Vector<Aabb> cell_bounds_;
+    Vector<double> cell_size_;
     int orientation_ = 1;
     Ltt ltt_;
 };

@@ -22,8 +22,8 @@
 #include <filesystem>
 #include <span>
 #include <string_view>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 
@@ -32,7 +32,7 @@ namespace latticeskin::lattice {
 // The newest version this build writes and reads (it reads every version from 1).
 inline constexpr std::uint32_t lattice_file_version = 2;
 
-std::vector<std::uint8_t> save_lattice(const Lattice& lattice);
+Vector<std::uint8_t> save_lattice(const Lattice& lattice);
 Status save_lattice_file(const Lattice& lattice, const std::filesystem::path& path);
 
 // `name` prefixes every error message (a file name, or a label for bytes from elsewhere).

@@ -32,10 +32,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/refine/refine_mesh.h"
 #include "latticeskin/refine/refine_vertex.h"
@@ -210,8 +210,7 @@ public:
 
     // Every leaf with its exact criterion at `control_points` and why it is not split: for
     // tests and measurements, not per frame (evaluates Eq. 1 at every leaf; allocates `out`).
-    Status leaf_report(std::span<const glm::vec3> control_points,
-                       std::vector<LeafReport>& out) const;
+    Status leaf_report(std::span<const glm::vec3> control_points, Vector<LeafReport>& out) const;
     // Updates a still pose needs at most, from any state, to reach the decisions of unbounded
     // updates with the current settings.
     std::uint32_t converge_frames_bound() const;
@@ -222,8 +221,8 @@ public:
     const RefineMesh& mesh() const;
 
 private:
-    explicit RefineInstance(std::unique_ptr<detail::RefineState> state);
-    std::unique_ptr<detail::RefineState> state_;
+    explicit RefineInstance(UniquePtr<detail::RefineState> state);
+    UniquePtr<detail::RefineState> state_;
 };
 
 // The CPU path for a whole output: positions[i] and normals[i] of output vertex i (base and

@@ -19,12 +19,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <vector>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 #include "latticeskin/refine/refine_vertex.h"
@@ -141,16 +141,16 @@ private:
     RefineMesh() = default;
 
     const lattice::Lattice* lattice_ = nullptr;
-    std::vector<RefineVertex> corners_;
-    std::vector<glm::vec2> corner_uv1_;
-    std::vector<glm::vec4> corner_colors_;
-    std::vector<RootTriangle> roots_;
-    std::vector<std::uint32_t> welded_ids_;
-    std::vector<glm::vec3> welded_rest_;
-    std::vector<lattice::Embedding> welded_embeddings_;
-    std::vector<std::uint32_t> list_first_;  // list_count() + 1 offsets into list_roots_
-    std::vector<std::uint32_t> list_roots_;
-    std::vector<float> list_spread_;
+    Vector<RefineVertex> corners_;
+    Vector<glm::vec2> corner_uv1_;
+    Vector<glm::vec4> corner_colors_;
+    Vector<RootTriangle> roots_;
+    Vector<std::uint32_t> welded_ids_;
+    Vector<glm::vec3> welded_rest_;
+    Vector<lattice::Embedding> welded_embeddings_;
+    Vector<std::uint32_t> list_first_;  // list_count() + 1 offsets into list_roots_
+    Vector<std::uint32_t> list_roots_;
+    Vector<float> list_spread_;
     double diagonal_ = 0.0;
     bool rest_affine_ = false;
     RefineMeshStats stats_;

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <span>
 #include <string>
-#include <vector>
 
+#include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/gl/functions.h"
 
@@ -18,7 +18,7 @@ namespace latticeskin::demo {
 struct Image {
     int width = 0;
     int height = 0;
-    std::vector<std::uint8_t> rgba;
+    Vector<std::uint8_t> rgba;
 };
 
 // The colour of the framebuffer bound for reading, [0, width) x [0, height), top row first
@@ -45,7 +45,7 @@ Result<Image> contact_sheet(std::span<const Image> frames, int columns, int tile
 // One row of a labelled sheet: a caption above its frames.
 struct LabelledRow {
     std::string label;
-    std::vector<Image> frames;  // all the size of every other row's
+    Vector<Image> frames;  // all the size of every other row's
 };
 
 // The rows one under another, each its caption (font.h, upper case, light grey) on a strip of

@@ -27,7 +27,6 @@
 
 #include <cstdint>
 #include <optional>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -36,6 +35,7 @@
 #include <latticeskin/control/controller.h>
 #include <latticeskin/control/dmffd.h>
 #include <latticeskin/lattice/lattice.h>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::manipulation {
 
@@ -84,9 +84,9 @@ public:
 
 private:
     lattice::LatticeDims dims_;
-    std::vector<glm::vec3> edits_;   // per control point
-    std::vector<glm::vec3> change_;  // per control point: the drag's change at the last update
-    std::vector<glm::vec3> before_;  // scratch
+    Vector<glm::vec3> edits_;   // per control point
+    Vector<glm::vec3> change_;  // per control point: the drag's change at the last update
+    Vector<glm::vec3> before_;  // scratch
     std::optional<control::DmffdSolver> solver_;
     std::optional<control::DmffdWorkspace> workspace_;
     std::optional<glm::vec3> target_;
@@ -121,7 +121,7 @@ public:
 private:
     explicit SurfaceDrag(character::CharacterInstance& instance) : instance_(&instance) {}
     character::CharacterInstance* instance_;
-    std::vector<DragController*> controllers_;  // per skeleton lattice, owned by the stacks
+    Vector<DragController*> controllers_;  // per skeleton lattice, owned by the stacks
     std::optional<SurfacePick> pick_;
     glm::dvec3 plane_normal_{0.0};
     glm::dvec3 plane_offset_{0.0};  // grabbed point - where the grabbing ray crossed the plane

@@ -5,21 +5,21 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <latticeskin/lattice/lattice.h>
 #include <latticeskin/refine/refine_mesh.h>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::scenarios {
 
 struct TriangleMesh {
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;
-    std::vector<glm::vec2> uvs;
-    std::vector<std::uint32_t> indices;
+    Vector<glm::vec3> positions;
+    Vector<glm::vec3> normals;
+    Vector<glm::vec2> uvs;
+    Vector<std::uint32_t> indices;
 
     std::uint32_t triangle_count() const { return static_cast<std::uint32_t>(indices.size() / 3); }
     lattice::Aabb bounds() const;

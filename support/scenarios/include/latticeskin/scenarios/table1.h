@@ -14,7 +14,6 @@
 #include <memory>
 #include <span>
 #include <string>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -22,6 +21,7 @@
 #include <latticeskin/lattice/lattice.h>
 #include <latticeskin/refine/refine_instance.h>
 #include <latticeskin/refine/refine_mesh.h>
+#include "latticeskin/common/memory.h"
 
 #include "latticeskin/scenarios/shapes.h"
 
@@ -49,7 +49,7 @@ struct Table1Bend {
     std::unique_ptr<lattice::Lattice> lattice;
     std::unique_ptr<refine::RefineMesh> mesh;
     std::unique_ptr<refine::RefineInstance> refinement;  // refined for bent_points
-    std::vector<glm::vec3> bent_points;                  // the bent lattice's control points
+    Vector<glm::vec3> bent_points;                       // the bent lattice's control points
 };
 
 // Threshold 3e-4 of the diagonal, depth 2, the split policy; a budget of 0 means 64 x the
@@ -62,7 +62,7 @@ Result<Table1Bend> bend_table1_model(const std::string& name, const TriangleMesh
                                      const refine::RefineOptions& options = table1_options());
 
 // The cube, the bookcase and the sphere, in that order.
-Result<std::vector<Table1Row>> run_table1(const refine::RefineOptions& options = table1_options());
+Result<Vector<Table1Row>> run_table1(const refine::RefineOptions& options = table1_options());
 
 // The paper's Table 1.
 struct PaperRow {

@@ -20,12 +20,12 @@
 
 #include <cstddef>
 #include <string>
-#include <vector>
 
 #include <glm/vec3.hpp>
 
 #include <latticeskin/common/status.h>
 #include <latticeskin/lattice/lattice.h>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::scenarios {
 
@@ -42,8 +42,7 @@ glm::dvec3 twist_point(const TwistedTube& tube, const glm::dvec3& p);
 
 // Points of the tube's surface: `around` per cross-section, `along` + 1 cross-sections from end
 // to end, cross-section after cross-section.
-std::vector<glm::dvec3> tube_surface(const TwistedTube& tube, std::size_t around,
-                                     std::size_t along);
+Vector<glm::dvec3> tube_surface(const TwistedTube& tube, std::size_t around, std::size_t along);
 
 // The cylinder lattice around the tube: radii 0.75 and 1.25 of its radius, from end to end.
 Result<lattice::Lattice> tube_cylinder_lattice(const TwistedTube& tube,

@@ -4,24 +4,24 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include <latticeskin/gl/mesh_buffers.h>
 #include <glm/glm.hpp>
 #include <glm/gtc/type_precision.hpp>
+#include "latticeskin/common/memory.h"
 
 namespace latticeskin::demo {
 
 struct BendingCylinder {
     gl::LatticeShape lattice;
     float height = 0;  // of the rest lattice's deformable region, along y
-    std::vector<glm::vec3> positions, normals, stu, lattice_normals;
-    std::vector<glm::vec2> uvs;
-    std::vector<std::uint32_t> cells, indices;
+    Vector<glm::vec3> positions, normals, stu, lattice_normals;
+    Vector<glm::vec2> uvs;
+    Vector<std::uint32_t> cells, indices;
     // With joints: 4 random influences per vertex and joint matrices that turn slowly.
-    std::vector<glm::u16vec4> joints;
-    std::vector<glm::vec4> weights;
-    std::vector<glm::mat4> skinning_matrices;
+    Vector<glm::u16vec4> joints;
+    Vector<glm::vec4> weights;
+    Vector<glm::mat4> skinning_matrices;
 
     gl::VertexStreams streams() const;  // uvs, embedding and (with joints) skin
 };
@@ -32,6 +32,6 @@ BendingCylinder make_bending_cylinder(int rings, int segments, const gl::Lattice
                                       std::uint32_t joint_count = 0);
 
 // The lattice bent about the z axis: its y axis becomes an arc of `angle` radians (0: rest).
-std::vector<glm::vec3> bent_control_points(const gl::LatticeShape& lattice, float angle);
+Vector<glm::vec3> bent_control_points(const gl::LatticeShape& lattice, float angle);
 
 }  // namespace latticeskin::demo

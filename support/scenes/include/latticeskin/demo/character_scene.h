@@ -16,9 +16,9 @@
 #include <string>
 #include <string_view>
 #include <utility>
-#include <vector>
 
 #include "latticeskin/character/character.h"
+#include "latticeskin/common/memory.h"
 #include "latticeskin/demo/scene.h"
 #include "latticeskin/gl/character_buffers.h"
 
@@ -103,9 +103,9 @@ private:
     bool jiggle_ = false;
     std::string fem_;  // what add_fem() added, for description()
     std::optional<gl::CharacterBuffers> buffers_;
-    std::vector<SurfaceMaterial> materials_;
-    std::vector<gl::Texture2D> textures_;
-    std::vector<std::pair<float, std::uint32_t>> blended_;  // draw()'s sort: distance, primitive
+    Vector<SurfaceMaterial> materials_;
+    Vector<gl::Texture2D> textures_;
+    Vector<std::pair<float, std::uint32_t>> blended_;  // draw()'s sort: distance, primitive
 };
 
 }  // namespace latticeskin::demo
