@@ -31,7 +31,7 @@
 // normals, refinement corners and statistics, bounds) is not stored, so loading cannot meet a
 // copy that disagrees, and a loaded bake saves back to the bytes it was loaded from.
 //
-// Loading copies: the asset's arrays are std::vectors, so every array is copied out of the
+// Loading copies: the asset's arrays are owning Vectors, so every array is copied out of the
 // bytes (one memcpy per array on a little-endian machine) rather than viewed in place, and the
 // bytes need not outlive the asset or be aligned.
 #pragma once
