@@ -10,12 +10,10 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <vector>
 
 #include <latticeskin/character/bake.h>
 #include <latticeskin/character/character.h>
 #include <latticeskin/character/refinement.h>
-#include <latticeskin/common/borrow.h>
 #include <latticeskin/common/memory.h>
 #include <latticeskin/offline/bake_writer.h>
 #include <latticeskin/offline/character_builder.h>
@@ -92,7 +90,7 @@ TEST_CASE("the runtime allocates only through latticeskin_allocate, and frees al
     // No test macro inside the counted window: doctest allocates for its own bookkeeping.
     const Counts before;
     bool loaded = false, created = false, updated = true;
-    std::string_view first_name;
+    bool long_name_kept = false;
     std::uint32_t most_splits[2] = {0, 0};
     {
         Result<character::CharacterAsset> bake_asset = character::load_bake(bake, "walker.bake");
@@ -100,7 +98,8 @@ TEST_CASE("the runtime allocates only through latticeskin_allocate, and frees al
         if (loaded) {
             const std::shared_ptr<const character::CharacterAsset> asset =
                 new_shared<const character::CharacterAsset>(std::move(bake_asset).value());
-            first_name = asset->model().skeleton.names[0];
+            long_name_kept = asset->model().skeleton.names[0] ==
+                             "a joint name longer than any small-string buffer";
             Result<character::CharacterInstance> own = character::CharacterInstance::create(asset);
             Result<UniquePtr<character::RefinementPool>> pool =
                 character::RefinementPool::create(asset, 2);
@@ -126,16 +125,13 @@ TEST_CASE("the runtime allocates only through latticeskin_allocate, and frees al
                     }
                 }
             }
-            first_name = first_name == "a joint name longer than any small-string buffer"
-                             ? "the long joint name"
-                             : "";
         }
     }
     const Counts after;
     REQUIRE(loaded);
     REQUIRE(created);
     CHECK(updated);
-    CHECK(first_name == "the long joint name");        // the names came through the hook too
+    CHECK(long_name_kept);                             // the names came through the hook too
     CHECK(most_splits[0] > 0);                         // the refinement's pools were in use, own
     CHECK(most_splits[1] > 0);                         // and leased
     CHECK(after.operator_new == before.operator_new);  // nothing went around the hook
