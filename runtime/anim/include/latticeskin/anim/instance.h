@@ -82,9 +82,9 @@ private:
     PoseHook* hook_ = nullptr;
     Pose pose_;
     Vector<glm::mat4> model_matrices_;
-    Vector<glm::mat4> skinning_matrices_;          // all skins, concatenated
-    Vector<std::uint32_t> first_skinning_matrix_;  // per skin
-    Vector<glm::vec3> morphed_positions_;          // scratch, the largest morphed primitive
+    Vector<glm::mat4, cache_line> skinning_matrices_;  // all skins, concatenated
+    Vector<std::uint32_t> first_skinning_matrix_;      // per skin
+    Vector<glm::vec3> morphed_positions_;              // scratch, the largest morphed primitive
     Vector<glm::vec3> morphed_normals_;
 };
 

@@ -374,11 +374,11 @@ private:
     void blend_direct_part(const LatticePrimitive& lp, std::uint32_t mesh_instance,
                            std::span<glm::vec3> positions, std::span<glm::vec3> normals);
 
-    Vector<glm::vec3> control_points_;           // all skeleton lattices, concatenated
-    Vector<std::uint32_t> first_control_point_;  // per skeleton lattice
-    Vector<glm::mat4> skinning_matrices_;        // all skeleton lattices' joints
-    Vector<std::uint32_t> first_joint_;          // per skeleton lattice
-    Vector<glm::vec3> direct_positions_;         // scratch, largest direct part
+    Vector<glm::vec3> control_points_;                 // all skeleton lattices, concatenated
+    Vector<std::uint32_t> first_control_point_;        // per skeleton lattice
+    Vector<glm::mat4, cache_line> skinning_matrices_;  // all skeleton lattices' joints
+    Vector<std::uint32_t> first_joint_;                // per skeleton lattice
+    Vector<glm::vec3> direct_positions_;               // scratch, largest direct part
     Vector<glm::vec3> direct_normals_;
     Vector<glm::vec3> morphed_positions_;
     Vector<glm::vec3> morphed_normals_;
