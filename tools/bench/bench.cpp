@@ -80,7 +80,8 @@ Json kernels() {
     return Json{{"eq1_arrays", variant},
                 {"eq1_point", variant},
                 {"lbs", variant},
-                {"control_point_skinning", variant}};
+                {"control_point_skinning", variant},
+                {"refinement_cell_bounds", variant}};
 }
 
 std::optional<std::filesystem::path> shared_dir() {

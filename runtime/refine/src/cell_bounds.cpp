@@ -11,6 +11,13 @@ namespace {
 
 enum Stencil { xx, yy, zz, xy, xz, yz, stencil_count };
 
+// Window of each stencil within a cell's 4x4x4 block: 2 along a second difference's axis,
+// 3 along a mixed difference's axes, 4 elsewhere; separable, one axis at a time.
+constexpr int window[stencil_count][3] = {{2, 4, 4}, {4, 2, 4}, {4, 4, 2},
+                                          {3, 3, 4}, {3, 4, 3}, {4, 3, 3}};
+// The rows of K each stencil's maximum adds to: xx to x, xy to x and y, and so on.
+constexpr int row_of[stencil_count][2] = {{0, -1}, {1, -1}, {2, -1}, {0, 1}, {0, 2}, {1, 2}};
+
 }  // namespace
 
 template <class T>
@@ -91,7 +98,10 @@ void window_max(std::span<float> plane, std::size_t stride, int width) {
 
 }  // namespace
 
-void CellBounds::update(const lattice::LatticeDims& dims, std::span<const glm::vec3> points) {
+// Inline so that compute_avx2_fma() can inline it: an out-of-line definition could be replaced
+// at link time (-fPIC), which keeps the compiler from inlining it.
+inline void CellBounds::compute(const lattice::LatticeDims& dims,
+                                std::span<const glm::vec3> points) {
     const std::size_t count = dims.point_count();
     const std::uint32_t cells = dims.cell_count();
     const std::size_t sj = dims.nx, sk = std::size_t(dims.nx) * dims.ny;
@@ -110,13 +120,6 @@ void CellBounds::update(const lattice::LatticeDims& dims, std::span<const glm::v
     // Second differences c[p+2a] - 2c[p+a] + c[p]; mixed ones c[p+a+b] - c[p+a] - c[p+b] + c[p].
     const std::size_t steps[stencil_count][2] = {{1, 0},  {sj, 0}, {sk, 0},
                                                  {1, sj}, {1, sk}, {sj, sk}};
-    // Window of each stencil within a cell's 4x4x4 block: 2 along a second difference's axis,
-    // 3 along a mixed difference's axes, 4 elsewhere; separable, one axis at a time.
-    static constexpr int window[stencil_count][3] = {{2, 4, 4}, {4, 2, 4}, {4, 4, 2},
-                                                     {3, 3, 4}, {3, 4, 3}, {4, 3, 3}};
-    // The rows of K each stencil's maximum adds to: xx to x, xy to x and y, and so on.
-    static constexpr int row_of[stencil_count][2] = {{0, -1}, {1, -1}, {2, -1},
-                                                     {0, 1},  {0, 2},  {1, 2}};
     const std::span<float> plane = std::span<float>(plane_).first(count);
     float* const out = plane.data();
     for (int st = 0; st < stencil_count; ++st) {
@@ -167,6 +170,24 @@ void CellBounds::update(const lattice::LatticeDims& dims, std::span<const glm::v
                              std::span<float>(k_near_).first(cells),
                              std::span<float>(scratch_).first(cells));
     k_global_ = cells == 0 ? 0.0f : *std::max_element(k_.begin(), k_.begin() + cells);
+}
+
+#if LATTICESKIN_X86_KERNELS
+// compute() compiled for AVX2+FMA: its stencil and window loops vectorise eight wide.
+LATTICESKIN_AVX2_FMA_CLONE void CellBounds::compute_avx2_fma(const lattice::LatticeDims& dims,
+                                                             std::span<const glm::vec3> points) {
+    compute(dims, points);
+}
+#endif
+
+void CellBounds::update(const lattice::LatticeDims& dims, std::span<const glm::vec3> points) {
+#if LATTICESKIN_X86_KERNELS
+    if (kernel_variant() == KernelVariant::avx2_fma) {
+        compute_avx2_fma(dims, points);
+        return;
+    }
+#endif
+    compute(dims, points);
 }
 
 }  // namespace latticeskin::refine::detail

@@ -15,6 +15,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "latticeskin/common/cpu.h"
 #include "latticeskin/common/memory.h"
 #include "latticeskin/lattice/lattice.h"
 
@@ -30,7 +31,7 @@ public:
     // neighbourhood and over all cells. K is a seminorm of the points (zero for any affine
     // image of the grid, K(a + b) <= K(a) + K(b)), so applied to a displacement it bounds how
     // much the criterion can change. Cost: a few passes over the control points (separable
-    // window maxima), one stencil at a time.
+    // window maxima), one stencil at a time; a dispatched kernel (latticeskin/common/cpu.h).
     void update(const lattice::LatticeDims& dims, std::span<const glm::vec3> points);
     void update(std::span<const glm::vec3> points) { update(largest_, points); }
 
@@ -42,6 +43,12 @@ public:
     std::size_t bytes() const;
 
 private:
+    // update()'s work; update() runs the AVX2+FMA variant where kernel_variant() says so.
+    void compute(const lattice::LatticeDims& dims, std::span<const glm::vec3> points);
+#if LATTICESKIN_X86_KERNELS
+    void compute_avx2_fma(const lattice::LatticeDims& dims, std::span<const glm::vec3> points);
+#endif
+
     lattice::LatticeDims largest_;
     // One stencil's squared difference norms, one per control point, then in place their
     // maximum over the window a cell based at the point reads; the points as three planes.

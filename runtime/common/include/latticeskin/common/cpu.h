@@ -2,7 +2,8 @@
 // (plain x86-64: SSE2); the kernels that dominate a frame also carry an AVX2+FMA variant, and
 // each call picks one by kernel_variant(). The dispatched kernels are Eq. 1 over arrays
 // (lattice::FfdDeformJob) and per point (lattice::evaluate_ffd and its Jacobian), linear blend
-// skinning (anim::SkinningJob::run) and control-point skinning (control::skin_control_points).
+// skinning (anim::SkinningJob::run), control-point skinning (control::ControlPointSkinningJob)
+// and the refinement's cell bounds (refine/src/cell_bounds.cpp).
 //
 // Writing a dispatched kernel (x86 only: inside #if LATTICESKIN_X86_KERNELS):
 //   - code written for AVX2 (intrinsics): between LATTICESKIN_BEGIN_AVX2_FMA and
@@ -12,7 +13,9 @@
 //   - generic C++ (glm, templates) compiled once more for AVX2+FMA: a wrapper marked
 //     LATTICESKIN_AVX2_FMA_CLONE that calls it; everything it calls is inlined into it and
 //     compiled for AVX2+FMA (the compiler contracts a*b+c into FMAs), while the generic code
-//     itself stays compiled for the build's target (lattice/src/evaluate.cpp);
+//     itself stays compiled for the build's target (lattice/src/evaluate.cpp). What the wrapper
+//     calls must be inline (or a template, or internal): GCC does not inline an out-of-line
+//     function of a -fPIC build, which the linker could replace;
 //   - the public function calls the AVX2 variant when kernel_variant() is avx2_fma, the portable
 //     one otherwise.
 // No function compiled for AVX2 can then stand in for a portable one: only the functions
