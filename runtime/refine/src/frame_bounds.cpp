@@ -96,7 +96,6 @@ FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
     }
     const lattice::LatticeDims largest = largest_slab(dims, period);
     point_moved_.resize(largest.point_count());
-    gathered_.resize(largest.point_count());
     displacement_.resize(largest.point_count());
     window_a_.resize(std::size_t(largest.nx - 3) * largest.ny * largest.nz);
     window_b_.resize(std::size_t(largest.nx - 3) * (largest.ny - 3) * largest.nz);
@@ -122,10 +121,9 @@ void FrameBounds::reset() {
 std::size_t FrameBounds::bytes() const {
     std::size_t bytes = bytes_of(slabs_) + bytes_of(cell_slab_) + bytes_of(point_moved_) +
                         bytes_of(window_a_) + bytes_of(window_b_) + bytes_of(cell_moved_) +
-                        bytes_of(near_sub_) + bytes_of(cell_scratch_) + bytes_of(gathered_) +
-                        bytes_of(displacement_) + cell_bounds_.bytes() + bytes_of(near_moved_) +
-                        bytes_of(last_moved_) + bytes_of(changed_) + bytes_of(curvature_) +
-                        bytes_of(motion_);
+                        bytes_of(near_sub_) + bytes_of(cell_scratch_) + bytes_of(displacement_) +
+                        cell_bounds_.bytes() + bytes_of(near_moved_) + bytes_of(last_moved_) +
+                        bytes_of(changed_) + bytes_of(curvature_) + bytes_of(motion_);
     for (const Slab& slab : slabs_)
         bytes += bytes_of(slab.snapshot) + bytes_of(slab.cells);
     return bytes;
@@ -150,21 +148,22 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
     const lattice::LatticeDims& sub = slab.sub;
     const std::size_t count = sub.point_count();
     moved_cells_ = 0;
-    // The slab's points in sub-lattice order, compared with its snapshot.
+    // The slab's points in sub-lattice order, compared with its snapshot, which then holds them.
+    // Slabs cut whole layers, so each x row of the sub-lattice is a contiguous run of points.
     std::size_t moved_points = 0;
-    std::size_t p = 0;
+    const glm::vec3 unknown(std::numeric_limits<float>::quiet_NaN());
     for (std::uint32_t k = 0; k < sub.nz; ++k) {
         for (std::uint32_t j = 0; j < sub.ny; ++j) {
-            for (std::uint32_t i = 0; i < sub.nx; ++i, ++p) {
-                const glm::uvec3 g = global_coords(slab, {i, j, k});
-                const glm::vec3 now = points[dims_.point_index(g.x, g.y, g.z)];
-                const glm::vec3 before = slab.has_snapshot
-                                             ? slab.snapshot[p]
-                                             : glm::vec3(std::numeric_limits<float>::quiet_NaN());
+            const glm::uvec3 g = global_coords(slab, {0, j, k});
+            const glm::vec3* const row = points.data() + dims_.point_index(g.x, g.y, g.z);
+            const std::size_t first = sub.point_index(0, j, k);
+            for (std::uint32_t i = 0; i < sub.nx; ++i) {
+                const std::size_t p = first + i;
+                const glm::vec3 now = row[i];
+                const glm::vec3 before = slab.has_snapshot ? slab.snapshot[p] : unknown;
                 const bool moved = now != before;
                 point_moved_[p] = moved;
                 moved_points += moved;
-                gathered_[p] = now;
                 displacement_[p] = now - before;
                 slab.snapshot[p] = now;
             }
@@ -203,7 +202,6 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
         last_moved_[global_cell(c)] = frame;
         moved_cells_ += own(c);
     }
-    const std::span<const glm::vec3> gathered = std::span<const glm::vec3>(gathered_).first(count);
     if (bounded) {
         const bool whole = slabs_.size() == 1;
         if (had_snapshot) {
@@ -215,7 +213,7 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
         }
         if (!had_snapshot || ++slab.since_exact == exact_period) {
             slab.since_exact = 0;
-            cell_bounds_.update(sub, gathered);
+            cell_bounds_.update(sub, slab.snapshot);
             for (std::uint32_t c = 0; c < cells; ++c) {
                 if (own(c)) curvature_[global_cell(c)] = cell_bounds_.neighbourhood(c);
             }

@@ -94,7 +94,7 @@ private:
     std::uint32_t moved_cells_ = 0;
     // Scratch for a slab's sub-lattice: point and cell flags, windows, the displacement.
     Vector<std::uint8_t> point_moved_, window_a_, window_b_, cell_moved_, near_sub_, cell_scratch_;
-    Vector<glm::vec3> gathered_, displacement_;
+    Vector<glm::vec3> displacement_;
     CellBounds cell_bounds_;
     // Per cell (and list: the large list last).
     Vector<std::uint8_t> near_moved_;
