@@ -47,6 +47,12 @@ void* operator new[](std::size_t size, std::align_val_t align) {
     if (void* memory = counted_aligned(size, align)) return memory;
     throw std::bad_alloc();
 }
+void* operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
+    return counted_aligned(size, align);
+}
+void* operator new[](std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
+    return counted_aligned(size, align);
+}
 
 // GCC 12 cannot see that the replaced operator new above came from malloc.
 #pragma GCC diagnostic push
@@ -80,6 +86,12 @@ void operator delete(void* memory, std::size_t, std::align_val_t) noexcept {
     std::free(memory);
 }
 void operator delete[](void* memory, std::size_t, std::align_val_t) noexcept {
+    std::free(memory);
+}
+void operator delete(void* memory, std::align_val_t, const std::nothrow_t&) noexcept {
+    std::free(memory);
+}
+void operator delete[](void* memory, std::align_val_t, const std::nothrow_t&) noexcept {
     std::free(memory);
 }
 #pragma GCC diagnostic pop
