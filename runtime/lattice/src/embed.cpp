@@ -9,6 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include "lattice_internal.h"
+#include "latticeskin/lattice/evaluate.h"
 
 namespace latticeskin::lattice {
 
@@ -100,14 +101,16 @@ glm::dvec3 projected_step(const glm::dmat3& jacobian, const glm::dvec3& residual
 CellSolve solve_local(const Lattice& lattice, std::uint32_t cell, const glm::dvec3& xl,
                       const glm::dvec3& start, const EmbedOptions& options, const SearchBox& box) {
     const LatticeDims& dims = lattice.dims();
-    const glm::dvec3* points = LatticeAccess::local_points(lattice).data();
+    // Through the dispatched evaluate_ffd_jacobian (latticeskin/common/cpu.h): the solve is
+    // most of an embedding's time.
+    const std::span<const glm::dvec3> points = LatticeAccess::local_points(lattice);
     const double h = lattice.cell_size(cell) / LatticeAccess::local_scale(lattice);
     const double tolerance = options.tolerance * h;
 
     CellSolve solve;
     glm::dvec3 stu = glm::clamp(start, box.low, box.high);
     glm::dmat3 jacobian;
-    glm::dvec3 residual = detail::ffd_cell(dims, points, cell, stu, &jacobian) - xl;
+    glm::dvec3 residual = evaluate_ffd_jacobian(dims, points, {cell, stu}, jacobian) - xl;
     double norm = glm::length(residual);
     for (std::uint32_t iteration = 0;; ++iteration) {
         solve.iterations = iteration;
@@ -153,7 +156,7 @@ CellSolve solve_local(const Lattice& lattice, std::uint32_t cell, const glm::dve
                 }
                 glm::dmat3 candidate_jacobian;
                 const glm::dvec3 candidate_residual =
-                    detail::ffd_cell(dims, points, cell, candidate, &candidate_jacobian) - xl;
+                    evaluate_ffd_jacobian(dims, points, {cell, candidate}, candidate_jacobian) - xl;
                 const double candidate_norm = glm::length(candidate_residual);
                 // A tiny step either finishes the solve or shows that it is stationary.
                 const bool accepted =
