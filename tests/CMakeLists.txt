@@ -72,6 +72,18 @@ function(latticeskin_test name)
     endif()
 endfunction()
 
+# latticeskin_portable_tests(<name> <doctest test-case filter>): registers those test cases of
+# test-<name> once more as <name>.portable.*, with LATTICESKIN_KERNELS=portable, so that a CPU
+# with AVX2 tests both variants of the dispatched kernels (latticeskin/common/cpu.h).
+function(latticeskin_portable_tests name spec)
+    doctest_discover_tests(test-${name}
+        TEST_PREFIX "${name}.portable."
+        TEST_SPEC "${spec}"
+        TEST_LIST test-${name}_portable_TESTS
+        PROPERTIES LABELS ${name} SKIP_REGULAR_EXPRESSION "SKIPPED:"
+            ENVIRONMENT "LATTICESKIN_KERNELS=portable")
+endfunction()
+
 latticeskin_test(common SOURCES common/test_status.cpp LIBS latticeskin::common)
 
 foreach(folder anim lattice refine control kernels)

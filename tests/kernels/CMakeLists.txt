@@ -3,12 +3,7 @@
 # so that a CI machine with AVX2 tests both variants.
 latticeskin_test(kernels SOURCES test_kernels.cpp
     LIBS latticeskin::anim latticeskin::lattice latticeskin::control)
-doctest_discover_tests(test-kernels
-    TEST_PREFIX "kernels.portable."
-    TEST_SPEC "*"
-    TEST_LIST test-kernels_portable_TESTS
-    PROPERTIES LABELS kernels SKIP_REGULAR_EXPRESSION "SKIPPED:"
-        ENVIRONMENT "LATTICESKIN_KERNELS=portable")
+latticeskin_portable_tests(kernels "*")
 
 # Not a test: scripts/test --portable expects it to die of SIGILL under an emulated CPU without
 # AVX2.

@@ -11,14 +11,8 @@ latticeskin_test(refine
     LIBS latticeskin::offline latticeskin_scenarios)
 # test_cell_bounds.cpp tests an internal header of the refinement.
 target_include_directories(test-refine PRIVATE ${PROJECT_SOURCE_DIR}/runtime/refine/src)
-# The cell bounds are a dispatched kernel (latticeskin/common/cpu.h): their tests also run with
-# LATTICESKIN_KERNELS=portable, as tests/kernels does.
-doctest_discover_tests(test-refine
-    TEST_PREFIX "refine.portable."
-    TEST_SPEC "cell bounds*"
-    TEST_LIST test-refine_portable_TESTS
-    PROPERTIES LABELS refine SKIP_REGULAR_EXPRESSION "SKIPPED:"
-        ENVIRONMENT "LATTICESKIN_KERNELS=portable")
+# The cell bounds are a dispatched kernel: their tests also run with the portable variant.
+latticeskin_portable_tests(refine "cell bounds*")
 
 # Its own program: it counts every allocation (tests/support/allocation_counter.cpp).
 latticeskin_test(refine_allocation SOURCES test_no_allocation.cpp refine_checks.cpp
