@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -161,6 +162,57 @@ TEST_CASE("after an animation, a budgeted instance converges on the final pose")
     CHECK(r.stats().splits == 0);
     CHECK(r.stats().merges == 0);
     CHECK(geometric_triangles(r) == before);
+}
+
+TEST_CASE(
+    "under motion a budgeted decision waits a bounded number of updates, the large list's too") {
+    // A fine tube, whose lists the bounds decide, beside a coarse one whose triangles are longer
+    // than a cell: those are in the large list, which no bound decides with a period above 1,
+    // so under motion every look of slab 0 leaves all of them to the budget, more than it buys.
+    scenarios::TriangleMesh tubes = scenarios::make_tube(0.5, 4.0, 24, 16);
+    scenarios::TriangleMesh coarse = scenarios::make_tube(0.5, 4.0, 24, 2);
+    for (glm::vec3& p : coarse.positions)
+        p.x += 2.0f;
+    tubes.append(coarse);
+    const auto rig = test::make_rig(tubes, {12, 16, 6});
+    const std::size_t large = rig->mesh->list_roots(rig->mesh->large_list()).size();
+    refine::RefineOptions options;
+    options.threshold = 1e-4;
+    options.max_depth = 1;  // the frontier is the roots: at most one decision each per look
+    options.triangle_budget = 64 * tubes.triangle_count();  // no pool runs out
+    options.evaluation_budget = 16;
+    options.sweep_period = 2;
+    REQUIRE(large >= 4 * options.evaluation_budget);
+    refine::RefineInstance r = make(*rig->mesh, options);
+    // Each look serves those that waited longest first, so a decision that matters (a leaf at
+    // least twice its limit) waits for at most the looks the budget takes to serve every root
+    // once, plus its own.
+    const std::uint32_t bound =
+        options.sweep_period * (tubes.triangle_count() / options.evaluation_budget + 2);
+    const float twice = float(2.0 * options.threshold * rig->mesh->diagonal());
+    std::map<std::uint32_t, std::uint32_t> waiting;  // root: updates pending above twice
+    std::uint32_t longest = 0, large_waits = 0;
+    latticeskin::Vector<refine::LeafReport> leaves;
+    for (int frame = 0; frame < 4 * int(bound); ++frame) {
+        const latticeskin::Vector<glm::vec3> pose =
+            bent(rig->lattice, quarter_turn * (0.5 + 0.4 * std::sin(0.05 * frame)));
+        REQUIRE(r.update(pose).ok());
+        REQUIRE(r.leaf_report(pose, leaves).ok());
+        std::map<std::uint32_t, std::uint32_t> next;
+        for (const refine::LeafReport& leaf : leaves) {
+            if (leaf.level != 0 || leaf.state != refine::LeafState::pending || leaf.error <= twice)
+                continue;
+            const std::uint32_t frames = waiting.count(leaf.root) ? waiting[leaf.root] + 1 : 1;
+            next[leaf.root] = frames;
+            longest = std::max(longest, frames);
+            large_waits += rig->mesh->roots()[leaf.root].list == rig->mesh->large_list();
+        }
+        waiting = std::move(next);
+    }
+    MESSAGE(large << " of " << tubes.triangle_count() << " roots in the large list; longest wait "
+                  << longest << " updates (bound " << bound << ")");
+    CHECK(large_waits > 0);  // the large list did wait for the budget
+    CHECK(longest <= bound);
 }
 
 TEST_CASE("levels of detail: a coarser threshold merges back, a finer one refines again") {

@@ -112,6 +112,20 @@ void RefineState::apply_settings() {
 
 // ---- the sweep: what the bounds decide, and what they leave ----
 
+namespace {
+
+// The priority of an undecided element: how far past its limit it could be, relative to the
+// limit (in [0, 1]: leaves and merges compare alike, and an element no bound holds, the large
+// list between its looks, ranks as the largest), times one plus the updates it has waited. So a
+// decision that could be past twice its limit ranks with the highest fresh ones after waiting
+// once, and none waits for ever, whatever the large list holds.
+float straddler_key(float excess, float limit, std::uint8_t waits) {
+    const float relative = std::isinf(excess) ? 1.0f : excess / (excess + limit);
+    return relative * (1.0f + float(waits));
+}
+
+}  // namespace
+
 void RefineState::consider_leaf(std::uint32_t element) {
     if (element_level(element) >= settings.max_depth) return;
     const Interval range = interval(element);
@@ -121,7 +135,8 @@ void RefineState::consider_leaf(std::uint32_t element) {
         ++stats.bounded_nodes;
         split_candidates.push_back({element, range.low - threshold});
     } else {
-        straddlers.push_back({element, (range.high - threshold) * (1.0f + element_waits(element))});
+        straddlers.push_back(
+            {element, straddler_key(range.high - threshold, threshold, element_waits(element))});
     }
 }
 
@@ -137,7 +152,8 @@ void RefineState::consider_split_node(std::uint32_t id) {
     } else if (range.low > merge_threshold) {
         ++stats.bounded_nodes;
     } else {
-        straddlers.push_back({id, (merge_threshold - range.low) * (1.0f + nodes[id].waits)});
+        straddlers.push_back(
+            {id, straddler_key(merge_threshold - range.low, merge_threshold, nodes[id].waits)});
     }
 }
 
@@ -171,9 +187,9 @@ void RefineState::sweep(std::uint32_t list) {
     }
 }
 
-// The budget goes to the straddling decisions with the largest possible excess over their
-// limit, weighed by how many updates they have waited (so none waits for ever); the others
-// wait for a later update in their lists.
+// The budget goes to the straddling decisions of the highest keys (straddler_key: possible
+// excess over the limit, weighed by the updates waited); the others wait for a later update in
+// their lists.
 void RefineState::decide_straddlers() {
     std::size_t chosen = straddlers.size();
     if (chosen > evaluations_left) {
