@@ -660,7 +660,9 @@ void RefineState::reset_forest() {
 void RefineState::forget() {
     // Only the mesh's states keep a root from refining; a refused embedding is tried again.
     // (Without has_reference, a root's reference values are never read.)
-    std::copy(initial_root_flags.begin(), initial_root_flags.end(), root_flags.begin());
+    const std::span<const RootTriangle> roots = mesh->roots();
+    for (std::uint32_t r = 0; r < root_count; ++r)
+        root_flags[r] = roots[r].state == RootState::refinable ? 0 : no_split;
     std::fill(root_waits.begin(), root_waits.end(), std::uint8_t(0));
     // The first look at each slab after this sees every cell move (bounds.reset()), and frames
     // only grow, so every cached deformed position is refreshed before it is used.

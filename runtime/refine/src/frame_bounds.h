@@ -41,6 +41,8 @@ public:
     // The lists the last update looked at: its slab's cells and, when large_current(), the large
     // list.
     std::span<const std::uint32_t> current_cells() const { return slabs_[current_].cells; }
+    // The cells of slab s (< period()); slab 0's looks also take the large list.
+    std::span<const std::uint32_t> slab_cells(std::uint32_t s) const { return slabs_[s].cells; }
     bool large_current() const { return large_current_; }
     bool current(std::uint32_t list) const {
         return list == large_ ? large_current_ : cell_slab_[list] == current_;

@@ -5,6 +5,7 @@
 #include "latticeskin/common/memory.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -124,6 +125,12 @@ float straddler_key(float excess, float limit, std::uint8_t waits) {
     return relative * (1.0f + float(waits));
 }
 
+// Candidates stay within what create() reserved (one look's frontier): never an allocation.
+void push(Vector<Candidate>& to, const Candidate& candidate) {
+    assert(to.size() < to.capacity());
+    to.push_back(candidate);
+}
+
 }  // namespace
 
 void RefineState::consider_leaf(std::uint32_t element) {
@@ -133,10 +140,10 @@ void RefineState::consider_leaf(std::uint32_t element) {
         ++stats.bounded_nodes;
     } else if (range.low > threshold) {
         ++stats.bounded_nodes;
-        split_candidates.push_back({element, range.low - threshold});
+        push(split_candidates, {element, range.low - threshold});
     } else {
-        straddlers.push_back(
-            {element, straddler_key(range.high - threshold, threshold, element_waits(element))});
+        push(straddlers,
+             {element, straddler_key(range.high - threshold, threshold, element_waits(element))});
     }
 }
 
@@ -152,8 +159,8 @@ void RefineState::consider_split_node(std::uint32_t id) {
     } else if (range.low > merge_threshold) {
         ++stats.bounded_nodes;
     } else {
-        straddlers.push_back(
-            {id, straddler_key(merge_threshold - range.low, merge_threshold, nodes[id].waits)});
+        push(straddlers,
+             {id, straddler_key(merge_threshold - range.low, merge_threshold, nodes[id].waits)});
     }
 }
 
@@ -210,7 +217,7 @@ void RefineState::decide_straddlers() {
         if (leaf) {
             if (above(element, threshold) == 1) {
                 const Interval range = interval(element);
-                split_candidates.push_back({element, range.low - threshold});
+                push(split_candidates, {element, range.low - threshold});
             }
         } else if (above(element, merge_threshold) == 0) {
             push_merge(element);
@@ -418,11 +425,6 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.root_reference_motion.resize(roots);
     s.root_flags.resize(roots);
     s.root_waits.resize(roots);
-    s.initial_root_flags.resize(roots);
-    for (std::uint32_t r = 0; r < roots; ++r) {
-        s.initial_root_flags[r] =
-            mesh.roots()[r].state == RootState::refinable ? 0 : detail::no_split;
-    }
     s.added_rest.resize(cap.geometric_vertices);
     s.added_embedding.resize(cap.geometric_vertices);
     s.free_geo.reserve(cap.geometric_vertices);
@@ -432,9 +434,17 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
                    !mesh.corner_uv1().empty(), !mesh.corner_colors().empty());
     s.list_splits.resize(mesh.list_count());
     s.list_pending.resize(mesh.list_count());
-    // The sweep's candidates: at most every frontier element once.
-    s.straddlers.reserve(std::size_t(roots) + cap.nodes);
-    s.split_candidates.reserve(std::size_t(roots) + cap.nodes);
+    // The sweep's candidates: at most every frontier element of one look's lists once, so a
+    // slab's roots and every node (a sweep period of F needs about 1/F of the roots).
+    std::size_t look_roots = 0;
+    for (std::uint32_t slab = 0; slab < s.bounds.period(); ++slab) {
+        std::size_t slab_roots = slab == 0 ? mesh.list_roots(mesh.large_list()).size() : 0;
+        for (const std::uint32_t list : s.bounds.slab_cells(slab))
+            slab_roots += mesh.list_roots(list).size();
+        look_roots = std::max(look_roots, slab_roots);
+    }
+    s.straddlers.reserve(look_roots + cap.nodes);
+    s.split_candidates.reserve(look_roots + cap.nodes);
     s.walk.reserve(cap.nodes + 4);
     s.refine_stack.reserve(cap.nodes);
     s.closure_stack.reserve(cap.nodes);

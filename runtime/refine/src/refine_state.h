@@ -102,8 +102,7 @@ struct RefineState {
     Vector<std::uint32_t> root_node;  // none while untouched
     Vector<float> root_reference_error;
     Vector<double> root_reference_motion;
-    Vector<std::uint16_t> root_flags;          // has_reference, no_split, blocked, refused
-    Vector<std::uint16_t> initial_root_flags;  // no_split where the mesh says so
+    Vector<std::uint16_t> root_flags;  // has_reference, no_split, blocked, refused
     Vector<std::uint8_t> root_waits;
 
     // Nodes: touched roots in [0, touched_capacity), then blocks of four children.
