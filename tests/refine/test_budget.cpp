@@ -94,8 +94,8 @@ TEST_CASE("a budgeted update reaches the unbudgeted decisions on a still pose wi
         CHECK(unbounded.stats().splits == 0);  // one update reached its fixed point
         check_converged(unbounded, pose);
 
-        for (const auto& variant :
-             {std::pair{1u, 1u}, std::pair{7u, 1u}, std::pair{64u, 1u}, std::pair{16u, 4u}}) {
+        for (const auto& variant : {std::pair{1u, 1u}, std::pair{7u, 1u}, std::pair{64u, 1u},
+                                    std::pair{16u, 4u}, std::pair{100000u, 4u}}) {
             // Named copies: clang 14 cannot capture structured bindings (CAPTURE does).
             const std::uint32_t budget = variant.first, period = variant.second;
             CAPTURE(budget);

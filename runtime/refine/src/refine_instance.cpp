@@ -539,13 +539,19 @@ std::span<const IndexRange> RefineInstance::dirty_index_ranges() const {
 std::uint32_t RefineInstance::converge_frames_bound() const {
     const RefineState& s = *state_;
     // On a still pose an element evaluated once stays decided (its bounds collapse onto the
-    // value), so the budget buys every decision the frontier can need within this many
-    // updates, plus one to apply the last of them.
+    // value), so the budget buys every decision the frontier can need within this many looks
+    // at the lists that hold them, plus one to apply the last of them.
     const std::uint32_t budget = s.settings.evaluation_budget;
-    if (budget == 0) return 1;
     const std::uint64_t elements =
         std::uint64_t(s.mesh->stats().roots_by_state[0]) + s.capacity.nodes;
-    return static_cast<std::uint32_t>((elements + budget - 1) / budget + 1);
+    const std::uint64_t looks = (budget == 0 ? 0 : (elements + budget - 1) / budget) + 1;
+    // With slabs a list is looked at every period-th update, and a decision that waits for
+    // another slab's (a balance split's children there, a merge band across slabs) costs a
+    // pass over the slabs per level.
+    const std::uint64_t period = s.bounds.period();
+    const std::uint64_t updates = period == 1 ? looks : period * (looks + s.settings.max_depth + 1);
+    return static_cast<std::uint32_t>(
+        std::min<std::uint64_t>(updates, std::numeric_limits<std::uint32_t>::max()));
 }
 
 Status RefineInstance::leaf_report(std::span<const glm::vec3> control_points,
