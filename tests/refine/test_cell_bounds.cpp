@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include "cell_bounds.h"
+#include "latticeskin/lattice/evaluate.h"
 
 using namespace latticeskin;
 using latticeskin::refine::detail::CellBounds;
@@ -151,5 +152,71 @@ TEST_CASE("cell bounds: K per neighbourhood matches its definition, and is zero 
         // And the planes left by the previous update do not leak into this one.
         bounds.update(points);
         CHECK(bounds.global() == doctest::Approx(global).epsilon(1e-5));
+    }
+}
+
+TEST_CASE("cell bounds: a triangle inside a cell has a criterion of at most its cell's K S / 6") {
+    // The bound behind the refinement's skipping, checked against Eq. 1 itself: the distance
+    // between the deformed centroid and the mean of the deformed corners, for triangles whose
+    // corners (and so whose centroid) lie in one cell, of any size and shape.
+    std::mt19937 rng(5);
+    const lattice::LatticeDims dims{6, 5, 7};
+    std::vector<glm::vec3> points = random_points(dims, rng);
+    // A strong bend as well, so that the cells' K differ.
+    for (glm::vec3& p : points)
+        p += glm::vec3(0.2f * p.y * p.y, 0.0f, 0.1f * p.x * p.z);
+    CellBounds bounds(dims);
+    bounds.update(points);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    std::uniform_int_distribution<std::uint32_t> any_cell(0, dims.cell_count() - 1);
+    double closest = 0.0;  // the largest criterion over its bound
+    for (int trial = 0; trial < 4000; ++trial) {
+        const std::uint32_t cell = any_cell(rng);
+        const float size = trial % 2 == 0 ? 1.0f : 0.1f;  // whole-cell and small triangles
+        glm::vec3 stu[3], mean(0.0f);
+        for (glm::vec3& q : stu) {
+            const glm::vec3 corner(unit(rng), unit(rng), unit(rng));
+            q = size * corner + (1.0f - size) * glm::vec3(0.5f);
+            mean += q / 3.0f;
+        }
+        glm::vec3 deformed_mean(0.0f);
+        float spread = 0.0f;
+        for (const glm::vec3& q : stu) {
+            deformed_mean += lattice::evaluate_ffd(dims, points, {cell, q}) / 3.0f;
+            spread += glm::dot(q - mean, q - mean);
+        }
+        const float criterion =
+            glm::length(lattice::evaluate_ffd(dims, points, {cell, mean}) - deformed_mean);
+        const float bound = bounds.cell(cell) * spread / 6.0f;
+        REQUIRE(criterion <= bound * (1.0f + 1e-4f) + 1e-6f);
+        REQUIRE(bounds.cell(cell) <= bounds.neighbourhood(cell));
+        closest = std::max(closest, double(criterion) / double(bound));
+    }
+    MESSAGE("largest criterion over its cell bound: " << closest);
+
+    // The bound is tight: on a lattice bent by x + a x^2 (which Eq. 1 reproduces up to a
+    // constant), corners spread along x alone reach it exactly.
+    const float a = 0.05f;
+    for (std::uint32_t k = 0; k < dims.nz; ++k) {
+        for (std::uint32_t j = 0; j < dims.ny; ++j) {
+            for (std::uint32_t i = 0; i < dims.nx; ++i)
+                points[dims.point_index(i, j, k)] = glm::vec3(i + a * float(i * i), j, k);
+        }
+    }
+    bounds.update(points);
+    for (std::uint32_t cell = 0; cell < dims.cell_count(); ++cell) {
+        CAPTURE(cell);
+        REQUIRE(bounds.cell(cell) == doctest::Approx(2.0f * a).epsilon(1e-4));
+        const glm::vec3 stu[3] = {{0.1f, 0.5f, 0.5f}, {0.9f, 0.5f, 0.5f}, {0.7f, 0.5f, 0.5f}};
+        const glm::vec3 mean = (stu[0] + stu[1] + stu[2]) / 3.0f;
+        glm::vec3 deformed_mean(0.0f);
+        float spread = 0.0f;
+        for (const glm::vec3& q : stu) {
+            deformed_mean += lattice::evaluate_ffd(dims, points, {cell, q}) / 3.0f;
+            spread += glm::dot(q - mean, q - mean);
+        }
+        const float criterion =
+            glm::length(lattice::evaluate_ffd(dims, points, {cell, mean}) - deformed_mean);
+        CHECK(criterion == doctest::Approx(bounds.cell(cell) * spread / 6.0f).epsilon(1e-3));
     }
 }

@@ -18,6 +18,15 @@ struct ElementData {
     std::uint32_t node;  // none for an untouched root
 };
 
+// A triangle in its list's cell is bounded by that cell's K and motion, the others by the
+// cell's neighbourhood's.
+float curvature(const FrameBounds& bounds, std::uint32_t list, bool within) {
+    return within ? bounds.cell_curvature(list) : bounds.curvature(list);
+}
+double motion(const FrameBounds& bounds, std::uint32_t list, bool within) {
+    return within ? bounds.cell_motion(list) : bounds.motion(list);
+}
+
 }  // namespace
 
 static ElementData element_data(const RefineState& s, std::uint32_t element) {
@@ -53,8 +62,9 @@ glm::vec3 RefineState::deformed_geo(std::uint32_t g, bool cached) {
     return deformed[g];
 }
 
-// The criterion lies in [low, high]: high = K spread / 6 from the list's curvature bound and,
-// since its last exact evaluation e0, within e0 -/+ (motion now - motion then) spread / 6.
+// The criterion lies in [low, high]: high = K spread / 6 from the list's curvature bound (its
+// cell's own for a triangle that lies in the cell) and, since its last exact evaluation e0,
+// within e0 -/+ (motion now - motion then) spread / 6 (the same cell's or neighbourhood's).
 // Without bounds for the list, an evaluation is known while no cell near the list has moved
 // since (its reference motion holds the frame it was made in). Of a list this update does not
 // look at, nothing is known.
@@ -74,10 +84,11 @@ RefineState::Interval RefineState::interval(std::uint32_t element) const {
         return result;
     }
     const float spread = d.root_level ? root.spread : nodes[d.node].spread;
-    result.high = bounds.curvature(root.list) * spread * (1.0f / 6.0f);
+    const bool within = d.root_level ? root.within_cell : (nodes[d.node].flags & within_cell) != 0;
+    result.high = curvature(bounds, root.list, within) * spread * (1.0f / 6.0f);
     if (known) {
-        const float slack =
-            static_cast<float>((bounds.motion(root.list) - reference_motion) * spread / 6.0);
+        const float slack = static_cast<float>(
+            (motion(bounds, root.list, within) - reference_motion) * spread / 6.0);
         result.low = std::max(0.0f, reference - slack);
         result.high = std::min(result.high, reference + slack);
     }
@@ -99,16 +110,17 @@ float RefineState::evaluate(std::uint32_t element) {
     ++stats.evaluated_nodes;
     element_waits(element) = 0;
     if (!current) return error;  // no reference: its list's bounds do not refer to these points
-    const double motion =
-        bounded && bounds.bounded(root.list) ? bounds.motion(root.list) : double(frame);
+    const bool within = d.root_level ? root.within_cell : (nodes[d.node].flags & within_cell) != 0;
+    const double reference_motion =
+        bounded && bounds.bounded(root.list) ? motion(bounds, root.list, within) : double(frame);
     if (d.root_level) {
         root_reference_error[d.root] = error;
-        root_reference_motion[d.root] = motion;
+        root_reference_motion[d.root] = reference_motion;
         root_flags[d.root] |= has_reference;
     } else {
         Node& n = nodes[d.node];
         n.reference_error = error;
-        n.reference_motion = motion;
+        n.reference_motion = reference_motion;
         n.flags |= has_reference;
     }
     return error;

@@ -6,15 +6,12 @@
 #include <glm/geometric.hpp>
 
 #include "latticeskin/lattice/embed.h"
+#include "refine_mesh_access.h"
 #include "refine_state.h"
 
 namespace latticeskin::refine::detail {
 
 namespace {
-
-glm::dvec3 global_parameter(const lattice::LatticeDims& dims, const lattice::Embedding& e) {
-    return glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
-}
 
 bool same_corners(std::uint32_t a0, std::uint32_t a1, std::uint32_t b0, std::uint32_t b1) {
     return (a0 == b1 && a1 == b0) || (a0 == b0 && a1 == b1);
@@ -358,6 +355,7 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
     const std::uint32_t base = touched_capacity + 4 * free_blocks.pop();
     const std::uint32_t point_vertex[6] = {n.v[0], n.v[1], n.v[2], n.mid[0], n.mid[1], n.mid[2]};
     const std::uint8_t level = static_cast<std::uint8_t>(n.level + 1);
+    const std::uint32_t list = list_of(n);
     for (int c = 0; c < 4; ++c) {
         Node& child = nodes[base + c];
         child.v = {point_vertex[child_points[c][0]], point_vertex[child_points[c][1]],
@@ -376,12 +374,16 @@ bool RefineState::split(std::uint32_t id, SplitKind kind) {
         child.level = level;
         child.flags = 0;
         child.waits = 0;
-        // sum |p_i - mean|^2 of the child's vertex parameters.
+        // sum |p_i - mean|^2 of the child's vertex parameters; whether they lie in its list's
+        // cell.
         glm::dvec3 p[3], mean(0.0);
+        bool within = list != mesh->large_list();
         for (int k = 0; k < 3; ++k) {
             p[k] = global_parameter(dims, ex[child_points[c][k]]);
             mean += p[k] / 3.0;
+            within = within && in_cell(dims, list, p[k]);
         }
+        if (within) child.flags |= within_cell;
         double spread = 0.0;
         for (const glm::dvec3& q : p)
             spread += glm::dot(q - mean, q - mean);

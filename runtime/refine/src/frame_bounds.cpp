@@ -75,7 +75,9 @@ FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
       last_moved_(dims.cell_count(), 0),
       changed_(std::size_t(dims.cell_count()) + 1, 0),
       curvature_(std::size_t(dims.cell_count()) + 1, 0.0f),
-      motion_(std::size_t(dims.cell_count()) + 1, 0.0) {
+      cell_curvature_(curvature_.size(), 0.0f),
+      motion_(curvature_.size(), 0.0),
+      cell_motion_(curvature_.size(), 0.0) {
     const std::uint32_t slabs = slab_count(dims, period);
     cell_slab_.resize(dims.cell_count());
     for (std::uint32_t s = 0; s < slabs; ++s) {
@@ -114,7 +116,9 @@ void FrameBounds::reset() {
     std::fill(changed_.begin(), changed_.end(), 0u);
     std::fill(near_moved_.begin(), near_moved_.end(), std::uint8_t(0));
     std::fill(curvature_.begin(), curvature_.end(), 0.0f);
+    std::fill(cell_curvature_.begin(), cell_curvature_.end(), 0.0f);
     std::fill(motion_.begin(), motion_.end(), 0.0);
+    std::fill(cell_motion_.begin(), cell_motion_.end(), 0.0);
     large_moved_ = false;
 }
 
@@ -123,7 +127,8 @@ std::size_t FrameBounds::bytes() const {
                         bytes_of(window_a_) + bytes_of(window_b_) + bytes_of(cell_moved_) +
                         bytes_of(near_sub_) + bytes_of(cell_scratch_) + bytes_of(displacement_) +
                         cell_bounds_.bytes() + bytes_of(near_moved_) + bytes_of(last_moved_) +
-                        bytes_of(changed_) + bytes_of(curvature_) + bytes_of(motion_);
+                        bytes_of(changed_) + bytes_of(curvature_) + bytes_of(cell_curvature_) +
+                        bytes_of(motion_) + bytes_of(cell_motion_);
     for (const Slab& slab : slabs_)
         bytes += bytes_of(slab.snapshot) + bytes_of(slab.cells);
     return bytes;
@@ -207,7 +212,9 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
         if (had_snapshot) {
             cell_bounds_.update(sub, std::span<const glm::vec3>(displacement_).first(count));
             for (std::uint32_t c = 0; c < cells; ++c) {
-                if (own(c)) motion_[global_cell(c)] += cell_bounds_.neighbourhood(c);
+                if (!own(c)) continue;
+                motion_[global_cell(c)] += cell_bounds_.neighbourhood(c);
+                cell_motion_[global_cell(c)] += cell_bounds_.cell(c);
             }
             if (whole) motion_[large_] += cell_bounds_.global();
         }
@@ -215,12 +222,16 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
             slab.since_exact = 0;
             cell_bounds_.update(sub, slab.snapshot);
             for (std::uint32_t c = 0; c < cells; ++c) {
-                if (own(c)) curvature_[global_cell(c)] = cell_bounds_.neighbourhood(c);
+                if (!own(c)) continue;
+                curvature_[global_cell(c)] = cell_bounds_.neighbourhood(c);
+                cell_curvature_[global_cell(c)] = cell_bounds_.cell(c);
             }
             if (whole) curvature_[large_] = cell_bounds_.global();
         } else {
             for (std::uint32_t c = 0; c < cells; ++c) {
-                if (own(c)) curvature_[global_cell(c)] += cell_bounds_.neighbourhood(c);
+                if (!own(c)) continue;
+                curvature_[global_cell(c)] += cell_bounds_.neighbourhood(c);
+                cell_curvature_[global_cell(c)] += cell_bounds_.cell(c);
             }
             if (whole) curvature_[large_] += cell_bounds_.global();
         }

@@ -2,7 +2,8 @@
 // per cell whether its control points moved and when they last did; per cell list a bound K on
 // the second derivatives of Eq. 1 over the list's neighbourhood (a triangle of spread S has a
 // criterion of at most K S / 6), and the sum over looks of the same bound applied to the
-// displacement since the previous look (the criterion moves by at most that sum times S / 6).
+// displacement since the previous look (the criterion moves by at most that sum times S / 6);
+// both also over the list's own cell alone, for the triangles that lie in it.
 //
 // Slabs. With a sweep period F > 1 the lattice's cell layers along its longest axis (the one
 // with the most cells, where the halo below costs least) are cut into F slabs and an update
@@ -63,6 +64,10 @@ public:
     std::uint32_t changed(std::uint32_t list) const { return changed_[list]; }
     float curvature(std::uint32_t list) const { return curvature_[list]; }
     double motion(std::uint32_t list) const { return motion_[list]; }
+    // The same over the list's own cell only (cell lists): what bounds a triangle whose corners
+    // lie in that cell.
+    float cell_curvature(std::uint32_t list) const { return cell_curvature_[list]; }
+    double cell_motion(std::uint32_t list) const { return cell_motion_[list]; }
 
     std::size_t bytes() const;
 
@@ -104,8 +109,8 @@ private:
     // Per list: K of the control points over its neighbourhood, exact every exact_period looks
     // that move and in between the last exact value plus every displacement's K since (K is a
     // seminorm), which saves one pass per look; and the motion sum.
-    Vector<float> curvature_;
-    Vector<double> motion_;
+    Vector<float> curvature_, cell_curvature_;
+    Vector<double> motion_, cell_motion_;
     static constexpr std::uint32_t exact_period = 8;
 };
 

@@ -25,10 +25,6 @@ constexpr double embedding_tolerance = 1e-4;
 // this fraction of the control points' extent.
 constexpr double affine_tolerance = 1e-9;
 
-glm::dvec3 global_parameter(const lattice::LatticeDims& dims, const lattice::Embedding& e) {
-    return glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
-}
-
 bool rest_lattice_affine(const lattice::Lattice& lattice) {
     const lattice::LatticeDims& d = lattice.dims();
     // A lattice that wraps onto itself is never an affine image of the grid.
@@ -362,8 +358,9 @@ Result<RefineMesh> RefineMeshAccess::assemble(
     mesh.roots_ = std::move(roots);
 
     // Cell lists: a root whose corners all lie within one cell of its centroid's cell (in
-    // parameter space, on every axis) is bounded by that cell's neighbourhood; the rest go to
-    // the large list, bounded by the whole lattice.
+    // parameter space, on every axis) is bounded by that cell's neighbourhood, or by the cell
+    // alone when its corners lie in it; the rest go to the large list, bounded by the whole
+    // lattice.
     const std::uint32_t cell_count = dims.cell_count();
     const std::uint32_t large = cell_count;
     mesh.list_first_.assign(std::size_t(cell_count) + 2, 0);
@@ -372,11 +369,14 @@ Result<RefineMesh> RefineMeshAccess::assemble(
         if (root.state != RootState::refinable) continue;
         const glm::dvec3 pc = global_parameter(dims, root.centroid);
         root.list = root.centroid.cell;
+        root.within_cell = true;
         for (int k = 0; k < 3; ++k) {
-            const glm::dvec3 d =
-                glm::abs(global_parameter(dims, mesh.corners_[root.corners[k]].embedding) - pc);
+            const glm::dvec3 p = global_parameter(dims, mesh.corners_[root.corners[k]].embedding);
+            const glm::dvec3 d = glm::abs(p - pc);
             if (std::max({d.x, d.y, d.z}) > 1.0) root.list = large;
+            root.within_cell = root.within_cell && in_cell(dims, root.centroid.cell, p);
         }
+        root.within_cell = root.within_cell && root.list != large;
         ++mesh.list_first_[root.list + 1];
         mesh.list_spread_[root.list] = std::max(mesh.list_spread_[root.list], root.spread);
     }

@@ -7,12 +7,28 @@
 #include <span>
 #include <string_view>
 
+#include <glm/vec3.hpp>
+#include <glm/vector_relational.hpp>
+
 #include "latticeskin/common/memory.h"
 #include "latticeskin/common/status.h"
 #include "latticeskin/lattice/lattice.h"
 #include "latticeskin/refine/refine_mesh.h"
 
 namespace latticeskin::refine::detail {
+
+// Cell coordinates plus (s, t, u): a point's parameters on the whole grid.
+inline glm::dvec3 global_parameter(const lattice::LatticeDims& dims, const lattice::Embedding& e) {
+    return glm::dvec3(dims.cell_coords(e.cell)) + glm::dvec3(e.stu);
+}
+
+// Whether parameters lie in the closed cell: a triangle whose corners all do is bounded by that
+// cell's own curvature bound (its segments from the centroid to the corners stay inside).
+inline bool in_cell(const lattice::LatticeDims& dims, std::uint32_t cell, const glm::dvec3& p) {
+    const glm::dvec3 low(dims.cell_coords(cell));
+    return glm::all(glm::greaterThanEqual(p, low)) &&
+           glm::all(glm::lessThanEqual(p, low + glm::dvec3(1.0)));
+}
 
 // A triangle is degenerate when twice its area is at most this fraction of its longest edge
 // squared.

@@ -47,6 +47,7 @@ enum NodeFlags : std::uint16_t {
     refused = 64,          // its last split was refused by a pool
     queued_untouch = 128,  // level 0: may be plain at the end of the update
     blocked = 256,         // with no_split: balance needs a coarser neighbour that may not split
+    within_cell = 512,     // children: its corners lie in its list's cell (RootTriangle's twin)
 };
 
 enum class SplitKind { criterion, forced, closure };

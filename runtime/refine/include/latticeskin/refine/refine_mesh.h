@@ -80,6 +80,9 @@ struct RootTriangle {
     // triangle's size in parameter space, in cells^2.
     float spread = 0.0f;
     RootState state = RootState::refinable;
+    // Refinable roots of a cell list whose corners lie in the list's cell: that cell's own
+    // bound holds them (derived from the rest, like list).
+    bool within_cell = false;
     std::uint32_t list = 0;  // its cell list (refinable roots only)
 };
 
