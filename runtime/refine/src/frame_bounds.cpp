@@ -89,6 +89,13 @@ FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
         slab.halo_end = l.halo_end;
         slab.sub = slab_dims(dims, axis_, l);
         slab.snapshot.resize(slab.sub.point_count());
+        for (std::uint32_t c = 0; c < slab.sub.cell_count(); ++c) {
+            const std::uint32_t layer = slab.sub.cell_coords(c)[axis_] + slab.halo_first;
+            const std::uint32_t global =
+                dims.cell_index(global_coords(slab, slab.sub.cell_coords(c)));
+            slab.sub_cells.push_back(layer >= l.first && layer < l.end ? global
+                                                                       : global | halo_cell);
+        }
         for (std::uint32_t c = 0; c < dims.cell_count(); ++c) {
             const std::uint32_t layer = dims.cell_coords(c)[axis_];
             if (layer < l.first || layer >= l.end) continue;
@@ -130,7 +137,7 @@ std::size_t FrameBounds::bytes() const {
                         bytes_of(changed_) + bytes_of(curvature_) + bytes_of(cell_curvature_) +
                         bytes_of(motion_) + bytes_of(cell_motion_);
     for (const Slab& slab : slabs_)
-        bytes += bytes_of(slab.snapshot) + bytes_of(slab.cells);
+        bytes += bytes_of(slab.snapshot) + bytes_of(slab.cells) + bytes_of(slab.sub_cells);
     return bytes;
 }
 
@@ -177,15 +184,7 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
     const bool had_snapshot = slab.has_snapshot;
     slab.has_snapshot = true;
     const std::uint32_t cells = sub.cell_count();
-    // Sub-lattice cell c of the slab's own cells, and its global index.
-    const auto global_cell = [&](std::uint32_t c) {
-        const glm::uvec3 g = global_coords(slab, sub.cell_coords(c));
-        return dims_.cell_index(g);
-    };
-    const auto own = [&](std::uint32_t c) {
-        const std::uint32_t layer = sub.cell_coords(c)[axis_] + slab.halo_first;
-        return layer >= slab.first_layer && layer < slab.end_layer;
-    };
+    const std::span<const std::uint32_t> sub_cells = slab.sub_cells;
     if (moved_points == 0) {
         for (const std::uint32_t c : slab.cells)
             near_moved_[c] = 0;
@@ -204,17 +203,18 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
     }
     for (std::uint32_t c = 0; c < cells; ++c) {
         if (!cell_moved_[c]) continue;
-        last_moved_[global_cell(c)] = frame;
-        moved_cells_ += own(c);
+        last_moved_[sub_cells[c] & ~halo_cell] = frame;
+        moved_cells_ += (sub_cells[c] & halo_cell) == 0;
     }
     if (bounded) {
         const bool whole = slabs_.size() == 1;
         if (had_snapshot) {
             cell_bounds_.update(sub, std::span<const glm::vec3>(displacement_).first(count));
             for (std::uint32_t c = 0; c < cells; ++c) {
-                if (!own(c)) continue;
-                motion_[global_cell(c)] += cell_bounds_.neighbourhood(c);
-                cell_motion_[global_cell(c)] += cell_bounds_.cell(c);
+                const std::uint32_t g = sub_cells[c];
+                if (g & halo_cell) continue;
+                motion_[g] += cell_bounds_.neighbourhood(c);
+                cell_motion_[g] += cell_bounds_.cell(c);
             }
             if (whole) motion_[large_] += cell_bounds_.global();
         }
@@ -222,16 +222,18 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
             slab.since_exact = 0;
             cell_bounds_.update(sub, slab.snapshot);
             for (std::uint32_t c = 0; c < cells; ++c) {
-                if (!own(c)) continue;
-                curvature_[global_cell(c)] = cell_bounds_.neighbourhood(c);
-                cell_curvature_[global_cell(c)] = cell_bounds_.cell(c);
+                const std::uint32_t g = sub_cells[c];
+                if (g & halo_cell) continue;
+                curvature_[g] = cell_bounds_.neighbourhood(c);
+                cell_curvature_[g] = cell_bounds_.cell(c);
             }
             if (whole) curvature_[large_] = cell_bounds_.global();
         } else {
             for (std::uint32_t c = 0; c < cells; ++c) {
-                if (!own(c)) continue;
-                curvature_[global_cell(c)] += cell_bounds_.neighbourhood(c);
-                cell_curvature_[global_cell(c)] += cell_bounds_.cell(c);
+                const std::uint32_t g = sub_cells[c];
+                if (g & halo_cell) continue;
+                curvature_[g] += cell_bounds_.neighbourhood(c);
+                cell_curvature_[g] += cell_bounds_.cell(c);
             }
             if (whole) curvature_[large_] += cell_bounds_.global();
         }
@@ -245,8 +247,8 @@ void FrameBounds::look(Slab& slab, std::span<const glm::vec3> points, std::uint3
                                         std::span<std::uint8_t>(cell_scratch_).first(cells));
     }
     for (std::uint32_t c = 0; c < cells; ++c) {
-        if (!own(c)) continue;
-        const std::uint32_t g = global_cell(c);
+        const std::uint32_t g = sub_cells[c];
+        if (g & halo_cell) continue;
         near_moved_[g] = near_sub_[c];
         if (near_sub_[c]) changed_[g] = frame;
     }

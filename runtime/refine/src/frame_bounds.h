@@ -77,7 +77,9 @@ private:
         std::uint32_t halo_first = 0, halo_end = 0;    // with the halo
         lattice::LatticeDims sub;     // its points: layers [halo_first, halo_end + 3)
         Vector<std::uint32_t> cells;  // its own cells (global indices)
-        Vector<glm::vec3> snapshot;   // its points, in sub-lattice order
+        // Per sub-lattice cell its global index, with halo_cell set for the halo's.
+        Vector<std::uint32_t> sub_cells;
+        Vector<glm::vec3> snapshot;  // its points, in sub-lattice order
         bool has_snapshot = false;
         std::uint32_t since_exact = 0;
     };
@@ -89,6 +91,7 @@ private:
     void look(Slab& slab, std::span<const glm::vec3> points, std::uint32_t frame, bool bounded);
     void find_moved_cells(const lattice::LatticeDims& sub);
 
+    static constexpr std::uint32_t halo_cell = 0x80000000u;
     lattice::LatticeDims dims_;
     int axis_ = 2;  // the slabs' axis
     std::uint32_t large_ = 0;
