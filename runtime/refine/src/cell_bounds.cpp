@@ -117,6 +117,9 @@ inline void CellBounds::compute(const lattice::LatticeDims& dims,
             coordinate[a][p] = points[p][a];
     }
     std::fill_n(rows_.begin(), 3 * std::size_t(cells), 0.0f);
+    const glm::uvec3 cell_dims = dims.cells();
+    float* const row_plane[3] = {rows_.data(), rows_.data() + cells,
+                                 rows_.data() + 2 * std::size_t(cells)};
     // Second differences c[p+2a] - 2c[p+a] + c[p]; mixed ones c[p+a+b] - c[p+a] - c[p+b] + c[p].
     const std::size_t steps[stencil_count][2] = {{1, 0},  {sj, 0}, {sk, 0},
                                                  {1, sj}, {1, sk}, {sj, sk}};
@@ -155,17 +158,23 @@ inline void CellBounds::compute(const lattice::LatticeDims& dims,
         window_max(plane, 1, window[st][0]);
         window_max(plane, sj, window[st][1]);
         window_max(plane, sk, window[st][2]);
-        for (std::uint32_t c = 0; c < cells; ++c) {
-            const float m = std::sqrt(out[dims.cell_base_point(c)]);
-            for (const int row : row_of[st]) {
-                if (row >= 0) rows_[3 * std::size_t(c) + std::size_t(row)] += m;
+        // The maximum a cell's window holds sits at the cell's base point: a row of cells
+        // along x reads a contiguous run of points, and adds to one or two row planes.
+        for (std::uint32_t ck = 0; ck < cell_dims.z; ++ck) {
+            for (std::uint32_t cj = 0; cj < cell_dims.y; ++cj) {
+                const float* __restrict const from = out + dims.point_index(0, cj, ck);
+                const std::size_t first = cell_dims.x * (cj + std::size_t(cell_dims.y) * ck);
+                for (const int row : row_of[st]) {
+                    if (row < 0) continue;
+                    float* __restrict const to = row_plane[row] + first;
+                    for (std::uint32_t ci = 0; ci < cell_dims.x; ++ci)
+                        to[ci] += std::sqrt(from[ci]);
+                }
             }
         }
     }
-    for (std::uint32_t c = 0; c < cells; ++c) {
-        const float* r = &rows_[3 * std::size_t(c)];
-        k_[c] = std::max({r[0], r[1], r[2]});
-    }
+    for (std::uint32_t c = 0; c < cells; ++c)
+        k_[c] = std::max({row_plane[0][c], row_plane[1][c], row_plane[2][c]});
     neighbourhood_max<float>(dims.cells(), std::span<const float>(k_).first(cells),
                              std::span<float>(k_near_).first(cells),
                              std::span<float>(scratch_).first(cells));

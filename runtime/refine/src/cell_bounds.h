@@ -53,7 +53,8 @@ private:
     // One stencil's squared difference norms, one per control point, then in place their
     // maximum over the window a cell based at the point reads; the points as three planes.
     Vector<float> plane_, coordinates_;
-    // Per cell: the three row sums of the stencils' maxima, K, its neighbourhood maximum.
+    // The three row sums of the stencils' maxima (three planes, one value per cell), and per
+    // cell K and its neighbourhood maximum.
     Vector<float> rows_, k_, k_near_, scratch_;
     float k_global_ = 0.0f;
 };
