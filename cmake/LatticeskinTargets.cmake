@@ -18,7 +18,8 @@ endfunction()
 # under include/latticeskin/<...>. Static, or shared with BUILD_SHARED_LIBS (SOVERSION
 # major.minor: 0.x versions break the ABI at each minor version). GL_FREE layers are built with
 # -fno-exceptions, which proves that they never throw and that an engine built that way can
-# embed them.
+# embed them, and with -fno-math-errno: they never read errno, and a square root that may set
+# it is a call the compiler will not vectorise.
 function(latticeskin_library name)
     cmake_parse_arguments(ARG "GL_FREE" "COMPONENT" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
     if(NOT ARG_COMPONENT)
@@ -35,7 +36,7 @@ function(latticeskin_library name)
         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     latticeskin_compile_defaults(${target})
     if(ARG_GL_FREE)
-        target_compile_options(${target} PRIVATE -fno-exceptions)
+        target_compile_options(${target} PRIVATE -fno-exceptions -fno-math-errno)
     endif()
     target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
     install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
