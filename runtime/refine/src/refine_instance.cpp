@@ -211,15 +211,15 @@ void RefineState::decide_straddlers() {
             waits = static_cast<std::uint8_t>(std::min(255, waits + 1));
         }
     }
+    // A straddler's interval is the one the sweep found (nothing it depends on changes within
+    // an update): only its exact value decides.
+    evaluations_left -= static_cast<std::uint32_t>(chosen);
     for (std::size_t i = 0; i < chosen; ++i) {
         const std::uint32_t element = straddlers[i].element;
-        const bool leaf = (element & root_tag) || nodes[element].children == none;
-        if (leaf) {
-            if (above(element, threshold) == 1) {
-                const Interval range = interval(element);
-                push(split_candidates, {element, range.low - threshold});
-            }
-        } else if (above(element, merge_threshold) == 0) {
+        const float error = evaluate(element);
+        if ((element & root_tag) || nodes[element].children == none) {
+            if (error > threshold) push(split_candidates, {element, error - threshold});
+        } else if (error <= merge_threshold) {
             push_merge(element);
         }
     }
