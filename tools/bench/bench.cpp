@@ -21,6 +21,13 @@ double median(std::vector<double> values) {
     return values[mid];
 }
 
+double mean(const std::vector<double>& values) {
+    double sum = 0.0;
+    for (const double v : values)
+        sum += v;
+    return values.empty() ? 0.0 : sum / double(values.size());
+}
+
 namespace {
 
 // Twelve independent accumulators: two FMA ports with a 4-cycle latency need at least eight

@@ -44,6 +44,9 @@ inline void do_not_optimize(const T& value) {
 }
 
 double median(std::vector<double> values);
+// The arithmetic mean (0 for none): for a per-frame cost whose frames differ by design, as a
+// sweep that looks at one slab per update.
+double mean(const std::vector<double>& values);
 
 // Median wall time of `repeats` calls of fn(), in seconds.
 template <class F>

@@ -15,7 +15,8 @@
 // policy's three-way cuts (Fig. 6c) make. All from RefineInstance's public output and stats.
 //
 // Per frame, adaptive = RefineInstance::update + deform_vertices of its output; uniform =
-// deform_vertices of the uniformly subdivided mesh (its topology never changes). The exact
+// deform_vertices of the uniformly subdivided mesh (its topology never changes); medians of
+// those, and means of the update alone (refine_only_*), with and without the bounds. The exact
 // surface is Eq. 1 applied to the input's rest triangles: each output triangle is sampled on a
 // barycentric grid and compared with Eq. 1 at the same rest point (parameterised in closed form,
 // the lattice being a box).
@@ -412,8 +413,8 @@ void run_refine_suite(Json& out) {
 
     const double diagonal = mesh->diagonal();
     const std::uint32_t triangles_uniform = static_cast<std::uint32_t>(uniform.indices.size() / 3);
-    const double adaptive_us = 1e6 * median(adaptive_times);
-    const double uniform_us = 1e6 * median(uniform_times);
+    const double adaptive_us = 1e6 * mean(adaptive_times);
+    const double uniform_us = 1e6 * mean(uniform_times);
     out["update_us_per_frame"] = adaptive_us;
     out["uniform_us_per_frame"] = uniform_us;
     out["update_time_ratio"] = adaptive_us / uniform_us;
@@ -429,11 +430,13 @@ void run_refine_suite(Json& out) {
     out["input_triangles"] = mesh->triangle_count();
     out["max_depth"] = depth;
     out["threshold"] = threshold;
-    out["refine_only_us_per_frame"] = 1e6 * median(update_times);
-    out["evaluated_nodes_per_frame"] = median(evaluated);
-    out["refine_only_without_bounds_us_per_frame"] = 1e6 * median(exact_times);
-    out["evaluated_nodes_without_bounds_per_frame"] = median(exact_evaluated);
-    out["visited_lists_per_frame"] = median(visited);
+    // Means: with slabs most updates of this animation look at a slab that did not move, so a
+    // median is the cost of doing nothing, not the cost per frame.
+    out["refine_only_us_per_frame"] = 1e6 * mean(update_times);
+    out["evaluated_nodes_per_frame"] = mean(evaluated);
+    out["refine_only_without_bounds_us_per_frame"] = 1e6 * mean(exact_times);
+    out["evaluated_nodes_without_bounds_per_frame"] = mean(exact_evaluated);
+    out["visited_lists_per_frame"] = mean(visited);
     out["cells"] = lattice->cell_count();
     out["index_upload_fraction_per_frame"] = median(uploaded_index_fraction);
     out["vertices_adaptive"] = adaptive_vertices;
