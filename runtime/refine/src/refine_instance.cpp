@@ -178,18 +178,26 @@ void RefineState::sweep(std::uint32_t list) {
             consider_leaf(root_tag | r);
             continue;
         }
+        if (nodes[id].children == none) {
+            consider_leaf(id);
+            continue;
+        }
+        // Split nodes only: each node is read once, its leaf children decided from the parent.
         walk.size = 0;
         walk.push(id);
         while (!walk.empty()) {
             const std::uint32_t n = walk.pop();
-            const Node& node = nodes[n];
-            if (node.children == none) {
-                if (!(node.level > 0 && (node.flags & no_split))) consider_leaf(n);
-                continue;
+            bool leaves = true;
+            for (std::uint32_t c = nodes[n].children; c < nodes[n].children + 4; ++c) {
+                const Node& child = nodes[c];
+                if (child.children != none) {
+                    leaves = false;
+                    walk.push(c);
+                } else if (!(child.flags & no_split)) {
+                    consider_leaf(c);
+                }
             }
-            if (children_are_leaves(node)) consider_split_node(n);
-            for (int c = 0; c < 4; ++c)
-                walk.push(node.children + c);
+            if (leaves) consider_split_node(n);
         }
     }
 }
