@@ -661,10 +661,10 @@ void RefineState::reset_forest() {
 // What the decisions knew: references, refusals, pending lists, the bounds' history.
 void RefineState::forget() {
     // Only the mesh's states keep a root from refining; a refused embedding is tried again.
-    // (Without has_reference, a root's reference values are never read.)
-    const std::span<const RootTriangle> roots = mesh->roots();
-    for (std::uint32_t r = 0; r < root_count; ++r)
-        root_flags[r] = roots[r].state == RootState::refinable ? 0 : no_split;
+    // (Without has_reference, a root's reference values are never read.) One pass over the
+    // flags, which vectorises, rather than over the mesh's roots.
+    for (std::uint16_t& flags : root_flags)
+        flags = (flags & mesh_no_split) ? std::uint16_t(no_split | mesh_no_split) : 0;
     std::fill(root_waits.begin(), root_waits.end(), std::uint8_t(0));
     // The first look at each slab after this sees every cell move (bounds.reset()), and frames
     // only grow, so every cached deformed position is refreshed before it is used.

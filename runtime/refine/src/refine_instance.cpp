@@ -432,6 +432,10 @@ Result<RefineInstance> RefineInstance::create(const RefineMesh& mesh,
     s.root_reference_error.resize(roots);
     s.root_reference_motion.resize(roots);
     s.root_flags.resize(roots);
+    for (std::uint32_t r = 0; r < roots; ++r) {
+        if (mesh.roots()[r].state != RootState::refinable)
+            s.root_flags[r] = detail::no_split | detail::mesh_no_split;
+    }
     s.root_waits.resize(roots);
     s.added_rest.resize(cap.geometric_vertices);
     s.added_embedding.resize(cap.geometric_vertices);

@@ -48,6 +48,7 @@ enum NodeFlags : std::uint16_t {
     queued_untouch = 128,  // level 0: may be plain at the end of the update
     blocked = 256,         // with no_split: balance needs a coarser neighbour that may not split
     within_cell = 512,     // children: its corners lie in its list's cell (RootTriangle's twin)
+    mesh_no_split = 1024,  // roots, with no_split: the mesh's state keeps it from refining
 };
 
 enum class SplitKind { criterion, forced, closure };
