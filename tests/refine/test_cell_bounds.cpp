@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <span>
 
 #include <doctest/doctest.h>
 
@@ -68,6 +69,25 @@ float brute_force_k(const lattice::LatticeDims& dims, std::span<const glm::vec3>
     for (int a = 0; a < 3; ++a)
         k = std::max(k, m[a][0] + m[a][1] + m[a][2]);
     return k;
+}
+
+// A triangle of corners stu in one cell: its criterion (Eq. 1 at the mean against the mean of
+// the deformed corners) and its spread sum |stu_k - mean|^2.
+struct TriangleInCell {
+    float criterion = 0.0f;
+    float spread = 0.0f;
+};
+TriangleInCell triangle_in_cell(const lattice::LatticeDims& dims, std::span<const glm::vec3> points,
+                                std::uint32_t cell, const glm::vec3 (&stu)[3]) {
+    const glm::vec3 mean = (stu[0] + stu[1] + stu[2]) / 3.0f;
+    glm::vec3 deformed_mean(0.0f);
+    TriangleInCell t;
+    for (const glm::vec3& q : stu) {
+        deformed_mean += lattice::evaluate_ffd(dims, points, {cell, q}) / 3.0f;
+        t.spread += glm::dot(q - mean, q - mean);
+    }
+    t.criterion = glm::length(lattice::evaluate_ffd(dims, points, {cell, mean}) - deformed_mean);
+    return t;
 }
 
 }  // namespace
@@ -173,24 +193,16 @@ TEST_CASE("cell bounds: a triangle inside a cell has a criterion of at most its 
     for (int trial = 0; trial < 4000; ++trial) {
         const std::uint32_t cell = any_cell(rng);
         const float size = trial % 2 == 0 ? 1.0f : 0.1f;  // whole-cell and small triangles
-        glm::vec3 stu[3], mean(0.0f);
+        glm::vec3 stu[3];
         for (glm::vec3& q : stu) {
             const glm::vec3 corner(unit(rng), unit(rng), unit(rng));
             q = size * corner + (1.0f - size) * glm::vec3(0.5f);
-            mean += q / 3.0f;
         }
-        glm::vec3 deformed_mean(0.0f);
-        float spread = 0.0f;
-        for (const glm::vec3& q : stu) {
-            deformed_mean += lattice::evaluate_ffd(dims, points, {cell, q}) / 3.0f;
-            spread += glm::dot(q - mean, q - mean);
-        }
-        const float criterion =
-            glm::length(lattice::evaluate_ffd(dims, points, {cell, mean}) - deformed_mean);
-        const float bound = bounds.cell(cell) * spread / 6.0f;
-        REQUIRE(criterion <= bound * (1.0f + 1e-4f) + 1e-6f);
+        const TriangleInCell t = triangle_in_cell(dims, points, cell, stu);
+        const float bound = bounds.cell(cell) * t.spread / 6.0f;
+        REQUIRE(t.criterion <= bound * (1.0f + 1e-4f) + 1e-6f);
         REQUIRE(bounds.cell(cell) <= bounds.neighbourhood(cell));
-        closest = std::max(closest, double(criterion) / double(bound));
+        closest = std::max(closest, double(t.criterion) / double(bound));
     }
     MESSAGE("largest criterion over its cell bound: " << closest);
 
@@ -208,15 +220,7 @@ TEST_CASE("cell bounds: a triangle inside a cell has a criterion of at most its 
         CAPTURE(cell);
         REQUIRE(bounds.cell(cell) == doctest::Approx(2.0f * a).epsilon(1e-4));
         const glm::vec3 stu[3] = {{0.1f, 0.5f, 0.5f}, {0.9f, 0.5f, 0.5f}, {0.7f, 0.5f, 0.5f}};
-        const glm::vec3 mean = (stu[0] + stu[1] + stu[2]) / 3.0f;
-        glm::vec3 deformed_mean(0.0f);
-        float spread = 0.0f;
-        for (const glm::vec3& q : stu) {
-            deformed_mean += lattice::evaluate_ffd(dims, points, {cell, q}) / 3.0f;
-            spread += glm::dot(q - mean, q - mean);
-        }
-        const float criterion =
-            glm::length(lattice::evaluate_ffd(dims, points, {cell, mean}) - deformed_mean);
-        CHECK(criterion == doctest::Approx(bounds.cell(cell) * spread / 6.0f).epsilon(1e-3));
+        const TriangleInCell t = triangle_in_cell(dims, points, cell, stu);
+        CHECK(t.criterion == doctest::Approx(bounds.cell(cell) * t.spread / 6.0f).epsilon(1e-3));
     }
 }
