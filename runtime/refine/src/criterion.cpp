@@ -35,6 +35,11 @@ static ElementData element_data(const RefineState& s, std::uint32_t element) {
     return {n.root, n.level == 0, element};
 }
 
+// Whether the element's corners lie in its list's cell (`root` is its root's triangle).
+static bool within_cell_of(const RefineState& s, const ElementData& d, const RootTriangle& root) {
+    return d.root_level ? root.within_cell : (s.nodes[d.node].flags & within_cell) != 0;
+}
+
 std::uint32_t RefineState::element_list(std::uint32_t element) const {
     return mesh->roots()[element_data(*this, element).root].list;
 }
@@ -84,7 +89,7 @@ RefineState::Interval RefineState::interval(std::uint32_t element) const {
         return result;
     }
     const float spread = d.root_level ? root.spread : nodes[d.node].spread;
-    const bool within = d.root_level ? root.within_cell : (nodes[d.node].flags & within_cell) != 0;
+    const bool within = within_cell_of(*this, d, root);
     result.high = curvature(bounds, root.list, within) * spread * (1.0f / 6.0f);
     if (known) {
         const float slack = static_cast<float>(
@@ -110,7 +115,7 @@ float RefineState::evaluate(std::uint32_t element) {
     ++stats.evaluated_nodes;
     element_waits(element) = 0;
     if (!current) return error;  // no reference: its list's bounds do not refer to these points
-    const bool within = d.root_level ? root.within_cell : (nodes[d.node].flags & within_cell) != 0;
+    const bool within = within_cell_of(*this, d, root);
     const double reference_motion =
         bounded && bounds.bounded(root.list) ? motion(bounds, root.list, within) : double(frame);
     if (d.root_level) {

@@ -89,18 +89,17 @@ FrameBounds::FrameBounds(const lattice::LatticeDims& dims, std::uint32_t period)
         slab.halo_end = l.halo_end;
         slab.sub = slab_dims(dims, axis_, l);
         slab.snapshot.resize(slab.sub.point_count());
+        // Sub-lattice order is the global order within the slab, so its own cells come out in
+        // increasing global index.
         for (std::uint32_t c = 0; c < slab.sub.cell_count(); ++c) {
             const std::uint32_t layer = slab.sub.cell_coords(c)[axis_] + slab.halo_first;
             const std::uint32_t global =
                 dims.cell_index(global_coords(slab, slab.sub.cell_coords(c)));
-            slab.sub_cells.push_back(layer >= l.first && layer < l.end ? global
-                                                                       : global | halo_cell);
-        }
-        for (std::uint32_t c = 0; c < dims.cell_count(); ++c) {
-            const std::uint32_t layer = dims.cell_coords(c)[axis_];
-            if (layer < l.first || layer >= l.end) continue;
-            slab.cells.push_back(c);
-            cell_slab_[c] = static_cast<std::uint8_t>(s);
+            const bool own = layer >= l.first && layer < l.end;
+            slab.sub_cells.push_back(own ? global : global | halo_cell);
+            if (!own) continue;
+            slab.cells.push_back(global);
+            cell_slab_[global] = static_cast<std::uint8_t>(s);
         }
     }
     const lattice::LatticeDims largest = largest_slab(dims, period);
